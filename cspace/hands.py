@@ -1,0 +1,128 @@
+"""Hands of disc fingers whose centres move with one swept parameter, in mm.
+
+A finger is a rigid disc (radius ``r_rigid``) with an optional soft layer
+around it (outer radius ``r_soft >= r_rigid``). Each finger centre is an
+affine function of the swept hand parameter ``d`` (mm)::
+
+    centre(d) = origin + d * direction
+
+which covers the paper's two-fingered hand (fingers at ``(+-d_mn/2, 0)``),
+a three-fingered hand with fingers at radius ``r_d`` 120 degrees apart, and
+any other hand whose fingers open along straight lines.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import Point
+
+from conditions.interval import check_length
+
+__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand"]
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One disc finger.
+
+    Parameters
+    ----------
+    origin : tuple of float
+        Centre (mm) when the swept parameter is 0.
+    direction : tuple of float
+        Centre displacement per mm of the swept parameter (dimensionless).
+    r_rigid : float
+        Radius of the rigid disc, mm (> 0).
+    r_soft : float, optional
+        Outer radius of the soft layer, mm; ``None`` (no soft layer) means ``r_rigid``.
+    """
+
+    origin: tuple[float, float]
+    direction: tuple[float, float]
+    r_rigid: float
+    r_soft: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "r_rigid", check_length("r_rigid", self.r_rigid))
+        r_soft = self.r_rigid if self.r_soft is None else check_length("r_soft", self.r_soft)
+        if r_soft < self.r_rigid:
+            raise ValueError(f"r_soft must be >= r_rigid (the soft layer surrounds the rigid disc), "
+                             f"got r_soft={r_soft}, r_rigid={self.r_rigid} mm")
+        object.__setattr__(self, "r_soft", r_soft)
+        for name in ("origin", "direction"):
+            value = tuple(float(v) for v in getattr(self, name))
+            if len(value) != 2 or not all(math.isfinite(v) for v in value):
+                raise ValueError(f"finger {name} must be two finite numbers, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, value)
+
+    def centre(self, d: float) -> tuple[float, float]:
+        """Finger centre (mm) at the hand parameter ``d`` (mm)."""
+        return (self.origin[0] + d * self.direction[0], self.origin[1] + d * self.direction[1])
+
+
+@dataclass(frozen=True)
+class Hand:
+    """A hand: disc fingers moving with one parameter.
+
+    Parameters
+    ----------
+    fingers : tuple of Finger
+    parameter : str
+        Name of the swept parameter (``"d_mn"``, ``"r_d"``, ...), mm.
+    """
+
+    fingers: tuple[Finger, ...]
+    parameter: str = "d"
+
+    def __post_init__(self):
+        if len(self.fingers) == 0:
+            raise ValueError("a hand needs at least one finger")
+        object.__setattr__(self, "fingers", tuple(self.fingers))
+
+    def centres(self, d: float) -> np.ndarray:
+        """Finger centres at parameter ``d`` (mm), shape ``(n_fingers, 2)``, mm."""
+        return np.array([f.centre(d) for f in self.fingers], dtype=float)
+
+    @property
+    def rigid_radii(self) -> np.ndarray:
+        """Rigid radii (mm), shape ``(n_fingers,)``."""
+        return np.array([f.r_rigid for f in self.fingers], dtype=float)
+
+    @property
+    def soft_radii(self) -> np.ndarray:
+        """Soft outer radii (mm), shape ``(n_fingers,)``."""
+        return np.array([f.r_soft for f in self.fingers], dtype=float)
+
+    @property
+    def has_soft(self) -> bool:
+        """Whether any finger has a soft layer."""
+        return bool(np.any(self.soft_radii > self.rigid_radii))
+
+    def rigid_geometry(self, d: float, *, quad_segs: int = 32):
+        """The rigid fingers ``A_1 ... A_n`` at ``d`` as shapely discs (mm), for drawing and checks."""
+        return [Point(c).buffer(f.r_rigid, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers)]
+
+    def soft_geometry(self, d: float, *, quad_segs: int = 32):
+        """The fingers with their soft layers ``A'_1 ... A'_n`` at ``d`` as shapely discs (mm)."""
+        return [Point(c).buffer(f.r_soft, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers)]
+
+
+def two_finger_hand(r_rigid: float, r_soft: float | None = None) -> Hand:
+    """The paper's two-fingered hand: fingers at ``(+-d_mn/2, 0)`` (Figs. 6a, 11a), mm."""
+    return Hand((Finger((0.0, 0.0), (-0.5, 0.0), r_rigid, r_soft),
+                 Finger((0.0, 0.0), (0.5, 0.0), r_rigid, r_soft)), parameter="d_mn")
+
+
+def three_finger_hand(r_rigid: float, r_soft: float | None = None, *, first_angle_deg: float = 90.0) -> Hand:
+    """Three fingers at distance ``r_d`` from the hand centre, 120 degrees apart (mm, degrees).
+
+    The first finger is at ``first_angle_deg`` from the x-axis.
+    """
+    fingers = []
+    for k in range(3):
+        phi = math.radians(first_angle_deg + 120.0 * k)
+        fingers.append(Finger((0.0, 0.0), (math.cos(phi), math.sin(phi)), r_rigid, r_soft))
+    return Hand(tuple(fingers), parameter="r_d")

@@ -1,0 +1,106 @@
+"""The ``caging-verify`` command line.
+
+Lengths are in mm and angles in degrees everywhere. Subcommands:
+
+``conditions SCENARIO``
+    The paper's closed-form sufficient conditions for the scenario's swept hand
+    parameter: rigid-part caging, soft-part deformation, and the grasp range,
+    each end with the equation that binds it.
+``check SCENARIO --d D``
+    The certified numeric verdicts of Eqs. 1-10 at one hand setting.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from verify.scenario import ScenarioError, builtin_scenarios, load_scenario
+
+__all__ = ["main"]
+
+_EPILOG = """\
+Units: every length is in millimetres (mm), every angle in degrees.
+Equations are those of Kim, Maeda and Komiyama, "Caging-based grasping of
+deformable objects for geometry-based robotic manipulation": Eqs. 1-10 define
+the conditions, Eqs. 11-22 the cross, Eqs. 23-25 and 44-49 the four-bar loop,
+Eqs. 26-40 the cuboids on a string.
+"""
+
+
+def _scenario_help() -> str:
+    return f"a built-in scenario ({', '.join(builtin_scenarios())}) or a path to a scenario TOML file"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``caging-verify``."""
+    parser = argparse.ArgumentParser(
+        prog="caging-verify",
+        description="Caging-based grasping of deformable objects: the paper's closed-form sufficient "
+                    "conditions and a certified numeric verifier of its definition (Eqs. 1-10).",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser(
+        "conditions", help="closed-form ranges of the swept hand parameter (mm)",
+        description="Print the paper's closed-form sufficient conditions for SCENARIO: the range of the "
+                    "swept hand parameter (d_mn or d_tip, mm) where the rigid-part caging condition holds "
+                    "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37), where "
+                    "the soft-part deformation condition holds (cross: Eqs. 14-17; four-bar: Eq. 23; "
+                    "cuboids: Eq. 38), and their intersection, the grasp range, with the equation that "
+                    "binds each end and the opening the paper grasped with.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    p.add_argument("--json", action="store_true", help="print one JSON object (values unrounded, mm)")
+    p.set_defaults(run=_run_conditions)
+    return parser
+
+
+def _conditions_document(scenario) -> dict:
+    ranges = scenario.closed_form_ranges()
+    doc = {"scenario": scenario.name}
+    doc.update(ranges.to_dict())
+    doc["paper_setting"] = scenario.paper_setting
+    doc["paper_setting_in_grasp_range"] = (None if scenario.paper_setting is None
+                                           else ranges.grasp.contains(scenario.paper_setting))
+    return doc
+
+
+def _run_conditions(args) -> int:
+    scenario = load_scenario(args.scenario)
+    ranges = scenario.closed_form_ranges()
+    if args.json:
+        print(json.dumps(_conditions_document(scenario), indent=2))
+        return 0
+    name = ranges.parameter
+    print(f"scenario {scenario.name}: {scenario.description}")
+    print(f"closed-form sufficient conditions on {name} (mm):")
+    for label, interval in (("rigid-part caging", ranges.rigid_caging),
+                            ("soft-part deformation", ranges.soft_deformation),
+                            ("grasp (both)", ranges.grasp)):
+        bind = [f"lower: {interval.lower_binding}" if interval.lower_binding else "",
+                f"upper: {interval.upper_binding}" if interval.upper_binding else ""]
+        bind = "; ".join(b for b in bind if b)
+        print(f"  {label:<22} {interval.describe(name):<28} {('[' + bind + ']') if bind else ''}")
+    if scenario.paper_setting is not None:
+        inside = "inside" if ranges.grasp.contains(scenario.paper_setting) else "OUTSIDE"
+        print(f"  paper's setting        {name} = {scenario.paper_setting:.1f} ({inside} the grasp range)")
+    for note in ranges.notes:
+        print(f"  note: {note}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (ScenarioError, ValueError) as exc:
+        print(f"caging-verify: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
