@@ -15,7 +15,18 @@ string_bodies
     Two cuboids connected by a string, parallel gripper with soft parts (Eqs. 26-40).
 """
 
-from conditions.interval import ConditionRanges, Interval
 from conditions.cross import CrossParameters, cross_conditions
+from conditions.four_bar import FourBarParameters, four_bar_conditions
+from conditions.interval import ConditionRanges, Interval
+from conditions.string_bodies import CuboidStringParameters, cuboid_string_conditions
 
-__all__ = ["ConditionRanges", "Interval", "CrossParameters", "cross_conditions"]
+__all__ = [
+    "ConditionRanges",
+    "Interval",
+    "CrossParameters",
+    "cross_conditions",
+    "FourBarParameters",
+    "four_bar_conditions",
+    "CuboidStringParameters",
+    "cuboid_string_conditions",
+]

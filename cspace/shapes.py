@@ -250,9 +250,10 @@ def disc(radius: float, *, segments: int = 128) -> tuple[Polygon, float]:
 def ellipse(a: float, b: float, *, segments: int = 128) -> tuple[Polygon, float]:
     """Ellipse with semi-axes ``a`` (x) and ``b`` (y), mm, as an inscribed polygon, and its error.
 
-    The error bound is ``kappa_max * L^2 / 8`` (the sagitta bound), with
-    ``kappa_max = max(a, b) / min(a, b)^2`` the largest curvature and ``L`` the
-    longest edge.
+    The error bound is the sagitta of a circular arc of the smallest radius of
+    curvature ``rho = min(a, b)^2 / max(a, b)`` over the longest edge ``L``:
+    ``rho - sqrt(rho^2 - L^2 / 4)``; no arc of the ellipse between two
+    neighbouring vertices strays further from its chord.
     """
     a, b = check_length("a", a), check_length("b", b)
     if segments < 8:
@@ -260,8 +261,10 @@ def ellipse(a: float, b: float, *, segments: int = 128) -> tuple[Polygon, float]
     phi = np.linspace(0.0, 2 * math.pi, segments, endpoint=False)
     pts = np.column_stack([a * np.cos(phi), b * np.sin(phi)])
     edge = float(np.max(np.hypot(*np.diff(np.vstack([pts, pts[:1]]), axis=0).T)))
-    kappa = max(a, b) / min(a, b) ** 2
-    return Polygon(pts), kappa * edge * edge / 8
+    rho = min(a, b) ** 2 / max(a, b)
+    if edge >= 2 * rho:
+        raise ValueError(f"segments={segments} is too few for an ellipse with a={a}, b={b} mm")
+    return Polygon(pts), rho - math.sqrt(rho * rho - edge * edge / 4)
 
 
 def four_bar_loop(a: float, t: float, alpha_deg: float) -> Polygon:

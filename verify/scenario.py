@@ -23,6 +23,7 @@ SCENARIO_DIR = Path(__file__).parent / "scenarios"
 _TOP_KEYS = {"name", "description", "closed_form", "parameter", "paper_setting",
              "object", "soft", "hand", "pose", "grid", "sweep"}
 _CLOSED_FORMS = ("cross", "four-bar", "cuboids")
+_GRID_KEYS = {"resolution", "angle_resolution", "memory_budget_gb"}
 _HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
 
 
@@ -232,6 +233,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     q = (float(pose.get("x", 0.0)), float(pose.get("y", 0.0)), float(pose.get("theta", 0.0)))
     if not all(math.isfinite(v) for v in q):
         raise ScenarioError(f"{source} [pose]: x, y (mm) and theta (degrees) must be finite, got {q}")
+    _only(data.get("grid", {}), _GRID_KEYS, f"{source} [grid]")
+    _only(data.get("sweep", {}), {"from", "to", "step"}, f"{source} [sweep]")
     paper = data.get("paper_setting")
     for table in ("object", "hand"):
         if table not in data:

@@ -1,0 +1,79 @@
+"""`caging-verify conditions` and scenario files: the JSON contract and clear errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from verify.cli import main
+from verify.scenario import ScenarioError, builtin_scenarios, load_scenario
+
+
+def run_json(capsys, *argv):
+    assert main(list(argv)) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_builtin_scenarios_exist():
+    assert {"cross", "four-bar", "cuboids"} <= set(builtin_scenarios())
+
+
+def test_conditions_cross_json_contract(capsys):
+    doc = run_json(capsys, "conditions", "cross", "--json")
+    assert (doc["scenario"], doc["parameter"], doc["unit"]) == ("cross", "d_mn", "mm")
+    rc = doc["rigid_caging"]
+    assert rc["lower"] == pytest.approx(42.1436, abs=1e-4) and rc["lower_inclusive"] is True
+    assert rc["upper"] == pytest.approx(66.0770, abs=1e-4) and rc["upper_inclusive"] is False
+    assert rc["binding"] == {"lower": "Eq. 20", "upper": "Eq. 11"}
+    sd = doc["soft_deformation"]
+    assert sd["lower"] is None and sd["upper"] == pytest.approx(72.0069, abs=1e-4)
+    assert doc["grasp"]["upper"] == rc["upper"] and doc["grasp"]["lower"] == rc["lower"]
+    assert doc["paper_setting"] == 65.0 and doc["paper_setting_in_grasp_range"] is True
+
+
+def test_conditions_four_bar_and_cuboids(capsys):
+    doc = run_json(capsys, "conditions", "four-bar", "--json")
+    g = doc["grasp"]
+    assert (round(g["lower"], 1), g["lower_inclusive"], round(g["upper"], 1), g["upper_inclusive"]) == \
+        (81.9, False, 95.6, True)                                   # Eq. 25
+    assert doc["paper_setting"] == 88.8
+    doc = run_json(capsys, "conditions", "cuboids", "--json")
+    assert doc["parameter"] == "d_tip"
+    assert round(doc["rigid_caging"]["upper"], 1) == 5.0            # Eq. 39
+    assert doc["rigid_caging"]["binding"]["upper"] == "Eq. 26"
+    assert round(doc["soft_deformation"]["upper"], 1) == 9.8        # Eq. 40
+    assert doc["paper_setting"] == 4.0
+
+
+def test_conditions_human_readable(capsys):
+    assert main(["conditions", "cross"]) == 0
+    out = capsys.readouterr().out
+    assert "42.1 <= d_mn < 66.1" in out and "Eq. 20" in out and "Eq. 11" in out
+    assert "d_mn = 65.0 (inside the grasp range)" in out
+
+
+def test_user_scenario_file_and_errors(tmp_path, capsys):
+    from pathlib import Path
+    text = Path(load_scenario("cross").source).read_text()
+    f = tmp_path / "mine.toml"
+    f.write_text(text.replace("W3 = 99.7", "W3 = 70.0"))
+    assert main(["conditions", str(f)]) == 2
+    assert "soft part must contain the rigid part: W3 must be >= W1" in capsys.readouterr().err
+    f.write_text(text + "\ncolour = 'red'\n")
+    with pytest.raises(ScenarioError, match="unknown key"):
+        load_scenario(f)
+    assert main(["conditions", "no-such-scenario"]) == 2
+    assert "no scenario 'no-such-scenario'" in capsys.readouterr().err
+    f.write_text("name = [")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load_scenario(f)
+
+
+def test_help_mentions_units_and_equations():
+    out = subprocess.run([sys.executable, "-m", "verify", "conditions", "--help"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "mm" in out and "Eqs. 11-13" in out and "Eq. 38" in out
+    out = subprocess.run([sys.executable, "-m", "verify", "--help"], capture_output=True, text=True,
+                         check=True).stdout
+    assert "millimetres" in out and "degrees" in out
