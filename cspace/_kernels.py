@@ -1,0 +1,126 @@
+"""Private numba kernels: signed clearance between a placed polygon and disc fingers.
+
+No input checks here: the public functions in :mod:`cspace.clearance` validate
+and convert their inputs, then call these. Conventions: polygons are given as
+an edge array of shape ``(n_edges, 4)`` holding ``(x0, y0, x1, y1)`` in the
+object's frame (mm), all rings of all parts together; inside-ness is by the
+even-odd rule over all edges, which is right for polygons with holes and for
+disjoint multi-part polygons. Finger centres are in the world frame (mm).
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+FREE = np.int8(2)
+MIXED = np.int8(1)
+BLOCKED = np.int8(0)
+
+
+@njit(cache=True, inline="always")
+def _signed_distance(px, py, edges):
+    """Signed distance (mm) from ``(px, py)`` to the polygon's boundary, negative inside."""
+    best = np.inf
+    inside = False
+    for e in range(edges.shape[0]):
+        x0 = edges[e, 0]
+        y0 = edges[e, 1]
+        x1 = edges[e, 2]
+        y1 = edges[e, 3]
+        dx = x1 - x0
+        dy = y1 - y0
+        ax = px - x0
+        ay = py - y0
+        length2 = dx * dx + dy * dy
+        t = (ax * dx + ay * dy) / length2 if length2 > 0.0 else 0.0
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        qx = ax - t * dx
+        qy = ay - t * dy
+        d2 = qx * qx + qy * qy
+        if d2 < best:
+            best = d2
+        if (y0 > py) != (y1 > py):
+            if px < x0 + (py - y0) * dx / dy:
+                inside = not inside
+    d = math.sqrt(best)
+    return -d if inside else d
+
+
+@njit(cache=True, inline="always")
+def _clearance_at(x, y, c, s, edges, centres, radii):
+    """Smallest clearance (mm) over all fingers of the polygon placed at ``(x, y)``, turned by theta.
+
+    ``c, s`` are cos(theta), sin(theta). A finger centre ``q`` is taken into the
+    object's frame as ``R(-theta) (q - (x, y))``.
+    """
+    best = np.inf
+    for f in range(centres.shape[0]):
+        ux = centres[f, 0] - x
+        uy = centres[f, 1] - y
+        px = c * ux + s * uy
+        py = -s * ux + c * uy
+        v = _signed_distance(px, py, edges) - radii[f]
+        if v < best:
+            best = v
+    return best
+
+
+@njit(parallel=True, cache=True)
+def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
+    """Exact clearance (mm) at every cell centre; ``out`` has shape ``(nx, ny, ntheta)``."""
+    nx, ny, nt = out.shape
+    for i in prange(nx):
+        for j in range(ny):
+            for k in range(nt):
+                out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
+
+
+@njit(parallel=True, cache=True)
+def classify_grid(xs, ys, cos_t, sin_t, edges, part_radius, centres, radii, bound, out):
+    """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
+
+    A cell is FREE when its centre's clearance exceeds ``bound`` (the most the
+    clearance can change inside the cell), BLOCKED when it is below ``-bound``,
+    MIXED otherwise. A finger farther than ``part_radius + radius + bound`` from
+    the placed reference point cannot touch the part anywhere in the cell, so
+    its distance is not computed.
+    """
+    nx, ny, nt = out.shape
+    nf = centres.shape[0]
+    for i in prange(nx):
+        for j in range(ny):
+            x = xs[i]
+            y = ys[j]
+            for k in range(nt):
+                c = cos_t[k]
+                s = sin_t[k]
+                best = np.inf
+                for f in range(nf):
+                    ux = centres[f, 0] - x
+                    uy = centres[f, 1] - y
+                    reach = part_radius + radii[f] + bound
+                    if ux * ux + uy * uy > reach * reach:
+                        continue
+                    px = c * ux + s * uy
+                    py = -s * ux + c * uy
+                    v = _signed_distance(px, py, edges) - radii[f]
+                    if v < best:
+                        best = v
+                if best > bound:
+                    out[i, j, k] = FREE
+                elif best < -bound:
+                    out[i, j, k] = BLOCKED
+                else:
+                    out[i, j, k] = MIXED
+
+
+@njit(parallel=True, cache=True)
+def clearance_points(configs, edges, centres, radii, out):
+    """Exact clearance (mm) at each configuration ``(x mm, y mm, theta rad)`` of ``configs``."""
+    for n in prange(configs.shape[0]):
+        th = configs[n, 2]
+        out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(th), math.sin(th), edges, centres, radii)

@@ -1,0 +1,130 @@
+"""Signed clearance between an object part and disc fingers, and certified cell classes.
+
+The clearance of a configuration ``q = (x, y, theta)`` is
+
+    ``c(q) = min_i [ sd(q_i', P) - r_i ]``
+
+with ``P`` the part's polygon, ``q_i'`` finger ``i``'s centre taken into the
+object's frame, ``sd`` the signed distance to ``P``'s boundary (negative
+inside) and ``r_i`` the finger radius: ``c(q) < 0`` exactly when the part
+overlaps a finger, i.e. ``q`` lies in a finger's Minkowski C-obstacle. The
+rigid part against the rigid discs gives ``C_free`` (Eq. 1); the soft part
+against the soft discs gives ``C'_free`` (Eq. 2). Touching (``c = 0``) is free.
+
+Certified classes
+-----------------
+Over a cell with half-sizes ``hx = hy = cell_mm / 2`` and ``htheta =
+cell_deg / 2`` (in radians), every point of the placed part moves at most
+``sqrt(hx^2 + hy^2) + R * htheta`` from where it is at the cell's centre
+(``R`` the part's largest distance from its reference point; a point at
+distance ``rho <= R`` turned by ``delta`` moves ``2 rho sin(delta/2) <= R delta``).
+The signed distance from a fixed point to a set whose points all move at most
+``m`` changes by at most ``m``, so over the whole cell
+
+    ``|c(q) - c(q_centre)| <= sqrt(hx^2 + hy^2) + R * htheta + e``
+
+where ``e`` is the polygonization error of a curved shape (the polygon and the
+true shape differ by at most ``e``) plus a floating-point allowance. A cell
+is FREE when ``c(q_centre) > bound``, BLOCKED when ``c(q_centre) < -bound``,
+and MIXED otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from cspace import _kernels
+from cspace.grid import GridSpec
+from cspace.shapes import validate_polygon
+
+__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_on_grid",
+           "classify", "FLOAT_ALLOWANCE_MM"]
+
+FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
+
+#: Added to every bound to cover floating-point rounding of the kernels (mm).
+FLOAT_ALLOWANCE_MM = 1e-7
+
+
+def polygon_edges(geom) -> np.ndarray:
+    """All boundary edges of a valid Polygon or MultiPolygon, shape ``(n_edges, 4)``, mm.
+
+    Each row is ``(x0, y0, x1, y1)``. Exterior rings and holes of every part are
+    included; the kernels decide inside-ness by the even-odd rule over them.
+    """
+    validate_polygon(geom)
+    rows = []
+    for ring in shapely.get_rings(geom):
+        xy = shapely.get_coordinates(ring)
+        rows.append(np.column_stack([xy[:-1], xy[1:]]))
+    return np.ascontiguousarray(np.vstack(rows), dtype=np.float64)
+
+
+def cell_bound(grid: GridSpec, part_radius: float, polygonization_error: float = 0.0) -> float:
+    """Most the clearance can change over one cell of ``grid`` (mm); see the module docstring."""
+    half_diag = math.hypot(grid.cell_mm, grid.cell_mm) / 2
+    return half_diag + part_radius * math.radians(grid.cell_deg) / 2 + polygonization_error + FLOAT_ALLOWANCE_MM
+
+
+def _fingers(centres, radii):
+    centres = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
+    radii = np.ascontiguousarray(np.asarray(radii, dtype=np.float64).reshape(-1))
+    if centres.shape[0] != radii.shape[0] or centres.shape[0] == 0:
+        raise ValueError(f"need one radius per finger centre, got {centres.shape[0]} centres and "
+                         f"{radii.shape[0]} radii")
+    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii)) and np.all(radii >= 0)):
+        raise ValueError("finger centres (mm) must be finite and radii (mm) finite and >= 0")
+    return centres, radii
+
+
+def clearance(geom, centres, radii, configs) -> np.ndarray:
+    """Exact clearance (mm) at configurations ``configs``, shape ``(n, 3)``: x mm, y mm, theta degrees."""
+    centres, radii = _fingers(centres, radii)
+    q = np.array(configs, dtype=np.float64).reshape(-1, 3)
+    q[:, 2] = np.radians(q[:, 2])
+    out = np.empty(q.shape[0])
+    _kernels.clearance_points(q, polygon_edges(geom), centres, radii, out)
+    return out
+
+
+def _trig(grid: GridSpec):
+    th = np.radians(grid.thetas_deg)
+    return np.ascontiguousarray(np.cos(th)), np.ascontiguousarray(np.sin(th))
+
+
+def clearance_on_grid(geom, centres, radii, grid: GridSpec) -> np.ndarray:
+    """Exact clearance (mm) at every cell centre of ``grid``, shape ``(nx, ny, ntheta)``, float64."""
+    centres, radii = _fingers(centres, radii)
+    out = np.empty(grid.shape)
+    c, s = _trig(grid)
+    _kernels.clearance_grid(grid.xs, grid.ys, c, s, polygon_edges(geom), centres, radii, out)
+    return out
+
+
+def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0) -> np.ndarray:
+    """Certified class of every cell: ``FREE``, ``MIXED`` or ``BLOCKED``, shape ``(nx, ny, ntheta)``, int8.
+
+    Parameters
+    ----------
+    geom : Polygon or MultiPolygon
+        The object part in its own frame, mm (reference point at the origin).
+    centres : array_like, shape (n, 2)
+        Finger centres, mm.
+    radii : array_like, shape (n,)
+        Finger radii, mm.
+    grid : GridSpec
+    polygonization_error : float
+        Largest distance (mm) between ``geom`` and the curved shape it stands for.
+    """
+    centres, radii = _fingers(centres, radii)
+    edges = polygon_edges(geom)
+    coords = shapely.get_coordinates(geom)
+    part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
+    bound = cell_bound(grid, part_radius, polygonization_error)
+    out = np.empty(grid.shape, dtype=np.int8)
+    c, s = _trig(grid)
+    _kernels.classify_grid(grid.xs, grid.ys, c, s, edges, part_radius, centres, radii, bound, out)
+    return out

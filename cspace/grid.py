@@ -1,0 +1,168 @@
+"""The discretized configuration space: an (x, y, theta) grid of cells around a hand.
+
+Cells are boxes ``[x_i +- dx/2] x [y_j +- dy/2] x [theta_k +- dtheta/2]`` with
+centres ``x_i = x_lo + (i + 1/2) dx``, ``y_j = y_lo + (j + 1/2) dy`` and
+``theta_k = k dtheta``; theta is periodic with period ``360/k`` degrees for an
+object with k-fold rotational symmetry (:func:`cspace.symmetry.rotational_symmetry`),
+so cell ``ntheta - 1`` neighbours cell ``0``.
+
+The x/y window is chosen so that on its border (the cells that stand for
+``Q_dist``, "far enough") the object, rigid and soft, cannot touch any finger.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
+
+#: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
+#: arrays, and the labelling's temporaries.
+BYTES_PER_CELL = 32
+DEFAULT_MEMORY_BUDGET_GB = 4.0
+
+
+class GridTooLargeError(MemoryError, ValueError):
+    """A grid that would take more memory than the budget allows."""
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """An (x, y, theta) grid.
+
+    Attributes
+    ----------
+    x_lo, y_lo : float
+        Lower corner of the x/y window, mm.
+    cell_mm : float
+        Cell size in x and y, mm.
+    nx, ny, ntheta : int
+        Numbers of cells; the grid arrays have shape ``(nx, ny, ntheta)``.
+    cell_deg : float
+        Cell size in theta, degrees (``period_deg / ntheta``).
+    period_deg : float
+        Period of theta, degrees (360 divided by the object's symmetry order).
+    """
+
+    x_lo: float
+    y_lo: float
+    cell_mm: float
+    nx: int
+    ny: int
+    cell_deg: float
+    ntheta: int
+    period_deg: float
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(nx, ny, ntheta)``."""
+        return (self.nx, self.ny, self.ntheta)
+
+    @property
+    def n_cells(self) -> int:
+        """Number of cells."""
+        return self.nx * self.ny * self.ntheta
+
+    @property
+    def xs(self) -> np.ndarray:
+        """Cell-centre x coordinates, mm, shape ``(nx,)``."""
+        return self.x_lo + (np.arange(self.nx) + 0.5) * self.cell_mm
+
+    @property
+    def ys(self) -> np.ndarray:
+        """Cell-centre y coordinates, mm, shape ``(ny,)``."""
+        return self.y_lo + (np.arange(self.ny) + 0.5) * self.cell_mm
+
+    @property
+    def thetas_deg(self) -> np.ndarray:
+        """Cell-centre angles, degrees, shape ``(ntheta,)``."""
+        return np.arange(self.ntheta) * self.cell_deg
+
+    @property
+    def cell_volume(self) -> float:
+        """Volume of one cell, mm^2 x degrees."""
+        return self.cell_mm * self.cell_mm * self.cell_deg
+
+    def cell_of(self, x: float, y: float, theta_deg: float) -> tuple[int, int, int]:
+        """Indices of the cell containing the configuration ``(x mm, y mm, theta deg)``.
+
+        Raises ``ValueError`` when ``(x, y)`` lies outside the window.
+        """
+        i = math.floor((x - self.x_lo) / self.cell_mm)
+        j = math.floor((y - self.y_lo) / self.cell_mm)
+        if not (0 <= i < self.nx and 0 <= j < self.ny):
+            raise ValueError(f"configuration ({x}, {y}) mm lies outside the grid window")
+        k = round((theta_deg % self.period_deg) / self.cell_deg) % self.ntheta
+        return i, j, k
+
+    def cell_centre(self, i: int, j: int, k: int) -> tuple[float, float, float]:
+        """Centre of cell ``(i, j, k)`` as ``(x mm, y mm, theta deg)``."""
+        return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm, k * self.cell_deg)
+
+    def to_dict(self) -> dict:
+        """JSON form: shape, cell sizes, window and theta period."""
+        return {"shape": list(self.shape), "cell_mm": self.cell_mm, "cell_deg": self.cell_deg,
+                "theta_period_deg": self.period_deg,
+                "window_mm": [self.x_lo, self.y_lo, self.x_lo + self.nx * self.cell_mm,
+                              self.y_lo + self.ny * self.cell_mm]}
+
+
+def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float, pose_xy: tuple[float, float],
+              *, cell_mm: float, cell_deg: float, period_deg: float = 360.0,
+              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> GridSpec:
+    """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
+
+    Parameters
+    ----------
+    finger_centres : ndarray, shape (n, 2)
+        Finger centres, mm.
+    finger_radii : ndarray, shape (n,)
+        The largest radius of each finger (its soft radius), mm.
+    reach : float
+        Largest distance of the object (soft part included) from its reference point, mm.
+    pose_xy : tuple of float
+        The object's position ``q_obj`` (mm); the window contains it.
+    cell_mm, cell_deg : float
+        Requested cell sizes (mm, degrees). ``cell_deg`` is shrunk so that a
+        whole number of cells spans the theta period.
+    period_deg : float
+        Theta period, degrees.
+    memory_budget_gb : float
+        Largest memory (GB, 1e9 bytes) the grid may take; see ``BYTES_PER_CELL``.
+
+    Notes
+    -----
+    The window is the fingers' bounding box grown by ``reach + max radius +
+    margin`` with a margin of two cells plus the cell's error bound, so that
+    every border cell is surely free: there a finger is farther from the
+    reference point than the object reaches.
+
+    Raises
+    ------
+    GridTooLargeError
+        Naming the grid shape and the bytes it would take.
+    """
+    if not (math.isfinite(cell_mm) and cell_mm > 0):
+        raise ValueError(f"resolution must be finite and > 0 mm, got {cell_mm!r}")
+    if not (math.isfinite(cell_deg) and cell_deg > 0):
+        raise ValueError(f"angle resolution must be finite and > 0 degrees, got {cell_deg!r}")
+    if not (math.isfinite(memory_budget_gb) and memory_budget_gb > 0):
+        raise ValueError(f"memory budget must be finite and > 0 GB, got {memory_budget_gb!r}")
+    ntheta = max(1, round(period_deg / cell_deg))
+    dtheta = period_deg / ntheta
+    bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(dtheta) / 2
+    margin = reach + float(np.max(finger_radii)) + 2 * cell_mm + bound
+    lo = np.minimum(finger_centres.min(axis=0), pose_xy) - margin
+    hi = np.maximum(finger_centres.max(axis=0), pose_xy) + margin
+    nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
+    ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
+    need = nx * ny * ntheta * BYTES_PER_CELL
+    if need > memory_budget_gb * 1e9:
+        raise GridTooLargeError(
+            f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
+            f"{need / 1e9:.2f} GB, over the memory budget of {memory_budget_gb:g} GB; use a coarser "
+            f"resolution or raise the budget")
+    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))

@@ -1,0 +1,59 @@
+"""Rotational symmetry of an object about its reference point, detected and checked.
+
+An object that coincides with itself after a turn of ``360/k`` degrees about
+its reference point occupies the same region at ``theta`` and ``theta + 360/k``,
+so its configuration space is periodic in theta with period ``360/k``. The
+order ``k`` is found by trying the candidates that the vertex count allows and
+checking each by geometry; nothing is assumed.
+"""
+
+from __future__ import annotations
+
+import shapely
+import shapely.affinity
+
+__all__ = ["rotational_symmetry", "is_invariant"]
+
+#: Relative area of the symmetric difference below which two polygons are the same.
+AREA_TOLERANCE = 1e-9
+
+
+def is_invariant(geom, angle_deg: float) -> bool:
+    """Whether ``geom`` coincides with itself turned by ``angle_deg`` degrees about the origin."""
+    turned = shapely.affinity.rotate(geom, angle_deg, origin=(0.0, 0.0))
+    return geom.symmetric_difference(turned).area <= AREA_TOLERANCE * geom.area
+
+
+def rotational_symmetry(*geoms, max_order: int = 360) -> int:
+    """Largest ``k <= max_order`` such that every geometry is invariant under a ``360/k`` degree turn.
+
+    Parameters
+    ----------
+    *geoms : Polygon or MultiPolygon
+        The object's parts (rigid and soft), in the object's frame (mm).
+    max_order : int
+        Largest order tried.
+
+    Returns
+    -------
+    int
+        The symmetry order; 1 when the object has no rotational symmetry.
+
+    Examples
+    --------
+    >>> from cspace.shapes import cross, rectangle
+    >>> rotational_symmetry(cross(80, 80, 16, 16)), rotational_symmetry(rectangle(30, 20))
+    (4, 2)
+    >>> rotational_symmetry(cross(80, 80, 16, 16), cross(100, 100.4, 35.6, 38.2))
+    2
+    """
+    counts = []
+    for g in geoms:
+        simple = g.simplify(0.0)
+        counts.append(sum(len(shapely.get_coordinates(r)) - 1 for r in shapely.get_rings(simple)))
+    for k in range(min(max_order, max(counts)), 1, -1):
+        if any(n % k for n in counts):
+            continue
+        if all(is_invariant(g, 360.0 / k) for g in geoms):
+            return k
+    return 1

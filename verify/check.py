@@ -1,0 +1,303 @@
+"""Certified verdicts of the paper's definition (Eqs. 1-10) at one hand setting.
+
+Each verdict is ``"proven"``, ``"refuted"`` or ``"unknown"`` and is never
+wrong at any resolution; resolution only decides how often it is ``unknown``.
+Cells are classified FREE / MIXED / BLOCKED with a certified bound
+(:mod:`cspace.clearance`) and labelled with periodic theta
+(:mod:`verify.topology`):
+
+``O``  = cells that may hold a free configuration (FREE or MIXED), full connectivity;
+``U``  = cells free throughout (FREE), face connectivity;
+
+for the rigid part against the rigid fingers (``C_free``, Eq. 1) and for the
+soft part against the soft fingers (``C'_free``, Eq. 2, primed below).
+
+Verdicts
+--------
+q_obj_free (Eq. 9)
+    The exact clearance at ``q_obj`` itself, beyond the polygonization error.
+rigid_caging (Eqs. 7-9)
+    Proven when ``q_obj`` is free and its ``O`` component does not reach the
+    window border (``Q_dist``): every continuous path of free configurations
+    from ``q_obj`` stays in that component. Refuted when ``q_obj`` is not free,
+    or when a chain of face-adjacent FREE cells joins ``q_obj`` to the border:
+    an escape path.
+soft_deformation (what the grasp needs of Eq. 10)
+    No configuration of q_obj's component of ``C_free`` is in ``C'_free``: the
+    object cannot sit anywhere in its cage without deforming a soft part.
+    Proven when no cell of q_obj's ``O`` component may be soft-free (all are
+    soft-BLOCKED); refuted by a soft-FREE cell in q_obj's ``U`` component.
+eq10_soft_ics_empty (Eq. 10 as printed)
+    ``C'_free_ICS`` is empty. Refuted by a witness: a soft-FREE cell whose
+    ``O'`` component does not reach the border. ``"empty at this resolution"``
+    when no ``O'`` component avoids the border: any pocket of ``C'_free_ICS``
+    would then hide behind a wall thinner than the cell bound, which cell
+    classes cannot exclude. ``"unknown"`` otherwise.
+grasp
+    Proven when rigid_caging and soft_deformation are proven; refuted when
+    either is refuted.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cspace.clearance import BLOCKED, FREE, cell_bound, classify, clearance
+from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid
+from cspace.hands import Hand
+from cspace.shapes import ObjectModel
+from cspace.symmetry import rotational_symmetry
+from verify.topology import Components, label_periodic
+
+__all__ = ["CheckResult", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
+           "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]
+
+PROVEN, REFUTED, UNKNOWN = "proven", "refuted", "unknown"
+EMPTY_AT_RESOLUTION = "empty at this resolution"
+DEFAULT_RESOLUTION_MM = 0.5
+DEFAULT_ANGLE_RESOLUTION_DEG = 0.5
+
+
+@dataclass
+class CheckResult:
+    """Verdicts, bounds and the grids behind them for one hand setting.
+
+    Attributes
+    ----------
+    d : float
+        The hand parameter, mm.
+    grid : GridSpec
+    verdict : dict of str
+        ``q_obj_free``, ``rigid_caging``, ``soft_deformation``, ``grasp``,
+        ``eq10_soft_ics_empty``.
+    reasons : dict of str
+        One sentence per verdict saying what decided it.
+    volumes : dict
+        Bounds (mm^2 x degrees) on the volume of q_obj's component of ``C_free``
+        and of ``C'_free_ICS`` within the grid window.
+    components : dict
+        Numbers of components of each labelled set.
+    q_obj : tuple of float
+        ``(x mm, y mm, theta degrees)``.
+    q_clearance : dict
+        Exact clearance (mm) at ``q_obj``: rigid and soft.
+    seconds : float
+        Wall time of the check.
+    rigid_class, soft_class : ndarray of int8, shape (nx, ny, ntheta)
+        Cell classes (``cspace.clearance.FREE / MIXED / BLOCKED``).
+    q_component_over : ndarray of bool
+        Cells of q_obj's ``O`` component (empty when q_obj is not free).
+    """
+
+    d: float
+    grid: GridSpec
+    verdict: dict
+    reasons: dict
+    volumes: dict
+    components: dict
+    q_obj: tuple
+    q_clearance: dict
+    seconds: float
+    rigid_class: np.ndarray = field(repr=False)
+    soft_class: np.ndarray = field(repr=False)
+    q_component_over: np.ndarray = field(repr=False)
+
+    def to_dict(self) -> dict:
+        """The JSON form of ``caging-verify check --json`` (without the scenario keys)."""
+        return {"d": self.d, "unit": "mm", "grid": self.grid.to_dict(), "verdict": dict(self.verdict),
+                "reasons": dict(self.reasons), "volumes": self.volumes, "components": self.components,
+                "q_obj": {"x_mm": self.q_obj[0], "y_mm": self.q_obj[1], "theta_deg": self.q_obj[2]},
+                "q_obj_clearance_mm": self.q_clearance, "seconds": self.seconds}
+
+
+def _decide_free(value: float, error: float) -> str:
+    if value >= error:
+        return PROVEN
+    if value < -error:
+        return REFUTED
+    return UNKNOWN
+
+
+def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
+                   part_radius: float) -> set:
+    """Labels of ``U`` components that a straight free segment joins to ``q``.
+
+    The cell holding ``q`` counts when it is FREE (a cell is convex). A FREE
+    neighbour counts when its centre lies within q's free ball: moving by
+    ``(dx, dy, dtheta)`` changes the clearance by at most
+    ``hypot(dx, dy) + R |dtheta|``, so the segment is free if that stays below
+    q's clearance.
+    """
+    i0, j0, k0 = grid.cell_of(*q)
+    labels = set()
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            for dk in (-1, 0, 1):
+                i, j, k = i0 + di, j0 + dj, (k0 + dk) % grid.ntheta
+                if not (0 <= i < grid.nx and 0 <= j < grid.ny) or cls[i, j, k] != FREE:
+                    continue
+                if (di, dj, dk) != (0, 0, 0):
+                    x, y, th = grid.cell_centre(i, j, k)
+                    dth = abs((th - q[2] + grid.period_deg / 2) % grid.period_deg - grid.period_deg / 2)
+                    if math.hypot(x - q[0], y - q[1]) + part_radius * math.radians(dth) >= q_free_margin:
+                        continue
+                labels.add(int(comps.labels[i, j, k]))
+    labels.discard(0)
+    return labels
+
+
+def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), *,
+                  resolution: float = DEFAULT_RESOLUTION_MM,
+                  angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
+                  memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> CheckResult:
+    """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
+
+    Parameters
+    ----------
+    obj : ObjectModel
+        Rigid and soft parts in the object's frame, mm.
+    hand : Hand
+        Disc fingers, mm.
+    d : float
+        The swept hand parameter (``d_mn``, ``r_d``, ...), mm.
+    pose : tuple of float
+        The object's configuration ``q_obj = (x mm, y mm, theta degrees)``.
+    resolution : float
+        Cell size in x and y, mm.
+    angle_resolution : float
+        Cell size in theta, degrees (rounded down to divide the theta period).
+    memory_budget_gb : float
+        The grid is refused (``GridTooLargeError``) above this many GB.
+
+    Returns
+    -------
+    CheckResult
+    """
+    start = time.perf_counter()
+    d = float(d)
+    if not math.isfinite(d):
+        raise ValueError(f"the hand parameter d must be finite (mm), got {d!r}")
+    q = tuple(float(v) for v in pose)
+    centres = hand.centres(d)
+    period = 360.0 / rotational_symmetry(obj.rigid, obj.soft)
+    grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
+                     cell_deg=angle_resolution, period_deg=period, memory_budget_gb=memory_budget_gb)
+    err = obj.polygonization_error
+    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, grid, polygonization_error=err)
+    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
+
+    q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
+    q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
+    verdict, reasons = {}, {}
+    verdict["q_obj_free"] = _decide_free(q_rigid, err)
+    reasons["q_obj_free"] = f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"
+
+    over = label_periodic(rigid_cls != BLOCKED, full=True)
+    under = label_periodic(rigid_cls == FREE, full=False)
+    qcell = grid.cell_of(*q)
+    q_free = verdict["q_obj_free"] == PROVEN
+    comp = int(over.labels[qcell]) if q_free else 0
+    q_over = over.labels == comp if comp else np.zeros(grid.shape, dtype=bool)
+    linked = _linked_labels(under, rigid_cls, grid, q, q_rigid - err, obj.radius) if q_free else set()
+    escapes = any(under.touches_border[n] for n in linked)
+
+    if verdict["q_obj_free"] == REFUTED:
+        verdict["rigid_caging"] = REFUTED
+        reasons["rigid_caging"] = "q_obj overlaps a rigid finger (Eq. 9 fails)"
+    elif comp and not over.touches_border[comp]:
+        verdict["rigid_caging"] = PROVEN
+        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(over.sizes[comp])} cells) "
+                                   "does not reach Q_dist")
+    elif escapes:
+        verdict["rigid_caging"] = REFUTED
+        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path"
+    else:
+        verdict["rigid_caging"] = UNKNOWN
+        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
+                                   "path was found: refine the resolution")
+
+    soft_possible = soft_cls != BLOCKED
+    soft_free = soft_cls == FREE
+    in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(grid.shape, dtype=bool)
+    if verdict["q_obj_free"] == REFUTED:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
+    elif comp and not np.any(q_over & soft_possible):
+        verdict["soft_deformation"] = PROVEN
+        reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
+    elif np.any(in_u & soft_free):
+        verdict["soft_deformation"] = REFUTED
+        idx = np.argwhere(in_u & soft_free)[0]
+        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
+                                       "joined to q_obj through surely free cells" % grid.cell_centre(*idx))
+    else:
+        verdict["soft_deformation"] = UNKNOWN
+        reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
+
+    over_s = label_periodic(soft_possible, full=True)
+    under_s = label_periodic(soft_free, full=False)
+    enclosed = ~over_s.touches_border
+    enclosed[0] = False
+    witness_cells = soft_free & enclosed[over_s.labels]
+    if np.any(witness_cells):
+        verdict["eq10_soft_ics_empty"] = REFUTED
+        idx = np.argwhere(witness_cells)[0]
+        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
+                                          "its component cannot reach Q_dist" % grid.cell_centre(*idx))
+    elif over_s.n_enclosed == 0:
+        verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
+        reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
+    else:
+        verdict["eq10_soft_ics_empty"] = UNKNOWN
+        reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
+                                          "cells, none with a surely soft-free cell: refine")
+
+    if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
+        verdict["grasp"] = PROVEN
+    elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
+        verdict["grasp"] = REFUTED
+    else:
+        verdict["grasp"] = UNKNOWN
+    reasons["grasp"] = "rigid-part caging and soft-part deformation together"
+
+    vol = grid.cell_volume
+    reached = under_s.touches_border[under_s.labels] & soft_free
+    volumes = {
+        "unit": "mm^2 deg",
+        "q_component": {
+            "lower": float(np.count_nonzero(in_u)) * vol if not escapes else None,
+            "upper": float(np.count_nonzero(q_over)) * vol if comp and not over.touches_border[comp] else None,
+            "reaches_q_dist": bool(comp and over.touches_border[comp]) if not escapes else True,
+        },
+        "soft_ics": {
+            "lower": float(np.count_nonzero(witness_cells)) * vol,
+            "upper": float(np.count_nonzero(soft_possible) - np.count_nonzero(reached)) * vol,
+        },
+    }
+    components = {
+        "rigid_possibly_free": over.count, "rigid_possibly_free_enclosed": over.n_enclosed,
+        "rigid_surely_free": under.count, "rigid_surely_free_enclosed": under.n_enclosed,
+        "soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
+        "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed,
+    }
+    return CheckResult(d, grid, verdict, reasons, volumes, components, q,
+                       {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
+                       rigid_cls, soft_cls, q_over)
+
+
+def check_scenario(scenario, d: float, *, resolution: float | None = None,
+                   angle_resolution: float | None = None, memory_budget_gb: float | None = None) -> CheckResult:
+    """Run :func:`check_setting` on a :class:`~verify.scenario.Scenario` at hand parameter ``d`` (mm).
+
+    Resolutions default to the scenario's ``[grid]`` table, then to 0.5 mm and 0.5 degrees.
+    """
+    g = scenario.grid
+    return check_setting(
+        scenario.object_model(), scenario.hand(), d, scenario.pose,
+        resolution=resolution or g.get("resolution", DEFAULT_RESOLUTION_MM),
+        angle_resolution=angle_resolution or g.get("angle_resolution", DEFAULT_ANGLE_RESOLUTION_DEG),
+        memory_budget_gb=memory_budget_gb or g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB))
