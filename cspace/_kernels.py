@@ -79,43 +79,86 @@ def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
                 out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
 
 
+@njit(cache=True, inline="always")
+def _screened_clearance(x, y, c, s, edges, part_radius, centres, radii, bound):
+    """Clearance (mm) at one configuration, or +inf when every finger is out of reach.
+
+    A finger farther than ``part_radius + radius + bound`` from the placed
+    reference point cannot bring the clearance down to ``bound``, so its
+    distance is not computed.
+    """
+    best = np.inf
+    for f in range(centres.shape[0]):
+        ux = centres[f, 0] - x
+        uy = centres[f, 1] - y
+        reach = part_radius + radii[f] + bound
+        if ux * ux + uy * uy > reach * reach:
+            continue
+        px = c * ux + s * uy
+        py = -s * ux + c * uy
+        v = _signed_distance(px, py, edges) - radii[f]
+        if v < best:
+            best = v
+    return best
+
+
 @njit(parallel=True, cache=True)
-def classify_grid(xs, ys, cos_t, sin_t, edges, part_radius, centres, radii, bound, out):
+def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out):
     """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
 
-    A cell is FREE when its centre's clearance exceeds ``bound`` (the most the
-    clearance can change inside the cell), BLOCKED when it is below ``-bound``,
-    MIXED otherwise. A finger farther than ``part_radius + radius + bound`` from
-    the placed reference point cannot touch the part anywhere in the cell, so
-    its distance is not computed.
+    A cell is FREE when its centre's clearance exceeds its bound (the most the
+    clearance can change inside the cell: half the cell's x-y diagonal plus
+    ``part_radius`` times half its theta width, plus ``extra``), BLOCKED when it
+    is below minus the bound, MIXED otherwise.
+
+    Cells are visited in blocks of ``block`` cells per axis: a block whose
+    centre's clearance decides the whole block with the block's own (larger)
+    bound gives that class to all its cells, which is sound because every cell
+    lies inside the block; only undecided blocks are evaluated cell by cell.
+    ``thetas`` are the cell-centre angles in radians (evenly spaced).
     """
     nx, ny, nt = out.shape
-    nf = centres.shape[0]
-    for i in prange(nx):
-        for j in range(ny):
-            x = xs[i]
-            y = ys[j]
-            for k in range(nt):
-                c = cos_t[k]
-                s = sin_t[k]
-                best = np.inf
-                for f in range(nf):
-                    ux = centres[f, 0] - x
-                    uy = centres[f, 1] - y
-                    reach = part_radius + radii[f] + bound
-                    if ux * ux + uy * uy > reach * reach:
-                        continue
-                    px = c * ux + s * uy
-                    py = -s * ux + c * uy
-                    v = _signed_distance(px, py, edges) - radii[f]
-                    if v < best:
-                        best = v
-                if best > bound:
-                    out[i, j, k] = FREE
-                elif best < -bound:
-                    out[i, j, k] = BLOCKED
-                else:
-                    out[i, j, k] = MIXED
+    nbx = (nx + block - 1) // block
+    nby = (ny + block - 1) // block
+    nbt = (nt + block - 1) // block
+    cell_bound = 0.5 * math.sqrt(2.0) * cell_mm + part_radius * 0.5 * cell_rad + extra
+    for bi in prange(nbx):
+        i0 = bi * block
+        i1 = min(i0 + block, nx)
+        for bj in range(nby):
+            j0 = bj * block
+            j1 = min(j0 + block, ny)
+            for bt in range(nbt):
+                k0 = bt * block
+                k1 = min(k0 + block, nt)
+                bx = 0.5 * (xs[i0] + xs[i1 - 1])
+                by = 0.5 * (ys[j0] + ys[j1 - 1])
+                bth = 0.5 * (thetas[k0] + thetas[k1 - 1])
+                half_x = 0.5 * (i1 - i0) * cell_mm
+                half_y = 0.5 * (j1 - j0) * cell_mm
+                bbound = math.sqrt(half_x * half_x + half_y * half_y) + part_radius * 0.5 * (k1 - k0) * cell_rad + extra
+                v = _screened_clearance(bx, by, math.cos(bth), math.sin(bth), edges, part_radius, centres, radii,
+                                        bbound)
+                if v > bbound or v < -bbound:
+                    cls = FREE if v > bbound else BLOCKED
+                    for i in range(i0, i1):
+                        for j in range(j0, j1):
+                            for k in range(k0, k1):
+                                out[i, j, k] = cls
+                    continue
+                for k in range(k0, k1):
+                    c = math.cos(thetas[k])
+                    s = math.sin(thetas[k])
+                    for i in range(i0, i1):
+                        for j in range(j0, j1):
+                            v = _screened_clearance(xs[i], ys[j], c, s, edges, part_radius, centres, radii,
+                                                    cell_bound)
+                            if v > cell_bound:
+                                out[i, j, k] = FREE
+                            elif v < -cell_bound:
+                                out[i, j, k] = BLOCKED
+                            else:
+                                out[i, j, k] = MIXED
 
 
 @njit(parallel=True, cache=True)

@@ -45,6 +45,9 @@ __all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
 
+#: Cells per axis of the blocks that the classifier tries to decide whole before visiting cells.
+_BLOCK = 4
+
 #: Added to every bound to cover floating-point rounding of the kernels (mm).
 FLOAT_ALLOWANCE_MM = 1e-7
 
@@ -123,8 +126,10 @@ def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: floa
     edges = polygon_edges(geom)
     coords = shapely.get_coordinates(geom)
     part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
-    bound = cell_bound(grid, part_radius, polygonization_error)
+    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
+        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
     out = np.empty(grid.shape, dtype=np.int8)
-    c, s = _trig(grid)
-    _kernels.classify_grid(grid.xs, grid.ys, c, s, edges, part_radius, centres, radii, bound, out)
+    _kernels.classify_grid(grid.xs, grid.ys, np.radians(grid.thetas_deg), edges, part_radius, centres, radii,
+                           grid.cell_mm, math.radians(grid.cell_deg), polygonization_error + FLOAT_ALLOWANCE_MM,
+                           _BLOCK, out)
     return out

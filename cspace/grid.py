@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
+__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
 
 #: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
 #: arrays, and the labelling's temporaries.
@@ -102,6 +102,13 @@ class GridSpec:
         """Centre of cell ``(i, j, k)`` as ``(x mm, y mm, theta deg)``."""
         return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm, k * self.cell_deg)
 
+    def window(self, i0: int, i1: int, j0: int, j1: int) -> GridSpec:
+        """The sub-grid of cells ``i0 <= i < i1``, ``j0 <= j < j1`` (all of theta)."""
+        if not (0 <= i0 < i1 <= self.nx and 0 <= j0 < j1 <= self.ny):
+            raise ValueError(f"window [{i0}:{i1}, {j0}:{j1}] is not inside a grid of shape {self.shape}")
+        return GridSpec(self.x_lo + i0 * self.cell_mm, self.y_lo + j0 * self.cell_mm, self.cell_mm,
+                        i1 - i0, j1 - j0, self.cell_deg, self.ntheta, self.period_deg)
+
     def to_dict(self) -> dict:
         """JSON form: shape, cell sizes, window and theta period."""
         return {"shape": list(self.shape), "cell_mm": self.cell_mm, "cell_deg": self.cell_deg,
@@ -153,10 +160,7 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
         raise ValueError(f"memory budget must be finite and > 0 GB, got {memory_budget_gb!r}")
     ntheta = max(1, round(period_deg / cell_deg))
     dtheta = period_deg / ntheta
-    bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(dtheta) / 2
-    margin = reach + float(np.max(finger_radii)) + 2 * cell_mm + bound
-    lo = np.minimum(finger_centres.min(axis=0), pose_xy) - margin
-    hi = np.maximum(finger_centres.max(axis=0), pose_xy) + margin
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta)
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     need = nx * ny * ntheta * BYTES_PER_CELL
@@ -166,3 +170,36 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
             f"{need / 1e9:.2f} GB, over the memory budget of {memory_budget_gb:g} GB; use a coarser "
             f"resolution or raise the budget")
     return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))
+
+
+def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg):
+    """Lower and upper x/y corners (mm) of a window whose border cells are surely free."""
+    bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(cell_deg) / 2
+    margin = reach + float(np.max(finger_radii)) + 2 * cell_mm + bound
+    lo = np.minimum(finger_centres.min(axis=0), pose_xy) - margin
+    hi = np.maximum(finger_centres.max(axis=0), pose_xy) + margin
+    return lo, hi
+
+
+def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float,
+               pose_xy: tuple[float, float]) -> tuple[GridSpec, tuple[int, int]]:
+    """The smallest window of ``grid`` whose border cells are surely free for a part of ``reach`` (mm).
+
+    Used to label a part that reaches less far than the one ``grid`` was made
+    for (the rigid part inside the soft one): every cell of ``grid`` outside the
+    window is surely free for that part, and those cells form a connected frame
+    that meets the window's border, so components and their reaching ``Q_dist``
+    are the same in the window as in the whole grid.
+
+    Returns
+    -------
+    window : GridSpec
+    offset : tuple of int
+        ``(i0, j0)``: cell ``(i, j)`` of the window is cell ``(i0 + i, j0 + j)`` of ``grid``.
+    """
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg)
+    i0 = max(0, math.floor((lo[0] - grid.x_lo) / grid.cell_mm))
+    j0 = max(0, math.floor((lo[1] - grid.y_lo) / grid.cell_mm))
+    i1 = min(grid.nx, math.ceil((hi[0] - grid.x_lo) / grid.cell_mm))
+    j1 = min(grid.ny, math.ceil((hi[1] - grid.y_lo) / grid.cell_mm))
+    return grid.window(i0, i1, j0, j1), (i0, j0)

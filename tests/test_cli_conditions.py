@@ -77,3 +77,27 @@ def test_help_mentions_units_and_equations():
     out = subprocess.run([sys.executable, "-m", "verify", "--help"], capture_output=True, text=True,
                          check=True).stdout
     assert "millimetres" in out and "degrees" in out
+
+
+def test_check_json_contract(capsys):
+    doc = run_json(capsys, "check", "cross", "--d", "60", "--resolution", "1.0", "--angle-resolution", "1.0",
+                   "--json")
+    assert (doc["scenario"], doc["parameter"], doc["d"], doc["unit"]) == ("cross", "d_mn", 60.0, "mm")
+    assert doc["grid"]["cell_mm"] == 1.0 and doc["grid"]["cell_deg"] == 1.0
+    assert doc["grid"]["theta_period_deg"] == 180.0 and len(doc["grid"]["shape"]) == 3
+    assert set(doc["verdict"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp",
+                                   "eq10_soft_ics_empty"}
+    assert doc["verdict"]["q_obj_free"] == "proven" and doc["verdict"]["rigid_caging"] == "proven"
+    assert {"q_component", "soft_ics"} <= set(doc["volumes"])
+    assert doc["components"]["rigid_possibly_free_enclosed"] >= 1
+    assert doc["seconds"] > 0
+
+
+def test_check_human_readable_and_errors(capsys):
+    assert main(["check", "cross", "--d", "80", "--resolution", "1", "--angle-resolution", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "rigid-part caging (Eqs. 7-9)   refuted" in out and "escape path" in out
+    assert main(["check", "cross", "--d", "65", "--resolution", "0.01"]) == 2
+    assert "memory budget" in capsys.readouterr().err
+    assert main(["check", "cuboids", "--d", "4"]) == 2
+    assert "parallel gripper has no disc-finger model" in capsys.readouterr().err

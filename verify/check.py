@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.clearance import BLOCKED, FREE, cell_bound, classify, clearance
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid
+from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import rotational_symmetry
@@ -127,10 +127,10 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     """Labels of ``U`` components that a straight free segment joins to ``q``.
 
     The cell holding ``q`` counts when it is FREE (a cell is convex). A FREE
-    neighbour counts when its centre lies within q's free ball: moving by
+    neighbour counts when some point of it lies within q's free ball: moving by
     ``(dx, dy, dtheta)`` changes the clearance by at most
-    ``hypot(dx, dy) + R |dtheta|``, so the segment is free if that stays below
-    q's clearance.
+    ``hypot(dx, dy) + R |dtheta|``, so the segment from ``q`` to the cell's
+    nearest point is free when that stays below q's clearance.
     """
     i0, j0, k0 = grid.cell_of(*q)
     labels = set()
@@ -142,12 +142,23 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
                     continue
                 if (di, dj, dk) != (0, 0, 0):
                     x, y, th = grid.cell_centre(i, j, k)
+                    h = grid.cell_mm / 2
+                    gap_x = max(0.0, abs(x - q[0]) - h)
+                    gap_y = max(0.0, abs(y - q[1]) - h)
                     dth = abs((th - q[2] + grid.period_deg / 2) % grid.period_deg - grid.period_deg / 2)
-                    if math.hypot(x - q[0], y - q[1]) + part_radius * math.radians(dth) >= q_free_margin:
+                    gap_th = max(0.0, dth - grid.cell_deg / 2)
+                    if math.hypot(gap_x, gap_y) + part_radius * math.radians(gap_th) >= q_free_margin:
                         continue
                 labels.add(int(comps.labels[i, j, k]))
     labels.discard(0)
     return labels
+
+
+def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
+    """Centre ``(x mm, y mm, theta deg)`` of the cell of ``mask`` nearest to ``q`` in x and y."""
+    idx = np.argwhere(mask)
+    xs, ys = grid.xs[idx[:, 0]], grid.ys[idx[:, 1]]
+    return grid.cell_centre(*idx[int(np.argmin(np.hypot(xs - q[0], ys - q[1])))])
 
 
 def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), *,
@@ -182,35 +193,56 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     if not math.isfinite(d):
         raise ValueError(f"the hand parameter d must be finite (mm), got {d!r}")
     q = tuple(float(v) for v in pose)
+    if len(q) != 3 or not all(math.isfinite(v) for v in q):
+        raise ValueError(f"pose must be three finite numbers (x mm, y mm, theta degrees), got {pose!r}")
     centres = hand.centres(d)
     period = 360.0 / rotational_symmetry(obj.rigid, obj.soft)
+    # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
+    # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
     grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
                      cell_deg=angle_resolution, period_deg=period, memory_budget_gb=memory_budget_gb)
+    rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2])
+    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
     err = obj.polygonization_error
-    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, grid, polygonization_error=err)
+    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
+    soft_possible = soft_cls != BLOCKED
+    soft_free = soft_cls == FREE
 
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
     q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
     verdict, reasons = {}, {}
     verdict["q_obj_free"] = _decide_free(q_rigid, err)
     reasons["q_obj_free"] = f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"
-
-    over = label_periodic(rigid_cls != BLOCKED, full=True)
-    under = label_periodic(rigid_cls == FREE, full=False)
-    qcell = grid.cell_of(*q)
     q_free = verdict["q_obj_free"] == PROVEN
-    comp = int(over.labels[qcell]) if q_free else 0
-    q_over = over.labels == comp if comp else np.zeros(grid.shape, dtype=bool)
-    linked = _linked_labels(under, rigid_cls, grid, q, q_rigid - err, obj.radius) if q_free else set()
-    escapes = any(under.touches_border[n] for n in linked)
+
+    # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
+    over = label_periodic(rigid_cls != BLOCKED, full=True)
+    comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
+    caged = bool(comp) and not over.touches_border[comp]
+    q_over = over.labels == comp if comp else np.zeros(rgrid.shape, dtype=bool)
+    # Under-approximation U (face connectivity). When the cage is proven, q_obj's U component lies
+    # inside q_obj's O component, so labelling the O component's bounding box gives it exactly.
+    if caged:
+        ii, jj = np.nonzero(q_over.any(axis=2))
+        ui0, ui1 = max(0, ii.min() - 1), min(rgrid.nx, ii.max() + 2)
+        uj0, uj1 = max(0, jj.min() - 1), min(rgrid.ny, jj.max() + 2)
+    else:
+        ui0, ui1, uj0, uj1 = 0, rgrid.nx, 0, rgrid.ny
+    ugrid = rgrid.window(ui0, ui1, uj0, uj1)
+    under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False)
+    linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
+        if q_free else set()
+    escapes = any(under.touches_border[n] for n in linked) and not caged
+    in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
+    soft_in_rigid = soft_cls[in_rigid]
 
     if verdict["q_obj_free"] == REFUTED:
         verdict["rigid_caging"] = REFUTED
         reasons["rigid_caging"] = "q_obj overlaps a rigid finger (Eq. 9 fails)"
-    elif comp and not over.touches_border[comp]:
+    elif caged:
         verdict["rigid_caging"] = PROVEN
-        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(over.sizes[comp])} cells) "
+        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(np.count_nonzero(q_over))} cells) "
                                    "does not reach Q_dist")
     elif escapes:
         verdict["rigid_caging"] = REFUTED
@@ -220,34 +252,34 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
                                    "path was found: refine the resolution")
 
-    soft_possible = soft_cls != BLOCKED
-    soft_free = soft_cls == FREE
-    in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(grid.shape, dtype=bool)
+    witness = in_u & (soft_in_rigid[ui0:ui1, uj0:uj1] == FREE)
     if verdict["q_obj_free"] == REFUTED:
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
-    elif comp and not np.any(q_over & soft_possible):
+    elif comp and not np.any(q_over & (soft_in_rigid != BLOCKED)):
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
-    elif np.any(in_u & soft_free):
+    elif np.any(witness):
         verdict["soft_deformation"] = REFUTED
-        idx = np.argwhere(in_u & soft_free)[0]
         reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
-                                       "joined to q_obj through surely free cells" % grid.cell_centre(*idx))
+                                       "joined to q_obj through surely free cells"
+                                       % _nearest_cell(witness, ugrid, q))
     else:
         verdict["soft_deformation"] = UNKNOWN
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
 
+    # Soft part: Eq. 10 as printed.
     over_s = label_periodic(soft_possible, full=True)
     under_s = label_periodic(soft_free, full=False)
     enclosed = ~over_s.touches_border
     enclosed[0] = False
-    witness_cells = soft_free & enclosed[over_s.labels]
-    if np.any(witness_cells):
+    soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
+                      else np.zeros(grid.shape, dtype=bool))
+    if np.any(soft_ics_cells):
         verdict["eq10_soft_ics_empty"] = REFUTED
-        idx = np.argwhere(witness_cells)[0]
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
-                                          "its component cannot reach Q_dist" % grid.cell_centre(*idx))
+                                          "its component cannot reach Q_dist"
+                                          % _nearest_cell(soft_ics_cells, grid, q))
     elif over_s.n_enclosed == 0:
         verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
         reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
@@ -265,28 +297,34 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     reasons["grasp"] = "rigid-part caging and soft-part deformation together"
 
     vol = grid.cell_volume
-    reached = under_s.touches_border[under_s.labels] & soft_free
+    # Surely soft-free cells joined to Q_dist are not in C'_free_ICS; all other possibly soft-free cells may be.
+    n_reached = int(np.sum(under_s.sizes[1:][under_s.touches_border[1:]]))
     volumes = {
         "unit": "mm^2 deg",
         "q_component": {
-            "lower": float(np.count_nonzero(in_u)) * vol if not escapes else None,
-            "upper": float(np.count_nonzero(q_over)) * vol if comp and not over.touches_border[comp] else None,
-            "reaches_q_dist": bool(comp and over.touches_border[comp]) if not escapes else True,
+            "lower": None if escapes else float(np.count_nonzero(in_u)) * vol,
+            "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
+            "reaches_q_dist": None if not (caged or escapes) else bool(escapes),
         },
         "soft_ics": {
-            "lower": float(np.count_nonzero(witness_cells)) * vol,
-            "upper": float(np.count_nonzero(soft_possible) - np.count_nonzero(reached)) * vol,
+            "lower": float(np.count_nonzero(soft_ics_cells)) * vol,
+            "upper": float(np.count_nonzero(soft_possible) - n_reached) * vol,
         },
     }
     components = {
         "rigid_possibly_free": over.count, "rigid_possibly_free_enclosed": over.n_enclosed,
-        "rigid_surely_free": under.count, "rigid_surely_free_enclosed": under.n_enclosed,
         "soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
         "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed,
     }
+    if not caged:  # labelled over the whole window only when the cage is not proven
+        components.update(rigid_surely_free=under.count, rigid_surely_free_enclosed=under.n_enclosed)
+    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
+    rigid_full[in_rigid] = rigid_cls
+    q_over_full = np.zeros(grid.shape, dtype=bool)
+    q_over_full[in_rigid] = q_over
     return CheckResult(d, grid, verdict, reasons, volumes, components, q,
                        {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
-                       rigid_cls, soft_cls, q_over)
+                       rigid_full, soft_cls, q_over_full)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,

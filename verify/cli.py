@@ -54,6 +54,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
     p.add_argument("--json", action="store_true", help="print one JSON object (values unrounded, mm)")
     p.set_defaults(run=_run_conditions)
+
+    p = sub.add_parser(
+        "check", help="certified numeric verdicts at one hand setting",
+        description="Compute the paper's definition (Eqs. 1-10) on an (x, y, theta) grid for SCENARIO at "
+                    "hand parameter D (mm) and print certified verdicts: q_obj free (Eq. 9), rigid-part "
+                    "caging (Eqs. 7-8), soft-part deformation as the grasp needs it (no configuration of "
+                    "q_obj's cage is free of the soft parts), Eq. 10 as printed (C'_free_ICS empty), and "
+                    "the grasp. 'proven' and 'refuted' are proofs; 'unknown' means the resolution cannot "
+                    "decide (try a finer one).",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    p.add_argument("--d", type=float, required=True, metavar="D",
+                   help="the swept hand parameter (d_mn, r_d, ...), mm")
+    p.add_argument("--resolution", type=float, metavar="MM",
+                   help="cell size in x and y, mm (default: the scenario's, else 0.5)")
+    p.add_argument("--angle-resolution", type=float, metavar="DEG",
+                   help="cell size in theta, degrees (default: the scenario's, else 0.5)")
+    p.add_argument("--memory-budget", type=float, metavar="GB",
+                   help="refuse grids above this many GB (default 4)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_run_check)
     return parser
 
 
@@ -91,13 +112,48 @@ def _run_conditions(args) -> int:
     return 0
 
 
+def _run_check(args) -> int:
+    from verify.check import check_scenario
+
+    scenario = load_scenario(args.scenario)
+    result = check_scenario(scenario, args.d, resolution=args.resolution,
+                            angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget)
+    doc = {"scenario": scenario.name, "parameter": scenario.parameter}
+    doc.update(result.to_dict())
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    g = result.grid
+    print(f"scenario {scenario.name}: {scenario.parameter} = {args.d:g} mm, q_obj = "
+          f"({result.q_obj[0]:g} mm, {result.q_obj[1]:g} mm, {result.q_obj[2]:g} deg)")
+    print(f"grid {g.nx} x {g.ny} x {g.ntheta} cells of {g.cell_mm:g} mm x {g.cell_deg:g} deg, "
+          f"theta period {g.period_deg:g} deg, {result.seconds:.2f} s")
+    labels = {"q_obj_free": "q_obj free (Eq. 9)", "rigid_caging": "rigid-part caging (Eqs. 7-9)",
+              "soft_deformation": "soft-part deformation", "eq10_soft_ics_empty": "Eq. 10: C'_free_ICS empty",
+              "grasp": "caging-based grasp"}
+    for key, label in labels.items():
+        print(f"  {label:<30} {result.verdict[key]:<26} {result.reasons[key]}")
+    qv, sv = result.volumes["q_component"], result.volumes["soft_ics"]
+    fmt = lambda v: "unbounded" if v is None else f"{v:.1f}"  # noqa: E731
+    print(f"  volume of q_obj's component: {fmt(qv['lower'])} .. {fmt(qv['upper'])} mm^2 deg; "
+          f"C'_free_ICS: {fmt(sv['lower'])} .. {fmt(sv['upper'])} mm^2 deg")
+    if scenario.closed_form:
+        try:
+            ranges = scenario.closed_form_ranges()
+            cf = "holds" if ranges.grasp.contains(args.d) else "does not hold"
+            print(f"  closed form ({ranges.grasp.describe(ranges.parameter)}): {cf} at {args.d:g} mm")
+        except ValueError:
+            pass
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except (ScenarioError, ValueError) as exc:
+    except (ScenarioError, ValueError, MemoryError) as exc:
         print(f"caging-verify: error: {exc}", file=sys.stderr)
         return 2
 

@@ -18,6 +18,7 @@ are merged across that seam with the same connectivity.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
@@ -43,14 +44,16 @@ class Components:
     touches_border : ndarray of bool, shape (count + 1,)
         Whether component ``n`` contains a cell on the x/y border of the window
         (the grid's ``Q_dist``); entry 0 is False.
-    sizes : ndarray of int64, shape (count + 1,)
-        Number of cells of each component; entry 0 counts the cells outside the set.
     """
 
     labels: np.ndarray
     count: int
     touches_border: np.ndarray
-    sizes: np.ndarray
+
+    @cached_property
+    def sizes(self) -> np.ndarray:
+        """Number of cells of each component, shape ``(count + 1,)``; entry 0 counts the cells outside."""
+        return np.bincount(self.labels.ravel(), minlength=self.count + 1)
 
     @property
     def n_enclosed(self) -> int:
@@ -68,16 +71,15 @@ def label_periodic(mask: np.ndarray, *, full: bool) -> Components:
         True for full connectivity (over-approximations), False for face
         connectivity (under-approximations).
     """
-    labels, count = ndimage.label(mask, structure=_FULL if full else _FACE)
-    labels = labels.astype(np.int32, copy=False)
+    labels = np.empty(mask.shape, dtype=np.int32)
+    count = ndimage.label(mask, structure=_FULL if full else _FACE, output=labels)
     if count > 1 and mask.shape[2] > 1:
         labels, count = _merge_seam(labels, count, full)
-    sizes = np.bincount(labels.ravel(), minlength=count + 1)
     border = np.zeros(count + 1, dtype=bool)
     for face in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
-        border[np.unique(face)] = True
+        border[face.ravel()] = True
     border[0] = False
-    return Components(labels, count, border, sizes)
+    return Components(labels, count, border)
 
 
 def _merge_seam(labels: np.ndarray, count: int, full: bool):
@@ -94,8 +96,8 @@ def _merge_seam(labels: np.ndarray, count: int, full: bool):
             pairs.append(np.column_stack([a[both], b[both]]))
     if not pairs:
         return labels, count
-    pairs = np.unique(np.vstack(pairs), axis=0)
-    graph = coo_matrix((np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])),
+    pairs = np.vstack(pairs)  # duplicates are summed by the sparse matrix, which is harmless
+    graph = coo_matrix((np.ones(len(pairs), dtype=np.int32), (pairs[:, 0], pairs[:, 1])),
                        shape=(count + 1, count + 1))
     n, root = connected_components(graph, directed=False)
     # Components are numbered by their lowest node; node 0 ("outside the set") is isolated, so it

@@ -1,0 +1,116 @@
+"""Certified verdicts against answers known without this code."""
+
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Point, box
+
+from conditions.cross import no_interference_bound
+from cspace import shapes
+from cspace.grid import GridTooLargeError
+from cspace.hands import Finger, Hand, two_finger_hand
+from cspace.shapes import ObjectModel
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_scenario, check_setting
+from verify.scenario import load_scenario
+
+VERDICTS = {PROVEN, REFUTED, UNKNOWN}
+
+
+def c_ring(gap, outer=20.0, inner=14.0):
+    """Annulus (radii in mm) with a straight slot of width ``gap`` cut along +x."""
+    ring = Point(0, 0).buffer(outer, quad_segs=32).difference(Point(0, 0).buffer(inner, quad_segs=32))
+    return ring.difference(box(0, -gap / 2, outer + 5, gap / 2))
+
+
+def one_finger(r):
+    return Hand((Finger((0.0, 0.0), (0.0, 0.0), r),))
+
+
+@pytest.mark.parametrize("r, expected", [
+    (6.0, PROVEN),   # 2r = 12 > g = 10: the finger cannot pass the slot (4 cells of 0.5 mm above)
+    (4.0, REFUTED),  # 2r = 8 < g = 10: it slides out through the slot (4 cells below)
+])
+def test_c_ring_is_caged_iff_the_finger_is_wider_than_the_slot(r, expected):
+    ring = c_ring(10.0)
+    # The polygonized circles are inscribed: the true ring's arcs lie within this of the polygon.
+    obj = ObjectModel(ring, ring, polygonization_error=20.0 * (1 - math.cos(math.pi / 128)), name="c-ring")
+    result = check_setting(obj, one_finger(r), 0.0, (0, 0, 0), resolution=0.5, angle_resolution=2.0)
+    assert result.verdict["q_obj_free"] == PROVEN
+    assert result.verdict["rigid_caging"] == expected
+    if expected == PROVEN:
+        assert result.volumes["q_component"]["upper"] is not None
+        assert result.volumes["q_component"]["lower"] <= result.volumes["q_component"]["upper"]
+    else:
+        assert result.volumes["q_component"]["reaches_q_dist"] is True
+
+
+def test_disc_between_two_fingers_is_never_caged():
+    poly, err = shapes.disc(10.0, segments=64)
+    obj = ObjectModel(poly, poly, err, name="disc")
+    for d in (34.0, 40.0, 60.0):  # (at d = 30 they touch it, and q_obj_free is honestly unknown)
+        result = check_setting(obj, two_finger_hand(5.0), d, (0, 0, 0), resolution=0.5, angle_resolution=5.0)
+        assert result.verdict["q_obj_free"] == PROVEN
+        assert result.verdict["rigid_caging"] == REFUTED
+        assert result.verdict["grasp"] == REFUTED
+
+
+def test_object_far_from_the_hand_is_free_and_escapes():
+    obj = ObjectModel(shapes.rectangle(20, 10), shapes.rectangle(20, 10), name="box")
+    result = check_setting(obj, two_finger_hand(5.0), 40.0, (100.0, 80.0, 30.0), resolution=1.0,
+                           angle_resolution=5.0)
+    assert result.verdict["q_obj_free"] == PROVEN
+    assert result.verdict["rigid_caging"] == REFUTED
+    assert result.verdict["soft_deformation"] == REFUTED  # it can sit anywhere out there undeformed
+
+
+def test_pose_overlapping_a_finger_is_not_free():
+    obj = ObjectModel(shapes.rectangle(20, 10), shapes.rectangle(20, 10), name="box")
+    result = check_setting(obj, two_finger_hand(5.0), 40.0, (20.0, 0.0, 0.0), resolution=1.0,
+                           angle_resolution=5.0)
+    assert result.q_clearance["rigid"] < 0
+    assert result.verdict["q_obj_free"] == REFUTED
+    assert result.verdict["rigid_caging"] == REFUTED and result.verdict["grasp"] == REFUTED
+
+
+def test_paper_cross_is_grasped_at_65mm():
+    """The paper grasped at d_mn = 65.0 mm (Fig. 10); the default 0.5 mm / 0.5 degree grid proves it."""
+    result = check_scenario(load_scenario("cross"), 65.0)
+    assert result.grid.cell_mm == 0.5 and result.grid.cell_deg == 0.5
+    assert result.grid.period_deg == 180.0  # the soft cross (W3 != W4) is only 2-fold symmetric
+    assert result.verdict == {"q_obj_free": PROVEN, "rigid_caging": PROVEN, "soft_deformation": PROVEN,
+                              "eq10_soft_ics_empty": EMPTY_AT_RESOLUTION, "grasp": PROVEN}
+    q = result.volumes["q_component"]
+    assert 0 < q["lower"] <= q["upper"]
+
+
+def test_paper_cross_below_the_no_interference_bound_is_not_free():
+    sc = load_scenario("cross")
+    eq20, _ = no_interference_bound(sc.closed_form_parameters())  # 42.14 mm
+    result = check_scenario(sc, eq20 - 1.0, resolution=1.0, angle_resolution=2.0)
+    assert result.verdict["q_obj_free"] == REFUTED
+    result = check_scenario(sc, eq20 + 0.05, resolution=1.0, angle_resolution=2.0)
+    assert result.verdict["q_obj_free"] == PROVEN  # fingers just clear of the concave corners
+
+
+def test_closed_form_is_sufficient_for_the_cross():
+    """Where Eq. 21 says the rigid part is caged, the verifier never proves an escape."""
+    sc = load_scenario("cross")
+    rigid = sc.closed_form_ranges().rigid_caging
+    for d in np.linspace(rigid.lower + 0.1, rigid.upper - 0.1, 5):
+        result = check_scenario(sc, float(d), resolution=1.0, angle_resolution=1.0)
+        assert result.verdict["q_obj_free"] == PROVEN
+        assert result.verdict["rigid_caging"] != REFUTED, d
+
+
+def test_memory_budget_is_enforced():
+    with pytest.raises(GridTooLargeError, match=r"grid of shape \(\d+, \d+, \d+\).*GB"):
+        check_scenario(load_scenario("cross"), 65.0, resolution=0.05, angle_resolution=0.05)
+
+
+def test_bad_arguments():
+    sc = load_scenario("cross")
+    with pytest.raises(ValueError, match="resolution must be finite and > 0 mm"):
+        check_scenario(sc, 65.0, resolution=-1.0)
+    with pytest.raises(ValueError, match="hand parameter d must be finite"):
+        check_scenario(sc, float("nan"))
