@@ -60,7 +60,7 @@ def polygon_edges(geom) -> np.ndarray:
     """
     validate_polygon(geom)
     rows = []
-    for ring in shapely.get_rings(geom):
+    for ring in shapely.get_rings(shapely.get_parts(geom)):
         xy = shapely.get_coordinates(ring)
         rows.append(np.column_stack([xy[:-1], xy[1:]]))
     return np.ascontiguousarray(np.vstack(rows), dtype=np.float64)

@@ -118,7 +118,7 @@ class GridSpec:
 
 
 def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float, pose_xy: tuple[float, float],
-              *, cell_mm: float, cell_deg: float, period_deg: float = 360.0,
+              *, cell_mm: float, cell_deg: float, period_deg: float = 360.0, extra_bound: float = 0.0,
               memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> GridSpec:
     """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
 
@@ -133,10 +133,12 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     pose_xy : tuple of float
         The object's position ``q_obj`` (mm); the window contains it.
     cell_mm, cell_deg : float
-        Requested cell sizes (mm, degrees). ``cell_deg`` is shrunk so that a
-        whole number of cells spans the theta period.
+        Requested cell sizes (mm, degrees). ``cell_deg`` is shrunk (never
+        grown) so that a whole number of cells spans the theta period.
     period_deg : float
         Theta period, degrees.
+    extra_bound : float
+        Added to the cell bound (mm): the polygonization error of a curved shape.
     memory_budget_gb : float
         Largest memory (GB, 1e9 bytes) the grid may take; see ``BYTES_PER_CELL``.
 
@@ -158,23 +160,23 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
         raise ValueError(f"angle resolution must be finite and > 0 degrees, got {cell_deg!r}")
     if not (math.isfinite(memory_budget_gb) and memory_budget_gb > 0):
         raise ValueError(f"memory budget must be finite and > 0 GB, got {memory_budget_gb!r}")
-    ntheta = max(1, round(period_deg / cell_deg))
+    ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
     dtheta = period_deg / ntheta
-    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta)
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound)
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     need = nx * ny * ntheta * BYTES_PER_CELL
     if need > memory_budget_gb * 1e9:
         raise GridTooLargeError(
             f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
-            f"{need / 1e9:.2f} GB, over the memory budget of {memory_budget_gb:g} GB; use a coarser "
+            f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB; use a coarser "
             f"resolution or raise the budget")
     return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))
 
 
-def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg):
+def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg, extra_bound=0.0):
     """Lower and upper x/y corners (mm) of a window whose border cells are surely free."""
-    bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(cell_deg) / 2
+    bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(cell_deg) / 2 + extra_bound
     margin = reach + float(np.max(finger_radii)) + 2 * cell_mm + bound
     lo = np.minimum(finger_centres.min(axis=0), pose_xy) - margin
     hi = np.maximum(finger_centres.max(axis=0), pose_xy) + margin
@@ -182,7 +184,7 @@ def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_d
 
 
 def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float,
-               pose_xy: tuple[float, float]) -> tuple[GridSpec, tuple[int, int]]:
+               pose_xy: tuple[float, float], extra_bound: float = 0.0) -> tuple[GridSpec, tuple[int, int]]:
     """The smallest window of ``grid`` whose border cells are surely free for a part of ``reach`` (mm).
 
     Used to label a part that reaches less far than the one ``grid`` was made
@@ -197,7 +199,8 @@ def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndar
     offset : tuple of int
         ``(i0, j0)``: cell ``(i, j)`` of the window is cell ``(i0 + i, j0 + j)`` of ``grid``.
     """
-    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg)
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg,
+                            extra_bound)
     i0 = max(0, math.floor((lo[0] - grid.x_lo) / grid.cell_mm))
     j0 = max(0, math.floor((lo[1] - grid.y_lo) / grid.cell_mm))
     i1 = min(grid.nx, math.ceil((hi[0] - grid.x_lo) / grid.cell_mm))

@@ -50,7 +50,8 @@ def rotational_symmetry(*geoms, max_order: int = 360) -> int:
     counts = []
     for g in geoms:
         simple = g.simplify(0.0)
-        counts.append(sum(len(shapely.get_coordinates(r)) - 1 for r in shapely.get_rings(simple)))
+        rings = shapely.get_rings(shapely.get_parts(simple))
+        counts.append(sum(len(shapely.get_coordinates(r)) - 1 for r in rings))
     for k in range(min(max_order, max(counts)), 1, -1):
         if any(n % k for n in counts):
             continue

@@ -199,11 +199,12 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     period = 360.0 / rotational_symmetry(obj.rigid, obj.soft)
     # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
     # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
-    grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
-                     cell_deg=angle_resolution, period_deg=period, memory_budget_gb=memory_budget_gb)
-    rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2])
-    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
     err = obj.polygonization_error
+    grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
+                     cell_deg=angle_resolution, period_deg=period, extra_bound=err,
+                     memory_budget_gb=memory_budget_gb)
+    rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
     rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
     soft_possible = soft_cls != BLOCKED
