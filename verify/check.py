@@ -91,6 +91,9 @@ class CheckResult:
         Cell classes (``cspace.clearance.FREE / MIXED / BLOCKED``).
     q_component_over : ndarray of bool
         Cells of q_obj's ``O`` component (empty when q_obj is not free).
+    escape_start : tuple of int or None
+        When an escape is proven, a surely free cell joined to q_obj from which
+        surely free cells lead to Q_dist (for :func:`verify.paths.escape_path`).
     """
 
     d: float
@@ -105,6 +108,7 @@ class CheckResult:
     rigid_class: np.ndarray = field(repr=False)
     soft_class: np.ndarray = field(repr=False)
     q_component_over: np.ndarray = field(repr=False)
+    escape_start: tuple | None = None
 
     def to_dict(self) -> dict:
         """The JSON form of ``caging-verify check --json`` (without the scenario keys)."""
@@ -123,8 +127,8 @@ def _decide_free(value: float, error: float) -> str:
 
 
 def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
-                   part_radius: float) -> set:
-    """Labels of ``U`` components that a straight free segment joins to ``q``.
+                   part_radius: float) -> dict:
+    """``U`` components that a straight free segment joins to ``q``: label -> one such cell.
 
     The cell holding ``q`` counts when it is FREE (a cell is convex). A FREE
     neighbour counts when some point of it lies within q's free ball: moving by
@@ -133,7 +137,7 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     nearest point is free when that stays below q's clearance.
     """
     i0, j0, k0 = grid.cell_of(*q)
-    labels = set()
+    labels = {}
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             for dk in (-1, 0, 1):
@@ -149,8 +153,8 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
                     gap_th = max(0.0, dth - grid.cell_deg / 2)
                     if math.hypot(gap_x, gap_y) + part_radius * math.radians(gap_th) >= q_free_margin:
                         continue
-                labels.add(int(comps.labels[i, j, k]))
-    labels.discard(0)
+                labels.setdefault(int(comps.labels[i, j, k]), (i, j, k))
+    labels.pop(0, None)
     return labels
 
 
@@ -233,8 +237,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     ugrid = rgrid.window(ui0, ui1, uj0, uj1)
     under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False)
     linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
-        if q_free else set()
+        if q_free else {}
     escapes = any(under.touches_border[n] for n in linked) and not caged
+    escape_start = next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items()
+                         if under.touches_border[n]), None) if escapes else None
     in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
     soft_in_rigid = soft_cls[in_rigid]
 
@@ -325,7 +331,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     q_over_full[in_rigid] = q_over
     return CheckResult(d, grid, verdict, reasons, volumes, components, q,
                        {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
-                       rigid_full, soft_cls, q_over_full)
+                       rigid_full, soft_cls, q_over_full, escape_start)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,

@@ -75,6 +75,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="refuse grids above this many GB (default 4)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_run_check)
+
+    p = sub.add_parser(
+        "sweep", help="verdicts over a range of the hand parameter, and the critical settings",
+        description="Run the certified check at every value of the swept hand parameter (mm) from D0 to "
+                    "D1 in steps of S, beside the paper's closed-form verdicts; then locate every change "
+                    "of a numeric verdict by bisection to a bracket [lo, hi] proven on both sides, and "
+                    "compare the numeric grasp range with the closed-form one (how many mm each "
+                    "closed-form end gives away, or a finding when it is not sound).",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    p.add_argument("--from", dest="start", type=float, metavar="D0", help="first value, mm (default: scenario)")
+    p.add_argument("--to", dest="stop", type=float, metavar="D1", help="last value, mm (default: scenario)")
+    p.add_argument("--step", type=float, metavar="S", help="step, mm (default: scenario)")
+    p.add_argument("--resolution", type=float, metavar="MM", help="cell size of the sweep rows in x and y, mm")
+    p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
+    p.add_argument("--tolerance", type=float, default=0.1, metavar="MM",
+                   help="bisect each bracket down to this width, mm (default 0.1)")
+    p.add_argument("--max-refine", type=int, default=2, metavar="N",
+                   help="re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
+    p.add_argument("--time-limit", type=float, default=600.0, metavar="SECONDS",
+                   help="stop refining brackets after this long (default 600 s)")
+    p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB")
+    p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
+    p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png or .svg)")
+    p.set_defaults(run=_run_sweep)
     return parser
 
 
@@ -144,6 +169,63 @@ def _run_check(args) -> int:
             print(f"  closed form ({ranges.grasp.describe(ranges.parameter)}): {cf} at {args.d:g} mm")
         except ValueError:
             pass
+    return 0
+
+
+def _run_sweep(args) -> int:
+    from verify.sweep import run_sweep, sweep_values
+
+    scenario = load_scenario(args.scenario)
+    values = None
+    given = [v is not None for v in (args.start, args.stop, args.step)]
+    if any(given):
+        sw = scenario.sweep
+        start = args.start if args.start is not None else sw.get("from")
+        stop = args.stop if args.stop is not None else sw.get("to")
+        step = args.step if args.step is not None else sw.get("step")
+        if None in (start, stop, step):
+            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
+        values = sweep_values(start, stop, step)
+    if args.max_refine < 0:
+        raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
+    if not args.tolerance > 0:
+        raise ValueError(f"--tolerance must be > 0 mm, got {args.tolerance}")
+    result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
+                       tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
+                       memory_budget_gb=args.memory_budget,
+                       progress=False if args.json else None)
+    if args.plot:
+        from verify.plots import plot_sweep
+        plot_sweep(result, args.plot)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+        return 0
+    name = result.parameter
+    print(f"scenario {result.scenario}: sweep of {name} (mm), {len(result.rows)} settings, {result.seconds:.1f} s")
+    short = {"proven": "yes", "refuted": "no", "unknown": "?", "empty at this resolution": "empty?"}
+    head = f"  {name:>8}  {'closed form: cage soft grasp':<30}  numeric: free cage soft grasp eq10"
+    print(head)
+    for r in result.rows:
+        cf = r.closed_form
+        cf_text = " ".join("yes" if cf[k] else "no" for k in ("rigid_caging", "soft_deformation", "grasp")) \
+            if cf else "-"
+        n = r.numeric
+        num = " ".join(short[n[k]] for k in ("q_obj_free", "rigid_caging", "soft_deformation", "grasp",
+                                              "eq10_soft_ics_empty"))
+        print(f"  {r.d:>8.3f}  {cf_text:<30}  {num}")
+    print("critical settings (the verdict changes inside [lo, hi], mm):")
+    for b in result.critical.values():
+        print(f"  {b.name:<32} [{b.lo:.3f}, {b.hi:.3f}]  width {b.width:.3f} mm  "
+              f"(finest cells {b.finest_cell_mm:g} mm x {b.finest_cell_deg:g} deg, {b.checks} checks)")
+    if result.closed_form_range:
+        c = result.closed_form_range
+        print(f"closed-form grasp range: {c['lower']} .. {c['upper']} mm")
+        for end, v in result.conservativeness_mm.items():
+            print(f"  {end} end gives away {v['at_least']:.3f} .. {v['at_most']:.3f} mm of the true range")
+    for f in result.findings:
+        print(f"  FINDING: {f}")
+    if args.plot:
+        print(f"band chart written to {args.plot}")
     return 0
 
 

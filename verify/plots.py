@@ -1,0 +1,199 @@
+"""Figures: a theta slice of configuration space, the sweep as a band chart, and an escape.
+
+All figures are matplotlib (Agg backend), written as PNG or SVG by the file
+name's suffix; lengths in mm, angles in degrees.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import shapely.affinity  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+from matplotlib.patches import Circle, Patch  # noqa: E402
+
+from cspace.clearance import BLOCKED, FREE, MIXED  # noqa: E402
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED  # noqa: E402
+
+__all__ = ["plot_slice", "plot_sweep", "plot_escape", "draw_object"]
+
+_VERDICT_COLOURS = {PROVEN: "#2e9e44", REFUTED: "#d0433a", EMPTY_AT_RESOLUTION: "#9fd3a8", "unknown": "#b9b9b9"}
+
+
+def _save(fig, path):
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".svg"):
+        plt.close(fig)
+        raise ValueError(f"figure file must end in .png or .svg, got {path.name!r}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def _placed(geom, x, y, theta_deg):
+    return shapely.affinity.translate(shapely.affinity.rotate(geom, theta_deg, origin=(0, 0)), x, y)
+
+
+def _fill(ax, geom, **kw):
+    for part in getattr(geom, "geoms", [geom]):
+        ax.fill(*part.exterior.xy, **kw)
+        for hole in part.interiors:
+            ax.fill(*hole.xy, color="white", zorder=kw.get("zorder", 1) + 0.1)
+
+
+def draw_object(ax, obj, hand, d, q, *, soft=True, alpha=1.0, fingers=True):
+    """Draw the object at ``q = (x mm, y mm, theta deg)`` and the hand's fingers at ``d`` (mm)."""
+    if soft and not obj.soft.equals(obj.rigid):
+        _fill(ax, _placed(obj.soft, *q), color="#f4c27a", alpha=0.6 * alpha, lw=0, zorder=1)
+    _fill(ax, _placed(obj.rigid, *q), color="#3b6ea8", alpha=alpha, lw=0, zorder=2)
+    if fingers:
+        for c, f in zip(hand.centres(d), hand.fingers):
+            if f.r_soft > f.r_rigid:
+                ax.add_patch(Circle(c, f.r_soft, color="#e58f8f", alpha=0.6, lw=0, zorder=3))
+            ax.add_patch(Circle(c, f.r_rigid, color="#444444", lw=0, zorder=4))
+    ax.set_aspect("equal")
+
+
+def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title: str = ""):
+    """A theta slice of configuration space beside the object at q_obj.
+
+    Left: the x-y plane of configurations at one theta (default q_obj's): rigid
+    C-obstacles (surely blocked), q_obj's component of C_free (over-approximation),
+    the rest of C_free, configurations free of the soft parts too (C'_free), and
+    the certified uncertain (mixed) cells. Right: the object at q_obj (rigid part
+    blue, soft part orange) and the fingers (rigid dark, soft layer red).
+    """
+    grid = result.grid
+    q = result.q_obj
+    th = q[2] if theta_deg is None else theta_deg
+    k = grid.cell_of(grid.xs[0], grid.ys[0], th)[2]
+    rigid = result.rigid_class[:, :, k]
+    soft = result.soft_class[:, :, k]
+    comp = result.q_component_over[:, :, k]
+    # 0 blocked, 1 free (other component), 2 q's component, 3 soft-free, 4 mixed
+    img = np.where(rigid == BLOCKED, 0, 1)
+    img = np.where(comp & (rigid != BLOCKED), 2, img)
+    img = np.where(soft == FREE, 3, img)
+    img = np.where((rigid == MIXED) | ((soft == MIXED) & (rigid != BLOCKED)), 4, img)
+    cmap = ListedColormap(["#4a4a4a", "#ffffff", "#7fb2e5", "#cfe8c9", "#f0a030"])
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5.2))
+    extent = [grid.x_lo, grid.x_lo + grid.nx * grid.cell_mm, grid.y_lo, grid.y_lo + grid.ny * grid.cell_mm]
+    ax.imshow(img.T, origin="lower", extent=extent, cmap=cmap, vmin=-0.5, vmax=4.5, interpolation="nearest")
+    ax.plot([q[0]], [q[1]], marker="*", color="black", ms=12, ls="")
+    ax.set_xlabel("x of the object's reference point (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(f"configurations at theta = {grid.thetas_deg[k]:.1f} deg")
+    ax.legend(handles=[Patch(color="#4a4a4a", label="rigid part hits a rigid finger"),
+                       Patch(color="#7fb2e5", label="q_obj's component of C_free"),
+                       Patch(color="#ffffff", ec="#999999", label="other free configurations"),
+                       Patch(color="#cfe8c9", label="free of the soft parts too (C'_free)"),
+                       Patch(color="#f0a030", label="uncertain at this resolution"),
+                       plt.Line2D([], [], marker="*", color="black", ls="", label="q_obj")],
+              loc="upper right", fontsize=7, framealpha=0.9)
+    draw_object(bx, obj, hand, result.d, q)
+    bx.set_xlabel("x (mm)")
+    bx.set_ylabel("y (mm)")
+    v = result.verdict
+    bx.set_title(f"object at q_obj; cage {v['rigid_caging']}, soft {v['soft_deformation']}, "
+                 f"grasp {v['grasp']}", fontsize=9)
+    fig.suptitle(title or f"d = {result.d:g} mm, cells {grid.cell_mm:g} mm x {grid.cell_deg:g} deg")
+    return _save(fig, path)
+
+
+def plot_sweep(sweep, path, *, title: str = ""):
+    """The sweep as a band chart: closed-form ranges against numeric verdicts and brackets (mm)."""
+    rows = sweep.rows
+    ds = np.array([r.d for r in rows])
+    step = np.median(np.diff(ds)) if len(ds) > 1 else 1.0
+    lanes = []
+    if rows and rows[0].closed_form:
+        for key, label in (("rigid_caging", "closed form: rigid caging"),
+                           ("soft_deformation", "closed form: soft deformation"),
+                           ("grasp", "closed form: grasp")):
+            lanes.append((label, [PROVEN if r.closed_form[key] else REFUTED for r in rows]))
+    for key, label in (("q_obj_free", "numeric: q_obj free (Eq. 9)"), ("rigid_caging", "numeric: rigid caging"),
+                       ("soft_deformation", "numeric: soft deformation"), ("grasp", "numeric: grasp"),
+                       ("eq10_soft_ics_empty", "numeric: Eq. 10 as printed")):
+        lanes.append((label, [r.numeric[key] for r in rows]))
+    fig, ax = plt.subplots(figsize=(11, 0.5 * len(lanes) + 1.8))
+    for n, (label, values) in enumerate(lanes):
+        y = len(lanes) - 1 - n
+        for d, v in zip(ds, values):
+            colour = _VERDICT_COLOURS[v]
+            if label.startswith("closed form"):
+                colour = "#2f6db3" if v == PROVEN else "#e8e8e8"
+            ax.barh(y, step, left=d - step / 2, height=0.7, color=colour, lw=0)
+    key_lane = {"q_obj_free": 3, "rigid_caging": 4, "soft_deformation": 5, "grasp": 6, "eq10_soft_ics_empty": 7}
+    offset = len(lanes) - 8 if rows and rows[0].closed_form else len(lanes) - 5
+    for b in sweep.critical.values():
+        lane = key_lane[b.key] - (3 if not (rows and rows[0].closed_form) else 0)
+        y = len(lanes) - 1 - lane + (0 if offset >= 0 else 0)
+        ax.plot([b.lo, b.hi], [y, y], color="black", lw=3, solid_capstyle="butt")
+        ax.plot([b.lo, b.hi], [y, y], ls="", marker="|", color="black", ms=14)
+    if sweep.closed_form_range:
+        for v in (sweep.closed_form_range["lower"], sweep.closed_form_range["upper"]):
+            if v is not None:
+                ax.axvline(v, color="#2f6db3", ls="--", lw=1)
+    ax.set_yticks(range(len(lanes)))
+    ax.set_yticklabels([label for label, _ in reversed(lanes)], fontsize=8)
+    ax.set_xlabel(f"{sweep.parameter} (mm)")
+    ax.legend(handles=[Patch(color="#2f6db3", label="closed form holds"),
+                       Patch(color=_VERDICT_COLOURS[PROVEN], label="proven"),
+                       Patch(color=_VERDICT_COLOURS[REFUTED], label="refuted"),
+                       Patch(color=_VERDICT_COLOURS["unknown"], label="unknown"),
+                       Patch(color=_VERDICT_COLOURS[EMPTY_AT_RESOLUTION], label="empty at this resolution"),
+                       plt.Line2D([], [], color="black", lw=3, label="critical bracket [lo, hi]")],
+              loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=6, fontsize=7, frameon=False)
+    ax.set_title(title or f"{sweep.scenario}: closed-form ranges against certified numeric verdicts")
+    return _save(fig, path)
+
+
+def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, frames: int = 8):
+    """An escape drawn as the object's motion past the fingers: a filmstrip PNG and an animated GIF.
+
+    ``path_configs`` is an array of ``(x mm, y mm, theta deg)`` from q_obj to Q_dist
+    (:func:`verify.paths.escape_path`).
+    """
+    configs = np.vstack([np.array(result.q_obj)[None, :], path_configs])
+    pick = np.unique(np.linspace(0, len(configs) - 1, frames).round().astype(int))
+    reach = obj.soft_radius
+    centres = hand.centres(result.d)
+    lo = np.minimum(configs[:, :2].min(axis=0), centres.min(axis=0)) - reach
+    hi = np.maximum(configs[:, :2].max(axis=0), centres.max(axis=0)) + reach
+    fig, axes = plt.subplots(1, len(pick), figsize=(2.4 * len(pick), 2.8))
+    for ax, n in zip(np.atleast_1d(axes), pick):
+        draw_object(ax, obj, hand, result.d, configs[n], soft=False)
+        ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"step {n}: theta {configs[n, 2]:.0f} deg", fontsize=7)
+    fig.suptitle(f"escape at d = {result.d:g} mm: the rigid part slips past the rigid fingers "
+                 f"(a chain of surely free cells to Q_dist)", fontsize=9)
+    out = _save(fig, png_path)
+    if gif_path is not None:
+        from matplotlib.animation import FuncAnimation, PillowWriter
+        fig, ax = plt.subplots(figsize=(4, 4))
+        every = max(1, len(configs) // 60)
+        seq = list(range(0, len(configs), every)) + [len(configs) - 1]
+
+        def frame(n):
+            ax.clear()
+            draw_object(ax, obj, hand, result.d, configs[n], soft=False)
+            ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
+            ax.set_xlim(lo[0], hi[0])
+            ax.set_ylim(lo[1], hi[1])
+            ax.set_title(f"escape at d = {result.d:g} mm", fontsize=9)
+
+        anim = FuncAnimation(fig, frame, frames=seq)
+        Path(gif_path).parent.mkdir(parents=True, exist_ok=True)
+        anim.save(gif_path, writer=PillowWriter(fps=12))
+        plt.close(fig)
+    return out

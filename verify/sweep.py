@@ -1,0 +1,334 @@
+"""Sweeps over the hand parameter and the critical settings where verdicts change.
+
+A sweep runs :func:`verify.check.check_setting` at each value of the swept
+hand parameter (mm) and puts the closed-form verdicts beside the numeric ones.
+Each change of a numeric verdict between ``proven`` and ``refuted`` is then
+located by bisection to a bracket ``[lo, hi]`` whose two ends are *proven*
+on either side: the true critical setting lies inside. Where the midpoint is
+``unknown`` at the sweep's resolution, it is checked again on finer grids
+(halving the cell sizes, within the memory budget) before the bracket stops
+shrinking.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cspace.clearance import clearance
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, CheckResult, check_setting
+
+__all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
+
+#: Numeric verdicts whose transitions are located.
+NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
+_CLOSED_KEYS = ("rigid_caging", "soft_deformation", "grasp")
+
+
+@dataclass
+class SweepRow:
+    """One value of the swept parameter: closed-form booleans and numeric verdicts."""
+
+    d: float
+    closed_form: dict | None
+    numeric: dict
+    cell_mm: float
+    cell_deg: float
+    seconds: float
+
+    def to_dict(self) -> dict:
+        """JSON form of one row."""
+        return {"d": self.d, "closed_form": self.closed_form, "numeric": self.numeric,
+                "cell_mm": self.cell_mm, "cell_deg": self.cell_deg, "seconds": round(self.seconds, 3)}
+
+
+@dataclass
+class Bracket:
+    """Where a numeric verdict changes: proven one way at ``lo``, the other at ``hi`` (mm).
+
+    ``kind`` is ``"lower"`` when the statement is refuted below and proven above
+    (the lower end of its range), ``"upper"`` when proven below and refuted above.
+    """
+
+    key: str
+    kind: str
+    lo: float
+    hi: float
+    finest_cell_mm: float
+    finest_cell_deg: float
+    checks: int
+    witness: str = ""
+
+    @property
+    def name(self) -> str:
+        """``rigid_caging_upper`` and the like."""
+        return f"{self.key}_{self.kind}"
+
+    @property
+    def width(self) -> float:
+        """``hi - lo``, mm."""
+        return self.hi - self.lo
+
+    def to_dict(self) -> dict:
+        """JSON form: ``lo``, ``hi``, ``width`` and how it was reached."""
+        return {"lo": self.lo, "hi": self.hi, "width": self.width, "finest_cell_mm": self.finest_cell_mm,
+                "finest_cell_deg": self.finest_cell_deg, "checks": self.checks, "witness": self.witness}
+
+
+@dataclass
+class SweepResult:
+    """A sweep, its critical brackets, and the closed-form comparison."""
+
+    scenario: str
+    parameter: str
+    rows: list
+    critical: dict
+    closed_form_range: dict | None
+    numeric_range: dict
+    conservativeness_mm: dict
+    findings: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``caging-verify sweep --json``."""
+        return {"scenario": self.scenario, "parameter": self.parameter, "unit": "mm",
+                "rows": [r.to_dict() for r in self.rows],
+                "critical": {k: b.to_dict() for k, b in self.critical.items()},
+                "closed_form_range": self.closed_form_range, "numeric_range": self.numeric_range,
+                "conservativeness_mm": self.conservativeness_mm, "findings": self.findings,
+                "seconds": round(self.seconds, 2)}
+
+
+def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
+    """Values ``start, start + step, ..., <= stop`` (mm), validated."""
+    for name, v in (("from", start), ("to", stop), ("step", step)):
+        if not math.isfinite(v):
+            raise ValueError(f"sweep {name} must be finite (mm), got {v!r}")
+    if step <= 0:
+        raise ValueError(f"sweep step must be > 0 mm, got {step!r}")
+    if stop < start:
+        raise ValueError(f"sweep 'to' ({stop} mm) must not be below 'from' ({start} mm)")
+    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    if n > 10000:
+        raise ValueError(f"sweep of {n} values is too long (at most 10000); use a larger step")
+    return np.round(start + step * np.arange(n), 10)
+
+
+class _Checker:
+    """Runs checks of one scenario, caching the object, hand and closed form."""
+
+    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb):
+        self.scenario = scenario
+        self.obj = scenario.object_model()
+        self.hand = scenario.hand()
+        self.resolution = resolution
+        self.angle_resolution = angle_resolution
+        self.memory_budget_gb = memory_budget_gb
+        self.ranges = None
+        if scenario.closed_form:
+            self.ranges = scenario.closed_form_ranges()
+        self.count = 0
+
+    def check(self, d: float, refine: int = 0) -> CheckResult:
+        self.count += 1
+        f = 2.0 ** refine
+        return check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
+                             angle_resolution=self.angle_resolution / f,
+                             memory_budget_gb=self.memory_budget_gb)
+
+    def closed_form(self, d: float) -> dict | None:
+        if self.ranges is None:
+            return None
+        return {"rigid_caging": self.ranges.rigid_caging.contains(d),
+                "soft_deformation": self.ranges.soft_deformation.contains(d),
+                "grasp": self.ranges.grasp.contains(d)}
+
+
+def _transitions(rows: list, key: str):
+    """Pairs of neighbouring decided rows (only ``unknown`` between) whose verdicts differ.
+
+    For Eq. 10 "empty at this resolution" counts as decided: its brackets are
+    proven on the pocket side only.
+    """
+    decided_values = (PROVEN, REFUTED, EMPTY_AT_RESOLUTION) if key == "eq10_soft_ics_empty" else (PROVEN, REFUTED)
+    decided = [(r.d, r.numeric[key]) for r in rows if r.numeric[key] in decided_values]
+    for (d0, v0), (d1, v1) in zip(decided, decided[1:]):
+        if v0 != v1:
+            yield d0, v0, d1, v1
+
+
+def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: str, *,
+            tolerance: float, max_refine: int, deadline: float) -> Bracket:
+    """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi) to at most ``tolerance`` mm.
+
+    A midpoint that stays ``unknown`` on the finest allowed grid becomes part of
+    an undecided band ``[band_lo, band_hi]``; bisection then goes on in the
+    gaps between the band and each decided end, so the bracket closes in on the
+    band that resolution cannot decide.
+    """
+    finest = (checker.resolution, checker.angle_resolution)
+    start_count = checker.count
+    witness = ""
+    band_lo = band_hi = None
+    refine = 0
+
+    def decide(d):
+        nonlocal refine, finest
+        while True:
+            result = checker.check(d, refine)
+            finest = (min(finest[0], result.grid.cell_mm), min(finest[1], result.grid.cell_deg))
+            v = result.verdict[key]
+            if v != UNKNOWN or refine >= max_refine:
+                return v, result
+            refine += 1
+
+    while hi - lo > tolerance and time.perf_counter() < deadline:
+        if band_lo is None:
+            mid = 0.5 * (lo + hi)
+        elif band_lo - lo >= hi - band_hi:
+            mid = 0.5 * (lo + band_lo)
+        else:
+            mid = 0.5 * (band_hi + hi)
+        if min(abs(mid - lo), abs(hi - mid)) < 1e-6:
+            break
+        try:
+            v, result = decide(mid)
+        except MemoryError:
+            break
+        if v == v_lo:
+            lo = mid
+        elif v == v_hi:
+            hi = mid
+            witness = result.reasons[key]
+        else:
+            band_lo = mid if band_lo is None else min(band_lo, mid)
+            band_hi = mid if band_hi is None else max(band_hi, mid)
+        if band_lo is not None and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4:
+            break
+    kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
+    return Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - start_count, witness)
+
+
+def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, *, tolerance: float) -> Bracket:
+    """Bracket the change of ``q_obj_free``, which is decided exactly at q_obj: no grid is needed."""
+    obj, hand, q = checker.obj, checker.hand, checker.scenario.pose
+    err = obj.polygonization_error
+    steps = 0
+    while hi - lo > tolerance and steps < 200:
+        mid = 0.5 * (lo + hi)
+        c = float(clearance(obj.rigid, hand.centres(mid), hand.rigid_radii, [q])[0])
+        steps += 1
+        v = PROVEN if c >= err else (REFUTED if c < -err else UNKNOWN)
+        if v == UNKNOWN:
+            break
+        if v == v_lo:
+            lo = mid
+        else:
+            hi = mid
+    kind = "upper" if v_lo == PROVEN else "lower"
+    return Bracket("q_obj_free", kind, lo, hi, 0.0, 0.0, steps, "exact clearance at q_obj")
+
+
+def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_resolution: float | None = None,
+              tolerance: float = 0.1, max_refine: int = 2, time_limit: float = 600.0,
+              memory_budget_gb: float | None = None, progress: bool | None = None) -> SweepResult:
+    """Sweep ``scenario`` over ``values`` (mm) and bracket every transition of every numeric verdict.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    values : array_like, optional
+        Hand parameter values, mm; default from the scenario's ``[sweep]`` table.
+    resolution, angle_resolution : float, optional
+        Cell sizes of the sweep rows (mm, degrees); default the scenario's ``[grid]``.
+    tolerance : float
+        Bisection stops when a bracket is at most this wide, mm.
+    max_refine : int
+        How many times a bracket's midpoint may be re-checked on a grid with
+        halved cell sizes when it is ``unknown``.
+    time_limit : float
+        Seconds after which bisection stops refining brackets (they stay sound).
+    memory_budget_gb : float, optional
+        Largest grid, GB.
+    progress : bool, optional
+        Show a progress bar on stderr; default when stderr is a terminal.
+    """
+    start = time.perf_counter()
+    g = scenario.grid
+    checker = _Checker(scenario, resolution or g.get("resolution", 0.5),
+                       angle_resolution or g.get("angle_resolution", 0.5),
+                       memory_budget_gb or g.get("memory_budget_gb", 4.0))
+    if values is None:
+        sw = scenario.sweep
+        if not sw:
+            raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step")
+        values = sweep_values(sw["from"], sw["to"], sw["step"])
+    values = [float(v) for v in values]
+    if progress is None:
+        progress = sys.stderr.isatty()
+    iterator = values
+    if progress:
+        from tqdm import tqdm
+        iterator = tqdm(values, desc=f"sweep {scenario.name}", unit="setting", file=sys.stderr)
+    rows = []
+    for d in iterator:
+        result = checker.check(d)
+        rows.append(SweepRow(d, checker.closed_form(d), dict(result.verdict), result.grid.cell_mm,
+                             result.grid.cell_deg, result.seconds))
+
+    deadline = start + time_limit
+    critical = {}
+    pairs = [(key, t) for key in NUMERIC_KEYS for t in _transitions(rows, key)]
+    bar = None
+    if progress and pairs:
+        from tqdm import tqdm
+        bar = tqdm(total=len(pairs), desc="critical settings", unit="bracket", file=sys.stderr)
+    for key, (d0, v0, d1, v1) in pairs:
+        if key == "q_obj_free":
+            b = _bisect_exact_free(checker, d0, v0, d1, tolerance=min(tolerance, 1e-3))
+        else:
+            b = _bisect(checker, key, d0, v0, d1, v1, tolerance=tolerance, max_refine=max_refine,
+                        deadline=deadline)
+        name = b.name if b.name not in critical else f"{b.name}_{len([k for k in critical if k.startswith(b.name)])}"
+        critical[name] = b
+        if bar:
+            bar.update()
+    if bar:
+        bar.close()
+
+    closed_range, numeric_range, conservativeness, findings = _compare(checker, rows, critical)
+    return SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
+                       conservativeness, findings, time.perf_counter() - start)
+
+
+def _compare(checker: _Checker, rows, critical):
+    """Closed-form grasp range against the numeric one: how much each closed-form end gives away."""
+    lower = critical.get("grasp_lower")
+    upper = critical.get("grasp_upper")
+    numeric_range = {"lower": lower.to_dict() if lower else None, "upper": upper.to_dict() if upper else None}
+    if checker.ranges is None:
+        return None, numeric_range, {}, []
+    g = checker.ranges.grasp
+    closed = {"lower": g.lower, "lower_inclusive": g.lower_inclusive, "upper": g.upper,
+              "upper_inclusive": g.upper_inclusive,
+              "binding": {"lower": g.lower_binding, "upper": g.upper_binding}}
+    conservativeness, findings = {}, []
+    # The true lower end lies in [lower.lo, lower.hi]; the closed form starts at g.lower.
+    if lower and g.lower is not None:
+        conservativeness["lower"] = {"at_least": g.lower - lower.hi, "at_most": g.lower - lower.lo}
+        if g.lower < lower.lo:
+            findings.append(f"closed-form lower end {g.lower:.3f} mm is not sound: the grasp is refuted at "
+                            f"{lower.lo:.3f} mm ({lower.witness})")
+    if upper and g.upper is not None:
+        conservativeness["upper"] = {"at_least": upper.lo - g.upper, "at_most": upper.hi - g.upper}
+        if g.upper > upper.hi:
+            findings.append(f"closed-form upper end {g.upper:.3f} mm is not sound: the grasp is refuted at "
+                            f"{upper.hi:.3f} mm ({upper.witness})")
+    for r in rows:
+        if r.closed_form and r.closed_form["grasp"] and r.numeric["grasp"] == REFUTED:
+            findings.append(f"at {r.d:g} mm the closed form claims a grasp that the verifier refutes")
+    return closed, numeric_range, conservativeness, findings
