@@ -100,6 +100,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png or .svg)")
     p.set_defaults(run=_run_sweep)
+
+    p = sub.add_parser(
+        "plot", help="draw a theta slice of configuration space, or an escape",
+        description="Check SCENARIO at hand parameter D (mm) and draw it. --kind slice (default): the x-y "
+                    "plane of configurations at one theta (degrees; default q_obj's) with the rigid "
+                    "C-obstacles, q_obj's component of C_free, C'_free and the uncertain cells, beside the "
+                    "object at q_obj. --kind escape: when the cage is open, the object's path from q_obj "
+                    "to Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif).",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
+    p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png or .svg")
+    p.add_argument("--gif", metavar="FILE", help="with --kind escape: also write an animated GIF")
+    p.add_argument("--theta", type=float, metavar="DEG", help="with --kind slice: the slice's theta, degrees")
+    p.add_argument("--resolution", type=float, metavar="MM", help="cell size in x and y, mm")
+    p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
+    p.set_defaults(run=_run_plot)
     return parser
 
 
@@ -226,6 +244,28 @@ def _run_sweep(args) -> int:
         print(f"  FINDING: {f}")
     if args.plot:
         print(f"band chart written to {args.plot}")
+    return 0
+
+
+def _run_plot(args) -> int:
+    from verify.check import check_scenario
+    from verify.paths import escape_path
+    from verify.plots import plot_escape, plot_slice
+
+    scenario = load_scenario(args.scenario)
+    result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
+    obj, hand = scenario.object_model(), scenario.hand()
+    if args.kind == "slice":
+        out = plot_slice(result, obj, hand, args.out, theta_deg=args.theta,
+                         title=f"{scenario.name}: {scenario.parameter} = {args.d:g} mm")
+        print(f"slice written to {out}")
+        return 0
+    if result.escape_start is None:
+        raise ValueError(f"no escape to draw at {scenario.parameter} = {args.d:g} mm: rigid caging is "
+                         f"{result.verdict['rigid_caging']} ({result.reasons['rigid_caging']})")
+    path = escape_path(result.rigid_class, result.grid, result.escape_start)
+    out = plot_escape(result, obj, hand, path, args.out, args.gif)
+    print(f"escape filmstrip written to {out}" + (f", animation to {args.gif}" if args.gif else ""))
     return 0
 
 
