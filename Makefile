@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)  ## the main job on the built-in cross example
 	$(BIN)/caging-verify conditions cross
+	$(BIN)/caging-verify check cross --d 65
 
 test: $(STAMP)  ## the whole test suite
 	$(BIN)/python -m pytest

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -158,6 +159,20 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     return labels
 
 
+_POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling")
+
+
+def _label_soft(soft_possible: np.ndarray, soft_free: np.ndarray):
+    """Label C'_free's over- and under-approximation; count surely soft-free cells joined to Q_dist.
+
+    Those cells are not in C'_free_ICS; every other possibly soft-free cell may be.
+    """
+    over_s = label_periodic(soft_possible, full=True)
+    under_s = label_periodic(soft_free, full=False)
+    n_reached = int(np.sum(under_s.sizes[1:][under_s.touches_border[1:]]))
+    return over_s, under_s, n_reached
+
+
 def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
     """Centre ``(x mm, y mm, theta deg)`` of the cell of ``mask`` nearest to ``q`` in x and y."""
     idx = np.argwhere(mask)
@@ -222,6 +237,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     q_free = verdict["q_obj_free"] == PROVEN
 
     # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
+    # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
+    soft_job = _POOL.submit(_label_soft, soft_possible, soft_free)
     over = label_periodic(rigid_cls != BLOCKED, full=True)
     comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
@@ -276,8 +293,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
 
     # Soft part: Eq. 10 as printed.
-    over_s = label_periodic(soft_possible, full=True)
-    under_s = label_periodic(soft_free, full=False)
+    over_s, under_s, n_reached = soft_job.result()
     enclosed = ~over_s.touches_border
     enclosed[0] = False
     soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
@@ -304,8 +320,6 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     reasons["grasp"] = "rigid-part caging and soft-part deformation together"
 
     vol = grid.cell_volume
-    # Surely soft-free cells joined to Q_dist are not in C'_free_ICS; all other possibly soft-free cells may be.
-    n_reached = int(np.sum(under_s.sizes[1:][under_s.touches_border[1:]]))
     volumes = {
         "unit": "mm^2 deg",
         "q_component": {
