@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
+__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
 
 #: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
 #: arrays, and the labelling's temporaries.
@@ -206,3 +206,26 @@ def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndar
     i1 = min(grid.nx, math.ceil((hi[0] - grid.x_lo) / grid.cell_mm))
     j1 = min(grid.ny, math.ceil((hi[1] - grid.y_lo) / grid.cell_mm))
     return grid.window(i0, i1, j0, j1), (i0, j0)
+
+
+def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg: float = 360.0,
+                memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> GridSpec:
+    """A grid over a given x-y window ``(x_lo, x_hi, y_lo, y_hi)`` (mm) that contains ``pose_xy``.
+
+    Its border is not ``Q_dist``: it is for labelling a component that is
+    expected to lie inside (see ``verify.check.check_setting``'s ``window``).
+    """
+    x0, x1, y0, y1 = (float(v) for v in window)
+    if not (all(math.isfinite(v) for v in (x0, x1, y0, y1)) and x0 < pose_xy[0] < x1 and y0 < pose_xy[1] < y1):
+        raise ValueError(f"window {window!r} (mm) must be finite and contain q_obj's position {pose_xy}")
+    if not (math.isfinite(cell_mm) and cell_mm > 0 and math.isfinite(cell_deg) and cell_deg > 0):
+        raise ValueError(f"cell sizes must be finite and > 0 (mm, degrees), got {cell_mm!r}, {cell_deg!r}")
+    ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
+    nx = int(math.ceil((x1 - x0) / cell_mm))
+    ny = int(math.ceil((y1 - y0) / cell_mm))
+    need = nx * ny * ntheta * BYTES_PER_CELL
+    if need > memory_budget_gb * 1e9:
+        raise GridTooLargeError(
+            f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
+            f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB")
+    return GridSpec(x0, y0, float(cell_mm), nx, ny, period_deg / ntheta, ntheta, float(period_deg))

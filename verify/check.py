@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.clearance import BLOCKED, FREE, cell_bound, classify, clearance
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window
+from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window, window_grid
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import rotational_symmetry
@@ -110,6 +110,15 @@ class CheckResult:
     soft_class: np.ndarray = field(repr=False)
     q_component_over: np.ndarray = field(repr=False)
     escape_start: tuple | None = None
+
+    def q_component_window(self):
+        """The x-y bounding box ``(x_lo, x_hi, y_lo, y_hi)`` (mm) of q_obj's possibly-free component."""
+        ii, jj = np.nonzero(self.q_component_over.any(axis=2))
+        if ii.size == 0:
+            return None
+        g = self.grid
+        return (g.x_lo + ii.min() * g.cell_mm, g.x_lo + (ii.max() + 1) * g.cell_mm,
+                g.y_lo + jj.min() * g.cell_mm, g.y_lo + (jj.max() + 1) * g.cell_mm)
 
     def to_dict(self) -> dict:
         """The JSON form of ``caging-verify check --json`` (without the scenario keys)."""
@@ -183,7 +192,8 @@ def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, fl
 def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), *,
                   resolution: float = DEFAULT_RESOLUTION_MM,
                   angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
-                  memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> CheckResult:
+                  memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, window=None,
+                  eq10: bool = True) -> CheckResult:
     """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
 
     Parameters
@@ -202,6 +212,17 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         Cell size in theta, degrees (rounded down to divide the theta period).
     memory_budget_gb : float
         The grid is refused (``GridTooLargeError``) above this many GB.
+    window : tuple of float, optional
+        ``(x_lo, x_hi, y_lo, y_hi)`` in mm: label only this part of the x-y plane
+        (all of theta). A component that does not reach the window's border is
+        closed in the whole space, so ``rigid_caging`` can still be proven and
+        ``soft_deformation`` proven or refuted; what needs Q_dist (an escape,
+        Eq. 10) is reported ``unknown``. This is the local refinement used to
+        settle a cage near its critical setting on a fine grid.
+    eq10 : bool
+        Decide Eq. 10 as printed (labels C'_free over the whole window). With
+        False it is reported ``unknown`` and, when q_obj is not free, nothing
+        is labelled at all: for sweeps that bracket the other verdicts.
 
     Returns
     -------
@@ -219,26 +240,38 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
     # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
     err = obj.polygonization_error
-    grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
-                     cell_deg=angle_resolution, period_deg=period, extra_bound=err,
-                     memory_budget_gb=memory_budget_gb)
-    rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+    if window is None:
+        grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
+                         cell_deg=angle_resolution, period_deg=period, extra_bound=err,
+                         memory_budget_gb=memory_budget_gb)
+        rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+    else:
+        grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
+                           memory_budget_gb=memory_budget_gb)
+        rgrid, (i0, j0) = grid, (0, 0)
     in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
-    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
-    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
-    soft_possible = soft_cls != BLOCKED
-    soft_free = soft_cls == FREE
-
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
     q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
     verdict, reasons = {}, {}
     verdict["q_obj_free"] = _decide_free(q_rigid, err)
     reasons["q_obj_free"] = f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"
     q_free = verdict["q_obj_free"] == PROVEN
+    if verdict["q_obj_free"] == REFUTED and not eq10:
+        for key in ("rigid_caging", "soft_deformation", "grasp"):
+            verdict[key], reasons[key] = REFUTED, "q_obj overlaps a rigid finger (Eq. 9 fails)"
+        verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
+        empty = np.zeros((0, 0, 0), dtype=np.int8)
+        return CheckResult(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
+                           time.perf_counter() - start, empty, empty, empty.astype(bool), None)
+
+    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
+    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
+    soft_possible = soft_cls != BLOCKED
+    soft_free = soft_cls == FREE
 
     # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
     # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
-    soft_job = _POOL.submit(_label_soft, soft_possible, soft_free)
+    soft_job = _POOL.submit(_label_soft, soft_possible, soft_free) if window is None and eq10 else None
     over = label_periodic(rigid_cls != BLOCKED, full=True)
     comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
@@ -255,7 +288,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False)
     linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
         if q_free else {}
-    escapes = any(under.touches_border[n] for n in linked) and not caged
+    escapes = any(under.touches_border[n] for n in linked) and not caged and window is None
     escape_start = next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items()
                          if under.touches_border[n]), None) if escapes else None
     in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
@@ -271,6 +304,9 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     elif escapes:
         verdict["rigid_caging"] = REFUTED
         reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path"
+    elif window is not None:
+        verdict["rigid_caging"] = UNKNOWN
+        reasons["rigid_caging"] = "q_obj's possibly-free component reaches the border of the sub-window"
     else:
         verdict["rigid_caging"] = UNKNOWN
         reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
@@ -293,6 +329,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
 
     # Soft part: Eq. 10 as printed.
+    if soft_job is None:
+        return _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls,
+                                    q_over, in_u, caged, "not decided on a sub-window" if window is not None
+                                    else "not computed")
     over_s, under_s, n_reached = soft_job.result()
     enclosed = ~over_s.touches_border
     enclosed[0] = False
@@ -346,6 +386,28 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     return CheckResult(d, grid, verdict, reasons, volumes, components, q,
                        {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
                        rigid_full, soft_cls, q_over_full, escape_start)
+
+
+def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,
+                         in_u, caged, why: str) -> CheckResult:
+    """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
+    verdict["eq10_soft_ics_empty"] = UNKNOWN
+    reasons["eq10_soft_ics_empty"] = why
+    if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
+        verdict["grasp"] = PROVEN
+    elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
+        verdict["grasp"] = REFUTED
+    else:
+        verdict["grasp"] = UNKNOWN
+    reasons["grasp"] = "rigid-part caging and soft-part deformation together"
+    vol = grid.cell_volume
+    volumes = {"unit": "mm^2 deg",
+               "q_component": {"lower": float(np.count_nonzero(in_u)) * vol if caged else None,
+                               "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
+                               "reaches_q_dist": None},
+               "soft_ics": {"lower": None, "upper": None}}
+    return CheckResult(d, grid, verdict, reasons, volumes, {}, q, {"rigid": q_rigid, "soft": q_soft},
+                       time.perf_counter() - start, rigid_cls, soft_cls, q_over, None)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,

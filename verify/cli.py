@@ -94,8 +94,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="bisect each bracket down to this width, mm (default 0.1)")
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
                    help="re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
-    p.add_argument("--time-limit", type=float, default=600.0, metavar="SECONDS",
-                   help="stop refining brackets after this long (default 600 s)")
+    p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
+                   help="stop refining brackets after this long; they stay sound (default 120 s)")
     p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png or .svg)")
@@ -238,7 +238,7 @@ def _run_sweep(args) -> int:
     if result.closed_form_range:
         c = result.closed_form_range
         print(f"closed-form grasp range: {c['lower']} .. {c['upper']} mm")
-        for end, v in result.conservativeness_mm.items():
+        for end, v in result.conservativeness_bounds_mm.items():
             print(f"  {end} end gives away {v['at_least']:.3f} .. {v['at_most']:.3f} mm of the true range")
     for f in result.findings:
         print(f"  FINDING: {f}")

@@ -20,9 +20,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.clearance import clearance
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, CheckResult, check_setting
+from cspace.grid import BYTES_PER_CELL
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
 
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
+
+#: Largest grid (cells) of a refinement check during bisection; larger ones are skipped.
+REFINEMENT_MAX_CELLS = 12_000_000
 
 #: Numeric verdicts whose transitions are located.
 NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
@@ -90,6 +94,7 @@ class SweepResult:
     closed_form_range: dict | None
     numeric_range: dict
     conservativeness_mm: dict
+    conservativeness_bounds_mm: dict = field(default_factory=dict)
     findings: list = field(default_factory=list)
     seconds: float = 0.0
 
@@ -99,7 +104,8 @@ class SweepResult:
                 "rows": [r.to_dict() for r in self.rows],
                 "critical": {k: b.to_dict() for k, b in self.critical.items()},
                 "closed_form_range": self.closed_form_range, "numeric_range": self.numeric_range,
-                "conservativeness_mm": self.conservativeness_mm, "findings": self.findings,
+                "conservativeness_mm": self.conservativeness_mm,
+                "conservativeness_bounds_mm": self.conservativeness_bounds_mm, "findings": self.findings,
                 "seconds": round(self.seconds, 2)}
 
 
@@ -118,6 +124,19 @@ def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
     return np.round(start + step * np.arange(n), 10)
 
 
+@dataclass
+class _Summary:
+    """What a sweep keeps of one check (not its grids)."""
+
+    verdict: dict
+    reasons: dict
+    cell_mm: float
+    cell_deg: float
+    cage_window: tuple | None
+    seconds: float
+    has_eq10: bool
+
+
 class _Checker:
     """Runs checks of one scenario, caching the object, hand and closed form."""
 
@@ -132,13 +151,27 @@ class _Checker:
         if scenario.closed_form:
             self.ranges = scenario.closed_form_ranges()
         self.count = 0
+        self.cache = {}  # verdicts of every check made: brackets of different verdicts share midpoints
 
-    def check(self, d: float, refine: int = 0) -> CheckResult:
+    def check(self, d: float, refine: int = 0, window=None, eq10: bool = True) -> _Summary:
+        """The verdicts at ``d`` (mm) on the grid ``2^refine`` times finer; cached, since brackets share points."""
+        key = (round(d, 9), refine, window)
+        hit = self.cache.get(key)
+        if hit is not None and (hit.has_eq10 or not eq10):
+            return hit
         self.count += 1
         f = 2.0 ** refine
-        return check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
-                             angle_resolution=self.angle_resolution / f,
-                             memory_budget_gb=self.memory_budget_gb)
+        budget = self.memory_budget_gb
+        if refine:  # refinement is for settling a bracket: keep each such grid small
+            budget = min(budget, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
+        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
+                               angle_resolution=self.angle_resolution / f,
+                               memory_budget_gb=budget, window=window, eq10=eq10)
+        summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
+                           result.q_component_window() if result.q_component_over.size else None,
+                           result.seconds, eq10 and window is None)
+        self.cache[key] = summary
+        return summary
 
     def closed_form(self, d: float) -> dict | None:
         if self.ranges is None:
@@ -161,31 +194,19 @@ def _transitions(rows: list, key: str):
             yield d0, v0, d1, v1
 
 
-def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: str, *,
-            tolerance: float, max_refine: int, deadline: float) -> Bracket:
-    """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi) to at most ``tolerance`` mm.
+def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: float, deadline: float):
+    """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi) towards ``tolerance`` mm.
 
-    A midpoint that stays ``unknown`` on the finest allowed grid becomes part of
-    an undecided band ``[band_lo, band_hi]``; bisection then goes on in the
-    gaps between the band and each decided end, so the bracket closes in on the
-    band that resolution cannot decide.
+    ``decide(d)`` returns ``(verdict, witness)``. A midpoint that is neither
+    ``v_lo`` nor ``v_hi`` joins an undecided band ``[band_lo, band_hi]``;
+    bisection then goes on in the gaps between the band and each decided end,
+    so the bracket closes in on the band that resolution cannot decide.
+
+    Returns ``(lo, hi, witness, evaluations)``.
     """
-    finest = (checker.resolution, checker.angle_resolution)
-    start_count = checker.count
-    witness = ""
     band_lo = band_hi = None
-    refine = 0
-
-    def decide(d):
-        nonlocal refine, finest
-        while True:
-            result = checker.check(d, refine)
-            finest = (min(finest[0], result.grid.cell_mm), min(finest[1], result.grid.cell_deg))
-            v = result.verdict[key]
-            if v != UNKNOWN or refine >= max_refine:
-                return v, result
-            refine += 1
-
+    witness = ""
+    evaluations = 0
     while hi - lo > tolerance and time.perf_counter() < deadline:
         if band_lo is None:
             mid = 0.5 * (lo + hi)
@@ -193,48 +214,103 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
             mid = 0.5 * (lo + band_lo)
         else:
             mid = 0.5 * (band_hi + hi)
-        if min(abs(mid - lo), abs(hi - mid)) < 1e-6:
+        if min(mid - lo, hi - mid) < 1e-9:
             break
-        try:
-            v, result = decide(mid)
-        except MemoryError:
-            break
+        v, why = decide(mid)
+        evaluations += 1
         if v == v_lo:
             lo = mid
         elif v == v_hi:
             hi = mid
-            witness = result.reasons[key]
+            witness = why
         else:
             band_lo = mid if band_lo is None else min(band_lo, mid)
             band_hi = mid if band_hi is None else max(band_hi, mid)
         if band_lo is not None and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4:
             break
+    return lo, hi, witness, evaluations
+
+
+#: Keys whose "proven" side is a cage, which a sub-window around the cage can settle (local refinement).
+_CAGE_KEYS = ("rigid_caging", "soft_deformation", "grasp")
+
+
+def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: str, *,
+            tolerance: float, max_refine: int, deadline: float) -> Bracket:
+    """Bracket the change of a numeric verdict, refining where the sweep's grid cannot decide.
+
+    Each midpoint is first checked on the sweep's grid. When that is
+    ``unknown``, and the verdict's proven side is a cage, the check is repeated
+    on finer grids over a sub-window around the cage found at the proven end
+    (local refinement: a component closed inside the sub-window is closed
+    everywhere). Last, the whole window is checked on grids up to ``2^max_refine``
+    times finer, within the memory budget.
+    """
+    finest = [checker.resolution, checker.angle_resolution]
+    cage = {}
+    start_count = checker.count
+
+    def note(result):
+        finest[0] = min(finest[0], result.cell_mm)
+        finest[1] = min(finest[1], result.cell_deg)
+        if result.verdict["rigid_caging"] == PROVEN and result.cage_window is not None:
+            cage["window"] = result.cage_window
+
+    eq10 = key == "eq10_soft_ics_empty"
+
+    def decide(d):
+        result = checker.check(d, eq10=eq10)
+        note(result)
+        if result.verdict[key] != UNKNOWN:
+            return result.verdict[key], result.reasons[key]
+        if key in _CAGE_KEYS and "window" in cage:
+            x0, x1, y0, y1 = cage["window"]
+            margin = 0.25 * max(x1 - x0, y1 - y0) + 2 * checker.resolution
+            window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
+            for level in range(1, max_refine + 2):
+                try:
+                    result = checker.check(d, level, window=window, eq10=False)
+                except (MemoryError, ValueError):
+                    break
+                note(result)
+                if result.verdict[key] != UNKNOWN:
+                    return result.verdict[key], result.reasons[key]
+        for level in range(1, max_refine + 1):
+            try:
+                result = checker.check(d, level, eq10=eq10)
+            except MemoryError:
+                break
+            note(result)
+            if result.verdict[key] != UNKNOWN:
+                return result.verdict[key], result.reasons[key]
+        return UNKNOWN, ""
+
+    for d in (lo, hi):  # the proven end's cage, for local refinement
+        if key in _CAGE_KEYS and not cage:
+            note(checker.check(d, eq10=eq10))
+    lo, hi, witness, _ = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=deadline)
     kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
     return Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - start_count, witness)
 
 
-def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, *, tolerance: float) -> Bracket:
+def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, v_hi: str, *,
+                       tolerance: float) -> Bracket:
     """Bracket the change of ``q_obj_free``, which is decided exactly at q_obj: no grid is needed."""
     obj, hand, q = checker.obj, checker.hand, checker.scenario.pose
     err = obj.polygonization_error
-    steps = 0
-    while hi - lo > tolerance and steps < 200:
-        mid = 0.5 * (lo + hi)
-        c = float(clearance(obj.rigid, hand.centres(mid), hand.rigid_radii, [q])[0])
-        steps += 1
+
+    def decide(d):
+        c = float(clearance(obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
         v = PROVEN if c >= err else (REFUTED if c < -err else UNKNOWN)
-        if v == UNKNOWN:
-            break
-        if v == v_lo:
-            lo = mid
-        else:
-            hi = mid
+        return v, f"rigid clearance at q_obj {c:.6f} mm"
+
+    lo, hi, witness, n = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=math.inf)
     kind = "upper" if v_lo == PROVEN else "lower"
-    return Bracket("q_obj_free", kind, lo, hi, 0.0, 0.0, steps, "exact clearance at q_obj")
+    return Bracket("q_obj_free", kind, lo, hi, 0.0, 0.0, n, witness or "exact clearance at q_obj")
 
 
 def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_resolution: float | None = None,
-              tolerance: float = 0.1, max_refine: int = 2, time_limit: float = 600.0,
+              tolerance: float = 0.1, max_refine: int = 2, time_limit: float = 120.0,
               memory_budget_gb: float | None = None, progress: bool | None = None) -> SweepResult:
     """Sweep ``scenario`` over ``values`` (mm) and bracket every transition of every numeric verdict.
 
@@ -277,8 +353,8 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     rows = []
     for d in iterator:
         result = checker.check(d)
-        rows.append(SweepRow(d, checker.closed_form(d), dict(result.verdict), result.grid.cell_mm,
-                             result.grid.cell_deg, result.seconds))
+        rows.append(SweepRow(d, checker.closed_form(d), dict(result.verdict), result.cell_mm,
+                             result.cell_deg, result.seconds))
 
     deadline = start + time_limit
     critical = {}
@@ -289,7 +365,7 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
         bar = tqdm(total=len(pairs), desc="critical settings", unit="bracket", file=sys.stderr)
     for key, (d0, v0, d1, v1) in pairs:
         if key == "q_obj_free":
-            b = _bisect_exact_free(checker, d0, v0, d1, tolerance=min(tolerance, 1e-3))
+            b = _bisect_exact_free(checker, d0, v0, d1, v1, tolerance=min(tolerance, 1e-3))
         else:
             b = _bisect(checker, key, d0, v0, d1, v1, tolerance=tolerance, max_refine=max_refine,
                         deadline=deadline)
@@ -300,9 +376,12 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     if bar:
         bar.close()
 
-    closed_range, numeric_range, conservativeness, findings = _compare(checker, rows, critical)
+    closed_range, numeric_range, bounds, findings = _compare(checker, rows, critical)
+    # The headline number: how much of the true range each closed-form end is proven to give away
+    # (its lower bound; negative when the bracket straddles the closed-form end).
+    conservativeness = {end: v["at_least"] for end, v in bounds.items()}
     return SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
-                       conservativeness, findings, time.perf_counter() - start)
+                       conservativeness, bounds, findings, time.perf_counter() - start)
 
 
 def _compare(checker: _Checker, rows, critical):
