@@ -1,0 +1,108 @@
+"""Sweeps and critical brackets: hand-derived truths inside the brackets, the JSON contract,
+and cross-validation of the paper's closed form (its claim is sufficiency)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from verify.check import PROVEN, REFUTED
+from verify.cli import main
+from verify.scenario import load_scenario
+from verify.sweep import run_sweep, sweep_values
+
+# disc-3f: rigid disc R = 20 mm with a 2 mm soft layer, three rigid fingers r = 7 mm at r_d.
+R, SOFT, r = 20.0, 2.0, 7.0
+FREE_AT = R + r                                 # q_obj free iff r_d >= 27
+SOFT_BELOW = R + SOFT + r                       # soft layer squeezed iff r_d < 29
+CAGED_BELOW = (2 * R + 2 * r) / math.sqrt(3)    # gap sqrt(3) r_d - 2r < 2R iff r_d < 31.18
+
+
+def sc_error():
+    return load_scenario("disc-3f").object_model().polygonization_error
+
+
+@pytest.fixture(scope="module")
+def disc_sweeps():
+    sc = load_scenario("disc-3f")
+    values = sweep_values(26.0, 33.0, 1.0)
+    coarse = run_sweep(sc, values, resolution=0.5, angle_resolution=1.0, tolerance=0.2, max_refine=0,
+                       progress=False)
+    fine = run_sweep(sc, values, resolution=0.25, angle_resolution=0.5, tolerance=0.1, max_refine=0,
+                     progress=False)
+    return coarse, fine
+
+
+def test_brackets_contain_the_hand_derived_critical_settings(disc_sweeps):
+    for sweep in disc_sweeps:
+        c = sweep.critical
+        assert c["q_obj_free_lower"].lo <= FREE_AT <= c["q_obj_free_lower"].hi
+        # Decided exactly at q_obj, up to the disc's polygonization error (6 micrometres) either side.
+        assert c["q_obj_free_lower"].width <= 2 * sc_error() + 1e-3
+        assert c["rigid_caging_lower"].lo <= FREE_AT <= c["rigid_caging_lower"].hi
+        assert c["rigid_caging_upper"].lo <= CAGED_BELOW <= c["rigid_caging_upper"].hi
+        assert c["soft_deformation_upper"].lo <= SOFT_BELOW <= c["soft_deformation_upper"].hi
+        assert c["grasp_upper"].lo <= SOFT_BELOW <= c["grasp_upper"].hi
+        for b in c.values():
+            assert b.lo < b.hi
+
+
+def test_brackets_of_two_resolutions_are_consistent(disc_sweeps):
+    coarse, fine = disc_sweeps
+    for name, b in fine.critical.items():
+        if name in coarse.critical:
+            a = coarse.critical[name]
+            assert max(a.lo, b.lo) <= min(a.hi, b.hi), name   # both hold the true setting
+    # The finer grid decides closer to the truth on the cage's upper end.
+    assert fine.critical["rigid_caging_upper"].width <= coarse.critical["rigid_caging_upper"].width + 1e-9
+
+
+def test_rows_never_contradict_the_hand_formulas(disc_sweeps):
+    for sweep in disc_sweeps:
+        for row in sweep.rows:
+            n = row.numeric
+            if n["q_obj_free"] == PROVEN:
+                assert row.d >= FREE_AT - 0.02
+            if n["q_obj_free"] == REFUTED:
+                assert row.d < FREE_AT + 0.02
+            if n["rigid_caging"] == PROVEN:
+                assert FREE_AT - 0.02 <= row.d < CAGED_BELOW
+            if n["rigid_caging"] == REFUTED and row.d >= FREE_AT + 0.02:
+                assert row.d > CAGED_BELOW
+
+
+def test_sweep_json_contract(capsys):
+    assert main(["sweep", "disc-3f", "--from", "27.5", "--to", "32.5", "--step", "1", "--resolution", "0.5",
+                 "--angle-resolution", "1", "--max-refine", "0", "--tolerance", "0.5", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert (doc["scenario"], doc["parameter"], doc["unit"]) == ("disc-3f", "r_d", "mm")
+    assert [r["d"] for r in doc["rows"]] == [27.5, 28.5, 29.5, 30.5, 31.5, 32.5]
+    row = doc["rows"][0]
+    assert row["closed_form"] is None          # the paper has no closed form for the disc
+    assert set(row["numeric"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp",
+                                   "eq10_soft_ics_empty"}
+    assert {"lo", "hi", "width"} <= set(doc["critical"]["rigid_caging_upper"])
+    assert set(doc) >= {"rows", "critical", "closed_form_range", "numeric_range", "conservativeness_mm"}
+
+
+def test_sweep_bad_input(capsys):
+    assert main(["sweep", "cross", "--from", "60", "--to", "50", "--step", "1"]) == 2
+    assert "must not be below" in capsys.readouterr().err
+    assert main(["sweep", "cross", "--from", "50", "--to", "60", "--step", "0"]) == 2
+    assert "step must be > 0" in capsys.readouterr().err
+
+
+def test_cross_closed_form_is_never_contradicted():
+    """Cross-validation: where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed,
+    the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp."""
+    sc = load_scenario("cross")
+    values = np.round(np.linspace(43.0, 65.5, 6), 3)
+    sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0, max_refine=0,
+                      progress=False)
+    for row in sweep.rows:
+        assert row.closed_form["grasp"]
+        assert row.numeric["rigid_caging"] != REFUTED, row.d
+        assert row.numeric["soft_deformation"] != REFUTED, row.d
+        assert row.numeric["grasp"] != REFUTED, row.d
+    assert sweep.findings == []
