@@ -122,18 +122,27 @@ def plot_sweep(sweep, path, *, title: str = ""):
                        ("eq10_soft_ics_empty", "numeric: Eq. 10 as printed")):
         lanes.append((label, [r.numeric[key] for r in rows]))
     fig, ax = plt.subplots(figsize=(11, 0.5 * len(lanes) + 1.8))
+    span = (ds[0] - step / 2, ds[-1] + step / 2)
+    ranges = sweep.closed_form_ranges
     for n, (label, values) in enumerate(lanes):
         y = len(lanes) - 1 - n
+        if label.startswith("closed form") and ranges is not None:
+            # The closed form is an exact interval: draw it as one, not sampled at the rows.
+            interval = {"closed form: rigid caging": ranges.rigid_caging,
+                        "closed form: soft deformation": ranges.soft_deformation,
+                        "closed form: grasp": ranges.grasp}[label]
+            a = span[0] if interval.lower is None else max(span[0], interval.lower)
+            b = span[1] if interval.upper is None else min(span[1], interval.upper)
+            ax.barh(y, span[1] - span[0], left=span[0], height=0.7, color="#e8e8e8", lw=0)
+            if b > a:
+                ax.barh(y, b - a, left=a, height=0.7, color="#2f6db3", lw=0)
+            continue
         for d, v in zip(ds, values):
-            colour = _VERDICT_COLOURS[v]
-            if label.startswith("closed form"):
-                colour = "#2f6db3" if v == PROVEN else "#e8e8e8"
-            ax.barh(y, step, left=d - step / 2, height=0.7, color=colour, lw=0)
-    key_lane = {"q_obj_free": 3, "rigid_caging": 4, "soft_deformation": 5, "grasp": 6, "eq10_soft_ics_empty": 7}
-    offset = len(lanes) - 8 if rows and rows[0].closed_form else len(lanes) - 5
+            ax.barh(y, step, left=d - step / 2, height=0.7, color=_VERDICT_COLOURS[v], lw=0)
+    first_numeric = len(lanes) - 5  # the closed-form lanes (if any) come first
+    key_lane = {"q_obj_free": 0, "rigid_caging": 1, "soft_deformation": 2, "grasp": 3, "eq10_soft_ics_empty": 4}
     for b in sweep.critical.values():
-        lane = key_lane[b.key] - (3 if not (rows and rows[0].closed_form) else 0)
-        y = len(lanes) - 1 - lane + (0 if offset >= 0 else 0)
+        y = len(lanes) - 1 - (first_numeric + key_lane[b.key])
         ax.plot([b.lo, b.hi], [y, y], color="black", lw=3, solid_capstyle="butt")
         ax.plot([b.lo, b.hi], [y, y], ls="", marker="|", color="black", ms=14)
     if sweep.closed_form_range:

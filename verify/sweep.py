@@ -97,6 +97,7 @@ class SweepResult:
     conservativeness_bounds_mm: dict = field(default_factory=dict)
     findings: list = field(default_factory=list)
     seconds: float = 0.0
+    closed_form_ranges: object = None  # conditions.interval.ConditionRanges, when the scenario has one
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json``."""
@@ -381,7 +382,7 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     # (its lower bound; negative when the bracket straddles the closed-form end).
     conservativeness = {end: v["at_least"] for end, v in bounds.items()}
     return SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
-                       conservativeness, bounds, findings, time.perf_counter() - start)
+                       conservativeness, bounds, findings, time.perf_counter() - start, checker.ranges)
 
 
 def _compare(checker: _Checker, rows, critical):
