@@ -110,6 +110,7 @@ class CheckResult:
     soft_class: np.ndarray = field(repr=False)
     q_component_over: np.ndarray = field(repr=False)
     escape_start: tuple | None = None
+    q_dist_reach: tuple | None = field(default=None, repr=False)
 
     def q_component_window(self):
         """The x-y bounding box ``(x_lo, x_hi, y_lo, y_hi)`` (mm) of q_obj's possibly-free component."""
@@ -193,7 +194,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                   resolution: float = DEFAULT_RESOLUTION_MM,
                   angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
                   memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, window=None,
-                  eq10: bool = True) -> CheckResult:
+                  eq10: bool = True, escape_map=None) -> CheckResult:
     """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
 
     Parameters
@@ -219,6 +220,11 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         ``soft_deformation`` proven or refuted; what needs Q_dist (an escape,
         Eq. 10) is reported ``unknown``. This is the local refinement used to
         settle a cage near its critical setting on a fine grid.
+    escape_map : tuple, optional
+        ``(grid, reach)`` from a coarser whole-window check at the same ``d``
+        (its ``q_dist_reach``): cells surely free and joined to Q_dist. On a
+        sub-window, a chain of fine surely free cells from q_obj into one of
+        those cells proves an escape.
     eq10 : bool
         Decide Eq. 10 as printed (labels C'_free over the whole window). With
         False it is reported ``unknown`` and, when q_obj is not free, nothing
@@ -293,6 +299,11 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                          if under.touches_border[n]), None) if escapes else None
     in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
     soft_in_rigid = soft_cls[in_rigid]
+    if window is not None and escape_map is not None and not caged and linked:
+        escapes = _reaches_coarse_escape(in_u, ugrid, *escape_map)
+    # Where no cage was proven on the whole window: the surely free cells joined to Q_dist, which a
+    # finer check on a sub-window may reach (see ``escape_map``).
+    q_dist_reach = (ugrid, under.touches_border[under.labels]) if window is None and not caged else None
 
     if verdict["q_obj_free"] == REFUTED:
         verdict["rigid_caging"] = REFUTED
@@ -303,7 +314,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                                    "does not reach Q_dist")
     elif escapes:
         verdict["rigid_caging"] = REFUTED
-        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path"
+        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path" + (
+            " (fine cells in the sub-window, then coarse cells)" if window is not None else "")
     elif window is not None:
         verdict["rigid_caging"] = UNKNOWN
         reasons["rigid_caging"] = "q_obj's possibly-free component reaches the border of the sub-window"
@@ -330,9 +342,11 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
 
     # Soft part: Eq. 10 as printed.
     if soft_job is None:
-        return _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls,
-                                    q_over, in_u, caged, "not decided on a sub-window" if window is not None
-                                    else "not computed")
+        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls,
+                                      soft_cls, q_over, in_u, caged, "not decided on a sub-window"
+                                      if window is not None else "not computed")
+        result.q_dist_reach = q_dist_reach
+        return result
     over_s, under_s, n_reached = soft_job.result()
     enclosed = ~over_s.touches_border
     enclosed[0] = False
@@ -383,9 +397,38 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     rigid_full[in_rigid] = rigid_cls
     q_over_full = np.zeros(grid.shape, dtype=bool)
     q_over_full[in_rigid] = q_over
-    return CheckResult(d, grid, verdict, reasons, volumes, components, q,
-                       {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
-                       rigid_full, soft_cls, q_over_full, escape_start)
+    result = CheckResult(d, grid, verdict, reasons, volumes, components, q,
+                         {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
+                         rigid_full, soft_cls, q_over_full, escape_start)
+    result.q_dist_reach = q_dist_reach
+    return result
+
+
+def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, reach: np.ndarray) -> bool:
+    """Whether some cell of ``cells`` (on ``grid``) lies inside a coarse cell marked in ``reach``.
+
+    Such a fine cell is surely free, joined to q_obj by fine surely free cells,
+    and inside a coarse cell that is surely free throughout and joined to
+    Q_dist by coarse surely free cells: together, an escape path.
+    """
+    idx = np.argwhere(cells)
+    if idx.size == 0:
+        return False
+    eps = 1e-9
+    lo_x = grid.x_lo + idx[:, 0] * grid.cell_mm
+    lo_y = grid.y_lo + idx[:, 1] * grid.cell_mm
+    ci = np.floor((lo_x - coarse.x_lo) / coarse.cell_mm + eps).astype(np.int64)
+    cj = np.floor((lo_y - coarse.y_lo) / coarse.cell_mm + eps).astype(np.int64)
+    ci_hi = np.floor((lo_x + grid.cell_mm - coarse.x_lo) / coarse.cell_mm - eps).astype(np.int64)
+    cj_hi = np.floor((lo_y + grid.cell_mm - coarse.y_lo) / coarse.cell_mm - eps).astype(np.int64)
+    th_lo = idx[:, 2] * grid.cell_deg - grid.cell_deg / 2
+    ck = np.floor((th_lo + coarse.cell_deg / 2) / coarse.cell_deg + eps).astype(np.int64)
+    ck_hi = np.floor((th_lo + grid.cell_deg + coarse.cell_deg / 2) / coarse.cell_deg - eps).astype(np.int64)
+    inside = (ci == ci_hi) & (cj == cj_hi) & (ck == ck_hi) & (ci >= 0) & (cj >= 0) & \
+        (ci < coarse.nx) & (cj < coarse.ny)
+    if not np.any(inside):
+        return False
+    return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
 
 
 def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,

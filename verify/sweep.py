@@ -26,7 +26,7 @@ from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_se
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
 
 #: Largest grid (cells) of a refinement check during bisection; larger ones are skipped.
-REFINEMENT_MAX_CELLS = 12_000_000
+REFINEMENT_MAX_CELLS = 25_000_000
 
 #: Numeric verdicts whose transitions are located.
 NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
@@ -153,6 +153,7 @@ class _Checker:
             self.ranges = scenario.closed_form_ranges()
         self.count = 0
         self.cache = {}  # verdicts of every check made: brackets of different verdicts share midpoints
+        self.reach = {}  # escape maps of the latest whole-window checks, for sub-window checks at the same d
 
     def check(self, d: float, refine: int = 0, window=None, eq10: bool = True) -> _Summary:
         """The verdicts at ``d`` (mm) on the grid ``2^refine`` times finer; cached, since brackets share points."""
@@ -171,6 +172,27 @@ class _Checker:
         summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
                            result.q_component_window() if result.q_component_over.size else None,
                            result.seconds, eq10 and window is None)
+        self.cache[key] = summary
+        if result.q_dist_reach is not None:
+            self.reach[round(d, 9)] = result.q_dist_reach
+            while len(self.reach) > 4:
+                self.reach.pop(next(iter(self.reach)))
+        return summary
+
+    def check_window(self, d: float, refine: int, window) -> _Summary:
+        """A check on a sub-window, using the escape map of the whole-window check at ``d`` if kept."""
+        key = (round(d, 9), refine, window)
+        if key in self.cache:
+            return self.cache[key]
+        self.count += 1
+        f = 2.0 ** refine
+        budget = min(self.memory_budget_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
+        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
+                               angle_resolution=self.angle_resolution / f, memory_budget_gb=budget,
+                               window=window, eq10=False, escape_map=self.reach.get(round(d, 9)))
+        summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
+                           result.q_component_window() if result.q_component_over.size else None,
+                           result.seconds, False)
         self.cache[key] = summary
         return summary
 
@@ -268,9 +290,9 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
             x0, x1, y0, y1 = cage["window"]
             margin = 0.25 * max(x1 - x0, y1 - y0) + 2 * checker.resolution
             window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
-            for level in range(1, max_refine + 2):
+            for level in range(1, max_refine + 3):
                 try:
-                    result = checker.check(d, level, window=window, eq10=False)
+                    result = checker.check_window(d, level, window)
                 except (MemoryError, ValueError):
                     break
                 note(result)
