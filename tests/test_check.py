@@ -114,3 +114,32 @@ def test_bad_arguments():
         check_scenario(sc, 65.0, resolution=-1.0)
     with pytest.raises(ValueError, match="hand parameter d must be finite"):
         check_scenario(sc, float("nan"))
+
+
+def test_sub_window_never_proves_what_needs_the_whole_component():
+    """On a sub-window, a component cut by the window border is not whole: no cage, and no proof that
+    the object cannot sit undeformed in it (a regression: soft_deformation was once 'proven' there)."""
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    caged = check_setting(obj, hand, 64.0, sc.pose, resolution=1.0, angle_resolution=1.0)
+    assert caged.verdict["rigid_caging"] == PROVEN
+    x0, x1, y0, y1 = caged.q_component_window()
+    window = (x0 - 3, x1 + 3, y0 - 3, y1 + 3)
+    whole = check_setting(obj, hand, 70.0, sc.pose, resolution=0.5, angle_resolution=0.5)
+    assert whole.verdict["soft_deformation"] == REFUTED
+    part = check_setting(obj, hand, 70.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=window)
+    assert part.verdict["rigid_caging"] != PROVEN
+    assert part.verdict["soft_deformation"] != PROVEN
+    assert part.verdict["eq10_soft_ics_empty"] == UNKNOWN
+    # Inside the cage the sub-window proves what the whole window proves.
+    inner = check_setting(obj, hand, 64.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=window)
+    assert inner.verdict["rigid_caging"] == PROVEN and inner.verdict["soft_deformation"] == PROVEN
+
+
+def test_touching_exactly_is_not_refuted():
+    """At Eq. 20 the fingers touch the concave corners: rounding must not turn contact into overlap."""
+    sc = load_scenario("cross")
+    eq20, _ = no_interference_bound(sc.closed_form_parameters())
+    result = check_scenario(sc, eq20, resolution=2.0, angle_resolution=5.0)
+    assert abs(result.q_clearance["rigid"]) < 1e-9
+    assert result.verdict["q_obj_free"] != REFUTED

@@ -100,4 +100,6 @@ def test_check_human_readable_and_errors(capsys):
     assert main(["check", "cross", "--d", "65", "--resolution", "0.01"]) == 2
     assert "memory budget" in capsys.readouterr().err
     assert main(["check", "cuboids", "--d", "4"]) == 2
-    assert "parallel gripper has no disc-finger model" in capsys.readouterr().err
+    assert "not a rigid polygon" in capsys.readouterr().err
+    assert main(["check", "four-bar", "--d", "88.8"]) == 2     # needs the joint angle as a dimension
+    assert "not a rigid polygon" in capsys.readouterr().err

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cspace.clearance import BLOCKED, FREE, cell_bound, classify, clearance
+from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, classify, clearance
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window, window_grid
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
@@ -130,9 +130,10 @@ class CheckResult:
 
 
 def _decide_free(value: float, error: float) -> str:
-    if value >= error:
+    """Free (contact allowed) beyond the polygonization error and floating-point rounding."""
+    if value >= error + FLOAT_ALLOWANCE_MM:
         return PROVEN
-    if value < -error:
+    if value < -error - FLOAT_ALLOWANCE_MM:
         return REFUTED
     return UNKNOWN
 
@@ -328,7 +329,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     if verdict["q_obj_free"] == REFUTED:
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
-    elif comp and not np.any(q_over & (soft_in_rigid != BLOCKED)):
+    elif comp and (caged or window is None) and not np.any(q_over & (soft_in_rigid != BLOCKED)):
+        # On a sub-window q_obj's component is whole only when it stays inside it (caged).
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
     elif np.any(witness):

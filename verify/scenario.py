@@ -187,9 +187,10 @@ def _build_shape(spec: dict, where: str):
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
     if kind in ("four_bar", "cuboids"):
-        if kind == "four_bar":
-            return shapes.four_bar_loop(spec["a"], spec["t"], spec.get("alpha", 45.0)), 0.0
-        return shapes.cuboid_section(spec["a"], spec["b"]), 0.0
+        # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
+        # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
+        raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
+                            "does not apply; its closed form is available with `caging-verify conditions`")
     builder = shapes.SHAPES.get(kind)
     if builder is None:
         raise ScenarioError(f"{where}: unknown shape {kind!r}; known: {', '.join(shapes.SHAPES)}, wkt")

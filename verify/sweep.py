@@ -21,7 +21,7 @@ import numpy as np
 
 from cspace.clearance import clearance
 from cspace.grid import BYTES_PER_CELL
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
 
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
 
@@ -324,7 +324,7 @@ def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, v_hi:
 
     def decide(d):
         c = float(clearance(obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
-        v = PROVEN if c >= err else (REFUTED if c < -err else UNKNOWN)
+        v = _decide_free(c, err)
         return v, f"rigid clearance at q_obj {c:.6f} mm"
 
     lo, hi, witness, n = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=math.inf)
