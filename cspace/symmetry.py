@@ -12,16 +12,20 @@ from __future__ import annotations
 import shapely
 import shapely.affinity
 
-__all__ = ["rotational_symmetry", "is_invariant"]
+__all__ = ["rotational_symmetry", "is_invariant", "SYMMETRY_TOLERANCE_MM"]
 
-#: Relative area of the symmetric difference below which two polygons are the same.
-AREA_TOLERANCE = 1e-9
+#: Largest distance (mm) between a geometry and its turned copy for the two to count as the same.
+#: The verifier adds it to its error bounds when it uses a symmetry.
+SYMMETRY_TOLERANCE_MM = 1e-6
 
 
 def is_invariant(geom, angle_deg: float) -> bool:
-    """Whether ``geom`` coincides with itself turned by ``angle_deg`` degrees about the origin."""
+    """Whether ``geom`` turned by ``angle_deg`` degrees about the origin lies within
+    ``SYMMETRY_TOLERANCE_MM`` of itself, both ways (a distance test: a thin feature of no area
+    that breaks the symmetry is not overlooked)."""
     turned = shapely.affinity.rotate(geom, angle_deg, origin=(0.0, 0.0))
-    return geom.symmetric_difference(turned).area <= AREA_TOLERANCE * geom.area
+    eps = SYMMETRY_TOLERANCE_MM
+    return bool(geom.buffer(eps, quad_segs=2).covers(turned) and turned.buffer(eps, quad_segs=2).covers(geom))
 
 
 def rotational_symmetry(*geoms, max_order: int = 360) -> int:

@@ -143,3 +143,13 @@ def test_touching_exactly_is_not_refuted():
     result = check_scenario(sc, eq20, resolution=2.0, angle_resolution=5.0)
     assert abs(result.q_clearance["rigid"]) < 1e-9
     assert result.verdict["q_obj_free"] != REFUTED
+
+
+def test_thick_soft_layer_with_an_open_cage_is_not_proven_soft():
+    """Regression: the rigid part's labelling window cuts an open component; soft deformation was once
+    'proven' on the cut part while the object escaped and sat undeformed far away."""
+    rigid = shapes.rectangle(10, 10)
+    obj = ObjectModel(rigid, rigid, name="box").with_soft(offset=40.0)
+    result = check_setting(obj, one_finger(5.0), 0.0, (14.0, 0.0, 0.0), resolution=0.5, angle_resolution=2.0)
+    assert result.verdict["rigid_caging"] == REFUTED
+    assert result.verdict["soft_deformation"] != PROVEN

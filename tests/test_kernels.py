@@ -441,3 +441,10 @@ def test_make_grid_never_coarsens_the_angle_resolution():
     centres, radii = two_finger_hand(7.0).centres(65.0), np.array([7.0, 7.0])
     grid = make_grid(centres, radii, 60.0, (0.0, 0.0), cell_mm=2.0, cell_deg=0.7)
     assert grid.cell_deg <= 0.7
+
+
+def test_a_thin_feature_of_no_area_breaks_the_symmetry():
+    """Regression: symmetry was once judged by area, so a needle of no area passed for 4-fold."""
+    needle = shapes.from_wkt("POLYGON((-20 -20,20 -20,20 -5e-9,60 -5e-9,60 5e-9,20 5e-9,20 20,-20 20,-20 -20))")
+    assert rotational_symmetry(needle) == 1
+    assert rotational_symmetry(box(-20, -20, 20, 20)) == 4

@@ -106,3 +106,16 @@ def test_cross_closed_form_is_never_contradicted():
         assert row.numeric["soft_deformation"] != REFUTED, row.d
         assert row.numeric["grasp"] != REFUTED, row.d
     assert sweep.findings == []
+
+
+def test_bisection_goes_on_past_an_undecided_band():
+    """Regression: once the proven end passed the undecided band, bisection once stopped early."""
+    from verify.sweep import _shrink
+
+    def decide(d):
+        if 4.9 < d < 5.1:
+            return "unknown", ""
+        return ("proven", "") if d < 8.0 else ("refuted", "")
+
+    lo, hi, _, n = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=math.inf)
+    assert lo <= 8.0 <= hi and hi - lo <= 0.01

@@ -51,7 +51,7 @@ from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, classify, cleara
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window, window_grid
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
-from cspace.symmetry import rotational_symmetry
+from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
 from verify.topology import Components, label_periodic
 
 __all__ = ["CheckResult", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
@@ -243,10 +243,12 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     if len(q) != 3 or not all(math.isfinite(v) for v in q):
         raise ValueError(f"pose must be three finite numbers (x mm, y mm, theta degrees), got {pose!r}")
     centres = hand.centres(d)
-    period = 360.0 / rotational_symmetry(obj.rigid, obj.soft)
+    order = rotational_symmetry(obj.rigid, obj.soft)
+    period = 360.0 / order
     # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
     # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
-    err = obj.polygonization_error
+    # A symmetry is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
+    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
     if window is None:
         grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,
@@ -329,8 +331,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     if verdict["q_obj_free"] == REFUTED:
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
-    elif comp and (caged or window is None) and not np.any(q_over & (soft_in_rigid != BLOCKED)):
-        # On a sub-window q_obj's component is whole only when it stays inside it (caged).
+    elif caged and not np.any(q_over & (soft_in_rigid != BLOCKED)):
+        # Only a closed component is whole here: the rigid part is labelled on its own (smaller)
+        # window, or on a sub-window, whose border cuts a component that reaches it. An open
+        # component reaches Q_dist anyway, where the object is free of the soft parts.
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
     elif np.any(witness):

@@ -52,7 +52,10 @@ class SweepRow:
 
 @dataclass
 class Bracket:
-    """Where a numeric verdict changes: proven one way at ``lo``, the other at ``hi`` (mm).
+    """Where a numeric verdict changes: decided one way at ``lo``, the other way at ``hi`` (mm).
+
+    For every verdict but Eq. 10 both ends are proofs. For Eq. 10 one end may be
+    ``empty at this resolution``, which is not a proof (see :mod:`verify.check`).
 
     ``kind`` is ``"lower"`` when the statement is refuted below and proven above
     (the lower end of its range), ``"upper"`` when proven below and refuted above.
@@ -249,6 +252,10 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         else:
             band_lo = mid if band_lo is None else min(band_lo, mid)
             band_hi = mid if band_hi is None else max(band_hi, mid)
+        if band_lo is not None:  # keep the band inside the bracket; drop it once it is left behind
+            band_lo, band_hi = max(band_lo, lo), min(band_hi, hi)
+            if band_lo >= band_hi and not (lo < band_lo < hi):
+                band_lo = band_hi = None
         if band_lo is not None and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4:
             break
     return lo, hi, witness, evaluations
@@ -422,12 +429,12 @@ def _compare(checker: _Checker, rows, critical):
     # The true lower end lies in [lower.lo, lower.hi]; the closed form starts at g.lower.
     if lower and g.lower is not None:
         conservativeness["lower"] = {"at_least": g.lower - lower.hi, "at_most": g.lower - lower.lo}
-        if g.lower < lower.lo:
+        if g.lower < lower.lo or (g.lower == lower.lo and g.lower_inclusive):
             findings.append(f"closed-form lower end {g.lower:.3f} mm is not sound: the grasp is refuted at "
                             f"{lower.lo:.3f} mm ({lower.witness})")
     if upper and g.upper is not None:
         conservativeness["upper"] = {"at_least": upper.lo - g.upper, "at_most": upper.hi - g.upper}
-        if g.upper > upper.hi:
+        if g.upper > upper.hi or (g.upper == upper.hi and g.upper_inclusive):
             findings.append(f"closed-form upper end {g.upper:.3f} mm is not sound: the grasp is refuted at "
                             f"{upper.hi:.3f} mm ({upper.witness})")
     for r in rows:
