@@ -337,6 +337,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         # component reaches Q_dist anyway, where the object is free of the soft parts.
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
+    elif escapes:
+        # The escape path reaches Q_dist, whose configurations are free of the soft parts too.
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
     elif np.any(witness):
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
