@@ -45,6 +45,11 @@ class GridSpec:
         Cell size in theta, degrees (``period_deg / ntheta``).
     period_deg : float
         Period of theta, degrees (360 divided by the object's symmetry order).
+    theta_lo_deg : float
+        Centre of the first theta cell, degrees (0 for a whole period).
+    periodic : bool
+        Whether the theta cells span the whole period, so that cell ``ntheta - 1``
+        neighbours cell ``0``. A grid over a theta sub-range is not periodic.
     """
 
     x_lo: float
@@ -55,6 +60,8 @@ class GridSpec:
     cell_deg: float
     ntheta: int
     period_deg: float
+    theta_lo_deg: float = 0.0
+    periodic: bool = True
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -79,7 +86,7 @@ class GridSpec:
     @property
     def thetas_deg(self) -> np.ndarray:
         """Cell-centre angles, degrees, shape ``(ntheta,)``."""
-        return np.arange(self.ntheta) * self.cell_deg
+        return self.theta_lo_deg + np.arange(self.ntheta) * self.cell_deg
 
     @property
     def cell_volume(self) -> float:
@@ -95,19 +102,27 @@ class GridSpec:
         j = math.floor((y - self.y_lo) / self.cell_mm)
         if not (0 <= i < self.nx and 0 <= j < self.ny):
             raise ValueError(f"configuration ({x}, {y}) mm lies outside the grid window")
-        k = round((theta_deg % self.period_deg) / self.cell_deg) % self.ntheta
+        if self.periodic:
+            k = round((theta_deg % self.period_deg) / self.cell_deg) % self.ntheta
+        else:
+            offset = (theta_deg - self.theta_lo_deg + self.cell_deg / 2) % self.period_deg - self.cell_deg / 2
+            k = round(offset / self.cell_deg)
+            if not 0 <= k < self.ntheta:
+                raise ValueError(f"configuration angle {theta_deg} degrees lies outside the grid's theta range")
         return i, j, k
 
     def cell_centre(self, i: int, j: int, k: int) -> tuple[float, float, float]:
         """Centre of cell ``(i, j, k)`` as ``(x mm, y mm, theta deg)``."""
-        return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm, k * self.cell_deg)
+        return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm,
+                self.theta_lo_deg + k * self.cell_deg)
 
     def window(self, i0: int, i1: int, j0: int, j1: int) -> GridSpec:
         """The sub-grid of cells ``i0 <= i < i1``, ``j0 <= j < j1`` (all of theta)."""
         if not (0 <= i0 < i1 <= self.nx and 0 <= j0 < j1 <= self.ny):
             raise ValueError(f"window [{i0}:{i1}, {j0}:{j1}] is not inside a grid of shape {self.shape}")
         return GridSpec(self.x_lo + i0 * self.cell_mm, self.y_lo + j0 * self.cell_mm, self.cell_mm,
-                        i1 - i0, j1 - j0, self.cell_deg, self.ntheta, self.period_deg)
+                        i1 - i0, j1 - j0, self.cell_deg, self.ntheta, self.period_deg, self.theta_lo_deg,
+                        self.periodic)
 
     def to_dict(self) -> dict:
         """JSON form: shape, cell sizes, window and theta period."""
@@ -209,18 +224,37 @@ def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndar
 
 
 def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg: float = 360.0,
-                memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> GridSpec:
-    """A grid over a given x-y window ``(x_lo, x_hi, y_lo, y_hi)`` (mm) that contains ``pose_xy``.
+                memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta: float = 0.0) -> GridSpec:
+    """A grid over a given window ``(x_lo, x_hi, y_lo, y_hi[, theta_lo, theta_hi])`` (mm, degrees).
 
-    Its border is not ``Q_dist``: it is for labelling a component that is
-    expected to lie inside (see ``verify.check.check_setting``'s ``window``).
+    The window contains ``pose_xy`` (and ``pose_theta``). Without a theta range, or
+    with one spanning the period, theta is whole and periodic; otherwise the grid
+    covers the theta cells (of the whole period's spacing) that meet the range
+    and is not periodic. Its border is not ``Q_dist``: it is for labelling a
+    component that is expected to lie inside (see ``verify.check.check_setting``).
     """
+    theta_range = None
+    if len(window) == 6:
+        theta_range = (float(window[4]), float(window[5]))
+        window = window[:4]
     x0, x1, y0, y1 = (float(v) for v in window)
     if not (all(math.isfinite(v) for v in (x0, x1, y0, y1)) and x0 < pose_xy[0] < x1 and y0 < pose_xy[1] < y1):
         raise ValueError(f"window {window!r} (mm) must be finite and contain q_obj's position {pose_xy}")
     if not (math.isfinite(cell_mm) and cell_mm > 0 and math.isfinite(cell_deg) and cell_deg > 0):
         raise ValueError(f"cell sizes must be finite and > 0 (mm, degrees), got {cell_mm!r}, {cell_deg!r}")
     ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
+    dtheta = period_deg / ntheta
+    theta_lo, periodic = 0.0, True
+    if theta_range is not None and theta_range[1] - theta_range[0] < period_deg - dtheta:
+        t0, t1 = theta_range
+        if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
+            raise ValueError(f"theta range {theta_range!r} (degrees) must be finite and increasing")
+        k0, k1 = math.floor((t0 + dtheta / 2) / dtheta), math.ceil((t1 - dtheta / 2) / dtheta)
+        # Unwrap q_obj's angle into the range's turn and make sure its cell is inside.
+        kq = round((pose_theta - t0) % period_deg / dtheta + t0 / dtheta)
+        k0, k1 = min(k0, kq), max(k1, kq)
+        if k1 - k0 + 1 < ntheta:
+            theta_lo, periodic, ntheta = k0 * dtheta, False, k1 - k0 + 1
     nx = int(math.ceil((x1 - x0) / cell_mm))
     ny = int(math.ceil((y1 - y0) / cell_mm))
     need = nx * ny * ntheta * BYTES_PER_CELL
@@ -228,4 +262,4 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
         raise GridTooLargeError(
             f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
             f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB")
-    return GridSpec(x0, y0, float(cell_mm), nx, ny, period_deg / ntheta, ntheta, float(period_deg))
+    return GridSpec(x0, y0, float(cell_mm), nx, ny, dtheta, ntheta, float(period_deg), theta_lo, periodic)

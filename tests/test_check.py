@@ -123,7 +123,7 @@ def test_sub_window_never_proves_what_needs_the_whole_component():
     obj, hand = sc.object_model(), sc.hand()
     caged = check_setting(obj, hand, 64.0, sc.pose, resolution=1.0, angle_resolution=1.0)
     assert caged.verdict["rigid_caging"] == PROVEN
-    x0, x1, y0, y1 = caged.q_component_window()
+    x0, x1, y0, y1 = caged.q_component_window()[:4]
     window = (x0 - 3, x1 + 3, y0 - 3, y1 + 3)
     whole = check_setting(obj, hand, 70.0, sc.pose, resolution=0.5, angle_resolution=0.5)
     assert whole.verdict["soft_deformation"] == REFUTED
@@ -153,3 +153,19 @@ def test_thick_soft_layer_with_an_open_cage_is_not_proven_soft():
     result = check_setting(obj, one_finger(5.0), 0.0, (14.0, 0.0, 0.0), resolution=0.5, angle_resolution=2.0)
     assert result.verdict["rigid_caging"] == REFUTED
     assert result.verdict["soft_deformation"] != PROVEN
+
+
+def test_theta_sub_window_is_sound():
+    """A sub-window may also cut theta (not periodic then: its first and last slices are border)."""
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    caged = check_setting(obj, hand, 64.0, sc.pose, resolution=1.0, angle_resolution=1.0)
+    x0, x1, y0, y1, t0, t1 = caged.q_component_window()
+    assert t0 < 45.0 < t1 and t1 - t0 < 180.0        # the cage turns through part of the period only
+    window = (x0 - 2, x1 + 2, y0 - 2, y1 + 2, t0 - 3, t1 + 3)
+    inner = check_setting(obj, hand, 64.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=window)
+    assert not inner.grid.periodic and inner.grid.ntheta < 360
+    assert inner.verdict["rigid_caging"] == PROVEN and inner.verdict["soft_deformation"] == PROVEN
+    narrow = (x0 - 2, x1 + 2, y0 - 2, y1 + 2, 40.0, 50.0)  # cuts the cage in theta: nothing is proven
+    cut = check_setting(obj, hand, 64.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=narrow)
+    assert cut.verdict["rigid_caging"] == UNKNOWN and cut.verdict["soft_deformation"] != PROVEN

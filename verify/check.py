@@ -113,13 +113,38 @@ class CheckResult:
     q_dist_reach: tuple | None = field(default=None, repr=False)
 
     def q_component_window(self):
-        """The x-y bounding box ``(x_lo, x_hi, y_lo, y_hi)`` (mm) of q_obj's possibly-free component."""
+        """Bounding box of q_obj's possibly-free component: ``(x_lo, x_hi, y_lo, y_hi, theta_lo, theta_hi)``.
+
+        mm and degrees; the theta range is the shortest arc holding all the
+        component's angles (it may start below 0), or ``None, None`` when the
+        component meets every theta cell.
+        """
         ii, jj = np.nonzero(self.q_component_over.any(axis=2))
         if ii.size == 0:
             return None
         g = self.grid
-        return (g.x_lo + ii.min() * g.cell_mm, g.x_lo + (ii.max() + 1) * g.cell_mm,
-                g.y_lo + jj.min() * g.cell_mm, g.y_lo + (jj.max() + 1) * g.cell_mm)
+        box = (g.x_lo + ii.min() * g.cell_mm, g.x_lo + (ii.max() + 1) * g.cell_mm,
+               g.y_lo + jj.min() * g.cell_mm, g.y_lo + (jj.max() + 1) * g.cell_mm)
+        occupied = self.q_component_over.any(axis=(0, 1))
+        if occupied.all() or not g.periodic:
+            if occupied.all():
+                return box + (None, None)
+            ks = np.nonzero(occupied)[0]
+            return box + (g.theta_lo_deg + (ks.min() - 0.5) * g.cell_deg, g.theta_lo_deg + (ks.max() + 0.5) * g.cell_deg)
+        # The longest circular run of empty theta cells; the arc is its complement.
+        n = occupied.size
+        best_len, best_end, run = 0, 0, 0
+        for k in range(2 * n):
+            if not occupied[k % n]:
+                run += 1
+                if run > best_len:
+                    best_len, best_end = run, k
+            else:
+                run = 0
+        first = (best_end + 1) % n                  # first occupied cell after the gap
+        length = n - min(best_len, n)
+        return box + (g.theta_lo_deg + (first - 0.5) * g.cell_deg,
+                      g.theta_lo_deg + (first + length - 0.5) * g.cell_deg)
 
     def to_dict(self) -> dict:
         """The JSON form of ``caging-verify check --json`` (without the scenario keys)."""
@@ -153,8 +178,10 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             for dk in (-1, 0, 1):
-                i, j, k = i0 + di, j0 + dj, (k0 + dk) % grid.ntheta
-                if not (0 <= i < grid.nx and 0 <= j < grid.ny) or cls[i, j, k] != FREE:
+                i, j, k = i0 + di, j0 + dj, k0 + dk
+                if grid.periodic:
+                    k %= grid.ntheta
+                if not (0 <= i < grid.nx and 0 <= j < grid.ny and 0 <= k < grid.ntheta) or cls[i, j, k] != FREE:
                     continue
                 if (di, dj, dk) != (0, 0, 0):
                     x, y, th = grid.cell_centre(i, j, k)
@@ -256,7 +283,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
     else:
         grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
-                           memory_budget_gb=memory_budget_gb)
+                           memory_budget_gb=memory_budget_gb, pose_theta=q[2])
         rgrid, (i0, j0) = grid, (0, 0)
     in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
@@ -281,7 +308,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
     # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
     soft_job = _POOL.submit(_label_soft, soft_possible, soft_free) if window is None and eq10 else None
-    over = label_periodic(rigid_cls != BLOCKED, full=True)
+    over = label_periodic(rigid_cls != BLOCKED, full=True, periodic=rgrid.periodic)
     comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
     q_over = over.labels == comp if comp else np.zeros(rgrid.shape, dtype=bool)
@@ -294,7 +321,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     else:
         ui0, ui1, uj0, uj1 = 0, rgrid.nx, 0, rgrid.ny
     ugrid = rgrid.window(ui0, ui1, uj0, uj1)
-    under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False)
+    under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False, periodic=rgrid.periodic)
     linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
         if q_free else {}
     escapes = any(under.touches_border[n] for n in linked) and not caged and window is None
@@ -431,7 +458,7 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     cj = np.floor((lo_y - coarse.y_lo) / coarse.cell_mm + eps).astype(np.int64)
     ci_hi = np.floor((lo_x + grid.cell_mm - coarse.x_lo) / coarse.cell_mm - eps).astype(np.int64)
     cj_hi = np.floor((lo_y + grid.cell_mm - coarse.y_lo) / coarse.cell_mm - eps).astype(np.int64)
-    th_lo = idx[:, 2] * grid.cell_deg - grid.cell_deg / 2
+    th_lo = grid.theta_lo_deg + idx[:, 2] * grid.cell_deg - grid.cell_deg / 2
     ck = np.floor((th_lo + coarse.cell_deg / 2) / coarse.cell_deg + eps).astype(np.int64)
     ck_hi = np.floor((th_lo + grid.cell_deg + coarse.cell_deg / 2) / coarse.cell_deg - eps).astype(np.int64)
     inside = (ci == ci_hi) & (cj == cj_hi) & (ck == ck_hi) & (ci >= 0) & (cj >= 0) & \

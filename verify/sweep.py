@@ -26,7 +26,7 @@ from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
 
 #: Largest grid (cells) of a refinement check during bisection; larger ones are skipped.
-REFINEMENT_MAX_CELLS = 25_000_000
+REFINEMENT_MAX_CELLS = 40_000_000
 
 #: Numeric verdicts whose transitions are located.
 NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
@@ -294,9 +294,12 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
         if result.verdict[key] != UNKNOWN:
             return result.verdict[key], result.reasons[key]
         if key in _CAGE_KEYS and "window" in cage:
-            x0, x1, y0, y1 = cage["window"]
-            margin = 0.25 * max(x1 - x0, y1 - y0) + 2 * checker.resolution
+            x0, x1, y0, y1, t0, t1 = cage["window"]
+            margin = 0.1 * max(x1 - x0, y1 - y0) + checker.resolution
             window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
+            if t0 is not None:  # the cage's theta arc, widened likewise
+                t_margin = 0.1 * (t1 - t0) + 2 * checker.angle_resolution
+                window += (t0 - t_margin, t1 + t_margin)
             for level in range(1, max_refine + 3):
                 try:
                     result = checker.check_window(d, level, window)

@@ -61,7 +61,7 @@ class Components:
         return int(np.count_nonzero(~self.touches_border[1:]))
 
 
-def label_periodic(mask: np.ndarray, *, full: bool) -> Components:
+def label_periodic(mask: np.ndarray, *, full: bool, periodic: bool = True) -> Components:
     """Label ``mask`` with full (26) or face (6) connectivity, theta (last axis) periodic.
 
     Parameters
@@ -70,13 +70,19 @@ def label_periodic(mask: np.ndarray, *, full: bool) -> Components:
     full : bool
         True for full connectivity (over-approximations), False for face
         connectivity (under-approximations).
+    periodic : bool
+        False for a grid over a theta sub-range: no seam, and its first and
+        last theta slices count as border, like the x/y faces.
     """
     labels = np.empty(mask.shape, dtype=np.int32)
     count = ndimage.label(mask, structure=_FULL if full else _FACE, output=labels)
-    if count > 1 and mask.shape[2] > 1:
+    if periodic and count > 1 and mask.shape[2] > 1:
         labels, count = _merge_seam(labels, count, full)
     border = np.zeros(count + 1, dtype=bool)
-    for face in (labels[0], labels[-1], labels[:, 0], labels[:, -1]):
+    faces = [labels[0], labels[-1], labels[:, 0], labels[:, -1]]
+    if not periodic:
+        faces += [labels[:, :, 0], labels[:, :, -1]]
+    for face in faces:
         border[face.ravel()] = True
     border[0] = False
     return Components(labels, count, border)
