@@ -51,39 +51,11 @@ def _signed_distance(px, py, edges):
 
 
 @njit(cache=True, inline="always")
-def _clearance_at(x, y, c, s, edges, centres, radii):
-    """Smallest clearance (mm) over all fingers of the polygon placed at ``(x, y)``, turned by theta.
-
-    ``c, s`` are cos(theta), sin(theta). A finger centre ``q`` is taken into the
-    object's frame as ``R(-theta) (q - (x, y))``.
-    """
-    best = np.inf
-    for f in range(centres.shape[0]):
-        ux = centres[f, 0] - x
-        uy = centres[f, 1] - y
-        px = c * ux + s * uy
-        py = -s * ux + c * uy
-        v = _signed_distance(px, py, edges) - radii[f]
-        if v < best:
-            best = v
-    return best
-
-
-@njit(parallel=True, cache=True)
-def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
-    """Exact clearance (mm) at every cell centre; ``out`` has shape ``(nx, ny, ntheta)``."""
-    nx, ny, nt = out.shape
-    for i in prange(nx):
-        for j in range(ny):
-            for k in range(nt):
-                out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
-
-
-@njit(cache=True, inline="always")
 def _screened_clearance(x, y, c, s, edges, part_radius, centres, radii, bound):
     """Clearance (mm) at one configuration, or +inf when every finger is out of reach.
 
-    A finger farther than ``part_radius + radius + bound`` from the placed
+    ``c, s`` are cos(theta), sin(theta); a finger centre ``q`` is taken into the
+    object's frame as ``R(-theta) (q - (x, y))``. A finger farther than ``part_radius + radius + bound`` from the placed
     reference point cannot bring the clearance down to ``bound``, so its
     distance is not computed.
     """
@@ -100,6 +72,25 @@ def _screened_clearance(x, y, c, s, edges, part_radius, centres, radii, bound):
         if v < best:
             best = v
     return best
+
+
+@njit(cache=True, inline="always")
+def _clearance_at(x, y, c, s, edges, centres, radii):
+    """Smallest clearance (mm) over all fingers of the polygon placed at ``(x, y)``, turned by theta.
+
+    ``c, s`` are cos(theta), sin(theta); no finger is screened out.
+    """
+    return _screened_clearance(x, y, c, s, edges, np.inf, centres, radii, 0.0)
+
+
+@njit(parallel=True, cache=True)
+def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
+    """Exact clearance (mm) at every cell centre; ``out`` has shape ``(nx, ny, ntheta)``."""
+    nx, ny, nt = out.shape
+    for i in prange(nx):
+        for j in range(ny):
+            for k in range(nt):
+                out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
 
 
 @njit(parallel=True, cache=True)

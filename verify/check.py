@@ -402,13 +402,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
                                           "cells, none with a surely soft-free cell: refine")
 
-    if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
-        verdict["grasp"] = PROVEN
-    elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
-        verdict["grasp"] = REFUTED
-    else:
-        verdict["grasp"] = UNKNOWN
-    reasons["grasp"] = "rigid-part caging and soft-part deformation together"
+    _decide_grasp(verdict, reasons)
 
     vol = grid.cell_volume
     volumes = {
@@ -468,11 +462,8 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
 
 
-def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,
-                         in_u, caged, why: str) -> CheckResult:
-    """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
-    verdict["eq10_soft_ics_empty"] = UNKNOWN
-    reasons["eq10_soft_ics_empty"] = why
+def _decide_grasp(verdict: dict, reasons: dict) -> None:
+    """The grasp: proven when rigid caging and soft deformation are, refuted when either is refuted."""
     if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
         verdict["grasp"] = PROVEN
     elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
@@ -480,6 +471,14 @@ def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, r
     else:
         verdict["grasp"] = UNKNOWN
     reasons["grasp"] = "rigid-part caging and soft-part deformation together"
+
+
+def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,
+                         in_u, caged, why: str) -> CheckResult:
+    """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
+    verdict["eq10_soft_ics_empty"] = UNKNOWN
+    reasons["eq10_soft_ics_empty"] = why
+    _decide_grasp(verdict, reasons)
     vol = grid.cell_volume
     volumes = {"unit": "mm^2 deg",
                "q_component": {"lower": float(np.count_nonzero(in_u)) * vol if caged else None,
