@@ -175,17 +175,23 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     centres = hand.centres(result.d)
     lo = np.minimum(configs[:, :2].min(axis=0), centres.min(axis=0)) - reach
     hi = np.maximum(configs[:, :2].max(axis=0), centres.max(axis=0)) + reach
-    fig, axes = plt.subplots(1, len(pick), figsize=(2.4 * len(pick), 2.8))
-    for ax, n in zip(np.atleast_1d(axes), pick):
+    ncols = min(4, len(pick))
+    nrows = -(-len(pick) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows + 0.4), squeeze=False)
+    for ax in axes.ravel()[len(pick):]:
+        ax.axis("off")
+    for ax, n in zip(axes.ravel(), pick):
         draw_object(ax, obj, hand, result.d, configs[n], soft=False)
         ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(f"step {n}: theta {configs[n, 2]:.0f} deg", fontsize=7)
-    fig.suptitle(f"escape at d = {result.d:g} mm: the rigid part slips past the rigid fingers "
-                 f"(a chain of surely free cells to Q_dist)", fontsize=9)
+        ax.set_title(f"step {n} of {len(configs) - 1}: ({configs[n, 0]:.0f}, {configs[n, 1]:.0f}) mm, "
+                     f"{configs[n, 2]:.0f} deg", fontsize=8)
+    fig.suptitle(f"escape at d = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
+                 f"(dark) along a chain of surely free cells to Q_dist (red: its reference point's path)",
+                 fontsize=9)
     out = _save(fig, png_path)
     if gif_path is not None:
         from matplotlib.animation import FuncAnimation, PillowWriter
