@@ -13,11 +13,14 @@ four_bar
     Four-bar closed loop, fingers with soft layers (Eqs. 23-25, 44-49).
 string_bodies
     Two cuboids connected by a string, parallel gripper with soft parts (Eqs. 26-40).
+strap
+    A strap (infinite-bar loop) around two soft-layered fingers: our closed form, not the paper's.
 """
 
 from conditions.cross import CrossParameters, cross_conditions
 from conditions.four_bar import FourBarParameters, four_bar_conditions
 from conditions.interval import ConditionRanges, Interval
+from conditions.strap import StrapParameters, strap_conditions
 from conditions.string_bodies import CuboidStringParameters, cuboid_string_conditions
 
 __all__ = [
@@ -29,4 +32,6 @@ __all__ = [
     "four_bar_conditions",
     "CuboidStringParameters",
     "cuboid_string_conditions",
+    "StrapParameters",
+    "strap_conditions",
 ]

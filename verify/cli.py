@@ -46,7 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
         "conditions", help="closed-form ranges of the swept hand parameter (mm)",
         description="Print the paper's closed-form sufficient conditions for SCENARIO: the range of the "
                     "swept hand parameter (d_mn or d_tip, mm) where the rigid-part caging condition holds "
-                    "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37), where "
+                    "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37; strap: our "
+                    "convex-hull condition), where "
                     "the soft-part deformation condition holds (cross: Eqs. 14-17; four-bar: Eq. 23; "
                     "cuboids: Eq. 38), and their intersection, the grasp range, with the equation that "
                     "binds each end and the opening the paper grasped with.",

@@ -22,7 +22,7 @@ SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 _TOP_KEYS = {"name", "description", "closed_form", "parameter", "paper_setting",
              "object", "soft", "hand", "pose", "grid", "sweep"}
-_CLOSED_FORMS = ("cross", "four-bar", "cuboids")
+_CLOSED_FORMS = ("cross", "four-bar", "cuboids", "strap")
 _GRID_KEYS = {"resolution", "angle_resolution", "memory_budget_gb"}
 _HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
 
@@ -141,6 +141,9 @@ class Scenario:
         if self.closed_form == "four-bar":
             from conditions.four_bar import FourBarParameters
             return FourBarParameters(a=o["a"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
+        if self.closed_form == "strap":
+            from conditions.strap import StrapParameters
+            return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
         if self.closed_form == "cuboids":
             from conditions.string_bodies import CuboidStringParameters
             return CuboidStringParameters(a=o["a"], b=o["b"], c=o["c"], r_string=o["r_string"],
@@ -158,6 +161,9 @@ class Scenario:
         if self.closed_form == "four-bar":
             from conditions.four_bar import four_bar_conditions
             return four_bar_conditions(params)
+        if self.closed_form == "strap":
+            from conditions.strap import strap_conditions
+            return strap_conditions(params)
         from conditions.string_bodies import cuboid_string_conditions
         return cuboid_string_conditions(params)
 
@@ -186,7 +192,7 @@ def _build_shape(spec: dict, where: str):
     kind = spec.pop("shape", None)
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
-    if kind in ("four_bar", "cuboids"):
+    if kind in ("four_bar", "cuboids", "strap"):
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
