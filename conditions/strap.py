@@ -71,7 +71,7 @@ def hull_length(d: float, rho: float) -> float:
     return 2 * d + 2 * math.pi * rho
 
 
-def critical_opening(l: float, t: float, r: float) -> float:
+def critical_opening(l: float, t: float, r: float) -> float:  # noqa: E741 - the paper's l
     """Largest ``d_mn`` (mm) at which a band of centre-line length ``l`` clears fingers of radius ``r``."""
     return (l - 2 * math.pi * (r + t)) / 2
 

@@ -20,9 +20,12 @@ SYMMETRY_TOLERANCE_MM = 1e-6
 
 
 def is_invariant(geom, angle_deg: float) -> bool:
-    """Whether ``geom`` turned by ``angle_deg`` degrees about the origin lies within
-    ``SYMMETRY_TOLERANCE_MM`` of itself, both ways (a distance test: a thin feature of no area
-    that breaks the symmetry is not overlooked)."""
+    """Whether ``geom`` turned by ``angle_deg`` degrees about the origin coincides with itself.
+
+    Coinciding means lying within ``SYMMETRY_TOLERANCE_MM`` of each other both
+    ways: a distance test, so a thin feature of no area that breaks the
+    symmetry is not overlooked.
+    """
     turned = shapely.affinity.rotate(geom, angle_deg, origin=(0.0, 0.0))
     eps = SYMMETRY_TOLERANCE_MM
     return bool(geom.buffer(eps, quad_segs=2).covers(turned) and turned.buffer(eps, quad_segs=2).covers(geom))

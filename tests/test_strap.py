@@ -16,7 +16,7 @@ from conditions.strap import StrapParameters, critical_opening, hull_length, str
     # (319.6 - 2 pi 14.2) / 2 = (319.6 - 89.22123) / 2 = 115.18938
     (319.6, 3.7, 7.0, 10.5, 126.18496, 115.18938),
 ])
-def test_critical_openings_by_hand(l, t, r_rigid, r_soft, d_rigid, d_soft):
+def test_critical_openings_by_hand(l, t, r_rigid, r_soft, d_rigid, d_soft):  # noqa: E741 - the paper's l
     r = strap_conditions(StrapParameters(l=l, t=t, r_rigid=r_rigid, r_soft=r_soft))
     assert r.rigid_caging.upper == pytest.approx(d_rigid, abs=1e-5) and r.rigid_caging.upper_inclusive
     assert r.soft_deformation.lower == pytest.approx(d_soft, abs=1e-5) and not r.soft_deformation.lower_inclusive
