@@ -93,26 +93,60 @@ def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
                 out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
 
 
+@njit(cache=True, inline="always")
+def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_theta, extra):
+    """Certified class of the box ``[x, y, th] +- [half_xy (x-y radius), half_theta (rad)]``.
+
+    For each finger ``f`` with centre ``q`` and ``u = |q - (x, y)|``, the clearance
+    to that finger changes over the box by at most
+
+        ``b_f = half_xy + min(part_radius, u) * half_theta + extra``:
+
+    turning the part by ``delta`` about its reference point moves each of its
+    points at most ``part_radius * delta``, and moves the finger centre, seen
+    in the part's frame, along an arc of length ``u * delta`` (either bounds
+    the change of a 1-Lipschitz distance); translating by ``delta_xy`` changes
+    it at most ``|delta_xy|``. FREE when every finger's centre clearance exceeds
+    its ``b_f``, BLOCKED when one finger's is below ``-b_f``, MIXED otherwise.
+    A finger farther than ``part_radius + radius + b_f`` cannot come within
+    ``b_f``, so its distance is not computed.
+    """
+    c = math.cos(th)
+    s = math.sin(th)
+    all_free = True
+    for f in range(centres.shape[0]):
+        ux = centres[f, 0] - x
+        uy = centres[f, 1] - y
+        u = math.sqrt(ux * ux + uy * uy)
+        b = half_xy + min(part_radius, u) * half_theta + extra
+        if u > part_radius + radii[f] + b:
+            continue
+        v = _signed_distance(c * ux + s * uy, -s * ux + c * uy, edges) - radii[f]
+        if v < -b:
+            return BLOCKED
+        if v <= b:
+            all_free = False
+    return FREE if all_free else MIXED
+
+
 @njit(parallel=True, cache=True)
 def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out):
     """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
 
-    A cell is FREE when its centre's clearance exceeds its bound (the most the
-    clearance can change inside the cell: half the cell's x-y diagonal plus
-    ``part_radius`` times half its theta width, plus ``extra``), BLOCKED when it
-    is below minus the bound, MIXED otherwise.
-
-    Cells are visited in blocks of ``block`` cells per axis: a block whose
-    centre's clearance decides the whole block with the block's own (larger)
-    bound gives that class to all its cells, which is sound because every cell
-    lies inside the block; only undecided blocks are evaluated cell by cell.
-    ``thetas`` are the cell-centre angles in radians (evenly spaced).
+    Each cell is classified by :func:`_classify_box` with half its x-y diagonal
+    and half its theta width (``thetas`` are the cell-centre angles in radians,
+    evenly spaced ``cell_rad`` apart). Cells are visited in blocks of ``block``
+    cells per axis: a block that the same test decides as a whole (with the
+    block's own, larger half-sizes) gives that class to all its cells, which is
+    sound because every cell lies inside the block; only undecided blocks are
+    visited cell by cell.
     """
     nx, ny, nt = out.shape
     nbx = (nx + block - 1) // block
     nby = (ny + block - 1) // block
     nbt = (nt + block - 1) // block
-    cell_bound = 0.5 * math.sqrt(2.0) * cell_mm + part_radius * 0.5 * cell_rad + extra
+    cell_half_xy = 0.5 * math.sqrt(2.0) * cell_mm
+    cell_half_theta = 0.5 * cell_rad
     for bi in prange(nbx):
         i0 = bi * block
         i1 = min(i0 + block, nx)
@@ -122,34 +156,23 @@ def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, c
             for bt in range(nbt):
                 k0 = bt * block
                 k1 = min(k0 + block, nt)
-                bx = 0.5 * (xs[i0] + xs[i1 - 1])
-                by = 0.5 * (ys[j0] + ys[j1 - 1])
-                bth = 0.5 * (thetas[k0] + thetas[k1 - 1])
                 half_x = 0.5 * (i1 - i0) * cell_mm
                 half_y = 0.5 * (j1 - j0) * cell_mm
-                bbound = math.sqrt(half_x * half_x + half_y * half_y) + part_radius * 0.5 * (k1 - k0) * cell_rad + extra
-                v = _screened_clearance(bx, by, math.cos(bth), math.sin(bth), edges, part_radius, centres, radii,
-                                        bbound)
-                if v > bbound or v < -bbound:
-                    cls = FREE if v > bbound else BLOCKED
+                cls = _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
+                                    0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
+                                    math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad,
+                                    extra)
+                if cls != MIXED:
                     for i in range(i0, i1):
                         for j in range(j0, j1):
                             for k in range(k0, k1):
                                 out[i, j, k] = cls
                     continue
                 for k in range(k0, k1):
-                    c = math.cos(thetas[k])
-                    s = math.sin(thetas[k])
                     for i in range(i0, i1):
                         for j in range(j0, j1):
-                            v = _screened_clearance(xs[i], ys[j], c, s, edges, part_radius, centres, radii,
-                                                    cell_bound)
-                            if v > cell_bound:
-                                out[i, j, k] = FREE
-                            elif v < -cell_bound:
-                                out[i, j, k] = BLOCKED
-                            else:
-                                out[i, j, k] = MIXED
+                            out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
+                                                         radii, cell_half_xy, cell_half_theta, extra)
 
 
 @njit(parallel=True, cache=True)

@@ -203,9 +203,13 @@ def test_certified_classes_hold_throughout_each_cell(case):
     part_radius = float(np.max(np.hypot(*shapely.get_coordinates(geom).T)))
     bound = cell_bound(grid, part_radius, err)
     centre_values = clearance_on_grid(geom, centres, radii, grid)
-    # The classes are exactly the thresholds of the centre clearance.
+    # Whatever the uniform bound (R times the half angle) decides, the classifier decides alike; its
+    # per-finger bound (min(R, finger distance) times the half angle) may also decide some cells the
+    # uniform one leaves MIXED, which the samples below check against the truth.
     expect = np.where(centre_values > bound, FREE, np.where(centre_values < -bound, BLOCKED, MIXED))
-    np.testing.assert_array_equal(cls, expect)
+    decided = expect != MIXED
+    np.testing.assert_array_equal(cls[decided], expect[decided])
+    assert np.all((cls[~decided] == MIXED) | ((cls[~decided] == FREE) == (centre_values[~decided] > 0)))
 
     cells = _pick_cells(cls, rng, centre_values=centre_values)
     owner, configs = _samples(grid, cells, rng)
