@@ -24,9 +24,13 @@ The signed distance from a fixed point to a set whose points all move at most
     ``|c(q) - c(q_centre)| <= sqrt(hx^2 + hy^2) + R * htheta + e``
 
 where ``e`` is the polygonization error of a curved shape (the polygon and the
-true shape differ by at most ``e``) plus a floating-point allowance. A cell
-is FREE when ``c(q_centre) > bound``, BLOCKED when ``c(q_centre) < -bound``,
-and MIXED otherwise.
+true shape differ by at most ``e``) plus a floating-point allowance
+(:func:`cell_bound`). Per finger the turn's share can be smaller: seen from the
+part, finger ``i`` at distance ``u_i`` from the reference point turns on a
+circle of radius ``u_i``, so its clearance changes by at most
+``b_i = sqrt(hx^2 + hy^2) + min(R, u_i) * htheta + e``. A cell is FREE when every
+finger's centre clearance exceeds its ``b_i``, BLOCKED when one finger's is
+below ``-b_i``, and MIXED otherwise (``cspace._kernels._classify_box``).
 """
 
 from __future__ import annotations
