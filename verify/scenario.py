@@ -58,7 +58,8 @@ class Scenario:
     grid : dict
         The ``[grid]`` table (``resolution`` mm, ``angle_resolution`` degrees, ...).
     sweep : dict
-        The ``[sweep]`` table (``from``, ``to``, ``step``, mm).
+        The ``[sweep]`` table (``from``, ``to``, ``step``, mm; optional ``resolution``
+        mm and ``angle_resolution`` degrees for the sweep's rows, which bisection refines).
     """
 
     name: str
@@ -241,7 +242,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not all(math.isfinite(v) for v in q):
         raise ScenarioError(f"{source} [pose]: x, y (mm) and theta (degrees) must be finite, got {q}")
     _only(data.get("grid", {}), _GRID_KEYS, f"{source} [grid]")
-    _only(data.get("sweep", {}), {"from", "to", "step"}, f"{source} [sweep]")
+    _only(data.get("sweep", {}), {"from", "to", "step", "resolution", "angle_resolution"}, f"{source} [sweep]")
     paper = data.get("paper_setting")
     for table in ("object", "hand"):
         if table not in data:

@@ -353,7 +353,8 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     values : array_like, optional
         Hand parameter values, mm; default from the scenario's ``[sweep]`` table.
     resolution, angle_resolution : float, optional
-        Cell sizes of the sweep rows (mm, degrees); default the scenario's ``[grid]``.
+        Cell sizes of the sweep rows (mm, degrees); default the scenario's
+        ``[sweep]`` table's, else its ``[grid]``'s.
     tolerance : float
         Bisection stops when a bracket is at most this wide, mm.
     max_refine : int
@@ -367,9 +368,9 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
         Show a progress bar on stderr; default when stderr is a terminal.
     """
     start = time.perf_counter()
-    g = scenario.grid
-    checker = _Checker(scenario, resolution or g.get("resolution", 0.5),
-                       angle_resolution or g.get("angle_resolution", 0.5),
+    g, sw = scenario.grid, scenario.sweep
+    checker = _Checker(scenario, resolution or sw.get("resolution") or g.get("resolution", 0.5),
+                       angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 0.5),
                        memory_budget_gb or g.get("memory_budget_gb", 4.0))
     if values is None:
         sw = scenario.sweep
