@@ -105,8 +105,10 @@ class GridSpec:
         if self.periodic:
             k = round((theta_deg % self.period_deg) / self.cell_deg) % self.ntheta
         else:
-            offset = (theta_deg - self.theta_lo_deg + self.cell_deg / 2) % self.period_deg - self.cell_deg / 2
-            k = round(offset / self.cell_deg)
+            # The copy of the angle nearest the range's middle, then the same rounding as window_grid.
+            middle = self.theta_lo_deg + 0.5 * (self.ntheta - 1) * self.cell_deg
+            near = middle + (theta_deg - middle + self.period_deg / 2) % self.period_deg - self.period_deg / 2
+            k = round(near / self.cell_deg) - round(self.theta_lo_deg / self.cell_deg)
             if not 0 <= k < self.ntheta:
                 raise ValueError(f"configuration angle {theta_deg} degrees lies outside the grid's theta range")
         return i, j, k
@@ -117,7 +119,7 @@ class GridSpec:
                 self.theta_lo_deg + k * self.cell_deg)
 
     def window(self, i0: int, i1: int, j0: int, j1: int) -> GridSpec:
-        """The sub-grid of cells ``i0 <= i < i1``, ``j0 <= j < j1`` (all of theta)."""
+        """The sub-grid of cells ``i0 <= i < i1``, ``j0 <= j < j1`` (all of this grid's theta cells)."""
         if not (0 <= i0 < i1 <= self.nx and 0 <= j0 < j1 <= self.ny):
             raise ValueError(f"window [{i0}:{i1}, {j0}:{j1}] is not inside a grid of shape {self.shape}")
         return GridSpec(self.x_lo + i0 * self.cell_mm, self.y_lo + j0 * self.cell_mm, self.cell_mm,
@@ -127,7 +129,8 @@ class GridSpec:
     def to_dict(self) -> dict:
         """JSON form: shape, cell sizes, window and theta period."""
         return {"shape": list(self.shape), "cell_mm": self.cell_mm, "cell_deg": self.cell_deg,
-                "theta_period_deg": self.period_deg,
+                "theta_period_deg": self.period_deg, "theta_lo_deg": self.theta_lo_deg,
+                "theta_periodic": self.periodic,
                 "window_mm": [self.x_lo, self.y_lo, self.x_lo + self.nx * self.cell_mm,
                               self.y_lo + self.ny * self.cell_mm]}
 
@@ -250,8 +253,10 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
         if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
             raise ValueError(f"theta range {theta_range!r} (degrees) must be finite and increasing")
         k0, k1 = math.floor((t0 + dtheta / 2) / dtheta), math.ceil((t1 - dtheta / 2) / dtheta)
-        # Unwrap q_obj's angle into the range's turn and make sure its cell is inside.
-        kq = round((pose_theta - t0) % period_deg / dtheta + t0 / dtheta)
+        # q_obj's cell, on the copy of its angle nearest the range's middle, must be inside.
+        middle = 0.5 * (t0 + t1)
+        pose_near = middle + (pose_theta - middle + period_deg / 2) % period_deg - period_deg / 2
+        kq = round(pose_near / dtheta)
         k0, k1 = min(k0, kq), max(k1, kq)
         if k1 - k0 + 1 < ntheta:
             theta_lo, periodic, ntheta = k0 * dtheta, False, k1 - k0 + 1

@@ -169,3 +169,24 @@ def test_theta_sub_window_is_sound():
     narrow = (x0 - 2, x1 + 2, y0 - 2, y1 + 2, 40.0, 50.0)  # cuts the cage in theta: nothing is proven
     cut = check_setting(obj, hand, 64.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=narrow)
     assert cut.verdict["rigid_caging"] == UNKNOWN and cut.verdict["soft_deformation"] != PROVEN
+
+
+def test_results_without_eq10_place_the_cage_where_the_whole_check_does():
+    """Regression: without Eq. 10 the rigid arrays were not placed into the result's grid, so the
+    cage's window (used to aim local refinement) came out shifted."""
+    sc = load_scenario("H")
+    obj, hand = sc.object_model(), sc.hand()
+    full = check_setting(obj, hand, 31.0, sc.pose, resolution=1.0, angle_resolution=1.0)
+    lean = check_setting(obj, hand, 31.0, sc.pose, resolution=1.0, angle_resolution=1.0, eq10=False)
+    assert full.verdict["rigid_caging"] == lean.verdict["rigid_caging"] == PROVEN
+    assert lean.q_component_window() == full.q_component_window()
+
+
+def test_theta_window_edge_on_the_pose_angle():
+    """Regression: a theta range ending exactly at q_obj's angle once lost q_obj's cell."""
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    for window in [(-30, 30, -30, 30, 10, 44), (-30, 30, -30, 30, 46, 80), (-30, 30, -30, 30, 45, 80)]:
+        r = check_setting(obj, hand, 60.0, sc.pose, resolution=1.0, angle_resolution=2.0, window=window)
+        assert not r.grid.periodic and r.grid.ntheta < 30
+        assert r.verdict["q_obj_free"] == PROVEN

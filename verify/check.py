@@ -242,11 +242,12 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     memory_budget_gb : float
         The grid is refused (``GridTooLargeError``) above this many GB.
     window : tuple of float, optional
-        ``(x_lo, x_hi, y_lo, y_hi)`` in mm: label only this part of the x-y plane
-        (all of theta). A component that does not reach the window's border is
-        closed in the whole space, so ``rigid_caging`` can still be proven and
-        ``soft_deformation`` proven or refuted; what needs Q_dist (an escape,
-        Eq. 10) is reported ``unknown``. This is the local refinement used to
+        ``(x_lo, x_hi, y_lo, y_hi)`` in mm, optionally followed by ``theta_lo,
+        theta_hi`` in degrees: label only this part of configuration space. A
+        component that does not reach the window's border is closed in the
+        whole space, so ``rigid_caging`` can still be proven and
+        ``soft_deformation`` proven or refuted; an escape needs ``escape_map``,
+        and Eq. 10 is reported ``unknown``. This is the local refinement used to
         settle a cage near its critical setting on a fine grid.
     escape_map : tuple, optional
         ``(grid, reach)`` from a coarser whole-window check at the same ``d``
@@ -378,9 +379,14 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
 
     # Soft part: Eq. 10 as printed.
+    # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
+    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
+    rigid_full[in_rigid] = rigid_cls
+    q_over_full = np.zeros(grid.shape, dtype=bool)
+    q_over_full[in_rigid] = q_over
     if soft_job is None:
-        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls,
-                                      soft_cls, q_over, in_u, caged, "not decided on a sub-window"
+        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full,
+                                      soft_cls, q_over_full, in_u, caged, "not decided on a sub-window"
                                       if window is not None else "not computed")
         result.q_dist_reach = q_dist_reach
         return result
@@ -424,10 +430,6 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     }
     if not caged:  # labelled over the whole window only when the cage is not proven
         components.update(rigid_surely_free=under.count, rigid_surely_free_enclosed=under.n_enclosed)
-    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
-    rigid_full[in_rigid] = rigid_cls
-    q_over_full = np.zeros(grid.shape, dtype=bool)
-    q_over_full[in_rigid] = q_over
     result = CheckResult(d, grid, verdict, reasons, volumes, components, q,
                          {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
                          rigid_full, soft_cls, q_over_full, escape_start)
