@@ -183,13 +183,18 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound)
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
+    _check_budget(nx, ny, ntheta, memory_budget_gb)
+    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))
+
+
+def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float) -> None:
+    """Refuse a grid of shape ``(nx, ny, ntheta)`` that would take more than ``memory_budget_gb`` GB."""
     need = nx * ny * ntheta * BYTES_PER_CELL
     if need > memory_budget_gb * 1e9:
         raise GridTooLargeError(
             f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
             f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB; use a coarser "
             f"resolution or raise the budget")
-    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))
 
 
 def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg, extra_bound=0.0):
@@ -262,9 +267,5 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
             theta_lo, periodic, ntheta = k0 * dtheta, False, k1 - k0 + 1
     nx = int(math.ceil((x1 - x0) / cell_mm))
     ny = int(math.ceil((y1 - y0) / cell_mm))
-    need = nx * ny * ntheta * BYTES_PER_CELL
-    if need > memory_budget_gb * 1e9:
-        raise GridTooLargeError(
-            f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
-            f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB")
+    _check_budget(nx, ny, ntheta, memory_budget_gb)
     return GridSpec(x0, y0, float(cell_mm), nx, ny, dtheta, ntheta, float(period_deg), theta_lo, periodic)

@@ -33,6 +33,14 @@ def _scenario_help() -> str:
     return f"a built-in scenario ({', '.join(builtin_scenarios())}) or a path to a scenario TOML file"
 
 
+def _subcommand(sub, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    """A subcommand taking SCENARIO, with the shared epilog on units and equations."""
+    p = sub.add_parser(name, help=help, description=description, epilog=_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``caging-verify``."""
     parser = argparse.ArgumentParser(
@@ -42,30 +50,26 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser(
-        "conditions", help="closed-form ranges of the swept hand parameter (mm)",
+    p = _subcommand(
+        sub, "conditions", help="closed-form ranges of the swept hand parameter (mm)",
         description="Print the paper's closed-form sufficient conditions for SCENARIO: the range of the "
                     "swept hand parameter (d_mn or d_tip, mm) where the rigid-part caging condition holds "
                     "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37; strap: our "
                     "convex-hull condition), where "
                     "the soft-part deformation condition holds (cross: Eqs. 14-17; four-bar: Eq. 23; "
                     "cuboids: Eq. 38), and their intersection, the grasp range, with the equation that "
-                    "binds each end and the opening the paper grasped with.",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+                    "binds each end and the opening the paper grasped with.")
     p.add_argument("--json", action="store_true", help="print one JSON object (values unrounded, mm)")
     p.set_defaults(run=_run_conditions)
 
-    p = sub.add_parser(
-        "check", help="certified numeric verdicts at one hand setting",
+    p = _subcommand(
+        sub, "check", help="certified numeric verdicts at one hand setting",
         description="Compute the paper's definition (Eqs. 1-10) on an (x, y, theta) grid for SCENARIO at "
                     "hand parameter D (mm) and print certified verdicts: q_obj free (Eq. 9), rigid-part "
                     "caging (Eqs. 7-8), soft-part deformation as the grasp needs it (no configuration of "
                     "q_obj's cage is free of the soft parts), Eq. 10 as printed (C'_free_ICS empty), and "
                     "the grasp. 'proven' and 'refuted' are proofs; 'unknown' means the resolution cannot "
-                    "decide (try a finer one).",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+                    "decide (try a finer one).")
     p.add_argument("--d", type=float, required=True, metavar="D",
                    help="the swept hand parameter (d_mn, r_d, ...), mm")
     p.add_argument("--resolution", type=float, metavar="MM",
@@ -77,15 +81,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_run_check)
 
-    p = sub.add_parser(
-        "sweep", help="verdicts over a range of the hand parameter, and the critical settings",
+    p = _subcommand(
+        sub, "sweep", help="verdicts over a range of the hand parameter, and the critical settings",
         description="Run the certified check at every value of the swept hand parameter (mm) from D0 to "
                     "D1 in steps of S, beside the paper's closed-form verdicts; then locate every change "
                     "of a numeric verdict by bisection to a bracket [lo, hi] proven on both sides, and "
                     "compare the numeric grasp range with the closed-form one (how many mm each "
-                    "closed-form end gives away, or a finding when it is not sound).",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+                    "closed-form end gives away, or a finding when it is not sound).")
     p.add_argument("--from", dest="start", type=float, metavar="D0", help="first value, mm (default: scenario)")
     p.add_argument("--to", dest="stop", type=float, metavar="D1", help="last value, mm (default: scenario)")
     p.add_argument("--step", type=float, metavar="S", help="step, mm (default: scenario)")
@@ -102,15 +104,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png or .svg)")
     p.set_defaults(run=_run_sweep)
 
-    p = sub.add_parser(
-        "plot", help="draw a theta slice of configuration space, or an escape",
+    p = _subcommand(
+        sub, "plot", help="draw a theta slice of configuration space, or an escape",
         description="Check SCENARIO at hand parameter D (mm) and draw it. --kind slice (default): the x-y "
                     "plane of configurations at one theta (degrees; default q_obj's) with the rigid "
                     "C-obstacles, q_obj's component of C_free, C'_free and the uncertain cells, beside the "
                     "object at q_obj. --kind escape: when the cage is open, the object's path from q_obj "
-                    "to Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif).",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+                    "to Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif).")
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
     p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
     p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png or .svg")

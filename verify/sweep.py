@@ -159,19 +159,24 @@ class _Checker:
         self.reach = {}  # escape maps of the latest whole-window checks, for sub-window checks at the same d
 
     def check(self, d: float, refine: int = 0, window=None, eq10: bool = True) -> _Summary:
-        """The verdicts at ``d`` (mm) on the grid ``2^refine`` times finer; cached, since brackets share points."""
+        """The verdicts at ``d`` (mm) on the grid ``2^refine`` times finer; cached, since brackets share points.
+
+        With ``window`` the check is labelled on that sub-window (never deciding Eq. 10) and uses the
+        escape map of the whole-window check at ``d``, if kept.
+        """
         key = (round(d, 9), refine, window)
         hit = self.cache.get(key)
-        if hit is not None and (hit.has_eq10 or not eq10):
+        if hit is not None and (hit.has_eq10 or not eq10 or window is not None):
             return hit
         self.count += 1
         f = 2.0 ** refine
         budget = self.memory_budget_gb
-        if refine:  # refinement is for settling a bracket: keep each such grid small
+        if refine or window is not None:  # refinement is for settling a bracket: keep each such grid small
             budget = min(budget, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
+        escape_map = self.reach.get(round(d, 9)) if window is not None else None
         result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
-                               angle_resolution=self.angle_resolution / f,
-                               memory_budget_gb=budget, window=window, eq10=eq10)
+                               angle_resolution=self.angle_resolution / f, memory_budget_gb=budget,
+                               window=window, eq10=eq10 and window is None, escape_map=escape_map)
         summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
                            result.q_component_window() if result.q_component_over.size else None,
                            result.seconds, eq10 and window is None)
@@ -180,23 +185,6 @@ class _Checker:
             self.reach[round(d, 9)] = result.q_dist_reach
             while len(self.reach) > 4:
                 self.reach.pop(next(iter(self.reach)))
-        return summary
-
-    def check_window(self, d: float, refine: int, window) -> _Summary:
-        """A check on a sub-window, using the escape map of the whole-window check at ``d`` if kept."""
-        key = (round(d, 9), refine, window)
-        if key in self.cache:
-            return self.cache[key]
-        self.count += 1
-        f = 2.0 ** refine
-        budget = min(self.memory_budget_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
-        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
-                               angle_resolution=self.angle_resolution / f, memory_budget_gb=budget,
-                               window=window, eq10=False, escape_map=self.reach.get(round(d, 9)))
-        summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
-                           result.q_component_window() if result.q_component_over.size else None,
-                           result.seconds, False)
-        self.cache[key] = summary
         return summary
 
     def closed_form(self, d: float) -> dict | None:
@@ -302,7 +290,7 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
                 window += (t0 - t_margin, t1 + t_margin)
             for level in range(1, max_refine + 3):
                 try:
-                    result = checker.check_window(d, level, window)
+                    result = checker.check(d, level, window=window)
                 except (MemoryError, ValueError):
                     break
                 note(result)
