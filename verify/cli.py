@@ -160,6 +160,9 @@ def _run_check(args) -> int:
     from verify.check import check_scenario
 
     scenario = load_scenario(args.scenario)
+    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
+        from verify.string_check import run_check_command
+        return run_check_command(scenario, args)
     result = check_scenario(scenario, args.d, resolution=args.resolution,
                             angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget)
     doc = {"scenario": scenario.name, "parameter": scenario.parameter}
@@ -195,6 +198,9 @@ def _run_sweep(args) -> int:
     from verify.sweep import run_sweep, sweep_values
 
     scenario = load_scenario(args.scenario)
+    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
+        from verify.string_check import run_sweep_command
+        return run_sweep_command(scenario, args)
     values = None
     given = [v is not None for v in (args.start, args.stop, args.step)]
     if any(given):
@@ -254,6 +260,9 @@ def _run_plot(args) -> int:
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)
+    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
+        from verify.string_check import run_check_command
+        return run_check_command(scenario, args)
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":

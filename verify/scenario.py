@@ -22,7 +22,7 @@ SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 _TOP_KEYS = {"name", "description", "closed_form", "parameter", "paper_setting",
              "object", "soft", "hand", "pose", "grid", "sweep"}
-_CLOSED_FORMS = ("cross", "four-bar", "cuboids", "strap")
+_CLOSED_FORMS = ("cross", "four-bar", "cuboids", "strap", "cylinders", "spheres")
 _GRID_KEYS = {"resolution", "angle_resolution", "memory_budget_gb"}
 _HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
 
@@ -145,6 +145,9 @@ class Scenario:
         if self.closed_form == "strap":
             from conditions.strap import StrapParameters
             return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
+        if self.closed_form in ("cylinders", "spheres"):  # bodies on a string: our closed forms
+            from verify.string_check import round_body_parameters
+            return round_body_parameters(self)
         if self.closed_form == "cuboids":
             from conditions.string_bodies import CuboidStringParameters
             return CuboidStringParameters(a=o["a"], b=o["b"], c=o["c"], r_string=o["r_string"],
@@ -165,8 +168,16 @@ class Scenario:
         if self.closed_form == "strap":
             from conditions.strap import strap_conditions
             return strap_conditions(params)
+        if self.closed_form in ("cylinders", "spheres"):
+            from verify.string_check import round_body_conditions
+            return round_body_conditions(params)
         from conditions.string_bodies import cuboid_string_conditions
         return cuboid_string_conditions(params)
+
+    @property
+    def is_string_bodies(self) -> bool:
+        """Bodies on a string held by a parallel gripper (checked by :mod:`verify.string_check`)."""
+        return self.hand_spec.get("type") == "parallel-gripper"
 
     def _where(self, table: str) -> str:
         return f"{self.source} [{table}]"
