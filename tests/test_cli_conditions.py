@@ -99,7 +99,7 @@ def test_check_human_readable_and_errors(capsys):
     assert "rigid-part caging (Eqs. 7-9)   refuted" in out and "escape path" in out
     assert main(["check", "cross", "--d", "65", "--resolution", "0.01"]) == 2
     assert "memory budget" in capsys.readouterr().err
-    assert main(["check", "cuboids", "--d", "4"]) == 2
-    assert "not a rigid polygon" in capsys.readouterr().err
+    assert main(["check", "cuboids", "--d", "4"]) == 0     # the jaw-window passage check (verify.string_check)
+    assert "caging-based grasp               proven" in capsys.readouterr().out
     assert main(["check", "four-bar", "--d", "88.8"]) == 2     # needs the joint angle as a dimension
     assert "not a rigid polygon" in capsys.readouterr().err
