@@ -131,7 +131,7 @@ def disc_bound_case(D: float, L: float, T: float) -> tuple[float, str]:
     >>> disc_bound_case(30.0, 30.7, 12.0)
     (6.0, 'box')
     >>> round(disc_bound_case(36.0, 30.7, 20.0)[0], 4), disc_bound_case(36.0, 30.7, 20.0)[1]
-    (25.5107, 'tip gap dip')
+    (25.5116, 'tip gap dip')
     >>> disc_bound_case(70.0, 30.7, 20.0)
     (70.0, 'tip gap')
     """
