@@ -21,14 +21,19 @@ This is the region that Eqs. 27-36 describe: Eq. 27 (``2T + d_tip < a or
 L < b``) and Eq. 28 (``2T + d_tip < b or L < a``) say the ``a x b`` rectangle
 does not fit into the box upright or on its side, Eqs. 29-32 that it does not
 fit tilted (its height ``a cos + b sin`` equal to ``L``, its width
-``a sin + b cos`` more than ``2T + d_tip``), and Eqs. 33-36 that no tilted
-rectangle with its upper corner at the upper part fits with its lower part
-hanging into the tip gap (at ``theta_1 = 0`` the rectangle stands in the gap,
-``d1 = a``). Together Eqs. 27, 28 and 32 are exactly "the rectangle does not
-fit into the box" (the box's height and width of a rectangle turned by
-``phi`` are ``a cos + b sin`` and ``a sin + b cos``; on ``phi`` where the height
-fits the width is concave, so its least value is at an end: Eq. 28's
-``phi = 0``, Eq. 32's ``alpha`` of Eq. 29, or Eq. 27's quarter turn).
+``a sin + b cos`` more than ``2T + d_tip``), and Eqs. 33-36 that the tilted
+rectangle, its upper corner at the upper part, does not fit with its lower
+part hanging into the tip gap (Fig. 16d, f). When ``a <= L``, Eqs. 27, 28 and
+32 together are exactly "the rectangle does not fit into the box": turned by
+``phi`` its height is ``a cos + b sin`` and its width ``a sin + b cos``; on the
+turns where the height fits, the width is concave, so its least value is at
+an end (Eq. 28's ``phi = 0``, Eq. 29's ``alpha``, Eq. 27's quarter turn). When
+``a > L`` the rectangle fits the box at no turn, yet Eq. 32 still bounds
+``d_tip`` (Eq. 29 gives ``alpha < 0``): sound, but conservative. Of Eqs. 33-35
+we reproduce the end ``theta_1 = 0`` (``d1 = a``: the rectangle stands in the
+gap); ``d11`` and ``d12`` for ``theta_1 > 0`` are the paper's construction,
+which the numeric check tests rather than we derive (never refuted on 150
+random measure sets).
 
 Assumptions of the model (the paper's, made explicit):
 
@@ -48,6 +53,9 @@ paper's reading of its Figs. 16-17, not a 3D passage analysis.
 
 Passage as containment
 ----------------------
+The clearance kernels of :mod:`cspace.clearance` measure disc fingers
+against an object polygon; the jaws here are half-planes and quadrants, so
+this module has its own small kernel (``cspace._jaw_kernels``).
 A pose ``(x, y, theta)`` of the cross-section (reference point at its centre)
 passes when the placed shape lies in ``W``. The margin (``cspace._jaw_kernels``)
 ``m = min over the shape of F``, with ``F`` a 1-Lipschitz function positive

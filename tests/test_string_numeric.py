@@ -45,6 +45,10 @@ def test_paper_cuboids_thresholds(cuboid_sweep):
     assert cuboid_sweep.findings == []
     cons = cuboid_sweep.conservativeness_mm["grasp"]
     assert cons["at_least"] <= 0.0 <= cons["at_most"] < 0.02
+    # The body's own closed-form bound is Eq. 28's 5.1, inside the body's bracket.
+    assert cuboid_sweep.closed_form["body_held"]["binding"] == "Eq. 28"
+    cons = cuboid_sweep.conservativeness_mm["body_held"]
+    assert cons["at_least"] <= 0.0 <= cons["at_most"] < 0.02
 
 
 def test_paper_cuboids_closed_form_never_refuted(cuboid_sweep):
@@ -274,3 +278,15 @@ def test_cli_check_conditions_sweep(capsys):
     assert main(["sweep", "spheres", "--from", "5", "--to", "7", "--step", "1", "--tolerance", "0.05"]) == 0
     out = capsys.readouterr().out
     assert "body_held[disc]" in out and "gives away" in out
+
+
+def test_cli_sweep_json_and_plot(capsys, tmp_path):
+    out = tmp_path / "sweep.png"
+    assert main(["sweep", "spheres", "--from", "5", "--to", "7", "--step", "2", "--json", "--plot", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    t = doc["thresholds"]["grasp"]
+    assert t["lo"] <= 6.0 <= t["hi"] and t["width"] <= 0.1  # the default --tolerance, 0.1 mm
+    assert [r["numeric"]["grasp"] for r in doc["rows"]] == ["proven", "refuted"]  # d_tip = 5, 7
+    assert out.stat().st_size > 0
+    assert main(["plot", "spheres", "--d", "4", "--out", str(tmp_path / "x.png")]) == 2
+    assert "bodies on a string have `check`" in capsys.readouterr().err

@@ -260,9 +260,9 @@ def _run_plot(args) -> int:
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)
-    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
-        from verify.string_check import run_check_command
-        return run_check_command(scenario, args)
+    if scenario.is_string_bodies:
+        raise ValueError("plot draws (x, y, theta) configuration space; bodies on a string have `check` and "
+                         "`sweep --plot` (the jaw window: docs/figures/jaw_window.png)")
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":

@@ -204,7 +204,7 @@ def _build_shape(spec: dict, where: str):
     kind = spec.pop("shape", None)
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
-    if kind in ("four_bar", "cuboids", "strap"):
+    if kind in ("four_bar", "cuboids", "cylinders", "spheres", "strap"):
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "

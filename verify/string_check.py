@@ -163,6 +163,35 @@ def round_body_conditions(params):
     return sphere_string_conditions(params)
 
 
+def closed_form_body_bound(params) -> tuple[float, str]:
+    """The closed form's bound for the body alone (Eq. 37 without Eq. 26): ``(bound mm, binding term)``.
+
+    Cuboids: the least of Eqs. 27, 28, 32, 36; spheres: our disc bound;
+    cylinders: the least of the end disc's bound and the side rectangle's Eqs. 27, 28, 32, 36.
+    ``(inf, "")`` when no term binds.
+    """
+    from conditions.round_bodies import CylinderStringParameters, SphereStringParameters, disc_bound_case
+    from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound,
+                                          longitudinal_bound, tip_gap_bound)
+
+    def cuboid_terms(p, prefix=""):
+        return [(f"{prefix}Eq. 27", longitudinal_bound(p)), (f"{prefix}Eq. 28", lateral_bound(p)),
+                (f"{prefix}Eq. 32", diagonal_bound(p)), (f"{prefix}Eq. 36", tip_gap_bound(p))]
+
+    if isinstance(params, CuboidStringParameters):
+        terms = cuboid_terms(params)
+    elif isinstance(params, SphereStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"disc ({state})", bound)]
+    elif isinstance(params, CylinderStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"end disc ({state})", bound)] + cuboid_terms(params.side(), "side ")
+    else:
+        raise ValueError(f"not a bodies-on-a-string parameter set: {type(params).__name__}")
+    best = min(terms, key=lambda t: t[1])
+    return (best[1], best[0]) if math.isfinite(best[1]) else (math.inf, "")
+
+
 # ------------------------------------------------------------------------ one setting
 def _and(*verdicts: str) -> str:
     if REFUTED in verdicts:
@@ -427,6 +456,15 @@ def run_string_sweep(scenario, values=None, *, resolution: float | None = None,
     closed, conservative = None, {}
     if ranges is not None:
         closed = {}
+        body, body_binding = closed_form_body_bound(scenario.closed_form_parameters())
+        t = thresholds["body_held"]
+        closed["body_held"] = {"upper": body if math.isfinite(body) else None, "binding": body_binding or None,
+                               "empty": body <= 0}
+        if math.isfinite(body) and body > 0:
+            conservative["body_held"] = {"at_least": None if t.lo is None else t.lo - body, "at_most": t.hi - body}
+            if body > t.hi:
+                findings.append(f"closed-form body bound (d_tip < {body:.4f} mm, {body_binding}) accepts "
+                                f"[{t.hi:.4f}, {body:.4f}) mm where the verifier refutes body_held")
         for key, interval in (("rigid_caging", ranges.rigid_caging), ("soft_deformation", ranges.soft_deformation),
                               ("grasp", ranges.grasp)):
             closed[key] = {"upper": interval.upper, "binding": interval.upper_binding, "empty": interval.is_empty}
