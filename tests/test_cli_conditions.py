@@ -101,5 +101,5 @@ def test_check_human_readable_and_errors(capsys):
     assert "memory budget" in capsys.readouterr().err
     assert main(["check", "cuboids", "--d", "4"]) == 2
     assert "not a rigid polygon" in capsys.readouterr().err
-    assert main(["check", "four-bar", "--d", "88.8"]) == 2     # needs the joint angle as a dimension
+    assert main(["check", "strap", "--d", "120"]) == 2     # a band: not one rigid polygon
     assert "not a rigid polygon" in capsys.readouterr().err

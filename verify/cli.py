@@ -75,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, metavar="MM",
                    help="cell size in x and y, mm (default: the scenario's, else 0.5)")
     p.add_argument("--angle-resolution", type=float, metavar="DEG",
-                   help="cell size in theta, degrees (default: the scenario's, else 0.5)")
+                   help="cell size in theta (and in the four-bar's joint angle phi), degrees "
+                        "(default: the scenario's, else 0.5)")
     p.add_argument("--memory-budget", type=float, metavar="GB",
                    help="refuse grids above this many GB (default 4)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -92,7 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--to", dest="stop", type=float, metavar="D1", help="last value, mm (default: scenario)")
     p.add_argument("--step", type=float, metavar="S", help="step, mm (default: scenario)")
     p.add_argument("--resolution", type=float, metavar="MM", help="cell size of the sweep rows in x and y, mm")
-    p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
+    p.add_argument("--angle-resolution", type=float, metavar="DEG",
+                   help="cell size in theta (and in the four-bar's joint angle phi), degrees")
     p.add_argument("--tolerance", type=float, default=0.1, metavar="MM",
                    help="bisect each bracket down to this width, mm (default 0.1)")
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
@@ -160,6 +162,11 @@ def _run_check(args) -> int:
     from verify.check import check_scenario
 
     scenario = load_scenario(args.scenario)
+    if scenario.is_loop:  # the four-bar loop: (x, y, theta, phi), verify/loop_check.py
+        from verify.loop_check import check_loop_scenario, print_loop_check
+        return print_loop_check(scenario, check_loop_scenario(scenario, args.d, resolution=args.resolution,
+                                angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget),
+                                as_json=args.json)
     result = check_scenario(scenario, args.d, resolution=args.resolution,
                             angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget)
     doc = {"scenario": scenario.name, "parameter": scenario.parameter}
@@ -209,6 +216,14 @@ def _run_sweep(args) -> int:
         raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
     if not args.tolerance > 0:
         raise ValueError(f"--tolerance must be > 0 mm, got {args.tolerance}")
+    if scenario.is_loop:  # the four-bar loop: verify/loop_sweep.py
+        from verify.loop_sweep import print_loop_sweep, run_loop_sweep
+        if args.plot:
+            raise ValueError("--plot is not available for the four-bar loop")
+        return print_loop_sweep(run_loop_sweep(
+            scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
+            tolerance=args.tolerance, max_refine=args.max_refine + 6, time_limit=args.time_limit,
+            memory_budget_gb=args.memory_budget, progress=False if args.json else None), as_json=args.json)
     result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
                        tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
                        memory_budget_gb=args.memory_budget,

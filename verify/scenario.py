@@ -76,6 +76,11 @@ class Scenario:
     sweep: dict = field(default_factory=dict)
 
     # ----------------------------------------------------------------- geometry
+    @property
+    def is_loop(self) -> bool:
+        """Whether the object is the four-bar loop, verified over (x, y, theta, phi) by :mod:`verify.loop_check`."""
+        return self.object_spec.get("shape") == "four_bar"
+
     def object_model(self) -> ObjectModel:
         """The object's rigid and soft parts as an :class:`~cspace.shapes.ObjectModel` (mm)."""
         rigid, error = _build_shape(self.object_spec, self._where("object"))
@@ -193,7 +198,7 @@ def _build_shape(spec: dict, where: str):
     kind = spec.pop("shape", None)
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
-    if kind in ("four_bar", "cuboids", "strap"):
+    if kind in ("four_bar", "cuboids", "strap"):  # four_bar: `check` and `sweep` use verify/loop_check.py
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
