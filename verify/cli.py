@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance", type=float, default=0.1, metavar="MM",
                    help="bisect each bracket down to this width, mm (default 0.1)")
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
-                   help="re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
+                   help="re-check an unknown midpoint on grids up to 2^N times finer (default 2; the "
+                        "four-bar instead splits its undecided cells N + 6 times)")
     p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
                    help="stop refining brackets after this long; they stay sound (default 120 s)")
     p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB")

@@ -315,6 +315,11 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
         n_soft_open = 0
     if w is not None:
         witnesses["soft_free"] = geo.witness(w)
+        if verdict["rigid_caging"] != PROVEN:  # soft-free implies rigid-free (r_soft >= r_rigid)
+            witnesses["rigid_caging"] = witnesses["soft_free"]
+            verdict["rigid_caging"] = PROVEN
+            reasons["rigid_caging"] = (f"the loop surrounds both fingers at {_fmt(w)} free even of the soft "
+                                       "layers: caged by topology")
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = (f"the loop surrounds both fingers at {_fmt(w)} with soft clearance "
                                        f"{witnesses['soft_free']['soft_clearance_mm']:.4f} mm: it sits undeformed")
@@ -334,13 +339,14 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
 
 
 def _find_witness(geo: _Geometry, best, column: int, half: np.ndarray):
-    """The best cell centre if it is a witness, else a local search from it; None when none is found."""
+    """A local search of the largest clearance from the best cell centre, else that centre; None if neither is a witness."""
     value, config = best
     if config is None:
         return None
-    if value >= FLOAT_ALLOWANCE_MM and geo.is_witness(config, column):
-        return config
-    return geo.optimise(config, column, half)
+    polished = geo.optimise(config, column, half)  # the locally most caged (resp. soft-free) configuration
+    if polished is not None:
+        return polished
+    return config if value >= FLOAT_ALLOWANCE_MM and geo.is_witness(config, column) else None
 
 
 def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:

@@ -134,15 +134,18 @@ def run_loop_sweep(scenario, values=None, *, resolution: float | None = None,
     for key in LOOP_KEYS:
         for d0, v0, d1, v1 in _transitions(rows, key):
             before = checker.count
+            finest = [checker.resolution, checker.angle_resolution]
 
-            def decide(d, key=key):
+            def decide(d, key=key, finest=finest):
                 r = checker.decided(d, key, max_refine)
+                for refined in r.cells.get("refined", {}).values():  # the finest boxes this check split into
+                    finest[0] = min(finest[0], 2 * refined["finest_half_mm"])
+                    finest[1] = min(finest[1], 2 * refined["finest_half_deg"])
                 return r.verdict[key], r.reasons[key]
 
             lo, hi, why, _ = _shrink(decide, d0, v0, d1, v1, tolerance=tolerance, deadline=deadline)
             kind = "upper" if v0 == PROVEN else "lower"
-            b = Bracket(key, kind, lo, hi, checker.resolution / 2 ** max_refine,
-                        checker.angle_resolution / 2 ** max_refine, checker.count - before, why)
+            b = Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - before, why)
             name = b.name if b.name not in critical else f"{b.name}_{sum(k.startswith(b.name) for k in critical)}"
             critical[name] = b
     closed_range, numeric_range, bounds, findings = _compare(checker, rows, critical)
