@@ -46,20 +46,27 @@ def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
     """Time the check of the four-bar scenario at ``d`` (mm); return a dict of measurements."""
     sc = load_scenario("four-bar")
     check_loop_scenario(sc, d, resolution=4.0, angle_resolution=4.0)  # JIT warm-up
-    seconds, result = _best_of(lambda: check_loop_scenario(sc, d, resolution=resolution,
-                                                           angle_resolution=angle_resolution))
+    seconds, result = _best_of(
+        lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
+    )
     grid = result.grid
     hand = sc.hand()
     loop = loop_from_scenario(sc)
-    kernel, _ = _best_of(lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid))
+    kernel, _ = _best_of(
+        lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid)
+    )
     tracemalloc.start()
     check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     others = {}
     for other in (70.0, 82.5, 95.5, 96.5):
-        t, r = _best_of(lambda: check_loop_scenario(sc, other, resolution=resolution,
-                                                    angle_resolution=angle_resolution), repeat=1)
+        t, r = _best_of(
+            lambda other=other: check_loop_scenario(
+                sc, other, resolution=resolution, angle_resolution=angle_resolution
+            ),
+            repeat=1,
+        )
         others[str(other)] = {"seconds": round(t, 3), "cells": r.grid.n_cells, "verdict": r.verdict}
 
     cli = [str(Path(sys.executable).with_name("caging-verify")), "check", "four-bar", "--d", str(d), "--json"]
@@ -71,10 +78,17 @@ def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
             subprocess.run(cli, check=True, capture_output=True, env=env)
             cli_seconds.append(time.perf_counter() - t)
     return {
-        "scenario": "four-bar", "d_mn": d, "grid_shape": list(grid.shape), "cells": grid.n_cells,
-        "cell_mm": grid.cell_mm, "cell_theta_deg": grid.cell_theta_deg, "cell_phi_deg": grid.cell_phi_deg,
-        "verdict": result.verdict, "witness": result.witnesses["rigid_caging"],
-        "check_seconds": round(seconds, 3), "kernel_seconds": round(kernel, 3),
+        "scenario": "four-bar",
+        "d_mn": d,
+        "grid_shape": list(grid.shape),
+        "cells": grid.n_cells,
+        "cell_mm": grid.cell_mm,
+        "cell_theta_deg": grid.cell_theta_deg,
+        "cell_phi_deg": grid.cell_phi_deg,
+        "verdict": result.verdict,
+        "witness": result.witnesses["rigid_caging"],
+        "check_seconds": round(seconds, 3),
+        "kernel_seconds": round(kernel, 3),
         "kernel_cells_per_second": round(grid.n_cells / kernel),
         "peak_traced_memory_mb": round(peak / 1e6, 1),
         "max_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3, 1),

@@ -113,19 +113,53 @@ def _fill(out, i0, i1, j0, j1, k0, k1, l0, l1, code):
 
 
 @njit(cache=True)
-def _classify_range(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centres, r_rigid, r_soft, extra,
-                    i0, i1, j0, j1, k0, k1, l0, l1):
+def _classify_range(
+    xs,
+    ys,
+    ths,
+    phs,
+    cell_mm,
+    cell_th,
+    cell_ph,
+    a,
+    t,
+    centres,
+    r_rigid,
+    r_soft,
+    extra,
+    i0,
+    i1,
+    j0,
+    j1,
+    k0,
+    k1,
+    l0,
+    l1,
+):
     """Certified code of the box made of the cells ``[i0, i1) x ... x [l0, l1)``."""
     hxh = 0.5 * (i1 - i0) * cell_mm
     hyh = 0.5 * (j1 - j0) * cell_mm
-    return _box_code(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]), 0.5 * (ths[k0] + ths[k1 - 1]),
-                     0.5 * (phs[l0] + phs[l1 - 1]), math.sqrt(hxh * hxh + hyh * hyh), 0.5 * (k1 - k0) * cell_th,
-                     0.5 * (l1 - l0) * cell_ph, a, t, centres, r_rigid, r_soft, extra)
+    return _box_code(
+        0.5 * (xs[i0] + xs[i1 - 1]),
+        0.5 * (ys[j0] + ys[j1 - 1]),
+        0.5 * (ths[k0] + ths[k1 - 1]),
+        0.5 * (phs[l0] + phs[l1 - 1]),
+        math.sqrt(hxh * hxh + hyh * hyh),
+        0.5 * (k1 - k0) * cell_th,
+        0.5 * (l1 - l0) * cell_ph,
+        a,
+        t,
+        centres,
+        r_rigid,
+        r_soft,
+        extra,
+    )
 
 
 @njit(parallel=True, cache=True)
-def classify_loop_grid(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centres, r_rigid, r_soft, extra,
-                       block, sub, out):
+def classify_loop_grid(
+    xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centres, r_rigid, r_soft, extra, block, sub, out
+):
     """Certified code of every cell of the 4D grid into ``out``, shape ``(nx, ny, ntheta, nphi)`` (int8).
 
     Cells are visited in blocks of ``block`` cells per axis, undecided blocks
@@ -155,8 +189,29 @@ def classify_loop_grid(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centre
         k1 = min(k0 + block, nt)
         l0 = bl * block
         l1 = min(l0 + block, npf)
-        code = _classify_range(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centres, r_rigid, r_soft,
-                               extra, i0, i1, j0, j1, k0, k1, l0, l1)
+        code = _classify_range(
+            xs,
+            ys,
+            ths,
+            phs,
+            cell_mm,
+            cell_th,
+            cell_ph,
+            a,
+            t,
+            centres,
+            r_rigid,
+            r_soft,
+            extra,
+            i0,
+            i1,
+            j0,
+            j1,
+            k0,
+            k1,
+            l0,
+            l1,
+        )
         if _decided(code):
             _fill(out, i0, i1, j0, j1, k0, k1, l0, l1, code)
             continue
@@ -168,8 +223,29 @@ def classify_loop_grid(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centre
                         sj1 = min(sj + sub, j1)
                         sk1 = min(sk + sub, k1)
                         sl1 = min(sl + sub, l1)
-                        code = _classify_range(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centres,
-                                               r_rigid, r_soft, extra, si, si1, sj, sj1, sk, sk1, sl, sl1)
+                        code = _classify_range(
+                            xs,
+                            ys,
+                            ths,
+                            phs,
+                            cell_mm,
+                            cell_th,
+                            cell_ph,
+                            a,
+                            t,
+                            centres,
+                            r_rigid,
+                            r_soft,
+                            extra,
+                            si,
+                            si1,
+                            sj,
+                            sj1,
+                            sk,
+                            sk1,
+                            sl,
+                            sl1,
+                        )
                         if _decided(code):
                             _fill(out, si, si1, sj, sj1, sk, sk1, sl, sl1, code)
                             continue
@@ -177,17 +253,45 @@ def classify_loop_grid(xs, ys, ths, phs, cell_mm, cell_th, cell_ph, a, t, centre
                             for j in range(sj, sj1):
                                 for k in range(sk, sk1):
                                     for m in range(sl, sl1):
-                                        out[i, j, k, m] = _box_code(xs[i], ys[j], ths[k], phs[m], cell_half_xy,
-                                                                    0.5 * cell_th, 0.5 * cell_ph, a, t, centres,
-                                                                    r_rigid, r_soft, extra)
+                                        out[i, j, k, m] = _box_code(
+                                            xs[i],
+                                            ys[j],
+                                            ths[k],
+                                            phs[m],
+                                            cell_half_xy,
+                                            0.5 * cell_th,
+                                            0.5 * cell_ph,
+                                            a,
+                                            t,
+                                            centres,
+                                            r_rigid,
+                                            r_soft,
+                                            extra,
+                                        )
 
 
 @njit(parallel=True, cache=True)
 def classify_boxes(boxes, half_xy, half_th, half_ph, a, t, centres, r_rigid, r_soft, extra, out):
-    """Certified code of boxes centred at ``boxes[n] = (x, y, theta, phi)`` (mm, mm, rad, rad), equal half-sizes."""
+    """Certified code of boxes centred at ``boxes[n] = (x, y, theta, phi)`` (mm, mm, rad, rad).
+
+    All boxes have the same half-sizes.
+    """
     for n in prange(boxes.shape[0]):
-        out[n] = _box_code(boxes[n, 0], boxes[n, 1], boxes[n, 2], boxes[n, 3], half_xy, half_th, half_ph,
-                           a, t, centres, r_rigid, r_soft, extra)
+        out[n] = _box_code(
+            boxes[n, 0],
+            boxes[n, 1],
+            boxes[n, 2],
+            boxes[n, 3],
+            half_xy,
+            half_th,
+            half_ph,
+            a,
+            t,
+            centres,
+            r_rigid,
+            r_soft,
+            extra,
+        )
 
 
 @njit(cache=True, inline="always")
@@ -212,10 +316,14 @@ def _exact(x, y, th, ph, a, t, centres, r_rigid, r_soft):
 
 @njit(parallel=True, cache=True)
 def exact_points(configs, a, t, centres, r_rigid, r_soft, out):
-    """Exact values at ``configs[n] = (x, y, theta, phi)`` (mm, mm, rad, rad) into ``out[n] = (rigid, soft, surrounds)``."""
+    """Exact values at ``configs[n] = (x, y, theta, phi)`` (mm, mm, rad, rad).
+
+    Into ``out[n] = (rigid clearance, soft clearance, surrounds)``.
+    """
     for n in prange(configs.shape[0]):
-        vr, vs, inside = _exact(configs[n, 0], configs[n, 1], configs[n, 2], configs[n, 3], a, t, centres,
-                                r_rigid, r_soft)
+        vr, vs, inside = _exact(
+            configs[n, 0], configs[n, 1], configs[n, 2], configs[n, 3], a, t, centres, r_rigid, r_soft
+        )
         out[n, 0] = vr
         out[n, 1] = vs
         out[n, 2] = 1.0 if inside else 0.0
@@ -301,5 +409,5 @@ def relevant_cells(code):
 
 @njit(cache=True)
 def exact_one(x, y, th, ph, a, t, centres, r_rigid, r_soft):
-    """:func:`_exact` for one configuration (mm, mm, rad, rad), without a parallel launch: for local searches."""
+    """:func:`_exact` for one configuration (mm, mm, rad, rad), without a parallel launch (local searches)."""
     return _exact(x, y, th, ph, a, t, centres, r_rigid, r_soft)

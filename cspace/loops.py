@@ -96,9 +96,27 @@ from cspace import _loop_kernels
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridTooLargeError
 
-__all__ = ["FourBarLoop", "LoopGrid", "make_loop_grid", "loop_window", "vertices", "loop_values",
-           "classify_loop", "classify_loop_boxes", "box_bound", "rigid_class", "soft_class", "surround_class",
-           "FREE", "MIXED", "BLOCKED", "SURE", "UNCERTAIN", "THETA_PERIOD_DEG", "LOOP_BYTES_PER_CELL"]
+__all__ = [
+    "FourBarLoop",
+    "LoopGrid",
+    "make_loop_grid",
+    "loop_window",
+    "vertices",
+    "loop_values",
+    "classify_loop",
+    "classify_loop_boxes",
+    "box_bound",
+    "rigid_class",
+    "soft_class",
+    "surround_class",
+    "FREE",
+    "MIXED",
+    "BLOCKED",
+    "SURE",
+    "UNCERTAIN",
+    "THETA_PERIOD_DEG",
+    "LOOP_BYTES_PER_CELL",
+]
 
 SURE, UNCERTAIN = _loop_kernels.SURE, _loop_kernels.UNCERTAIN
 
@@ -138,7 +156,7 @@ class FourBarLoop:
 
 
 def vertices(loop: FourBarLoop, config) -> np.ndarray:
-    """Joint centres ``V_0 .. V_3`` (mm) of the loop at ``config = (x mm, y mm, theta deg, phi deg)``, shape ``(4, 2)``.
+    """Joint centres ``V_0 .. V_3`` (mm, shape ``(4, 2)``) at ``config = (x mm, y mm, theta deg, phi deg)``.
 
     >>> vertices(FourBarLoop(10.0, 1.0), (0, 0, 0, 90)).round(4).tolist()
     [[7.0711, 0.0], [0.0, 7.0711], [-7.0711, 0.0], [0.0, -7.0711]]
@@ -153,15 +171,21 @@ def vertices(loop: FourBarLoop, config) -> np.ndarray:
 def _fingers(centres, r_rigid, r_soft=None):
     centres = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
     r_rigid = np.ascontiguousarray(np.asarray(r_rigid, dtype=np.float64).reshape(-1))
-    r_soft = r_rigid if r_soft is None else np.ascontiguousarray(np.asarray(r_soft, dtype=np.float64).reshape(-1))
+    r_soft = (
+        r_rigid if r_soft is None else np.ascontiguousarray(np.asarray(r_soft, dtype=np.float64).reshape(-1))
+    )
     if not (centres.shape[0] == r_rigid.shape[0] == r_soft.shape[0] > 0):
-        raise ValueError(f"need one rigid and one soft radius per finger centre, got {centres.shape[0]} centres, "
-                         f"{r_rigid.shape[0]} rigid and {r_soft.shape[0]} soft radii")
+        raise ValueError(
+            f"need one rigid and one soft radius per finger centre, got {centres.shape[0]} centres, "
+            f"{r_rigid.shape[0]} rigid and {r_soft.shape[0]} soft radii"
+        )
     if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(r_rigid)) and np.all(np.isfinite(r_soft))):
         raise ValueError("finger centres and radii (mm) must be finite")
     if np.any(r_rigid < 0) or np.any(r_soft < r_rigid):
-        raise ValueError(f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={r_rigid.tolist()}, "
-                         f"r_soft={r_soft.tolist()}")
+        raise ValueError(
+            f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={r_rigid.tolist()}, "
+            f"r_soft={r_soft.tolist()}"
+        )
     return centres, r_rigid, r_soft
 
 
@@ -186,8 +210,9 @@ def loop_values(loop: FourBarLoop, centres, r_rigid, r_soft, configs) -> np.ndar
     return out
 
 
-def box_bound(loop: FourBarLoop, config, half_mm: float, half_theta_deg: float, half_phi_deg: float,
-              finger) -> float:
+def box_bound(
+    loop: FourBarLoop, config, half_mm: float, half_theta_deg: float, half_phi_deg: float, finger
+) -> float:
     """The kernel's bound (mm) on the change of a finger's clearance over a box; see the module docstring.
 
     Parameters
@@ -202,8 +227,12 @@ def box_bound(loop: FourBarLoop, config, half_mm: float, half_theta_deg: float, 
     x, y, _, ph = config
     arm = loop.a * max(math.cos(math.radians(ph) / 2), math.sin(math.radians(ph) / 2))
     u = math.hypot(finger[0] - x, finger[1] - y)
-    return (math.sqrt(2.0) * half_mm + min(arm, u) * math.radians(half_theta_deg)
-            + 0.5 * loop.a * math.radians(half_phi_deg) + FLOAT_ALLOWANCE_MM)
+    return (
+        math.sqrt(2.0) * half_mm
+        + min(arm, u) * math.radians(half_theta_deg)
+        + 0.5 * loop.a * math.radians(half_phi_deg)
+        + FLOAT_ALLOWANCE_MM
+    )
 
 
 def loop_window(loop: FourBarLoop, centres, r_rigid):
@@ -219,8 +248,8 @@ def loop_window(loop: FourBarLoop, centres, r_rigid):
     # The intersection is convex; its extreme point in an axis direction is a disc's own extreme point
     # or a corner where two circles cross, whichever lies in every disc.
     axes = np.array([(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)])
-    candidates = [c + rad * e for c, rad in zip(centres, radii) for e in axes]
-    for (p, rp), (q, rq) in combinations(zip(centres, radii), 2):
+    candidates = [c + rad * e for c, rad in zip(centres, radii, strict=True) for e in axes]
+    for (p, rp), (q, rq) in combinations(zip(centres, radii, strict=True), 2):
         dist = math.dist(p, q)
         if dist == 0 or dist > rp + rq or dist < abs(rp - rq):
             continue
@@ -231,18 +260,25 @@ def loop_window(loop: FourBarLoop, centres, r_rigid):
         candidates += [p + along * e + across * n, p + along * e - across * n]
     pts = np.array(candidates)
     tol = 1e-9 * (1.0 + float(np.max(radii)))
-    inside = np.all(np.hypot(pts[:, None, 0] - centres[None, :, 0], pts[:, None, 1] - centres[None, :, 1])
-                    <= radii[None, :] + tol, axis=1)
+    inside = np.all(
+        np.hypot(pts[:, None, 0] - centres[None, :, 0], pts[:, None, 1] - centres[None, :, 1])
+        <= radii[None, :] + tol,
+        axis=1,
+    )
     if not np.any(inside):
         return None
     pts = pts[inside]
-    return (float(pts[:, 0].min()) - tol, float(pts[:, 0].max()) + tol,
-            float(pts[:, 1].min()) - tol, float(pts[:, 1].max()) + tol)
+    return (
+        float(pts[:, 0].min()) - tol,
+        float(pts[:, 0].max()) + tol,
+        float(pts[:, 1].min()) - tol,
+        float(pts[:, 1].max()) + tol,
+    )
 
 
 @dataclass(frozen=True)
 class LoopGrid:
-    """A grid over (x, y, theta, phi): cells of ``cell_mm`` x ``cell_mm`` x ``cell_theta_deg`` x ``cell_phi_deg``.
+    """A grid of cells over (x, y, theta, phi), ``cell_mm`` in x and y, degrees in theta and phi.
 
     Cell centres: ``x_i = x_lo + (i + 1/2) cell_mm`` (likewise y),
     ``theta_k = k cell_theta_deg`` over the period of 180 degrees (periodic:
@@ -292,20 +328,40 @@ class LoopGrid:
 
     def cell_centre(self, i: int, j: int, k: int, m: int) -> tuple[float, float, float, float]:
         """Centre of cell ``(i, j, k, m)`` as ``(x mm, y mm, theta deg, phi deg)``."""
-        return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm,
-                k * self.cell_theta_deg, (m + 0.5) * self.cell_phi_deg)
+        return (
+            self.x_lo + (i + 0.5) * self.cell_mm,
+            self.y_lo + (j + 0.5) * self.cell_mm,
+            k * self.cell_theta_deg,
+            (m + 0.5) * self.cell_phi_deg,
+        )
 
     def to_dict(self) -> dict:
         """JSON form: shape, cell sizes, window, periods."""
-        return {"shape": list(self.shape), "cells": self.n_cells, "cell_mm": self.cell_mm,
-                "cell_theta_deg": self.cell_theta_deg, "cell_phi_deg": self.cell_phi_deg,
-                "theta_period_deg": THETA_PERIOD_DEG, "phi_range_deg": [0.0, 180.0],
-                "window_mm": [self.x_lo, self.y_lo, self.x_lo + self.nx * self.cell_mm,
-                              self.y_lo + self.ny * self.cell_mm]}
+        return {
+            "shape": list(self.shape),
+            "cells": self.n_cells,
+            "cell_mm": self.cell_mm,
+            "cell_theta_deg": self.cell_theta_deg,
+            "cell_phi_deg": self.cell_phi_deg,
+            "theta_period_deg": THETA_PERIOD_DEG,
+            "phi_range_deg": [0.0, 180.0],
+            "window_mm": [
+                self.x_lo,
+                self.y_lo,
+                self.x_lo + self.nx * self.cell_mm,
+                self.y_lo + self.ny * self.cell_mm,
+            ],
+        }
 
 
-def make_loop_grid(window, *, cell_mm: float, cell_deg: float, cell_phi_deg: float | None = None,
-                   memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> LoopGrid:
+def make_loop_grid(
+    window,
+    *,
+    cell_mm: float,
+    cell_deg: float,
+    cell_phi_deg: float | None = None,
+    memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
+) -> LoopGrid:
     """A grid over ``window = (x_lo, x_hi, y_lo, y_hi)`` (mm), theta over 180 degrees and phi over [0, 180].
 
     ``cell_deg`` (theta) and ``cell_phi_deg`` (phi, default ``cell_deg``) are
@@ -319,9 +375,12 @@ def make_loop_grid(window, *, cell_mm: float, cell_deg: float, cell_phi_deg: flo
         When the grid would take more than ``memory_budget_gb`` GB (``LOOP_BYTES_PER_CELL`` bytes a cell).
     """
     cell_phi_deg = cell_deg if cell_phi_deg is None else cell_phi_deg
-    for name, v, unit in (("resolution", cell_mm, "mm"), ("angle resolution", cell_deg, "degrees"),
-                          ("joint-angle resolution", cell_phi_deg, "degrees"), ("memory budget", memory_budget_gb,
-                                                                                 "GB")):
+    for name, v, unit in (
+        ("resolution", cell_mm, "mm"),
+        ("angle resolution", cell_deg, "degrees"),
+        ("joint-angle resolution", cell_phi_deg, "degrees"),
+        ("memory budget", memory_budget_gb, "GB"),
+    ):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be finite and > 0 {unit}, got {v!r}")
     x0, x1, y0, y1 = window
@@ -335,7 +394,8 @@ def make_loop_grid(window, *, cell_mm: float, cell_deg: float, cell_phi_deg: flo
         raise GridTooLargeError(
             f"loop grid of shape ({nx}, {ny}, {nt}, {npf}) = {n:,} cells would take about {need:,} bytes "
             f"({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB; use coarser cells "
-            "or raise the budget")
+            "or raise the budget"
+        )
     # Centre the cells on the window.
     cx = 0.5 * (x0 + x1) - 0.5 * nx * cell_mm
     cy = 0.5 * (y0 + y1) - 0.5 * ny * cell_mm
@@ -351,16 +411,38 @@ def classify_loop(loop: FourBarLoop, centres, r_rigid, r_soft, grid: LoopGrid) -
     """
     centres, r_rigid, r_soft = _fingers(centres, r_rigid, r_soft)
     out = np.empty(grid.shape, dtype=np.int8)
-    _loop_kernels.classify_loop_grid(grid.xs, grid.ys, np.radians(grid.thetas_deg), np.radians(grid.phis_deg),
-                                     grid.cell_mm, math.radians(grid.cell_theta_deg),
-                                     math.radians(grid.cell_phi_deg), loop.a, loop.t, centres, r_rigid, r_soft,
-                                     FLOAT_ALLOWANCE_MM, _BLOCK, _SUB, out)
+    _loop_kernels.classify_loop_grid(
+        grid.xs,
+        grid.ys,
+        np.radians(grid.thetas_deg),
+        np.radians(grid.phis_deg),
+        grid.cell_mm,
+        math.radians(grid.cell_theta_deg),
+        math.radians(grid.cell_phi_deg),
+        loop.a,
+        loop.t,
+        centres,
+        r_rigid,
+        r_soft,
+        FLOAT_ALLOWANCE_MM,
+        _BLOCK,
+        _SUB,
+        out,
+    )
     return out
 
 
-def classify_loop_boxes(loop: FourBarLoop, centres, r_rigid, r_soft, boxes, half_mm: float,
-                        half_theta_deg: float, half_phi_deg: float) -> np.ndarray:
-    """Certified code of boxes centred at ``boxes`` (shape ``(n, 4)``: mm, mm, deg, deg) with equal half-sizes.
+def classify_loop_boxes(
+    loop: FourBarLoop,
+    centres,
+    r_rigid,
+    r_soft,
+    boxes,
+    half_mm: float,
+    half_theta_deg: float,
+    half_phi_deg: float,
+) -> np.ndarray:
+    """Certified code of equal boxes centred at ``boxes`` (shape ``(n, 4)``: mm, mm, deg, deg).
 
     ``half_mm`` is the half-size in x and in y (mm); the angles' half-sizes are degrees.
     """
@@ -368,9 +450,19 @@ def classify_loop_boxes(loop: FourBarLoop, centres, r_rigid, r_soft, boxes, half
     b = np.array(boxes, dtype=np.float64).reshape(-1, 4)
     b[:, 2:] = np.radians(b[:, 2:])
     out = np.empty(b.shape[0], dtype=np.int8)
-    _loop_kernels.classify_boxes(b, math.sqrt(2.0) * half_mm, math.radians(half_theta_deg),
-                                 math.radians(half_phi_deg), loop.a, loop.t, centres, r_rigid, r_soft,
-                                 FLOAT_ALLOWANCE_MM, out)
+    _loop_kernels.classify_boxes(
+        b,
+        math.sqrt(2.0) * half_mm,
+        math.radians(half_theta_deg),
+        math.radians(half_phi_deg),
+        loop.a,
+        loop.t,
+        centres,
+        r_rigid,
+        r_soft,
+        FLOAT_ALLOWANCE_MM,
+        out,
+    )
     return out
 
 

@@ -35,8 +35,8 @@ from verify.scenario import ScenarioError, load_scenario
 # The paper's loop and hand (Eq. 25): a = 79.9, t = 3.7, r_rigid = 7, r_soft = 10.5 mm.
 LOOP = FourBarLoop(79.9, 3.7)
 HAND = two_finger_hand(7.0, 10.5)
-B_RIGID = critical_half_distance(79.9, 3.7, 7.0)   # 47.814 mm: 2 b = 95.63 mm
-B_SOFT = critical_half_distance(79.9, 3.7, 10.5)   # 40.963 mm: 2 b = 81.93 mm
+B_RIGID = critical_half_distance(79.9, 3.7, 7.0)  # 47.814 mm: 2 b = 95.63 mm
+B_SOFT = critical_half_distance(79.9, 3.7, 10.5)  # 40.963 mm: 2 b = 81.93 mm
 
 
 def _fingers(d):
@@ -44,8 +44,14 @@ def _fingers(d):
 
 
 def _random_configs(rng, n, spread=30.0):
-    return np.column_stack([rng.uniform(-spread, spread, n), rng.uniform(-spread, spread, n),
-                            rng.uniform(0, 360, n), rng.uniform(1, 179, n)])
+    return np.column_stack(
+        [
+            rng.uniform(-spread, spread, n),
+            rng.uniform(-spread, spread, n),
+            rng.uniform(0, 360, n),
+            rng.uniform(1, 179, n),
+        ]
+    )
 
 
 def _shapely_values(loop, centres, r_rigid, r_soft, q):
@@ -54,7 +60,7 @@ def _shapely_values(loop, centres, r_rigid, r_soft, q):
     links = [LineString([v[k], v[(k + 1) % 4]]) for k in range(4)]
     poly = Polygon(v)
     rigid, soft, inside = np.inf, np.inf, True
-    for p, rr, rs in zip(centres, r_rigid, r_soft):
+    for p, rr, rs in zip(centres, r_rigid, r_soft, strict=True):
         g = min(shapely.distance(link, Point(p)) for link in links)
         rigid, soft = min(rigid, g - loop.t - rr), min(soft, g - loop.t - rs)
         inside = inside and poly.contains(Point(p))
@@ -84,10 +90,11 @@ def test_clearance_matches_shapely_buffered_links():
     q = _random_configs(rng, 200)
     got = loop_values(LOOP, centres, rr, rs, q)
     checked = 0
-    for c, v in zip(q, got):
+    for c, v in zip(q, got, strict=True):
         w = vertices(LOOP, c)
-        links = shapely.union_all([LineString([w[k], w[(k + 1) % 4]]).buffer(LOOP.t, quad_segs=quad_segs)
-                                   for k in range(4)])
+        links = shapely.union_all(
+            [LineString([w[k], w[(k + 1) % 4]]).buffer(LOOP.t, quad_segs=quad_segs) for k in range(4)]
+        )
         dist = min(shapely.distance(links, Point(p)) for p in centres)
         if dist > 0:
             checked += 1
@@ -120,8 +127,9 @@ def test_symmetries_of_the_rhombus():
 def _boxes(rng, n, d):
     """Random boxes near the paper's caging states (where classes change), with their half-sizes."""
     phi0 = 2 * math.degrees(critical_alpha(79.9, 3.7, 7.0))
-    centres = np.column_stack([rng.normal(0, 3, n), rng.normal(0, 3, n), rng.normal(0, 4, n),
-                               rng.normal(phi0, 6, n)])
+    centres = np.column_stack(
+        [rng.normal(0, 3, n), rng.normal(0, 3, n), rng.normal(0, 4, n), rng.normal(phi0, 6, n)]
+    )
     return centres, (0.5, 1.0, 2.0)  # mm, deg, deg
 
 
@@ -137,7 +145,7 @@ def _worst_ratio(rng, d, half, n=150, m=40):
     pts = np.concatenate([_sample_box(rng, c, half, m) for c in boxes])
     worst = 0.0
     for f in range(2):
-        one = (centres[f:f + 1], rr[f:f + 1], rs[f:f + 1])
+        one = (centres[f : f + 1], rr[f : f + 1], rs[f : f + 1])
         g0 = np.repeat(loop_values(LOOP, *one, boxes)[:, 0], m)
         g = loop_values(LOOP, *one, pts)[:, 0]
         b = np.repeat([box_bound(LOOP, c, *half, centres[f]) - 1e-7 for c in boxes], m)
@@ -166,7 +174,7 @@ def _violations(codes, boxes, half, d, rng, m=30):
     v = loop_values(LOOP, *_fingers(d), np.concatenate([_sample_box(rng, c, half, m) for c in boxes]))
     code = np.repeat(codes, m)
     free, inside = v[:, 0] >= 0, v[:, 2] > 0
-    bad = (code == 0) & free & inside                      # rigid-blocked or surely outside, throughout
+    bad = (code == 0) & free & inside  # rigid-blocked or surely outside, throughout
     bad |= (code != 0) & (rigid_class(code) == FREE) & (v[:, 0] <= 0)
     bad |= (code != 0) & (surround_class(code) == SURE) & ~inside
     bad |= (code != 0) & (soft_class(code) == FREE) & (v[:, 1] <= 0)
@@ -186,8 +194,19 @@ def test_kernel_classes_hold_at_random_points_and_a_weakened_kernel_fails():
     b = boxes.copy()
     b[:, 2:] = np.radians(b[:, 2:])
     centres, rr, rs = _fingers(d)
-    _loop_kernels.classify_boxes(b, math.sqrt(2) * half[0] / 3, math.radians(half[1]) / 3,
-                                 math.radians(half[2]) / 3, LOOP.a, LOOP.t, centres, rr, rs, 1e-7, weak)
+    _loop_kernels.classify_boxes(
+        b,
+        math.sqrt(2) * half[0] / 3,
+        math.radians(half[1]) / 3,
+        math.radians(half[2]) / 3,
+        LOOP.a,
+        LOOP.t,
+        centres,
+        rr,
+        rs,
+        1e-7,
+        weak,
+    )
     assert _violations(weak, boxes, half, d, rng) > 0
 
 
@@ -211,8 +230,10 @@ def test_paper_setting_is_a_grasp_with_a_witness():
     assert r.components["count"] == 2
 
 
-@pytest.mark.parametrize("end,values,closed", [("rigid_caging_upper", [94.0, 97.0], 2 * B_RIGID),
-                                               ("soft_deformation_lower", [80.0, 84.0], 2 * B_SOFT)])
+@pytest.mark.parametrize(
+    "end,values,closed",
+    [("rigid_caging_upper", [94.0, 97.0], 2 * B_RIGID), ("soft_deformation_lower", [80.0, 84.0], 2 * B_SOFT)],
+)
 def test_closed_form_ends_lie_inside_the_numeric_brackets(end, values, closed):
     s = load_scenario("four-bar")
     res = run_loop_sweep(s, values, resolution=2.0, angle_resolution=2.0, tolerance=0.2, progress=False)
@@ -253,6 +274,7 @@ def test_bad_input_is_refused():
 
 def test_bad_scenario_object_is_refused(tmp_path):
     from pathlib import Path
+
     text = Path(load_scenario("four-bar").source).read_text()
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("t = 3.7", "t = -3.7"))
@@ -264,16 +286,63 @@ def test_bad_scenario_object_is_refused(tmp_path):
 
 
 def test_cli_check_and_sweep(capsys):
-    assert main(["check", "four-bar", "--d", "88.8", "--resolution", "2", "--angle-resolution", "2",
-                 "--json"]) == 0
+    assert (
+        main(["check", "four-bar", "--d", "88.8", "--resolution", "2", "--angle-resolution", "2", "--json"])
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["verdict"]["grasp"] == PROVEN and doc["closed_form_grasp"]["holds"]
     assert doc["witnesses"]["rigid_caging"]["rigid_clearance_mm"] > 0
     assert main(["check", "four-bar", "--d", "100"]) == 0
     assert "refuted" in capsys.readouterr().out
-    assert main(["sweep", "four-bar", "--from", "94", "--to", "97", "--step", "3", "--resolution", "2",
-                 "--angle-resolution", "2", "--tolerance", "0.5"]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "four-bar",
+                "--from",
+                "94",
+                "--to",
+                "97",
+                "--step",
+                "3",
+                "--resolution",
+                "2",
+                "--angle-resolution",
+                "2",
+                "--tolerance",
+                "0.5",
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "rigid_caging_upper" in out and "Eq. 25" in out
     assert main(["check", "four-bar", "--d", "88.8", "--memory-budget", "0.001"]) == 2
     assert "memory budget" in capsys.readouterr().err
+
+
+def test_labelling_merges_across_the_theta_seam():
+    from verify.loop_topology import label_loop_cells
+
+    nt = 12
+    # Cells at theta slices 11 and 0 (neighbours across the seam) with the same x, y, phi: one component.
+    assert label_loop_cells(np.array([[0, 0, 11, 0], [0, 0, 0, 0]]), nt).count == 1
+    # Diagonal neighbours across the seam (full connectivity): still one.
+    assert label_loop_cells(np.array([[0, 0, 11, 0], [1, 1, 0, 1]]), nt).count == 1
+    # Slices 0 and 6 are not neighbours; nor are x cells 0 and 2.
+    assert label_loop_cells(np.array([[0, 0, 0, 0], [0, 0, 6, 0]]), nt).count == 2
+    assert label_loop_cells(np.array([[0, 0, 3, 0], [2, 0, 3, 0]]), nt).count == 2
+    # Every slice occupied: a ring through the seam, one component; with one slice missing, still one.
+    ring = np.array([[0, 0, k, 0] for k in range(nt)])
+    assert label_loop_cells(ring, nt).count == 1
+    assert label_loop_cells(ring[ring[:, 2] != 5], nt).count == 1
+    assert label_loop_cells(ring[(ring[:, 2] != 5) & (ring[:, 2] != 9)], nt).count == 2
+
+
+def test_fingers_too_far_apart_for_any_window():
+    # Each finger centre must lie within a - t - r_rigid = 69.2 mm of the loop's centre: at d = 140 mm
+    # the two discs of that radius do not meet, so nothing is caged and no grid is needed.
+    r = check_loop(LOOP, HAND, 140.0)
+    assert r.grid is None and r.verdict["rigid_caging"] == REFUTED and r.verdict["grasp"] == REFUTED
+    assert "do not meet" in r.reasons["rigid_caging"]

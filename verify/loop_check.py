@@ -72,8 +72,16 @@ from cspace.loops import FourBarLoop, LoopGrid
 from verify.check import PROVEN, REFUTED, UNKNOWN
 from verify.loop_topology import label_loop_cells
 
-__all__ = ["LoopCheckResult", "check_loop", "check_loop_scenario", "DEFAULT_LOOP_RESOLUTION_MM",
-           "DEFAULT_LOOP_ANGLE_RESOLUTION_DEG", "DEFAULT_REFINE_LEVELS"]
+__all__ = [
+    "LoopCheckResult",
+    "check_loop",
+    "check_loop_scenario",
+    "loop_from_scenario",
+    "print_loop_check",
+    "DEFAULT_LOOP_RESOLUTION_MM",
+    "DEFAULT_LOOP_ANGLE_RESOLUTION_DEG",
+    "DEFAULT_REFINE_LEVELS",
+]
 
 DEFAULT_LOOP_RESOLUTION_MM = 1.0
 DEFAULT_LOOP_ANGLE_RESOLUTION_DEG = 1.0
@@ -122,10 +130,18 @@ class LoopCheckResult:
 
     def to_dict(self) -> dict:
         """JSON form (mm and degrees)."""
-        return {"d": self.d, "unit": "mm", "angle_unit": "deg",
-                "grid": None if self.grid is None else self.grid.to_dict(),
-                "verdict": dict(self.verdict), "reasons": dict(self.reasons), "witnesses": self.witnesses,
-                "cells": self.cells, "components": self.components, "seconds": round(self.seconds, 3)}
+        return {
+            "d": self.d,
+            "unit": "mm",
+            "angle_unit": "deg",
+            "grid": None if self.grid is None else self.grid.to_dict(),
+            "verdict": dict(self.verdict),
+            "reasons": dict(self.reasons),
+            "witnesses": self.witnesses,
+            "cells": self.cells,
+            "components": self.components,
+            "seconds": round(self.seconds, 3),
+        }
 
 
 class _Geometry:
@@ -140,8 +156,15 @@ class _Geometry:
     def witness(self, config) -> dict:
         v = self.values([config])[0]
         x, y, th, ph = (float(c) for c in config)
-        return {"x_mm": x, "y_mm": y, "theta_deg": th, "phi_deg": ph, "rigid_clearance_mm": float(v[0]),
-                "soft_clearance_mm": float(v[1]), "surrounds": bool(v[2])}
+        return {
+            "x_mm": x,
+            "y_mm": y,
+            "theta_deg": th,
+            "phi_deg": ph,
+            "rigid_clearance_mm": float(v[0]),
+            "soft_clearance_mm": float(v[1]),
+            "surrounds": bool(v[2]),
+        }
 
     def is_witness(self, config, column: int) -> bool:
         v = self.values([config])[0]
@@ -156,8 +179,12 @@ class _Geometry:
             return -v[column] if v[2] else 1e6
 
         simplex = np.vstack([start] + [start + np.eye(4)[n] * scale[n] for n in range(4)])
-        res = minimize(cost, np.asarray(start, dtype=float), method="Nelder-Mead",
-                       options={"initial_simplex": simplex, "xatol": 1e-9, "fatol": 1e-12, "maxfev": 4000})
+        res = minimize(
+            cost,
+            np.asarray(start, dtype=float),
+            method="Nelder-Mead",
+            options={"initial_simplex": simplex, "xatol": 1e-9, "fatol": 1e-12, "maxfev": 4000},
+        )
         return res.x if self.is_witness(res.x, column) else None
 
 
@@ -177,8 +204,9 @@ def _refine(geo: _Geometry, boxes: np.ndarray, half: np.ndarray, column: int, *,
             break
         half = half / 2
         children = (boxes[:, None, :] + _CHILDREN[None, :, :] * half[None, None, :]).reshape(-1, 4)
-        codes = loops.classify_loop_boxes(geo.loop, geo.centres, geo.r_rigid, geo.r_soft, children,
-                                          half[0], half[2], half[3])
+        codes = loops.classify_loop_boxes(
+            geo.loop, geo.centres, geo.r_rigid, geo.r_soft, children, half[0], half[2], half[3]
+        )
         total += len(children)
         keep = codes != 0 if column == 0 else (codes != 0) & (loops.soft_class(codes) != BLOCKED)
         boxes = children[keep]
@@ -195,8 +223,20 @@ def _best(geo: _Geometry, grid: LoopGrid, code: np.ndarray):
     """Best surrounding cell centres: ``{column: (value mm, config)}`` for rigid (0) and soft (1)."""
     best_val = np.empty((grid.nx, 2))
     best_idx = np.empty((grid.nx, 2), dtype=np.int64)
-    _loop_kernels.best_centres(code, grid.xs, grid.ys, np.radians(grid.thetas_deg), np.radians(grid.phis_deg),
-                               geo.loop.a, geo.loop.t, geo.centres, geo.r_rigid, geo.r_soft, best_val, best_idx)
+    _loop_kernels.best_centres(
+        code,
+        grid.xs,
+        grid.ys,
+        np.radians(grid.thetas_deg),
+        np.radians(grid.phis_deg),
+        geo.loop.a,
+        geo.loop.t,
+        geo.centres,
+        geo.r_rigid,
+        geo.r_soft,
+        best_val,
+        best_idx,
+    )
     out = {}
     for col in (0, 1):
         i = int(np.argmax(best_val[:, col]))
@@ -210,14 +250,24 @@ def _best(geo: _Geometry, grid: LoopGrid, code: np.ndarray):
 
 def _cell_boxes(grid: LoopGrid, idx: np.ndarray) -> np.ndarray:
     """Centres (mm, mm, deg, deg) of the cells ``idx``, shape ``(n, 4)``."""
-    return np.column_stack([grid.xs[idx[:, 0]], grid.ys[idx[:, 1]], grid.thetas_deg[idx[:, 2]],
-                            grid.phis_deg[idx[:, 3]]])
+    return np.column_stack(
+        [grid.xs[idx[:, 0]], grid.ys[idx[:, 1]], grid.thetas_deg[idx[:, 2]], grid.phis_deg[idx[:, 3]]]
+    )
 
 
-def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = DEFAULT_LOOP_RESOLUTION_MM,
-               angle_resolution: float = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG, phi_resolution: float | None = None,
-               memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, refine: int = DEFAULT_REFINE_LEVELS,
-               max_boxes: int = DEFAULT_MAX_BOXES, label: bool = True) -> LoopCheckResult:
+def check_loop(
+    loop: FourBarLoop,
+    hand: Hand,
+    d: float,
+    *,
+    resolution: float = DEFAULT_LOOP_RESOLUTION_MM,
+    angle_resolution: float = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG,
+    phi_resolution: float | None = None,
+    memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
+    refine: int = DEFAULT_REFINE_LEVELS,
+    max_boxes: int = DEFAULT_MAX_BOXES,
+    label: bool = True,
+) -> LoopCheckResult:
     """Certified verdicts for the four-bar ``loop`` around the fingers of ``hand`` at ``d`` (mm).
 
     Parameters
@@ -258,25 +308,44 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
     window = loops.loop_window(loop, geo.centres, geo.r_rigid)
     if window is None:
         verdict["rigid_caging"] = REFUTED
-        reasons["rigid_caging"] = (f"no configuration surrounds the fingers without touching them: a finger centre "
-                                   f"must lie within a - t - r_rigid of the loop's centre, and those discs do not "
-                                   f"meet at d = {d:g} mm")
+        reasons["rigid_caging"] = (
+            f"no configuration surrounds the fingers without touching them: a finger centre "
+            f"must lie within a - t - r_rigid of the loop's centre, and those discs do not "
+            f"meet at d = {d:g} mm"
+        )
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "vacuously: no surrounding configuration avoids even the rigid fingers"
         _grasp(verdict, reasons)
-        return LoopCheckResult(d, None, verdict, reasons, witnesses, {"grid": 0}, {}, time.perf_counter() - start,
-                               np.zeros((0, 0, 0, 0), dtype=np.int8))
-    grid = loops.make_loop_grid(window, cell_mm=resolution, cell_deg=angle_resolution, cell_phi_deg=phi_resolution,
-                                memory_budget_gb=memory_budget_gb)
+        return LoopCheckResult(
+            d,
+            None,
+            verdict,
+            reasons,
+            witnesses,
+            {"grid": 0},
+            {},
+            time.perf_counter() - start,
+            np.zeros((0, 0, 0, 0), dtype=np.int8),
+        )
+    grid = loops.make_loop_grid(
+        window,
+        cell_mm=resolution,
+        cell_deg=angle_resolution,
+        cell_phi_deg=phi_resolution,
+        memory_budget_gb=memory_budget_gb,
+    )
     code = loops.classify_loop(loop, geo.centres, geo.r_rigid, geo.r_soft, grid)
     idx, codes = _loop_kernels.relevant_cells(code)
     rigid, soft, surround = loops.rigid_class(codes), loops.soft_class(codes), loops.surround_class(codes)
     soft_open = soft != BLOCKED
     n_relevant, n_soft_open = len(codes), int(np.count_nonzero(soft_open))
-    cells = {"grid": grid.n_cells, "possibly_caged": n_relevant,
-             "surely_caged": int(np.count_nonzero((rigid == FREE) & (surround == loops.SURE))),
-             "possibly_soft_free": n_soft_open,
-             "surely_soft_free": int(np.count_nonzero((soft == FREE) & (surround == loops.SURE)))}
+    cells = {
+        "grid": grid.n_cells,
+        "possibly_caged": n_relevant,
+        "surely_caged": int(np.count_nonzero((rigid == FREE) & (surround == loops.SURE))),
+        "possibly_soft_free": n_soft_open,
+        "surely_soft_free": int(np.count_nonzero((soft == FREE) & (surround == loops.SURE))),
+    }
     half = np.array([grid.cell_mm, grid.cell_mm, grid.cell_theta_deg, grid.cell_phi_deg]) / 2
     best = _best(geo, grid, code) if n_relevant else {0: (-math.inf, None), 1: (-math.inf, None)}
 
@@ -284,17 +353,24 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
     w = _find_witness(geo, best[0], 0, half)
     refined = {}
     if w is None and n_relevant:
-        remaining, w, n_boxes, fine = _refine(geo, _cell_boxes(grid, idx), half, 0, levels=refine,
-                                              max_boxes=max_boxes)
-        refined["rigid_caging"] = {"boxes": n_boxes, "undecided": remaining if w is None else None,
-                                   "finest_half_mm": float(fine[0]), "finest_half_deg": float(fine[2])}
+        remaining, w, n_boxes, fine = _refine(
+            geo, _cell_boxes(grid, idx), half, 0, levels=refine, max_boxes=max_boxes
+        )
+        refined["rigid_caging"] = {
+            "boxes": n_boxes,
+            "undecided": remaining if w is None else None,
+            "finest_half_mm": float(fine[0]),
+            "finest_half_deg": float(fine[2]),
+        }
         if w is None and remaining == 0:
             n_relevant = 0
     if w is not None:
         witnesses["rigid_caging"] = geo.witness(w)
         verdict["rigid_caging"] = PROVEN
-        reasons["rigid_caging"] = (f"the loop surrounds both fingers at {_fmt(w)} with rigid clearance "
-                                   f"{witnesses['rigid_caging']['rigid_clearance_mm']:.4f} mm: caged by topology")
+        reasons["rigid_caging"] = (
+            f"the loop surrounds both fingers at {_fmt(w)} with rigid clearance "
+            f"{witnesses['rigid_caging']['rigid_clearance_mm']:.4f} mm: caged by topology"
+        )
     elif n_relevant == 0:
         verdict["rigid_caging"] = REFUTED
         reasons["rigid_caging"] = "every cell where the loop may surround both fingers is rigid-blocked"
@@ -305,10 +381,15 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
     # Soft-part deformation: every possibly surrounding rigid-free cell soft-blocked, or a soft-free witness.
     w = _find_witness(geo, best[1], 1, half) if n_soft_open and verdict["rigid_caging"] != REFUTED else None
     if w is None and n_soft_open and verdict["rigid_caging"] != REFUTED:
-        remaining, w, n_boxes, fine = _refine(geo, _cell_boxes(grid, idx[soft_open]), half, 1, levels=refine,
-                                              max_boxes=max_boxes)
-        refined["soft_deformation"] = {"boxes": n_boxes, "undecided": remaining if w is None else None,
-                                       "finest_half_mm": float(fine[0]), "finest_half_deg": float(fine[2])}
+        remaining, w, n_boxes, fine = _refine(
+            geo, _cell_boxes(grid, idx[soft_open]), half, 1, levels=refine, max_boxes=max_boxes
+        )
+        refined["soft_deformation"] = {
+            "boxes": n_boxes,
+            "undecided": remaining if w is None else None,
+            "finest_half_mm": float(fine[0]),
+            "finest_half_deg": float(fine[2]),
+        }
         if w is None and remaining == 0:
             n_soft_open = 0
     if verdict["rigid_caging"] == REFUTED:
@@ -318,28 +399,34 @@ def check_loop(loop: FourBarLoop, hand: Hand, d: float, *, resolution: float = D
         if verdict["rigid_caging"] != PROVEN:  # soft-free implies rigid-free (r_soft >= r_rigid)
             witnesses["rigid_caging"] = witnesses["soft_free"]
             verdict["rigid_caging"] = PROVEN
-            reasons["rigid_caging"] = (f"the loop surrounds both fingers at {_fmt(w)} free even of the soft "
-                                       "layers: caged by topology")
+            reasons["rigid_caging"] = (
+                f"the loop surrounds both fingers at {_fmt(w)} free even of the soft "
+                "layers: caged by topology"
+            )
         verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = (f"the loop surrounds both fingers at {_fmt(w)} with soft clearance "
-                                       f"{witnesses['soft_free']['soft_clearance_mm']:.4f} mm: it sits undeformed")
+        reasons["soft_deformation"] = (
+            f"the loop surrounds both fingers at {_fmt(w)} with soft clearance "
+            f"{witnesses['soft_free']['soft_clearance_mm']:.4f} mm: it sits undeformed"
+        )
     elif n_soft_open == 0:
         verdict["soft_deformation"] = PROVEN
-        reasons["soft_deformation"] = ("every cell where the loop may surround both fingers free of the rigid ones "
-                                       "is soft-blocked" + (" (vacuously: there is none)"
-                                                            if verdict["rigid_caging"] == REFUTED else ""))
+        reasons["soft_deformation"] = (
+            "every cell where the loop may surround both fingers free of the rigid ones "
+            "is soft-blocked" + (" (vacuously: there is none)" if verdict["rigid_caging"] == REFUTED else "")
+        )
     else:
         verdict["soft_deformation"] = UNKNOWN
         reasons["soft_deformation"] = "possibly soft-free surrounding cells remain undecided: refine"
     _grasp(verdict, reasons)
     cells["refined"] = refined
     components = _components(idx, codes, grid) if label and n_relevant else {}
-    return LoopCheckResult(d, grid, verdict, reasons, witnesses, cells, components, time.perf_counter() - start,
-                           code)
+    return LoopCheckResult(
+        d, grid, verdict, reasons, witnesses, cells, components, time.perf_counter() - start, code
+    )
 
 
 def _find_witness(geo: _Geometry, best, column: int, half: np.ndarray):
-    """A local search of the largest clearance from the best cell centre, else that centre; None if neither is a witness."""
+    """A local search of the largest clearance from the best cell centre, else that centre, else None."""
     value, config = best
     if config is None:
         return None
@@ -357,9 +444,17 @@ def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:
     has_caged = np.bincount(comps.labels[caged], minlength=comps.count + 1)
     has_soft = np.bincount(comps.labels[loops.soft_class(codes) != BLOCKED], minlength=comps.count + 1)
     order = np.argsort(-sizes[1:], kind="stable")[:10] + 1
-    return {"count": comps.count,
-            "largest": [{"cells": int(sizes[n]), "surely_caged_cells": int(has_caged[n]),
-                         "possibly_soft_free_cells": int(has_soft[n])} for n in order]}
+    return {
+        "count": comps.count,
+        "largest": [
+            {
+                "cells": int(sizes[n]),
+                "surely_caged_cells": int(has_caged[n]),
+                "possibly_soft_free_cells": int(has_soft[n]),
+            }
+            for n in order
+        ],
+    }
 
 
 def _grasp(verdict: dict, reasons: dict) -> None:
@@ -377,8 +472,9 @@ def _fmt(q) -> str:
 
 
 def loop_from_scenario(scenario) -> FourBarLoop:
-    """The :class:`~cspace.loops.FourBarLoop` of a scenario's ``[object]`` table (``shape = "four_bar"``, a, t in mm)."""
+    """The :class:`~cspace.loops.FourBarLoop` of a scenario's ``[object]`` (``shape = "four_bar"``, mm)."""
     from verify.scenario import ScenarioError
+
     spec = dict(scenario.object_spec)
     where = f"{scenario.source} [object]"
     unknown = set(spec) - {"shape", "a", "t"}
@@ -393,17 +489,26 @@ def loop_from_scenario(scenario) -> FourBarLoop:
         raise ScenarioError(f"{where}: {exc}") from None
 
 
-def check_loop_scenario(scenario, d: float, *, resolution: float | None = None,
-                        angle_resolution: float | None = None, memory_budget_gb: float | None = None,
-                        **options) -> LoopCheckResult:
+def check_loop_scenario(
+    scenario,
+    d: float,
+    *,
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    memory_budget_gb: float | None = None,
+    **options,
+) -> LoopCheckResult:
     """Run :func:`check_loop` on a four-bar scenario at ``d`` (mm); cells default to its ``[grid]`` table."""
     g = scenario.grid
-    return check_loop(loop_from_scenario(scenario), scenario.hand(), d,
-                      resolution=resolution or g.get("resolution", DEFAULT_LOOP_RESOLUTION_MM),
-                      angle_resolution=angle_resolution or g.get("angle_resolution",
-                                                                 DEFAULT_LOOP_ANGLE_RESOLUTION_DEG),
-                      memory_budget_gb=memory_budget_gb or g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB),
-                      **options)
+    return check_loop(
+        loop_from_scenario(scenario),
+        scenario.hand(),
+        d,
+        resolution=resolution or g.get("resolution", DEFAULT_LOOP_RESOLUTION_MM),
+        angle_resolution=angle_resolution or g.get("angle_resolution", DEFAULT_LOOP_ANGLE_RESOLUTION_DEG),
+        memory_budget_gb=memory_budget_gb or g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB),
+        **options,
+    )
 
 
 def print_loop_check(scenario, result: LoopCheckResult, *, as_json: bool = False) -> int:
@@ -412,31 +517,46 @@ def print_loop_check(scenario, result: LoopCheckResult, *, as_json: bool = False
     doc.update(result.to_dict())
     ranges = scenario.closed_form_ranges() if scenario.closed_form else None
     if ranges is not None:
-        doc["closed_form_grasp"] = {"range": ranges.grasp.describe(ranges.parameter),
-                                    "holds": ranges.grasp.contains(result.d)}
+        doc["closed_form_grasp"] = {
+            "range": ranges.grasp.describe(ranges.parameter),
+            "holds": ranges.grasp.contains(result.d),
+        }
     if as_json:
         import json
+
         print(json.dumps(doc, indent=2))
         return 0
-    print(f"scenario {scenario.name}: {scenario.parameter} = {result.d:g} mm; configurations (x mm, y mm, "
-          f"theta deg, phi deg) where the loop surrounds both fingers")
+    print(
+        f"scenario {scenario.name}: {scenario.parameter} = {result.d:g} mm; configurations (x mm, y mm, "
+        f"theta deg, phi deg) where the loop surrounds both fingers"
+    )
     g = result.grid
     if g is None:
         print(f"  no grid: the window is empty, {result.seconds:.2f} s")
     else:
-        print(f"  grid {' x '.join(map(str, g.shape))} = {g.n_cells:,} cells of {g.cell_mm:g} mm x "
-              f"{g.cell_theta_deg:g} deg x {g.cell_phi_deg:g} deg (theta period 180 deg), {result.seconds:.2f} s")
-    labels = {"rigid_caging": "rigid-part caging (topology)", "soft_deformation": "soft-part deformation",
-              "grasp": "caging-based grasp"}
+        print(
+            f"  grid {' x '.join(map(str, g.shape))} = {g.n_cells:,} cells of {g.cell_mm:g} mm x "
+            f"{g.cell_theta_deg:g} deg x {g.cell_phi_deg:g} deg (theta period 180 deg), "
+            f"{result.seconds:.2f} s"
+        )
+    labels = {
+        "rigid_caging": "rigid-part caging (topology)",
+        "soft_deformation": "soft-part deformation",
+        "grasp": "caging-based grasp",
+    }
     for key, label in labels.items():
         print(f"  {label:<30} {result.verdict[key]:<8} {result.reasons[key]}")
     c = result.cells
     if g is not None:
-        print(f"  cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
-              f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)")
+        print(
+            f"  cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
+            f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)"
+        )
     if result.components:
         print(f"  components of the possibly caged cells (4D, theta periodic): {result.components['count']}")
     if ranges is not None:
-        print(f"  closed form ({doc['closed_form_grasp']['range']}): "
-              f"{'holds' if doc['closed_form_grasp']['holds'] else 'does not hold'} at {result.d:g} mm")
+        print(
+            f"  closed form ({doc['closed_form_grasp']['range']}): "
+            f"{'holds' if doc['closed_form_grasp']['holds'] else 'does not hold'} at {result.d:g} mm"
+        )
     return 0

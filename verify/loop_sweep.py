@@ -27,7 +27,7 @@ LOOP_KEYS = ("rigid_caging", "soft_deformation", "grasp")
 
 
 class _LoopChecker:
-    """Cached loop checks of one scenario; ``ranges`` is the closed form (for :func:`verify.sweep._compare`)."""
+    """Cached loop checks of one scenario; ``ranges``: the closed form (for :func:`verify.sweep._compare`)."""
 
     def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb):
         self.scenario = scenario
@@ -43,15 +43,22 @@ class _LoopChecker:
         key = (round(d, 9), refine)
         if key not in self.cache:
             self.count += 1
-            r = check_loop(self.loop, self.hand, d, resolution=self.resolution,
-                           angle_resolution=self.angle_resolution, memory_budget_gb=self.memory_budget_gb,
-                           refine=refine, label=False)
+            r = check_loop(
+                self.loop,
+                self.hand,
+                d,
+                resolution=self.resolution,
+                angle_resolution=self.angle_resolution,
+                memory_budget_gb=self.memory_budget_gb,
+                refine=refine,
+                label=False,
+            )
             r.code = None  # keep the verdicts, not the grid
             self.cache[key] = r
         return self.cache[key]
 
     def decided(self, d: float, key: str, max_refine: int):
-        """The check at ``d`` that decides ``key``, refining up to ``max_refine`` levels; the last one if none."""
+        """The check at ``d`` deciding ``key``, refining up to ``max_refine`` levels (else the last)."""
         r = self.check(d)
         if r.verdict[key] == UNKNOWN and max_refine > DEFAULT_REFINE_LEVELS:
             r = self.check(d, max_refine)
@@ -65,7 +72,7 @@ class _LoopChecker:
 
 def _transitions(rows, key):
     decided = [(r.d, r.numeric[key]) for r in rows if r.numeric[key] in (PROVEN, REFUTED)]
-    for (d0, v0), (d1, v1) in zip(decided, decided[1:]):
+    for (d0, v0), (d1, v1) in zip(decided, decided[1:], strict=False):
         if v0 != v1:
             yield d0, v0, d1, v1
 
@@ -75,10 +82,18 @@ def _witness_of(result) -> dict | None:
     return result.witnesses.get("soft_free") or result.witnesses.get("rigid_caging")
 
 
-def run_loop_sweep(scenario, values=None, *, resolution: float | None = None,
-                   angle_resolution: float | None = None, tolerance: float = 0.1, max_refine: int = 8,
-                   time_limit: float = 120.0, memory_budget_gb: float | None = None,
-                   progress: bool | None = None) -> SweepResult:
+def run_loop_sweep(
+    scenario,
+    values=None,
+    *,
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    tolerance: float = 0.1,
+    max_refine: int = 8,
+    time_limit: float = 120.0,
+    memory_budget_gb: float | None = None,
+    progress: bool | None = None,
+) -> SweepResult:
     """Sweep a four-bar scenario over ``values`` of ``d_mn`` (mm) and bracket each transition.
 
     Parameters
@@ -109,9 +124,12 @@ def run_loop_sweep(scenario, values=None, *, resolution: float | None = None,
     """
     start = time.perf_counter()
     g, sw = scenario.grid, scenario.sweep
-    checker = _LoopChecker(scenario, resolution or sw.get("resolution") or g.get("resolution", 1.0),
-                           angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 1.0),
-                           memory_budget_gb or g.get("memory_budget_gb", 4.0))
+    checker = _LoopChecker(
+        scenario,
+        resolution or sw.get("resolution") or g.get("resolution", 1.0),
+        angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 1.0),
+        memory_budget_gb or g.get("memory_budget_gb", 4.0),
+    )
     if values is None:
         if not sw:
             raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step")
@@ -122,13 +140,21 @@ def run_loop_sweep(scenario, values=None, *, resolution: float | None = None,
     iterator = values
     if progress:
         from tqdm import tqdm
+
         iterator = tqdm(values, desc=f"sweep {scenario.name}", unit="setting", file=sys.stderr)
     rows = []
     for d in iterator:
         r = checker.check(d)
-        rows.append(SweepRow(d, checker.closed_form(d), dict(r.verdict), r.grid.cell_mm if r.grid else
-                             checker.resolution, r.grid.cell_theta_deg if r.grid else checker.angle_resolution,
-                             r.seconds))
+        rows.append(
+            SweepRow(
+                d,
+                checker.closed_form(d),
+                dict(r.verdict),
+                r.grid.cell_mm if r.grid else checker.resolution,
+                r.grid.cell_theta_deg if r.grid else checker.angle_resolution,
+                r.seconds,
+            )
+        )
     deadline = start + time_limit
     critical = {}
     for key in LOOP_KEYS:
@@ -146,16 +172,35 @@ def run_loop_sweep(scenario, values=None, *, resolution: float | None = None,
             lo, hi, why, _ = _shrink(decide, d0, v0, d1, v1, tolerance=tolerance, deadline=deadline)
             kind = "upper" if v0 == PROVEN else "lower"
             b = Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - before, why)
-            name = b.name if b.name not in critical else f"{b.name}_{sum(k.startswith(b.name) for k in critical)}"
+            name = (
+                b.name
+                if b.name not in critical
+                else f"{b.name}_{sum(k.startswith(b.name) for k in critical)}"
+            )
             critical[name] = b
     closed_range, numeric_range, bounds, findings = _compare(checker, rows, critical)
     findings += _conservative_findings(checker, critical, max_refine)
     conservativeness = {end: v["at_least"] for end, v in bounds.items()}
-    result = SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
-                         conservativeness, bounds, findings, time.perf_counter() - start, checker.ranges)
-    result.witnesses = {name: {"lo": _witness_of(checker.decided(b.lo, b.key, max_refine)),
-                               "hi": _witness_of(checker.decided(b.hi, b.key, max_refine))}
-                        for name, b in critical.items()}
+    result = SweepResult(
+        scenario.name,
+        scenario.parameter,
+        rows,
+        critical,
+        closed_range,
+        numeric_range,
+        conservativeness,
+        bounds,
+        findings,
+        time.perf_counter() - start,
+        checker.ranges,
+    )
+    result.witnesses = {
+        name: {
+            "lo": _witness_of(checker.decided(b.lo, b.key, max_refine)),
+            "hi": _witness_of(checker.decided(b.hi, b.key, max_refine)),
+        }
+        for name, b in critical.items()
+    }
     return result
 
 
@@ -168,20 +213,26 @@ def _conservative_findings(checker, critical, max_refine) -> list:
     upper, lower = critical.get("grasp_upper"), critical.get("grasp_lower")
     if upper and g.upper is not None and upper.lo > g.upper:
         w = checker.decided(upper.lo, "grasp", max_refine).witnesses["rigid_caging"]
-        findings.append(f"the closed-form upper end {g.upper:.3f} mm is conservative: the grasp is proven at "
-                        f"{upper.lo:.3f} mm, loop at {_config(w)}")
+        findings.append(
+            f"the closed-form upper end {g.upper:.3f} mm is conservative: the grasp is proven at "
+            f"{upper.lo:.3f} mm, loop at {_config(w)}"
+        )
     if lower and g.lower is not None and lower.hi < g.lower:
         w = checker.decided(lower.hi, "grasp", max_refine).witnesses["rigid_caging"]
-        findings.append(f"the closed-form lower end {g.lower:.3f} mm is conservative: the grasp is proven at "
-                        f"{lower.hi:.3f} mm, loop at {_config(w)}")
+        findings.append(
+            f"the closed-form lower end {g.lower:.3f} mm is conservative: the grasp is proven at "
+            f"{lower.hi:.3f} mm, loop at {_config(w)}"
+        )
     return findings
 
 
 def _config(w) -> str:
     if not w:
         return "-"
-    return (f"(x {w['x_mm']:.4f} mm, y {w['y_mm']:.4f} mm, theta {w['theta_deg']:.4f} deg, "
-            f"phi {w['phi_deg']:.4f} deg)")
+    return (
+        f"(x {w['x_mm']:.4f} mm, y {w['y_mm']:.4f} mm, theta {w['theta_deg']:.4f} deg, "
+        f"phi {w['phi_deg']:.4f} deg)"
+    )
 
 
 def print_loop_sweep(result: SweepResult, *, as_json: bool = False) -> int:
@@ -193,7 +244,10 @@ def print_loop_sweep(result: SweepResult, *, as_json: bool = False) -> int:
         return 0
     short = {PROVEN: "yes", REFUTED: "no", UNKNOWN: "?"}
     name = result.parameter
-    print(f"scenario {result.scenario}: sweep of {name} (mm), {len(result.rows)} settings, {result.seconds:.1f} s")
+    print(
+        f"scenario {result.scenario}: sweep of {name} (mm), {len(result.rows)} settings, "
+        f"{result.seconds:.1f} s"
+    )
     print(f"  {name:>8}  {'closed form: cage soft grasp':<30}  numeric: cage soft grasp")
     for r in result.rows:
         cf = " ".join("yes" if r.closed_form[k] else "no" for k in LOOP_KEYS) if r.closed_form else "-"

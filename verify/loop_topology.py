@@ -81,13 +81,13 @@ def label_loop_cells(idx: np.ndarray, ntheta: int) -> LoopComponents:
 
 
 def _merge_seam(labels: np.ndarray, count: int):
-    """Merge components across the theta seam: slice ``-1`` touches slice ``0`` with 27 shifts in x, y, phi."""
+    """Merge components across the theta seam: slice ``-1`` touches slice ``0`` (27 shifts in x, y, phi)."""
     first, last = labels[:, :, 0, :], labels[:, :, -1, :]
     shape = first.shape
     pairs = []
     for shift in itertools.product((-1, 0, 1), repeat=3):
-        a_idx = tuple(slice(max(0, -s), n - max(0, s)) for s, n in zip(shift, shape))
-        b_idx = tuple(slice(max(0, s), n + min(0, s)) for s, n in zip(shift, shape))
+        a_idx = tuple(slice(max(0, -s), n - max(0, s)) for s, n in zip(shift, shape, strict=True))
+        b_idx = tuple(slice(max(0, s), n + min(0, s)) for s, n in zip(shift, shape, strict=True))
         a, b = last[a_idx], first[b_idx]
         both = (a > 0) & (b > 0)
         if np.any(both):
@@ -95,8 +95,9 @@ def _merge_seam(labels: np.ndarray, count: int):
     if not pairs:
         return labels, count
     pairs = np.vstack(pairs)
-    graph = coo_matrix((np.ones(len(pairs), dtype=np.int32), (pairs[:, 0], pairs[:, 1])),
-                       shape=(count + 1, count + 1))
+    graph = coo_matrix(
+        (np.ones(len(pairs), dtype=np.int32), (pairs[:, 0], pairs[:, 1])), shape=(count + 1, count + 1)
+    )
     n, root = connected_components(graph, directed=False)
     # Node 0 (outside) is isolated and numbered 0; merged components become 1 .. n - 1.
     return root.astype(np.int32)[labels], n - 1

@@ -78,7 +78,7 @@ class Scenario:
     # ----------------------------------------------------------------- geometry
     @property
     def is_loop(self) -> bool:
-        """Whether the object is the four-bar loop, verified over (x, y, theta, phi) by :mod:`verify.loop_check`."""
+        """Whether the object is the four-bar loop (checked over x, y, theta, phi by verify.loop_check)."""
         return self.object_spec.get("shape") == "four_bar"
 
     def object_model(self) -> ObjectModel:
