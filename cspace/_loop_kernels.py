@@ -3,7 +3,9 @@
 No input checks here: :mod:`cspace.loops` validates and converts, then calls
 these. Conventions (derived in :mod:`cspace.loops`): the loop's centre polygon
 has the vertices ``(hx, 0), (0, hy), (-hx, 0), (0, -hy)`` in its own frame,
-``hx = a cos(phi/2)``, ``hy = a sin(phi/2)``; a finger centre ``p`` is taken into
+``hx = a |cos(phi/2)|``, ``hy = a |sin(phi/2)|`` (for phi in [0, 180] degrees the
+absolute values change nothing; outside, as a local search may wander, they keep
+the vertex set, hence distances and inside-ness, right); a finger centre ``p`` is taken into
 that frame as ``R(-theta) (p - (x, y))``. Angles are radians here, lengths mm.
 
 A cell's code (int8) packs three certified classes::
@@ -67,8 +69,8 @@ def _box_code(x, y, th, ph, half_xy, half_th, half_ph, a, t, centres, r_rigid, r
     """
     c = math.cos(th)
     s = math.sin(th)
-    hx = a * math.cos(0.5 * ph)
-    hy = a * math.sin(0.5 * ph)
+    hx = a * abs(math.cos(0.5 * ph))
+    hy = a * abs(math.sin(0.5 * ph))
     arm = max(hx, hy)
     rigid = 2
     soft = 2
@@ -299,8 +301,8 @@ def _exact(x, y, th, ph, a, t, centres, r_rigid, r_soft):
     """Exact ``(rigid clearance, soft clearance, surrounds every finger)`` at one configuration (mm)."""
     c = math.cos(th)
     s = math.sin(th)
-    hx = a * math.cos(0.5 * ph)
-    hy = a * math.sin(0.5 * ph)
+    hx = a * abs(math.cos(0.5 * ph))
+    hy = a * abs(math.sin(0.5 * ph))
     vr = np.inf
     vs = np.inf
     surrounds = True

@@ -162,7 +162,7 @@ def vertices(loop: FourBarLoop, config) -> np.ndarray:
     [[7.0711, 0.0], [0.0, 7.0711], [-7.0711, 0.0], [0.0, -7.0711]]
     """
     x, y, th, ph = (float(v) for v in config)
-    hx, hy = loop.a * math.cos(math.radians(ph) / 2), loop.a * math.sin(math.radians(ph) / 2)
+    hx, hy = loop.a * abs(math.cos(math.radians(ph) / 2)), loop.a * abs(math.sin(math.radians(ph) / 2))
     c, s = math.cos(math.radians(th)), math.sin(math.radians(th))
     body = np.array([[hx, 0.0], [0.0, hy], [-hx, 0.0], [0.0, -hy]])
     return body @ np.array([[c, s], [-s, c]]) + np.array([x, y])

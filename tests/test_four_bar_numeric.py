@@ -122,6 +122,12 @@ def test_symmetries_of_the_rhombus():
     swapped = loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1] + [0, 0, 90, 180])
     np.testing.assert_allclose(turned, base, atol=1e-9)
     np.testing.assert_allclose(swapped, base, atol=1e-9)
+    # Outside [0, 180] degrees (where a local search may wander) phi gives the same vertex set as
+    # -phi and 360 - phi: the values must be those of the same loop.
+    np.testing.assert_allclose(loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1]), base, atol=1e-9)
+    np.testing.assert_allclose(
+        loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1] + [0, 0, 0, 360]), base, atol=1e-9
+    )
 
 
 def _boxes(rng, n, d):

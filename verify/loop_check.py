@@ -154,8 +154,14 @@ class _Geometry:
         return loops.loop_values(self.loop, self.centres, self.r_rigid, self.r_soft, configs)
 
     def witness(self, config) -> dict:
-        v = self.values([config])[0]
+        """A witness's JSON form, with theta in (-90, 90] and phi in [0, 180] degrees (the same loop)."""
         x, y, th, ph = (float(c) for c in config)
+        # The vertex set depends on |cos(phi/2)|, |sin(phi/2)| only and is symmetric under a half turn.
+        ph = 2 * math.degrees(
+            math.atan2(abs(math.sin(math.radians(ph) / 2)), abs(math.cos(math.radians(ph) / 2)))
+        )
+        th = 90.0 - (90.0 - th) % 180.0
+        v = self.values([(x, y, th, ph)])[0]
         return {
             "x_mm": x,
             "y_mm": y,
@@ -167,8 +173,12 @@ class _Geometry:
         }
 
     def is_witness(self, config, column: int) -> bool:
-        v = self.values([config])[0]
-        return bool(v[2]) and v[column] >= FLOAT_ALLOWANCE_MM
+        """Whether the loop surrounds the fingers at ``config``, clearance >= 1e-7 mm (0 rigid, 1 soft)."""
+        w = self.witness(config)
+        return (
+            w["surrounds"]
+            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= FLOAT_ALLOWANCE_MM
+        )
 
     def optimise(self, start, column: int, scale) -> np.ndarray | None:
         """Local search of the largest clearance (column 0 rigid, 1 soft) among surrounding configurations."""
@@ -368,7 +378,7 @@ def check_loop(
         witnesses["rigid_caging"] = geo.witness(w)
         verdict["rigid_caging"] = PROVEN
         reasons["rigid_caging"] = (
-            f"the loop surrounds both fingers at {_fmt(w)} with rigid clearance "
+            f"the loop surrounds both fingers at {_fmt(witnesses['rigid_caging'])} with rigid clearance "
             f"{witnesses['rigid_caging']['rigid_clearance_mm']:.4f} mm: caged by topology"
         )
     elif n_relevant == 0:
@@ -400,12 +410,12 @@ def check_loop(
             witnesses["rigid_caging"] = witnesses["soft_free"]
             verdict["rigid_caging"] = PROVEN
             reasons["rigid_caging"] = (
-                f"the loop surrounds both fingers at {_fmt(w)} free even of the soft "
+                f"the loop surrounds both fingers at {_fmt(witnesses['soft_free'])} free even of the soft "
                 "layers: caged by topology"
             )
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = (
-            f"the loop surrounds both fingers at {_fmt(w)} with soft clearance "
+            f"the loop surrounds both fingers at {_fmt(witnesses['soft_free'])} with soft clearance "
             f"{witnesses['soft_free']['soft_clearance_mm']:.4f} mm: it sits undeformed"
         )
     elif n_soft_open == 0:
@@ -467,8 +477,11 @@ def _grasp(verdict: dict, reasons: dict) -> None:
     reasons["grasp"] = "rigid-part caging and soft-part deformation together"
 
 
-def _fmt(q) -> str:
-    return f"(x {q[0]:.3f} mm, y {q[1]:.3f} mm, theta {q[2]:.3f} deg, phi {q[3]:.3f} deg)"
+def _fmt(w: dict) -> str:
+    return (
+        f"(x {w['x_mm']:.3f} mm, y {w['y_mm']:.3f} mm, theta {w['theta_deg']:.3f} deg, "
+        f"phi {w['phi_deg']:.3f} deg)"
+    )
 
 
 def loop_from_scenario(scenario) -> FourBarLoop:
