@@ -154,13 +154,13 @@ class _Geometry:
         return loops.loop_values(self.loop, self.centres, self.r_rigid, self.r_soft, configs)
 
     def witness(self, config) -> dict:
-        """A witness's JSON form, with theta in (-90, 90] and phi in [0, 180] degrees (the same loop)."""
+        """A witness's JSON form, with theta in [-45, 135) and phi in [0, 180] degrees (the same loop)."""
         x, y, th, ph = (float(c) for c in config)
         # The vertex set depends on |cos(phi/2)|, |sin(phi/2)| only and is symmetric under a half turn.
         ph = 2 * math.degrees(
             math.atan2(abs(math.sin(math.radians(ph) / 2)), abs(math.cos(math.radians(ph) / 2)))
         )
-        th = 90.0 - (90.0 - th) % 180.0
+        th = (th + 45.0) % 180.0 - 45.0  # both caging branches (near 0 and 90 degrees) read whole
         v = self.values([(x, y, th, ph)])[0]
         return {
             "x_mm": x,
