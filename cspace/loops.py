@@ -12,7 +12,9 @@ frame the joint centres (the vertices of the *centre polygon*) are::
     v0 = (hx, 0),  v1 = (0, hy),  v2 = (-hx, 0),  v3 = (0, -hy),
     hx = a cos(phi/2),  hy = a sin(phi/2),
 
-counter-clockwise, and in the world ``V_k = (x, y) + R(theta) v_k``. The link
+counter-clockwise, and in the world ``V_k = (x, y) + R(theta) v_k``. (The code
+takes ``|cos|`` and ``|sin|``: the same for phi in [0, 180]; outside, it is the same
+loop as at ``-phi`` or ``360 - phi``, so a local search may leave the range.) The link
 from ``v0`` to ``v1`` makes the angle ``alpha = phi/2`` with the x-axis: the
 paper's stretched state (Eq. 44) is ``(0, 0, 0, 2 alpha)``.
 
