@@ -5,9 +5,12 @@ hand parameter (mm) and puts the closed-form verdicts beside the numeric ones.
 Each change of a numeric verdict between ``proven`` and ``refuted`` is then
 located by bisection to a bracket ``[lo, hi]`` whose two ends are *proven*
 on either side: the true critical setting lies inside. Where the midpoint is
-``unknown`` at the sweep's resolution, it is checked again on finer grids
-(halving the cell sizes, within the memory budget) before the bracket stops
-shrinking.
+``unknown`` at the sweep's resolution, only the mixed cells that decide are
+split, recursively (:mod:`verify.refine`: the cells on q_obj's cheapest chains
+to Q_dist, or the cells of small pockets of ``C'_free``); with
+``adaptive=False`` it is checked again on finer uniform grids (halving the cell
+sizes, within the memory budget) instead. Rows left ``unknown`` by the sweep's
+grid are settled the same way.
 """
 
 from __future__ import annotations
@@ -22,11 +25,15 @@ import numpy as np
 from cspace.clearance import clearance
 from cspace.grid import BYTES_PER_CELL
 from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
+from verify.refine import RefineBudget, refine_cage, refine_pockets
 
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
 
-#: Largest grid (cells) of a refinement check during bisection; larger ones are skipped.
+#: Largest grid (cells) of a uniform refinement check during bisection; larger ones are skipped.
 REFINEMENT_MAX_CELLS = 40_000_000
+
+#: Limits of each adaptive refinement of a row or midpoint (cells 2^-6 of the sweep's, mm and degrees).
+SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=1_500_000, seconds=3.0)
 
 #: Numeric verdicts whose transitions are located.
 NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
@@ -144,8 +151,11 @@ class _Summary:
 class _Checker:
     """Runs checks of one scenario, caching the object, hand and closed form."""
 
-    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb):
+    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb, refine_budget=None):
         self.scenario = scenario
+        self.refine_budget = refine_budget  # None: no adaptive refinement
+        self.settled = {}  # (d, "cage" | "eq10") -> verdicts and reasons after adaptive refinement
+        self._last = None  # the latest whole check on the sweep's grid, with its cell classes
         self.obj = scenario.object_model()
         self.hand = scenario.hand()
         self.resolution = resolution
@@ -181,11 +191,47 @@ class _Checker:
                            result.q_component_window() if result.q_component_over.size else None,
                            result.seconds, eq10 and window is None)
         self.cache[key] = summary
+        if refine == 0 and window is None:
+            self._last = (round(d, 9), eq10, result)
         if result.q_dist_reach is not None:
             self.reach[round(d, 9)] = result.q_dist_reach
             while len(self.reach) > 4:
                 self.reach.pop(next(iter(self.reach)))
         return summary
+
+    def _base_result(self, d: float, eq10: bool):
+        """The whole check at ``d`` (mm) on the sweep's grid, with its cell classes (kept or recomputed)."""
+        last = self._last
+        if last is not None and last[0] == round(d, 9) and (last[1] or not eq10):
+            return last[2]
+        self.count += 1
+        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=self.memory_budget_gb,
+                               eq10=eq10)
+        self._last = (round(d, 9), eq10, result)
+        return result
+
+    def settle(self, d: float, key: str):
+        """``(verdict, reason, cell_mm, cell_deg)`` of ``key`` at ``d`` (mm) after adaptive refinement.
+
+        ``None`` without a refinement budget or for a key that refinement does not decide.
+        """
+        if self.refine_budget is None or key == "q_obj_free":
+            return None
+        kind = "eq10" if key == "eq10_soft_ics_empty" else "cage"
+        hit = self.settled.get((round(d, 9), kind))
+        if hit is None:
+            result = self._base_result(d, eq10=kind == "eq10")
+            if kind == "cage":
+                rc = refine_cage(self.obj, self.hand, result, self.refine_budget)
+                hit = (rc.verdict, rc.reasons, rc.finest_cell_mm, rc.finest_cell_deg)
+            else:
+                v, why = refine_pockets(self.obj, self.hand, result, self.refine_budget)
+                f = 2.0 ** self.refine_budget.max_level
+                hit = ({key: v}, {key: why}, result.grid.cell_mm / f, result.grid.cell_deg / f)
+            self.settled[(round(d, 9), kind)] = hit
+        verdict, reasons, cell_mm, cell_deg = hit
+        return verdict[key], reasons[key], cell_mm, cell_deg
 
     def closed_form(self, d: float) -> dict | None:
         if self.ranges is None:
@@ -258,7 +304,8 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
     """Bracket the change of a numeric verdict, refining where the sweep's grid cannot decide.
 
     Each midpoint is first checked on the sweep's grid. When that is
-    ``unknown``, and the verdict's proven side is a cage, the check is repeated
+    ``unknown``, the mixed cells that decide are split (:meth:`_Checker.settle`), or,
+    without adaptive refinement: when the verdict's proven side is a cage, the check is repeated
     on finer grids over a sub-window around the cage found at the proven end
     (local refinement: a component closed inside the sub-window is closed
     everywhere). Last, the whole window is checked on grids up to ``2^max_refine``
@@ -281,6 +328,11 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
         note(result)
         if result.verdict[key] != UNKNOWN:
             return result.verdict[key], result.reasons[key]
+        settled = checker.settle(d, key)
+        if settled is not None:  # adaptive refinement replaces the uniform finer grids below
+            v, why, cell_mm, cell_deg = settled
+            finest[0], finest[1] = min(finest[0], cell_mm), min(finest[1], cell_deg)
+            return (v, why) if v != UNKNOWN else (UNKNOWN, "")
         if key in _CAGE_KEYS and "window" in cage:
             x0, x1, y0, y1, t0, t1 = cage["window"]
             margin = 0.1 * max(x1 - x0, y1 - y0) + checker.resolution
@@ -332,7 +384,8 @@ def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, v_hi:
 
 def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_resolution: float | None = None,
               tolerance: float = 0.1, max_refine: int = 2, time_limit: float = 120.0,
-              memory_budget_gb: float | None = None, progress: bool | None = None) -> SweepResult:
+              memory_budget_gb: float | None = None, progress: bool | None = None,
+              adaptive: bool = True, refine_budget: RefineBudget | None = None) -> SweepResult:
     """Sweep ``scenario`` over ``values`` (mm) and bracket every transition of every numeric verdict.
 
     Parameters
@@ -346,20 +399,26 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     tolerance : float
         Bisection stops when a bracket is at most this wide, mm.
     max_refine : int
-        How many times a bracket's midpoint may be re-checked on a grid with
-        halved cell sizes when it is ``unknown``.
+        Without adaptive refinement: how many times a bracket's midpoint may be
+        re-checked on a grid with halved cell sizes when it is ``unknown``.
     time_limit : float
         Seconds after which bisection stops refining brackets (they stay sound).
     memory_budget_gb : float, optional
         Largest grid, GB.
     progress : bool, optional
         Show a progress bar on stderr; default when stderr is a terminal.
+    adaptive : bool
+        Settle ``unknown`` rows and midpoints by splitting only the mixed cells that
+        decide (:mod:`verify.refine`); False re-checks midpoints on finer uniform grids.
+    refine_budget : RefineBudget, optional
+        Limits of each adaptive refinement (default ``SWEEP_REFINE_BUDGET``).
     """
     start = time.perf_counter()
     g, sw = scenario.grid, scenario.sweep
     checker = _Checker(scenario, resolution or sw.get("resolution") or g.get("resolution", 0.5),
                        angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 0.5),
-                       memory_budget_gb or g.get("memory_budget_gb", 4.0))
+                       memory_budget_gb or g.get("memory_budget_gb", 4.0),
+                       (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None)
     if values is None:
         sw = scenario.sweep
         if not sw:
@@ -375,8 +434,11 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     rows = []
     for d in iterator:
         result = checker.check(d)
-        rows.append(SweepRow(d, checker.closed_form(d), dict(result.verdict), result.cell_mm,
-                             result.cell_deg, result.seconds))
+        numeric = dict(result.verdict)
+        t = time.perf_counter()
+        _settle_row(checker, d, numeric)
+        rows.append(SweepRow(d, checker.closed_form(d), numeric, result.cell_mm, result.cell_deg,
+                             result.seconds + time.perf_counter() - t))
 
     deadline = start + time_limit
     critical = {}
@@ -404,6 +466,15 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     conservativeness = {end: v["at_least"] for end, v in bounds.items()}
     return SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
                        conservativeness, bounds, findings, time.perf_counter() - start, checker.ranges)
+
+
+def _settle_row(checker: _Checker, d: float, numeric: dict) -> None:
+    """Replace the row's ``unknown`` verdicts by what adaptive refinement decides (in place)."""
+    for key in ("rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty"):
+        if numeric[key] == UNKNOWN:
+            settled = checker.settle(d, key)
+            if settled is not None:
+                numeric[key] = settled[0]
 
 
 def _compare(checker: _Checker, rows, critical):
