@@ -32,8 +32,11 @@ __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "N
 #: Largest grid (cells) of a uniform refinement check during bisection; larger ones are skipped.
 REFINEMENT_MAX_CELLS = 40_000_000
 
-#: Limits of each adaptive refinement of a row or midpoint (cells 2^-6 of the sweep's, mm and degrees).
-SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=1_500_000, seconds=3.0)
+#: Limits of each adaptive refinement of a cage at a row or midpoint (cells 2^-6 of the sweep's, mm and degrees).
+#: The cell count, not the clock, is what runs out, so that a sweep decides the same on a busy machine.
+SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=500_000, seconds=30.0)
+#: Limits of each refinement of Eq. 10 pockets: they are small, so they may be split further.
+SWEEP_POCKET_BUDGET = RefineBudget(max_level=10, max_leaves=2_000_000, seconds=30.0)
 
 #: Numeric verdicts whose transitions are located.
 NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
@@ -151,9 +154,11 @@ class _Summary:
 class _Checker:
     """Runs checks of one scenario, caching the object, hand and closed form."""
 
-    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb, refine_budget=None):
+    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb, refine_budget=None,
+                 pocket_budget=None):
         self.scenario = scenario
         self.refine_budget = refine_budget  # None: no adaptive refinement
+        self.pocket_budget = pocket_budget or refine_budget
         self.settled = {}  # (d, "cage" | "eq10") -> verdicts and reasons after adaptive refinement
         self._last = None  # the latest whole check on the sweep's grid, with its cell classes
         self.obj = scenario.object_model()
@@ -226,8 +231,8 @@ class _Checker:
                 rc = refine_cage(self.obj, self.hand, result, self.refine_budget)
                 hit = (rc.verdict, rc.reasons, rc.finest_cell_mm, rc.finest_cell_deg)
             else:
-                v, why = refine_pockets(self.obj, self.hand, result, self.refine_budget)
-                f = 2.0 ** self.refine_budget.max_level
+                v, why = refine_pockets(self.obj, self.hand, result, self.pocket_budget)
+                f = 2.0 ** self.pocket_budget.max_level
                 hit = ({key: v}, {key: why}, result.grid.cell_mm / f, result.grid.cell_deg / f)
             self.settled[(round(d, 9), kind)] = hit
         verdict, reasons, cell_mm, cell_deg = hit
@@ -254,8 +259,13 @@ def _transitions(rows: list, key: str):
             yield d0, v0, d1, v1
 
 
-def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: float, deadline: float):
+def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: float, deadline: float,
+            hints=()):
     """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi) towards ``tolerance`` mm.
+
+    ``hints`` are settings (mm) to try first, where the change is expected; where they are not
+    decided either way they are left out (any decided setting is a valid end, so hints never
+    affect soundness, only how many checks the bracket takes).
 
     ``decide(d)`` returns ``(verdict, witness)``. A midpoint that is neither
     ``v_lo`` nor ``v_hi`` joins an undecided band ``[band_lo, band_hi]``;
@@ -267,6 +277,16 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
     band_lo = band_hi = None
     witness = ""
     evaluations = 0
+    for mid in sorted(hints):
+        if not lo < mid < hi or hi - lo <= tolerance:
+            continue
+        v, why = decide(mid)
+        evaluations += 1
+        if v == v_lo:
+            lo = mid
+        elif v == v_hi:
+            hi = mid
+            witness = why
     while hi - lo > tolerance and time.perf_counter() < deadline:
         if band_lo is None:
             mid = 0.5 * (lo + hi)
@@ -300,7 +320,7 @@ _CAGE_KEYS = ("rigid_caging", "soft_deformation", "grasp")
 
 
 def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: str, *,
-            tolerance: float, max_refine: int, deadline: float) -> Bracket:
+            tolerance: float, max_refine: int, deadline: float, hints=()) -> Bracket:
     """Bracket the change of a numeric verdict, refining where the sweep's grid cannot decide.
 
     Each midpoint is first checked on the sweep's grid. When that is
@@ -361,7 +381,8 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
     for d in (lo, hi):  # the proven end's cage, for local refinement
         if key in _CAGE_KEYS and not cage:
             note(checker.check(d, eq10=eq10))
-    lo, hi, witness, _ = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=deadline)
+    lo, hi, witness, _ = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=deadline,
+                                 hints=hints)
     kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
     return Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - start_count, witness)
 
@@ -418,7 +439,8 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     checker = _Checker(scenario, resolution or sw.get("resolution") or g.get("resolution", 0.5),
                        angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 0.5),
                        memory_budget_gb or g.get("memory_budget_gb", 4.0),
-                       (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None)
+                       (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None,
+                       (refine_budget or SWEEP_POCKET_BUDGET) if adaptive else None)
     if values is None:
         sw = scenario.sweep
         if not sw:
@@ -451,8 +473,11 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
         if key == "q_obj_free":
             b = _bisect_exact_free(checker, d0, v0, d1, v1, tolerance=min(tolerance, 1e-3))
         else:
+            # Where q_obj stops overlapping a finger, a cage may start: try just past that (exact) bracket.
+            hints = [v for c in critical.values() if c.key == "q_obj_free" and c.kind == "lower" for v in (c.lo, c.hi)] \
+                if key in _CAGE_KEYS and v0 == REFUTED else []
             b = _bisect(checker, key, d0, v0, d1, v1, tolerance=tolerance, max_refine=max_refine,
-                        deadline=deadline)
+                        deadline=deadline, hints=hints)
         name = b.name if b.name not in critical else f"{b.name}_{len([k for k in critical if k.startswith(b.name)])}"
         critical[name] = b
         if bar:
