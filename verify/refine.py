@@ -74,6 +74,7 @@ from numba import njit
 
 from cspace._kernels import _classify_box
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED, polygon_edges
+from cspace.grid import make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
 from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, CheckResult
 from verify.topology import label_periodic
@@ -107,7 +108,7 @@ class RefineBudget:
 
     max_level: int = DEFAULT_MAX_LEVEL
     max_leaves: int = 4_000_000
-    seconds: float = 10.0
+    seconds: float = 60.0
     max_rounds: int = 400
     slack: int = 0
 
@@ -541,10 +542,22 @@ def _soft_blocked_reached(dq, nc, nlab, n_tree, soft0, label_soft_ok, tcell, tch
 # ---------------------------------------------------------------------------------------------------
 
 
-def _error_bound(obj) -> float:
-    """The cells' extra bound as :func:`verify.check.check_setting` uses it (mm)."""
+def _error_bound(obj, hand, result: CheckResult) -> float:
+    """The cells' extra bound (mm) as :func:`verify.check.check_setting` uses it, after checking that
+    ``result`` is a whole-window check of ``obj`` in ``hand``: its border must be Q_dist.
+
+    Raises ``ValueError`` for a sub-window check (its border is not Q_dist, so no escape could be
+    concluded) or a result of another object or hand.
+    """
     order = rotational_symmetry(obj.rigid, obj.soft)
-    return obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0) + FLOAT_ALLOWANCE_MM
+    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+    g = result.grid
+    whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2], cell_mm=g.cell_mm,
+                      cell_deg=g.cell_deg, period_deg=360.0 / order, extra_bound=err, memory_budget_gb=1e12)
+    if whole != g:
+        raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
+                         f"Q_dist); got a check on the grid {g.to_dict()}")
+    return err + FLOAT_ALLOWANCE_MM
 
 
 def _part(geom):
@@ -586,6 +599,7 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
     why = {k: result.reasons[k] for k in ("rigid_caging", "soft_deformation", "grasp")}
     if v["q_obj_free"] != PROVEN or v["rigid_caging"] != UNKNOWN or result.rigid_class.size == 0:
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0)
+    extra = _error_bound(obj, hand, result)
     nx, ny, nt = g.shape
     cls0 = np.ascontiguousarray(result.rigid_class.ravel())
     soft0 = np.ascontiguousarray(result.soft_class.ravel())
@@ -604,7 +618,6 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
 
     edges, part_radius = _part(obj.rigid)
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
-    extra = _error_bound(obj)
     cap = 1 << 16
     tree = _new_tree(cap)
     root = np.full(nc, -1, dtype=np.int64)
@@ -780,11 +793,11 @@ def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = Refine
         return verdict, result.reasons["eq10_soft_ics_empty"]
     start = time.perf_counter()
     g = result.grid
+    extra = _error_bound(obj, hand, result)
     over = label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
     enclosed = [n for n in range(1, over.count + 1) if not over.touches_border[n]]
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
-    extra = _error_bound(obj)
     f = 2.0 ** budget.max_level
     open_pockets = 0
     per_pocket = max(1, budget.max_leaves // max(1, len(enclosed)))

@@ -1,0 +1,133 @@
+"""Adaptive refinement of mixed cells (verify/refine.py): refined verdicts against answers known by hand,
+against uniform grids where those decide, and the sweep's brackets with and without it."""
+
+import math
+
+import pytest
+from shapely.geometry import Point, box
+
+from cspace.clearance import clearance
+from cspace.hands import Finger, Hand
+from cspace.shapes import ObjectModel
+from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
+from verify.refine import RefineBudget, refine_cage, refine_pockets
+from verify.scenario import load_scenario
+from verify.sweep import run_sweep
+
+# disc-3f: rigid disc R = 20 mm inside a soft disc of 22 mm, three rigid fingers r = 7 mm at r_d, 120 degrees
+# apart. The rigid disc is free iff r_d >= R + r = 27; it is caged iff the gap between two fingers,
+# sqrt(3) r_d - 2 r, is below 2 R: r_d < (2 R + 2 r) / sqrt(3) = 31.18. The soft disc fits among the
+# fingers iff r_d - r >= 22, i.e. C'_free has configurations near the centre iff r_d >= 29, and they are
+# caged (a pocket: C'_free_ICS not empty) while sqrt(3) r_d - 2 r < 44, i.e. r_d < 33.49.
+R, r = 20.0, 7.0
+FREE_AT = R + r
+CAGED_BELOW = (2 * R + 2 * r) / math.sqrt(3)
+SOFT_FITS_AT = 22.0 + r
+COARSE = dict(resolution=1.0, angle_resolution=2.0)
+BUDGET = RefineBudget(max_level=5, max_leaves=300_000)
+
+
+@pytest.fixture(scope="module")
+def disc():
+    sc = load_scenario("disc-3f")
+    return sc, sc.object_model(), sc.hand()
+
+
+def c_ring(gap, outer=20.0, inner=14.0):
+    """Annulus (radii in mm) with a straight slot of width ``gap`` cut along +x (as in test_check)."""
+    ring = Point(0, 0).buffer(outer, quad_segs=32).difference(Point(0, 0).buffer(inner, quad_segs=32))
+    return ring.difference(box(0, -gap / 2, outer + 5, gap / 2))
+
+
+@pytest.mark.parametrize("radius, expected", [
+    (5.3, PROVEN),   # 2 r = 10.6 > g = 10: the finger cannot pass the slot, by 0.3 mm each side
+    (4.7, REFUTED),  # 2 r = 9.4 < g = 10: it slides out through the slot
+])
+def test_c_ring_near_the_slot_width_is_decided_by_refinement(radius, expected):
+    ring = c_ring(10.0)
+    obj = ObjectModel(ring, ring, polygonization_error=20.0 * (1 - math.cos(math.pi / 128)), name="c-ring")
+    hand = Hand((Finger((0.0, 0.0), (0.0, 0.0), radius),))
+    coarse = check_setting(obj, hand, 0.0, (0, 0, 0), resolution=1.0, angle_resolution=4.0, eq10=False)
+    assert coarse.verdict["rigid_caging"] == UNKNOWN   # 1 mm cells cannot tell 0.3 mm apart
+    refined = refine_cage(obj, hand, coarse, BUDGET)
+    assert refined.verdict["rigid_caging"] == expected
+    assert refined.finest_cell_mm < 1.0 and refined.rounds > 0
+
+
+@pytest.mark.parametrize("r_d", [26.5, 27.5, 28.5, 30.5, 31.0, 31.1, 31.3, 31.5, 32.5])
+def test_refined_disc_verdicts_never_contradict_the_hand_truth(disc, r_d):
+    sc, obj, hand = disc
+    coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False)
+    refined = refine_cage(obj, hand, coarse, BUDGET).verdict
+    truly_caged = FREE_AT <= r_d < CAGED_BELOW
+    assert refined["rigid_caging"] != (REFUTED if truly_caged else PROVEN)
+    if coarse.verdict["rigid_caging"] != UNKNOWN:       # decided by the grid: refinement keeps it
+        assert refined["rigid_caging"] == coarse.verdict["rigid_caging"]
+    if r_d in (31.1, 31.3):                              # 0.08 and 0.12 mm from the transition
+        assert coarse.verdict["rigid_caging"] == UNKNOWN
+        assert refined["rigid_caging"] == (PROVEN if truly_caged else REFUTED)
+    if refined["grasp"] == PROVEN:                       # the soft layer squeezed too: r_d < 29
+        assert r_d < SOFT_FITS_AT
+
+
+@pytest.mark.parametrize("r_d", [30.0, 31.0, 31.5, 32.0])
+def test_refined_agrees_with_a_finer_uniform_grid_where_that_decides(disc, r_d):
+    sc, obj, hand = disc
+    fine = check_setting(obj, hand, r_d, sc.pose, resolution=0.25, angle_resolution=0.5, eq10=False)
+    refined = refine_cage(obj, hand, check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False), BUDGET)
+    for key in ("rigid_caging", "soft_deformation", "grasp"):
+        if fine.verdict[key] != UNKNOWN and refined.verdict[key] != UNKNOWN:
+            assert refined.verdict[key] == fine.verdict[key], key
+
+
+@pytest.mark.parametrize("r_d, expected", [
+    (28.9, EMPTY_AT_RESOLUTION),  # the soft disc does not fit among the fingers: no pocket
+    (29.1, REFUTED),              # it fits, 0.1 mm to spare, and is caged: a pocket of C'_free_ICS
+])
+def test_eq10_pockets_are_settled_by_splitting(disc, r_d, expected):
+    sc, obj, hand = disc
+    coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE)
+    assert coarse.verdict["eq10_soft_ics_empty"] == UNKNOWN   # enclosed, but only mixed cells
+    verdict, why = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8))
+    assert verdict == expected, why
+    if verdict == REFUTED:  # the witness is soft-free: the true soft disc's centre is 22 + 7 mm clear
+        x, y, th = (float(v.split()[0]) for v in why.split("(")[1].split(")")[0].split(","))
+        # of each finger centre (up to the 3 decimals printed)
+        assert min(math.hypot(x - fx, y - fy) for fx, fy in hand.centres(r_d)) >= 22.0 + r - 2e-3
+        assert clearance(obj.soft, hand.centres(r_d), hand.soft_radii, [(x, y, th)])[0] >= -2e-3
+
+
+def test_cross_near_its_closed_form_is_decided_by_refinement():
+    """The cross opens near 66.08 mm (Eq. 11); 1 mm cells leave 67 mm unknown, refinement finds the
+    escape (the closed form claims no cage there, so this never contradicts it)."""
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    coarse = check_setting(obj, hand, 67.0, sc.pose, resolution=1.0, angle_resolution=1.0, eq10=False)
+    assert coarse.verdict["rigid_caging"] == UNKNOWN
+    refined = refine_cage(obj, hand, coarse)
+    assert refined.verdict == {"rigid_caging": REFUTED, "soft_deformation": REFUTED, "grasp": REFUTED}
+
+
+def test_refined_sweep_bracket_lies_inside_the_uniform_one(disc):
+    sc = disc[0]
+    values = [30.0, 31.0, 32.0, 33.0]   # 1 mm x 2 degree rows: 31 and 32 unknown without refinement
+    kw = dict(resolution=1.0, angle_resolution=2.0, tolerance=0.05, max_refine=0, progress=False)
+    uniform = run_sweep(sc, values, adaptive=False, **kw).critical["rigid_caging_upper"]
+    refined = run_sweep(sc, values, refine_budget=BUDGET, **kw).critical["rigid_caging_upper"]
+    assert uniform.lo <= refined.lo <= CAGED_BELOW <= refined.hi <= uniform.hi
+    assert refined.width <= 0.1 < uniform.width
+    assert refined.finest_cell_mm < 1.0
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="max_level must be an integer from 1 to 12"):
+        RefineBudget(max_level=0)
+    with pytest.raises(ValueError, match="budget .* must be > 0"):
+        RefineBudget(max_leaves=0)
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    part = check_setting(obj, hand, 66.1, sc.pose, resolution=1.0, angle_resolution=1.0, eq10=False,
+                         window=(-30, 30, -30, 30))
+    assert part.verdict["rigid_caging"] == UNKNOWN
+    with pytest.raises(ValueError, match="needs a whole-window check"):  # its border is not Q_dist
+        refine_cage(obj, hand, part)
