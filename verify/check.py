@@ -111,6 +111,7 @@ class CheckResult:
     q_component_over: np.ndarray = field(repr=False)
     escape_start: tuple | None = None
     q_dist_reach: tuple | None = field(default=None, repr=False)
+    soft_over: Components | None = field(default=None, repr=False)  # C'_free's O labels, when Eq. 10 is decided
 
     def q_component_window(self):
         """Bounding box of q_obj's possibly-free component: ``(x_lo, x_hi, y_lo, y_hi, theta_lo, theta_hi)``.
@@ -434,6 +435,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                          {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
                          rigid_full, soft_cls, q_over_full, escape_start)
     result.q_dist_reach = q_dist_reach
+    result.soft_over = over_s
     return result
 
 

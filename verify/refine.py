@@ -297,21 +297,22 @@ def _on_border(v, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
 @njit(cache=True)
 def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch, nc, nlab,
             p_ptr, p_fi, p_fj, p_fk, p_mc, lvl, ta, tb, te, tcls, tchild, slack, buf_a, buf_b, out, stack,
-            within, limit, expand_border):
+            within, limit, backward, near):
     """0-1 breadth-first search over the leaves from ``sources``; fills ``dist``; returns the fewest MIXED
     leaves on a chain to the border (``_INF`` when none), searching ``slack`` layers beyond it; -1 when
     the neighbour buffer ``out`` overflowed (then nothing may be concluded).
 
-    The search only enters nodes whose ``within`` entry is at most ``limit`` (the second search, from the
-    border, needs only the nodes of the first one's cheapest chains: it only aims the splitting). Without
-    ``expand_border`` a chain ends at the first node on the border: the first search does not go on
-    into Q_dist."""
+    The search only enters nodes whose ``within`` entry is at most ``limit``. The first search (from
+    q_obj) ends a chain at its first node on the border (it does not go on into Q_dist) and marks in
+    ``near`` the nodes next to a FREE component on the border. The second search (``backward``, from
+    the border, which only aims the splitting) starts from those nodes instead of expanding the large
+    FREE components on the border, and enters only nodes of the first one's cheapest chains."""
     base_tree = nc + nlab
     cur, nxt = buf_a, buf_b
     n_cur = 0
     n_nxt = 0
     for s in sources:
-        if within[s] > limit:
+        if within[s] > limit or (backward and nc <= s < base_tree and ftouch[s - nc + 1]):
             continue
         w = _cost(s, nc, nlab, tcls)
         if w < dist[s]:
@@ -334,7 +335,7 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
             if _on_border(u, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te):
                 if best == _INF:
                     best = layer
-                if not expand_border:
+                if not backward:
                     continue
             nout = 0
             if u < nc:
@@ -362,6 +363,10 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                             v = out[q]
                             if within[v] > limit:
                                 continue
+                            if nc <= v < base_tree and ftouch[v - nc + 1]:
+                                if backward:
+                                    continue
+                                near[u] = 1
                             w = _cost(v, nc, nlab, tcls)
                             if layer + w < dist[v]:
                                 dist[v] = layer + w
@@ -384,6 +389,10 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                 v = out[q]
                 if within[v] > limit:
                     continue
+                if nc <= v < base_tree and ftouch[v - nc + 1]:
+                    if backward:
+                        continue
+                    near[u] = 1
                 w = _cost(v, nc, nlab, tcls)
                 if layer + w < dist[v]:
                     dist[v] = layer + w
@@ -639,12 +648,14 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
         if size != nc + nlab + tree[0].size:
             size = nc + nlab + tree[0].size
             dq, db = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+            near = np.empty(size, dtype=np.int8)
             bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
         dq.fill(_INF)
+        near.fill(0)
         src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
         args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, ftouch, nc, nlab, p_ptr, p_fi, p_fj, p_fk, p_mc,
                 lvl, ta, tb, te, tcls, tchild)
-        m = _search(src, dq, *args, slack, *bufs, out, stack, dq, _INF, False)
+        m = _search(src, dq, *args, slack, *bufs, out, stack, dq, _INF, False, near)
         if m < 0:
             break
         if m == _INF:
@@ -656,10 +667,10 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
         if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
             break
         db.fill(_INF)
-        border = np.concatenate([coarse_border[(coarse_border >= nc) | (root[np.minimum(coarse_border, nc - 1)] < 0)],
+        border = np.concatenate([coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                  _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, ftouch, lvl, ta, tb, te, tcls,
-                                              tchild, n_tree)])
-        if _search(border, db, *args, m + slack, *bufs, out, stack, dq, m + slack, True) < 0:
+                                              tchild, n_tree), np.flatnonzero(near)])
+        if _search(border, db, *args, m + slack, *bufs, out, stack, dq, m + slack, True, near) < 0:
             break
         ids = _select(dq, db, m + slack, nc, nlab, n_tree, L, cls0, root, lvl, tcls, tchild)
         if ids.size == 0:
@@ -794,7 +805,7 @@ def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = Refine
     start = time.perf_counter()
     g = result.grid
     extra = _error_bound(obj, hand, result)
-    over = label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
+    over = result.soft_over or label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
     enclosed = [n for n in range(1, over.count + 1) if not over.touches_border[n]]
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
