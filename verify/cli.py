@@ -96,7 +96,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance", type=float, default=0.1, metavar="MM",
                    help="bisect each bracket down to this width, mm (default 0.1)")
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
-                   help="re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
+                   help="with --no-adaptive: re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
+    p.add_argument("--no-adaptive", action="store_true",
+                   help="settle unknown rows and midpoints on finer uniform grids instead of splitting the mixed "
+                        "cells that decide (cells down to 1/64 of the rows', mm and degrees)")
     p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
                    help="stop refining brackets after this long; they stay sound (default 120 s)")
     p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB")
@@ -212,7 +215,7 @@ def _run_sweep(args) -> int:
     result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
                        tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
                        memory_budget_gb=args.memory_budget,
-                       progress=False if args.json else None)
+                       progress=False if args.json else None, adaptive=not args.no_adaptive)
     if args.plot:
         from verify.plots import plot_sweep
         plot_sweep(result, args.plot)

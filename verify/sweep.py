@@ -34,7 +34,7 @@ REFINEMENT_MAX_CELLS = 40_000_000
 
 #: Limits of each adaptive refinement of a cage at a row or midpoint (cells 2^-6 of the sweep's, mm and degrees).
 #: The cell count, not the clock, is what runs out, so that a sweep decides the same on a busy machine.
-SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=500_000, seconds=math.inf)
+SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=200_000, seconds=math.inf)
 #: Limits of each refinement of Eq. 10 pockets: they are small, so they may be split further.
 SWEEP_POCKET_BUDGET = RefineBudget(max_level=10, max_leaves=2_000_000, seconds=math.inf)
 
