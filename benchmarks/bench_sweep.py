@@ -4,7 +4,7 @@ Runs the CLI in a fresh process after a short warm-up run (so numba's on-disk ca
 no kernel compiles while timed), records the wall time, the CPU time of the process, the machine's
 load, and every critical bracket's width (mm) with and, unless ``--no-uniform``, without adaptive
 refinement of mixed cells (``run_sweep(adaptive=False)``: finer uniform grids over sub-windows, the
-previous method).
+previous method, with a 600 s time limit so that it finishes its brackets).
 
 Run ``python benchmarks/bench_sweep.py [--no-uniform]``; results go to
 ``benchmarks/results/sweep_cross_1mm.json`` (the CLI's JSON document) and
@@ -69,7 +69,7 @@ def bench_sweep(uniform: bool = True) -> dict:
         from verify.scenario import load_scenario
         from verify.sweep import run_sweep
         t = time.perf_counter()
-        old = run_sweep(load_scenario("cross"), adaptive=False, progress=False).to_dict()
+        old = run_sweep(load_scenario("cross"), adaptive=False, progress=False, time_limit=600.0).to_dict()
         result["uniform_refinement"] = {"wall_seconds": round(time.perf_counter() - t, 2),
                                         "max_width_mm": round(max(b["width"] for b in old["critical"].values()), 4),
                                         "critical": _widths(old["critical"])}
