@@ -23,6 +23,7 @@ R, r = 20.0, 7.0
 FREE_AT = R + r
 CAGED_BELOW = (2 * R + 2 * r) / math.sqrt(3)
 SOFT_FITS_AT = 22.0 + r
+SOFT_CAGED_BELOW = (2 * 22.0 + 2 * r) / math.sqrt(3)
 COARSE = dict(resolution=1.0, angle_resolution=2.0)
 BUDGET = RefineBudget(max_level=5, max_leaves=300_000)
 
@@ -95,6 +96,22 @@ def test_eq10_pockets_are_settled_by_splitting(disc, r_d, expected):
         # of each finger centre (up to the 3 decimals printed)
         assert min(math.hypot(x - fx, y - fy) for fx, fy in hand.centres(r_d)) >= 22.0 + r - 2e-3
         assert clearance(obj.soft, hand.centres(r_d), hand.soft_radii, [(x, y, th)])[0] >= -2e-3
+
+
+@pytest.mark.parametrize("r_d", [33.0, 33.3, 33.7, 34.0])
+def test_a_pocket_behind_mixed_cells_is_found_where_the_grid_says_empty(disc, r_d):
+    """Near r_d = 33.49 the soft disc's pocket is joined to Q_dist by mixed cells only, so the grid says
+    "empty at this resolution" (no proof); closing the pocket's component by splitting refutes it,
+    and nothing is refuted where the soft disc truly escapes (r_d > 33.49)."""
+    sc, obj, hand = disc
+    coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE)
+    assert coarse.verdict["eq10_soft_ics_empty"] == EMPTY_AT_RESOLUTION
+    verdict, why = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8), BUDGET)
+    pocket_truly = SOFT_FITS_AT <= r_d < SOFT_CAGED_BELOW
+    assert verdict == (REFUTED if pocket_truly else EMPTY_AT_RESOLUTION), why
+    if verdict == REFUTED:
+        x, y, th = (float(v.split()[0]) for v in why.split("(")[1].split(")")[0].split(","))
+        assert min(math.hypot(x - fx, y - fy) for fx, fy in hand.centres(r_d)) >= 22.0 + r - 2e-3
 
 
 def test_cross_near_its_closed_form_is_decided_by_refinement():

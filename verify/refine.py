@@ -580,6 +580,123 @@ def _fingers(centres, radii):
             np.ascontiguousarray(np.asarray(radii, dtype=np.float64).reshape(-1)))
 
 
+@dataclass
+class _Search:
+    """What one CEGAR run leaves: its verdict and the leaves its last search from the source reached."""
+
+    status: str
+    rounds: int
+    n_tree: int
+    deepest: int
+    leaves: int
+    dq: np.ndarray
+    nc: int
+    nlab: int
+    flab: np.ndarray
+    tree: tuple
+
+
+class _Cegar:
+    """The CEGAR loop of the module docstring for one part against its fingers, on the grid ``g``'s cell
+    classes ``cls3`` (a whole window: its border is Q_dist). The split cells are kept between runs from
+    different configurations: splitting is sound whatever aimed it."""
+
+    def __init__(self, cls3: np.ndarray, g, edges, part_radius, centres, radii, extra, budget: RefineBudget,
+                 free=None):
+        self.g, self.budget = g, budget
+        self.kernel_args = (edges, part_radius, centres, radii, extra)
+        nx, ny, nt = g.shape
+        self.cls0 = np.ascontiguousarray(cls3.ravel())
+        # The FREE cells' components (full connectivity), unless given.
+        self.free = free or label_periodic(cls3 == FREE, full=True, periodic=g.periodic)
+        self.flab = np.ascontiguousarray(self.free.labels.ravel().astype(np.int64))
+        self.nlab = self.free.count
+        self.ftouch = self.free.touches_border.copy()
+        self.nc = self.cls0.size
+        p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, nx, ny, nt, g.periodic)
+        order = np.argsort(p_lab, kind="stable")
+        self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64),
+                      *(np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc)))
+        self.tree = _new_tree(1 << 16)
+        self.root = np.full(self.nc, -1, dtype=np.int64)
+        self.n_tree = 0
+        self.out = np.empty(1 << 20, dtype=np.int64)
+        self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
+
+    def run(self, point, start: float) -> _Search:
+        """From the configuration ``point`` (x mm, y mm, theta degrees): proven (its possibly-free component
+        is closed), refuted (a surely free chain reaches Q_dist) or unknown."""
+        g, budget, nc, nlab, cls0, flab, root = self.g, self.budget, self.nc, self.nlab, self.cls0, self.flab, self.root
+        L = budget.max_level
+        S = np.int64(1) << L
+        nx, ny, nt = g.shape
+        x, y, th = point
+        i, j, k = g.cell_of(x, y, th)
+        dth = ((th - (g.theta_lo_deg + k * g.cell_deg)) + g.period_deg / 2) % g.period_deg - g.period_deg / 2
+        q_f = ((x - g.x_lo) / g.cell_mm, (y - g.y_lo) / g.cell_mm, k + 0.5 + dth / g.cell_deg)
+        q_cell = (i * ny + j) * nt + k
+        rounds, slack, status = 0, budget.slack, UNKNOWN
+        coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, self.ftouch,
+                                        *self.tree[:6], 0)
+        size = 0
+        while True:
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            if size != nc + nlab + lvl.size:
+                size = nc + nlab + lvl.size
+                dq, db = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+                near = np.empty(size, dtype=np.int8)
+                bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
+            dq.fill(_INF)
+            near.fill(0)
+            src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
+            args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, self.ftouch, nc, nlab, *self.pairs,
+                    lvl, ta, tb, te, tcls, tchild)
+            m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near)
+            if m < 0:
+                break
+            if m == _INF:
+                status = PROVEN
+                break
+            if m == 0:
+                status = REFUTED
+                break
+            if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
+                break
+            db.fill(_INF)
+            border = np.concatenate([coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
+                                     _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
+                                                  tcls, tchild, self.n_tree), np.flatnonzero(near)])
+            if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near) < 0:
+                break
+            ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild)
+            if ids.size == 0:
+                slack += 1
+                if slack > budget.slack + 8:
+                    break
+                continue
+            need = self.n_tree + 9 * ids.size
+            if need > budget.max_leaves:
+                break
+            if need > lvl.size:
+                self.tree = _grow(self.tree, max(need, 2 * lvl.size))
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            self.n_tree = _split(ids, self.n_tree, nc, nlab, nx, ny, nt, root, lvl, ta, tb, te, tcls, tchild, tcell,
+                                 g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg), math.radians(g.cell_deg),
+                                 *self.kernel_args)
+            rounds += 1
+            slack = budget.slack
+        lvl, tchild = self.tree[0], self.tree[5]
+        deepest = int(lvl[:self.n_tree].max()) if self.n_tree else 0
+        leaves = int(np.count_nonzero(tchild[:self.n_tree] < 0))
+        return _Search(status, rounds, self.n_tree, deepest, leaves, dq, nc, nlab, flab, self.tree)
+
+
+def _how(run: _Search, g) -> str:
+    f = 2.0 ** run.deepest
+    return (f"after {run.rounds} rounds of splitting mixed cells ({run.n_tree} split cells, down to "
+            f"{g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)")
+
+
 def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBudget()) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
@@ -602,104 +719,24 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
     """
     start = time.perf_counter()
     g = result.grid
-    L = budget.max_level
-    S = np.int64(1) << L
     v = dict(result.verdict)
     why = {k: result.reasons[k] for k in ("rigid_caging", "soft_deformation", "grasp")}
     if v["q_obj_free"] != PROVEN or v["rigid_caging"] != UNKNOWN or result.rigid_class.size == 0:
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0)
     extra = _error_bound(obj, hand, result)
-    nx, ny, nt = g.shape
-    cls0 = np.ascontiguousarray(result.rigid_class.ravel())
-    soft0 = np.ascontiguousarray(result.soft_class.ravel())
-    comps = label_periodic(result.rigid_class == FREE, full=True, periodic=g.periodic)
-    flab = np.ascontiguousarray(comps.labels.ravel().astype(np.int64))
-    nlab = comps.count
-    ftouch = comps.touches_border.copy()
-    nc = cls0.size
-    # Which FREE components are surely soft-blocked throughout.
-    bad = np.bincount(flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=nlab + 1)
-    label_soft_ok = bad == 0
-    p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(cls0, flab, nx, ny, nt, g.periodic)
-    order = np.argsort(p_lab, kind="stable")
-    p_fi, p_fj, p_fk, p_mc = (np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc))
-    p_ptr = np.searchsorted(p_lab[order], np.arange(nlab + 2)).astype(np.int64)
-
     edges, part_radius = _part(obj.rigid)
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
-    cap = 1 << 16
-    tree = _new_tree(cap)
-    root = np.full(nc, -1, dtype=np.int64)
-    n_tree = 0
-    out = np.empty(1 << 20, dtype=np.int64)
-    stack = np.empty(16 * (L + 2), dtype=np.int64)
-
-    x, y, th = result.q_obj
-    i, j, k = g.cell_of(x, y, th)
-    dth = ((th - (g.theta_lo_deg + k * g.cell_deg)) + g.period_deg / 2) % g.period_deg - g.period_deg / 2
-    q_f = ((x - g.x_lo) / g.cell_mm, (y - g.y_lo) / g.cell_mm, k + 0.5 + dth / g.cell_deg)
-    q_cell = (i * ny + j) * nt + k
-
-    rounds, slack, status = 0, budget.slack, UNKNOWN
-    coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, ftouch, *tree[:6], 0)
-    size = 0
-    while True:
-        lvl, ta, tb, te, tcls, tchild, tcell = tree
-        if size != nc + nlab + tree[0].size:
-            size = nc + nlab + tree[0].size
-            dq, db = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-            near = np.empty(size, dtype=np.int8)
-            bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
-        dq.fill(_INF)
-        near.fill(0)
-        src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
-        args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, ftouch, nc, nlab, p_ptr, p_fi, p_fj, p_fk, p_mc,
-                lvl, ta, tb, te, tcls, tchild)
-        m = _search(src, dq, *args, slack, *bufs, out, stack, dq, _INF, False, near)
-        if m < 0:
-            break
-        if m == _INF:
-            status = PROVEN
-            break
-        if m == 0:
-            status = REFUTED
-            break
-        if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
-            break
-        db.fill(_INF)
-        border = np.concatenate([coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
-                                 _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, ftouch, lvl, ta, tb, te, tcls,
-                                              tchild, n_tree), np.flatnonzero(near)])
-        if _search(border, db, *args, m + slack, *bufs, out, stack, dq, m + slack, True, near) < 0:
-            break
-        ids = _select(dq, db, m + slack, nc, nlab, n_tree, L, cls0, root, lvl, tcls, tchild)
-        if ids.size == 0:
-            slack += 1
-            if slack > budget.slack + 8:
-                break
-            continue
-        need = n_tree + 9 * ids.size
-        if need > budget.max_leaves:
-            break
-        if need > tree[0].size:
-            tree = _grow(tree, max(need, 2 * tree[0].size))
-        lvl, ta, tb, te, tcls, tchild, tcell = tree
-        n_tree = _split(ids, n_tree, nc, nlab, nx, ny, nt, root, lvl, ta, tb, te, tcls, tchild, tcell, g.x_lo,
-                        g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg), math.radians(g.cell_deg), edges,
-                        part_radius, centres, radii, extra)
-        rounds += 1
-        slack = budget.slack
-
-    lvl, ta, tb, te, tcls, tchild, tcell = tree
-    deepest = int(lvl[:n_tree].max()) if n_tree else 0
-    f = 2.0 ** deepest
-    leaves = int(np.count_nonzero(tchild[:n_tree] < 0))
-    how = f"after {rounds} rounds of splitting mixed cells ({n_tree} split cells, down to {g.cell_mm / f:g} mm " \
-          f"x {g.cell_deg / f:g} deg)"
+    run = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget).run(result.q_obj, start)
+    status, how = run.status, _how(run, g)
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
         why["rigid_caging"] = "q_obj's possibly-free component of refined cells does not reach Q_dist " + how
-        if _soft_blocked_reached(dq, nc, nlab, n_tree, soft0, label_soft_ok, tcell, tchild, tcls):
+        soft0 = np.ascontiguousarray(result.soft_class.ravel())
+        cls0 = result.rigid_class.ravel()
+        # Which FREE components are surely soft-blocked throughout.
+        bad = np.bincount(run.flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=run.nlab + 1)
+        tcls, tchild, tcell = run.tree[4], run.tree[5], run.tree[6]
+        if _soft_blocked_reached(run.dq, run.nc, run.nlab, run.n_tree, soft0, bad == 0, tcell, tchild, tcls):
             verdict["soft_deformation"] = PROVEN
             why["soft_deformation"] = "every refined cell of q_obj's possibly-free component is surely soft-blocked"
     elif status == REFUTED:
@@ -712,7 +749,9 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
         verdict["grasp"] = PROVEN
     elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
         verdict["grasp"] = REFUTED
-    return RefinedCage(verdict, why, rounds, leaves, g.cell_mm / f, g.cell_deg / f, time.perf_counter() - start)
+    f = 2.0 ** run.deepest
+    return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
+                       time.perf_counter() - start)
 
 
 def _new_tree(cap):
@@ -782,40 +821,87 @@ def _pocket(cells, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_ra
     return (-1 if undecided else 0), 0.0, 0.0, 0.0
 
 
-def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = RefineBudget()) -> tuple[str, str]:
-    """Settle ``eq10_soft_ics_empty`` where enclosed components of possibly soft-free cells are all MIXED.
+def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = RefineBudget(),
+                   cage_budget: RefineBudget | None = None) -> tuple[str, str]:
+    """Settle ``eq10_soft_ics_empty``: split enclosed components of possibly soft-free cells that are all
+    MIXED, and (with ``cage_budget``) try to close the component of surely soft-free cells that the grid
+    joins to Q_dist only through mixed cells.
 
     Parameters
     ----------
     obj, hand
         As checked in ``result`` (mm).
     result : CheckResult
-        A whole-window check with Eq. 10 decided ``unknown``.
+        A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``.
     budget : RefineBudget
+        For splitting enclosed components.
+    cage_budget : RefineBudget, optional
+        For the CEGAR loop of the module docstring run on the soft part (``C'_free``) from a surely
+        soft-free cell in a component of surely soft-free cells that does not touch the border
+        (at most :data:`MAX_SOFT_CANDIDATES` of them, largest first): when it proves that cell's
+        possibly soft-free component closed, the cell is in ``C'_free_ICS``.
 
     Returns
     -------
     (verdict, reason) : tuple of str
         ``refuted`` with a witness configuration (mm, mm, degrees) in a pocket; ``empty at this
-        resolution`` when every pocket is proven to hold no soft-free configuration; else ``unknown``.
+        resolution`` when every enclosed component is proven to hold no soft-free configuration (and
+        no pocket was found behind mixed cells); else ``unknown``.
     """
     verdict = result.verdict["eq10_soft_ics_empty"]
-    if verdict != UNKNOWN or result.soft_class.size == 0:
-        return verdict, result.reasons["eq10_soft_ics_empty"]
+    why = result.reasons["eq10_soft_ics_empty"]
+    if verdict not in (UNKNOWN, EMPTY_AT_RESOLUTION) or result.soft_class.size == 0:
+        return verdict, why
     start = time.perf_counter()
     g = result.grid
     extra = _error_bound(obj, hand, result)
-    over = result.soft_over or label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
-    enclosed = [n for n in range(1, over.count + 1) if not over.touches_border[n]]
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
+    if verdict == UNKNOWN:
+        verdict, why = _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start)
+    if verdict != REFUTED and cage_budget is not None:
+        witness = _closed_soft_component(result, cage_budget, edges, part_radius, centres, radii, extra)
+        if witness is not None:
+            return REFUTED, witness
+    return verdict, why
+
+
+#: Most components of surely soft-free cells from which :func:`refine_pockets` runs the CEGAR loop.
+MAX_SOFT_CANDIDATES = 3
+
+
+def _closed_soft_component(result, budget, edges, part_radius, centres, radii, extra) -> str | None:
+    """A witness of C'_free_ICS found by proving a surely soft-free cell's component closed, or None."""
+    g = result.grid
+    free = label_periodic(result.soft_class == FREE, full=True, periodic=g.periodic)
+    inner = [n for n in range(1, free.count + 1) if not free.touches_border[n]]
+    if not inner:
+        return None
+    cegar = _Cegar(result.soft_class, g, edges, part_radius, centres, radii, extra, budget, free)
+    start = time.perf_counter()
+    for n in sorted(inner, key=lambda n: -free.sizes[n])[:MAX_SOFT_CANDIDATES]:
+        cell = tuple(np.argwhere(free.labels == n)[0])
+        point = g.cell_centre(*cell)
+        run = cegar.run(point, start)
+        if run.status == PROVEN:
+            return ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
+                    "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run, g)))
+    return None
+
+
+def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start):
+    """Split every enclosed component of possibly soft-free cells (all MIXED): a witness, or all blocked."""
+    g = result.grid
+    verdict, why = result.verdict["eq10_soft_ics_empty"], result.reasons["eq10_soft_ics_empty"]
+    over = result.soft_over or label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
+    enclosed = [n for n in range(1, over.count + 1) if not over.touches_border[n]]
     f = 2.0 ** budget.max_level
     open_pockets = 0
     per_pocket = max(1, budget.max_leaves // max(1, len(enclosed)))
     for n in sorted(enclosed, key=lambda n: over.sizes[n]):
         cells = np.argwhere(over.labels == n).astype(np.int64)
         if np.any(result.soft_class[tuple(cells.T)] == FREE):   # decided by the grid already
-            return verdict, result.reasons["eq10_soft_ics_empty"]
+            return verdict, why
         status, x, y, th = _pocket(cells, budget.max_level, per_pocket, g.x_lo, g.y_lo, g.cell_mm,
                                    math.radians(g.theta_lo_deg), math.radians(g.cell_deg), edges, part_radius,
                                    centres, radii, extra)

@@ -231,7 +231,7 @@ class _Checker:
                 rc = refine_cage(self.obj, self.hand, result, self.refine_budget)
                 hit = (rc.verdict, rc.reasons, rc.finest_cell_mm, rc.finest_cell_deg)
             else:
-                v, why = refine_pockets(self.obj, self.hand, result, self.pocket_budget)
+                v, why = refine_pockets(self.obj, self.hand, result, self.pocket_budget, self.refine_budget)
                 f = 2.0 ** self.pocket_budget.max_level
                 hit = ({key: v}, {key: why}, result.grid.cell_mm / f, result.grid.cell_deg / f)
             self.settled[(round(d, 9), kind)] = hit
@@ -346,7 +346,9 @@ def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: 
     def decide(d):
         result = checker.check(d, eq10=eq10)
         note(result)
-        if result.verdict[key] != UNKNOWN:
+        # "empty at this resolution" is no proof: refinement may still find a pocket behind mixed cells.
+        if result.verdict[key] != UNKNOWN and not (eq10 and result.verdict[key] == EMPTY_AT_RESOLUTION
+                                                   and checker.refine_budget is not None):
             return result.verdict[key], result.reasons[key]
         settled = checker.settle(d, key)
         if settled is not None:  # adaptive refinement replaces the uniform finer grids below
@@ -494,9 +496,10 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
 
 
 def _settle_row(checker: _Checker, d: float, numeric: dict) -> None:
-    """Replace the row's ``unknown`` verdicts by what adaptive refinement decides (in place)."""
+    """Replace the row's ``unknown`` verdicts (and Eq. 10's "empty at this resolution", which is no proof)
+    by what adaptive refinement decides (in place)."""
     for key in ("rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty"):
-        if numeric[key] == UNKNOWN:
+        if numeric[key] == UNKNOWN or (key == "eq10_soft_ics_empty" and numeric[key] == EMPTY_AT_RESOLUTION):
             settled = checker.settle(d, key)
             if settled is not None:
                 numeric[key] = settled[0]
