@@ -60,6 +60,13 @@ configuration. When every enclosed component is so removed, every remaining
 component reaches the border, which is what ``"empty at this resolution"``
 says on the uniform grid.
 
+``"empty at this resolution"`` is no proof: a pocket may be joined to Q_dist
+through mixed cells only. The CEGAR loop above, run on the soft part against
+the soft fingers from a surely soft-free cell (in a component of surely
+soft-free cells that does not touch the border), refutes it when it proves
+that cell's possibly soft-free component closed: the cell is then in
+``C'_free_ICS``.
+
 Units: mm and degrees at every interface.
 """
 
