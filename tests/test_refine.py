@@ -3,6 +3,7 @@ against uniform grids where those decide, and the sweep's brackets with and with
 
 import math
 
+import numpy as np
 import pytest
 from shapely.geometry import Point, box
 
@@ -69,6 +70,18 @@ def test_refined_disc_verdicts_never_contradict_the_hand_truth(disc, r_d):
         assert refined["rigid_caging"] == (PROVEN if truly_caged else REFUTED)
     if refined["grasp"] == PROVEN:                       # the soft layer squeezed too: r_d < 29
         assert r_d < SOFT_FITS_AT
+
+
+def test_refined_verdicts_never_contradict_the_hand_truth_on_sampled_settings(disc):
+    sc, obj, hand = disc
+    rng = np.random.default_rng(1)
+    for r_d in rng.uniform(30.6, 34.2, 12):
+        coarse = check_setting(obj, hand, float(r_d), sc.pose, **COARSE)
+        cage = refine_cage(obj, hand, coarse, BUDGET).verdict["rigid_caging"]
+        eq10, _ = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8), BUDGET)
+        assert cage != (REFUTED if r_d < CAGED_BELOW else PROVEN), r_d
+        if r_d >= SOFT_CAGED_BELOW:   # the soft disc escapes: no pocket may be claimed
+            assert eq10 != REFUTED, r_d
 
 
 @pytest.mark.parametrize("r_d", [30.0, 31.0, 31.5, 32.0])
