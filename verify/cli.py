@@ -98,8 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
                    help="with --no-adaptive: re-check an unknown midpoint on grids up to 2^N times finer (default 2)")
     p.add_argument("--no-adaptive", action="store_true",
-                   help="settle unknown rows and midpoints on finer uniform grids instead of splitting the mixed "
-                        "cells that decide (cells down to 1/64 of the rows', mm and degrees)")
+                   help="re-check unknown midpoints on finer uniform grids (--max-refine) instead of splitting "
+                        "only the mixed cells that decide (the default: unknown rows and midpoints, cells down to "
+                        "1/64 of the rows', mm and degrees)")
     p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
                    help="stop refining brackets after this long; they stay sound (default 120 s)")
     p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB")
