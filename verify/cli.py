@@ -134,6 +134,10 @@ def _conditions_document(scenario) -> dict:
 
 def _run_conditions(args) -> int:
     scenario = load_scenario(args.scenario)
+    loop = scenario.loop()
+    if loop is not None and not scenario.closed_form:  # n-bar loops: what is known (verify/loop_check.py)
+        from verify.loop_check import run_conditions_cli
+        return run_conditions_cli(args, scenario, loop)
     ranges = scenario.closed_form_ranges()
     if args.json:
         print(json.dumps(_conditions_document(scenario), indent=2))
@@ -160,6 +164,10 @@ def _run_check(args) -> int:
     from verify.check import check_scenario
 
     scenario = load_scenario(args.scenario)
+    loop = scenario.loop()
+    if loop is not None:  # loops and the strap: branch-and-bound (verify/loop_check.py)
+        from verify.loop_check import run_check_cli
+        return run_check_cli(args, scenario, loop)
     result = check_scenario(scenario, args.d, resolution=args.resolution,
                             angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget)
     doc = {"scenario": scenario.name, "parameter": scenario.parameter}
@@ -209,6 +217,12 @@ def _run_sweep(args) -> int:
         raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
     if not args.tolerance > 0:
         raise ValueError(f"--tolerance must be > 0 mm, got {args.tolerance}")
+    loop = scenario.loop()
+    if loop is not None:  # loops and the strap: branch-and-bound (verify/loop_check.py)
+        from verify.loop_check import run_sweep_cli
+        sw = scenario.sweep
+        return run_sweep_cli(args, scenario, loop, values if values is not None
+                             else sweep_values(sw["from"], sw["to"], sw["step"]))
     result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
                        tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
                        memory_budget_gb=args.memory_budget,
@@ -254,6 +268,10 @@ def _run_plot(args) -> int:
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)
+    loop = scenario.loop()
+    if loop is not None:  # loops and the strap: branch-and-bound (verify/loop_check.py)
+        from verify.loop_check import run_check_cli
+        return run_check_cli(args, scenario, loop)
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":

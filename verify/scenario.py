@@ -126,6 +126,12 @@ class Scenario:
                                 "(x, y, theta) verifier; only its closed form is available")
         raise ScenarioError(f"{where}: type must be one of {', '.join(_HAND_TYPES)}, got {kind!r}")
 
+    def loop(self):
+        """For a loop (``[object] shape = "n_bar"`` or ``"strap"``): its
+        :class:`~verify.loop_check.LoopSetting`, checked by branch-and-bound; else ``None``."""
+        from verify.loop_check import loop_setting
+        return loop_setting(self)
+
     # ------------------------------------------------------------ closed forms
     def closed_form_parameters(self):
         """The paper's parameter set for this scenario's closed form (a frozen dataclass)."""
@@ -193,7 +199,7 @@ def _build_shape(spec: dict, where: str):
     kind = spec.pop("shape", None)
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
-    if kind in ("four_bar", "cuboids", "strap"):
+    if kind in ("four_bar", "cuboids", "strap", "n_bar"):
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "

@@ -1,0 +1,398 @@
+"""Closed loops of n equal links around two disc fingers: geometry and certified box bounds.
+
+A loop has ``n >= 4`` rigid links of length ``a`` between joint centres (mm) and
+thickness ``2t`` (mm): each link is a capsule, the segment between its joints
+inflated by ``t``. The fingers are discs at ``c_+- = (+-d_mn/2, 0)`` (mm). A
+link clears a finger of radius ``r`` iff the distance from the finger centre to
+the link's segment is at least ``rho = r + t``, so every question below is about
+the loop's centre-line polygon and discs of radius ``rho``.
+
+Configurations and the parametrization
+--------------------------------------
+A configuration is given by the centroid ``c = (cx, cy)`` of the joints (mm)
+and the directions ``phi_0 .. phi_{n-2}`` (radians inside the code; degrees at
+interfaces) of the first ``n - 1`` links; joint ``k`` is
+
+    p_k = c + a * sum_j W[k, j] u(phi_j),   W[k, j] = [j < k] - (n - 1 - j) / n,
+
+with ``u(phi) = (cos phi, sin phi)``, so that ``p_{k+1} - p_k = a u(phi_k)``
+and the joints' mean is ``c``. The last link runs from ``p_{n-1}`` back to
+``p_0``; the loop closes (that link has length ``a``) iff
+
+    |S| = 1,   S = sum_{j <= n-2} u(phi_j)                        (closure).
+
+Closure is kept as a constraint, never solved inside a bound: closing a loop
+through circle intersections has unbounded derivatives at singular shapes,
+whereas everything here is Lipschitz with explicit constants.
+
+Soundness of the box bounds
+---------------------------
+Let a box have centre ``(c^0, phi^0)`` and half-widths ``(h_x, h_y, h_j)``.
+For any configuration in it:
+
+1. ``|u(phi_j) - u(phi_j^0)| = 2 sin(|phi_j - phi_j^0| / 2) <= chord_j``,
+   ``chord_j = 2 sin(min(h_j, pi) / 2)`` (the chord of the angle).
+2. Joint ``k`` lies within ``e_k = sqrt(h_x^2 + h_y^2) + a sum_j |W[k, j]| chord_j``
+   of its position at the centre (triangle inequality on the formula above).
+3. The distance from a fixed point to a segment changes by at most
+   ``max(|dp|, |dq|)`` when its endpoints move by ``dp``, ``dq`` (every point
+   ``(1-s) p + s q`` of the segment moves by at most that much). So link ``i``
+   (joints ``i``, ``i+1 mod n``) has, for each finger, a distance within
+   ``E_i = max(e_i, e_{i+1})`` of its value at the centre: a box where
+   ``dist_centre + E_i + 1e-7 < rho`` holds for some link and finger contains
+   no configuration where that link clears that finger (1e-7 mm covers rounding).
+4. ``|S - S^0| <= sum_j chord_j``; a box with ``| |S^0| - 1 | > sum_j chord_j + 1e-12``
+   contains no closed configuration.
+5. A finger's disc inside the loop (winding number of the polygon about its centre
+   nonzero, and no edge within ``rho`` of the centre) lies in the convex hull of the
+   joints: every point of the open disc has the same nonzero winding number. So
+   for every unit vector ``w``, ``max_k p_k . w >= c_f . w + rho``; a box where
+   ``max_k (p_k^0 . w + e_k) < c_f . w + rho`` for one of 16 fixed directions
+   contains no surrounding configuration.
+6. A polygon whose winding number about ``c_f`` is nonzero crosses every ray from
+   ``c_f``; a link within ``E_i`` of its centre position can meet the ray's segment
+   from ``c_f + rho w`` to ``c_f + (n a / 2 + 1) w`` (beyond it no joint reaches, rule 7)
+   only if the centre link is within ``E_i`` of that segment. A box where no link
+   can meet one of 8 fixed rays from a finger contains no surrounding configuration.
+7. Every joint of a closed curve of length ``L = n a`` surrounding a disc of
+   radius ``rho`` around ``c_f`` that it does not enter lies within
+   ``L/2 - rho`` of ``c_f`` (the ray from ``c_f`` away from the joint meets the
+   curve at distance >= rho; both arcs between the two points are at least as
+   long as their distance), and so does the centroid ``c``: the search domain.
+
+Symmetry reductions (each maps the set of surrounding, clearing, closed
+configurations onto itself, so a representative in the reduced domain exists for
+each): relabel the links cyclically so that link 0 has the smallest direction
+angle in ``[0, 2 pi)`` (then ``phi_0 < pi``: directions summing to zero do not all
+lie in ``[pi, 2 pi)``, and ``phi_j >= phi_0``), and reflect in the y and x axes
+(the fingers are symmetric; the centroid's signs flip), so ``cx >= 0``, ``cy >= 0``.
+Relabelling does not move the centroid.
+
+A box that none of 3-6 removes is split in the dimension with the largest
+share of the bounds. A refutation (no box left) is a proof that no closed,
+surrounding, clearing configuration exists, links allowed to cross each other
+(a superset of the physical loops). A witness is a closed configuration
+computed exactly (the last direction by circle intersection) whose clearance,
+winding numbers and simplicity (links do not cross) are evaluated in float64
+at the configuration itself: clearance >= 1e-7 mm, link lengths within 1e-9 mm.
+
+Examples
+--------
+>>> import numpy as np
+>>> p = LoopParameters(n=4, a=10.0, t=1.0)
+>>> v = loop_vertices(p, (0.0, 0.0), np.radians([0.0, 90.0, 180.0]))
+>>> np.round(v, 6).tolist()
+[[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]]
+>>> round(loop_clearance(v, [(-2.0, 0.0), (2.0, 0.0)], rho=2.0), 6)
+1.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+__all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
+           "winding_number", "is_simple", "box_bounds", "finger_centres", "N_HULL_DIRECTIONS"]
+
+N_HULL_DIRECTIONS = 16
+_MARGIN = 1e-7          # mm, added to every Lipschitz bound for rounding
+_CLOSURE_MARGIN = 1e-12
+
+
+@dataclass(frozen=True)
+class LoopParameters:
+    """A closed loop of ``n`` equal links.
+
+    Parameters
+    ----------
+    n : int
+        Number of links, ``>= 4``.
+    a : float
+        Link length between joint centres, mm, ``> 0``.
+    t : float
+        Half the link thickness, mm, ``> 0``.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, for ``n < 4`` (or not an integer), ``a <= 0``, ``t <= 0``
+        or a value that is not finite.
+    """
+
+    n: int
+    a: float
+    t: float
+
+    def __post_init__(self):
+        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 4:
+            raise ValueError(f"n (number of links) must be an integer >= 4, got {self.n!r}")
+        object.__setattr__(self, "n", int(self.n))
+        for name in ("a", "t"):
+            v = getattr(self, name)
+            try:
+                v = float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name} must be a number in mm, got {getattr(self, name)!r}") from None
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"{name} must be finite and > 0 (mm), got {getattr(self, name)!r}")
+            object.__setattr__(self, name, v)
+
+    @property
+    def perimeter(self) -> float:
+        """Length of the centre-line polygon, ``n a`` (mm)."""
+        return self.n * self.a
+
+
+def weights(n: int) -> np.ndarray:
+    """The matrix ``W`` (n x (n-1)) of the joint formula ``p_k = c + a sum_j W[k, j] u(phi_j)``."""
+    k = np.arange(n)[:, None]
+    j = np.arange(n - 1)[None, :]
+    return (j < k).astype(float) - (n - 1 - j) / n
+
+
+def finger_centres(d: float) -> np.ndarray:
+    """Finger centres ``(+-d/2, 0)`` for the opening ``d`` (mm), as a (2, 2) array."""
+    return np.array([[-d / 2, 0.0], [d / 2, 0.0]])
+
+
+def loop_vertices(p: LoopParameters, centroid, phis) -> np.ndarray:
+    """Joint positions (n x 2, mm) from the centroid (mm) and the first ``n-1`` directions (radians).
+
+    The loop is closed only when ``|sum_j u(phi_j)| = 1``; this function does not check it.
+    """
+    phis = np.asarray(phis, dtype=float)
+    if phis.shape != (p.n - 1,):
+        raise ValueError(f"give n - 1 = {p.n - 1} link directions, got shape {phis.shape}")
+    u = np.stack([np.cos(phis), np.sin(phis)], axis=1)
+    return np.asarray(centroid, dtype=float)[None, :] + p.a * weights(p.n) @ u
+
+
+def link_distances(vertices, centres) -> np.ndarray:
+    """Distances (mm) from each centre to each link's segment, shape (len(centres), n)."""
+    v = np.asarray(vertices, dtype=float)
+    c = np.asarray(centres, dtype=float)
+    out = np.empty((len(c), len(v)))
+    for f in range(len(c)):
+        for i in range(len(v)):
+            q = v[(i + 1) % len(v)]
+            out[f, i] = _segdist(c[f, 0], c[f, 1], v[i, 0], v[i, 1], q[0], q[1])
+    return out
+
+
+def loop_clearance(vertices, centres, rho: float) -> float:
+    """Smallest distance (mm) from a centre to a link segment, minus ``rho = r + t`` (mm).
+
+    It is the clearance between the links (capsules of radius ``t``) and discs of
+    radius ``r`` at the centres: >= 0 iff no link overlaps a finger.
+    """
+    return float(link_distances(vertices, centres).min() - rho)
+
+
+def winding_number(vertices, point) -> int:
+    """Winding number of the closed polygon ``vertices`` about ``point`` (0 if it lies on an edge)."""
+    v = np.ascontiguousarray(vertices, dtype=float)
+    return int(_winding(v, float(point[0]), float(point[1])))
+
+
+def is_simple(vertices) -> bool:
+    """Whether no two non-adjacent links of the closed polygon touch or cross."""
+    return bool(_simple(np.ascontiguousarray(vertices, dtype=float)))
+
+
+def box_bounds(p: LoopParameters, lo, hi, centres):
+    """Certified bounds over the box ``lo <= (cx, cy, phi_0..phi_{n-2}) <= hi`` (mm, radians).
+
+    Returns
+    -------
+    dist_lo, dist_hi : ndarray, shape (len(centres), n)
+        For every configuration in the box, the distance from centre ``f`` to link ``i``
+        lies in ``[dist_lo[f, i], dist_hi[f, i]]`` (mm, rounding margin excluded).
+    s_lo, s_hi : float
+        Bounds of ``|sum_j u(phi_j)|`` (closure needs 1).
+    """
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    mid = (lo + hi) / 2
+    half = (hi - lo) / 2
+    v = loop_vertices(p, mid[:2], mid[2:])
+    chord = 2 * np.sin(np.minimum(half[2:], math.pi) / 2)
+    e = math.hypot(half[0], half[1]) + p.a * np.abs(weights(p.n)) @ chord
+    link_e = np.maximum(e, np.roll(e, -1))
+    dist = link_distances(v, centres)
+    s = math.hypot(np.cos(mid[2:]).sum(), np.sin(mid[2:]).sum())
+    return dist - link_e, dist + link_e, s - chord.sum(), s + chord.sum()
+
+
+# ----------------------------------------------------------------------------- kernels
+@njit(cache=True)
+def _segdist(px, py, ax, ay, bx, by):
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    s = 0.0
+    if ll > 0.0:
+        s = ((px - ax) * dx + (py - ay) * dy) / ll
+        if s < 0.0:
+            s = 0.0
+        elif s > 1.0:
+            s = 1.0
+    qx = ax + s * dx - px
+    qy = ay + s * dy - py
+    return math.sqrt(qx * qx + qy * qy)
+
+
+@njit(cache=True)
+def _winding(v, px, py):
+    n = v.shape[0]
+    w = 0
+    for i in range(n):
+        ax, ay = v[i, 0], v[i, 1]
+        bx, by = v[(i + 1) % n, 0], v[(i + 1) % n, 1]
+        cross = (bx - ax) * (py - ay) - (px - ax) * (by - ay)
+        if cross == 0.0 and min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by):
+            return 0
+        if ay <= py:
+            if by > py and cross > 0.0:
+                w += 1
+        elif by <= py and cross < 0.0:
+            w -= 1
+    return w
+
+
+@njit(cache=True)
+def _orient(ax, ay, bx, by, cx, cy):
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+
+
+@njit(cache=True)
+def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
+    # Conservative: collinear or touching configurations count as meeting.
+    o1 = _orient(ax, ay, bx, by, cx, cy)
+    o2 = _orient(ax, ay, bx, by, dx, dy)
+    o3 = _orient(cx, cy, dx, dy, ax, ay)
+    o4 = _orient(cx, cy, dx, dy, bx, by)
+    return o1 * o2 <= 0.0 and o3 * o4 <= 0.0 and \
+        max(min(ax, bx), min(cx, dx)) <= min(max(ax, bx), max(cx, dx)) and \
+        max(min(ay, by), min(cy, dy)) <= min(max(ay, by), max(cy, dy))
+
+
+@njit(cache=True)
+def _simple(v):
+    n = v.shape[0]
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            if _segments_meet(v[i, 0], v[i, 1], v[(i + 1) % n, 0], v[(i + 1) % n, 1],
+                              v[j, 0], v[j, 1], v[(j + 1) % n, 0], v[(j + 1) % n, 1]):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _vertices(cx, cy, phis, W, a, out):
+    n = W.shape[0]
+    for k in range(n):
+        x = cx
+        y = cy
+        for j in range(n - 1):
+            x += a * W[k, j] * math.cos(phis[j])
+            y += a * W[k, j] * math.sin(phis[j])
+        out[k, 0] = x
+        out[k, 1] = y
+
+
+# ----------------------------------------------------------------------------- stadium construction
+def stadium_loop(p: LoopParameters, d: float, rho: float):
+    """An explicit candidate loop: joints on a stadium around both centres, all links of length ``a``.
+
+    The stadium is the boundary of the convex hull of two discs of radius ``R`` about
+    ``(+-d/2, 0)`` (mm). Joints are placed from its top point onward, each at chord
+    distance ``a`` from the previous one along the stadium; ``R >= sqrt(rho^2 + a^2/4)``
+    (a chord of a circle of that radius stays ``rho`` from its centre) is chosen by
+    bisection so that the ``n``-th chord returns to the start. Returns the joints
+    (n x 2, mm), or ``None`` when even the smallest such stadium is too long for the
+    loop. The caller must still evaluate the candidate exactly (clearance, lengths,
+    winding, simplicity); this is a construction, not a proof.
+    """
+    r_min = math.sqrt(rho * rho + p.a * p.a / 4) * (1 + 1e-12)
+    g_min = _walk_gap(p.n, p.a, d, r_min)
+    if g_min < 0:
+        return None
+    lo, hi = r_min, r_min
+    while _walk_gap(p.n, p.a, d, hi) > 0:
+        hi = hi * 2 + p.a
+        if hi > 1e7:
+            return None
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        if mid in (lo, hi):
+            break
+        if _walk_gap(p.n, p.a, d, mid) > 0:
+            lo = mid
+        else:
+            hi = mid
+    out = np.empty((p.n, 2))
+    _walk(p.n, p.a, d, hi, out)
+    return out
+
+
+@njit(cache=True)
+def _stadium_point(s, d, R):
+    """Point at arc length s (mm) along the stadium, from the top point (0, R) clockwise."""
+    b = d / 2
+    P = 2 * d + 2 * math.pi * R
+    s = s % P
+    if s < b:
+        return s, R
+    s -= b
+    if s < math.pi * R:
+        ang = math.pi / 2 - s / R
+        return b + R * math.cos(ang), R * math.sin(ang)
+    s -= math.pi * R
+    if s < d:
+        return b - s, -R
+    s -= d
+    if s < math.pi * R:
+        ang = -math.pi / 2 - s / R
+        return -b + R * math.cos(ang), R * math.sin(ang)
+    s -= math.pi * R
+    return -b + s, R
+
+
+@njit(cache=True)
+def _next_s(s, a, d, R):
+    x0, y0 = _stadium_point(s, d, R)
+    lo = s
+    hi = s + a * 1.6  # arc <= (pi/2) chord on a convex curve
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        x, y = _stadium_point(mid, d, R)
+        if math.hypot(x - x0, y - y0) < a:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@njit(cache=True)
+def _walk_gap(n, a, d, R):
+    """Arc length covered by n - 1 chords of length a plus the chord back, minus the perimeter."""
+    s = 0.0
+    for _ in range(n):
+        s = _next_s(s, a, d, R)
+    return s - (2 * d + 2 * math.pi * R)
+
+
+@njit(cache=True)
+def _walk(n, a, d, R, out):
+    s = 0.0
+    for k in range(n):
+        x, y = _stadium_point(s, d, R)
+        out[k, 0] = x
+        out[k, 1] = y
+        s = _next_s(s, a, d, R)

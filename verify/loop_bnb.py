@@ -1,0 +1,396 @@
+"""Branch-and-bound decision of the loop questions: a surrounding configuration that clears the discs.
+
+For a closed loop of ``n`` equal links (:class:`cspace.nbar.LoopParameters`, mm)
+around two disc fingers at ``(+-d/2, 0)`` (mm), :func:`search` decides whether a
+configuration exists in which the loop surrounds both finger centres (winding
+number nonzero about each) and every link clears discs of radius ``rho = r + t``
+(mm) about them. The search runs over boxes of the parametrization of
+:mod:`cspace.nbar` (joint centroid, first ``n - 1`` link directions), whose
+module docstring gives the soundness argument of every pruning rule. Outcomes:
+
+- ``"witness"``: a closed configuration evaluated exactly at itself (proof of existence);
+- ``"empty"``: every box was removed by a certified rule, or the loop is too short
+  for the perimeter bound below (proof of non-existence);
+- ``"budget"``: the box or time budget ran out first (unknown).
+
+Perimeter bound (a necessary condition, used as a refutation): the discs lie in
+the convex hull of a polygon that surrounds them without entering them, so
+``n a >= perimeter of that hull >= perimeter of the hull of the two discs =
+2 d + 2 pi rho`` (perimeter is monotone under inclusion of convex sets). This is
+the strap's closed form (conditions/strap.py); it is necessary, not sufficient,
+for a loop with finitely many links.
+
+The verdicts (issue 5): rigid-part caging at ``d`` is *proven* by a witness with
+``rho = r_rigid + t`` (a surrounding configuration cannot reach Q_dist without a
+link crossing a finger, so it is caged by topology) and *refuted* by ``"empty"``;
+soft-part deformation is *proven* by ``"empty"`` with ``rho = r_soft + t`` and
+*refuted* by a witness; the grasp is both.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _segdist, _segments_meet, _simple, _vertices, _winding,
+                         finger_centres, is_simple, link_distances, weights, winding_number)
+
+__all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
+
+_MARGIN = 1e-7
+_CLOSURE_MARGIN = 1e-12
+_WITNESS_MARGIN = 1e-7
+_STACK = 4096
+N_RAYS = 8
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Outcome of one search.
+
+    Attributes
+    ----------
+    status : str
+        ``"witness"``, ``"empty"`` or ``"budget"``.
+    reason : str
+        One sentence: what proves it, or what ran out.
+    boxes : int
+        Boxes examined.
+    seconds : float
+    witness : ndarray or None
+        Joint positions (n x 2, mm) of the witness configuration.
+    witness_clearance : float or None
+        Its clearance (mm): smallest centre-to-link distance minus ``rho``.
+    """
+
+    status: str
+    reason: str
+    boxes: int
+    seconds: float
+    witness: np.ndarray | None = field(default=None, repr=False)
+    witness_clearance: float | None = None
+
+    def to_dict(self) -> dict:
+        """JSON form (mm); the witness as a list of joints."""
+        return {"status": self.status, "reason": self.reason, "boxes": self.boxes,
+                "seconds": round(self.seconds, 3),
+                "witness_joints_mm": None if self.witness is None else np.round(self.witness, 9).tolist(),
+                "witness_clearance_mm": self.witness_clearance}
+
+
+def perimeter_bound(p: LoopParameters, rho: float) -> float:
+    """Largest ``d`` (mm) allowed by the necessary condition ``n a >= 2 d + 2 pi rho``."""
+    return (p.perimeter - 2 * math.pi * rho) / 2
+
+
+def search_domain(p: LoopParameters, d: float, rho: float):
+    """The initial box (mm, radians), or ``None`` when it is empty (the loop cannot reach around).
+
+    The centroid lies within ``R = n a / 2 - rho`` of both centres (cspace.nbar, rule 7);
+    with the reflections ``cx, cy >= 0``; ``phi_0`` in ``[0, pi]``, the others in ``[0, 2 pi]``.
+    """
+    R = p.perimeter / 2 - rho
+    b = d / 2
+    if R <= b:
+        return None
+    lo = np.zeros(p.n + 1)
+    hi = np.empty(p.n + 1)
+    hi[0] = R - b
+    hi[1] = math.sqrt(R * R - b * b)
+    hi[2] = math.pi
+    hi[3:] = 2 * math.pi
+    return lo, hi
+
+
+def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_000,
+           time_limit: float = 30.0, use_perimeter_bound: bool = True) -> SearchResult:
+    """Decide whether a surrounding, clearing, closed configuration exists (see the module docstring).
+
+    Parameters
+    ----------
+    p : LoopParameters
+    d : float
+        Finger centre distance ``d_mn``, mm (``>= 0``).
+    rho : float
+        Finger radius plus the links' half thickness, mm (``> 0``).
+    max_boxes : int
+        Box budget; then the answer is ``"budget"``.
+    time_limit : float
+        Seconds; checked between chunks of boxes.
+    use_perimeter_bound : bool
+        Refute at once when ``n a < 2 d + 2 pi rho`` (a proof); off, the boxes must do it.
+    """
+    if not (math.isfinite(d) and d >= 0):
+        raise ValueError(f"d_mn must be finite and >= 0 mm, got {d!r}")
+    if not (math.isfinite(rho) and rho > 0):
+        raise ValueError(f"rho = r + t must be finite and > 0 mm, got {rho!r}")
+    if max_boxes < 1:
+        raise ValueError(f"max_boxes must be >= 1, got {max_boxes!r}")
+    start = time.perf_counter()
+    if use_perimeter_bound and p.perimeter < 2 * d + 2 * math.pi * rho:
+        return SearchResult("empty", f"perimeter n a = {p.perimeter:.4f} mm < 2 d + 2 pi rho = "
+                            f"{2 * d + 2 * math.pi * rho:.4f} mm (hull of the discs)", 0,
+                            time.perf_counter() - start)
+    dom = search_domain(p, d, rho)
+    if dom is None:
+        return SearchResult("empty", f"n a / 2 - rho = {p.perimeter / 2 - rho:.4f} mm <= d/2: no joint can "
+                            "be within reach of both fingers", 0, time.perf_counter() - start)
+    n = p.n
+    W = weights(n)
+    absW = np.abs(W)
+    cen = finger_centres(d)
+    ang = np.arange(N_HULL_DIRECTIONS) * (2 * math.pi / N_HULL_DIRECTIONS)
+    dirs = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    rang = np.arange(N_RAYS) * (2 * math.pi / N_RAYS)
+    rays = np.stack([np.cos(rang), np.sin(rang)], axis=1)
+    ray_len = p.perimeter / 2 + 1.0  # beyond every joint's reach (rule 7)
+    stack_lo = np.empty((_STACK, n + 1))
+    stack_hi = np.empty((_STACK, n + 1))
+    wit = np.zeros((n, 2))
+    lo, hi = dom
+    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((5, 2 * n + 2)))
+    boxes = 1
+    if not alive:
+        return SearchResult("empty", "the whole domain is removed by the bounds", boxes, time.perf_counter() - start)
+    stack_lo[0] = lo
+    stack_hi[0] = hi
+    top = 1
+    chunk = 20_000
+    while True:
+        status, top, pops, clear = _run(stack_lo, stack_hi, top, min(chunk, max_boxes - boxes), n, p.a, W, absW,
+                                        cen, rho, dirs, rays, ray_len, wit)
+        boxes += pops
+        elapsed = time.perf_counter() - start
+        if status == 1:
+            v = wit.copy()
+            return _checked_witness(p, v, cen, rho, boxes, elapsed)
+        if status == 0:
+            return SearchResult("empty", f"all {boxes} boxes removed by certified bounds (closure, a link "
+                                "surely overlapping a disc, a disc outside the joints' hull, or a ray from a finger no link can cross)", boxes, elapsed)
+        if status == 3:
+            return SearchResult("budget", f"box stack of {_STACK} full after {boxes} boxes", boxes, elapsed)
+        if boxes >= max_boxes or elapsed > time_limit:
+            return SearchResult("budget", f"budget spent ({boxes} boxes, {elapsed:.1f} s) with {top} boxes "
+                                "undecided", boxes, elapsed)
+
+
+def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
+    """Re-evaluate the kernel's witness in numpy (independently of the kernel) before claiming it."""
+    lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
+    clearance = float(link_distances(v, cen).min() - rho)
+    ok = (np.abs(lengths - p.a).max() <= 1e-9 and clearance >= _WITNESS_MARGIN and is_simple(v)
+          and all(winding_number(v, c) != 0 for c in cen))
+    if not ok:  # pragma: no cover - the kernel checks the same
+        raise RuntimeError("internal error: the kernel's witness does not pass the exact check")
+    return SearchResult("witness", f"a closed simple loop around both fingers with clearance {clearance:.6f} mm "
+                        f"(found after {boxes} boxes)", boxes, elapsed, v, clearance)
+
+
+# ----------------------------------------------------------------------------- kernels
+@njit(cache=True)
+def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work):
+    """(alive, score): alive unless a certified rule removes the box; score = centre clearance.
+
+    ``work`` is scratch space, shape (5, max(n + 1, 2 n)).
+    """
+    for j in range(1, n - 1):
+        if hi[2 + j] < lo[2]:
+            return False, 0.0
+    mid = work[0, :n + 1]
+    half = work[1, :n + 1]
+    for k in range(n + 1):
+        mid[k] = (lo[k] + hi[k]) * 0.5
+        half[k] = (hi[k] - lo[k]) * 0.5
+    chord = work[2, :n - 1]
+    csum = 0.0
+    sx = 0.0
+    sy = 0.0
+    for j in range(n - 1):
+        h = half[2 + j]
+        if h > math.pi:
+            h = math.pi
+        chord[j] = 2.0 * math.sin(h * 0.5)
+        csum += chord[j]
+        sx += math.cos(mid[2 + j])
+        sy += math.sin(mid[2 + j])
+    s = math.sqrt(sx * sx + sy * sy)
+    if abs(s - 1.0) > csum + _CLOSURE_MARGIN:
+        return False, 0.0
+    v = work[3, :2 * n].reshape((n, 2))
+    _vertices(mid[0], mid[1], mid[2:], W, a, v)
+    hc = math.sqrt(half[0] * half[0] + half[1] * half[1])
+    e = work[4, :n]
+    for k in range(n):
+        acc = hc
+        for j in range(n - 1):
+            acc += a * absW[k, j] * chord[j]
+        e[k] = acc
+    score = 1e300
+    for i in range(n):
+        i2 = (i + 1) % n
+        E = max(e[i], e[i2])
+        for f in range(cen.shape[0]):
+            dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+            if dist + E + _MARGIN < rho:
+                return False, 0.0
+            if dist - rho < score:
+                score = dist - rho
+    # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
+    for f in range(cen.shape[0]):
+        for w in range(rays.shape[0]):
+            ax = cen[f, 0] + rho * rays[w, 0]
+            ay = cen[f, 1] + rho * rays[w, 1]
+            bx = cen[f, 0] + ray_len * rays[w, 0]
+            by = cen[f, 1] + ray_len * rays[w, 1]
+            crossed = False
+            for i in range(n):
+                i2 = (i + 1) % n
+                E = max(e[i], e[i2])
+                if _segseg(ax, ay, bx, by, v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) <= E + _MARGIN:
+                    crossed = True
+                    break
+            if not crossed:
+                return False, 0.0
+    for w in range(dirs.shape[0]):
+        wx = dirs[w, 0]
+        wy = dirs[w, 1]
+        m = -1e300
+        for k in range(n):
+            val = v[k, 0] * wx + v[k, 1] * wy + e[k]
+            if val > m:
+                m = val
+        for f in range(cen.shape[0]):
+            if m + _MARGIN < cen[f, 0] * wx + cen[f, 1] * wy + rho:
+                return False, 0.0
+    return True, score
+
+
+@njit(cache=True)
+def _segseg(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance (mm) between segments ab and cd."""
+    if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
+        return 0.0
+    return min(_segdist(ax, ay, cx, cy, dx, dy), _segdist(bx, by, cx, cy, dx, dy),
+               _segdist(cx, cy, ax, ay, bx, by), _segdist(dx, dy, ax, ay, bx, by))
+
+
+@njit(cache=True)
+def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
+    """Close the loop at the box centre (last free direction by circle intersection); clearance or -1e300.
+
+    ``v`` (n x 2) and ``phis`` (n - 1) are scratch space.
+    """
+    for j in range(n - 1):
+        phis[j] = mid[2 + j]
+    sx = 0.0
+    sy = 0.0
+    for j in range(n - 2):
+        sx += math.cos(phis[j])
+        sy += math.sin(phis[j])
+    s = math.sqrt(sx * sx + sy * sy)
+    if s > 2.0 or s < 1e-12:
+        return -1e300
+    gamma = math.atan2(sy, sx)
+    beta = math.acos(-s / 2.0)
+    for sign in (1.0, -1.0):
+        phis[n - 2] = gamma + sign * beta
+        _vertices(mid[0], mid[1], phis, W, a, v)
+        clear = 1e300
+        for i in range(n):
+            i2 = (i + 1) % n
+            for f in range(cen.shape[0]):
+                dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+                if dist - rho < clear:
+                    clear = dist - rho
+        if clear < _WITNESS_MARGIN:
+            continue
+        ok = True
+        for f in range(cen.shape[0]):
+            if _winding(v, cen[f, 0], cen[f, 1]) == 0:
+                ok = False
+        if ok and _simple(v):
+            out[:, :] = v
+            return clear
+    return -1e300
+
+
+@njit(cache=True)
+def _split_dim(lo, hi, n, a, absW):
+    best = 0
+    best_score = -1.0
+    for k in range(n + 1):
+        h = (hi[k] - lo[k]) * 0.5
+        if k >= 2:
+            m = 0.0
+            for i in range(n):
+                if absW[i, k - 2] > m:
+                    m = absW[i, k - 2]
+            h *= a * m
+        if h > best_score:
+            best_score = h
+            best = k
+    return best
+
+
+@njit(cache=True)
+def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit):
+    """Depth-first search over the stack; status 0 empty, 1 witness, 2 chunk spent, 3 stack full."""
+    pops = 0
+    cap = stack_lo.shape[0]
+    D = n + 1
+    lo = np.empty(D)
+    hi = np.empty(D)
+    lo_b = np.empty(D)
+    hi_a = np.empty(D)
+    mid = np.empty(D)
+    work = np.empty((5, 2 * n + 2))
+    wv = np.empty((n, 2))
+    wphi = np.empty(n - 1)
+    while top > 0:
+        if pops >= max_pops:
+            return 2, top, pops, 0.0
+        top -= 1
+        for q in range(D):
+            lo[q] = stack_lo[top, q]
+            hi[q] = stack_hi[top, q]
+            lo_b[q] = lo[q]
+            hi_a[q] = hi[q]
+            mid[q] = (lo[q] + hi[q]) * 0.5
+        pops += 1
+        clear = _try_witness(mid, n, a, W, cen, rho, wit, wv, wphi)
+        if clear > -1e299:
+            return 1, top, pops, clear
+        k = _split_dim(lo, hi, n, a, absW)
+        m = mid[k]
+        hi_a[k] = m
+        lo_b[k] = m
+        alive_a, score_a = _eval_box(lo, hi_a, n, a, W, absW, cen, rho, dirs, rays, ray_len, work)
+        alive_b, score_b = _eval_box(lo_b, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work)
+        if top + 2 > cap:
+            return 3, top, pops, 0.0
+        # Push the more promising child last: it is examined first.
+        if alive_a and alive_b:
+            if score_a > score_b:
+                stack_lo[top] = lo_b
+                stack_hi[top] = hi
+                stack_lo[top + 1] = lo
+                stack_hi[top + 1] = hi_a
+            else:
+                stack_lo[top] = lo
+                stack_hi[top] = hi_a
+                stack_lo[top + 1] = lo_b
+                stack_hi[top + 1] = hi
+            top += 2
+        elif alive_a:
+            stack_lo[top] = lo
+            stack_hi[top] = hi_a
+            top += 1
+        elif alive_b:
+            stack_lo[top] = lo_b
+            stack_hi[top] = hi
+            top += 1
+    return 0, top, pops, 0.0
