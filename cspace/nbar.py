@@ -96,7 +96,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
-           "winding_number", "is_simple", "box_bounds", "finger_centres", "N_HULL_DIRECTIONS"]
+           "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres", "N_HULL_DIRECTIONS"]
 
 N_HULL_DIRECTIONS = 16
 _MARGIN = 1e-7          # mm, added to every Lipschitz bound for rounding
@@ -396,3 +396,125 @@ def _walk(n, a, d, R, out):
         out[k, 0] = x
         out[k, 1] = y
         s = _next_s(s, a, d, R)
+
+
+# ----------------------------------------------------------------------------- affine bounds
+@njit(cache=True)
+def _frame_ranges(nx, ny, mid, half, coef, translate):
+    """Ranges of ``sum_j coef_j (u(phi_j) - u(phi_j^0)) (+ dc)`` along ``n`` and ``t = rot90(n)``.
+
+    Exact identity: ``u(phi0 + delta) - u(phi0) = u'(phi0) sin(delta) + u(phi0) (cos(delta) - 1)``,
+    with ``|sin delta| <= sin(min(h, pi/2))`` and ``cos(delta) - 1`` in ``[cos(min(h, pi)) - 1, 0]``
+    for ``|delta| <= h``. Returns ``(lo_n, hi_n, lo_t, hi_t)``.
+    """
+    tx = -ny
+    ty = nx
+    lo_n = 0.0
+    hi_n = 0.0
+    lo_t = 0.0
+    hi_t = 0.0
+    if translate:
+        rn = abs(nx) * half[0] + abs(ny) * half[1]
+        rt = abs(tx) * half[0] + abs(ty) * half[1]
+        lo_n -= rn
+        hi_n += rn
+        lo_t -= rt
+        hi_t += rt
+    for j in range(coef.shape[0]):
+        k = coef[j]
+        if k == 0.0:
+            continue
+        h = half[2 + j]
+        sn = math.sin(min(h, math.pi / 2))
+        cm = math.cos(min(h, math.pi)) - 1.0
+        c = math.cos(mid[2 + j])
+        s = math.sin(mid[2 + j])
+        # u = (c, s), u' = (-s, c)
+        an = k * (-s * nx + c * ny)
+        bn = k * (c * nx + s * ny) * cm
+        at = k * (-s * tx + c * ty)
+        bt = k * (c * tx + s * ty) * cm
+        lo_n += -abs(an) * sn + min(0.0, bn)
+        hi_n += abs(an) * sn + max(0.0, bn)
+        lo_t += -abs(at) * sn + min(0.0, bt)
+        hi_t += abs(at) * sn + max(0.0, bt)
+    return lo_n, hi_n, lo_t, hi_t
+
+
+@njit(cache=True)
+def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, mid, half, coef):
+    """Upper bound (mm) over the box of the distance from ``c_f`` to link (i, i2).
+
+    The distance is at most that to the link's point at the parameter ``s`` closest at the
+    box centre; that point is ``c + a sum_j ((1-s) W[i, j] + s W[i2, j]) u(phi_j)``, bounded
+    term by term in the frame of ``c_f - x_s`` (:func:`_frame_ranges`). ``coef`` is scratch.
+    """
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    s = 0.0
+    if ll > 0.0:
+        s = ((cfx - ax) * dx + (cfy - ay) * dy) / ll
+        s = min(1.0, max(0.0, s))
+    x0 = ax + s * dx
+    y0 = ay + s * dy
+    D = math.hypot(cfx - x0, cfy - y0)
+    if D > 0.0:
+        nx = (cfx - x0) / D
+        ny = (cfy - y0) / D
+    else:
+        nx = 1.0
+        ny = 0.0
+    for j in range(coef.shape[0]):
+        coef[j] = a * ((1.0 - s) * W[i, j] + s * W[i2, j])
+    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, mid, half, coef, True)
+    along = max(abs(D - hi_n), abs(D - lo_n))
+    perp = max(abs(lo_t), abs(hi_t))
+    return math.sqrt(along * along + perp * perp)
+
+
+@njit(cache=True)
+def _closure_range(mid, half, coef):
+    """Bounds of ``|sum_j u(phi_j)|`` over the box (``coef`` scratch of length n - 1)."""
+    sx = 0.0
+    sy = 0.0
+    for j in range(coef.shape[0]):
+        sx += math.cos(mid[2 + j])
+        sy += math.sin(mid[2 + j])
+        coef[j] = 1.0
+    s0 = math.hypot(sx, sy)
+    if s0 > 0.0:
+        nx = sx / s0
+        ny = sy / s0
+    else:
+        nx = 1.0
+        ny = 0.0
+    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, mid, half, coef, False)
+    lower = max(0.0, s0 + lo_n)
+    along = max(abs(s0 + hi_n), abs(s0 + lo_n))
+    perp = max(abs(lo_t), abs(hi_t))
+    return lower, math.sqrt(along * along + perp * perp)
+
+
+def box_bounds_affine(p: LoopParameters, lo, hi, centres):
+    """Tighter certified bounds over a box (see :func:`_dist_upper`, :func:`_closure_range`).
+
+    Returns ``(dist_hi, s_lo, s_hi)``: an upper bound of each centre-to-link distance (mm,
+    shape (len(centres), n)) and bounds of ``|sum_j u(phi_j)|``.
+    """
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    mid = (lo + hi) / 2
+    half = (hi - lo) / 2
+    v = loop_vertices(p, mid[:2], mid[2:])
+    W = weights(p.n)
+    cen = np.asarray(centres, dtype=float)
+    coef = np.empty(p.n - 1)
+    out = np.empty((len(cen), p.n))
+    for f in range(len(cen)):
+        for i in range(p.n):
+            i2 = (i + 1) % p.n
+            out[f, i] = _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2, W, p.a,
+                                    mid, half, coef)
+    s_lo, s_hi = _closure_range(mid, half, coef)
+    return out, s_lo, s_hi

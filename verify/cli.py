@@ -69,7 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "caging (Eqs. 7-8), soft-part deformation as the grasp needs it (no configuration of "
                     "q_obj's cage is free of the soft parts), Eq. 10 as printed (C'_free_ICS empty), and "
                     "the grasp. 'proven' and 'refuted' are proofs; 'unknown' means the resolution cannot "
-                    "decide (try a finer one).")
+                    "decide (try a finer one). Loops (shape n_bar, strap) are decided by branch-and-bound "
+                    "over loop configurations instead (verify/loop_check.py).")
     p.add_argument("--d", type=float, required=True, metavar="D",
                    help="the swept hand parameter (d_mn, r_d, ...), mm")
     p.add_argument("--resolution", type=float, metavar="MM",

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _segdist, _segments_meet, _simple, _vertices, _winding,
+from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _closure_range, _dist_upper, _segdist, _segments_meet, _simple, _vertices, _winding,
                          finger_centres, is_simple, link_distances, weights, winding_number)
 
 __all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
@@ -220,6 +220,10 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work):
     s = math.sqrt(sx * sx + sy * sy)
     if abs(s - 1.0) > csum + _CLOSURE_MARGIN:
         return False, 0.0
+    coef = work[4, n:2 * n - 1]
+    s_lo, s_hi = _closure_range(mid, half, coef)
+    if s_hi < 1.0 - _CLOSURE_MARGIN or s_lo > 1.0 + _CLOSURE_MARGIN:
+        return False, 0.0
     v = work[3, :2 * n].reshape((n, 2))
     _vertices(mid[0], mid[1], mid[2:], W, a, v)
     hc = math.sqrt(half[0] * half[0] + half[1] * half[1])
@@ -236,6 +240,9 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work):
         for f in range(cen.shape[0]):
             dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
             if dist + E + _MARGIN < rho:
+                return False, 0.0
+            if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2,
+                                          W, a, mid, half, coef) + _MARGIN < rho:
                 return False, 0.0
             if dist - rho < score:
                 score = dist - rho

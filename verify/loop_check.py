@@ -39,7 +39,7 @@ from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distanc
 from verify.loop_bnb import SearchResult, perimeter_bound, search
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "sweep_loop",
-           "run_check_cli", "run_sweep_cli", "run_conditions_cli"]
+           "run_check_cli", "run_sweep_cli", "run_conditions_cli", "exact_witness_clearance"]
 
 LOOP_SHAPES = ("n_bar", "strap")
 _N_BAR_KEYS = {"shape", "n", "a", "t"}
@@ -134,7 +134,7 @@ def _positive(v, name):
 
 
 # ----------------------------------------------------------------------------- decisions
-def _exact_witness(loop: LoopParameters, v, d: float, rho: float):
+def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
     """Clearance (mm) of ``v`` if it is a valid witness (closed, simple, around both, clear), else None."""
     if v is None:
         return None
@@ -153,7 +153,7 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
     start = time.perf_counter()
     loop = setting.loop
     v = stadium_loop(loop, d, rho)
-    clear = _exact_witness(loop, v, d, rho)
+    clear = exact_witness_clearance(loop, v, d, rho)
     if clear is not None:
         return SearchResult("witness", f"explicit stadium loop of {loop.n} links around both fingers, clearance "
                             f"{clear:.6f} mm (evaluated exactly)", 0, time.perf_counter() - start, v, clear)

@@ -1,0 +1,69 @@
+"""Speed of the n-bar branch-and-bound (verify/loop_bnb.py): boxes and seconds per search and per check.
+
+For the four-, five- and six-bar loops of the built-in scenarios (perimeter 319.6 mm, t = 3.7 mm,
+fingers r_rigid = 7, r_soft = 10.5 mm), searches at openings on both sides of each transition
+(a witness or a proof of emptiness), after JIT warm-up; and the strap's 256-link stadium witness.
+
+Run ``python benchmarks/bench_nbar.py`` (or ``make bench``); results go to ``benchmarks/results/nbar.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from verify.loop_bnb import search  # noqa: E402
+from verify.loop_check import check_loop, decide  # noqa: E402
+from verify.scenario import load_scenario  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+
+# (scenario, d_mn mm, which disc): openings near and away from the transitions
+CASES = [
+    ("four-bar-nbar", 90.0, "rigid"), ("four-bar-nbar", 97.0, "rigid"),
+    ("four-bar-nbar", 81.0, "soft"), ("four-bar-nbar", 83.0, "soft"),
+    ("five-bar", 90.0, "rigid"), ("five-bar", 95.0, "rigid"),
+    ("five-bar", 80.0, "soft"), ("five-bar", 85.0, "soft"),
+    ("six-bar", 100.0, "rigid"), ("six-bar", 110.0, "rigid"),
+    ("six-bar", 90.0, "soft"), ("six-bar", 100.0, "soft"),
+]
+
+
+def main() -> dict:
+    warm = load_scenario("four-bar-nbar").loop()
+    search(warm.loop, 90.0, warm.rho_rigid)  # JIT warm-up (numba cache)
+    out = {"unit": {"d_mn": "mm", "seconds": "s"}, "searches": [], "checks": []}
+    for name, d, which in CASES:
+        s = load_scenario(name).loop()
+        rho = s.rho_rigid if which == "rigid" else s.rho_soft
+        t0 = time.perf_counter()
+        r = search(s.loop, d, rho, time_limit=120.0)
+        sec = time.perf_counter() - t0
+        out["searches"].append({"scenario": name, "n": s.loop.n, "d_mn": d, "disc": which, "rho_mm": rho,
+                                "status": r.status, "boxes": r.boxes, "seconds": round(sec, 3),
+                                "boxes_per_second": round(r.boxes / sec) if sec > 0 else None})
+        print(f"{name:<14} d = {d:6.1f} {which:<5} {r.status:<8} {r.boxes:>9} boxes {sec:7.2f} s", flush=True)
+    for name, d in (("four-bar-nbar", 88.8), ("five-bar", 87.5), ("six-bar", 95.0), ("strap", 120.0)):
+        s = load_scenario(name).loop()
+        res = check_loop(s, d, time_limit=120.0)
+        out["checks"].append({"scenario": name, "d_mn": d, "verdict": res.verdict,
+                              "boxes": {"rigid": res.rigid.boxes, "soft": res.soft.boxes},
+                              "seconds": round(res.seconds, 3)})
+        print(f"check {name:<14} d = {d:6.1f} {res.verdict} {res.seconds:.2f} s", flush=True)
+    s = load_scenario("strap").loop()
+    t0 = time.perf_counter()
+    r = decide(s, 126.0, s.rho_rigid)
+    out["strap_witness_256_links"] = {"d_mn": 126.0, "status": r.status, "clearance_mm": r.witness_clearance,
+                                      "seconds": round(time.perf_counter() - t0, 3)}
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "nbar.json").write_text(json.dumps(out, indent=2) + "\n")
+    return out
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,194 @@
+"""Loops of n equal links and the strap: geometry, certified bounds, branch-and-bound verdicts (mm)."""
+
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import LineString, Point
+
+from conditions.four_bar import FourBarParameters, four_bar_conditions
+from conditions.strap import critical_opening
+from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_centres, is_simple, link_distances, loop_clearance,
+                         loop_vertices, stadium_loop, winding_number)
+from verify.cli import main
+from verify.loop_bnb import search
+from verify.loop_check import LoopSetting, check_loop, decide, exact_witness_clearance, sweep_loop
+from verify.scenario import ScenarioError, load_scenario
+
+FOUR = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
+
+
+def _closed(p, rng):
+    """A random closed configuration: n - 2 random directions, the last free one by circle intersection."""
+    while True:
+        phis = rng.uniform(0, 2 * math.pi, p.n - 1)
+        s = np.array([np.cos(phis[:-1]).sum(), np.sin(phis[:-1]).sum()])
+        if 1e-3 < np.hypot(*s) < 2:
+            break
+    gamma, beta = math.atan2(s[1], s[0]), math.acos(-np.hypot(*s) / 2)
+    phis[-1] = gamma + beta
+    return loop_vertices(p, rng.uniform(-20, 20, 2), phis)
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+def test_clearance_against_shapely(n):
+    rng = np.random.default_rng(n)
+    p = LoopParameters(n, 60.0, 3.0)
+    r = 7.0
+    checked = 0
+    for _ in range(40):
+        v = _closed(p, rng)
+        # closed: every link, the last included, has length a
+        assert np.allclose(np.hypot(*(np.roll(v, -1, axis=0) - v).T), p.a, atol=1e-9)
+        cen = finger_centres(rng.uniform(20, 100))
+        ours = loop_clearance(v, cen, r + p.t)
+        ref = min(LineString([v[i], v[(i + 1) % n]]).buffer(p.t, quad_segs=256)
+                  .distance(Point(c).buffer(r, quad_segs=256)) for i in range(n) for c in cen)
+        if ours > 0:
+            assert ref == pytest.approx(ours, abs=2e-4)  # polygonized circles: error < 3e-5 mm each
+            checked += 1
+        else:
+            assert ref < 2e-4
+    assert checked > 5
+
+
+@pytest.mark.parametrize("n", [4, 6])
+def test_box_bounds_hold_at_random_points(n):
+    rng = np.random.default_rng(10 + n)
+    p = LoopParameters(n, 50.0, 3.0)
+    cen = finger_centres(70.0)
+    for _ in range(30):
+        mid = np.concatenate([rng.uniform(-30, 30, 2), rng.uniform(0, 2 * math.pi, n - 1)])
+        half = np.concatenate([rng.uniform(0, 5, 2), rng.uniform(0, 0.3, n - 1)])
+        lo, hi = mid - half, mid + half
+        d_lo, d_hi, s_lo, s_hi = box_bounds(p, lo, hi, cen)
+        a_hi, as_lo, as_hi = box_bounds_affine(p, lo, hi, cen)
+        for _ in range(50):
+            q = rng.uniform(lo, hi)
+            dist = link_distances(loop_vertices(p, q[:2], q[2:]), cen)
+            assert np.all(d_lo <= dist + 1e-9) and np.all(dist <= d_hi + 1e-9) and np.all(dist <= a_hi + 1e-9)
+            s = math.hypot(np.cos(q[2:]).sum(), np.sin(q[2:]).sum())
+            assert s_lo - 1e-12 <= s <= s_hi + 1e-12 and as_lo - 1e-12 <= s <= as_hi + 1e-12
+        # the affine bound is the tighter one on small boxes (first order with the normal's share)
+        if half.max() < 1.0:
+            assert np.mean(a_hi <= d_hi + 1e-9) > 0.5
+        # the bound is not vacuous: at the centre it is attained within the box's reach
+        assert np.all(d_hi - d_lo <= 2 * (math.hypot(*half[:2]) + p.a * half[2:].sum()) + 1e-9)
+
+
+def test_square_by_hand():
+    # A square of side 10 centred at 0 around centres (+-2, 0): nearest edge x = 5 is 3 away.
+    p = LoopParameters(4, 10.0, 1.0)
+    v = loop_vertices(p, (0.0, 0.0), np.radians([0.0, 90.0, 180.0]))
+    assert loop_clearance(v, finger_centres(4.0), 2.0) == pytest.approx(1.0)
+    assert winding_number(v, (2.0, 0.0)) == 1 and winding_number(v, (7.0, 0.0)) == 0
+    assert is_simple(v)
+    bow_tie = np.array([[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]])
+    assert not is_simple(bow_tie)
+
+
+@pytest.mark.parametrize("key, end", [("rigid_caging", "upper"), ("soft_deformation", "lower")])
+def test_four_bar_brackets_contain_eq25(key, end):
+    # Eq. 25: 81.9 < d_mn <= 95.6 (conditions/four_bar.py, root of Eq. 46 in Eq. 44).
+    ranges = four_bar_conditions(FOUR)
+    exact = getattr(getattr(ranges, key), end)
+    setting = LoopSetting("n_bar", LoopParameters(4, FOUR.a, FOUR.t), FOUR.r_rigid, FOUR.r_soft)
+    rows, brackets = sweep_loop(setting, [exact - 1.3, exact + 1.7], tolerance=0.4, time_limit=10)
+    (b,) = [b for b in brackets if b.key == key]
+    assert b.lo <= exact <= b.hi and b.hi - b.lo <= 0.4
+    assert round(exact, 1) == (95.6 if key == "rigid_caging" else 81.9)
+
+
+def test_witness_is_a_real_loop():
+    p = LoopParameters(4, FOUR.a, FOUR.t)
+    res = search(p, 94.0, FOUR.r_rigid + FOUR.t, time_limit=20)
+    assert res.status == "witness"
+    v, cen = res.witness, finger_centres(94.0)
+    assert np.allclose(np.hypot(*(np.roll(v, -1, axis=0) - v).T), p.a, atol=1e-9)
+    assert all(winding_number(v, c) != 0 for c in cen) and is_simple(v)
+    # the same clearance, independently by shapely (exact segment-point distance)
+    ref = min(LineString([v[i], v[(i + 1) % 4]]).distance(Point(c)) for i in range(4) for c in cen)
+    assert ref - (FOUR.r_rigid + FOUR.t) == pytest.approx(res.witness_clearance, abs=1e-9) and ref > 10.7
+
+
+def test_too_short_loop_is_refuted_by_the_boxes():
+    # Perimeter 5 x 20 = 100 mm < 2 d_mn = 120 mm: no closed curve surrounds both centres.
+    p = LoopParameters(5, 20.0, 2.0)
+    assert search(p, 60.0, 9.0, use_perimeter_bound=False).status == "empty"
+    # Perimeter 120 mm > 2 d = 100 mm but < 2 d + 2 pi rho = 156.5 mm: the boxes must prove it.
+    p = LoopParameters(6, 20.0, 2.0)
+    res = search(p, 50.0, 9.0, use_perimeter_bound=False, time_limit=20)
+    assert res.status == "empty" and res.boxes > 1
+    res = check_loop(LoopSetting("n_bar", p, 7.0, 9.0), 50.0)
+    assert res.verdict == {"rigid_caging": "refuted", "soft_deformation": "proven", "grasp": "refuted"}
+
+
+@pytest.mark.parametrize("l, t, r", [(319.6, 3.7, 7.0), (250.0, 2.0, 5.0)])
+def test_strap_closed_form_against_many_link_loops(l, t, r):  # noqa: E741 - the paper's l
+    # A loop of n links of total length l is one shape of the strap, so its critical opening
+    # D_n <= (l - 2 pi (r + t)) / 2; the stadium construction shows D_n >= D_strap - O(a^2 / rho).
+    strap = critical_opening(l, t, r)
+    rho = r + t
+    gaps = []
+    for n in (16, 64, 256):
+        p = LoopParameters(n, l / n, t)
+        setting = LoopSetting("n_bar", p, r, r)
+        assert decide(setting, strap + 0.01, rho).status == "empty"  # perimeter bound
+        # the largest opening (0.1 mm steps) at which the explicit stadium loop is a witness
+        d = strap
+        while exact_witness_clearance(p, stadium_loop(p, d, rho), d, rho) is None:
+            d -= 0.1
+        gaps.append(strap - d)
+        a = l / n
+        # The stadium's radius is R = sqrt(rho^2 + a^2/4) ~ rho + a^2/(8 rho), which costs
+        # pi (R - rho) of the opening: the construction's gap, by hand.
+        assert strap - d <= math.pi * a * a / (8 * rho) + 0.2
+    assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 0.3
+
+
+def test_scenarios_and_cli(capsys):
+    assert main(["conditions", "five-bar"]) == 0
+    out = capsys.readouterr().out
+    assert "NECESSARY (not sufficient): d_mn <= 126.2" in out and "SUFFICIENT:" in out
+    assert main(["check", "four-bar-nbar", "--d", "88.8"]) == 0
+    out = capsys.readouterr().out
+    assert "caging-based grasp       proven" in out and "holds at 88.8 mm" in out
+    assert main(["check", "strap", "--d", "126.5"]) == 0
+    assert "rigid-part caging        refuted" in capsys.readouterr().out
+    assert load_scenario("six-bar").loop().loop.n == 6
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(n=3, a=10.0, t=1.0), "n .* integer >= 4"),
+    (dict(n=5.0, a=10.0, t=1.0), "n .* integer >= 4"),
+    (dict(n=5, a=0.0, t=1.0), "a must be finite and > 0"),
+    (dict(n=5, a=-1.0, t=1.0), "a must be finite and > 0"),
+    (dict(n=5, a=10.0, t=-1.0), "t must be finite and > 0"),
+])
+def test_bad_parameters(kw, match):
+    with pytest.raises(ValueError, match=match):
+        LoopParameters(**kw)
+
+
+@pytest.mark.parametrize("obj, match", [
+    ('shape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\nfoo = 1', "unknown key"),
+    ('shape = "n_bar"\nn = 3\na = 60.0\nt = 3.0', "integer >= 4"),
+    ('shape = "n_bar"\nn = 5\nt = 3.0', "missing key 'a'"),
+    ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 2', "links"),
+])
+def test_bad_scenarios(tmp_path, obj, match):
+    f = tmp_path / "loop.toml"
+    f.write_text(f'name = "x"\nparameter = "d_mn"\n[object]\n{obj}\n[hand]\ntype = "two-finger"\n'
+                 'r_rigid = 7.0\nr_soft = 10.0\n')
+    with pytest.raises(ScenarioError, match=match):
+        load_scenario(f).loop()
+    assert main(["check", str(f), "--d", "50"]) == 2
+
+
+def test_bad_search_input():
+    p = LoopParameters(5, 60.0, 3.0)
+    with pytest.raises(ValueError, match="d_mn must be finite"):
+        search(p, -1.0, 10.0)
+    with pytest.raises(ValueError, match="rho"):
+        search(p, 50.0, 0.0)
+    assert stadium_loop(LoopParameters(4, 10.0, 1.0), 100.0, 5.0) is None  # far too short
