@@ -41,7 +41,16 @@ For any configuration in it:
    ``E_i = max(e_i, e_{i+1})`` of its value at the centre: a box where
    ``dist_centre + E_i + 1e-7 < rho`` holds for some link and finger contains
    no configuration where that link clears that finger (1e-7 mm covers rounding).
-4. ``|S - S^0| <= sum_j chord_j``; a box with ``| |S^0| - 1 | > sum_j chord_j + 1e-12``
+   Tighter, first order with an exact remainder: the distance is at most that from
+   ``c_f`` to the link's point ``x_s`` at the parameter ``s`` closest at the centre,
+   ``x_s = c + a sum_j w_j u(phi_j)``, ``w_j = (1-s) W[i, j] + s W[i+1, j]``, and exactly
+   ``u(phi^0 + delta) - u(phi^0) = u'(phi^0) sin(delta) + u(phi^0) (cos(delta) - 1)`` with
+   ``|sin delta| <= sin(min(h, pi/2))``, ``cos(delta) - 1`` in ``[cos(min(h, pi)) - 1, 0]``.
+   Summing the intervals of each term along the unit vector ``n`` from ``x_s^0`` to
+   ``c_f`` and along ``n``'s normal bounds ``|c_f - x_s|`` from above (its two
+   components); a box where that bound plus 1e-7 is below ``rho`` is removed.
+4. ``|S - S^0| <= sum_j chord_j``, and the same term-wise intervals in the frame of ``S^0``
+   bound ``|S|`` from both sides; a box with ``| |S^0| - 1 | > sum_j chord_j + 1e-12``
    contains no closed configuration.
 5. A finger's disc inside the loop (winding number of the polygon about its centre
    nonzero, and no edge within ``rho`` of the centre) lies in the convex hull of the

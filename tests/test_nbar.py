@@ -192,3 +192,16 @@ def test_bad_search_input():
     with pytest.raises(ValueError, match="rho"):
         search(p, 50.0, 0.0)
     assert stadium_loop(LoopParameters(4, 10.0, 1.0), 100.0, 5.0) is None  # far too short
+
+
+@pytest.mark.parametrize("n, a, d, rho", [(4, 79.9, 95.3, 10.7), (4, 79.9, 96.0, 10.7), (5, 63.92, 60.0, 14.2),
+                                          (5, 63.92, 110.0, 14.2)])
+def test_symmetry_reductions_do_not_change_the_answer(n, a, d, rho):
+    # The reflections and the cyclic relabelling only pick a representative (cspace.nbar):
+    # the search over the whole domain gives the same outcome (four-bar: 95.3 caged, 96.0 not).
+    p = LoopParameters(n, a, 3.7)
+    reduced = search(p, d, rho, time_limit=20)
+    full = search(p, d, rho, time_limit=20, symmetry=False)
+    assert reduced.status == full.status != "budget"
+    if full.status == "empty":
+        assert full.boxes > reduced.boxes

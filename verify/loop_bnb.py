@@ -87,11 +87,12 @@ def perimeter_bound(p: LoopParameters, rho: float) -> float:
     return (p.perimeter - 2 * math.pi * rho) / 2
 
 
-def search_domain(p: LoopParameters, d: float, rho: float):
+def search_domain(p: LoopParameters, d: float, rho: float, *, symmetry: bool = True):
     """The initial box (mm, radians), or ``None`` when it is empty (the loop cannot reach around).
 
     The centroid lies within ``R = n a / 2 - rho`` of both centres (cspace.nbar, rule 7);
     with the reflections ``cx, cy >= 0``; ``phi_0`` in ``[0, pi]``, the others in ``[0, 2 pi]``.
+    Without ``symmetry``: ``cx``, ``cy`` of both signs and every direction in ``[0, 2 pi]``.
     """
     R = p.perimeter / 2 - rho
     b = d / 2
@@ -103,11 +104,14 @@ def search_domain(p: LoopParameters, d: float, rho: float):
     hi[1] = math.sqrt(R * R - b * b)
     hi[2] = math.pi
     hi[3:] = 2 * math.pi
+    if not symmetry:
+        lo[:2] = -hi[:2]
+        hi[2] = 2 * math.pi
     return lo, hi
 
 
 def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_000,
-           time_limit: float = 30.0, use_perimeter_bound: bool = True) -> SearchResult:
+           time_limit: float = 30.0, use_perimeter_bound: bool = True, symmetry: bool = True) -> SearchResult:
     """Decide whether a surrounding, clearing, closed configuration exists (see the module docstring).
 
     Parameters
@@ -123,6 +127,8 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_00
         Seconds; checked between chunks of boxes.
     use_perimeter_bound : bool
         Refute at once when ``n a < 2 d + 2 pi rho`` (a proof); off, the boxes must do it.
+    symmetry : bool
+        Use the symmetry reductions of :mod:`cspace.nbar` (off: the whole domain, for tests).
     """
     if not (math.isfinite(d) and d >= 0):
         raise ValueError(f"d_mn must be finite and >= 0 mm, got {d!r}")
@@ -135,7 +141,7 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_00
         return SearchResult("empty", f"perimeter n a = {p.perimeter:.4f} mm < 2 d + 2 pi rho = "
                             f"{2 * d + 2 * math.pi * rho:.4f} mm (hull of the discs)", 0,
                             time.perf_counter() - start)
-    dom = search_domain(p, d, rho)
+    dom = search_domain(p, d, rho, symmetry=symmetry)
     if dom is None:
         return SearchResult("empty", f"n a / 2 - rho = {p.perimeter / 2 - rho:.4f} mm <= d/2: no joint can "
                             "be within reach of both fingers", 0, time.perf_counter() - start)
@@ -152,7 +158,7 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_00
     stack_hi = np.empty((_STACK, n + 1))
     wit = np.zeros((n, 2))
     lo, hi = dom
-    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((5, 2 * n + 2)))
+    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((5, 2 * n + 2)), symmetry)
     boxes = 1
     if not alive:
         return SearchResult("empty", "the whole domain is removed by the bounds", boxes, time.perf_counter() - start)
@@ -162,7 +168,7 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_00
     chunk = 20_000
     while True:
         status, top, pops, clear = _run(stack_lo, stack_hi, top, min(chunk, max_boxes - boxes), n, p.a, W, absW,
-                                        cen, rho, dirs, rays, ray_len, wit)
+                                        cen, rho, dirs, rays, ray_len, wit, symmetry)
         boxes += pops
         elapsed = time.perf_counter() - start
         if status == 1:
@@ -192,14 +198,15 @@ def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
 
 # ----------------------------------------------------------------------------- kernels
 @njit(cache=True)
-def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work):
+def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered):
     """(alive, score): alive unless a certified rule removes the box; score = centre clearance.
 
     ``work`` is scratch space, shape (5, max(n + 1, 2 n)).
     """
-    for j in range(1, n - 1):
-        if hi[2 + j] < lo[2]:
-            return False, 0.0
+    if ordered:  # link 0 has the smallest direction (symmetry reduction)
+        for j in range(1, n - 1):
+            if hi[2 + j] < lo[2]:
+                return False, 0.0
     mid = work[0, :n + 1]
     half = work[1, :n + 1]
     for k in range(n + 1):
@@ -344,7 +351,7 @@ def _split_dim(lo, hi, n, a, absW):
 
 
 @njit(cache=True)
-def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit):
+def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit, ordered):
     """Depth-first search over the stack; status 0 empty, 1 witness, 2 chunk spent, 3 stack full."""
     pops = 0
     cap = stack_lo.shape[0]
@@ -375,8 +382,8 @@ def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays,
         m = mid[k]
         hi_a[k] = m
         lo_b[k] = m
-        alive_a, score_a = _eval_box(lo, hi_a, n, a, W, absW, cen, rho, dirs, rays, ray_len, work)
-        alive_b, score_b = _eval_box(lo_b, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work)
+        alive_a, score_a = _eval_box(lo, hi_a, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered)
+        alive_b, score_b = _eval_box(lo_b, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered)
         if top + 2 > cap:
             return 3, top, pops, 0.0
         # Push the more promising child last: it is examined first.
