@@ -305,12 +305,23 @@ def _simple(v):
 @njit(cache=True)
 def _vertices(cx, cy, phis, W, a, out):
     n = W.shape[0]
+    cosv = np.empty(n - 1)
+    sinv = np.empty(n - 1)
+    for j in range(n - 1):
+        cosv[j] = math.cos(phis[j])
+        sinv[j] = math.sin(phis[j])
+    _vertices_cs(cx, cy, cosv, sinv, W, a, out)
+
+
+@njit(cache=True)
+def _vertices_cs(cx, cy, cosv, sinv, W, a, out):
+    n = W.shape[0]
     for k in range(n):
         x = cx
         y = cy
         for j in range(n - 1):
-            x += a * W[k, j] * math.cos(phis[j])
-            y += a * W[k, j] * math.sin(phis[j])
+            x += a * W[k, j] * cosv[j]
+            y += a * W[k, j] * sinv[j]
         out[k, 0] = x
         out[k, 1] = y
 
@@ -409,12 +420,23 @@ def _walk(n, a, d, R, out):
 
 # ----------------------------------------------------------------------------- affine bounds
 @njit(cache=True)
-def _frame_ranges(nx, ny, mid, half, coef, translate):
+def _angle_terms(mid, half, m, cosv, sinv, snv, cmv):
+    """cos, sin of the box centre's directions; ``sin(min(h, pi/2))``, ``cos(min(h, pi)) - 1``."""
+    for j in range(m):
+        h = half[2 + j]
+        cosv[j] = math.cos(mid[2 + j])
+        sinv[j] = math.sin(mid[2 + j])
+        snv[j] = math.sin(min(h, math.pi / 2))
+        cmv[j] = math.cos(min(h, math.pi)) - 1.0
+
+
+@njit(cache=True)
+def _frame_ranges(nx, ny, hx, hy, coef, translate, cosv, sinv, snv, cmv):
     """Ranges of ``sum_j coef_j (u(phi_j) - u(phi_j^0)) (+ dc)`` along ``n`` and ``t = rot90(n)``.
 
     Exact identity: ``u(phi0 + delta) - u(phi0) = u'(phi0) sin(delta) + u(phi0) (cos(delta) - 1)``,
     with ``|sin delta| <= sin(min(h, pi/2))`` and ``cos(delta) - 1`` in ``[cos(min(h, pi)) - 1, 0]``
-    for ``|delta| <= h``. Returns ``(lo_n, hi_n, lo_t, hi_t)``.
+    for ``|delta| <= h`` (:func:`_angle_terms`). Returns ``(lo_n, hi_n, lo_t, hi_t)``.
     """
     tx = -ny
     ty = nx
@@ -423,8 +445,8 @@ def _frame_ranges(nx, ny, mid, half, coef, translate):
     lo_t = 0.0
     hi_t = 0.0
     if translate:
-        rn = abs(nx) * half[0] + abs(ny) * half[1]
-        rt = abs(tx) * half[0] + abs(ty) * half[1]
+        rn = abs(nx) * hx + abs(ny) * hy
+        rt = abs(tx) * hx + abs(ty) * hy
         lo_n -= rn
         hi_n += rn
         lo_t -= rt
@@ -433,11 +455,10 @@ def _frame_ranges(nx, ny, mid, half, coef, translate):
         k = coef[j]
         if k == 0.0:
             continue
-        h = half[2 + j]
-        sn = math.sin(min(h, math.pi / 2))
-        cm = math.cos(min(h, math.pi)) - 1.0
-        c = math.cos(mid[2 + j])
-        s = math.sin(mid[2 + j])
+        sn = snv[j]
+        cm = cmv[j]
+        c = cosv[j]
+        s = sinv[j]
         # u = (c, s), u' = (-s, c)
         an = k * (-s * nx + c * ny)
         bn = k * (c * nx + s * ny) * cm
@@ -451,7 +472,7 @@ def _frame_ranges(nx, ny, mid, half, coef, translate):
 
 
 @njit(cache=True)
-def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, mid, half, coef):
+def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, hx, hy, coef, cosv, sinv, snv, cmv):
     """Upper bound (mm) over the box of the distance from ``c_f`` to link (i, i2).
 
     The distance is at most that to the link's point at the parameter ``s`` closest at the
@@ -476,20 +497,20 @@ def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, mid, half, coef):
         ny = 0.0
     for j in range(coef.shape[0]):
         coef[j] = a * ((1.0 - s) * W[i, j] + s * W[i2, j])
-    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, mid, half, coef, True)
+    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, hx, hy, coef, True, cosv, sinv, snv, cmv)
     along = max(abs(D - hi_n), abs(D - lo_n))
     perp = max(abs(lo_t), abs(hi_t))
     return math.sqrt(along * along + perp * perp)
 
 
 @njit(cache=True)
-def _closure_range(mid, half, coef):
+def _closure_range(coef, cosv, sinv, snv, cmv):
     """Bounds of ``|sum_j u(phi_j)|`` over the box (``coef`` scratch of length n - 1)."""
     sx = 0.0
     sy = 0.0
     for j in range(coef.shape[0]):
-        sx += math.cos(mid[2 + j])
-        sy += math.sin(mid[2 + j])
+        sx += cosv[j]
+        sy += sinv[j]
         coef[j] = 1.0
     s0 = math.hypot(sx, sy)
     if s0 > 0.0:
@@ -498,7 +519,7 @@ def _closure_range(mid, half, coef):
     else:
         nx = 1.0
         ny = 0.0
-    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, mid, half, coef, False)
+    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, 0.0, 0.0, coef, False, cosv, sinv, snv, cmv)
     lower = max(0.0, s0 + lo_n)
     along = max(abs(s0 + hi_n), abs(s0 + lo_n))
     perp = max(abs(lo_t), abs(hi_t))
@@ -518,12 +539,14 @@ def box_bounds_affine(p: LoopParameters, lo, hi, centres):
     v = loop_vertices(p, mid[:2], mid[2:])
     W = weights(p.n)
     cen = np.asarray(centres, dtype=float)
-    coef = np.empty(p.n - 1)
+    m = p.n - 1
+    coef, cosv, sinv, snv, cmv = (np.empty(m) for _ in range(5))
+    _angle_terms(mid, half, m, cosv, sinv, snv, cmv)
     out = np.empty((len(cen), p.n))
     for f in range(len(cen)):
         for i in range(p.n):
             i2 = (i + 1) % p.n
             out[f, i] = _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2, W, p.a,
-                                    mid, half, coef)
-    s_lo, s_hi = _closure_range(mid, half, coef)
+                                    half[0], half[1], coef, cosv, sinv, snv, cmv)
+    s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
     return out, s_lo, s_hi

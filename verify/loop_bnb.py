@@ -36,8 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _closure_range, _dist_upper, _segdist, _segments_meet, _simple, _vertices, _winding,
-                         finger_centres, is_simple, link_distances, weights, winding_number)
+from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _angle_terms, _closure_range, _dist_upper, _segdist,
+                         _segments_meet, _simple, _vertices, _vertices_cs, _winding, finger_centres, is_simple,
+                         link_distances, weights, winding_number)
 
 __all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
 
@@ -158,7 +159,7 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_00
     stack_hi = np.empty((_STACK, n + 1))
     wit = np.zeros((n, 2))
     lo, hi = dom
-    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((5, 2 * n + 2)), symmetry)
+    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((9, 2 * n + 2)), symmetry)
     boxes = 1
     if not alive:
         return SearchResult("empty", "the whole domain is removed by the bounds", boxes, time.perf_counter() - start)
@@ -201,7 +202,7 @@ def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
 def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered):
     """(alive, score): alive unless a certified rule removes the box; score = centre clearance.
 
-    ``work`` is scratch space, shape (5, max(n + 1, 2 n)).
+    ``work`` is scratch space, shape (9, 2 n + 2).
     """
     if ordered:  # link 0 has the smallest direction (symmetry reduction)
         for j in range(1, n - 1):
@@ -212,32 +213,38 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
     for k in range(n + 1):
         mid[k] = (lo[k] + hi[k]) * 0.5
         half[k] = (hi[k] - lo[k]) * 0.5
-    chord = work[2, :n - 1]
+    m = n - 1
+    chord = work[2, :m]
+    cosv = work[5, :m]
+    sinv = work[6, :m]
+    snv = work[7, :m]
+    cmv = work[8, :m]
+    _angle_terms(mid, half, m, cosv, sinv, snv, cmv)
     csum = 0.0
     sx = 0.0
     sy = 0.0
-    for j in range(n - 1):
+    for j in range(m):
         h = half[2 + j]
         if h > math.pi:
             h = math.pi
         chord[j] = 2.0 * math.sin(h * 0.5)
         csum += chord[j]
-        sx += math.cos(mid[2 + j])
-        sy += math.sin(mid[2 + j])
+        sx += cosv[j]
+        sy += sinv[j]
     s = math.sqrt(sx * sx + sy * sy)
     if abs(s - 1.0) > csum + _CLOSURE_MARGIN:
         return False, 0.0
     coef = work[4, n:2 * n - 1]
-    s_lo, s_hi = _closure_range(mid, half, coef)
+    s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
     if s_hi < 1.0 - _CLOSURE_MARGIN or s_lo > 1.0 + _CLOSURE_MARGIN:
         return False, 0.0
     v = work[3, :2 * n].reshape((n, 2))
-    _vertices(mid[0], mid[1], mid[2:], W, a, v)
+    _vertices_cs(mid[0], mid[1], cosv, sinv, W, a, v)
     hc = math.sqrt(half[0] * half[0] + half[1] * half[1])
     e = work[4, :n]
     for k in range(n):
         acc = hc
-        for j in range(n - 1):
+        for j in range(m):
             acc += a * absW[k, j] * chord[j]
         e[k] = acc
     score = 1e300
@@ -249,10 +256,21 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
             if dist + E + _MARGIN < rho:
                 return False, 0.0
             if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2,
-                                          W, a, mid, half, coef) + _MARGIN < rho:
+                                          W, a, half[0], half[1], coef, cosv, sinv, snv, cmv) + _MARGIN < rho:
                 return False, 0.0
             if dist - rho < score:
                 score = dist - rho
+    for w in range(dirs.shape[0]):
+        wx = dirs[w, 0]
+        wy = dirs[w, 1]
+        m = -1e300
+        for k in range(n):
+            val = v[k, 0] * wx + v[k, 1] * wy + e[k]
+            if val > m:
+                m = val
+        for f in range(cen.shape[0]):
+            if m + _MARGIN < cen[f, 0] * wx + cen[f, 1] * wy + rho:
+                return False, 0.0
     # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
     for f in range(cen.shape[0]):
         for w in range(rays.shape[0]):
@@ -268,17 +286,6 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
                     crossed = True
                     break
             if not crossed:
-                return False, 0.0
-    for w in range(dirs.shape[0]):
-        wx = dirs[w, 0]
-        wy = dirs[w, 1]
-        m = -1e300
-        for k in range(n):
-            val = v[k, 0] * wx + v[k, 1] * wy + e[k]
-            if val > m:
-                m = val
-        for f in range(cen.shape[0]):
-            if m + _MARGIN < cen[f, 0] * wx + cen[f, 1] * wy + rho:
                 return False, 0.0
     return True, score
 
@@ -361,7 +368,7 @@ def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays,
     lo_b = np.empty(D)
     hi_a = np.empty(D)
     mid = np.empty(D)
-    work = np.empty((5, 2 * n + 2))
+    work = np.empty((9, 2 * n + 2))
     wv = np.empty((n, 2))
     wphi = np.empty(n - 1)
     while top > 0:

@@ -310,11 +310,16 @@ def run_check_cli(args, scenario, setting: LoopSetting) -> int:
 
 
 def run_sweep_cli(args, scenario, setting: LoopSetting, values) -> int:
-    """``caging-verify sweep`` on a loop scenario: rows, then brackets of each change (mm)."""
+    """``caging-verify sweep`` on a loop scenario: rows, then brackets of each change (mm).
+
+    ``--time-limit`` (s) bounds the bisection, and each search gets a tenth of it (at least 20 s).
+    """
     import json
 
     start = time.perf_counter()
-    rows, brackets = sweep_loop(setting, values, tolerance=args.tolerance, total_time=args.time_limit)
+    # --time-limit bounds the bisection; each search gets a tenth of it (at least 20 s).
+    rows, brackets = sweep_loop(setting, values, tolerance=args.tolerance, total_time=args.time_limit,
+                                time_limit=max(20.0, args.time_limit / 10))
     ranges = _closed_form(scenario)
     findings = []
     ends = {}
