@@ -111,7 +111,7 @@ def search_domain(p: LoopParameters, d: float, rho: float, *, symmetry: bool = T
     return lo, hi
 
 
-def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 2_000_000,
+def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_000,
            time_limit: float = 30.0, use_perimeter_bound: bool = True, symmetry: bool = True) -> SearchResult:
     """Decide whether a surrounding, clearing, closed configuration exists (see the module docstring).
 
