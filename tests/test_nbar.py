@@ -156,6 +156,10 @@ def test_scenarios_and_cli(capsys):
     assert main(["check", "strap", "--d", "126.5"]) == 0
     assert "rigid-part caging        refuted" in capsys.readouterr().out
     assert load_scenario("six-bar").loop().loop.n == 6
+    assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5", "--tolerance", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "rigid_caging       proven -> refuted" in out and "(inside the bracket)" in out
+    assert main(["plot", "five-bar", "--d", "90", "--out", "x.png"]) == 2  # no (x, y, theta) slice of a loop
 
 
 @pytest.mark.parametrize("kw, match", [

@@ -221,9 +221,7 @@ def _run_sweep(args) -> int:
     loop = scenario.loop()
     if loop is not None:  # loops and the strap: branch-and-bound (verify/loop_check.py)
         from verify.loop_check import run_sweep_cli
-        sw = scenario.sweep
-        return run_sweep_cli(args, scenario, loop, values if values is not None
-                             else sweep_values(sw["from"], sw["to"], sw["step"]))
+        return run_sweep_cli(args, scenario, loop, values)
     result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
                        tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
                        memory_budget_gb=args.memory_budget,
@@ -269,10 +267,6 @@ def _run_plot(args) -> int:
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)
-    loop = scenario.loop()
-    if loop is not None:  # loops and the strap: branch-and-bound (verify/loop_check.py)
-        from verify.loop_check import run_check_cli
-        return run_check_cli(args, scenario, loop)
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":

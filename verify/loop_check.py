@@ -309,13 +309,19 @@ def run_check_cli(args, scenario, setting: LoopSetting) -> int:
     return 0
 
 
-def run_sweep_cli(args, scenario, setting: LoopSetting, values) -> int:
+def run_sweep_cli(args, scenario, setting: LoopSetting, values=None) -> int:
     """``caging-verify sweep`` on a loop scenario: rows, then brackets of each change (mm).
 
     ``--time-limit`` (s) bounds the bisection, and each search gets a tenth of it (at least 20 s).
     """
     import json
 
+    if values is None:
+        sw = scenario.sweep
+        if not {"from", "to", "step"} <= set(sw):
+            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
+        from verify.sweep import sweep_values
+        values = sweep_values(sw["from"], sw["to"], sw["step"])
     start = time.perf_counter()
     # --time-limit bounds the bisection; each search gets a tenth of it (at least 20 s).
     rows, brackets = sweep_loop(setting, values, tolerance=args.tolerance, total_time=args.time_limit,
