@@ -105,7 +105,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
-           "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres", "N_HULL_DIRECTIONS"]
+           "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres",
+           "stadium_loop", "N_HULL_DIRECTIONS"]
 
 N_HULL_DIRECTIONS = 16
 _MARGIN = 1e-7          # mm, added to every Lipschitz bound for rounding

@@ -8,8 +8,8 @@ from shapely.geometry import LineString, Point
 
 from conditions.four_bar import FourBarParameters, four_bar_conditions
 from conditions.strap import critical_opening
-from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_centres, is_simple, link_distances, loop_clearance,
-                         loop_vertices, stadium_loop, winding_number)
+from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_centres, is_simple,
+                         link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
 from verify.cli import main
 from verify.loop_bnb import search
 from verify.loop_check import LoopSetting, check_loop, decide, exact_witness_clearance, sweep_loop
@@ -156,7 +156,8 @@ def test_scenarios_and_cli(capsys):
     assert main(["check", "strap", "--d", "126.5"]) == 0
     assert "rigid-part caging        refuted" in capsys.readouterr().out
     assert load_scenario("six-bar").loop().loop.n == 6
-    assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5", "--tolerance", "0.5"]) == 0
+    assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5",
+                 "--tolerance", "0.5"]) == 0
     out = capsys.readouterr().out
     assert "rigid_caging       proven -> refuted" in out and "(inside the bracket)" in out
     assert main(["plot", "five-bar", "--d", "90", "--out", "x.png"]) == 2  # no (x, y, theta) slice of a loop
@@ -198,8 +199,8 @@ def test_bad_search_input():
     assert stadium_loop(LoopParameters(4, 10.0, 1.0), 100.0, 5.0) is None  # far too short
 
 
-@pytest.mark.parametrize("n, a, d, rho", [(4, 79.9, 95.3, 10.7), (4, 79.9, 96.0, 10.7), (5, 63.92, 60.0, 14.2),
-                                          (5, 63.92, 110.0, 14.2)])
+@pytest.mark.parametrize("n, a, d, rho", [(4, 79.9, 95.3, 10.7), (4, 79.9, 96.0, 10.7),
+                                          (5, 63.92, 60.0, 14.2), (5, 63.92, 110.0, 14.2)])
 def test_symmetry_reductions_do_not_change_the_answer(n, a, d, rho):
     # The reflections and the cyclic relabelling only pick a representative (cspace.nbar):
     # the search over the whole domain gives the same outcome (four-bar: 95.3 caged, 96.0 not).

@@ -36,9 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _angle_terms, _closure_range, _dist_upper, _segdist,
-                         _segments_meet, _simple, _vertices, _vertices_cs, _winding, finger_centres, is_simple,
-                         link_distances, weights, winding_number)
+from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, _angle_terms, _closure_range, _dist_upper,
+                         _segdist, _segments_meet, _simple, _vertices, _vertices_cs, _winding, finger_centres,
+                         is_simple, link_distances, weights, winding_number)
 
 __all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
 
@@ -159,16 +159,19 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
     stack_hi = np.empty((_STACK, n + 1))
     wit = np.zeros((n, 2))
     lo, hi = dom
-    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, np.empty((9, 2 * n + 2)), symmetry)
+    work = np.empty((9, 2 * n + 2))
+    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, work, symmetry)
     boxes = 1
     if not alive:
-        return SearchResult("empty", "the whole domain is removed by the bounds", boxes, time.perf_counter() - start)
+        return SearchResult("empty", "the whole domain is removed by the bounds", boxes,
+                            time.perf_counter() - start)
     stack_lo[0] = lo
     stack_hi[0] = hi
     top = 1
     chunk = 20_000
     while True:
-        status, top, pops, clear = _run(stack_lo, stack_hi, top, min(chunk, max_boxes - boxes), n, p.a, W, absW,
+        status, top, pops, clear = _run(stack_lo, stack_hi, top, min(chunk, max_boxes - boxes), n, p.a, W,
+                                        absW,
                                         cen, rho, dirs, rays, ray_len, wit, symmetry)
         boxes += pops
         elapsed = time.perf_counter() - start
@@ -177,7 +180,8 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
             return _checked_witness(p, v, cen, rho, boxes, elapsed)
         if status == 0:
             return SearchResult("empty", f"all {boxes} boxes removed by certified bounds (closure, a link "
-                                "surely overlapping a disc, a disc outside the joints' hull, or a ray from a finger no link can cross)", boxes, elapsed)
+                                "surely overlapping a disc, a disc outside the joints' hull, or a ray from a "
+                                "finger no link can cross)", boxes, elapsed)
         if status == 3:
             return SearchResult("budget", f"box stack of {_STACK} full after {boxes} boxes", boxes, elapsed)
         if boxes >= max_boxes or elapsed > time_limit:
@@ -193,7 +197,8 @@ def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
           and all(winding_number(v, c) != 0 for c in cen))
     if not ok:  # pragma: no cover - the kernel checks the same
         raise RuntimeError("internal error: the kernel's witness does not pass the exact check")
-    return SearchResult("witness", f"a closed simple loop around both fingers with clearance {clearance:.6f} mm "
+    return SearchResult("witness", f"a closed simple loop around both fingers with clearance "
+                        f"{clearance:.6f} mm "
                         f"(found after {boxes} boxes)", boxes, elapsed, v, clearance)
 
 

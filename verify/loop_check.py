@@ -4,7 +4,7 @@ Lengths are mm, angles degrees at every interface. A loop scenario has
 ``[object] shape = "n_bar"`` with ``n`` (>= 4), ``a`` (link length between
 joints, mm), ``t`` (half the link thickness, mm), or ``shape = "strap"`` with
 ``l`` (centre-line length, mm), ``t`` and optionally ``links`` (the many-link
-loop used for the strap's witnesses, default 64), and a two-finger hand with
+loop used for the strap's witnesses, default 256), and a two-finger hand with
 ``r_rigid`` and ``r_soft`` (mm).
 
 Verdicts at an opening ``d_mn`` (see :mod:`verify.loop_bnb` for the proofs):
@@ -97,7 +97,8 @@ def loop_setting(scenario) -> LoopSetting | None:
     allowed = _N_BAR_KEYS if kind == "n_bar" else _STRAP_KEYS
     unknown = set(o) - allowed
     if unknown:
-        raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)} for shape {kind!r}; allowed: {sorted(allowed)}")
+        raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)} for shape {kind!r}; "
+                            f"allowed: {sorted(allowed)}")
     h = scenario.hand_spec
     hwhere = f"{scenario.source} [hand]"
     if h.get("type") != "two-finger":
@@ -114,7 +115,7 @@ def loop_setting(scenario) -> LoopSetting | None:
             raise ValueError(f"r_soft must be >= r_rigid, got r_soft={r_soft}, r_rigid={r_rigid} mm")
         if kind == "n_bar":
             return LoopSetting("n_bar", LoopParameters(o["n"], o["a"], o["t"]), r_rigid, r_soft)
-        links = o.get("links", 64)
+        links = o.get("links", 256)
         length = _positive(o["l"], "l")
         if isinstance(links, bool) or not isinstance(links, int) or links < 4:
             raise ValueError(f"links (the many-link loop for the strap's witnesses) must be an integer >= 4, "
@@ -155,7 +156,8 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
     v = stadium_loop(loop, d, rho)
     clear = exact_witness_clearance(loop, v, d, rho)
     if clear is not None:
-        return SearchResult("witness", f"explicit stadium loop of {loop.n} links around both fingers, clearance "
+        return SearchResult("witness", f"explicit stadium loop of {loop.n} links around both fingers, "
+                            f"clearance "
                             f"{clear:.6f} mm (evaluated exactly)", 0, time.perf_counter() - start, v, clear)
     if setting.kind == "strap":
         bound = (setting.strap_length - 2 * math.pi * rho) / 2
