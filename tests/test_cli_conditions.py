@@ -101,5 +101,5 @@ def test_check_human_readable_and_errors(capsys):
     assert "memory budget" in capsys.readouterr().err
     assert main(["check", "cuboids", "--d", "4"]) == 0     # the jaw-window passage check (verify.string_check)
     assert "caging-based grasp               proven" in capsys.readouterr().out
-    assert main(["check", "strap", "--d", "120"]) == 2     # a band: not one rigid polygon
-    assert "not a rigid polygon" in capsys.readouterr().err
+    assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2   # loops change shape
+    assert "a loop changes shape" in capsys.readouterr().err

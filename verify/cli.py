@@ -69,7 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "caging (Eqs. 7-8), soft-part deformation as the grasp needs it (no configuration of "
                     "q_obj's cage is free of the soft parts), Eq. 10 as printed (C'_free_ICS empty), and "
                     "the grasp. 'proven' and 'refuted' are proofs; 'unknown' means the resolution cannot "
-                    "decide (try a finer one).")
+                    "decide (try a finer one). Loops (shape n_bar, strap) are decided by branch-and-bound "
+                    "over loop configurations instead (verify/nbar_check.py).")
     p.add_argument("--d", type=float, required=True, metavar="D",
                    help="the swept hand parameter (d_mn, r_d, ...), mm")
     p.add_argument("--resolution", type=float, metavar="MM",
@@ -142,6 +143,10 @@ def _conditions_document(scenario) -> dict:
 
 def _run_conditions(args) -> int:
     scenario = load_scenario(args.scenario)
+    loop = scenario.loop()
+    if loop is not None and not scenario.closed_form:  # n-bar loops: what is known (verify/nbar_check.py)
+        from verify.nbar_check import run_conditions_cli
+        return run_conditions_cli(args, scenario, loop)
     ranges = scenario.closed_form_ranges()
     if args.json:
         print(json.dumps(_conditions_document(scenario), indent=2))
@@ -176,6 +181,10 @@ def _run_check(args) -> int:
         return print_loop_check(scenario, check_loop_scenario(scenario, args.d, resolution=args.resolution,
                                 angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget),
                                 as_json=args.json)
+    loop = scenario.loop()
+    if loop is not None:  # n-bar loops and the strap: branch-and-bound (verify/nbar_check.py)
+        from verify.nbar_check import run_check_cli
+        return run_check_cli(args, scenario, loop)
     result = check_scenario(scenario, args.d, resolution=args.resolution,
                             angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget)
     doc = {"scenario": scenario.name, "parameter": scenario.parameter}
@@ -236,6 +245,10 @@ def _run_sweep(args) -> int:
             scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
             tolerance=args.tolerance, max_refine=args.max_refine + 6, time_limit=args.time_limit,
             memory_budget_gb=args.memory_budget, progress=False if args.json else None), as_json=args.json)
+    loop = scenario.loop()
+    if loop is not None:  # n-bar loops and the strap: branch-and-bound (verify/nbar_check.py)
+        from verify.nbar_check import run_sweep_cli
+        return run_sweep_cli(args, scenario, loop, values)
     result = run_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
                        tolerance=args.tolerance, max_refine=args.max_refine, time_limit=args.time_limit,
                        memory_budget_gb=args.memory_budget,
@@ -284,6 +297,9 @@ def _run_plot(args) -> int:
     if scenario.is_string_bodies:
         raise ValueError("plot draws (x, y, theta) configuration space; bodies on a string have `check` and "
                          "`sweep --plot` (the jaw window: docs/figures/jaw_window.png)")
+    if scenario.is_loop or scenario.loop() is not None:
+        raise ValueError("plot draws the (x, y, theta) configuration space of one rigid object; a loop changes shape, "
+                         "so it has `check`, `sweep` and `conditions`, which report witness configurations")
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":
