@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from verify.scenario import ScenarioError, builtin_scenarios, load_scenario
@@ -325,6 +326,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, ValueError, MemoryError) as exc:
         print(f"caging-verify: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader (e.g. `| head`) stopped early: not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":  # pragma: no cover
