@@ -217,34 +217,8 @@ def _neighbours(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, periodic, cls0, 
 
 
 @njit(cache=True)
-def _free_pairs(cls0, flab, nx, ny, nt, periodic):
-    """Every (FREE cell, MIXED neighbour) pair of the grid: label, free cell (i, j, unwrapped k), mixed cell."""
-    n = 0
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(nt):
-                c = (i * ny + j) * nt + k
-                if cls0[c] != _B_MIXED:
-                    continue
-                for di in range(-1, 2):
-                    for dj in range(-1, 2):
-                        for dk in range(-1, 2):
-                            a, b, kk = i + di, j + dj, k + dk
-                            if a < 0 or b < 0 or a >= nx or b >= ny:
-                                continue
-                            if periodic:
-                                e = kk % nt
-                            elif kk < 0 or kk >= nt:
-                                continue
-                            else:
-                                e = kk
-                            if cls0[(a * ny + b) * nt + e] == _B_FREE:
-                                n += 1
-    lab = np.empty(n, dtype=np.int64)
-    fi = np.empty(n, dtype=np.int64)
-    fj = np.empty(n, dtype=np.int64)
-    fk = np.empty(n, dtype=np.int64)
-    mc = np.empty(n, dtype=np.int64)
+def _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, fill, lab, fi, fj, fk, mc):
+    """Count the (FREE cell, MIXED neighbour) pairs; with ``fill``, also write them into the arrays."""
     m = 0
     for i in range(nx):
         for j in range(ny):
@@ -267,13 +241,28 @@ def _free_pairs(cls0, flab, nx, ny, nt, periodic):
                             f = (a * ny + b) * nt + e
                             if cls0[f] != _B_FREE:
                                 continue
-                            lab[m] = flab[f]
-                            fi[m] = a
-                            fj[m] = b
-                            fk[m] = kk
-                            mc[m] = c
+                            if fill:
+                                lab[m] = flab[f]
+                                fi[m] = a
+                                fj[m] = b
+                                fk[m] = kk
+                                mc[m] = c
                             m += 1
-    return lab[:m], fi[:m], fj[:m], fk[:m], mc[:m]
+    return m
+
+
+@njit(cache=True)
+def _free_pairs(cls0, flab, nx, ny, nt, periodic):
+    """Every (FREE cell, MIXED neighbour) pair of the grid: label, free cell (i, j, unwrapped k), mixed cell."""
+    none = np.empty(0, dtype=np.int64)
+    n = _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, False, none, none, none, none, none)
+    lab = np.empty(n, dtype=np.int64)
+    fi = np.empty(n, dtype=np.int64)
+    fj = np.empty(n, dtype=np.int64)
+    fk = np.empty(n, dtype=np.int64)
+    mc = np.empty(n, dtype=np.int64)
+    _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, True, lab, fi, fj, fk, mc)
+    return lab, fi, fj, fk, mc
 
 
 @njit(cache=True)
