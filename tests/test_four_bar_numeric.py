@@ -352,3 +352,20 @@ def test_fingers_too_far_apart_for_any_window():
     r = check_loop(LOOP, HAND, 140.0)
     assert r.grid is None and r.verdict["rigid_caging"] == REFUTED and r.verdict["grasp"] == REFUTED
     assert "do not meet" in r.reasons["rigid_caging"]
+
+
+def test_plot_loop_witnesses(tmp_path, capsys):
+    # The figure of witnesses: one panel per check; the CLI draws the check at D.
+    from verify.loop_plots import plot_loop_checks
+
+    scenario = load_scenario("four-bar")
+    result = check_loop_scenario(scenario, 88.8, resolution=2.0, angle_resolution=2.0)
+    out = plot_loop_checks([result], LOOP, HAND, tmp_path / "w.png")
+    assert out.exists() and out.stat().st_size > 10_000
+    with pytest.raises(ValueError, match=".png or .svg"):
+        plot_loop_checks([result], LOOP, HAND, tmp_path / "w.jpg")
+    with pytest.raises(ValueError, match="at least one"):
+        plot_loop_checks([], LOOP, HAND, tmp_path / "w.png")
+    assert main(["plot", "four-bar", "--d", "97", "--out", str(tmp_path / "c.svg"), "--resolution", "2"]) == 0
+    assert "witness configuration written" in capsys.readouterr().out
+    assert (tmp_path / "c.svg").exists()

@@ -120,7 +120,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "plane of configurations at one theta (degrees; default q_obj's) with the rigid "
                     "C-obstacles, q_obj's component of C_free, C'_free and the uncertain cells, beside the "
                     "object at q_obj. --kind escape: when the cage is open, the object's path from q_obj "
-                    "to Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif).")
+                    "to Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif). For the "
+                    "four-bar loop: its witness configuration around the fingers at D.")
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
     p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
     p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png or .svg")
@@ -298,9 +299,18 @@ def _run_plot(args) -> int:
     if scenario.is_string_bodies:
         raise ValueError("plot draws (x, y, theta) configuration space; bodies on a string have `check` and "
                          "`sweep --plot` (the jaw window: docs/figures/jaw_window.png)")
-    if scenario.is_loop or scenario.loop() is not None:
+    if scenario.is_loop:  # the four-bar: draw the check's witness configuration around the fingers
+        from verify.loop_check import check_loop_scenario, loop_from_scenario
+        from verify.loop_plots import plot_loop_checks
+        result = check_loop_scenario(scenario, args.d, resolution=args.resolution,
+                                     angle_resolution=args.angle_resolution)
+        out = plot_loop_checks([result], loop_from_scenario(scenario), scenario.hand(), args.out)
+        print(f"witness configuration written to {out}")
+        return 0
+    if scenario.loop() is not None:
         raise ValueError("plot draws the (x, y, theta) configuration space of one rigid object; a loop changes shape, "
-                         "so it has `check`, `sweep` and `conditions`, which report witness configurations")
+                         "so the n-bar loops and the strap have `check`, `sweep` and `conditions`, which report witness "
+                         "configurations (`plot four-bar` draws the four-bar's)")
     result = check_scenario(scenario, args.d, resolution=args.resolution, angle_resolution=args.angle_resolution)
     obj, hand = scenario.object_model(), scenario.hand()
     if args.kind == "slice":
