@@ -180,6 +180,8 @@ def test_bad_parameters(kw, match):
     ('shape = "n_bar"\nn = 3\na = 60.0\nt = 3.0', "integer >= 4"),
     ('shape = "n_bar"\nn = 5\nt = 3.0', "missing key 'a'"),
     ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 2', "links"),
+    ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 100000', "links"),
+    ('shape = "n_bar"\nn = 100000\na = 60.0\nt = 3.0', "limited to n <= 12"),
 ])
 def test_bad_scenarios(tmp_path, obj, match):
     f = tmp_path / "loop.toml"
@@ -210,3 +212,26 @@ def test_symmetry_reductions_do_not_change_the_answer(n, a, d, rho):
     assert reduced.status == full.status != "budget"
     if full.status == "empty":
         assert full.boxes > reduced.boxes
+
+
+def test_a_witness_failing_the_exact_recheck_is_not_claimed():
+    # A configuration one link of which is 1e-3 mm too long is no loop of the scenario: the exact re-check
+    # of the search's candidate must answer "nothing claimed" (not a witness, not a crash).
+    from verify.loop_bnb import _checked_witness
+
+    p = LoopParameters(4, FOUR.a, FOUR.t)
+    res = search(p, 94.0, FOUR.r_rigid + FOUR.t, time_limit=20)
+    bad = res.witness.copy()
+    bad[0] += (bad[0] - bad[1]) / np.hypot(*(bad[0] - bad[1])) * 1e-3
+    out = _checked_witness(p, bad, finger_centres(94.0), FOUR.r_rigid + FOUR.t, 1, 0.0)
+    assert out.status == "budget" and "exact re-check" in out.reason
+    assert exact_witness_clearance(p, bad, 94.0, FOUR.r_rigid + FOUR.t) is None
+    assert exact_witness_clearance(p, res.witness, 94.0, FOUR.r_rigid + FOUR.t) > 0
+
+
+def test_soft_radius_below_rigid_names_the_hand(tmp_path):
+    f = tmp_path / "loop.toml"
+    f.write_text('name = "x"\nparameter = "d_mn"\n[object]\nshape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\n'
+                 '[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 5.0\n')
+    with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft must be >= r_rigid"):
+        load_scenario(f).loop()

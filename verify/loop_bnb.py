@@ -189,14 +189,20 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
                                 "undecided", boxes, elapsed)
 
 
+#: Relative tolerance on a witness's link lengths (times max(1, a) mm): closing the loop by a circle
+#: intersection rounds.
+LENGTH_TOLERANCE = 1e-9
+
+
 def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
     """Re-evaluate the kernel's witness in numpy (independently of the kernel) before claiming it."""
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    ok = (np.abs(lengths - p.a).max() <= 1e-9 and clearance >= _WITNESS_MARGIN and is_simple(v)
-          and all(winding_number(v, c) != 0 for c in cen))
-    if not ok:  # pragma: no cover - the kernel checks the same
-        raise RuntimeError("internal error: the kernel's witness does not pass the exact check")
+    ok = (np.abs(lengths - p.a).max() <= LENGTH_TOLERANCE * max(1.0, p.a) and clearance >= _WITNESS_MARGIN
+          and is_simple(v) and all(winding_number(v, c) != 0 for c in cen))
+    if not ok:  # the kernel does not re-measure link lengths: rounding at a large scale can fail here
+        return SearchResult("budget", "the search's candidate configuration failed the exact re-check "
+                            "(link lengths or clearance after rounding); nothing is claimed", boxes, elapsed)
     return SearchResult("witness", f"a closed simple loop around both fingers with clearance "
                         f"{clearance:.6f} mm "
                         f"(found after {boxes} boxes)", boxes, elapsed, v, clearance)

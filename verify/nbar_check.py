@@ -36,7 +36,7 @@ import numpy as np
 
 from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
                          winding_number)
-from verify.loop_bnb import SearchResult, perimeter_bound, search
+from verify.loop_bnb import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "sweep_loop",
            "run_check_cli", "run_sweep_cli", "run_conditions_cli", "exact_witness_clearance"]
@@ -79,6 +79,11 @@ class LoopSetting:
         return self.r_soft + self.loop.t
 
 
+#: Most links of an ``n_bar`` loop (its search has n + 1 dimensions) and of the strap's witness loop.
+MAX_LINKS_N_BAR = 12
+MAX_LINKS_STRAP = 4096
+
+
 def loop_setting(scenario) -> LoopSetting | None:
     """The :class:`LoopSetting` of a scenario whose object is a loop, else ``None``.
 
@@ -112,14 +117,18 @@ def loop_setting(scenario) -> LoopSetting | None:
                 raise ScenarioError(f"{hwhere}: missing key {key!r}")
         r_rigid, r_soft = (_positive(h[k], k) for k in ("r_rigid", "r_soft"))
         if r_soft < r_rigid:
-            raise ValueError(f"r_soft must be >= r_rigid, got r_soft={r_soft}, r_rigid={r_rigid} mm")
+            raise ScenarioError(f"{hwhere}: r_soft must be >= r_rigid, got r_soft={r_soft}, r_rigid={r_rigid} mm")
         if kind == "n_bar":
+            n = o["n"]
+            if isinstance(n, int) and not isinstance(n, bool) and n > MAX_LINKS_N_BAR:
+                raise ValueError(f"n = {n} links: the branch-and-bound searches n - 1 link directions and is "
+                                 f"limited to n <= {MAX_LINKS_N_BAR}; model a longer loop as a strap")
             return LoopSetting("n_bar", LoopParameters(o["n"], o["a"], o["t"]), r_rigid, r_soft)
         links = o.get("links", 256)
         length = _positive(o["l"], "l")
-        if isinstance(links, bool) or not isinstance(links, int) or links < 4:
-            raise ValueError(f"links (the many-link loop for the strap's witnesses) must be an integer >= 4, "
-                             f"got {links!r}")
+        if isinstance(links, bool) or not isinstance(links, int) or not 4 <= links <= MAX_LINKS_STRAP:
+            raise ValueError(f"links (the many-link loop for the strap's witnesses) must be an integer from 4 "
+                             f"to {MAX_LINKS_STRAP}, got {links!r}")
         loop = LoopParameters(links, length / links, o["t"])
         return LoopSetting("strap", loop, r_rigid, r_soft, strap_length=length)
     except ScenarioError:
@@ -142,7 +151,7 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
     cen = finger_centres(d)
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    if (np.abs(lengths - loop.a).max() <= 1e-9 and clearance >= 1e-7 and is_simple(v)
+    if (np.abs(lengths - loop.a).max() <= LENGTH_TOLERANCE * max(1.0, loop.a) and clearance >= 1e-7 and is_simple(v)
             and all(winding_number(v, c) != 0 for c in cen)):
         return clearance
     return None
