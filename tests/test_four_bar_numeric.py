@@ -276,6 +276,9 @@ def test_bad_input_is_refused():
         check_loop(LOOP, HAND, math.inf)
     with pytest.raises(ValueError, match="r_rigid <= r_soft"):
         loop_values(LOOP, [(0, 0)], [7.0], [5.0], [(0, 0, 0, 60)])
+    # a zero cell size is an error, not "use the scenario's" (0 is falsy)
+    for option in ("--resolution", "--angle-resolution", "--memory-budget"):
+        assert main(["check", "four-bar", "--d", "88.8", option, "0"]) == 2
 
 
 def test_bad_scenario_object_is_refused(tmp_path):

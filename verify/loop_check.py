@@ -517,9 +517,11 @@ def check_loop_scenario(
         loop_from_scenario(scenario),
         scenario.hand(),
         d,
-        resolution=resolution or g.get("resolution", DEFAULT_LOOP_RESOLUTION_MM),
-        angle_resolution=angle_resolution or g.get("angle_resolution", DEFAULT_LOOP_ANGLE_RESOLUTION_DEG),
-        memory_budget_gb=memory_budget_gb or g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB),
+        resolution=g.get("resolution", DEFAULT_LOOP_RESOLUTION_MM) if resolution is None else resolution,
+        angle_resolution=(g.get("angle_resolution", DEFAULT_LOOP_ANGLE_RESOLUTION_DEG) if angle_resolution is None
+                          else angle_resolution),
+        memory_budget_gb=(g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB) if memory_budget_gb is None
+                          else memory_budget_gb),
         **options,
     )
 
