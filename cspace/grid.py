@@ -181,6 +181,11 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
     dtheta = period_deg / ntheta
     lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound)
+    # Python floats overflow to inf without a warning; 1e15 cells a side is far beyond any budget.
+    counts = ((float(hi[0]) - float(lo[0])) / cell_mm, (float(hi[1]) - float(lo[1])) / cell_mm)
+    if not all(math.isfinite(float(v)) for v in (*lo, *hi)) or not all(c < 1e15 for c in counts):
+        raise ValueError(f"the configuration window ({counts[0]:.3g} x {counts[1]:.3g} cells of {cell_mm:g} mm) "
+                         "is far too large: a hand parameter or pose (mm) is too large")
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     _check_budget(nx, ny, ntheta, memory_budget_gb)

@@ -136,6 +136,9 @@ class ObjectModel:
         if (soft is None) == (offset is None):
             raise ValueError("give exactly one of soft (a polygon) or offset (a thickness in mm)")
         error = self.polygonization_error
+        if isinstance(quad_segs, bool) or not isinstance(quad_segs, int) or quad_segs < 1:
+            raise ValueError(f"quad_segs (segments per quarter circle of the offset's arcs) must be an integer "
+                             f">= 1, got {quad_segs!r}")
         if offset is not None:
             offset = check_length("offset", offset, allow_zero=True)
             soft = self.rigid.buffer(offset, quad_segs=quad_segs) if offset > 0 else self.rigid

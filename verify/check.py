@@ -52,6 +52,7 @@ from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_windo
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+from verify.scenario import first_given
 from verify.topology import Components, label_periodic
 
 __all__ = ["CheckResult", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
@@ -502,6 +503,6 @@ def check_scenario(scenario, d: float, *, resolution: float | None = None,
     g = scenario.grid
     return check_setting(
         scenario.object_model(), scenario.hand(), d, scenario.pose,
-        resolution=resolution or g.get("resolution", DEFAULT_RESOLUTION_MM),
-        angle_resolution=angle_resolution or g.get("angle_resolution", DEFAULT_ANGLE_RESOLUTION_DEG),
-        memory_budget_gb=memory_budget_gb or g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB))
+        resolution=first_given(resolution, g.get("resolution"), DEFAULT_RESOLUTION_MM),
+        angle_resolution=first_given(angle_resolution, g.get("angle_resolution"), DEFAULT_ANGLE_RESOLUTION_DEG),
+        memory_budget_gb=first_given(memory_budget_gb, g.get("memory_budget_gb"), DEFAULT_MEMORY_BUDGET_GB))

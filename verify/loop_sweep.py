@@ -19,6 +19,7 @@ import time
 from verify.check import PROVEN, REFUTED, UNKNOWN
 from verify.loop_check import DEFAULT_REFINE_LEVELS, check_loop, loop_from_scenario
 from verify.sweep import Bracket, SweepResult, SweepRow, _compare, _shrink, sweep_values
+from verify.scenario import first_given
 
 __all__ = ["run_loop_sweep", "print_loop_sweep", "LOOP_KEYS"]
 
@@ -126,9 +127,9 @@ def run_loop_sweep(
     g, sw = scenario.grid, scenario.sweep
     checker = _LoopChecker(
         scenario,
-        resolution or sw.get("resolution") or g.get("resolution", 1.0),
-        angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 1.0),
-        memory_budget_gb or g.get("memory_budget_gb", 4.0),
+        first_given(resolution, sw.get("resolution"), g.get("resolution"), 1.0),
+        first_given(angle_resolution, sw.get("angle_resolution"), g.get("angle_resolution"), 1.0),
+        first_given(memory_budget_gb, g.get("memory_budget_gb"), 4.0),
     )
     if values is None:
         if not sw:

@@ -16,7 +16,7 @@ from cspace import shapes
 from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "SCENARIO_DIR"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "SCENARIO_DIR"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
@@ -25,6 +25,11 @@ _TOP_KEYS = {"name", "description", "closed_form", "parameter", "paper_setting",
 _CLOSED_FORMS = ("cross", "four-bar", "cuboids", "strap", "cylinders", "spheres")
 _GRID_KEYS = {"resolution", "angle_resolution", "memory_budget_gb"}
 _HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
+
+
+def first_given(*values):
+    """The first of ``values`` that is not None (a given 0 is kept, so that it is refused as an error)."""
+    return next((v for v in values if v is not None), None)
 
 
 class ScenarioError(ValueError):
@@ -92,7 +97,10 @@ class Scenario:
             extra = set(spec) - {"offset", "quad_segs"}
             if extra:
                 raise ScenarioError(f"{self._where('soft')}: with 'offset' give no other keys, got {sorted(extra)}")
-            return model.with_soft(offset=spec["offset"], quad_segs=int(spec.get("quad_segs", 16)))
+            try:
+                return model.with_soft(offset=spec["offset"], quad_segs=spec.get("quad_segs", 16))
+            except ValueError as exc:
+                raise ScenarioError(f"{self._where('soft')}: {exc}") from None
         if spec.get("shape") == "cross":
             # The paper names the soft cross's measurements W3, W4, t3, t4.
             renames = {"W3": "W1", "W4": "W2", "t3": "t1", "t4": "t2"}
@@ -261,11 +269,19 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{source}: closed_form must be one of {', '.join(_CLOSED_FORMS)}, got {closed_form!r}")
     pose = data.get("pose", {})
     _only(pose, {"x", "y", "theta"}, f"{source} [pose]")
+    for key, value in pose.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{source} [pose]: {key} must be a number (x, y mm; theta degrees), got {value!r}")
     q = (float(pose.get("x", 0.0)), float(pose.get("y", 0.0)), float(pose.get("theta", 0.0)))
     if not all(math.isfinite(v) for v in q):
         raise ScenarioError(f"{source} [pose]: x, y (mm) and theta (degrees) must be finite, got {q}")
     _only(data.get("grid", {}), _GRID_KEYS, f"{source} [grid]")
     _only(data.get("sweep", {}), {"from", "to", "step", "resolution", "angle_resolution"}, f"{source} [sweep]")
+    for table in ("grid", "sweep"):
+        for key, value in data.get(table, {}).items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ScenarioError(f"{source} [{table}]: {key} must be a finite number (mm, degrees or GB), "
+                                    f"got {value!r}")
     paper = data.get("paper_setting")
     for table in ("object", "hand"):
         if table not in data:

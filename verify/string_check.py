@@ -329,9 +329,10 @@ class Threshold:
 def _bisect(decide, start_hi: float, *, tolerance: float, deadline: float, key: str) -> Threshold:
     """Bracket the threshold of a monotone verdict (proven below, refuted above) by bisection."""
     checks = 1
-    if decide(0.0) == REFUTED:
+    at_zero = decide(0.0)
+    if at_zero == REFUTED:
         return Threshold(key, None, 0.0, checks, "refuted at d_tip = 0")
-    lo, hi = 0.0, start_hi
+    lo, hi = (0.0 if at_zero == PROVEN else None), start_hi  # lo only where proven
     while True:
         checks += 1
         v = decide(hi)
@@ -340,12 +341,12 @@ def _bisect(decide, start_hi: float, *, tolerance: float, deadline: float, key: 
         lo, hi = (hi, 2 * hi + 1.0) if v == PROVEN else (lo, 2 * hi + 1.0)
         if hi > 1e6:  # pragma: no cover - every body falls through a wide enough gap
             raise RuntimeError(f"{key}: no refuted setting below 1e6 mm")
-    note = ""
-    while hi - lo > tolerance:
+    note = "" if lo is not None else "not proven at d_tip = 0"
+    while hi - (lo or 0.0) > tolerance:
         if time.perf_counter() > deadline:
             note = "time limit reached"
             break
-        mid = 0.5 * (lo + hi)
+        mid = 0.5 * ((lo or 0.0) + hi)
         checks += 1
         v = decide(mid)
         if v == PROVEN:

@@ -26,6 +26,7 @@ from cspace.clearance import clearance
 from cspace.grid import BYTES_PER_CELL
 from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
 from verify.refine import RefineBudget, refine_cage, refine_pockets
+from verify.scenario import first_given
 
 __all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
 
@@ -438,9 +439,9 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
     """
     start = time.perf_counter()
     g, sw = scenario.grid, scenario.sweep
-    checker = _Checker(scenario, resolution or sw.get("resolution") or g.get("resolution", 0.5),
-                       angle_resolution or sw.get("angle_resolution") or g.get("angle_resolution", 0.5),
-                       memory_budget_gb or g.get("memory_budget_gb", 4.0),
+    checker = _Checker(scenario, first_given(resolution, sw.get("resolution"), g.get("resolution"), 0.5),
+                       first_given(angle_resolution, sw.get("angle_resolution"), g.get("angle_resolution"), 0.5),
+                       first_given(memory_budget_gb, g.get("memory_budget_gb"), 4.0),
                        (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None,
                        (refine_budget or SWEEP_POCKET_BUDGET) if adaptive else None)
     if values is None:

@@ -1,0 +1,79 @@
+"""Bad input found by review: each is refused with a message naming the problem, or answered soundly."""
+
+import math
+
+import pytest
+from shapely.geometry import box
+
+from cspace.shapes import ObjectModel
+from verify.check import PROVEN, UNKNOWN, check_scenario
+from verify.cli import main
+from verify.scenario import ScenarioError, load_scenario
+from verify.string_check import _bisect
+
+_SQUARE = """name = "sq"
+parameter = "d_mn"
+[object]
+shape = "rectangle"
+width = 30.0
+height = 30.0
+[soft]
+offset = 4.0
+{soft}
+[hand]
+type = "two-finger"
+r_rigid = 1.0
+{extra}
+"""
+
+
+@pytest.mark.parametrize("quad_segs", [0, -3, 2.5, True])
+def test_soft_offset_needs_whole_positive_quad_segs(tmp_path, quad_segs):
+    # shapely treats quad_segs <= 1 as one segment per corner (a chamfer), while the arc error
+    # r (1 - cos(pi / (4 q))) ignores the sign of q: q = -3 would claim 0.136 mm for a real 1.17 mm.
+    f = tmp_path / "sq.toml"
+    f.write_text(_SQUARE.format(soft=f"quad_segs = {str(quad_segs).lower()}", extra=""))
+    with pytest.raises(ScenarioError, match=r"\[soft\]: quad_segs .* integer >= 1"):
+        load_scenario(f).object_model()
+    with pytest.raises(ValueError, match="quad_segs"):
+        ObjectModel(box(-1, -1, 1, 1), box(-1, -1, 1, 1), 0.0).with_soft(offset=1.0, quad_segs=quad_segs)
+
+
+@pytest.mark.parametrize("extra, match", [
+    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution must be a finite number"),
+    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step must be a finite number"),
+    ('[pose]\nx = "abc"', r"\[pose\]: x must be a number"),
+])
+def test_table_values_must_be_numbers(tmp_path, extra, match):
+    f = tmp_path / "sq.toml"
+    f.write_text(_SQUARE.format(soft="", extra=extra))
+    with pytest.raises(ScenarioError, match=match):
+        load_scenario(f)
+
+
+def test_huge_settings_and_zero_cells_are_errors(capsys):
+    assert main(["check", "cross", "--d", "1e308"]) == 2
+    assert "far too large" in capsys.readouterr().err
+    assert main(["check", "disc-3f", "--d", "1e200"]) == 2
+    assert "far too large" in capsys.readouterr().err
+    cross = load_scenario("cross")
+    for kw, match in [({"resolution": 0.0}, "resolution"), ({"angle_resolution": 0.0}, "angle resolution"),
+                      ({"memory_budget_gb": 0.0}, "memory budget")]:
+        with pytest.raises(ValueError, match=match):  # 0 is an error, not "use the scenario's"
+            check_scenario(cross, 65.0, **kw)
+
+
+def test_string_threshold_not_claimed_at_zero_when_unknown_there():
+    # A verdict held below 0.05 mm, refuted from 0.0605 mm, and undecided at 0: the bracket must not
+    # claim "held at 0" (lo = None), yet it still bounds the threshold from above.
+    def decide(d):
+        if d == 0.0:
+            return UNKNOWN
+        return PROVEN if d < 0.05 else REFUTED
+
+    t = _bisect(decide, 1.0, tolerance=0.01, deadline=math.inf, key="body_held")
+    assert t.hi <= 0.0605 + 0.01 and (t.lo is None or t.lo < 0.05)
+    t0 = _bisect(lambda d: UNKNOWN if d == 0.0 else REFUTED, 1.0, tolerance=0.01, deadline=math.inf, key="x")
+    assert t0.lo is None and "not proven at d_tip = 0" in t0.note
+    held = _bisect(lambda d: PROVEN if d < 0.5 else REFUTED, 1.0, tolerance=0.01, deadline=math.inf, key="y")
+    assert 0.49 <= held.lo < 0.5 <= held.hi <= 0.51
