@@ -6,7 +6,7 @@ import pytest
 from shapely.geometry import box
 
 from cspace.shapes import ObjectModel
-from verify.check import PROVEN, UNKNOWN, check_scenario
+from verify.check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.cli import main
 from verify.scenario import ScenarioError, load_scenario
 from verify.string_check import _bisect
