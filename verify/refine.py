@@ -291,6 +291,32 @@ def _on_border(v, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
 
 
 @njit(cache=True)
+def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near, tcls, dist,
+           cur, n_cur, nxt, n_nxt):
+    """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search (MIXED leaves cost 1,
+    onto the next layer ``nxt``; the others 0, onto ``cur``); returns the new ``(n_cur, n_nxt)``. Marks ``u``
+    in ``near`` when a neighbour is a FREE component on the border (skipped when searching ``backward``)."""
+    for q in range(nout):
+        v = out[q]
+        if within[v] > limit:
+            continue
+        if nc <= v < base_tree and ftouch[v - nc + 1]:
+            if backward:
+                continue
+            near[u] = 1
+        w = _cost(v, nc, nlab, tcls)
+        if layer + w < dist[v]:
+            dist[v] = layer + w
+            if w == 0:
+                cur[n_cur] = v
+                n_cur += 1
+            else:
+                nxt[n_nxt] = v
+                n_nxt += 1
+    return n_cur, n_nxt
+
+
+@njit(cache=True)
 def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch, nc, nlab,
             p_ptr, p_fi, p_fj, p_fk, p_mc, lvl, ta, tb, te, tcls, tchild, slack, buf_a, buf_b, out, stack,
             within, limit, backward, near):
@@ -355,23 +381,8 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                     if nout > out.shape[0]:
                         return np.int64(-1)
                     if nout > out.shape[0] - 65536:  # flush: relax what is collected so far
-                        for q in range(nout):
-                            v = out[q]
-                            if within[v] > limit:
-                                continue
-                            if nc <= v < base_tree and ftouch[v - nc + 1]:
-                                if backward:
-                                    continue
-                                near[u] = 1
-                            w = _cost(v, nc, nlab, tcls)
-                            if layer + w < dist[v]:
-                                dist[v] = layer + w
-                                if w == 0:
-                                    cur[n_cur] = v
-                                    n_cur += 1
-                                else:
-                                    nxt[n_nxt] = v
-                                    n_nxt += 1
+                        n_cur, n_nxt = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch,
+                                              backward, near, tcls, dist, cur, n_cur, nxt, n_nxt)
                         nout = 0
             else:
                 n = u - base_tree
@@ -381,23 +392,8 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                                    lvl, ta, tb, te, tcls, tchild, out, stack)
             if nout > out.shape[0]:
                 return np.int64(-1)  # more neighbours than the buffer holds: no verdict
-            for q in range(nout):
-                v = out[q]
-                if within[v] > limit:
-                    continue
-                if nc <= v < base_tree and ftouch[v - nc + 1]:
-                    if backward:
-                        continue
-                    near[u] = 1
-                w = _cost(v, nc, nlab, tcls)
-                if layer + w < dist[v]:
-                    dist[v] = layer + w
-                    if w == 0:
-                        cur[n_cur] = v
-                        n_cur += 1
-                    else:
-                        nxt[n_nxt] = v
-                        n_nxt += 1
+            n_cur, n_nxt = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near,
+                                  tcls, dist, cur, n_cur, nxt, n_nxt)
         if n_nxt == 0 or (best != _INF and layer >= best + slack):
             break
         cur, nxt = nxt, cur
