@@ -19,7 +19,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -30,36 +29,25 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from cspace.clearance import classify  # noqa: E402
 from verify.check import check_scenario  # noqa: E402
+from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
-
-
-def _best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def bench_check(d=65.0, resolution=0.5, angle_resolution=0.5):
     """Time the whole check and its kernels; return a dict of measurements."""
     sc = load_scenario("cross")
     check_scenario(sc, d, resolution=2.0, angle_resolution=5.0)  # JIT warm-up
-    seconds, result = _best_of(lambda: check_scenario(sc, d, resolution=resolution,
+    seconds, result = best_of(lambda: check_scenario(sc, d, resolution=resolution,
                                                       angle_resolution=angle_resolution))
     grid = result.grid
     obj, hand = sc.object_model(), sc.hand()
     centres = hand.centres(d)
-    k_rigid, _ = _best_of(lambda: classify(obj.rigid, centres, hand.rigid_radii, grid))
-    k_soft, _ = _best_of(lambda: classify(obj.soft, centres, hand.soft_radii, grid))
+    k_rigid, _ = best_of(lambda: classify(obj.rigid, centres, hand.rigid_radii, grid))
+    k_soft, _ = best_of(lambda: classify(obj.soft, centres, hand.soft_radii, grid))
 
-    tracemalloc.start()
-    check_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    peak = peak_traced_bytes(lambda: check_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
 
     from naive import naive_clearance  # the slow, plainly correct shapely reference
     rng = np.random.default_rng(0)

@@ -20,7 +20,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import tracemalloc
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,40 +27,29 @@ sys.path.insert(0, str(ROOT))
 
 from cspace.loops import classify_loop  # noqa: E402
 from verify.loop_check import check_loop_scenario, loop_from_scenario  # noqa: E402
+from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
-
-
-def _best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
     """Time the check of the four-bar scenario at ``d`` (mm); return a dict of measurements."""
     sc = load_scenario("four-bar")
     check_loop_scenario(sc, d, resolution=4.0, angle_resolution=4.0)  # JIT warm-up
-    seconds, result = _best_of(
+    seconds, result = best_of(
         lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
     )
     grid = result.grid
     hand = sc.hand()
     loop = loop_from_scenario(sc)
-    kernel, _ = _best_of(
+    kernel, _ = best_of(
         lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid)
     )
-    tracemalloc.start()
-    check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    peak = peak_traced_bytes(lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
     others = {}
     for other in (70.0, 82.5, 95.5, 96.5):
-        t, r = _best_of(
+        t, r = best_of(
             lambda other=other: check_loop_scenario(
                 sc, other, resolution=resolution, angle_resolution=angle_resolution
             ),

@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _timing import best_of  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
 from verify.string_check import check_string_bodies, run_string_sweep, string_bodies_model  # noqa: E402
 
@@ -29,15 +29,6 @@ RESULTS = ROOT / "benchmarks" / "results"
 CASES = (("cuboids", 5.05, 6.0), ("cylinders", 12.5, 13.0), ("spheres", 5.9, 7.0))
 
 
-def _best_of(fn, repeat=3):
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
 def main() -> dict:
     """Run the benchmark, write ``strings.json`` and return its document."""
     doc = {"machine_note": "2 shared cores; seconds after JIT warm-up, best of 3", "unit": "s", "cases": []}
@@ -45,9 +36,9 @@ def main() -> dict:
         scenario = load_scenario(name)
         model = string_bodies_model(scenario)
         check_string_bodies(model, held)  # warm-up (compiles or loads the numba cache)
-        t_held, r_held = _best_of(lambda: check_string_bodies(model, held))
-        t_pass, r_pass = _best_of(lambda: check_string_bodies(model, passing))
-        t_sweep, sweep = _best_of(lambda: run_string_sweep(scenario, tolerance=0.01), repeat=1)
+        t_held, r_held = best_of(lambda: check_string_bodies(model, held))
+        t_pass, r_pass = best_of(lambda: check_string_bodies(model, passing))
+        t_sweep, sweep = best_of(lambda: run_string_sweep(scenario, tolerance=0.01), repeat=1)
         entry = {
             "scenario": name,
             "check_held": {"d_tip_mm": held, "seconds": round(t_held, 4), "verdict": r_held.verdict["body_held"],
