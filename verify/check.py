@@ -467,14 +467,16 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
 
 
+def conjunction(*verdicts: str) -> str:
+    """The verdict of "all of these hold": refuted when one is refuted, proven when all are proven, else unknown."""
+    if REFUTED in verdicts:
+        return REFUTED
+    return PROVEN if all(v == PROVEN for v in verdicts) else UNKNOWN
+
+
 def _decide_grasp(verdict: dict, reasons: dict) -> None:
     """The grasp: proven when rigid caging and soft deformation are, refuted when either is refuted."""
-    if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
-        verdict["grasp"] = PROVEN
-    elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
-        verdict["grasp"] = REFUTED
-    else:
-        verdict["grasp"] = UNKNOWN
+    verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons["grasp"] = "rigid-part caging and soft-part deformation together"
 
 

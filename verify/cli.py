@@ -219,22 +219,13 @@ def _run_check(args) -> int:
 
 
 def _run_sweep(args) -> int:
-    from verify.sweep import run_sweep, sweep_values
+    from verify.sweep import run_sweep, scenario_sweep_values
 
     scenario = load_scenario(args.scenario)
     if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
         from verify.string_check import run_sweep_command
         return run_sweep_command(scenario, args)
-    values = None
-    given = [v is not None for v in (args.start, args.stop, args.step)]
-    if any(given):
-        sw = scenario.sweep
-        start = args.start if args.start is not None else sw.get("from")
-        stop = args.stop if args.stop is not None else sw.get("to")
-        step = args.step if args.step is not None else sw.get("step")
-        if None in (start, stop, step):
-            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
-        values = sweep_values(start, stop, step)
+    values = scenario_sweep_values(scenario, args.start, args.stop, args.step)
     if args.max_refine < 0:
         raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
     if not args.tolerance > 0:

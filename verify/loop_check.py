@@ -69,7 +69,7 @@ from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
 from cspace.hands import Hand
 from cspace.loops import FourBarLoop, LoopGrid
-from verify.check import PROVEN, REFUTED, UNKNOWN
+from verify.check import PROVEN, REFUTED, UNKNOWN, _decide_grasp
 from verify.loop_topology import label_loop_cells
 
 __all__ = [
@@ -325,7 +325,7 @@ def check_loop(
         )
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "vacuously: no surrounding configuration avoids even the rigid fingers"
-        _grasp(verdict, reasons)
+        _decide_grasp(verdict, reasons)
         return LoopCheckResult(
             d,
             None,
@@ -427,7 +427,7 @@ def check_loop(
     else:
         verdict["soft_deformation"] = UNKNOWN
         reasons["soft_deformation"] = "possibly soft-free surrounding cells remain undecided: refine"
-    _grasp(verdict, reasons)
+    _decide_grasp(verdict, reasons)
     cells["refined"] = refined
     components = _components(idx, codes, grid) if label and n_relevant else {}
     return LoopCheckResult(
@@ -465,16 +465,6 @@ def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:
             for n in order
         ],
     }
-
-
-def _grasp(verdict: dict, reasons: dict) -> None:
-    if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == PROVEN:
-        verdict["grasp"] = PROVEN
-    elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
-        verdict["grasp"] = REFUTED
-    else:
-        verdict["grasp"] = UNKNOWN
-    reasons["grasp"] = "rigid-part caging and soft-part deformation together"
 
 
 def _fmt(w: dict) -> str:

@@ -13,13 +13,13 @@ phi deg), wherever they differ beyond the brackets.
 from __future__ import annotations
 
 import json
-import sys
 import time
 
 from verify.check import PROVEN, REFUTED, UNKNOWN
 from verify.loop_check import DEFAULT_REFINE_LEVELS, check_loop, loop_from_scenario
-from verify.sweep import Bracket, SweepResult, SweepRow, _compare, _shrink, sweep_values
 from verify.scenario import first_given
+from verify.sweep import (Bracket, SweepResult, SweepRow, _compare, _shrink, scenario_sweep_values, unique_name,
+                          with_progress)
 
 __all__ = ["run_loop_sweep", "print_loop_sweep", "LOOP_KEYS"]
 
@@ -131,20 +131,9 @@ def run_loop_sweep(
         first_given(angle_resolution, sw.get("angle_resolution"), g.get("angle_resolution"), 1.0),
         first_given(memory_budget_gb, g.get("memory_budget_gb"), 4.0),
     )
-    if values is None:
-        if not sw:
-            raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step")
-        values = sweep_values(sw["from"], sw["to"], sw["step"])
-    values = [float(v) for v in values]
-    if progress is None:
-        progress = sys.stderr.isatty()
-    iterator = values
-    if progress:
-        from tqdm import tqdm
-
-        iterator = tqdm(values, desc=f"sweep {scenario.name}", unit="setting", file=sys.stderr)
+    values = [float(v) for v in (scenario_sweep_values(scenario) if values is None else values)]
     rows = []
-    for d in iterator:
+    for d in with_progress(values, f"sweep {scenario.name}", progress):
         r = checker.check(d)
         rows.append(
             SweepRow(
@@ -173,12 +162,7 @@ def run_loop_sweep(
             lo, hi, why, _ = _shrink(decide, d0, v0, d1, v1, tolerance=tolerance, deadline=deadline)
             kind = "upper" if v0 == PROVEN else "lower"
             b = Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - before, why)
-            name = (
-                b.name
-                if b.name not in critical
-                else f"{b.name}_{sum(k.startswith(b.name) for k in critical)}"
-            )
-            critical[name] = b
+            critical[unique_name(critical, b.name)] = b
     closed_range, numeric_range, bounds, findings = _compare(checker, rows, critical)
     findings += _conservative_findings(checker, critical, max_refine)
     conservativeness = {end: v["at_least"] for end, v in bounds.items()}

@@ -36,6 +36,7 @@ import numpy as np
 
 from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
                          winding_number)
+from verify.check import conjunction
 from verify.loop_bnb import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "sweep_loop",
@@ -201,12 +202,6 @@ class LoopCheck:
                 "seconds": round(self.seconds, 3)}
 
 
-def _grasp(v_cage: str, v_soft: str) -> str:
-    if "refuted" in (v_cage, v_soft):
-        return "refuted"
-    return "proven" if v_cage == v_soft == "proven" else "unknown"
-
-
 def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
                max_boxes: int = 50_000_000) -> LoopCheck:
     """The certified verdicts at opening ``d`` (mm); each search gets ``time_limit`` seconds."""
@@ -214,7 +209,7 @@ def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
     rig = decide(setting, d, setting.rho_rigid, time_limit=time_limit, max_boxes=max_boxes)
     soft = decide(setting, d, setting.rho_soft, time_limit=time_limit, max_boxes=max_boxes)
     verdict = {"rigid_caging": _VERDICT[rig.status], "soft_deformation": _SOFT[soft.status]}
-    verdict["grasp"] = _grasp(verdict["rigid_caging"], verdict["soft_deformation"])
+    verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons = {"rigid_caging": f"rigid discs (rho = {setting.rho_rigid:g} mm): {rig.reason}",
                "soft_deformation": f"soft discs (rho = {setting.rho_soft:g} mm): {soft.reason}",
                "grasp": "both proven" if verdict["grasp"] == "proven" else
@@ -328,11 +323,8 @@ def run_sweep_cli(args, scenario, setting: LoopSetting, values=None) -> int:
     import json
 
     if values is None:
-        sw = scenario.sweep
-        if not {"from", "to", "step"} <= set(sw):
-            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
-        from verify.sweep import sweep_values
-        values = sweep_values(sw["from"], sw["to"], sw["step"])
+        from verify.sweep import scenario_sweep_values
+        values = scenario_sweep_values(scenario)
     start = time.perf_counter()
     # --time-limit bounds the bisection; each search gets a tenth of it (at least 20 s).
     rows, brackets = sweep_loop(setting, values, tolerance=args.tolerance, total_time=args.time_limit,

@@ -41,12 +41,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, find_passage
+from verify.check import PROVEN, REFUTED, UNKNOWN, conjunction
 
 __all__ = ["StringBodies", "StringCheckResult", "StringSweepResult", "string_bodies_model", "check_string_bodies",
            "run_string_sweep", "run_check_command", "run_sweep_command", "round_body_parameters",
            "round_body_conditions", "STRING_SHAPES", "VERDICT_KEYS"]
 
-PROVEN, REFUTED, UNKNOWN = "proven", "refuted", "unknown"
 STRING_SHAPES = ("cuboids", "cylinders", "spheres")
 VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
 _OBJECT_KEYS = {"cuboids": {"shape", "a", "b", "c", "r_string", "l"},
@@ -193,12 +193,6 @@ def closed_form_body_bound(params) -> tuple[float, str]:
 
 
 # ------------------------------------------------------------------------ one setting
-def _and(*verdicts: str) -> str:
-    if REFUTED in verdicts:
-        return REFUTED
-    return PROVEN if all(v == PROVEN for v in verdicts) else UNKNOWN
-
-
 def _held(result) -> str:
     return {NEVER: PROVEN, PASSES: REFUTED}.get(result.verdict, UNKNOWN)
 
@@ -281,14 +275,14 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
     d_soft = d - model.soft_offset
     soft = _gap_check(model.string_section, model, d_soft, resolution=res, max_depth=depth)
     verdict, reasons = {}, {}
-    verdict["body_held"] = _and(*(_held(s) for s in sections))
+    verdict["body_held"] = conjunction(*(_held(s) for s in sections))
     reasons["body_held"] = "; ".join(_reason(s, s.section.name) for s in sections)
     if string is None:
         verdict["string_caged"], reasons["string_caged"] = PROVEN, "the tips touch (d_tip = 0)"
     else:
         verdict["string_caged"] = _held(string)
         reasons["string_caged"] = _reason(string, "the string below the tips")
-    verdict["rigid_caging"] = _and(verdict["body_held"], verdict["string_caged"])
+    verdict["rigid_caging"] = conjunction(verdict["body_held"], verdict["string_caged"])
     reasons["rigid_caging"] = "body_held and string_caged (Eq. 37)"
     if soft is None:
         verdict["soft_deformation"] = PROVEN
@@ -296,7 +290,7 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
     else:
         verdict["soft_deformation"] = _held(soft)
         reasons["soft_deformation"] = _reason(soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)")
-    verdict["grasp"] = _and(verdict["rigid_caging"], verdict["soft_deformation"])
+    verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons["grasp"] = "rigid_caging and soft_deformation (Eqs. 37, 38)"
     return StringCheckResult(d, verdict, reasons, sections, string, soft, res, ares, depth,
                              time.perf_counter() - t0)
@@ -399,7 +393,7 @@ def run_string_sweep(scenario, values=None, *, resolution: float | None = None,
     with the brackets: how many mm each gives away, or a finding when the
     verifier refutes a setting the closed form accepts.
     """
-    from verify.sweep import sweep_values
+    from verify.sweep import scenario_sweep_values
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     model = string_bodies_model(scenario)
@@ -407,10 +401,7 @@ def run_string_sweep(scenario, values=None, *, resolution: float | None = None,
     ares = _DEFAULT_ARES if angle_resolution is None else angle_resolution
     depth = _DEFAULT_DEPTH if max_depth is None else max_depth
     if values is None:
-        sw = scenario.sweep
-        if not {"from", "to", "step"} <= set(sw):
-            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
-        values = sweep_values(sw["from"], sw["to"], sw["step"])
+        values = scenario_sweep_values(scenario)
     try:
         ranges = scenario.closed_form_ranges() if scenario.closed_form else None
     except ValueError:
@@ -515,16 +506,8 @@ def run_sweep_command(scenario, args) -> int:
     """``caging-verify sweep`` for bodies on a string (prints, returns the exit code)."""
     import json
 
-    from verify.sweep import sweep_values
-    values = None
-    if any(v is not None for v in (args.start, args.stop, args.step)):
-        sw = scenario.sweep
-        start = args.start if args.start is not None else sw.get("from")
-        stop = args.stop if args.stop is not None else sw.get("to")
-        step = args.step if args.step is not None else sw.get("step")
-        if None in (start, stop, step):
-            raise ValueError("give --from, --to and --step (mm): the scenario has no [sweep] table")
-        values = sweep_values(start, stop, step)
+    from verify.sweep import scenario_sweep_values
+    values = scenario_sweep_values(scenario, args.start, args.stop, args.step)
     if not args.tolerance > 0:
         raise ValueError(f"--tolerance must be > 0 mm, got {args.tolerance}")
     result = run_string_sweep(scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,

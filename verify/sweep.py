@@ -28,7 +28,8 @@ from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_
 from verify.refine import RefineBudget, refine_cage, refine_pockets
 from verify.scenario import first_given
 
-__all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "run_sweep", "NUMERIC_KEYS"]
+__all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "scenario_sweep_values", "run_sweep",
+           "NUMERIC_KEYS"]
 
 #: Largest grid (cells) of a uniform refinement check during bisection; larger ones are skipped.
 REFINEMENT_MAX_CELLS = 40_000_000
@@ -137,6 +138,32 @@ def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
     if n > 10000:
         raise ValueError(f"sweep of {n} values is too long (at most 10000); use a larger step")
     return np.round(start + step * np.arange(n), 10)
+
+
+def scenario_sweep_values(scenario, start: float | None = None, stop: float | None = None,
+                          step: float | None = None) -> np.ndarray:
+    """The swept values (mm): ``start``, ``stop`` and ``step`` as given, each one missing from the scenario's
+    ``[sweep]`` table (``from``, ``to``, ``step``)."""
+    sw = scenario.sweep
+    start, stop, step = (first_given(v, sw.get(k)) for v, k in ((start, "from"), (stop, "to"), (step, "step")))
+    if None in (start, stop, step):
+        raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step (mm)")
+    return sweep_values(start, stop, step)
+
+
+def with_progress(values, desc: str, progress: bool | None):
+    """``values``, in a tqdm progress bar on stderr when ``progress`` (default: when stderr is a terminal)."""
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not progress:
+        return values
+    from tqdm import tqdm
+    return tqdm(values, desc=desc, unit="setting", file=sys.stderr)
+
+
+def unique_name(critical: dict, name: str) -> str:
+    """``name``, numbered when ``critical`` holds it already (a verdict may change more than once)."""
+    return name if name not in critical else f"{name}_{sum(k.startswith(name) for k in critical)}"
 
 
 @dataclass
@@ -444,20 +471,11 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
                        first_given(memory_budget_gb, g.get("memory_budget_gb"), 4.0),
                        (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None,
                        (refine_budget or SWEEP_POCKET_BUDGET) if adaptive else None)
-    if values is None:
-        sw = scenario.sweep
-        if not sw:
-            raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step")
-        values = sweep_values(sw["from"], sw["to"], sw["step"])
-    values = [float(v) for v in values]
+    values = [float(v) for v in (scenario_sweep_values(scenario) if values is None else values)]
     if progress is None:
         progress = sys.stderr.isatty()
-    iterator = values
-    if progress:
-        from tqdm import tqdm
-        iterator = tqdm(values, desc=f"sweep {scenario.name}", unit="setting", file=sys.stderr)
     rows = []
-    for d in iterator:
+    for d in with_progress(values, f"sweep {scenario.name}", progress):
         result = checker.check(d)
         numeric = dict(result.verdict)
         t = time.perf_counter()
@@ -481,8 +499,7 @@ def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_r
                 if key in _CAGE_KEYS and v0 == REFUTED else []
             b = _bisect(checker, key, d0, v0, d1, v1, tolerance=tolerance, max_refine=max_refine,
                         deadline=deadline, hints=hints)
-        name = b.name if b.name not in critical else f"{b.name}_{len([k for k in critical if k.startswith(b.name)])}"
-        critical[name] = b
+        critical[unique_name(critical, b.name)] = b
         if bar:
             bar.update()
     if bar:
