@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
 from cspace.clearance import classify  # noqa: E402
-from verify.check import check_scenario  # noqa: E402
+from verify.kinds.polygon_check import check_scenario  # noqa: E402
 from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
 

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from verify.loop_bnb import search  # noqa: E402
-from verify.nbar_check import check_loop, decide  # noqa: E402
+from verify.kinds.n_bar_setting import check_loop, decide  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"

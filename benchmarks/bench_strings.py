@@ -21,7 +21,8 @@ sys.path.insert(0, str(ROOT))
 
 from _timing import best_of  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
-from verify.string_check import check_string_bodies, run_string_sweep, string_bodies_model  # noqa: E402
+from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model  # noqa: E402
+from verify.sweep import run_sweep  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 
@@ -38,7 +39,7 @@ def main() -> dict:
         check_string_bodies(model, held)  # warm-up (compiles or loads the numba cache)
         t_held, r_held = best_of(lambda: check_string_bodies(model, held))
         t_pass, r_pass = best_of(lambda: check_string_bodies(model, passing))
-        t_sweep, sweep = best_of(lambda: run_string_sweep(scenario, tolerance=0.01), repeat=1)
+        t_sweep, sweep = best_of(lambda: run_sweep(scenario, tolerance=0.01, progress=False), repeat=1)
         entry = {
             "scenario": name,
             "check_held": {"d_tip_mm": held, "seconds": round(t_held, 4), "verdict": r_held.verdict["body_held"],
@@ -46,9 +47,8 @@ def main() -> dict:
             "check_passing": {"d_tip_mm": passing, "seconds": round(t_pass, 4),
                               "verdict": r_pass.verdict["body_held"], "boxes": sum(s.boxes for s in r_pass.sections)},
             "sweep": {"rows": len(sweep.rows), "seconds": round(t_sweep, 3),
-                      "checks": sum(t.checks for k, t in sweep.thresholds.items() if k.startswith("body_held[")
-                                    or k in ("string_caged", "soft_deformation")),
-                      "thresholds_mm": {k: [t.lo, t.hi] for k, t in sweep.thresholds.items()}},
+                      "checks": sum(b.checks for b in sweep.critical.values()),
+                      "thresholds_mm": {b.key: [b.lo, b.hi] for b in sweep.critical.values()}},
         }
         doc["cases"].append(entry)
         print(f"{name}: check held {t_held:.3f} s ({entry['check_held']['boxes']} boxes), passing {t_pass:.4f} s, "

@@ -1,6 +1,7 @@
 """`caging-verify conditions` and scenario files: the JSON contract and clear errors."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -96,10 +97,10 @@ def test_check_json_contract(capsys):
 def test_check_human_readable_and_errors(capsys):
     assert main(["check", "cross", "--d", "80", "--resolution", "1", "--angle-resolution", "2"]) == 0
     out = capsys.readouterr().out
-    assert "rigid-part caging (Eqs. 7-9)   refuted" in out and "escape path" in out
+    assert re.search(r"rigid-part caging \(Eqs. 7-9\) +refuted", out) and "escape path" in out
     assert main(["check", "cross", "--d", "65", "--resolution", "0.01"]) == 2
     assert "memory budget" in capsys.readouterr().err
     assert main(["check", "cuboids", "--d", "4"]) == 0     # the jaw-window passage check (verify.string_check)
-    assert "caging-based grasp               proven" in capsys.readouterr().out
+    assert re.search(r"caging-based grasp +proven", capsys.readouterr().out)
     assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2   # loops change shape
     assert "a loop changes shape" in capsys.readouterr().err

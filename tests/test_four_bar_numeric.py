@@ -26,10 +26,10 @@ from cspace.loops import (
     surround_class,
     vertices,
 )
-from verify.check import PROVEN, REFUTED
+from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.cli import main
-from verify.loop_check import check_loop, check_loop_scenario
-from verify.loop_sweep import run_loop_sweep
+from verify.kinds.four_bar_check import check_loop, check_loop_scenario
+from verify.sweep import run_sweep
 from verify.scenario import ScenarioError, load_scenario
 
 # The paper's loop and hand (Eq. 25): a = 79.9, t = 3.7, r_rigid = 7, r_soft = 10.5 mm.
@@ -242,7 +242,7 @@ def test_paper_setting_is_a_grasp_with_a_witness():
 )
 def test_closed_form_ends_lie_inside_the_numeric_brackets(end, values, closed):
     s = load_scenario("four-bar")
-    res = run_loop_sweep(s, values, resolution=2.0, angle_resolution=2.0, tolerance=0.2, progress=False)
+    res = run_sweep(s, values, resolution=2.0, angle_resolution=2.0, tolerance=0.2, progress=False)
     b = res.critical[end]
     assert b.lo <= closed <= b.hi and b.width <= 0.2, b
     assert not res.findings
@@ -300,8 +300,10 @@ def test_cli_check_and_sweep(capsys):
         == 0
     )
     doc = json.loads(capsys.readouterr().out)
-    assert doc["verdict"]["grasp"] == PROVEN and doc["closed_form_grasp"]["holds"]
-    assert doc["witnesses"]["rigid_caging"]["rigid_clearance_mm"] > 0
+    assert doc["verdict"]["grasp"] == PROVEN and doc["closed_form"]["applies"] and doc["closed_form"]["grasp"]
+    w = doc["witnesses"]["rigid_caging"]
+    assert w["axes"] == ["x_mm", "y_mm", "theta_deg", "phi_deg"] and w["clearance_mm"] > 0
+    assert doc["four_bar"]["witnesses"]["rigid_caging"]["rigid_clearance_mm"] == w["clearance_mm"]
     assert main(["check", "four-bar", "--d", "100"]) == 0
     assert "refuted" in capsys.readouterr().out
     assert (
@@ -326,7 +328,7 @@ def test_cli_check_and_sweep(capsys):
         == 0
     )
     out = capsys.readouterr().out
-    assert "rigid_caging_upper" in out and "Eq. 25" in out
+    assert "rigid_caging_upper" in out and "closed-form grasp range: 81.926 < d_mn <= 95.628 mm" in out
     assert main(["check", "four-bar", "--d", "88.8", "--memory-budget", "0.001"]) == 2
     assert "memory budget" in capsys.readouterr().err
 
@@ -359,7 +361,7 @@ def test_fingers_too_far_apart_for_any_window():
 
 def test_plot_loop_witnesses(tmp_path, capsys):
     # The figure of witnesses: one panel per check; the CLI draws the check at D.
-    from verify.loop_plots import plot_loop_checks
+    from verify.plots_four_bar import plot_loop_checks
 
     scenario = load_scenario("four-bar")
     result = check_loop_scenario(scenario, 88.8, resolution=2.0, angle_resolution=2.0)

@@ -6,10 +6,9 @@ import pytest
 from shapely.geometry import box
 
 from cspace.shapes import ObjectModel
-from verify.check import PROVEN, REFUTED, UNKNOWN, check_scenario
+from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.cli import main
 from verify.scenario import ScenarioError, load_scenario
-from verify.string_check import _bisect
 
 _SQUARE = """name = "sq"
 parameter = "d_mn"
@@ -63,17 +62,14 @@ def test_huge_settings_and_zero_cells_are_errors(capsys):
             check_scenario(cross, 65.0, **kw)
 
 
-def test_string_threshold_not_claimed_at_zero_when_unknown_there():
-    # A verdict held below 0.05 mm, refuted from 0.0605 mm, and undecided at 0: the bracket must not
-    # claim "held at 0" (lo = None), yet it still bounds the threshold from above.
-    def decide(d):
-        if d == 0.0:
-            return UNKNOWN
-        return PROVEN if d < 0.05 else REFUTED
+def test_threshold_not_claimed_at_zero_when_unknown_there():
+    # A verdict held below 0.05 mm, refuted from 0.0605 mm, and undecided at 0 even after settling: no
+    # bracket may rest on d = 0, and the one found still bounds the threshold from both sides.
+    from toy_verifier import ToyVerifier
+    from verify.sweep import run_sweep
 
-    t = _bisect(decide, 1.0, tolerance=0.01, deadline=math.inf, key="body_held")
-    assert t.hi <= 0.0605 + 0.01 and (t.lo is None or t.lo < 0.05)
-    t0 = _bisect(lambda d: UNKNOWN if d == 0.0 else REFUTED, 1.0, tolerance=0.01, deadline=math.inf, key="x")
-    assert t0.lo is None and "not proven at d_tip = 0" in t0.note
-    held = _bisect(lambda d: PROVEN if d < 0.5 else REFUTED, 1.0, tolerance=0.01, deadline=math.inf, key="y")
-    assert 0.49 <= held.lo < 0.5 <= held.hi <= 0.51
+    toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d < 0.05, undecided=lambda d: d == 0.0)
+    sweep = run_sweep(toy, [0.0, 0.02, 1.0], tolerance=0.01, progress=False)
+    assert sweep.rows[0].numeric["grasp"] == UNKNOWN
+    b = sweep.critical["grasp_upper"]
+    assert 0.02 <= b.lo < 0.05 <= b.hi <= 0.0605 + 0.01 and b.v_lo == PROVEN and b.v_hi == REFUTED

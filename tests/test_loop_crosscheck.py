@@ -11,9 +11,9 @@ value that Eq. 23 gives exactly for the rhombus (see the README's Loops section)
 import pytest
 
 from conditions.four_bar import four_bar_conditions
-from verify.check import PROVEN, REFUTED, UNKNOWN
-from verify.loop_check import check_loop_scenario
-from verify.nbar_check import check_loop
+from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN
+from verify.kinds.four_bar_check import check_loop_scenario
+from verify.kinds.n_bar_setting import check_loop
 from verify.scenario import load_scenario
 
 GRID = load_scenario("four-bar")

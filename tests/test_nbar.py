@@ -1,5 +1,6 @@
 """Loops of n equal links and the strap: geometry, certified bounds, branch-and-bound verdicts (mm)."""
 
+import re
 import math
 
 import numpy as np
@@ -12,7 +13,10 @@ from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_c
                          link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
 from verify.cli import main
 from verify.loop_bnb import search
-from verify.nbar_check import LoopSetting, check_loop, decide, exact_witness_clearance, sweep_loop
+from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance
+from verify.scenario import load_scenario
+from verify.kinds.n_bar import NBarVerifier
+from verify.sweep import run_sweep
 from verify.scenario import ScenarioError, load_scenario
 
 FOUR = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
@@ -92,9 +96,9 @@ def test_four_bar_brackets_contain_eq25(key, end):
     # Eq. 25: 81.9 < d_mn <= 95.6 (conditions/four_bar.py, root of Eq. 46 in Eq. 44).
     ranges = four_bar_conditions(FOUR)
     exact = getattr(getattr(ranges, key), end)
-    setting = LoopSetting("n_bar", LoopParameters(4, FOUR.a, FOUR.t), FOUR.r_rigid, FOUR.r_soft)
-    rows, brackets = sweep_loop(setting, [exact - 1.3, exact + 1.7], tolerance=0.4, time_limit=10)
-    (b,) = [b for b in brackets if b.key == key]
+    sweep = run_sweep(load_scenario("four-bar-nbar"), [exact - 1.3, exact + 1.7], tolerance=0.4, time_limit=60,
+                      progress=False)
+    (b,) = [b for b in sweep.critical.values() if b.key == key]
     assert b.lo <= exact <= b.hi and b.hi - b.lo <= 0.4
     assert round(exact, 1) == (95.6 if key == "rigid_caging" else 81.9)
 
@@ -152,14 +156,15 @@ def test_scenarios_and_cli(capsys):
     assert "NECESSARY (not sufficient): d_mn <= 126.2" in out and "SUFFICIENT:" in out
     assert main(["check", "four-bar-nbar", "--d", "88.8"]) == 0
     out = capsys.readouterr().out
-    assert "caging-based grasp       proven" in out and "holds at 88.8 mm" in out
+    assert re.search(r"caging-based grasp +proven", out) and "holds at 88.8 mm" in out
     assert main(["check", "strap", "--d", "126.5"]) == 0
-    assert "rigid-part caging        refuted" in capsys.readouterr().out
-    assert load_scenario("six-bar").loop().loop.n == 6
+    assert re.search(r"rigid-part caging +refuted", capsys.readouterr().out)
+    assert NBarVerifier(load_scenario("six-bar")).setting.loop.n == 6
     assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5",
                  "--tolerance", "0.5"]) == 0
     out = capsys.readouterr().out
-    assert "rigid_caging       proven -> refuted" in out and "(inside the bracket)" in out
+    assert re.search(r"rigid_caging_upper +\[9[45]\.\d+, 9[56]\.\d+\]", out)
+    assert re.search(r"rigid_caging upper end gives away -\d\.\d+ \.\. \d\.\d+ mm", out)  # Eq. 25 inside
     assert main(["plot", "five-bar", "--d", "90", "--out", "x.png"]) == 2  # no (x, y, theta) slice of a loop
 
 

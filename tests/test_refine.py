@@ -10,10 +10,11 @@ from shapely.geometry import Point, box
 from cspace.clearance import clearance
 from cspace.hands import Finger, Hand
 from cspace.shapes import ObjectModel
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
-from verify.refine import RefineBudget, refine_cage, refine_pockets
+from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
+from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets
 from verify.scenario import load_scenario
 from verify.sweep import run_sweep
+from verify.verdicts import Budget
 
 # disc-3f: rigid disc R = 20 mm inside a soft disc of 22 mm, three rigid fingers r = 7 mm at r_d, 120 degrees
 # apart. The rigid disc is free iff r_d >= R + r = 27; it is caged iff the gap between two fingers,
@@ -141,9 +142,10 @@ def test_cross_near_its_closed_form_is_decided_by_refinement():
 def test_refined_sweep_bracket_lies_inside_the_uniform_one(disc):
     sc = disc[0]
     values = [30.0, 31.0, 32.0, 33.0]   # 1 mm x 2 degree rows: 31 and 32 unknown without refinement
-    kw = dict(resolution=1.0, angle_resolution=2.0, tolerance=0.05, max_refine=0, progress=False)
-    uniform = run_sweep(sc, values, adaptive=False, **kw).critical["rigid_caging_upper"]
-    refined = run_sweep(sc, values, refine_budget=BUDGET, **kw).critical["rigid_caging_upper"]
+    kw = dict(resolution=1.0, angle_resolution=2.0, tolerance=0.05, progress=False)
+    uniform = run_sweep(sc, values, adaptive=False, budget=Budget(levels=4), **kw).critical["rigid_caging_upper"]
+    refined = run_sweep(sc, values, budget=Budget(levels=BUDGET.max_level, cells=BUDGET.max_leaves),
+                        **kw).critical["rigid_caging_upper"]
     assert uniform.lo <= refined.lo <= CAGED_BELOW <= refined.hi <= uniform.hi
     assert refined.width <= 0.1 < uniform.width
     assert refined.finest_cell_mm < 1.0

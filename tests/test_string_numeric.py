@@ -19,7 +19,8 @@ from cspace.jaws import (NEVER, PASSES, CrossSection, JawWindow, containment_mar
                          window_polygon)
 from verify.cli import main
 from verify.scenario import ScenarioError, load_scenario
-from verify.string_check import check_string_bodies, run_string_sweep, string_bodies_model
+from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model
+from verify.sweep import run_sweep
 
 PAPER_L, PAPER_T = 30.7, 20.0
 FACE = CrossSection.rectangle("a x b face", 25.1, 45.1)
@@ -29,11 +30,12 @@ FACE = CrossSection.rectangle("a x b face", 25.1, 45.1)
 
 @pytest.fixture(scope="module")
 def cuboid_sweep():
-    return run_string_sweep(load_scenario("cuboids"), [0.0, 2.0, 4.0, 4.9, 6.0, 10.0], tolerance=0.02)
+    return run_sweep(load_scenario("cuboids"), [0.0, 2.0, 4.0, 4.9, 6.0, 10.0], tolerance=0.02, progress=False)
 
 
 def test_paper_cuboids_thresholds(cuboid_sweep):
-    t = cuboid_sweep.thresholds
+    t = {b.key: b for b in cuboid_sweep.critical.values()}
+    assert all(b.kind == "upper" and b.monotone for b in t.values())  # held below, not held above
     # By hand: the face on its side needs 2T + d >= b, i.e. d >= 45.1 - 40 = 5.1 (Eq. 28, exact in
     # the model: upright it needs L >= b, in the gap d >= a = 25.1, and tilting only widens it).
     assert t["body_held"].lo <= 5.1 <= t["body_held"].hi and t["body_held"].width <= 0.02
@@ -43,11 +45,10 @@ def test_paper_cuboids_thresholds(cuboid_sweep):
     # The grasp ends where the string escapes: Eq. 39's 5.0 lies inside the bracket.
     assert t["grasp"].lo <= 5.0 <= t["grasp"].hi and t["grasp"].hi < 5.1
     assert cuboid_sweep.findings == []
-    cons = cuboid_sweep.conservativeness_mm["grasp"]
+    cons = cuboid_sweep.conservativeness_by_verdict_mm["grasp"]["upper"]
     assert cons["at_least"] <= 0.0 <= cons["at_most"] < 0.02
     # The body's own closed-form bound is Eq. 28's 5.1, inside the body's bracket.
-    assert cuboid_sweep.closed_form["body_held"]["binding"] == "Eq. 28"
-    cons = cuboid_sweep.conservativeness_mm["body_held"]
+    cons = cuboid_sweep.conservativeness_by_verdict_mm["body_held"]["upper"]
     assert cons["at_least"] <= 0.0 <= cons["at_most"] < 0.02
 
 
@@ -56,9 +57,9 @@ def test_paper_cuboids_closed_form_never_refuted(cuboid_sweep):
     # must not refute, and here it proves them.
     for row in cuboid_sweep.rows:
         for key in ("rigid_caging", "soft_deformation", "grasp"):
-            if row["closed_form"][key]:
-                assert row["numeric"][key] == "proven", (row["d"], key)
-    by_d = {row["d"]: row["numeric"] for row in cuboid_sweep.rows}
+            if row.closed_form[key]:
+                assert row.numeric[key] == "proven", (row.d, key)
+    by_d = {row.d: row.numeric for row in cuboid_sweep.rows}
     assert by_d[4.0]["grasp"] == "proven"  # the paper's grasp
     assert by_d[6.0]["body_held"] == "refuted" and by_d[6.0]["string_caged"] == "refuted"
     assert by_d[6.0]["soft_deformation"] == "proven"
@@ -289,4 +290,4 @@ def test_cli_sweep_json_and_plot(capsys, tmp_path):
     assert [r["numeric"]["grasp"] for r in doc["rows"]] == ["proven", "refuted"]  # d_tip = 5, 7
     assert out.stat().st_size > 0
     assert main(["plot", "spheres", "--d", "4", "--out", str(tmp_path / "x.png")]) == 2
-    assert "bodies on a string have `check`" in capsys.readouterr().err
+    assert "`plot` is not available for 'spheres'" in capsys.readouterr().err

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from verify.check import PROVEN, REFUTED
+from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.cli import main
 from verify.scenario import load_scenario
 from verify.sweep import run_sweep, sweep_values
@@ -27,9 +27,9 @@ def sc_error():
 def disc_sweeps():
     sc = load_scenario("disc-3f")
     values = sweep_values(26.0, 33.0, 1.0)
-    coarse = run_sweep(sc, values, resolution=0.5, angle_resolution=1.0, tolerance=0.2, max_refine=0,
+    coarse = run_sweep(sc, values, resolution=0.5, angle_resolution=1.0, tolerance=0.2,
                        progress=False)
-    fine = run_sweep(sc, values, resolution=0.25, angle_resolution=0.5, tolerance=0.1, max_refine=0,
+    fine = run_sweep(sc, values, resolution=0.25, angle_resolution=0.5, tolerance=0.1,
                      progress=False)
     return coarse, fine
 
@@ -98,7 +98,7 @@ def test_cross_closed_form_is_never_contradicted():
     the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp."""
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)
-    sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0, max_refine=0,
+    sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0,
                       progress=False)
     for row in sweep.rows:
         assert row.closed_form["grasp"]
@@ -114,8 +114,22 @@ def test_bisection_goes_on_past_an_undecided_band():
 
     def decide(d):
         if 4.9 < d < 5.1:
-            return "unknown", ""
-        return ("proven", "") if d < 8.0 else ("refuted", "")
+            return "unknown", "", "cell budget"
+        return ("proven", "", None) if d < 8.0 else ("refuted", "", None)
 
-    lo, hi, _, n = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=math.inf)
-    assert lo <= 8.0 <= hi and hi - lo <= 0.01
+    lo, hi, _, n, limit = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=math.inf)
+    assert lo <= 8.0 <= hi and hi - lo <= 0.01 and limit is None
+
+
+def test_a_bracket_stuck_at_an_undecided_band_says_why():
+    from verify.sweep import _shrink
+
+    def decide(d):
+        if 4.0 < d < 6.0:
+            return "unknown", "", "cell budget"
+        return ("proven", "", None) if d < 5.0 else ("refuted", "", None)
+
+    lo, hi, _, _, limit = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=math.inf)
+    assert 3.99 <= lo <= 4.0 and 6.0 <= hi <= 6.01 and limit == "cell budget"
+    _, _, _, _, limit = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=0.0)
+    assert limit == "time limit"

@@ -18,7 +18,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
 
 from cspace.clearance import BLOCKED, FREE, MIXED  # noqa: E402
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED  # noqa: E402
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED  # noqa: E402
 
 __all__ = ["plot_slice", "plot_sweep", "plot_escape", "draw_object"]
 

@@ -142,7 +142,7 @@ class Scenario:
     def loop(self):
         """For a loop (``[object] shape = "n_bar"`` or ``"strap"``): its
         `~verify.nbar_check.LoopSetting`, checked by branch-and-bound; else ``None``."""
-        from verify.nbar_check import loop_setting
+        from verify.kinds.n_bar_setting import loop_setting
         return loop_setting(self)
 
     # ------------------------------------------------------------ closed forms
@@ -165,7 +165,7 @@ class Scenario:
             from conditions.strap import StrapParameters
             return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
         if self.closed_form in ("cylinders", "spheres"):  # bodies on a string: our closed forms
-            from verify.string_check import round_body_parameters
+            from verify.kinds.string_bodies_check import round_body_parameters
             return round_body_parameters(self)
         if self.closed_form == "cuboids":
             from conditions.string_bodies import CuboidStringParameters
@@ -188,10 +188,22 @@ class Scenario:
             from conditions.strap import strap_conditions
             return strap_conditions(params)
         if self.closed_form in ("cylinders", "spheres"):
-            from verify.string_check import round_body_conditions
+            from verify.kinds.string_bodies_check import round_body_conditions
             return round_body_conditions(params)
         from conditions.string_bodies import cuboid_string_conditions
         return cuboid_string_conditions(params)
+
+    @property
+    def kind(self) -> str:
+        """TEMP until the schema branch lands."""
+        if self.hand_spec.get("type") == "parallel-gripper":
+            return "string_bodies"
+        shape = self.object_spec.get("shape")
+        return {"four_bar": "four_bar", "n_bar": "n_bar", "strap": "n_bar"}.get(shape, "polygon")
+
+    def closed_form_applicability(self):
+        """TEMP."""
+        return None
 
     @property
     def is_string_bodies(self) -> bool:
@@ -300,3 +312,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         grid=data.get("grid", {}),
         sweep=data.get("sweep", {}),
     )
+
+
+def check_output_path(path, what, suffixes=None):
+    """TEMP."""
+    return None

@@ -1,20 +1,24 @@
-"""Sweeps over the hand parameter and the critical settings where verdicts change.
+"""One sweep for every kind: rows over the hand parameter, brackets of every change, the closed form beside.
 
-A sweep runs :func:`verify.check.check_setting` at each value of the swept
-hand parameter (mm) and puts the closed-form verdicts beside the numeric ones.
-Each change of a numeric verdict between ``proven`` and ``refuted`` is then
-located by bisection to a bracket ``[lo, hi]`` whose two ends are *proven*
-on either side: the true critical setting lies inside. Where the midpoint is
-``unknown`` at the sweep's resolution, only the mixed cells that decide are
-split, recursively (:mod:`verify.refine`: the cells on q_obj's cheapest chains
-to Q_dist, or the cells of small pockets of ``C'_free``); with
-``adaptive=False`` it is checked again on finer uniform grids (halving the cell
-sizes, within the memory budget) instead. Rows left ``unknown`` by the sweep's
-grid are settled the same way.
+A sweep checks the scenario at each value of the swept hand parameter ``d``
+(mm) through its :class:`~verify.interface.Verifier`, settles the rows' undecided
+verdicts (:meth:`~verify.interface.Verifier.settle`), then locates every change
+of every verdict by bisection to a bracket ``[lo, hi]`` decided on both sides:
+the true critical setting lies inside. A midpoint that the check leaves
+undecided is settled in the same way; one that stays undecided joins an
+undecided band, and bisection goes on beside it, so the bracket closes in on
+what the budget cannot decide and says why (:attr:`~verify.verdicts.Bracket.limited_by`).
+
+Monotonicity is used only where a kind declares it (``Verifier.monotone``):
+the report then says that a verdict holds on the whole side of its bracket.
+The numeric ranges are put beside the paper's closed form, when it applies:
+how many mm each closed-form end gives away (an interval, since the true end
+lies in a bracket), or a finding where it is not sound.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -22,87 +26,68 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cspace.clearance import clearance
-from cspace.grid import BYTES_PER_CELL
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
-from verify.refine import RefineBudget, refine_cage, refine_pockets
-from verify.scenario import first_given
+from verify.verdicts import (COMMON_KEYS, EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget,
+                             CheckResult)
 
-__all__ = ["SweepRow", "Bracket", "SweepResult", "sweep_values", "scenario_sweep_values", "run_sweep",
-           "NUMERIC_KEYS"]
+__all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_sweep_values", "DEFAULT_TOLERANCE_MM"]
 
-#: Largest grid (cells) of a uniform refinement check during bisection; larger ones are skipped.
-REFINEMENT_MAX_CELLS = 40_000_000
-
-#: Limits of each adaptive refinement of a cage at a row or midpoint (cells 2^-6 of the sweep's, mm and degrees).
-#: The cell count, not the clock, is what runs out, so that a sweep decides the same on a busy machine.
-SWEEP_REFINE_BUDGET = RefineBudget(max_level=6, max_leaves=200_000, seconds=math.inf)
-#: Limits of each refinement of Eq. 10 pockets: they are small, so they may be split further.
-SWEEP_POCKET_BUDGET = RefineBudget(max_level=10, max_leaves=2_000_000, seconds=math.inf)
-
-#: Numeric verdicts whose transitions are located.
-NUMERIC_KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
-_CLOSED_KEYS = ("rigid_caging", "soft_deformation", "grasp")
+#: Bisection stops when a bracket is at most this wide, mm.
+DEFAULT_TOLERANCE_MM = 0.1
+#: Tolerance of verdicts that a kind decides exactly (no grid), mm.
+EXACT_TOLERANCE_MM = 1e-3
+#: Longest sweep, values.
+MAX_SWEEP_VALUES = 10_000
 
 
 @dataclass
 class SweepRow:
-    """One value of the swept parameter: closed-form booleans and numeric verdicts."""
+    """One value of the swept parameter: the closed form's booleans and the numeric verdicts (mm)."""
 
     d: float
     closed_form: dict | None
     numeric: dict
-    cell_mm: float
-    cell_deg: float
+    cell_mm: float | None
+    cell_deg: float | None
     seconds: float
 
     def to_dict(self) -> dict:
         """JSON form of one row."""
-        return {"d": self.d, "closed_form": self.closed_form, "numeric": self.numeric,
+        return {"d": self.d, "closed_form": self.closed_form, "numeric": {k: str(v) for k, v in self.numeric.items()},
                 "cell_mm": self.cell_mm, "cell_deg": self.cell_deg, "seconds": round(self.seconds, 3)}
 
 
 @dataclass
-class Bracket:
-    """Where a numeric verdict changes: decided one way at ``lo``, the other way at ``hi`` (mm).
+class SweepResult:
+    """A sweep, its critical brackets and the closed-form comparison (lengths mm).
 
-    For every verdict but Eq. 10 both ends are proofs. For Eq. 10 one end may be
-    ``empty at this resolution``, which is not a proof (see :mod:`verify.check`).
-
-    ``kind`` is ``"lower"`` when the statement is refuted below and proven above
-    (the lower end of its range), ``"upper"`` when proven below and refuted above.
+    Attributes
+    ----------
+    scenario, kind, parameter : str
+    rows : list of SweepRow
+    critical : dict of str to Bracket
+        Every change of every verdict, named ``<key>_<lower|upper>`` (numbered
+        when a verdict changes more than once).
+    closed_form_range : dict or None
+        The closed-form grasp range, when the closed form applies.
+    closed_form_note : str or None
+        Why the scenario's closed form does not apply, when it does not.
+    numeric_range : dict
+        The grasp's lower and upper brackets.
+    conservativeness_mm : dict
+        ``lower`` / ``upper``: how much of the true grasp range each closed-form
+        end is proven to give away at least (negative: the bracket straddles it).
+    conservativeness_bounds_mm : dict
+        ``lower`` / ``upper``: ``at_least`` .. ``at_most``, mm.
+    conservativeness_by_verdict_mm : dict
+        The same for each of rigid caging, soft deformation and grasp.
+    findings : list of str
+        Where the closed form is not sound, or gives away a setting the verifier proves.
+    monotone : dict
+        The kind's monotone verdicts (key -> ``"holds below"`` / ``"holds above"``).
     """
 
-    key: str
-    kind: str
-    lo: float
-    hi: float
-    finest_cell_mm: float
-    finest_cell_deg: float
-    checks: int
-    witness: str = ""
-
-    @property
-    def name(self) -> str:
-        """``rigid_caging_upper`` and the like."""
-        return f"{self.key}_{self.kind}"
-
-    @property
-    def width(self) -> float:
-        """``hi - lo``, mm."""
-        return self.hi - self.lo
-
-    def to_dict(self) -> dict:
-        """JSON form: ``lo``, ``hi``, ``width`` and how it was reached."""
-        return {"lo": self.lo, "hi": self.hi, "width": self.width, "finest_cell_mm": self.finest_cell_mm,
-                "finest_cell_deg": self.finest_cell_deg, "checks": self.checks, "witness": self.witness}
-
-
-@dataclass
-class SweepResult:
-    """A sweep, its critical brackets, and the closed-form comparison."""
-
     scenario: str
+    kind: str
     parameter: str
     rows: list
     critical: dict
@@ -110,212 +95,157 @@ class SweepResult:
     numeric_range: dict
     conservativeness_mm: dict
     conservativeness_bounds_mm: dict = field(default_factory=dict)
+    conservativeness_by_verdict_mm: dict = field(default_factory=dict)
     findings: list = field(default_factory=list)
     seconds: float = 0.0
-    closed_form_ranges: object = None  # conditions.interval.ConditionRanges, when the scenario has one
+    closed_form_ranges: object = None
+    closed_form_note: str | None = None
+    monotone: dict = field(default_factory=dict)
+    labels: dict = field(default_factory=dict)
+    tolerance: float = DEFAULT_TOLERANCE_MM
+    closed_form_by_verdict: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        """The JSON document of ``caging-verify sweep --json``."""
-        return {"scenario": self.scenario, "parameter": self.parameter, "unit": "mm",
-                "rows": [r.to_dict() for r in self.rows],
+        """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
+        thresholds = {b.key: {"lo": b.lo, "hi": b.hi, "width": b.width, "checks": b.checks,
+                              "note": b.limited_by or "", "holds": self.monotone[b.key]}
+                      for b in self.critical.values() if b.key in self.monotone}
+        return {"scenario": self.scenario, "kind": self.kind, "parameter": self.parameter, "unit": "mm",
+                "tolerance_mm": self.tolerance, "rows": [r.to_dict() for r in self.rows],
                 "critical": {k: b.to_dict() for k, b in self.critical.items()},
-                "closed_form_range": self.closed_form_range, "numeric_range": self.numeric_range,
-                "conservativeness_mm": self.conservativeness_mm,
-                "conservativeness_bounds_mm": self.conservativeness_bounds_mm, "findings": self.findings,
+                "closed_form_range": self.closed_form_range, "closed_form_note": self.closed_form_note,
+                "numeric_range": self.numeric_range, "conservativeness_mm": self.conservativeness_mm,
+                "conservativeness_bounds_mm": self.conservativeness_bounds_mm,
+                "conservativeness_by_verdict_mm": self.conservativeness_by_verdict_mm,
+                "closed_form_by_verdict": self.closed_form_by_verdict,
+                "monotone": self.monotone, "thresholds": thresholds, "findings": self.findings,
                 "seconds": round(self.seconds, 2)}
 
 
 def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
     """Values ``start, start + step, ..., <= stop`` (mm), validated."""
     for name, v in (("from", start), ("to", stop), ("step", step)):
-        if not math.isfinite(v):
-            raise ValueError(f"sweep {name} must be finite (mm), got {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not math.isfinite(v):
+            raise ValueError(f"sweep {name} must be a finite number (mm), got {v!r}")
     if step <= 0:
         raise ValueError(f"sweep step must be > 0 mm, got {step!r}")
     if stop < start:
         raise ValueError(f"sweep 'to' ({stop} mm) must not be below 'from' ({start} mm)")
     n = int(math.floor((stop - start) / step + 1e-9)) + 1
-    if n > 10000:
-        raise ValueError(f"sweep of {n} values is too long (at most 10000); use a larger step")
+    if n > MAX_SWEEP_VALUES:
+        raise ValueError(f"sweep of {n} values is too long (at most {MAX_SWEEP_VALUES}); use a larger step")
     return np.round(start + step * np.arange(n), 10)
 
 
 def scenario_sweep_values(scenario, start: float | None = None, stop: float | None = None,
                           step: float | None = None) -> np.ndarray:
-    """The swept values (mm): ``start``, ``stop`` and ``step`` as given, each one missing from the scenario's
-    ``[sweep]`` table (``from``, ``to``, ``step``)."""
+    """The swept values (mm): ``start``, ``stop`` and ``step`` as given, else from the ``[sweep]`` table."""
     sw = scenario.sweep
-    start, stop, step = (first_given(v, sw.get(k)) for v, k in ((start, "from"), (stop, "to"), (step, "step")))
+    start, stop, step = (sw.get(k) if v is None else v for v, k in ((start, "from"), (stop, "to"), (step, "step")))
     if None in (start, stop, step):
-        raise ValueError(f"scenario {scenario.name!r} has no [sweep] table: give --from, --to and --step (mm)")
+        raise ValueError(f"scenario {scenario.name!r} has no [sweep] table (from, to, step): "
+                         "give --from, --to and --step (mm)")
     return sweep_values(start, stop, step)
 
 
-def with_progress(values, desc: str, progress: bool | None):
+def with_progress(values, desc: str, progress: bool | None, unit: str = "setting"):
     """``values``, in a tqdm progress bar on stderr when ``progress`` (default: when stderr is a terminal)."""
     if progress is None:
         progress = sys.stderr.isatty()
     if not progress:
         return values
     from tqdm import tqdm
-    return tqdm(values, desc=desc, unit="setting", file=sys.stderr)
+    return tqdm(values, desc=desc, unit=unit, file=sys.stderr)
 
 
-def unique_name(critical: dict, name: str) -> str:
-    """``name``, numbered when ``critical`` holds it already (a verdict may change more than once)."""
-    return name if name not in critical else f"{name}_{sum(k.startswith(name) for k in critical)}"
+def _undecided(v) -> bool:
+    return v in (UNKNOWN, EMPTY_AT_RESOLUTION)
 
 
-@dataclass
-class _Summary:
-    """What a sweep keeps of one check (not its grids)."""
+class _Decider:
+    """Cached checks and settled verdicts of one verifier: brackets of different verdicts share points."""
 
-    verdict: dict
-    reasons: dict
-    cell_mm: float
-    cell_deg: float
-    cage_window: tuple | None
-    seconds: float
-    has_eq10: bool
+    def __init__(self, verifier, budget: Budget, adaptive_rows: bool = True):
+        self.verifier = verifier
+        self.budget = budget
+        self.results: dict = {}     # (d, keys) -> CheckResult
+        self.settled: dict = {}     # (d, key) -> Settled or None
+        self.checks = 0
+        self.finest = {}            # d -> (cell_mm, cell_deg) finest behind its verdicts
 
-
-class _Checker:
-    """Runs checks of one scenario, caching the object, hand and closed form."""
-
-    def __init__(self, scenario, resolution, angle_resolution, memory_budget_gb, refine_budget=None,
-                 pocket_budget=None):
-        self.scenario = scenario
-        self.refine_budget = refine_budget  # None: no adaptive refinement
-        self.pocket_budget = pocket_budget or refine_budget
-        self.settled = {}  # (d, "cage" | "eq10") -> verdicts and reasons after adaptive refinement
-        self._last = None  # the latest whole check on the sweep's grid, with its cell classes
-        self.obj = scenario.object_model()
-        self.hand = scenario.hand()
-        self.resolution = resolution
-        self.angle_resolution = angle_resolution
-        self.memory_budget_gb = memory_budget_gb
-        self.ranges = None
-        if scenario.closed_form:
-            self.ranges = scenario.closed_form_ranges()
-        self.count = 0
-        self.cache = {}  # verdicts of every check made: brackets of different verdicts share midpoints
-        self.reach = {}  # escape maps of the latest whole-window checks, for sub-window checks at the same d
-
-    def check(self, d: float, refine: int = 0, window=None, eq10: bool = True) -> _Summary:
-        """The verdicts at ``d`` (mm) on the grid ``2^refine`` times finer; cached, since brackets share points.
-
-        With ``window`` the check is labelled on that sub-window (never deciding Eq. 10) and uses the
-        escape map of the whole-window check at ``d``, if kept.
-        """
-        key = (round(d, 9), refine, window)
-        hit = self.cache.get(key)
-        if hit is not None and (hit.has_eq10 or not eq10 or window is not None):
-            return hit
-        self.count += 1
-        f = 2.0 ** refine
-        budget = self.memory_budget_gb
-        if refine or window is not None:  # refinement is for settling a bracket: keep each such grid small
-            budget = min(budget, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
-        escape_map = self.reach.get(round(d, 9)) if window is not None else None
-        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
-                               angle_resolution=self.angle_resolution / f, memory_budget_gb=budget,
-                               window=window, eq10=eq10 and window is None, escape_map=escape_map)
-        summary = _Summary(result.verdict, result.reasons, result.grid.cell_mm, result.grid.cell_deg,
-                           result.q_component_window() if result.q_component_over.size else None,
-                           result.seconds, eq10 and window is None)
-        self.cache[key] = summary
-        if refine == 0 and window is None:
-            self._last = (round(d, 9), eq10, result)
-        if result.q_dist_reach is not None:
-            self.reach[round(d, 9)] = result.q_dist_reach
-            while len(self.reach) > 4:
-                self.reach.pop(next(iter(self.reach)))
-        return summary
-
-    def _base_result(self, d: float, eq10: bool):
-        """The whole check at ``d`` (mm) on the sweep's grid, with its cell classes (kept or recomputed)."""
-        last = self._last
-        if last is not None and last[0] == round(d, 9) and (last[1] or not eq10):
-            return last[2]
-        self.count += 1
-        result = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=self.memory_budget_gb,
-                               eq10=eq10)
-        self._last = (round(d, 9), eq10, result)
+    def check(self, d: float, keys=None) -> CheckResult:
+        dk = round(d, 9)
+        full = self.results.get((dk, None))
+        if full is not None:
+            return full
+        if keys is not None:
+            hit = self.results.get((dk, frozenset(keys)))
+            if hit is not None:
+                return hit
+        self.checks += 1
+        # Keep the verdicts, not the kind's arrays: a sweep holds many results.
+        result = dataclasses.replace(self.verifier.check(d, self.budget, keys=keys), native=None)
+        self.results[(dk, None if keys is None else frozenset(keys))] = result
         return result
 
     def settle(self, d: float, key: str):
-        """``(verdict, reason, cell_mm, cell_deg)`` of ``key`` at ``d`` (mm) after adaptive refinement.
+        dk = (round(d, 9), key)
+        if dk not in self.settled:
+            self.checks += 1
+            self.settled[dk] = self.verifier.settle(d, key, self.budget)
+        return self.settled[dk]
 
-        ``None`` without a refinement budget or for a key that refinement does not decide.
-        """
-        if self.refine_budget is None or key == "q_obj_free":
-            return None
-        kind = "eq10" if key == "eq10_soft_ics_empty" else "cage"
-        hit = self.settled.get((round(d, 9), kind))
-        if hit is None:
-            result = self._base_result(d, eq10=kind == "eq10")
-            if kind == "cage":
-                rc = refine_cage(self.obj, self.hand, result, self.refine_budget)
-                hit = (rc.verdict, rc.reasons, rc.finest_cell_mm, rc.finest_cell_deg)
-            else:
-                v, why = refine_pockets(self.obj, self.hand, result, self.pocket_budget, self.refine_budget)
-                f = 2.0 ** self.pocket_budget.max_level
-                hit = ({key: v}, {key: why}, result.grid.cell_mm / f, result.grid.cell_deg / f)
-            self.settled[(round(d, 9), kind)] = hit
-        verdict, reasons, cell_mm, cell_deg = hit
-        return verdict[key], reasons[key], cell_mm, cell_deg
-
-    def closed_form(self, d: float) -> dict | None:
-        if self.ranges is None:
-            return None
-        return {"rigid_caging": self.ranges.rigid_caging.contains(d),
-                "soft_deformation": self.ranges.soft_deformation.contains(d),
-                "grasp": self.ranges.grasp.contains(d)}
+    def decide(self, d: float, key: str):
+        """``(verdict, reason, settled)`` of ``key`` at ``d``: the check's, settled when it is undecided."""
+        r = self.check(d, keys=(key,))
+        v, why = r.verdict[key], r.reasons[key]
+        s = None
+        if _undecided(v):
+            s = self.settle(d, key)
+            if s is not None and (s.verdict in (PROVEN, REFUTED) or v == UNKNOWN):
+                v, why = s.verdict, s.reason
+        return v, why, s
 
 
 def _transitions(rows: list, key: str):
-    """Pairs of neighbouring decided rows (only ``unknown`` between) whose verdicts differ.
+    """Neighbouring decided rows (only ``unknown`` between) whose verdicts differ.
 
-    For Eq. 10 "empty at this resolution" counts as decided: its brackets are
-    proven on the pocket side only.
+    "empty at this resolution" counts as decided: such a bracket is one-sided.
     """
-    decided_values = (PROVEN, REFUTED, EMPTY_AT_RESOLUTION) if key == "eq10_soft_ics_empty" else (PROVEN, REFUTED)
-    decided = [(r.d, r.numeric[key]) for r in rows if r.numeric[key] in decided_values]
-    for (d0, v0), (d1, v1) in zip(decided, decided[1:]):
+    decided = [(r.d, r.numeric[key]) for r in rows if r.numeric[key] != UNKNOWN]
+    for (d0, v0), (d1, v1) in zip(decided, decided[1:], strict=False):
         if v0 != v1:
             yield d0, v0, d1, v1
 
 
-def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: float, deadline: float,
-            hints=()):
-    """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi) towards ``tolerance`` mm.
+def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: float, deadline: float, hints=()):
+    """Shrink ``[lo, hi]`` (verdict ``v_lo`` at lo, ``v_hi`` at hi, mm) towards ``tolerance`` mm.
 
-    ``hints`` are settings (mm) to try first, where the change is expected; where they are not
-    decided either way they are left out (any decided setting is a valid end, so hints never
-    affect soundness, only how many checks the bracket takes).
-
-    ``decide(d)`` returns ``(verdict, witness)``. A midpoint that is neither
-    ``v_lo`` nor ``v_hi`` joins an undecided band ``[band_lo, band_hi]``;
+    ``decide(d)`` returns ``(verdict, witness, limited_by)``. A midpoint that is
+    neither ``v_lo`` nor ``v_hi`` joins an undecided band ``[band_lo, band_hi]``;
     bisection then goes on in the gaps between the band and each decided end,
-    so the bracket closes in on the band that resolution cannot decide.
+    so the bracket closes in on the band that the budget cannot decide.
+    ``hints`` are settings (mm) to try first; any decided setting is a valid
+    end, so hints never affect soundness, only the number of checks.
 
-    Returns ``(lo, hi, witness, evaluations)``.
+    Returns ``(lo, hi, witness, evaluations, limited_by)``.
     """
     band_lo = band_hi = None
-    witness = ""
+    witness, limit = "", None
     evaluations = 0
     for mid in sorted(hints):
         if not lo < mid < hi or hi - lo <= tolerance:
             continue
-        v, why = decide(mid)
+        v, why, _ = decide(mid)
         evaluations += 1
         if v == v_lo:
             lo = mid
         elif v == v_hi:
-            hi = mid
-            witness = why
-    while hi - lo > tolerance and time.perf_counter() < deadline:
+            hi, witness = mid, why
+    while hi - lo > tolerance:
+        if time.perf_counter() >= deadline:
+            limit = "time limit"
+            break
         if band_lo is None:
             mid = 0.5 * (lo + hi)
         elif band_lo - lo >= hi - band_hi:
@@ -323,15 +253,16 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         else:
             mid = 0.5 * (band_hi + hi)
         if min(mid - lo, hi - mid) < 1e-9:
+            limit = limit or "floating point"
             break
-        v, why = decide(mid)
+        v, why, why_not = decide(mid)
         evaluations += 1
         if v == v_lo:
             lo = mid
         elif v == v_hi:
-            hi = mid
-            witness = why
+            hi, witness = mid, why
         else:
+            limit = why_not or "resolution"
             band_lo = mid if band_lo is None else min(band_lo, mid)
             band_hi = mid if band_hi is None else max(band_hi, mid)
         if band_lo is not None:  # keep the band inside the bracket; drop it once it is left behind
@@ -340,213 +271,188 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
                 band_lo = band_hi = None
         if band_lo is not None and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4:
             break
-    return lo, hi, witness, evaluations
+    return lo, hi, witness, evaluations, (None if hi - lo <= tolerance else limit or "resolution")
 
 
-#: Keys whose "proven" side is a cage, which a sub-window around the cage can settle (local refinement).
-_CAGE_KEYS = ("rigid_caging", "soft_deformation", "grasp")
+def _unique_name(critical: dict, name: str) -> str:
+    return name if name not in critical else f"{name}_{sum(k.startswith(name) for k in critical)}"
 
 
-def _bisect(checker: _Checker, key: str, lo: float, v_lo: str, hi: float, v_hi: str, *,
-            tolerance: float, max_refine: int, deadline: float, hints=()) -> Bracket:
-    """Bracket the change of a numeric verdict, refining where the sweep's grid cannot decide.
-
-    Each midpoint is first checked on the sweep's grid. When that is
-    ``unknown``, the mixed cells that decide are split (:meth:`_Checker.settle`), or,
-    without adaptive refinement: when the verdict's proven side is a cage, the check is repeated
-    on finer grids over a sub-window around the cage found at the proven end
-    (local refinement: a component closed inside the sub-window is closed
-    everywhere). Last, the whole window is checked on grids up to ``2^max_refine``
-    times finer, within the memory budget.
-    """
-    finest = [checker.resolution, checker.angle_resolution]
-    cage = {}
-    start_count = checker.count
-
-    def note(result):
-        finest[0] = min(finest[0], result.cell_mm)
-        finest[1] = min(finest[1], result.cell_deg)
-        if result.verdict["rigid_caging"] == PROVEN and result.cage_window is not None:
-            cage["window"] = result.cage_window
-
-    eq10 = key == "eq10_soft_ics_empty"
-
-    def decide(d):
-        result = checker.check(d, eq10=eq10)
-        note(result)
-        # "empty at this resolution" is no proof: refinement may still find a pocket behind mixed cells.
-        if result.verdict[key] != UNKNOWN and not (eq10 and result.verdict[key] == EMPTY_AT_RESOLUTION
-                                                   and checker.refine_budget is not None):
-            return result.verdict[key], result.reasons[key]
-        settled = checker.settle(d, key)
-        if settled is not None:  # adaptive refinement replaces the uniform finer grids below
-            v, why, cell_mm, cell_deg = settled
-            finest[0], finest[1] = min(finest[0], cell_mm), min(finest[1], cell_deg)
-            return (v, why) if v != UNKNOWN else (UNKNOWN, "")
-        if key in _CAGE_KEYS and "window" in cage:
-            x0, x1, y0, y1, t0, t1 = cage["window"]
-            margin = 0.1 * max(x1 - x0, y1 - y0) + checker.resolution
-            window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
-            if t0 is not None:  # the cage's theta arc, widened likewise
-                t_margin = 0.1 * (t1 - t0) + 2 * checker.angle_resolution
-                window += (t0 - t_margin, t1 + t_margin)
-            for level in range(1, max_refine + 3):
-                try:
-                    result = checker.check(d, level, window=window)
-                except (MemoryError, ValueError):
-                    break
-                note(result)
-                if result.verdict[key] != UNKNOWN:
-                    return result.verdict[key], result.reasons[key]
-        for level in range(1, max_refine + 1):
-            try:
-                result = checker.check(d, level, eq10=eq10)
-            except MemoryError:
-                break
-            note(result)
-            if result.verdict[key] != UNKNOWN:
-                return result.verdict[key], result.reasons[key]
-        return UNKNOWN, ""
-
-    for d in (lo, hi):  # the proven end's cage, for local refinement
-        if key in _CAGE_KEYS and not cage:
-            note(checker.check(d, eq10=eq10))
-    lo, hi, witness, _ = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=deadline,
-                                 hints=hints)
-    kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
-    return Bracket(key, kind, lo, hi, finest[0], finest[1], checker.count - start_count, witness)
-
-
-def _bisect_exact_free(checker: _Checker, lo: float, v_lo: str, hi: float, v_hi: str, *,
-                       tolerance: float) -> Bracket:
-    """Bracket the change of ``q_obj_free``, which is decided exactly at q_obj: no grid is needed."""
-    obj, hand, q = checker.obj, checker.hand, checker.scenario.pose
-    err = obj.polygonization_error
-
-    def decide(d):
-        c = float(clearance(obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
-        v = _decide_free(c, err)
-        return v, f"rigid clearance at q_obj {c:.6f} mm"
-
-    lo, hi, witness, n = _shrink(decide, lo, v_lo, hi, v_hi, tolerance=tolerance, deadline=math.inf)
-    kind = "upper" if v_lo == PROVEN else "lower"
-    return Bracket("q_obj_free", kind, lo, hi, 0.0, 0.0, n, witness or "exact clearance at q_obj")
-
-
-def run_sweep(scenario, values=None, *, resolution: float | None = None, angle_resolution: float | None = None,
-              tolerance: float = 0.1, max_refine: int = 2, time_limit: float = 120.0,
-              memory_budget_gb: float | None = None, progress: bool | None = None,
-              adaptive: bool = True, refine_budget: RefineBudget | None = None) -> SweepResult:
-    """Sweep ``scenario`` over ``values`` (mm) and bracket every transition of every numeric verdict.
+def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM, time_limit: float = 120.0,
+              budget: Budget | None = None, progress: bool | None = None, **options) -> SweepResult:
+    """Sweep a scenario over ``values`` (mm) and bracket every change of every verdict.
 
     Parameters
     ----------
-    scenario : Scenario
+    verifier : Verifier or Scenario
+        The scenario's verifier (:func:`verify.interface.verifier_for`), or a
+        scenario, whose verifier is then built with ``options`` (``resolution``
+        mm, ``angle_resolution`` degrees, ``adaptive``; cell sizes default to
+        the scenario's ``[sweep]`` table, then its ``[grid]``).
     values : array_like, optional
         Hand parameter values, mm; default from the scenario's ``[sweep]`` table.
-    resolution, angle_resolution : float, optional
-        Cell sizes of the sweep rows (mm, degrees); default the scenario's
-        ``[sweep]`` table's, else its ``[grid]``'s.
     tolerance : float
-        Bisection stops when a bracket is at most this wide, mm.
-    max_refine : int
-        Without adaptive refinement: how many times a bracket's midpoint may be
-        re-checked on a grid with halved cell sizes when it is ``unknown``.
+        Bisect each bracket down to this width, mm (exactly decided verdicts: 0.001 mm).
     time_limit : float
-        Seconds after which bisection stops refining brackets (they stay sound).
-    memory_budget_gb : float, optional
-        Largest grid, GB.
+        Seconds after which bisection stops; the brackets stay sound and say so
+        (``limited_by = "time limit"``).
+    budget : Budget, optional
+        Limits of each check and refinement; default the verifier's.
     progress : bool, optional
-        Show a progress bar on stderr; default when stderr is a terminal.
-    adaptive : bool
-        Settle ``unknown`` rows and midpoints by splitting only the mixed cells that
-        decide (:mod:`verify.refine`); False re-checks midpoints on finer uniform grids.
-    refine_budget : RefineBudget, optional
-        Limits of each adaptive refinement (default ``SWEEP_REFINE_BUDGET``).
+        Progress bars on stderr; default when stderr is a terminal.
+
+    Returns
+    -------
+    SweepResult
     """
+    from verify.interface import Verifier, verifier_for
+
+    if not isinstance(verifier, Verifier):
+        verifier = verifier_for(verifier, for_sweep=True, budget=budget, **options)
+    elif options:
+        raise ValueError(f"options {sorted(options)} apply only when a scenario is given, not a verifier")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance > 0 \
+            or not math.isfinite(tolerance):
+        raise ValueError(f"the tolerance must be a finite number > 0 mm, got {tolerance!r}")
+    if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not time_limit > 0:
+        raise ValueError(f"the time limit must be a number > 0 s, got {time_limit!r}")
+    scenario = verifier.scenario
     start = time.perf_counter()
-    g, sw = scenario.grid, scenario.sweep
-    checker = _Checker(scenario, first_given(resolution, sw.get("resolution"), g.get("resolution"), 0.5),
-                       first_given(angle_resolution, sw.get("angle_resolution"), g.get("angle_resolution"), 0.5),
-                       first_given(memory_budget_gb, g.get("memory_budget_gb"), 4.0),
-                       (refine_budget or SWEEP_REFINE_BUDGET) if adaptive else None,
-                       (refine_budget or SWEEP_POCKET_BUDGET) if adaptive else None)
+    budget = budget or verifier.budget
+    decider = _Decider(verifier, budget)
     values = [float(v) for v in (scenario_sweep_values(scenario) if values is None else values)]
-    if progress is None:
-        progress = sys.stderr.isatty()
+    keys = verifier.verdict_keys
     rows = []
     for d in with_progress(values, f"sweep {scenario.name}", progress):
-        result = checker.check(d)
-        numeric = dict(result.verdict)
         t = time.perf_counter()
-        _settle_row(checker, d, numeric)
-        rows.append(SweepRow(d, checker.closed_form(d), numeric, result.cell_mm, result.cell_deg,
-                             result.seconds + time.perf_counter() - t))
+        result = decider.check(d)
+        numeric = dict(result.verdict)
+        for key in keys:  # rows left unknown are settled before bisection
+            if numeric[key] == UNKNOWN:
+                numeric[key] = decider.decide(d, key)[0]
+        rows.append(SweepRow(d, verifier.closed_form_at(d), numeric, result.resolution.get("cell_mm"),
+                             result.resolution.get("cell_deg"), time.perf_counter() - t))
+    _settle_one_sided_ends(decider, rows, keys)
 
     deadline = start + time_limit
-    critical = {}
-    pairs = [(key, t) for key in NUMERIC_KEYS for t in _transitions(rows, key)]
-    bar = None
-    if progress and pairs:
-        from tqdm import tqdm
-        bar = tqdm(total=len(pairs), desc="critical settings", unit="bracket", file=sys.stderr)
-    for key, (d0, v0, d1, v1) in pairs:
-        if key == "q_obj_free":
-            b = _bisect_exact_free(checker, d0, v0, d1, v1, tolerance=min(tolerance, 1e-3))
-        else:
-            # Where q_obj stops overlapping a finger, a cage may start: try just past that (exact) bracket.
-            hints = [v for c in critical.values() if c.key == "q_obj_free" and c.kind == "lower" for v in (c.lo, c.hi)] \
-                if key in _CAGE_KEYS and v0 == REFUTED else []
-            b = _bisect(checker, key, d0, v0, d1, v1, tolerance=tolerance, max_refine=max_refine,
-                        deadline=deadline, hints=hints)
-        critical[unique_name(critical, b.name)] = b
-        if bar:
-            bar.update()
-    if bar:
-        bar.close()
+    critical: dict = {}
+    pairs = [(key, t) for key in keys for t in _transitions(rows, key)]
+    for key, (d0, v0, d1, v1) in with_progress(pairs, "critical settings", progress, unit="bracket"):
+        exact = verifier.exact(key)
+        before = decider.checks
+        finest = [verifier.resolution, verifier.angle_resolution]
 
-    closed_range, numeric_range, bounds, findings = _compare(checker, rows, critical)
-    # The headline number: how much of the true range each closed-form end is proven to give away
-    # (its lower bound; negative when the bracket straddles the closed-form end).
-    conservativeness = {end: v["at_least"] for end, v in bounds.items()}
-    return SweepResult(scenario.name, scenario.parameter, rows, critical, closed_range, numeric_range,
-                       conservativeness, bounds, findings, time.perf_counter() - start, checker.ranges)
+        def decide(d, key=key, finest=finest):
+            v, why, s = decider.decide(d, key)
+            r = decider.check(d, keys=(key,))
+            for i, axis in enumerate(("cell_mm", "cell_deg")):
+                for source in (r.resolution.get(axis), None if s is None else getattr(s, axis)):
+                    if source is not None:
+                        finest[i] = min(finest[i], source)
+            return v, why, None if s is None else s.limited_by
 
+        hints = [] if exact else [e for b in critical.values() if verifier.exact(b.key) for e in (b.lo, b.hi)]
+        lo, hi, why, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
+                                        deadline=math.inf if exact else deadline, hints=hints)
+        v_lo, v_hi = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
+        kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
+        b = Bracket(key, kind, lo, hi, str(v_lo), str(v_hi), None if exact else finest[0],
+                    None if exact else finest[1], decider.checks - before, why, limit, key in verifier.monotone,
+                    _end_witnesses(decider, key, lo, hi))
+        critical[_unique_name(critical, b.name)] = b
 
-def _settle_row(checker: _Checker, d: float, numeric: dict) -> None:
-    """Replace the row's ``unknown`` verdicts (and Eq. 10's "empty at this resolution", which is no proof)
-    by what adaptive refinement decides (in place)."""
-    for key in ("rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty"):
-        if numeric[key] == UNKNOWN or (key == "eq10_soft_ics_empty" and numeric[key] == EMPTY_AT_RESOLUTION):
-            settled = checker.settle(d, key)
-            if settled is not None:
-                numeric[key] = settled[0]
+    ranges = verifier.closed_form()
+    intervals = verifier.closed_form_intervals()
+    closed, numeric_range, by_verdict, findings = _compare(ranges, intervals, rows, critical)
+    bounds = by_verdict.get("grasp", {})
+    return SweepResult(scenario.name, verifier.kind, scenario.parameter, rows, critical, closed, numeric_range,
+                       {end: v["at_least"] for end, v in bounds.items()}, bounds, by_verdict, findings,
+                       time.perf_counter() - start, ranges, verifier.closed_form_note(), dict(verifier.monotone),
+                       dict(verifier.labels), tolerance, {k: iv.to_dict() for k, iv in intervals.items()})
 
 
-def _compare(checker: _Checker, rows, critical):
-    """Closed-form grasp range against the numeric one: how much each closed-form end gives away."""
-    lower = critical.get("grasp_lower")
-    upper = critical.get("grasp_upper")
+def _end_verdict(decider: _Decider, d: float, key: str, default):
+    v = decider.decide(d, key)[0]
+    return default if v == UNKNOWN else v
+
+
+def _settle_one_sided_ends(decider: _Decider, rows: list, keys) -> None:
+    """Settle "empty at this resolution" only at rows that end a bracket (in place), until none changes.
+
+    Such a row is no proof; its refinement (a search for a pocket behind mixed
+    cells) is costly, so it runs only where it decides where a bracket ends.
+    """
+    for key in keys:
+        changed = True
+        while changed:
+            changed = False
+            for d0, v0, d1, v1 in list(_transitions(rows, key)):
+                for d, v in ((d0, v0), (d1, v1)):
+                    if v != EMPTY_AT_RESOLUTION or (round(d, 9), key) in decider.settled:
+                        continue
+                    new = decider.decide(d, key)[0]
+                    if new != v:
+                        next(r for r in rows if r.d == d).numeric[key] = new
+                        changed = True
+
+
+def _end_witnesses(decider: _Decider, key: str, lo: float, hi: float) -> dict:
+    out = {}
+    for end, d in (("lo", lo), ("hi", hi)):
+        w = decider.check(d, keys=(key,)).witnesses.get(key)
+        s = decider.settled.get((round(d, 9), key))
+        if s is not None and s.witness is not None:
+            w = s.witness
+        if w is not None:
+            out[end] = w.to_dict()
+    return out
+
+
+def _compare(ranges, intervals: dict, rows, critical):
+    """The closed-form ranges against the brackets: how much each closed-form end gives away, findings.
+
+    ``intervals``: verdict key -> closed-form interval (mm) where that verdict is claimed to hold.
+    """
+    lower, upper = critical.get("grasp_lower"), critical.get("grasp_upper")
     numeric_range = {"lower": lower.to_dict() if lower else None, "upper": upper.to_dict() if upper else None}
-    if checker.ranges is None:
+    if ranges is None:
         return None, numeric_range, {}, []
-    g = checker.ranges.grasp
+    g = ranges.grasp
     closed = {"lower": g.lower, "lower_inclusive": g.lower_inclusive, "upper": g.upper,
-              "upper_inclusive": g.upper_inclusive,
-              "binding": {"lower": g.lower_binding, "upper": g.upper_binding}}
-    conservativeness, findings = {}, []
-    # The true lower end lies in [lower.lo, lower.hi]; the closed form starts at g.lower.
-    if lower and g.lower is not None:
-        conservativeness["lower"] = {"at_least": g.lower - lower.hi, "at_most": g.lower - lower.lo}
-        if g.lower < lower.lo or (g.lower == lower.lo and g.lower_inclusive):
-            findings.append(f"closed-form lower end {g.lower:.3f} mm is not sound: the grasp is refuted at "
-                            f"{lower.lo:.3f} mm ({lower.witness})")
-    if upper and g.upper is not None:
-        conservativeness["upper"] = {"at_least": upper.lo - g.upper, "at_most": upper.hi - g.upper}
-        if g.upper > upper.hi or (g.upper == upper.hi and g.upper_inclusive):
-            findings.append(f"closed-form upper end {g.upper:.3f} mm is not sound: the grasp is refuted at "
-                            f"{upper.hi:.3f} mm ({upper.witness})")
+              "upper_inclusive": g.upper_inclusive, "binding": {"lower": g.lower_binding, "upper": g.upper_binding},
+              "empty": g.is_empty}
+    by_verdict, findings = {}, []
+    for key, interval in intervals.items():
+        if interval.is_empty:
+            continue
+        ends = {}
+        lo_b, hi_b = critical.get(f"{key}_lower"), critical.get(f"{key}_upper")
+        # The true lower end lies in [lo_b.lo, lo_b.hi]; the closed form starts at interval.lower. A one-sided
+        # bracket bounds the true end on its proven side only: it can show the closed form unsound, no more.
+        if lo_b and interval.lower is not None:
+            if not lo_b.one_sided:
+                ends["lower"] = {"at_least": interval.lower - lo_b.hi, "at_most": interval.lower - lo_b.lo}
+            if lo_b.v_lo == REFUTED and (interval.lower < lo_b.lo or
+                                         (interval.lower == lo_b.lo and interval.lower_inclusive)):
+                findings.append(f"closed-form lower end of {key} ({interval.lower:.3f} mm) is not sound: "
+                                f"refuted at {lo_b.lo:.3f} mm ({lo_b.witness or 'see the bracket'})")
+            elif not lo_b.one_sided and lo_b.hi < interval.lower:
+                findings.append(f"closed-form lower end of {key} ({interval.lower:.3f} mm) is conservative: "
+                                f"proven from {lo_b.hi:.3f} mm")
+        if hi_b and interval.upper is not None:
+            if not hi_b.one_sided:
+                ends["upper"] = {"at_least": hi_b.lo - interval.upper, "at_most": hi_b.hi - interval.upper}
+            if hi_b.v_hi == REFUTED and (interval.upper > hi_b.hi or
+                                         (interval.upper == hi_b.hi and interval.upper_inclusive)):
+                findings.append(f"closed-form upper end of {key} ({interval.upper:.3f} mm) is not sound: "
+                                f"refuted at {hi_b.hi:.3f} mm ({hi_b.witness or 'see the bracket'})")
+            elif not hi_b.one_sided and hi_b.lo > interval.upper:
+                findings.append(f"closed-form upper end of {key} ({interval.upper:.3f} mm) is conservative: "
+                                f"proven up to {hi_b.lo:.3f} mm")
+        if ends:
+            by_verdict[key] = ends
     for r in rows:
-        if r.closed_form and r.closed_form["grasp"] and r.numeric["grasp"] == REFUTED:
-            findings.append(f"at {r.d:g} mm the closed form claims a grasp that the verifier refutes")
-    return closed, numeric_range, conservativeness, findings
+        for key, interval in intervals.items():
+            if interval.contains(r.d) and r.numeric.get(key) == REFUTED:
+                findings.append(f"at {r.d:g} mm the closed form claims {key} that the verifier refutes")
+    return closed, numeric_range, by_verdict, findings

@@ -83,7 +83,8 @@ from cspace._kernels import _classify_box
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED, polygon_edges
 from cspace.grid import make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, CheckResult
+from verify.kinds.polygon_check import GridCheck
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.topology import label_periodic
 
 __all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "DEFAULT_MAX_LEVEL"]
@@ -543,7 +544,7 @@ def _soft_blocked_reached(dq, nc, nlab, n_tree, soft0, label_soft_ok, tcell, tch
 # ---------------------------------------------------------------------------------------------------
 
 
-def _error_bound(obj, hand, result: CheckResult) -> float:
+def _error_bound(obj, hand, result: GridCheck) -> float:
     """The cells' extra bound (mm) as :func:`verify.check.check_setting` uses it, after checking that
     ``result`` is a whole-window check of ``obj`` in ``hand``: its border must be Q_dist.
 
@@ -689,7 +690,7 @@ def _how(run: _Search, g) -> str:
             f"{g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)")
 
 
-def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBudget()) -> RefinedCage:
+def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
     Parameters
@@ -698,7 +699,7 @@ def refine_cage(obj, hand, result: CheckResult, budget: RefineBudget = RefineBud
         The object (mm) that ``result`` was checked for.
     hand : Hand
         The hand (mm).
-    result : CheckResult
+    result : GridCheck
         A whole-window check (not a sub-window one) at hand parameter ``result.d`` (mm), with its
         cell classes.
     budget : RefineBudget
@@ -813,7 +814,7 @@ def _pocket(cells, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_ra
     return (-1 if undecided else 0), 0.0, 0.0, 0.0
 
 
-def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = RefineBudget(),
+def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
                    cage_budget: RefineBudget | None = None) -> tuple[str, str]:
     """Settle ``eq10_soft_ics_empty``: split enclosed components of possibly soft-free cells that are all
     MIXED, and (with ``cage_budget``) try to close the component of surely soft-free cells that the grid
@@ -823,7 +824,7 @@ def refine_pockets(obj, hand, result: CheckResult, budget: RefineBudget = Refine
     ----------
     obj, hand
         As checked in ``result`` (mm).
-    result : CheckResult
+    result : GridCheck
         A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``.
     budget : RefineBudget
         For splitting enclosed components.

@@ -1,4 +1,4 @@
-"""Verdicts, sweeps and text output for loops of n equal links and the strap (issue 5, items 2-3).
+"""Loops of n equal links and the strap: the model read from a scenario and the decisions at one opening.
 
 Lengths are mm, angles degrees at every interface. A loop scenario has
 ``[object] shape = "n_bar"`` with ``n`` (>= 4), ``a`` (link length between
@@ -7,7 +7,7 @@ joints, mm), ``t`` (half the link thickness, mm), or ``shape = "strap"`` with
 loop used for the strap's witnesses, default 256), and a two-finger hand with
 ``r_rigid`` and ``r_soft`` (mm).
 
-Verdicts at an opening ``d_mn`` (see :mod:`verify.loop_bnb` for the proofs):
+Verdicts at an opening ``d_mn`` (see :mod:`cspace.nbar_search` for the proofs):
 
 - ``rigid_caging``: proven by a witness (a closed loop around both fingers,
   clear of the rigid discs), refuted when none exists;
@@ -36,11 +36,11 @@ import numpy as np
 
 from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
                          winding_number)
-from verify.check import conjunction
+from verify.verdicts import conjunction
 from verify.loop_bnb import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 
-__all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "sweep_loop",
-           "run_check_cli", "run_sweep_cli", "run_conditions_cli", "exact_witness_clearance"]
+__all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "describe_setting",
+           "exact_witness_clearance", "perimeter_bound"]
 
 LOOP_SHAPES = ("n_bar", "strap")
 _N_BAR_KEYS = {"shape", "n", "a", "t"}
@@ -217,179 +217,10 @@ def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
     return LoopCheck(d, verdict, reasons, rig, soft, time.perf_counter() - start)
 
 
-@dataclass(frozen=True)
-class LoopBracket:
-    """A verdict's change inside ``[lo, hi]`` (mm), both ends proven; ``unknown`` settings met inside."""
-
-    key: str
-    lo: float
-    v_lo: str
-    hi: float
-    v_hi: str
-    checks: int
-    unknown: tuple = ()
-
-    def to_dict(self) -> dict:
-        return {"key": self.key, "lo": self.lo, "v_lo": self.v_lo, "hi": self.hi, "v_hi": self.v_hi,
-                "width": self.hi - self.lo, "checks": self.checks, "unknown_at": list(self.unknown)}
-
-
-def sweep_loop(setting: LoopSetting, values, *, tolerance: float = 0.1, time_limit: float = 20.0,
-               total_time: float = 600.0, max_boxes: int = 50_000_000):
-    """Check every opening in ``values`` (mm); bisect each change of a verdict to ``tolerance`` (mm).
-
-    Returns ``(rows, brackets)``: a :class:`LoopCheck` per value, and a :class:`LoopBracket` per change
-    of ``rigid_caging`` or ``soft_deformation`` between proven and refuted. A bisection midpoint
-    that is unknown is skipped by trying the quarter points; when they are unknown too, the bracket
-    stays as it is (sound, wider). ``total_time`` (s) bounds the bisection.
-    """
-    if not tolerance > 0:
-        raise ValueError(f"tolerance must be > 0 mm, got {tolerance}")
-    deadline = time.perf_counter() + total_time
-    rows = [check_loop(setting, float(d), time_limit=time_limit, max_boxes=max_boxes) for d in values]
-    brackets = []
-    for key, rho, table in (("rigid_caging", setting.rho_rigid, _VERDICT),
-                            ("soft_deformation", setting.rho_soft, _SOFT)):
-        decided = [(r.d, r.verdict[key]) for r in rows if r.verdict[key] != "unknown"]
-        for (d0, v0), (d1, v1) in zip(decided, decided[1:]):
-            if v0 == v1:
-                continue
-
-            def verdict_at(x):
-                return table[decide(setting, x, rho, time_limit=time_limit, max_boxes=max_boxes).status]
-            lo, hi, checks, unknown = d0, d1, 0, []
-            while hi - lo > tolerance and time.perf_counter() < deadline:
-                moved = False
-                for x in ((lo + hi) / 2, (3 * lo + hi) / 4, (lo + 3 * hi) / 4):
-                    v = verdict_at(x)
-                    checks += 1
-                    if v == v0:
-                        lo, moved = x, True
-                        break
-                    if v == v1:
-                        hi, moved = x, True
-                        break
-                    unknown.append(round(x, 4))
-                if not moved:
-                    break
-            brackets.append(LoopBracket(key, lo, v0, hi, v1, checks, tuple(unknown)))
-    return rows, brackets
-
-
-# ----------------------------------------------------------------------------- command line
-def _closed_form(scenario):
-    if not scenario.closed_form:
-        return None
-    return scenario.closed_form_ranges()
-
-
-def _describe(setting: LoopSetting) -> str:
+def describe_setting(setting: LoopSetting) -> str:
+    """The loop in one line (mm)."""
     if setting.kind == "strap":
         return (f"strap l = {setting.strap_length:g} mm, t = {setting.loop.t:g} mm (witnesses from the "
                 f"{setting.loop.n}-link loop of that length)")
     p = setting.loop
     return f"{p.n} links of a = {p.a:g} mm, t = {p.t:g} mm (perimeter {p.perimeter:g} mm)"
-
-
-def run_check_cli(args, scenario, setting: LoopSetting) -> int:
-    """``caging-verify check`` on a loop scenario (``--resolution`` etc. do not apply)."""
-    import json
-
-    limit = getattr(args, "time_limit", None) or 20.0
-    res = check_loop(setting, args.d, time_limit=limit)
-    doc = {"scenario": scenario.name, "parameter": "d_mn", "method": "loop branch-and-bound"}
-    doc.update(res.to_dict())
-    if args.json:
-        print(json.dumps(doc, indent=2))
-        return 0
-    print(f"scenario {scenario.name}: d_mn = {args.d:g} mm, {_describe(setting)}, {res.seconds:.2f} s")
-    labels = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation",
-              "grasp": "caging-based grasp"}
-    for key, label in labels.items():
-        print(f"  {label:<24} {res.verdict[key]:<9} {res.reasons[key]}")
-    print(f"  boxes: rigid {res.rigid.boxes}, soft {res.soft.boxes}")
-    ranges = _closed_form(scenario)
-    if ranges is not None:
-        cf = "holds" if ranges.grasp.contains(args.d) else "does not hold"
-        print(f"  closed form ({ranges.grasp.describe('d_mn')}): {cf} at {args.d:g} mm")
-    return 0
-
-
-def run_sweep_cli(args, scenario, setting: LoopSetting, values=None) -> int:
-    """``caging-verify sweep`` on a loop scenario: rows, then brackets of each change (mm).
-
-    ``--time-limit`` (s) bounds the bisection, and each search gets a tenth of it (at least 20 s).
-    """
-    import json
-
-    if values is None:
-        from verify.sweep import scenario_sweep_values
-        values = scenario_sweep_values(scenario)
-    start = time.perf_counter()
-    # --time-limit bounds the bisection; each search gets a tenth of it (at least 20 s).
-    rows, brackets = sweep_loop(setting, values, tolerance=args.tolerance, total_time=args.time_limit,
-                                time_limit=max(20.0, args.time_limit / 10))
-    ranges = _closed_form(scenario)
-    findings = []
-    ends = {}
-    if ranges is not None:
-        ends = {"rigid_caging": ranges.rigid_caging.upper, "soft_deformation": ranges.soft_deformation.lower}
-        for b in brackets:
-            e = ends.get(b.key)
-            if e is not None and not (b.lo <= e <= b.hi):
-                findings.append(f"{b.key}: closed-form end {e:.3f} mm lies outside the proven bracket "
-                                f"[{b.lo:.3f}, {b.hi:.3f}] mm")
-    doc = {"scenario": scenario.name, "parameter": "d_mn", "unit": "mm", "object": _describe(setting),
-           "rows": [r.to_dict() for r in rows], "critical": [b.to_dict() for b in brackets],
-           "closed_form_ends": ends, "perimeter_bound": {
-               "rigid_caging_upper_necessary": perimeter_bound(setting.loop, setting.rho_rigid),
-               "soft_deformation_lower_sufficient": perimeter_bound(setting.loop, setting.rho_soft)},
-           "findings": findings, "seconds": round(time.perf_counter() - start, 2)}
-    if args.json:
-        print(json.dumps(doc, indent=2))
-        return 0
-    print(f"scenario {scenario.name}: sweep of d_mn (mm), {_describe(setting)}, {len(rows)} settings, "
-          f"{doc['seconds']:.1f} s")
-    short = {"proven": "yes", "refuted": "no", "unknown": "?"}
-    print(f"  {'d_mn':>8}  cage soft grasp   boxes (rigid, soft)")
-    for r in rows:
-        v = r.verdict
-        print(f"  {r.d:>8.3f}  {short[v['rigid_caging']]:<4} {short[v['soft_deformation']]:<4} "
-              f"{short[v['grasp']]:<6}  {r.rigid.boxes}, {r.soft.boxes}")
-    print("critical settings (the verdict changes inside [lo, hi], both ends proven, mm):")
-    for b in brackets:
-        extra = f", unknown at {list(b.unknown)}" if b.unknown else ""
-        print(f"  {b.key:<18} {b.v_lo} -> {b.v_hi}  [{b.lo:.3f}, {b.hi:.3f}]  width {b.hi - b.lo:.3f} mm "
-              f"({b.checks} checks{extra})")
-        if b.key in ends:
-            print(f"    closed form: {ends[b.key]:.3f} mm "
-                  f"({'inside' if b.lo <= ends[b.key] <= b.hi else 'OUTSIDE'} the bracket)")
-    for f in findings:
-        print(f"  FINDING: {f}")
-    return 0
-
-
-def run_conditions_cli(args, scenario, setting: LoopSetting) -> int:
-    """``caging-verify conditions`` on an n-bar loop without a closed form: what is known (mm)."""
-    import json
-
-    p = setting.loop
-    up = perimeter_bound(p, setting.rho_rigid)
-    low = perimeter_bound(p, setting.rho_soft)
-    doc = {"scenario": scenario.name, "parameter": "d_mn", "unit": "mm", "closed_form": None,
-           "rigid_caging": {"necessary": {"upper": up, "upper_inclusive": True,
-                                          "binding": "perimeter: n a >= 2 d_mn + 2 pi (r_rigid + t)"}},
-           "soft_deformation": {"sufficient": {"lower": low, "lower_inclusive": False,
-                                               "binding": "perimeter: n a < 2 d_mn + 2 pi (r_soft + t)"}},
-           "notes": ["The paper gives no condition for this loop. Exact ranges: caging-verify sweep."]}
-    if args.json:
-        print(json.dumps(doc, indent=2))
-        return 0
-    print(f"scenario {scenario.name}: {scenario.description}")
-    print(f"  {_describe(setting)}; the paper gives no closed form for this loop. Known (strap bound):")
-    print(f"  rigid-part caging      NECESSARY (not sufficient): d_mn <= {up:.1f}  "
-          "[n a >= 2 d_mn + 2 pi (r_rigid + t): the loop's convex hull contains both discs]")
-    print(f"  soft-part deformation  SUFFICIENT:                 d_mn > {low:.1f}  "
-          "[n a < 2 d_mn + 2 pi (r_soft + t): no loop surrounds both soft discs]")
-    print("  the numeric ranges (certified brackets): caging-verify sweep " + scenario.name)
-    return 0

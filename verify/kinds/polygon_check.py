@@ -52,20 +52,19 @@ from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_windo
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from verify.scenario import first_given
 from verify.topology import Components, label_periodic
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
+from verify.verdicts import decide_grasp as _decide_grasp
 
-__all__ = ["CheckResult", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
+__all__ = ["GridCheck", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
            "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]
 
-PROVEN, REFUTED, UNKNOWN = "proven", "refuted", "unknown"
-EMPTY_AT_RESOLUTION = "empty at this resolution"
 DEFAULT_RESOLUTION_MM = 0.5
 DEFAULT_ANGLE_RESOLUTION_DEG = 0.5
 
 
 @dataclass
-class CheckResult:
+class GridCheck:
     """Verdicts, bounds and the grids behind them for one hand setting.
 
     Attributes
@@ -224,7 +223,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                   resolution: float = DEFAULT_RESOLUTION_MM,
                   angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
                   memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, window=None,
-                  eq10: bool = True, escape_map=None) -> CheckResult:
+                  eq10: bool = True, escape_map=None) -> GridCheck:
     """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
 
     Parameters
@@ -263,7 +262,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
 
     Returns
     -------
-    CheckResult
+    GridCheck
     """
     start = time.perf_counter()
     d = float(d)
@@ -300,7 +299,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
             verdict[key], reasons[key] = REFUTED, "q_obj overlaps a rigid finger (Eq. 9 fails)"
         verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
         empty = np.zeros((0, 0, 0), dtype=np.int8)
-        return CheckResult(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
+        return GridCheck(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
                            time.perf_counter() - start, empty, empty, empty.astype(bool), None)
 
     rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
@@ -432,7 +431,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     }
     if not caged:  # labelled over the whole window only when the cage is not proven
         components.update(rigid_surely_free=under.count, rigid_surely_free_enclosed=under.n_enclosed)
-    result = CheckResult(d, grid, verdict, reasons, volumes, components, q,
+    result = GridCheck(d, grid, verdict, reasons, volumes, components, q,
                          {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
                          rigid_full, soft_cls, q_over_full, escape_start)
     result.q_dist_reach = q_dist_reach
@@ -467,21 +466,8 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
 
 
-def conjunction(*verdicts: str) -> str:
-    """The verdict of "all of these hold": refuted when one is refuted, proven when all are proven, else unknown."""
-    if REFUTED in verdicts:
-        return REFUTED
-    return PROVEN if all(v == PROVEN for v in verdicts) else UNKNOWN
-
-
-def _decide_grasp(verdict: dict, reasons: dict) -> None:
-    """The grasp: proven when rigid caging and soft deformation are, refuted when either is refuted."""
-    verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
-    reasons["grasp"] = "rigid-part caging and soft-part deformation together"
-
-
 def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,
-                         in_u, caged, why: str) -> CheckResult:
+                         in_u, caged, why: str) -> GridCheck:
     """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
     verdict["eq10_soft_ics_empty"] = UNKNOWN
     reasons["eq10_soft_ics_empty"] = why
@@ -492,19 +478,22 @@ def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, r
                                "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
                                "reaches_q_dist": None},
                "soft_ics": {"lower": None, "upper": None}}
-    return CheckResult(d, grid, verdict, reasons, volumes, {}, q, {"rigid": q_rigid, "soft": q_soft},
+    return GridCheck(d, grid, verdict, reasons, volumes, {}, q, {"rigid": q_rigid, "soft": q_soft},
                        time.perf_counter() - start, rigid_cls, soft_cls, q_over, None)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,
-                   angle_resolution: float | None = None, memory_budget_gb: float | None = None) -> CheckResult:
+                   angle_resolution: float | None = None, memory_budget_gb: float | None = None) -> GridCheck:
     """Run :func:`check_setting` on a :class:`~verify.scenario.Scenario` at hand parameter ``d`` (mm).
 
     Resolutions default to the scenario's ``[grid]`` table, then to 0.5 mm and 0.5 degrees.
     """
     g = scenario.grid
+
+    def given(*values):
+        return next(v for v in values if v is not None)
     return check_setting(
         scenario.object_model(), scenario.hand(), d, scenario.pose,
-        resolution=first_given(resolution, g.get("resolution"), DEFAULT_RESOLUTION_MM),
-        angle_resolution=first_given(angle_resolution, g.get("angle_resolution"), DEFAULT_ANGLE_RESOLUTION_DEG),
-        memory_budget_gb=first_given(memory_budget_gb, g.get("memory_budget_gb"), DEFAULT_MEMORY_BUDGET_GB))
+        resolution=given(resolution, g.get("resolution"), DEFAULT_RESOLUTION_MM),
+        angle_resolution=given(angle_resolution, g.get("angle_resolution"), DEFAULT_ANGLE_RESOLUTION_DEG),
+        memory_budget_gb=given(memory_budget_gb, g.get("memory_budget_gb"), DEFAULT_MEMORY_BUDGET_GB))

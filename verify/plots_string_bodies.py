@@ -85,15 +85,17 @@ def window_figure(out: str) -> str:
 
 
 def plot_string_sweep(result, out: str) -> str:
-    """Bars of each threshold's bracket beside the closed-form upper ends (mm), written to ``out``."""
-    keys = [k for k in result.thresholds]
+    """Bars of each monotone verdict's threshold bracket beside the closed-form upper ends (mm), written to ``out``.
+
+    ``result`` is a :class:`verify.sweep.SweepResult` whose verdicts hold below their thresholds.
+    """
+    brackets = [b for b in result.critical.values() if b.monotone and b.kind == "upper"]
+    keys = [b.key for b in brackets]
     fig, ax = plt.subplots(figsize=(8, 0.45 * len(keys) + 1.5))
-    for i, k in enumerate(keys):
-        t = result.thresholds[k]
-        lo = 0.0 if t.lo is None else t.lo
-        ax.barh(i, lo, color="#2a9d2a", alpha=0.6)
-        ax.barh(i, t.hi - lo, left=lo, color="#bbbbbb")
-        cf = (result.closed_form or {}).get(k)
+    for i, t in enumerate(brackets):
+        ax.barh(i, t.lo, color="#2a9d2a", alpha=0.6)
+        ax.barh(i, t.hi - t.lo, left=t.lo, color="#bbbbbb")
+        cf = result.closed_form_by_verdict.get(t.key)
         if cf and cf["upper"] is not None:
             ax.plot([cf["upper"]] * 2, [i - 0.4, i + 0.4], color="#1f77b4", lw=2)
     ax.set_yticks(range(len(keys)), keys, fontsize=8)

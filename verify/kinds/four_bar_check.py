@@ -69,7 +69,8 @@ from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
 from cspace.hands import Hand
 from cspace.loops import FourBarLoop, LoopGrid
-from verify.check import PROVEN, REFUTED, UNKNOWN, _decide_grasp
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN
+from verify.verdicts import decide_grasp as _decide_grasp
 from verify.loop_topology import label_loop_cells
 
 __all__ = [
@@ -77,7 +78,7 @@ __all__ = [
     "check_loop",
     "check_loop_scenario",
     "loop_from_scenario",
-    "print_loop_check",
+    
     "DEFAULT_LOOP_RESOLUTION_MM",
     "DEFAULT_LOOP_ANGLE_RESOLUTION_DEG",
     "DEFAULT_REFINE_LEVELS",
@@ -514,54 +515,3 @@ def check_loop_scenario(
                           else memory_budget_gb),
         **options,
     )
-
-
-def print_loop_check(scenario, result: LoopCheckResult, *, as_json: bool = False) -> int:
-    """Print a loop check as text (or one JSON object, mm and degrees); return the exit code 0."""
-    doc = {"scenario": scenario.name, "parameter": scenario.parameter}
-    doc.update(result.to_dict())
-    ranges = scenario.closed_form_ranges() if scenario.closed_form else None
-    if ranges is not None:
-        doc["closed_form_grasp"] = {
-            "range": ranges.grasp.describe(ranges.parameter),
-            "holds": ranges.grasp.contains(result.d),
-        }
-    if as_json:
-        import json
-
-        print(json.dumps(doc, indent=2))
-        return 0
-    print(
-        f"scenario {scenario.name}: {scenario.parameter} = {result.d:g} mm; configurations (x mm, y mm, "
-        f"theta deg, phi deg) where the loop surrounds both fingers"
-    )
-    g = result.grid
-    if g is None:
-        print(f"  no grid: the window is empty, {result.seconds:.2f} s")
-    else:
-        print(
-            f"  grid {' x '.join(map(str, g.shape))} = {g.n_cells:,} cells of {g.cell_mm:g} mm x "
-            f"{g.cell_theta_deg:g} deg x {g.cell_phi_deg:g} deg (theta period 180 deg), "
-            f"{result.seconds:.2f} s"
-        )
-    labels = {
-        "rigid_caging": "rigid-part caging (topology)",
-        "soft_deformation": "soft-part deformation",
-        "grasp": "caging-based grasp",
-    }
-    for key, label in labels.items():
-        print(f"  {label:<30} {result.verdict[key]:<8} {result.reasons[key]}")
-    c = result.cells
-    if g is not None:
-        print(
-            f"  cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
-            f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)"
-        )
-    if result.components:
-        print(f"  components of the possibly caged cells (4D, theta periodic): {result.components['count']}")
-    if ranges is not None:
-        print(
-            f"  closed form ({doc['closed_form_grasp']['range']}): "
-            f"{'holds' if doc['closed_form_grasp']['holds'] else 'does not hold'} at {result.d:g} mm"
-        )
-    return 0

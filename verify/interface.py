@@ -1,0 +1,198 @@
+"""The one contract every object kind fills in, and the registry that maps a scenario to its verifier.
+
+A :class:`Verifier` is built from a scenario (:mod:`verify.scenario`) and
+answers the same questions for every kind of object:
+
+- :meth:`Verifier.check`: certified verdicts at one hand setting ``d`` (mm),
+  as one :class:`~verify.verdicts.CheckResult`;
+- :meth:`Verifier.settle`: refine one undecided verdict at ``d`` within a
+  :class:`~verify.verdicts.Budget`;
+- :meth:`Verifier.closed_form`: the paper's closed form, when it applies to
+  this scenario's object, hand and pose (else the reason why not);
+- :attr:`Verifier.monotone`: which verdicts are monotone in ``d``; the sweep
+  relies on monotonicity only where it is declared.
+
+The sweep (:mod:`verify.sweep`), the report (:mod:`verify.report`) and the
+command line use nothing else. Kinds register themselves by name
+(:data:`KINDS`); the modules are imported only when a scenario needs them.
+"""
+
+from __future__ import annotations
+
+import importlib
+from abc import ABC, abstractmethod
+from typing import ClassVar
+
+from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Settled
+
+__all__ = ["Verifier", "KINDS", "verifier_for", "verifier_class"]
+
+#: Object kind -> ``"module:class"`` of its verifier (imported on first use).
+KINDS = {
+    "polygon": "verify.kinds.polygon:PolygonVerifier",
+    "four_bar": "verify.kinds.four_bar:FourBarVerifier",
+    "n_bar": "verify.kinds.n_bar:NBarVerifier",
+    "string_bodies": "verify.kinds.string_bodies:StringBodiesVerifier",
+}
+
+
+class Verifier(ABC):
+    """Certified verdicts of one scenario, for one kind of object (lengths mm, angles degrees).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The validated scenario.
+    resolution : float, optional
+        Cell size of the checks in x and y (or the kind's box size), mm;
+        default the scenario's ``[grid]`` table's, then the kind's default.
+    angle_resolution : float, optional
+        Cell size in theta (and joint angles), degrees; likewise.
+    budget : Budget, optional
+        Default limits of checks and refinements.
+    """
+
+    #: The scenario kind this verifier serves.
+    kind: ClassVar[str]
+    #: What the verifier is, in a few words (printed in reports).
+    method: ClassVar[str]
+    #: Human labels of the verdict keys, in the order they are printed; the keys of every result
+    #: (a kind may set them per scenario, e.g. one per cross-section).
+    labels: dict[str, str]
+    #: Verdicts monotone in d: key -> ``"holds below"`` (proven up to a threshold) or ``"holds above"``.
+    monotone: dict[str, str] = {}
+    #: Why ``plot`` has no figure for this kind (None: it has one).
+    no_plot: ClassVar[str | None] = None
+    #: Default cell sizes, mm and degrees.
+    default_resolution: ClassVar[float] = 0.5
+    default_angle_resolution: ClassVar[float] = 0.5
+
+    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
+                 budget: Budget | None = None):
+        self.scenario = scenario
+        grid = scenario.grid
+        self.resolution = _first(resolution, grid.get("resolution"), self.default_resolution)
+        self.angle_resolution = _first(angle_resolution, grid.get("angle_resolution"),
+                                       self.default_angle_resolution)
+        for name, value in (("resolution", self.resolution), ("angle resolution", self.angle_resolution)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
+                    or value == float("inf"):
+                raise ValueError(f"the {name} must be a finite number > 0 (mm or degrees), got {value!r}")
+        memory = _first(grid.get("memory_budget_gb"), None)
+        self.budget = budget or (Budget(memory_gb=memory) if memory is not None else Budget())
+
+    # ----------------------------------------------------------------- the contract
+    @property
+    def verdict_keys(self) -> tuple[str, ...]:
+        """The verdicts of every result of this verifier, in print order (always the common three)."""
+        keys = tuple(self.labels)
+        missing = [k for k in COMMON_KEYS if k not in keys]
+        assert not missing, f"{type(self).__name__} lacks the verdicts {missing}"
+        return keys
+
+    @abstractmethod
+    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+        """Certified verdicts at hand parameter ``d`` (mm) within ``budget``.
+
+        ``keys``: the verdicts the caller needs (default all); a kind may skip
+        the work of the others and report them ``unknown`` ("not computed").
+        """
+
+    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
+        """Refine verdict ``key`` at ``d`` (mm) where :meth:`check` left it undecided.
+
+        Returns None when this kind has no refinement for ``key`` (the check's
+        verdict stands).
+        """
+        return None
+
+    def exact(self, key: str) -> bool:
+        """Whether ``key`` is decided exactly (no grid): its brackets are bisected to 0.001 mm."""
+        return False
+
+    def closed_form(self):
+        """The paper's closed-form ranges (:class:`conditions.interval.ConditionRanges`) or None.
+
+        None when the scenario names no closed form, or when its closed form was
+        not derived for this hand and pose (:meth:`closed_form_note` says why).
+        """
+        if not self.scenario.closed_form or self.closed_form_note() is not None:
+            return None
+        return self.scenario.closed_form_ranges()
+
+    def closed_form_note(self) -> str | None:
+        """Why the scenario's closed form does not apply here (None when it applies or there is none)."""
+        if not self.scenario.closed_form:
+            return None
+        return self.scenario.closed_form_applicability()
+
+    def closed_form_at(self, d: float) -> dict | None:
+        """The closed form's verdicts at ``d`` (mm), as written in a result (None without a closed form)."""
+        if not self.scenario.closed_form:
+            return None
+        note = self.closed_form_note()
+        if note is not None:
+            return {"applies": False, "reason": note}
+        ranges = self.scenario.closed_form_ranges()
+        return {"applies": True, "rigid_caging": ranges.rigid_caging.contains(d),
+                "soft_deformation": ranges.soft_deformation.contains(d), "grasp": ranges.grasp.contains(d),
+                "grasp_range": ranges.grasp.describe(ranges.parameter, digits=3)}
+
+    def closed_form_intervals(self) -> dict:
+        """Verdict key -> closed-form :class:`~conditions.interval.Interval` where it is sufficient (mm).
+
+        The sweep compares each with the numeric brackets of that verdict. By
+        default the three of :meth:`closed_form` (empty when it does not apply).
+        """
+        ranges = self.closed_form()
+        if ranges is None:
+            return {}
+        return {k: getattr(ranges, k) for k in COMMON_KEYS}
+
+    def known_conditions(self) -> dict | None:
+        """What is known in closed form where the paper gives none (e.g. necessary bounds), or None."""
+        return None
+
+    def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
+        """Draw the check at ``d`` (mm) into ``out``; returns a sentence saying what was written."""
+        raise ValueError(f"`plot` is not available for {self.scenario.name!r}: {self.no_plot or self.method}; "
+                         "use `check` and `sweep`, which report witness configurations")
+
+    def plot_sweep(self, sweep, out: str) -> None:
+        """Draw a sweep (:class:`verify.sweep.SweepResult`) as a band chart into ``out``."""
+        from verify.plots import plot_sweep
+        plot_sweep(sweep, out)
+
+    def describe(self) -> str:
+        """One line saying what is verified (the object and hand, in mm)."""
+        return self.scenario.description
+
+    def summary_lines(self, result: CheckResult) -> list[str]:
+        """Kind-specific lines of the text report of a check (the grid, volumes, boxes...)."""
+        return []
+
+
+def _first(*values):
+    return next((v for v in values if v is not None), None)
+
+
+def verifier_class(kind: str) -> type[Verifier]:
+    """The verifier class registered for ``kind`` (imported on first use)."""
+    target = KINDS.get(kind)
+    if target is None:
+        raise ValueError(f"no verifier for object kind {kind!r}; known: {', '.join(KINDS)}")
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def verifier_for(scenario, *, for_sweep: bool = False, **options) -> Verifier:
+    """The verifier of ``scenario``'s kind, built with ``options`` (see :class:`Verifier`).
+
+    With ``for_sweep``, cell sizes not given default to the scenario's ``[sweep]``
+    table (the rows of a sweep may be coarser than a single check's grid).
+    """
+    if for_sweep:
+        for key in ("resolution", "angle_resolution"):
+            if options.get(key) is None:
+                options[key] = scenario.sweep.get(key)
+    return verifier_class(scenario.kind)(scenario, **options)

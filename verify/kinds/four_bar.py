@@ -1,0 +1,124 @@
+"""The four-bar closed loop around two fingers with soft layers: the (x, y, theta, phi) verifier (Eqs. 23-25).
+
+A loop with joints changes shape: its configuration space has the joint angle
+``phi`` besides ``(x, y, theta)``. Rigid-part caging holds by topology (the loop
+surrounds both fingers); the check (:func:`verify.kinds.four_bar_check.check_loop`)
+classifies the surrounding configurations on a 4D grid and refines the
+undecided cells; each verdict comes with a witness configuration checked
+exactly. The closed form that applies: Eq. 25 (with the erratum of Eq. 24, see
+:mod:`conditions.four_bar`). Lengths are mm, angles degrees.
+"""
+
+from __future__ import annotations
+
+from verify.interface import Verifier
+from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS, check_loop, loop_from_scenario
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+
+__all__ = ["FourBarVerifier"]
+
+_AXES = ("x_mm", "y_mm", "theta_deg", "phi_deg")
+
+
+def _witness(proves: str, w: dict | None) -> Witness | None:
+    if not w:
+        return None
+    point = tuple(float(w[a]) for a in _AXES)
+    return Witness(proves, _AXES, (point,), float(w["rigid_clearance_mm"]),
+                   {"soft_clearance_mm": float(w["soft_clearance_mm"])})
+
+
+class FourBarVerifier(Verifier):
+    """Certified verdicts of the four-bar loop around two disc fingers (mm, degrees).
+
+    ``budget.levels`` is the number of levels of splitting undecided cells that
+    :meth:`settle` may reach (each halves the cells in all four axes; the check
+    uses 3); ``budget.memory_gb`` bounds the grid.
+    """
+
+    kind = "four_bar"
+    method = "certified cells of (x, y, theta, phi) where the loop surrounds both fingers"
+    labels = {"rigid_caging": "rigid-part caging (topology)", "soft_deformation": "soft-part deformation",
+              "grasp": "caging-based grasp"}
+    default_resolution = 1.0
+    default_angle_resolution = 1.0
+    #: Levels a settle may reach beyond the check's, with the default budget (6 levels).
+    settle_levels = 8
+
+    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
+                 budget: Budget | None = None, adaptive: bool = True):
+        super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
+        self.loop = loop_from_scenario(scenario)
+        self.hand = scenario.hand()
+        self._cache = {}
+
+    def _run(self, d: float, levels: int, memory_gb: float, label: bool):
+        key = (round(float(d), 9), levels, label)
+        if key not in self._cache:
+            r = check_loop(self.loop, self.hand, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
+                           memory_budget_gb=memory_gb, refine=levels, label=label)
+            r.code = None if not label else r.code
+            self._cache[key] = r
+        return self._cache[key]
+
+    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+        """Certified verdicts at ``d_mn = d`` (mm)."""
+        budget = budget or self.budget
+        r = self._run(d, DEFAULT_REFINE_LEVELS, budget.memory_gb, label=keys is None)
+        return self._result(r)
+
+    def _result(self, r) -> CheckResult:
+        witnesses = {}
+        w = _witness("rigid_caging proven: the loop surrounds both fingers clear of the rigid discs",
+                     r.witnesses.get("rigid_caging"))
+        if w is not None:
+            witnesses["rigid_caging"] = w
+        w = _witness("soft_deformation refuted: a surrounding configuration clear of the soft layers",
+                     r.witnesses.get("soft_free"))
+        if w is not None:
+            witnesses["soft_deformation"] = w
+        doc = r.to_dict()
+        details = {k: doc[k] for k in ("grid", "cells", "components")}
+        details["witnesses"] = doc["witnesses"]
+        cell_mm = r.grid.cell_mm if r.grid else self.resolution
+        cell_deg = r.grid.cell_theta_deg if r.grid else self.angle_resolution
+        for refined in r.cells.get("refined", {}).values():
+            cell_mm = min(cell_mm, 2 * refined["finest_half_mm"])
+            cell_deg = min(cell_deg, 2 * refined["finest_half_deg"])
+        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, r.d,
+                           {k: Verdict(r.verdict[k]) for k in self.labels}, dict(r.reasons), r.seconds,
+                           {"cell_mm": cell_mm, "cell_deg": cell_deg}, witnesses, self.closed_form_at(r.d), details,
+                           r, legacy_keys=("grid", "cells", "components"))
+
+    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
+        """Split the undecided cells more times (up to ``settle_levels`` + ``budget.levels`` - 6 levels)."""
+        budget = budget or self.budget
+        levels = self.settle_levels + budget.levels - 6
+        if levels <= DEFAULT_REFINE_LEVELS:
+            return None
+        res = self._result(self._run(d, levels, budget.memory_gb, label=False))
+        v = res.verdict[key]
+        return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
+                       "cell budget" if v == UNKNOWN else None, res.witnesses.get(key))
+
+    def summary_lines(self, result: CheckResult) -> list[str]:
+        """The grid and the cell counts behind a check (text report)."""
+        g, c = result.details["grid"], result.details["cells"]
+        if g is None:
+            return ["no grid: the fingers are too far apart for the loop to surround them"]
+        lines = [f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x {g['cell_theta_deg']:g} deg "
+                 f"x {g['cell_phi_deg']:g} deg (x, y, theta, phi)",
+                 f"cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
+                 f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)"]
+        if result.details["components"]:
+            lines.append(f"components of the possibly caged cells (4D, theta periodic): "
+                         f"{result.details['components']['count']}")
+        return lines
+
+    def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
+        """Draw the check's witness configuration around the fingers at ``d`` (mm)."""
+        from verify.plots_four_bar import plot_loop_checks
+
+        r = self._run(d, DEFAULT_REFINE_LEVELS, self.budget.memory_gb, label=True)
+        path = plot_loop_checks([r], self.loop, self.hand, out)
+        return f"witness configuration written to {path}"

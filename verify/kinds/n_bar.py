@@ -1,0 +1,110 @@
+"""Loops of n equal links (n >= 4) and the strap around two fingers: the branch-and-bound verifier.
+
+Verdicts at an opening ``d_mn`` (mm), each with its witness loop checked exactly:
+
+- ``rigid_caging``: proven by a closed loop around both fingers clear of the
+  rigid discs (caged by topology), refuted when none exists;
+- ``soft_deformation``: proven when no surrounding loop clears the soft discs,
+  refuted by a witness that does;
+- ``grasp``: both.
+
+Existence and non-existence come from :mod:`cspace.nbar_search` (an explicit
+stadium loop, or the certified branch-and-bound), and for the strap from the
+perimeter theorem (see :mod:`verify.kinds.n_bar_setting`). The paper names these
+loops without conditions; the strap's perimeter bound is our closed form
+(:mod:`conditions.strap`). Lengths are mm.
+"""
+
+from __future__ import annotations
+
+import math
+
+from verify.interface import Verifier
+from verify.kinds.n_bar_setting import (check_loop, describe_setting, loop_setting, perimeter_bound)
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+
+__all__ = ["NBarVerifier", "SEARCH_SECONDS"]
+
+#: Seconds of each branch-and-bound search of a check (a settle gets three times as long).
+SEARCH_SECONDS = 20.0
+
+
+def _witness(proves: str, search) -> Witness | None:
+    if search.witness is None:
+        return None
+    joints = [(float(x), float(y)) for x, y in search.witness]
+    axes = tuple(f"{c}{i}_mm" for i in range(len(joints)) for c in "xy")
+    return Witness(proves, axes, (tuple(v for j in joints for v in j),), search.witness_clearance,
+                   {"configuration": "joint centres of the closed loop, in order"})
+
+
+class NBarVerifier(Verifier):
+    """Certified verdicts of an n-bar loop or the strap around two disc fingers (mm).
+
+    ``budget.boxes`` and ``budget.seconds`` (default :data:`SEARCH_SECONDS`)
+    bound each branch-and-bound search; resolutions do not apply.
+    """
+
+    kind = "n_bar"
+    method = "branch-and-bound over loop configurations"
+    labels = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation",
+              "grasp": "caging-based grasp"}
+    default_resolution = 1.0
+    default_angle_resolution = 1.0
+    no_plot = "a loop changes shape, so it has no (x, y, theta) slice to draw"
+
+    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
+                 budget: Budget | None = None, adaptive: bool = True):
+        super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
+        self.setting = loop_setting(scenario)
+
+    def _seconds(self, budget: Budget, factor: float = 1.0) -> float:
+        return factor * (SEARCH_SECONDS if math.isinf(budget.seconds) else budget.seconds)
+
+    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+        """Certified verdicts at ``d_mn = d`` (mm)."""
+        budget = budget or self.budget
+        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes))
+
+    def _result(self, res) -> CheckResult:
+        witnesses = {}
+        w = _witness("rigid_caging proven: a closed loop around both fingers clear of the rigid discs", res.rigid)
+        if w is not None:
+            witnesses["rigid_caging"] = w
+        w = _witness("soft_deformation refuted: a closed loop around both fingers clear of the soft discs", res.soft)
+        if w is not None:
+            witnesses["soft_deformation"] = w
+        details = {"object": describe_setting(self.setting), "method": "loop branch-and-bound",
+                   "rigid_search": res.rigid.to_dict(), "soft_search": res.soft.to_dict()}
+        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, res.d,
+                           {k: Verdict(res.verdict[k]) for k in self.labels}, dict(res.reasons), res.seconds,
+                           {"cell_mm": None, "cell_deg": None}, witnesses, self.closed_form_at(res.d), details, res,
+                           legacy_keys=("method", "rigid_search", "soft_search"))
+
+    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled:
+        """Search again with four times the boxes and three times the seconds."""
+        budget = budget or self.budget
+        res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
+                                      max_boxes=4 * budget.boxes))
+        v = res.verdict[key]
+        return Settled(v, res.reasons[key], None, None, "box budget" if v == UNKNOWN else None, res.witnesses.get(key))
+
+    def describe(self) -> str:
+        """The loop, in mm."""
+        return describe_setting(self.setting)
+
+    def summary_lines(self, result: CheckResult) -> list[str]:
+        """Boxes the searches used (text report)."""
+        return [f"boxes: rigid {result.details['rigid_search']['boxes']}, "
+                f"soft {result.details['soft_search']['boxes']}"]
+
+    def known_conditions(self) -> dict:
+        """The perimeter bounds (mm): necessary for rigid caging, sufficient for soft deformation."""
+        p = self.setting.loop
+        return {"rigid_caging": {"necessary": {"upper": perimeter_bound(p, self.setting.rho_rigid),
+                                               "upper_inclusive": True,
+                                               "binding": "perimeter: n a >= 2 d_mn + 2 pi (r_rigid + t)"}},
+                "soft_deformation": {"sufficient": {"lower": perimeter_bound(p, self.setting.rho_soft),
+                                                    "lower_inclusive": False,
+                                                    "binding": "perimeter: n a < 2 d_mn + 2 pi (r_soft + t)"}},
+                "notes": ["The paper gives no condition for this loop. Exact ranges: caging-verify sweep."]}

@@ -1,0 +1,271 @@
+"""Rigid polygons with a soft part in a hand of disc fingers: the (x, y, theta) verifier (Eqs. 1-10).
+
+The object's rigid and soft parts are polygons (any shape: the paper's cross,
+an H, a U, a T, a triangle, a disc, WKT of the user's own); the hand is a set of
+disc fingers whose centres move with the swept parameter ``d`` (mm). A check
+(:func:`verify.kinds.polygon_check.check_setting`) classifies the cells of a
+discretized (x, y, theta) configuration space as surely free, surely blocked
+or mixed and labels their components (theta periodic); undecided verdicts are
+settled by adaptive refinement of the mixed cells that decide them
+(:mod:`verify.kinds.polygon_refine`), or, with ``adaptive=False``, by finer
+uniform grids. Lengths are mm, angles degrees.
+
+Verdicts: ``q_obj_free`` (Eq. 9, exact at q_obj), ``rigid_caging`` (Eqs. 7-9),
+``soft_deformation`` (what the grasp needs of Eq. 10), ``grasp`` (both) and
+``eq10_soft_ics_empty`` (Eq. 10 as printed; "empty at this resolution" is no
+proof). The closed form that applies: the paper's cross (Eqs. 11-22) on the
+two-finger hand at the caging pose.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import time
+
+from cspace.clearance import clearance
+from cspace.grid import BYTES_PER_CELL
+from verify.interface import Verifier
+from verify.kinds.polygon_check import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free,
+                                        check_setting)
+from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets
+from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness
+
+__all__ = ["PolygonVerifier", "REFINEMENT_MAX_CELLS"]
+
+#: Largest grid (cells) of a uniform refinement check (``adaptive=False``); larger ones are skipped.
+REFINEMENT_MAX_CELLS = 40_000_000
+#: Keys that the cage refinement settles (the proven side is a cage).
+_CAGE_KEYS = ("rigid_caging", "soft_deformation", "grasp")
+_EQ10 = "eq10_soft_ics_empty"
+_AXES = ("x_mm", "y_mm", "theta_deg")
+
+
+class PolygonVerifier(Verifier):
+    """Certified verdicts of a rigid polygon with a soft part among disc fingers (mm, degrees).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    resolution, angle_resolution : float, optional
+        Cell sizes, mm and degrees (default the scenario's ``[grid]``, else 0.5 and 0.5).
+    budget : Budget, optional
+        ``memory_gb`` bounds each grid; ``cells`` and ``levels`` bound each
+        adaptive refinement of a cage (Eq. 10 pockets get ten times the cells
+        and four more levels, since they are small).
+    adaptive : bool
+        Settle undecided verdicts by splitting only the mixed cells that decide
+        (default); False re-checks on uniform grids up to ``2^levels`` times finer
+        (levels capped at 2 + ``budget.levels - 6``), within :data:`REFINEMENT_MAX_CELLS`.
+    """
+
+    kind = "polygon"
+    method = "certified cell classes on an (x, y, theta) grid"
+    labels = {"q_obj_free": "q_obj free (Eq. 9)", "rigid_caging": "rigid-part caging (Eqs. 7-9)",
+              "soft_deformation": "soft-part deformation", "grasp": "caging-based grasp",
+              "eq10_soft_ics_empty": "Eq. 10: C'_free_ICS empty"}
+    default_resolution = 0.5
+    default_angle_resolution = 0.5
+
+    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
+                 budget: Budget | None = None, adaptive: bool = True):
+        super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
+        self.adaptive = adaptive
+        self._native = None       # (d, eq10, result) of the latest whole-window check, with its cell classes
+        self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
+        self._refined = {}        # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
+
+    @functools.cached_property
+    def obj(self):
+        """The object's rigid and soft parts (:class:`cspace.shapes.ObjectModel`, mm), built on first use."""
+        return self.scenario.object_model()
+
+    @functools.cached_property
+    def hand(self):
+        """The disc fingers (:class:`cspace.hands.Hand`, mm), built on first use."""
+        return self.scenario.hand()
+
+    # ----------------------------------------------------------------- checks
+    def exact(self, key: str) -> bool:
+        """``q_obj_free`` is decided exactly at q_obj (Eq. 9), with no grid."""
+        return key == "q_obj_free"
+
+    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+        """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
+        budget = budget or self.budget
+        if keys is not None and set(keys) == {"q_obj_free"}:
+            return self._q_obj_only(d)
+        eq10 = keys is None or _EQ10 in keys
+        native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10)
+        self._native = (round(float(d), 9), eq10, native)
+        if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
+            self._cage_window = native.q_component_window()
+        return self._result(native)
+
+    def _q_obj_only(self, d: float) -> CheckResult:
+        start = time.perf_counter()
+        q = self.scenario.pose
+        c = float(clearance(self.obj.rigid, self.hand.centres(d), self.hand.rigid_radii, [q])[0])
+        v = Verdict(_decide_free(c, self.obj.polygonization_error))
+        verdict = {k: UNKNOWN for k in self.labels}
+        reasons = {k: "not computed" for k in self.labels}
+        verdict["q_obj_free"] = v
+        reasons["q_obj_free"] = f"rigid clearance at q_obj is {c:.6f} mm"
+        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, float(d), verdict, reasons,
+                           time.perf_counter() - start, {"cell_mm": None, "cell_deg": None},
+                           {"q_obj_free": Witness(f"q_obj_free {v}", _AXES, (tuple(q),), c)})
+
+    def _result(self, native) -> CheckResult:
+        doc = native.to_dict()
+        details = {k: doc[k] for k in ("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm")}
+        witnesses = {"q_obj_free": Witness(f"q_obj_free {native.verdict['q_obj_free']}", _AXES, (native.q_obj,),
+                                           native.q_clearance["rigid"])}
+        if native.escape_start is not None:
+            centre = native.grid.cell_centre(*native.escape_start)
+            witnesses["rigid_caging"] = Witness(
+                "rigid_caging refuted: a surely free cell joined to q_obj and to Q_dist by surely free cells",
+                _AXES, (native.q_obj, tuple(float(v) for v in centre)), None,
+                {"escape_start_cell": [int(v) for v in native.escape_start]})
+        verdict = {k: Verdict(native.verdict[k]) for k in self.labels}
+        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, native.d, verdict,
+                           {k: native.reasons[k] for k in self.labels}, native.seconds,
+                           {"cell_mm": native.grid.cell_mm, "cell_deg": native.grid.cell_deg}, witnesses,
+                           self.closed_form_at(native.d), details, native,
+                           legacy_keys=("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm"))
+
+    def _base(self, d: float, eq10: bool):
+        """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
+        kept = self._native
+        if kept is not None and kept[0] == round(float(d), 9) and (kept[1] or not eq10):
+            return kept[2]
+        self.check(d, keys=None if eq10 else ("rigid_caging",))
+        return self._native[2]
+
+    # ----------------------------------------------------------------- refinement
+    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
+        """Settle ``key`` at ``d`` (mm) by refinement (see the class docstring); None for ``q_obj_free``."""
+        budget = budget or self.budget
+        if key == "q_obj_free":
+            return None
+        if not self.adaptive:
+            return self._settle_uniform(d, key, budget)
+        memo = (round(float(d), 9), "eq10" if key == _EQ10 else "cage", budget)
+        if memo not in self._refined:
+            self._refined[memo] = self._refine(d, key, budget)
+        outcome = self._refined[memo]
+        if key == _EQ10:
+            return outcome
+        rc = outcome
+        v = Verdict(rc.verdict[key])
+        return Settled(v, rc.reasons[key], rc.finest_cell_mm, rc.finest_cell_deg,
+                       None if v != UNKNOWN else "cell budget")
+
+    def _refine(self, d: float, key: str, budget: Budget):
+        """Eq. 10: the pocket refinement's Settled; the cage keys: the cage refinement (:class:`RefinedCage`)."""
+        if key == _EQ10:
+            base = self._base(d, eq10=True)
+            pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
+                                   seconds=budget.seconds)
+            cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
+            v, why = refine_pockets(self.obj, self.hand, base, pockets, cage)
+            f = 2.0 ** pockets.max_level
+            return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
+                           None if v in (PROVEN, REFUTED) else "cell budget")
+        base = self._base(d, eq10=False)
+        return refine_cage(self.obj, self.hand, base, RefineBudget(max_level=budget.levels, max_leaves=budget.cells,
+                                                                   seconds=budget.seconds))
+
+    def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
+        """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component
+        closed inside a sub-window is closed everywhere), then over the whole window."""
+        small = dataclasses.replace(budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
+        max_refine = max(0, 2 + budget.levels - 6)
+        finest = [self.resolution, self.angle_resolution]
+        if key in _CAGE_KEYS and self._cage_window is not None:
+            x0, x1, y0, y1, t0, t1 = self._cage_window
+            margin = 0.1 * max(x1 - x0, y1 - y0) + self.resolution
+            window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
+            if t0 is not None:
+                t_margin = 0.1 * (t1 - t0) + 2 * self.angle_resolution
+                window += (t0 - t_margin, t1 + t_margin)
+            for level in range(1, max_refine + 3):
+                r = self._finer(d, level, small, window=window)
+                if r is None:
+                    break
+                finest = [r.grid.cell_mm, r.grid.cell_deg]
+                if r.verdict[key] != UNKNOWN:
+                    return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
+        for level in range(1, max_refine + 1):
+            r = self._finer(d, level, small, eq10=key == _EQ10)
+            if r is None:
+                break
+            finest = [min(finest[0], r.grid.cell_mm), min(finest[1], r.grid.cell_deg)]
+            if r.verdict[key] not in (UNKNOWN, EMPTY_AT_RESOLUTION):
+                return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
+        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", *finest, "resolution")
+
+    def _finer(self, d, level, budget, *, window=None, eq10=False):
+        f = 2.0 ** level
+        try:
+            escape_map = None
+            if window is not None and self._native is not None and self._native[0] == round(float(d), 9):
+                escape_map = self._native[2].q_dist_reach
+            return check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
+                                 angle_resolution=self.angle_resolution / f, memory_budget_gb=budget.memory_gb,
+                                 window=window, eq10=eq10 and window is None, escape_map=escape_map)
+        except (MemoryError, ValueError):
+            return None
+
+    def summary_lines(self, result: CheckResult) -> list[str]:
+        """q_obj, the grid and the volume bounds (text report)."""
+        q, g = result.details["q_obj"], result.details["grid"]
+        lines = [f"q_obj = ({q['x_mm']:g} mm, {q['y_mm']:g} mm, {q['theta_deg']:g} deg)"]
+        lines.append(f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x "
+                     f"{g['cell_deg']:g} deg, theta period {g['theta_period_deg']:g} deg")
+        vol = result.details["volumes"]
+        if vol:
+            qv, sv = vol["q_component"], vol["soft_ics"]
+
+            def fmt(v):
+                return "unbounded" if v is None else f"{v:.1f}"
+            lines.append(f"volume of q_obj's component: {fmt(qv['lower'])} .. {fmt(qv['upper'])} mm^2 deg; "
+                         f"C'_free_ICS: {fmt(sv['lower'])} .. {fmt(sv['upper'])} mm^2 deg")
+        return lines
+
+    def closed_form_intervals(self) -> dict:
+        """The cross's closed form against the verdicts it speaks of (mm).
+
+        Eqs. 11-13 and 20 (rigid-part caging) against ``rigid_caging``; Eqs. 14-17
+        and 22 (soft-part deformation, i.e. Eq. 10 as printed: no pocket of
+        ``C'_free_ICS``) against ``eq10_soft_ics_empty``, not against
+        ``soft_deformation``, which is about q_obj's cage and fails wherever the
+        cage does; Eq. 21 (the grasp) against ``grasp``.
+        """
+        ranges = self.closed_form()
+        if ranges is None:
+            return {}
+        return {"rigid_caging": ranges.rigid_caging, _EQ10: ranges.soft_deformation, "grasp": ranges.grasp}
+
+    # ----------------------------------------------------------------- figures
+    def plot(self, d: float, out: str, *, kind: str = "slice", theta: float | None = None, gif: str | None = None,
+             **options) -> str:
+        """Draw the check at ``d`` (mm): a theta slice (``kind="slice"``, theta in degrees) or an escape."""
+        from cspace.paths import escape_path
+        from verify.plots import plot_escape, plot_slice
+
+        if kind not in ("slice", "escape"):
+            raise ValueError(f"plot kind must be 'slice' or 'escape', got {kind!r}")
+        native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb)
+        if kind == "slice":
+            path = plot_slice(native, self.obj, self.hand, out, theta_deg=theta,
+                              title=f"{self.scenario.name}: {self.scenario.parameter} = {d:g} mm")
+            return f"slice written to {path}"
+        if native.escape_start is None:
+            raise ValueError(f"no escape to draw at {self.scenario.parameter} = {d:g} mm: rigid caging is "
+                             f"{native.verdict['rigid_caging']} ({native.reasons['rigid_caging']})")
+        configs = escape_path(native.rigid_class, native.grid, native.escape_start)
+        path = plot_escape(native, self.obj, self.hand, configs, out, gif)
+        return f"escape filmstrip written to {path}" + (f", animation to {gif}" if gif else "")
+

@@ -1,0 +1,299 @@
+"""Bodies on a string held by a parallel gripper: the model and the certified check at one tip gap (Eqs. 26-40).
+
+Lengths are mm and angles degrees. The window model and the passage check are
+in :mod:`cspace.jaws`; this module turns a scenario (``[object] shape =
+"cuboids" | "cylinders" | "spheres"``, ``[hand] type = "parallel-gripper"``)
+into cross-sections, checks one ``d_tip``, sweeps a range, and prints.
+
+Verdicts at one ``d_tip`` (each ``proven``, ``refuted`` or ``unknown``):
+
+``body_held``
+    no cross-section of the body fits through the jaw window (the part of
+    Eq. 37 from Eqs. 27-36): proven when every box of poses of every
+    cross-section is certified blocked, refuted by an exactly checked pose
+    that fits.
+``string_caged`` (Eq. 26)
+    the string (a disc of radius ``r_string``) cannot be placed below the
+    tips, i.e. cannot pass the tip gap.
+``rigid_caging`` (Eq. 37)
+    ``body_held`` and ``string_caged``.
+``soft_deformation`` (Eq. 38)
+    the string cannot sit between the soft parts (gap ``d_soft = d_tip -
+    soft_offset``) without deforming them: the same disc test on a gap of
+    ``d_soft``; proven outright when ``d_soft <= 0``.
+``grasp`` (Eqs. 39-40 together)
+    ``rigid_caging`` and ``soft_deformation``.
+
+Cross-sections: a cuboid's ``a x b`` face (the other faces contain a copy of
+it, so they pass only if it does); a cylinder's end disc ``D`` and side
+rectangle ``D x length``; a sphere's disc ``D``. Every verdict is monotone in
+``d_tip`` (the window and the gaps only grow with it), so each has one
+threshold: held below, not held above; :func:`run_string_sweep` brackets it by
+bisection between a proven and a refuted setting.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, find_passage
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN, conjunction
+
+__all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_string_bodies", "passage_reason",
+           "round_body_parameters", "round_body_conditions", "closed_form_body_bound", "STRING_SHAPES",
+           "VERDICT_KEYS", "DEFAULT_DEPTH"]
+
+STRING_SHAPES = ("cuboids", "cylinders", "spheres")
+VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
+_OBJECT_KEYS = {"cuboids": {"shape", "a", "b", "c", "r_string", "l"},
+                "cylinders": {"shape", "D", "length", "r_string", "l"},
+                "spheres": {"shape", "D", "r_string", "l"}}
+_HAND_KEYS = {"type", "L", "T", "r_rigid", "soft_offset"}
+_DEFAULT_RES, _DEFAULT_ARES = 1.0, 2.0
+#: Halvings of an undecided box of poses in a check.
+DEFAULT_DEPTH = 12
+
+
+def _error(where: str, message: str):
+    from verify.scenario import ScenarioError
+    return ScenarioError(f"{where}: {message}")
+
+
+def _number(spec: dict, key: str, where: str, *, required: bool = True, default=None, allow_zero=False) -> float:
+    if key not in spec:
+        if required:
+            raise _error(where, f"missing key {key!r} (mm)")
+        return default
+    v = spec[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 \
+            or (v == 0 and not allow_zero):
+        raise _error(where, f"{key} must be a finite number {'>= 0' if allow_zero else '> 0'} (mm), got {v!r}")
+    return float(v)
+
+
+@dataclass(frozen=True)
+class StringBodies:
+    """Two bodies on a string and a parallel gripper, as the numeric check needs them (mm).
+
+    Attributes
+    ----------
+    body : str
+        ``"cuboids"``, ``"cylinders"`` or ``"spheres"``.
+    sections : tuple of CrossSection
+        The body's cross-sections that may pass the window (module docstring).
+    r_string, L, T, soft_offset : float
+        String radius, jaw side and tip lengths, ``d_soft = d_tip - soft_offset`` (mm).
+    """
+
+    body: str
+    sections: tuple
+    r_string: float
+    L: float
+    T: float
+    soft_offset: float
+
+    @property
+    def string_section(self) -> CrossSection:
+        """The string's cross-section, a disc of diameter ``2 r_string``."""
+        return CrossSection.disc("string", 2 * self.r_string)
+
+
+def string_bodies_model(scenario) -> StringBodies:
+    """The :class:`StringBodies` of a scenario with a parallel gripper.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown shape or key, a missing or non-positive measure (naming the file and key).
+    """
+    o, h = scenario.object_spec, scenario.hand_spec
+    wo, wh = f"{scenario.source} [object]", f"{scenario.source} [hand]"
+    if h.get("type") != "parallel-gripper":
+        raise _error(wh, f"bodies on a string need type = \"parallel-gripper\", got {h.get('type')!r}")
+    body = o.get("shape")
+    if body not in _OBJECT_KEYS:
+        raise _error(wo, f"a parallel gripper holds bodies on a string: shape must be one of "
+                         f"{', '.join(STRING_SHAPES)}, got {body!r}")
+    unknown = set(o) - _OBJECT_KEYS[body]
+    if unknown:
+        raise _error(wo, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_OBJECT_KEYS[body])}")
+    unknown = set(h) - _HAND_KEYS
+    if unknown:
+        raise _error(wh, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_HAND_KEYS)}")
+    r = _number(o, "r_string", wo)
+    _number(o, "l", wo, required=False)
+    L, T = _number(h, "L", wh), _number(h, "T", wh)
+    soft = _number(h, "soft_offset", wh, required=False, default=0.0, allow_zero=True)
+    _number(h, "r_rigid", wh, required=False)
+    if body == "cuboids":
+        a, b, _c = sorted((_number(o, "a", wo), _number(o, "b", wo), _number(o, "c", wo)))
+        sections = (CrossSection.rectangle("a x b face", a, b),)
+    elif body == "cylinders":
+        D, length = _number(o, "D", wo), _number(o, "length", wo)
+        sections = (CrossSection.disc("end disc", D), CrossSection.rectangle("side D x length", D, length))
+    else:
+        sections = (CrossSection.disc("disc", _number(o, "D", wo)),)
+    return StringBodies(body, sections, r, L, T, soft)
+
+
+def round_body_parameters(scenario):
+    """The closed-form parameter set of a ``cylinders`` or ``spheres`` scenario (:mod:`conditions.round_bodies`)."""
+    from conditions.round_bodies import CylinderStringParameters, SphereStringParameters
+    m = string_bodies_model(scenario)
+    o = scenario.object_spec
+    r_rigid = scenario.hand_spec.get("r_rigid", 7.0)
+    if m.body == "cylinders":
+        return CylinderStringParameters(D=o["D"], length=o["length"], r_string=m.r_string, L=m.L, T=m.T,
+                                        soft_offset=m.soft_offset, r_rigid=r_rigid)
+    if m.body == "spheres":
+        return SphereStringParameters(D=o["D"], r_string=m.r_string, L=m.L, T=m.T, soft_offset=m.soft_offset,
+                                      r_rigid=r_rigid)
+    raise _error(f"{scenario.source} [object]", f"closed_form = {scenario.closed_form!r} needs shape = "
+                                                f"{scenario.closed_form!r}, got {m.body!r}")
+
+
+def round_body_conditions(params):
+    """Closed-form ranges of a :class:`~conditions.round_bodies.SphereStringParameters` or cylinder set."""
+    from conditions.round_bodies import CylinderStringParameters, cylinder_string_conditions, \
+        sphere_string_conditions
+    if isinstance(params, CylinderStringParameters):
+        return cylinder_string_conditions(params)
+    return sphere_string_conditions(params)
+
+
+def closed_form_body_bound(params) -> tuple[float, str]:
+    """The closed form's bound for the body alone (Eq. 37 without Eq. 26): ``(bound mm, binding term)``.
+
+    Cuboids: the least of Eqs. 27, 28, 32, 36; spheres: our disc bound;
+    cylinders: the least of the end disc's bound and the side rectangle's Eqs. 27, 28, 32, 36.
+    ``(inf, "")`` when no term binds.
+    """
+    from conditions.round_bodies import CylinderStringParameters, SphereStringParameters, disc_bound_case
+    from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound,
+                                          longitudinal_bound, tip_gap_bound)
+
+    def cuboid_terms(p, prefix=""):
+        return [(f"{prefix}Eq. 27", longitudinal_bound(p)), (f"{prefix}Eq. 28", lateral_bound(p)),
+                (f"{prefix}Eq. 32", diagonal_bound(p)), (f"{prefix}Eq. 36", tip_gap_bound(p))]
+
+    if isinstance(params, CuboidStringParameters):
+        terms = cuboid_terms(params)
+    elif isinstance(params, SphereStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"disc ({state})", bound)]
+    elif isinstance(params, CylinderStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"end disc ({state})", bound)] + cuboid_terms(params.side(), "side ")
+    else:
+        raise ValueError(f"not a bodies-on-a-string parameter set: {type(params).__name__}")
+    best = min(terms, key=lambda t: t[1])
+    return (best[1], best[0]) if math.isfinite(best[1]) else (math.inf, "")
+
+
+# ------------------------------------------------------------------------ one setting
+def _held(result) -> str:
+    return {NEVER: PROVEN, PASSES: REFUTED}.get(result.verdict, UNKNOWN)
+
+
+def _gap_check(section: CrossSection, model: StringBodies, gap: float, *, resolution: float, max_depth: int):
+    """Can the disc ``section`` sit below the tips of a gap ``gap`` mm wide? (``None`` when ``gap <= 0``)."""
+    if gap <= 0:
+        return None
+    r = 0.5 * section.width
+    # Centres at y <= -r put the disc wholly below the tips, i.e. in the gap's slot; one that fits
+    # deeper climbs the slot to y = -r, so the band [-r - resolution, -r] decides.
+    return find_passage(section, JawWindow(model.L, model.T, gap), resolution=resolution, angle_resolution=1.0,
+                        max_depth=max_depth, y_range=(-r - resolution, -r))
+
+
+@dataclass
+class StringCheckResult:
+    """Verdicts at one ``d_tip`` (module docstring), with the passage results behind them."""
+
+    d: float
+    verdict: dict
+    reasons: dict
+    sections: list
+    string: object
+    soft: object
+    resolution: float
+    angle_resolution: float
+    max_depth: int
+    seconds: float
+
+    def to_dict(self) -> dict:
+        """JSON form (mm, degrees)."""
+        return {"d": self.d, "unit": "mm", "verdict": self.verdict, "reasons": self.reasons,
+                "sections": [s.to_dict() for s in self.sections],
+                "string": None if self.string is None else self.string.to_dict(),
+                "soft": None if self.soft is None else self.soft.to_dict(),
+                "grid": {"cell_mm": self.resolution, "cell_deg": self.angle_resolution, "max_depth": self.max_depth},
+                "seconds": round(self.seconds, 4)}
+
+
+def passage_reason(result, what: str) -> str:
+    """One sentence on a passage search's verdict for ``what`` (mm, degrees)."""
+    if result.verdict == PASSES:
+        x, y, th = result.witness
+        return (f"{what} fits at ({x:.3f} mm, {y:.3f} mm, {th:.2f} deg) with {result.witness_margin_mm:.4f} mm "
+                f"to spare (checked exactly)")
+    if result.verdict == NEVER:
+        return f"{what}: all {result.boxes} boxes of poses certified blocked (finest {result.finest_mm:.3g} mm)"
+    return f"{what}: {result.unknown_boxes} boxes undecided at {result.finest_mm:.3g} mm"
+
+
+def check_string_bodies(model: StringBodies, d: float, *, resolution: float | None = None,
+                        angle_resolution: float | None = None, max_depth: int | None = None) -> StringCheckResult:
+    """Certified verdicts for bodies on a string at jaw tip distance ``d`` (mm).
+
+    Parameters
+    ----------
+    model : StringBodies
+    d : float
+        ``d_tip``, mm (>= 0).
+    resolution, angle_resolution : float, optional, keyword-only
+        Coarse boxes of the passage search, mm and degrees (defaults 1 mm, 2 degrees).
+    max_depth : int, optional, keyword-only
+        Halvings of an undecided box (default 12).
+
+    Returns
+    -------
+    StringCheckResult
+    """
+    d = float(d)
+    if not math.isfinite(d) or d < 0:
+        raise ValueError(f"d_tip must be finite and >= 0 mm, got {d}")
+    res = _DEFAULT_RES if resolution is None else resolution
+    ares = _DEFAULT_ARES if angle_resolution is None else angle_resolution
+    depth = DEFAULT_DEPTH if max_depth is None else max_depth
+    t0 = time.perf_counter()
+    window = JawWindow(model.L, model.T, d)
+    sections = [find_passage(s, window, resolution=res, angle_resolution=ares, max_depth=depth)
+                for s in model.sections]
+    string = _gap_check(model.string_section, model, d, resolution=res, max_depth=depth)
+    d_soft = d - model.soft_offset
+    soft = _gap_check(model.string_section, model, d_soft, resolution=res, max_depth=depth)
+    verdict, reasons = {}, {}
+    verdict["body_held"] = conjunction(*(_held(s) for s in sections))
+    reasons["body_held"] = "; ".join(passage_reason(s, s.section.name) for s in sections)
+    if string is None:
+        verdict["string_caged"], reasons["string_caged"] = PROVEN, "the tips touch (d_tip = 0)"
+    else:
+        verdict["string_caged"] = _held(string)
+        reasons["string_caged"] = passage_reason(string, "the string below the tips")
+    verdict["rigid_caging"] = conjunction(verdict["body_held"], verdict["string_caged"])
+    reasons["rigid_caging"] = "body_held and string_caged (Eq. 37)"
+    if soft is None:
+        verdict["soft_deformation"] = PROVEN
+        reasons["soft_deformation"] = f"d_soft = {d_soft:.3f} mm <= 0: the soft parts touch"
+    else:
+        verdict["soft_deformation"] = _held(soft)
+        reasons["soft_deformation"] = passage_reason(soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)")
+    verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
+    reasons["grasp"] = "rigid_caging and soft_deformation (Eqs. 37, 38)"
+    return StringCheckResult(d, verdict, reasons, sections, string, soft, res, ares, depth,
+                             time.perf_counter() - t0)

@@ -1,0 +1,232 @@
+"""Text and JSON for every command and every kind: checks, sweeps and closed-form conditions.
+
+The report reads only the shared types (:mod:`verify.verdicts`) and the
+verifier's contract (:class:`verify.interface.Verifier`): labels of the verdict
+keys, the kind's summary lines, the closed form. Lengths are mm, angles degrees;
+numbers in text are rounded to what the brackets justify, and a proven end is
+rounded inwards (towards where the verdict is proven), a refuted one outwards.
+"""
+
+from __future__ import annotations
+
+import math
+
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
+
+__all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines"]
+
+_SHORT = {PROVEN: "yes", REFUTED: "no", UNKNOWN: "?", EMPTY_AT_RESOLUTION: "empty?"}
+_COLUMN = {"q_obj_free": "free", "rigid_caging": "cage", "soft_deformation": "soft", "grasp": "grasp",
+           "eq10_soft_ics_empty": "eq10", "body_held": "body", "string_caged": "string"}
+
+
+def _column(key: str, keys) -> str:
+    if key in _COLUMN:
+        return _COLUMN[key]
+    sections = [k for k in keys if k.startswith("body_held[")]
+    return f"b{sections.index(key) + 1}" if key in sections else key[:6]
+
+
+def _digits(tolerance: float) -> int:
+    return max(1, min(6, math.ceil(-math.log10(tolerance)) + 2))
+
+
+def _round(value: float, digits: int, direction: str) -> str:
+    """``value`` (mm) rounded ``"up"``, ``"down"`` or to nearest, to ``digits`` decimals."""
+    f = 10.0 ** digits
+    if direction == "up":
+        value = math.ceil(value * f - 1e-9) / f
+    elif direction == "down":
+        value = math.floor(value * f + 1e-9) / f
+    return f"{value:.{digits}f}"
+
+
+# ------------------------------------------------------------------------------------------ check
+def check_text(verifier, result) -> str:
+    """The text of ``caging-verify check``: the setting, the kind's summary, one line per verdict."""
+    s = verifier.scenario
+    lines = [f"scenario {s.name}: {s.parameter} = {result.d:g} mm; {verifier.describe()}"]
+    lines += [f"  {line}" for line in verifier.summary_lines(result)]
+    lines.append(f"  ({verifier.method}, {result.seconds:.2f} s)")
+    width = max(len(label) for label in verifier.labels.values()) + 2
+    for key, label in verifier.labels.items():
+        lines.append(f"  {label:<{width}} {result.verdict[key]:<9} {result.reasons[key]}")
+    cf = result.closed_form
+    if cf is not None:
+        if not cf["applies"]:
+            lines.append(f"  closed form: not applicable ({cf['reason']})")
+        else:
+            lines.append(f"  closed form ({cf['grasp_range']}): "
+                         f"{'holds' if cf['grasp'] else 'does not hold'} at {result.d:g} mm")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------ sweep
+def sweep_text(sweep) -> str:
+    """The text of ``caging-verify sweep``: rows, brackets, the closed-form comparison and the answer."""
+    keys = list(sweep.labels)
+    name = sweep.parameter
+    lines = [f"scenario {sweep.scenario}: sweep of {name} (mm), {len(sweep.rows)} settings, {sweep.seconds:.1f} s"]
+    cols = [_column(k, keys) for k in keys]
+    lines.append(f"  {name:>8}  {'closed form: cage soft grasp':<30}  numeric: {' '.join(cols)}")
+    for r in sweep.rows:
+        cf = r.closed_form
+        if cf is None:
+            cf_text = "-"
+        elif not cf["applies"]:
+            cf_text = "n/a"
+        else:
+            cf_text = " ".join("yes" if cf[k] else "no" for k in ("rigid_caging", "soft_deformation", "grasp"))
+        num = " ".join(f"{_SHORT.get(r.numeric[k], '?'):>{len(c)}}" for k, c in zip(keys, cols, strict=True))
+        lines.append(f"  {r.d:>8.3f}  {cf_text:<30}  {num}")
+    digits = _digits(sweep.tolerance)
+    lines.append("critical settings (the verdict changes inside [lo, hi], mm):")
+    for b in sweep.critical.values():
+        cells = "" if b.finest_cell_mm is None else f"finest cells {b.finest_cell_mm:g} mm x {b.finest_cell_deg:g} deg, "
+        if b.one_sided:
+            end = b.proven_end
+            verdict = b.v_hi if b.v_lo == EMPTY_AT_RESOLUTION else b.v_lo
+            lines.append(f"  {b.name:<32} {verdict} at {end:.{digits}f}; not proven beyond (one-sided: "
+                         f"{EMPTY_AT_RESOLUTION} at {(b.lo if end == b.hi else b.hi):.{digits}f}, which is no proof)")
+        else:
+            lines.append(f"  {b.name:<32} [{b.lo:.{digits}f}, {b.hi:.{digits}f}]  width {b.width:.{digits}f} mm  "
+                         f"({cells}{b.checks} checks)")
+        if b.limited_by and not b.one_sided:
+            lines.append(f"    wider than {sweep.tolerance:g} mm: limited by the {b.limited_by}")
+    if sweep.closed_form_note:
+        lines.append(f"closed form: not applicable ({sweep.closed_form_note})")
+    if sweep.closed_form_range:
+        g = sweep.closed_form_ranges.grasp
+        lines.append(f"closed-form grasp range: {g.describe(name, digits=digits)} mm")
+    for key, ends in sweep.conservativeness_by_verdict_mm.items():
+        for end, v in ends.items():
+            lines.append(f"  {key} {end} end gives away {v['at_least']:.{digits}f} .. {v['at_most']:.{digits}f} mm "
+                         "of the true range (closed form against the bracket)")
+    for f in sweep.findings:
+        lines.append(f"  FINDING: {f}")
+    lines.append("answer:")
+    lines += [f"  {line}" for line in answer_lines(sweep)]
+    return "\n".join(lines)
+
+
+def _proven_runs(sweep, key: str):
+    """Runs of rows where ``key`` is proven, as (first row, last row, row before, row after)."""
+    rows = [r for r in sweep.rows if r.numeric[key] != UNKNOWN]
+    runs, i = [], 0
+    while i < len(rows):
+        if rows[i].numeric[key] != PROVEN:
+            i += 1
+            continue
+        j = i
+        while j + 1 < len(rows) and rows[j + 1].numeric[key] == PROVEN:
+            j += 1
+        runs.append((rows[i].d, rows[j].d, rows[i - 1].d if i > 0 else None,
+                     rows[j + 1].d if j + 1 < len(rows) else None))
+        i = j + 1
+    return runs
+
+
+def _bracket_between(sweep, key: str, a: float, b: float):
+    return next((br for br in sweep.critical.values() if br.key == key and a - 1e-9 <= br.lo and br.hi <= b + 1e-9),
+                None)
+
+
+def answer_lines(sweep) -> list[str]:
+    """One line per common verdict: where it is proven, where it is lost, and what the closed form gives away."""
+    name, digits = sweep.parameter, _digits(sweep.tolerance)
+    out = []
+    step = (sweep.rows[1].d - sweep.rows[0].d) if len(sweep.rows) > 1 else None
+    for key in ("rigid_caging", "soft_deformation", "grasp"):
+        label = sweep.labels.get(key, key).split(" (")[0]
+        runs = _proven_runs(sweep, key)
+        if not runs:
+            out.append(f"{label}: proven at no setting checked")
+            continue
+        parts = []
+        for first, last, before, after in runs:
+            lo_b = _bracket_between(sweep, key, before, first) if before is not None else None
+            hi_b = _bracket_between(sweep, key, last, after) if after is not None else None
+            start = lo_b.hi if lo_b is not None and not lo_b.one_sided else first
+            stop = hi_b.lo if hi_b is not None and not hi_b.one_sided else last
+            text = f"[{_round(start, digits, 'up')}, {_round(stop, digits, 'down')}] mm"
+            lost = []
+            if lo_b is not None and not lo_b.one_sided:
+                lost.append(f"refuted at {_round(lo_b.lo, digits, 'down')}")
+            if hi_b is not None and not hi_b.one_sided:
+                lost.append(f"lost by {_round(hi_b.hi, digits, 'up')}")
+            parts.append(text + (f" ({', '.join(lost)})" if lost else ""))
+        monotone = sweep.monotone.get(key)
+        how = (f"{monotone} its threshold (monotone in {name})" if monotone else
+               f"at every setting checked{f' (rows every {step:g} mm and the bisection points)' if step else ''}")
+        line = f"{label} proven for {name} in {' and '.join(parts)}, {how}"
+        cons = sweep.conservativeness_by_verdict_mm.get(key)
+        if cons and sweep.closed_form_ranges is not None:
+            interval = getattr(sweep.closed_form_ranges, key)
+            most = max(v["at_most"] for v in cons.values())
+            line += f"; closed form {interval.describe(name, digits=digits)} gives away at most {most:.{digits}f} mm"
+        out.append(line)
+    return out
+
+
+# ------------------------------------------------------------------------------------------ conditions
+def conditions_document(verifier) -> dict:
+    """The JSON of ``caging-verify conditions``: closed-form ranges (mm), or why they do not apply."""
+    s = verifier.scenario
+    doc = {"scenario": s.name, "kind": verifier.kind, "parameter": s.parameter, "unit": "mm",
+           "closed_form": s.closed_form, "applies": None, "not_applicable_reason": None}
+    note = verifier.closed_form_note()
+    ranges = verifier.closed_form()
+    if s.closed_form:
+        doc["applies"] = note is None
+        doc["not_applicable_reason"] = note
+    if ranges is not None:
+        doc.update(ranges.to_dict())
+    known = verifier.known_conditions()
+    if known is not None:
+        doc["known"] = known
+    doc["paper_setting"] = s.paper_setting
+    doc["paper_setting_in_grasp_range"] = (None if s.paper_setting is None or ranges is None
+                                           else ranges.grasp.contains(s.paper_setting))
+    return doc
+
+
+def conditions_text(verifier) -> str:
+    """The text of ``caging-verify conditions``."""
+    s = verifier.scenario
+    lines = [f"scenario {s.name}: {s.description}"]
+    note = verifier.closed_form_note()
+    ranges = verifier.closed_form()
+    if note is not None:
+        lines.append(f"closed form {s.closed_form!r}: not applicable here ({note})")
+    if ranges is not None:
+        name = ranges.parameter
+        lines.append(f"closed-form sufficient conditions on {name} (mm):")
+        for label, interval in (("rigid-part caging", ranges.rigid_caging),
+                                ("soft-part deformation", ranges.soft_deformation), ("grasp (both)", ranges.grasp)):
+            bind = "; ".join(b for b in (f"lower: {interval.lower_binding}" if interval.lower_binding else "",
+                                         f"upper: {interval.upper_binding}" if interval.upper_binding else "") if b)
+            lines.append(f"  {label:<22} {interval.describe(name):<28} {('[' + bind + ']') if bind else ''}")
+        if s.paper_setting is not None:
+            inside = "inside" if ranges.grasp.contains(s.paper_setting) else "OUTSIDE"
+            lines.append(f"  paper's setting        {name} = {s.paper_setting:.1f} ({inside} the grasp range)")
+        lines += [f"  note: {n}" for n in ranges.notes]
+    known = verifier.known_conditions()
+    if known is not None:
+        lines.append("  known in closed form (the paper gives none):")
+        for key, entry in known.items():
+            if key == "notes":
+                lines += [f"  note: {n}" for n in entry]
+                continue
+            for what, bound in entry.items():
+                kind = {"necessary": "NECESSARY (not sufficient):", "sufficient": "SUFFICIENT:"}.get(what, what)
+                parts = []
+                if bound.get("upper") is not None:
+                    parts.append(f"{s.parameter} {'<=' if bound.get('upper_inclusive') else '<'} {bound['upper']:.1f}")
+                if bound.get("lower") is not None:
+                    parts.append(f"{s.parameter} {'>=' if bound.get('lower_inclusive') else '>'} {bound['lower']:.1f}")
+                label = verifier.labels.get(key, key).split(" (")[0]
+                lines.append(f"  {label:<22} {kind} {' and '.join(parts)}  [{bound.get('binding')}]")
+    if ranges is None and known is None and note is None:
+        lines.append("  the paper gives no closed form for this scenario; the numeric ranges: "
+                     f"caging-verify sweep {s.name}")
+    return "\n".join(lines)
