@@ -95,7 +95,7 @@ class CheckResult:
         Cells of q_obj's ``O`` component (empty when q_obj is not free).
     escape_start : tuple of int or None
         When an escape is proven, a surely free cell joined to q_obj from which
-        surely free cells lead to Q_dist (for :func:`verify.paths.escape_path`).
+        surely free cells lead to Q_dist (for :func:`cspace.paths.escape_path`).
     """
 
     d: float

@@ -283,7 +283,7 @@ def _run_sweep(args) -> int:
 
 def _run_plot(args) -> int:
     from verify.check import check_scenario
-    from verify.paths import escape_path
+    from cspace.paths import escape_path
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)

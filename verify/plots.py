@@ -167,7 +167,7 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     """An escape drawn as the object's motion past the fingers: a filmstrip PNG and an animated GIF.
 
     ``path_configs`` is an array of ``(x mm, y mm, theta deg)`` from q_obj to Q_dist
-    (:func:`verify.paths.escape_path`).
+    (:func:`cspace.paths.escape_path`).
     """
     configs = np.vstack([np.array(result.q_obj)[None, :], path_configs])
     pick = np.unique(np.linspace(0, len(configs) - 1, frames).round().astype(int))
