@@ -1,4 +1,4 @@
-"""Speed of the n-bar branch-and-bound (verify/loop_bnb.py): boxes and seconds per search and per check.
+"""Speed of the n-bar branch-and-bound (cspace/nbar_search.py): boxes and seconds per search and per check.
 
 For the four-, five- and six-bar loops of the built-in scenarios (perimeter 319.6 mm, t = 3.7 mm,
 fingers r_rigid = 7, r_soft = 10.5 mm), searches at openings on both sides of each transition
@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from verify.loop_bnb import search  # noqa: E402
+from cspace.nbar_search import search  # noqa: E402
 from verify.nbar_check import check_loop, decide  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 

@@ -10,8 +10,8 @@ from conditions.four_bar import FourBarParameters, four_bar_conditions
 from conditions.strap import critical_opening
 from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_centres, is_simple,
                          link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
+from cspace.nbar_search import search
 from verify.cli import main
-from verify.loop_bnb import search
 from verify.nbar_check import LoopSetting, check_loop, decide, exact_witness_clearance, sweep_loop
 from verify.scenario import ScenarioError, load_scenario
 
@@ -217,7 +217,7 @@ def test_symmetry_reductions_do_not_change_the_answer(n, a, d, rho):
 def test_a_witness_failing_the_exact_recheck_is_not_claimed():
     # A configuration one link of which is 1e-3 mm too long is no loop of the scenario: the exact re-check
     # of the search's candidate must answer "nothing claimed" (not a witness, not a crash).
-    from verify.loop_bnb import _checked_witness
+    from cspace.nbar_search import _checked_witness
 
     p = LoopParameters(4, FOUR.a, FOUR.t)
     res = search(p, 94.0, FOUR.r_rigid + FOUR.t, time_limit=20)

@@ -7,7 +7,7 @@ joints, mm), ``t`` (half the link thickness, mm), or ``shape = "strap"`` with
 loop used for the strap's witnesses, default 256), and a two-finger hand with
 ``r_rigid`` and ``r_soft`` (mm).
 
-Verdicts at an opening ``d_mn`` (see :mod:`verify.loop_bnb` for the proofs):
+Verdicts at an opening ``d_mn`` (see :mod:`cspace.nbar_search` for the proofs):
 
 - ``rigid_caging``: proven by a witness (a closed loop around both fingers,
   clear of the rigid discs), refuted when none exists;
@@ -36,8 +36,8 @@ import numpy as np
 
 from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
                          winding_number)
+from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 from verify.check import conjunction
-from verify.loop_bnb import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "sweep_loop",
            "run_check_cli", "run_sweep_cli", "run_conditions_cli", "exact_witness_clearance"]

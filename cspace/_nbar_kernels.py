@@ -1,0 +1,241 @@
+"""Private numba kernels of :mod:`cspace.nbar_search`: box evaluation, witness closing, depth-first search.
+
+No input checks here: :func:`cspace.nbar_search.search` validates its inputs, builds the initial box,
+the weights and scratch arrays, then calls :func:`_eval_box` and :func:`_run`. The soundness of every
+pruning rule is argued in :mod:`cspace.nbar` (the bounds) and :mod:`cspace.nbar_search` (the search).
+Lengths are mm, angles radians.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cspace.nbar import (_angle_terms, _closure_range, _dist_upper, _segdist, _segments_meet, _simple,
+                         _vertices, _vertices_cs, _winding)
+
+#: Slack (mm) of the removal rules: a box is removed only when a bound misses by more than this.
+_MARGIN = 1e-7
+#: Slack of the closure rules (|S| = 1, dimensionless).
+_CLOSURE_MARGIN = 1e-12
+#: Least clearance (mm) of a witness configuration.
+_WITNESS_MARGIN = 1e-7
+
+
+@njit(cache=True)
+def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered):
+    """(alive, score): alive unless a certified rule removes the box; score = centre clearance.
+
+    ``work`` is scratch space, shape (9, 2 n + 2).
+    """
+    if ordered:  # link 0 has the smallest direction (symmetry reduction)
+        for j in range(1, n - 1):
+            if hi[2 + j] < lo[2]:
+                return False, 0.0
+    mid = work[0, :n + 1]
+    half = work[1, :n + 1]
+    for k in range(n + 1):
+        mid[k] = (lo[k] + hi[k]) * 0.5
+        half[k] = (hi[k] - lo[k]) * 0.5
+    m = n - 1
+    chord = work[2, :m]
+    cosv = work[5, :m]
+    sinv = work[6, :m]
+    snv = work[7, :m]
+    cmv = work[8, :m]
+    _angle_terms(mid, half, m, cosv, sinv, snv, cmv)
+    csum = 0.0
+    sx = 0.0
+    sy = 0.0
+    for j in range(m):
+        h = half[2 + j]
+        if h > math.pi:
+            h = math.pi
+        chord[j] = 2.0 * math.sin(h * 0.5)
+        csum += chord[j]
+        sx += cosv[j]
+        sy += sinv[j]
+    s = math.sqrt(sx * sx + sy * sy)
+    if abs(s - 1.0) > csum + _CLOSURE_MARGIN:
+        return False, 0.0
+    coef = work[4, n:2 * n - 1]
+    s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
+    if s_hi < 1.0 - _CLOSURE_MARGIN or s_lo > 1.0 + _CLOSURE_MARGIN:
+        return False, 0.0
+    v = work[3, :2 * n].reshape((n, 2))
+    _vertices_cs(mid[0], mid[1], cosv, sinv, W, a, v)
+    hc = math.sqrt(half[0] * half[0] + half[1] * half[1])
+    e = work[4, :n]
+    for k in range(n):
+        acc = hc
+        for j in range(m):
+            acc += a * absW[k, j] * chord[j]
+        e[k] = acc
+    score = 1e300
+    for i in range(n):
+        i2 = (i + 1) % n
+        E = max(e[i], e[i2])
+        for f in range(cen.shape[0]):
+            dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+            if dist + E + _MARGIN < rho:
+                return False, 0.0
+            if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2,
+                                          W, a, half[0], half[1], coef, cosv, sinv, snv, cmv) + _MARGIN < rho:
+                return False, 0.0
+            if dist - rho < score:
+                score = dist - rho
+    for w in range(dirs.shape[0]):
+        wx = dirs[w, 0]
+        wy = dirs[w, 1]
+        m = -1e300
+        for k in range(n):
+            val = v[k, 0] * wx + v[k, 1] * wy + e[k]
+            if val > m:
+                m = val
+        for f in range(cen.shape[0]):
+            if m + _MARGIN < cen[f, 0] * wx + cen[f, 1] * wy + rho:
+                return False, 0.0
+    # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
+    for f in range(cen.shape[0]):
+        for w in range(rays.shape[0]):
+            ax = cen[f, 0] + rho * rays[w, 0]
+            ay = cen[f, 1] + rho * rays[w, 1]
+            bx = cen[f, 0] + ray_len * rays[w, 0]
+            by = cen[f, 1] + ray_len * rays[w, 1]
+            crossed = False
+            for i in range(n):
+                i2 = (i + 1) % n
+                E = max(e[i], e[i2])
+                if _segseg(ax, ay, bx, by, v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) <= E + _MARGIN:
+                    crossed = True
+                    break
+            if not crossed:
+                return False, 0.0
+    return True, score
+
+
+@njit(cache=True)
+def _segseg(ax, ay, bx, by, cx, cy, dx, dy):
+    """Distance (mm) between segments ab and cd."""
+    if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
+        return 0.0
+    return min(_segdist(ax, ay, cx, cy, dx, dy), _segdist(bx, by, cx, cy, dx, dy),
+               _segdist(cx, cy, ax, ay, bx, by), _segdist(dx, dy, ax, ay, bx, by))
+
+
+@njit(cache=True)
+def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
+    """Close the loop at the box centre (last free direction by circle intersection); clearance or -1e300.
+
+    ``v`` (n x 2) and ``phis`` (n - 1) are scratch space.
+    """
+    for j in range(n - 1):
+        phis[j] = mid[2 + j]
+    sx = 0.0
+    sy = 0.0
+    for j in range(n - 2):
+        sx += math.cos(phis[j])
+        sy += math.sin(phis[j])
+    s = math.sqrt(sx * sx + sy * sy)
+    if s > 2.0 or s < 1e-12:
+        return -1e300
+    gamma = math.atan2(sy, sx)
+    beta = math.acos(-s / 2.0)
+    for sign in (1.0, -1.0):
+        phis[n - 2] = gamma + sign * beta
+        _vertices(mid[0], mid[1], phis, W, a, v)
+        clear = 1e300
+        for i in range(n):
+            i2 = (i + 1) % n
+            for f in range(cen.shape[0]):
+                dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+                if dist - rho < clear:
+                    clear = dist - rho
+        if clear < _WITNESS_MARGIN:
+            continue
+        ok = True
+        for f in range(cen.shape[0]):
+            if _winding(v, cen[f, 0], cen[f, 1]) == 0:
+                ok = False
+        if ok and _simple(v):
+            out[:, :] = v
+            return clear
+    return -1e300
+
+
+@njit(cache=True)
+def _split_dim(lo, hi, n, a, absW):
+    best = 0
+    best_score = -1.0
+    for k in range(n + 1):
+        h = (hi[k] - lo[k]) * 0.5
+        if k >= 2:
+            m = 0.0
+            for i in range(n):
+                if absW[i, k - 2] > m:
+                    m = absW[i, k - 2]
+            h *= a * m
+        if h > best_score:
+            best_score = h
+            best = k
+    return best
+
+
+@njit(cache=True)
+def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit, ordered):
+    """Depth-first search over the stack; status 0 empty, 1 witness, 2 chunk spent, 3 stack full."""
+    pops = 0
+    cap = stack_lo.shape[0]
+    D = n + 1
+    lo = np.empty(D)
+    hi = np.empty(D)
+    lo_b = np.empty(D)
+    hi_a = np.empty(D)
+    mid = np.empty(D)
+    work = np.empty((9, 2 * n + 2))
+    wv = np.empty((n, 2))
+    wphi = np.empty(n - 1)
+    while top > 0:
+        if pops >= max_pops:
+            return 2, top, pops, 0.0
+        top -= 1
+        for q in range(D):
+            lo[q] = stack_lo[top, q]
+            hi[q] = stack_hi[top, q]
+            lo_b[q] = lo[q]
+            hi_a[q] = hi[q]
+            mid[q] = (lo[q] + hi[q]) * 0.5
+        pops += 1
+        clear = _try_witness(mid, n, a, W, cen, rho, wit, wv, wphi)
+        if clear > -1e299:
+            return 1, top, pops, clear
+        k = _split_dim(lo, hi, n, a, absW)
+        m = mid[k]
+        hi_a[k] = m
+        lo_b[k] = m
+        alive_a, score_a = _eval_box(lo, hi_a, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered)
+        alive_b, score_b = _eval_box(lo_b, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordered)
+        if top + 2 > cap:
+            return 3, top, pops, 0.0
+        # Push the more promising child last: it is examined first.
+        if alive_a and alive_b:
+            if score_a > score_b:
+                stack_lo[top] = lo_b
+                stack_hi[top] = hi
+                stack_lo[top + 1] = lo
+                stack_hi[top + 1] = hi_a
+            else:
+                stack_lo[top] = lo
+                stack_hi[top] = hi_a
+                stack_lo[top + 1] = lo_b
+                stack_hi[top + 1] = hi
+            top += 2
+        elif alive_a:
+            stack_lo[top] = lo
+            stack_hi[top] = hi_a
+            top += 1
+        elif alive_b:
+            stack_lo[top] = lo_b
+            stack_hi[top] = hi
+            top += 1
+    return 0, top, pops, 0.0
