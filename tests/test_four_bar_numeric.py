@@ -332,7 +332,7 @@ def test_cli_check_and_sweep(capsys):
 
 
 def test_labelling_merges_across_the_theta_seam():
-    from verify.loop_topology import label_loop_cells
+    from cspace.loop_topology import label_loop_cells
 
     nt = 12
     # Cells at theta slices 11 and 0 (neighbours across the seam) with the same x, y, phi: one component.

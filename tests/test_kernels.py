@@ -31,8 +31,8 @@ from cspace.grid import BYTES_PER_CELL, GridSpec, GridTooLargeError, make_grid
 from cspace.hands import three_finger_hand, two_finger_hand
 from cspace.shapes import GeometryError, ObjectModel
 from cspace.symmetry import rotational_symmetry
+from cspace.topology import label_periodic
 from naive import naive_clearance, naive_clearance_grid, naive_components
-from verify.topology import label_periodic
 
 CROSS = shapes.cross(79.2, 79.2, 15.8, 15.8)
 SOFT_CROSS = shapes.cross(99.7, 100.4, 35.6, 38.2)

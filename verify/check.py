@@ -4,7 +4,7 @@ Each verdict is ``"proven"``, ``"refuted"`` or ``"unknown"`` and is never
 wrong at any resolution; resolution only decides how often it is ``unknown``.
 Cells are classified FREE / MIXED / BLOCKED with a certified bound
 (:mod:`cspace.clearance`) and labelled with periodic theta
-(:mod:`verify.topology`):
+(:mod:`cspace.topology`):
 
 ``O``  = cells that may hold a free configuration (FREE or MIXED), full connectivity;
 ``U``  = cells free throughout (FREE), face connectivity;
@@ -52,8 +52,8 @@ from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_windo
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+from cspace.topology import Components, label_periodic
 from verify.scenario import first_given
-from verify.topology import Components, label_periodic
 
 __all__ = ["CheckResult", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
            "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]

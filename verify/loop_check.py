@@ -51,7 +51,7 @@ local Nelder-Mead search of the largest clearance from the best cell centre;
 every witness is re-evaluated exactly before it counts.
 
 The possibly-surrounding, possibly rigid-free cells are labelled in 4D with
-full connectivity, theta periodic (:mod:`verify.loop_topology`): an upper
+full connectivity, theta periodic (:mod:`cspace.loop_topology`): an upper
 bound on how the caged set falls apart, reported per component.
 """
 
@@ -68,9 +68,9 @@ from cspace import _loop_kernels, loops
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
 from cspace.hands import Hand
+from cspace.loop_topology import label_loop_cells
 from cspace.loops import FourBarLoop, LoopGrid
 from verify.check import PROVEN, REFUTED, UNKNOWN, _decide_grasp
-from verify.loop_topology import label_loop_cells
 
 __all__ = [
     "LoopCheckResult",

@@ -83,8 +83,8 @@ from cspace._kernels import _classify_box
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED, polygon_edges
 from cspace.grid import make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+from cspace.topology import label_periodic
 from verify.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, CheckResult
-from verify.topology import label_periodic
 
 __all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "DEFAULT_MAX_LEVEL"]
 

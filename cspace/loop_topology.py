@@ -1,6 +1,6 @@
 """Connected components of a cell set on the four-bar loop's (x, y, theta, phi) grid, theta periodic.
 
-The same rules as :mod:`verify.topology`, in four dimensions: a set of cells
+The same rules as :mod:`cspace.topology`, in four dimensions: a set of cells
 that may hold a configuration of some set (an over-approximation) is labelled
 with full connectivity (80 neighbours), so that a continuous path through that
 set stays inside one component (a path leaving a cell enters one of the cells
