@@ -244,7 +244,7 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
     with one spanning the period, theta is whole and periodic; otherwise the grid
     covers the theta cells (of the whole period's spacing) that meet the range
     and is not periodic. Its border is not ``Q_dist``: it is for labelling a
-    component that is expected to lie inside (see ``verify.check.check_setting``).
+    component that is expected to lie inside (see ``verify.kinds.polygon_check.check_setting``).
     """
     theta_range = None
     if len(window) == 6:

@@ -1,4 +1,4 @@
-"""Bodies on a string, verified numerically: the jaw window (cspace.jaws) and its verdicts (verify.string_check).
+"""Bodies on a string, verified numerically: the jaw window (cspace.jaws) and its verdicts (verify.kinds.string_bodies_check).
 
 Lengths in mm, angles in degrees. The window W(d) is the box |x| <= T + d/2,
 0 <= y <= L with the tip gap |x| <= d/2 open below it (cspace/jaws.py).

@@ -1,6 +1,6 @@
 """Figures of the four-bar loop: its witness configurations around the fingers.
 
-A loop check (:func:`verify.loop_check.check_loop`) proves rigid caging with a
+A loop check (:func:`verify.kinds.four_bar_check.check_loop`) proves rigid caging with a
 configuration ``(x mm, y mm, theta deg, phi deg)`` where the loop surrounds both
 fingers clear of their rigid discs, and refutes soft deformation with one that
 also clears the soft layers. :func:`plot_loop_checks` draws those witnesses,

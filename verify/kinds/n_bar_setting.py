@@ -36,8 +36,8 @@ import numpy as np
 
 from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
                          winding_number)
+from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 from verify.verdicts import conjunction
-from verify.loop_bnb import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "describe_setting",
            "exact_witness_clearance", "perimeter_bound"]

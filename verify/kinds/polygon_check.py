@@ -4,7 +4,7 @@ Each verdict is ``"proven"``, ``"refuted"`` or ``"unknown"`` and is never
 wrong at any resolution; resolution only decides how often it is ``unknown``.
 Cells are classified FREE / MIXED / BLOCKED with a certified bound
 (:mod:`cspace.clearance`) and labelled with periodic theta
-(:mod:`verify.topology`):
+(:mod:`cspace.topology`):
 
 ``O``  = cells that may hold a free configuration (FREE or MIXED), full connectivity;
 ``U``  = cells free throughout (FREE), face connectivity;
@@ -52,7 +52,7 @@ from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_windo
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from verify.topology import Components, label_periodic
+from cspace.topology import Components, label_periodic
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -94,7 +94,7 @@ class GridCheck:
         Cells of q_obj's ``O`` component (empty when q_obj is not free).
     escape_start : tuple of int or None
         When an escape is proven, a surely free cell joined to q_obj from which
-        surely free cells lead to Q_dist (for :func:`verify.paths.escape_path`).
+        surely free cells lead to Q_dist (for :func:`cspace.paths.escape_path`).
     """
 
     d: float
