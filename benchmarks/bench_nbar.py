@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from verify.loop_bnb import search  # noqa: E402
-from verify.nbar_check import check_loop, decide  # noqa: E402
+from verify.nbar_check import check_loop, decide, loop_setting  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
@@ -35,11 +35,11 @@ CASES = [
 
 
 def main() -> dict:
-    warm = load_scenario("four-bar-nbar").loop()
+    warm = loop_setting(load_scenario("four-bar-nbar"))
     search(warm.loop, 90.0, warm.rho_rigid)  # JIT warm-up (numba cache)
     out = {"unit": {"d_mn": "mm", "seconds": "s"}, "searches": [], "checks": []}
     for name, d, which in CASES:
-        s = load_scenario(name).loop()
+        s = loop_setting(load_scenario(name))
         rho = s.rho_rigid if which == "rigid" else s.rho_soft
         t0 = time.perf_counter()
         r = search(s.loop, d, rho, time_limit=120.0)
@@ -49,13 +49,13 @@ def main() -> dict:
                                 "boxes_per_second": round(r.boxes / sec) if sec > 0 else None})
         print(f"{name:<14} d = {d:6.1f} {which:<5} {r.status:<8} {r.boxes:>9} boxes {sec:7.2f} s", flush=True)
     for name, d in (("four-bar-nbar", 88.8), ("five-bar", 87.5), ("six-bar", 95.0), ("strap", 120.0)):
-        s = load_scenario(name).loop()
+        s = loop_setting(load_scenario(name))
         res = check_loop(s, d, time_limit=120.0)
         out["checks"].append({"scenario": name, "d_mn": d, "verdict": res.verdict,
                               "boxes": {"rigid": res.rigid.boxes, "soft": res.soft.boxes},
                               "seconds": round(res.seconds, 3)})
         print(f"check {name:<14} d = {d:6.1f} {res.verdict} {res.seconds:.2f} s", flush=True)
-    s = load_scenario("strap").loop()
+    s = loop_setting(load_scenario("strap"))
     t0 = time.perf_counter()
     r = decide(s, 126.0, s.rho_rigid)
     out["strap_witness_256_links"] = {"d_mn": 126.0, "status": r.status, "clearance_mm": r.witness_clearance,

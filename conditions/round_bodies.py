@@ -43,7 +43,8 @@ from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, la
                                       tip_gap_bound)
 
 __all__ = ["SphereStringParameters", "CylinderStringParameters", "disc_bound", "disc_bound_case",
-           "sphere_string_conditions", "cylinder_string_conditions"]
+           "sphere_string_conditions", "cylinder_string_conditions", "round_body_parameters",
+           "round_body_conditions", "closed_form_body_bound"]
 
 
 @dataclass(frozen=True)
@@ -192,3 +193,66 @@ def cylinder_string_conditions(p: CylinderStringParameters) -> ConditionRanges:
     notes += [f"{name}: d_tip < {v:.4f} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
               for name, v in terms[1:]]
     return _ranges(terms, p.r_string, p.soft_offset, notes)
+
+
+def round_body_parameters(scenario) -> SphereStringParameters | CylinderStringParameters:
+    """The closed-form parameter set of a ``cylinders`` or ``spheres`` scenario (mm).
+
+    Parameters
+    ----------
+    scenario : verify.scenario.Scenario
+        A scenario whose ``object_spec`` (``shape``, ``D``, ``length``, ``r_string``) and
+        ``hand_spec`` (``L``, ``T``, optional ``soft_offset``, default 0, and ``r_rigid``,
+        default 7) were validated by ``verify.schema``; lengths mm.
+
+    Raises
+    ------
+    ValueError
+        The object is neither cylinders nor spheres, or a length is out of range.
+    """
+    o, h = scenario.object_spec, scenario.hand_spec
+    common = dict(r_string=o["r_string"], L=h["L"], T=h["T"], soft_offset=h.get("soft_offset", 0.0),
+                  r_rigid=h.get("r_rigid", 7.0))
+    if o.get("shape") == "cylinders":
+        return CylinderStringParameters(D=o["D"], length=o["length"], **common)
+    if o.get("shape") == "spheres":
+        return SphereStringParameters(D=o["D"], **common)
+    raise ValueError(f"{getattr(scenario, 'source', 'scenario')} [object]: the round-body closed forms need "
+                     f"shape = \"cylinders\" or \"spheres\", got {o.get('shape')!r}")
+
+
+def round_body_conditions(params: SphereStringParameters | CylinderStringParameters) -> ConditionRanges:
+    """Closed-form ranges of d_tip (mm) of a :class:`SphereStringParameters` or :class:`CylinderStringParameters`."""
+    if isinstance(params, CylinderStringParameters):
+        return cylinder_string_conditions(params)
+    return sphere_string_conditions(params)
+
+
+def closed_form_body_bound(params) -> tuple[float, str]:
+    """The closed form's bound for the body alone (Eq. 37 without Eq. 26): ``(bound mm, binding term)``.
+
+    Cuboids: the least of Eqs. 27, 28, 32, 36; spheres: our disc bound;
+    cylinders: the least of the end disc's bound and the side rectangle's Eqs. 27, 28, 32, 36.
+    ``(inf, "")`` when no term binds.
+
+    Parameters
+    ----------
+    params : CuboidStringParameters, SphereStringParameters or CylinderStringParameters
+        The body and the gripper, mm.
+    """
+    def cuboid_terms(p, prefix=""):
+        return [(f"{prefix}Eq. 27", longitudinal_bound(p)), (f"{prefix}Eq. 28", lateral_bound(p)),
+                (f"{prefix}Eq. 32", diagonal_bound(p)), (f"{prefix}Eq. 36", tip_gap_bound(p))]
+
+    if isinstance(params, CuboidStringParameters):
+        terms = cuboid_terms(params)
+    elif isinstance(params, SphereStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"disc ({state})", bound)]
+    elif isinstance(params, CylinderStringParameters):
+        bound, state = disc_bound_case(params.D, params.L, params.T)
+        terms = [(f"end disc ({state})", bound)] + cuboid_terms(params.side(), "side ")
+    else:
+        raise ValueError(f"not a bodies-on-a-string parameter set: {type(params).__name__}")
+    best = min(terms, key=lambda t: t[1])
+    return (best[1], best[0]) if math.isfinite(best[1]) else (math.inf, "")

@@ -287,7 +287,7 @@ def test_bad_scenario_object_is_refused(tmp_path):
     text = Path(load_scenario("four-bar").source).read_text()
     bad = tmp_path / "bad.toml"
     bad.write_text(text.replace("t = 3.7", "t = -3.7"))
-    with pytest.raises(ScenarioError, match=r"\[object\].*t must be"):
+    with pytest.raises(ScenarioError, match=r"\[object\]: t: must be"):
         check_loop_scenario(load_scenario(bad), 88.8)
     bad.write_text(text.replace("t = 3.7", "t = 3.7\nb = 2.0"))
     with pytest.raises(ScenarioError, match="unknown key"):

@@ -33,16 +33,16 @@ def test_soft_offset_needs_whole_positive_quad_segs(tmp_path, quad_segs):
     # r (1 - cos(pi / (4 q))) ignores the sign of q: q = -3 would claim 0.136 mm for a real 1.17 mm.
     f = tmp_path / "sq.toml"
     f.write_text(_SQUARE.format(soft=f"quad_segs = {str(quad_segs).lower()}", extra=""))
-    with pytest.raises(ScenarioError, match=r"\[soft\]: quad_segs .* integer >= 1"):
+    with pytest.raises(ScenarioError, match=r"\[soft\]: quad_segs: .*integer >= 1"):
         load_scenario(f).object_model()
     with pytest.raises(ValueError, match="quad_segs"):
         ObjectModel(box(-1, -1, 1, 1), box(-1, -1, 1, 1), 0.0).with_soft(offset=1.0, quad_segs=quad_segs)
 
 
 @pytest.mark.parametrize("extra, match", [
-    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution must be a finite number"),
-    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step must be a finite number"),
-    ('[pose]\nx = "abc"', r"\[pose\]: x must be a number"),
+    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution: must be a finite number > 0"),
+    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step: must be a finite number > 0"),
+    ('[pose]\nx = "abc"', r"\[pose\]: x: must be a finite number"),
 ])
 def test_table_values_must_be_numbers(tmp_path, extra, match):
     f = tmp_path / "sq.toml"

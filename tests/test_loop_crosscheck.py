@@ -13,7 +13,7 @@ import pytest
 from conditions.four_bar import four_bar_conditions
 from verify.check import PROVEN, REFUTED, UNKNOWN
 from verify.loop_check import check_loop_scenario
-from verify.nbar_check import check_loop
+from verify.nbar_check import check_loop, loop_setting
 from verify.scenario import load_scenario
 
 GRID = load_scenario("four-bar")
@@ -30,7 +30,7 @@ def _expected(key: str, d: float) -> str:
 @pytest.mark.parametrize("d", [60.0, 80.5, 83.0, 88.8, 95.0, 96.5, 105.0])
 def test_grid_and_branch_and_bound_agree_with_eq25(d):
     grid = check_loop_scenario(GRID, d)  # the scenario's cells: 1 mm x 1 degree x 1 degree
-    bnb = check_loop(BNB.loop(), d, time_limit=20.0)
+    bnb = check_loop(loop_setting(BNB), d, time_limit=20.0)
     for key in ("rigid_caging", "soft_deformation", "grasp"):
         verdicts = {grid.verdict[key], bnb.verdict[key]}
         assert verdicts != {PROVEN, REFUTED}, (key, d, grid.reasons[key], bnb.reasons[key])

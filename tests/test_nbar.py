@@ -12,7 +12,8 @@ from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_c
                          link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
 from verify.cli import main
 from verify.loop_bnb import search
-from verify.nbar_check import LoopSetting, check_loop, decide, exact_witness_clearance, sweep_loop
+from verify.nbar_check import (LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting,
+                               sweep_loop)
 from verify.scenario import ScenarioError, load_scenario
 
 FOUR = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
@@ -155,7 +156,7 @@ def test_scenarios_and_cli(capsys):
     assert "caging-based grasp       proven" in out and "holds at 88.8 mm" in out
     assert main(["check", "strap", "--d", "126.5"]) == 0
     assert "rigid-part caging        refuted" in capsys.readouterr().out
-    assert load_scenario("six-bar").loop().loop.n == 6
+    assert loop_setting(load_scenario("six-bar")).loop.n == 6
     assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5",
                  "--tolerance", "0.5"]) == 0
     out = capsys.readouterr().out
@@ -188,7 +189,7 @@ def test_bad_scenarios(tmp_path, obj, match):
     f.write_text(f'name = "x"\nparameter = "d_mn"\n[object]\n{obj}\n[hand]\ntype = "two-finger"\n'
                  'r_rigid = 7.0\nr_soft = 10.0\n')
     with pytest.raises(ScenarioError, match=match):
-        load_scenario(f).loop()
+        loop_setting(load_scenario(f))
     assert main(["check", str(f), "--d", "50"]) == 2
 
 
@@ -233,5 +234,5 @@ def test_soft_radius_below_rigid_names_the_hand(tmp_path):
     f = tmp_path / "loop.toml"
     f.write_text('name = "x"\nparameter = "d_mn"\n[object]\nshape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\n'
                  '[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 5.0\n')
-    with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft must be >= r_rigid"):
-        load_scenario(f).loop()
+    with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft: must be >= r_rigid"):
+        loop_setting(load_scenario(f))

@@ -211,12 +211,12 @@ def _write(tmp_path, obj: str, hand: str = 'type = "parallel-gripper"\nL = 30.7\
 
 
 @pytest.mark.parametrize("obj,match", [
-    ('shape = "cuboids"\na = -25.1\nb = 45.1\nc = 55.2\nr_string = 2.5', "a must be"),
-    ('shape = "spheres"\nD = 0.0\nr_string = 2.5', "D must be"),
+    ('shape = "cuboids"\na = -25.1\nb = 45.1\nc = 55.2\nr_string = 2.5', "a: must be a finite number > 0"),
+    ('shape = "spheres"\nD = 0.0\nr_string = 2.5', "D: must be a finite number > 0"),
     ('shape = "cylinders"\nD = 30.0\nr_string = 2.5', "missing key 'length'"),
     ('shape = "spheres"\nD = 30.0\nr_string = 2.5\nradius = 3.0', "unknown key"),
-    ('shape = "pyramids"\nD = 30.0\nr_string = 2.5', "shape must be one of"),
-    ('shape = "spheres"\nD = 30.0\nr_string = "thick"', "r_string must be"),
+    ('shape = "pyramids"\nD = 30.0\nr_string = 2.5', "shape: must be one of"),
+    ('shape = "spheres"\nD = 30.0\nr_string = "thick"', "r_string: must be a finite number > 0"),
 ])
 def test_bad_objects(tmp_path, obj, match):
     with pytest.raises(ScenarioError, match=match):
@@ -226,7 +226,7 @@ def test_bad_objects(tmp_path, obj, match):
 def test_bad_hand_and_cli_errors(tmp_path, capsys):
     path = _write(tmp_path, 'shape = "spheres"\nD = 30.0\nr_string = 2.5',
                   'type = "parallel-gripper"\nL = 30.7\nT = -1.0')
-    with pytest.raises(ScenarioError, match="T must be"):
+    with pytest.raises(ScenarioError, match="T: must be a finite number > 0"):
         string_bodies_model(load_scenario(path))
     path = _write(tmp_path, 'shape = "spheres"\nD = 30.0\nr_string = 2.5',
                   'type = "parallel-gripper"\nL = 30.7\nT = 1.0\nfinger_radius = 3.0')

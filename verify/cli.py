@@ -133,6 +133,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _loop_setting(scenario):
+    """The n-bar or strap setting of a scenario of kind ``"n_bar"`` (verify/nbar_check.py), else None."""
+    if scenario.kind != "n_bar":
+        return None
+    from verify.nbar_check import loop_setting
+    return loop_setting(scenario)
+
+
 def _conditions_document(scenario) -> dict:
     ranges = scenario.closed_form_ranges()
     doc = {"scenario": scenario.name}
@@ -145,8 +153,9 @@ def _conditions_document(scenario) -> dict:
 
 def _run_conditions(args) -> int:
     scenario = load_scenario(args.scenario)
-    loop = scenario.loop()
-    if loop is not None and not scenario.closed_form:  # n-bar loops: what is known (verify/nbar_check.py)
+    loop = _loop_setting(scenario)
+    if loop is not None and (not scenario.closed_form or scenario.closed_form_applicability() is not None):
+        # n-bar loops without an applicable closed form: what is known (verify/nbar_check.py)
         from verify.nbar_check import run_conditions_cli
         return run_conditions_cli(args, scenario, loop)
     ranges = scenario.closed_form_ranges()
@@ -175,15 +184,15 @@ def _run_check(args) -> int:
     from verify.check import check_scenario
 
     scenario = load_scenario(args.scenario)
-    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
+    if scenario.kind == "string_bodies":  # bodies on a string: the jaw-window passage check
         from verify.string_check import run_check_command
         return run_check_command(scenario, args)
-    if scenario.is_loop:  # the four-bar loop: (x, y, theta, phi), verify/loop_check.py
+    if scenario.kind == "four_bar":  # the four-bar loop: (x, y, theta, phi), verify/loop_check.py
         from verify.loop_check import check_loop_scenario, print_loop_check
         return print_loop_check(scenario, check_loop_scenario(scenario, args.d, resolution=args.resolution,
                                 angle_resolution=args.angle_resolution, memory_budget_gb=args.memory_budget),
                                 as_json=args.json)
-    loop = scenario.loop()
+    loop = _loop_setting(scenario)
     if loop is not None:  # n-bar loops and the strap: branch-and-bound (verify/nbar_check.py)
         from verify.nbar_check import run_check_cli
         return run_check_cli(args, scenario, loop)
@@ -208,7 +217,7 @@ def _run_check(args) -> int:
     fmt = lambda v: "unbounded" if v is None else f"{v:.1f}"  # noqa: E731
     print(f"  volume of q_obj's component: {fmt(qv['lower'])} .. {fmt(qv['upper'])} mm^2 deg; "
           f"C'_free_ICS: {fmt(sv['lower'])} .. {fmt(sv['upper'])} mm^2 deg")
-    if scenario.closed_form:
+    if scenario.closed_form and scenario.closed_form_applicability() is None:
         try:
             ranges = scenario.closed_form_ranges()
             cf = "holds" if ranges.grasp.contains(args.d) else "does not hold"
@@ -222,7 +231,7 @@ def _run_sweep(args) -> int:
     from verify.sweep import run_sweep, scenario_sweep_values
 
     scenario = load_scenario(args.scenario)
-    if scenario.is_string_bodies:  # bodies on a string: the jaw-window passage check
+    if scenario.kind == "string_bodies":  # bodies on a string: the jaw-window passage check
         from verify.string_check import run_sweep_command
         return run_sweep_command(scenario, args)
     values = scenario_sweep_values(scenario, args.start, args.stop, args.step)
@@ -230,7 +239,7 @@ def _run_sweep(args) -> int:
         raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
     if not args.tolerance > 0:
         raise ValueError(f"--tolerance must be > 0 mm, got {args.tolerance}")
-    if scenario.is_loop:  # the four-bar loop: verify/loop_sweep.py
+    if scenario.kind == "four_bar":  # the four-bar loop: verify/loop_sweep.py
         from verify.loop_sweep import print_loop_sweep, run_loop_sweep
         if args.plot:
             raise ValueError("--plot is not available for the four-bar loop")
@@ -238,7 +247,7 @@ def _run_sweep(args) -> int:
             scenario, values, resolution=args.resolution, angle_resolution=args.angle_resolution,
             tolerance=args.tolerance, max_refine=args.max_refine + 6, time_limit=args.time_limit,
             memory_budget_gb=args.memory_budget, progress=False if args.json else None), as_json=args.json)
-    loop = scenario.loop()
+    loop = _loop_setting(scenario)
     if loop is not None:  # n-bar loops and the strap: branch-and-bound (verify/nbar_check.py)
         from verify.nbar_check import run_sweep_cli
         return run_sweep_cli(args, scenario, loop, values)
@@ -287,10 +296,10 @@ def _run_plot(args) -> int:
     from verify.plots import plot_escape, plot_slice
 
     scenario = load_scenario(args.scenario)
-    if scenario.is_string_bodies:
+    if scenario.kind == "string_bodies":
         raise ValueError("plot draws (x, y, theta) configuration space; bodies on a string have `check` and "
                          "`sweep --plot` (the jaw window: docs/figures/jaw_window.png)")
-    if scenario.is_loop:  # the four-bar: draw the check's witness configuration around the fingers
+    if scenario.kind == "four_bar":  # the four-bar: draw the check's witness configuration around the fingers
         from verify.loop_check import check_loop_scenario, loop_from_scenario
         from verify.loop_plots import plot_loop_checks
         result = check_loop_scenario(scenario, args.d, resolution=args.resolution,
@@ -298,7 +307,7 @@ def _run_plot(args) -> int:
         out = plot_loop_checks([result], loop_from_scenario(scenario), scenario.hand(), args.out)
         print(f"witness configuration written to {out}")
         return 0
-    if scenario.loop() is not None:
+    if scenario.kind == "n_bar":
         raise ValueError("plot draws the (x, y, theta) configuration space of one rigid object; a loop changes shape, "
                          "so the n-bar loops and the strap have `check`, `sweep` and `conditions`, which report witness "
                          "configurations (`plot four-bar` draws the four-bar's)")

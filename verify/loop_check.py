@@ -520,7 +520,8 @@ def print_loop_check(scenario, result: LoopCheckResult, *, as_json: bool = False
     """Print a loop check as text (or one JSON object, mm and degrees); return the exit code 0."""
     doc = {"scenario": scenario.name, "parameter": scenario.parameter}
     doc.update(result.to_dict())
-    ranges = scenario.closed_form_ranges() if scenario.closed_form else None
+    ranges = (scenario.closed_form_ranges()
+              if scenario.closed_form and scenario.closed_form_applicability() is None else None)
     if ranges is not None:
         doc["closed_form_grasp"] = {
             "range": ranges.grasp.describe(ranges.parameter),

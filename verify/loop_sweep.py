@@ -36,7 +36,8 @@ class _LoopChecker:
         self.hand = scenario.hand()
         self.resolution, self.angle_resolution = resolution, angle_resolution
         self.memory_budget_gb = memory_budget_gb
-        self.ranges = scenario.closed_form_ranges() if scenario.closed_form else None
+        self.ranges = (scenario.closed_form_ranges()
+                       if scenario.closed_form and scenario.closed_form_applicability() is None else None)
         self.cache = {}
         self.count = 0
 

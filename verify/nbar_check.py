@@ -278,7 +278,7 @@ def sweep_loop(setting: LoopSetting, values, *, tolerance: float = 0.1, time_lim
 
 # ----------------------------------------------------------------------------- command line
 def _closed_form(scenario):
-    if not scenario.closed_form:
+    if not scenario.closed_form or scenario.closed_form_applicability() is not None:
         return None
     return scenario.closed_form_ranges()
 

@@ -2,12 +2,18 @@
 
 A scenario is a TOML file (format in the README). The built-in scenarios are
 such files in ``verify/scenarios/``; :func:`load_scenario` takes a built-in
-name or a path. Lengths are mm and angles degrees throughout.
+name or a path, reads the file defensively and validates it against the
+schema of :mod:`verify.schema`. Lengths are mm and angles degrees throughout.
+
+Parsing a scenario imports no verifier module: the closed forms come from
+:mod:`conditions`, the geometry from :mod:`cspace`.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,29 +21,42 @@ from pathlib import Path
 from cspace import shapes
 from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
+from verify.schema import CLOSED_FORMS, HAND_TYPES, LOOP_SHAPES, STRING_SHAPES, ScenarioError, validate_scenario
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "SCENARIO_DIR"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "check_output_path",
+           "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
-
-_TOP_KEYS = {"name", "description", "closed_form", "parameter", "paper_setting",
-             "object", "soft", "hand", "pose", "grid", "sweep"}
-_CLOSED_FORMS = ("cross", "four-bar", "cuboids", "strap", "cylinders", "spheres")
-_GRID_KEYS = {"resolution", "angle_resolution", "memory_budget_gb"}
-_HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
+#: Largest scenario file read, bytes (1 MB).
+MAX_SCENARIO_BYTES = 1_000_000
+#: Tolerance of the pose a closed form was derived for, degrees and mm.
+_POSE_TOLERANCE = 1e-6
 
 
 def first_given(*values):
-    """The first of ``values`` that is not None (a given 0 is kept, so that it is refused as an error)."""
+    """The first of ``values`` that is not None (a given 0 is kept, so that it is refused as an error).
+
+    Parameters
+    ----------
+    *values
+        Candidates, for example a command-line option (mm) and the scenario's value (mm).
+
+    Returns
+    -------
+    object or None
+        The first value that is not None, else None.
+    """
     return next((v for v in values if v is not None), None)
 
 
-class ScenarioError(ValueError):
-    """A scenario file that cannot be used; the message names the file and the key."""
-
-
 def builtin_scenarios() -> list[str]:
-    """Names of the built-in scenarios."""
+    """Names of the built-in scenarios (the files ``verify/scenarios/*.toml`` without suffix).
+
+    Returns
+    -------
+    list of str
+        Sorted names.
+    """
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 
@@ -53,11 +72,14 @@ class Scenario:
     parameter : str
         The swept hand parameter (``d_mn``, ``r_d``, ``d_tip``, ...), mm.
     closed_form : str or None
-        Which of the paper's closed forms applies: ``"cross"``, ``"four-bar"``, ``"cuboids"``.
+        The closed form the scenario names (``"cross"``, ``"four-bar"``, ``"strap"``, ``"cuboids"``,
+        ``"cylinders"``, ``"spheres"``); whether it applies to this hand and pose:
+        :meth:`closed_form_applicability`.
     paper_setting : float or None
         The hand setting the paper grasped with, mm.
     object_spec, soft_spec, hand_spec : dict
-        The ``[object]``, ``[soft]`` and ``[hand]`` tables as written.
+        The ``[object]``, ``[soft]`` and ``[hand]`` tables as validated by :mod:`verify.schema`:
+        the keys written, integers given for lengths turned into floats (mm, degrees).
     pose : tuple of float
         The object's configuration ``q_obj = (x mm, y mm, theta degrees)``.
     grid : dict
@@ -82,21 +104,44 @@ class Scenario:
 
     # ----------------------------------------------------------------- geometry
     @property
-    def is_loop(self) -> bool:
-        """Whether the object is the four-bar loop (checked over x, y, theta, phi by verify.loop_check)."""
-        return self.object_spec.get("shape") == "four_bar"
+    def kind(self) -> str:
+        """Which verifier the scenario needs.
+
+        Returns
+        -------
+        str
+            ``"string_bodies"`` when the hand is a parallel gripper (bodies on a string,
+            jaw-window passage check); ``"four_bar"`` for ``[object] shape = "four_bar"``
+            (grid over x, y, theta and the joint angle); ``"n_bar"`` for ``shape = "n_bar"`` or
+            ``"strap"`` (branch-and-bound over loop configurations); otherwise ``"polygon"`` (one
+            rigid polygon in x mm, y mm, theta degrees).
+        """
+        if self.hand_spec.get("type") == "parallel-gripper":
+            return "string_bodies"
+        shape = self.object_spec.get("shape")
+        if shape == "four_bar":
+            return "four_bar"
+        if shape in ("n_bar", "strap"):
+            return "n_bar"
+        return "polygon"
 
     def object_model(self) -> ObjectModel:
-        """The object's rigid and soft parts as an :class:`~cspace.shapes.ObjectModel` (mm)."""
+        """The object's rigid and soft parts as an :class:`~cspace.shapes.ObjectModel` (mm).
+
+        Raises
+        ------
+        ScenarioError
+            The object is not a rigid polygon, or its geometry is invalid (naming the file and table).
+        """
         rigid, error = _build_shape(self.object_spec, self._where("object"))
-        model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"))
+        try:
+            model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"))
+        except ValueError as exc:
+            raise ScenarioError(f"{self._where('object')}: {exc}") from None
         spec = dict(self.soft_spec)
         if not spec:
             return model
         if "offset" in spec:
-            extra = set(spec) - {"offset", "quad_segs"}
-            if extra:
-                raise ScenarioError(f"{self._where('soft')}: with 'offset' give no other keys, got {sorted(extra)}")
             try:
                 return model.with_soft(offset=spec["offset"], quad_segs=spec.get("quad_segs", 16))
             except ValueError as exc:
@@ -106,10 +151,19 @@ class Scenario:
             renames = {"W3": "W1", "W4": "W2", "t3": "t1", "t4": "t2"}
             spec = {renames.get(k, k): v for k, v in spec.items()}
         soft, soft_error = _build_shape(spec, self._where("soft"))
-        return ObjectModel(rigid, soft, max(error, soft_error), name=model.name)
+        try:
+            return ObjectModel(rigid, soft, max(error, soft_error), name=model.name)
+        except ValueError as exc:
+            raise ScenarioError(f"{self._where('soft')}: {exc}") from None
 
     def hand(self) -> Hand:
-        """The hand as a :class:`~cspace.hands.Hand` of disc fingers (mm)."""
+        """The hand as a :class:`~cspace.hands.Hand` of disc fingers (mm).
+
+        Raises
+        ------
+        ScenarioError
+            For a parallel gripper (no disc-finger model), naming the file and table.
+        """
         spec = self.hand_spec
         where = self._where("hand")
         kind = spec.get("type")
@@ -137,18 +191,67 @@ class Scenario:
         if kind == "parallel-gripper":
             raise ScenarioError(f"{where}: a parallel gripper has no disc-finger model in the "
                                 "(x, y, theta) verifier; only its closed form is available")
-        raise ScenarioError(f"{where}: type must be one of {', '.join(_HAND_TYPES)}, got {kind!r}")
-
-    def loop(self):
-        """For a loop (``[object] shape = "n_bar"`` or ``"strap"``): its
-        `~verify.nbar_check.LoopSetting`, checked by branch-and-bound; else ``None``."""
-        from verify.nbar_check import loop_setting
-        return loop_setting(self)
+        raise ScenarioError(f"{where}: type must be one of {', '.join(HAND_TYPES)}, got {kind!r}")
 
     # ------------------------------------------------------------ closed forms
+    def closed_form_applicability(self) -> str | None:
+        """Whether the named closed form applies to this scenario's hand and pose.
+
+        The object kind is checked when the file is loaded (a ``closed_form`` naming another
+        object is an error); the hand and pose are checked here: the cross's closed form
+        (Eqs. 11-22) was derived for the two-fingered rigid hand with a soft cross and the object
+        at ``x = y = 0`` turned so that the fingers sit in opposite concave corners (theta = 45
+        degrees modulo 90 when ``t1 = t2``; in general ``+-atan2(t2/2 + r, t1/2 + r)`` modulo
+        180 degrees, the direction of the finger centre of Eq. 20); the four-bar's (Eqs. 23-25)
+        and the strap's for a two-finger hand with ``r_rigid`` and ``r_soft``; those of the
+        bodies on a string for a parallel gripper.
+
+        Returns
+        -------
+        str or None
+            None when the closed form applies (or none is named), else a one-line reason.
+        """
+        cf, h, o = self.closed_form, self.hand_spec, self.object_spec
+        if cf is None:
+            return None
+        kind = h.get("type")
+        if cf in STRING_SHAPES:
+            if kind != "parallel-gripper":
+                return f"the {cf} closed form was derived for a parallel gripper, not a {kind} hand"
+            return None
+        if kind != "two-finger":
+            return f"the {cf} closed form was derived for a two-finger hand, not a {kind} hand"
+        if cf in ("four-bar", "strap"):
+            if h.get("r_soft") is None:
+                return f"the {cf} closed form needs fingers with a soft layer: give r_soft (mm) in [hand]"
+            return None
+        # cf == "cross"
+        if h.get("r_soft") is not None and h["r_soft"] != h["r_rigid"]:
+            return "the cross closed form was derived for rigid fingers (no r_soft > r_rigid)"
+        if self.soft_spec.get("shape") != "cross":
+            return "the cross closed form needs a soft cross ([soft] shape = \"cross\" with W3, W4, t3, t4)"
+        x, y, theta = self.pose
+        if abs(x) > _POSE_TOLERANCE or abs(y) > _POSE_TOLERANCE:
+            return f"the cross closed form was derived for the pose x = y = 0 mm, got x = {x:g}, y = {y:g} mm"
+        corner = math.degrees(math.atan2(o["t2"] / 2 + h["r_rigid"], o["t1"] / 2 + h["r_rigid"]))
+        if not any(_angle_distance(theta, s * corner, 180.0) <= _POSE_TOLERANCE for s in (1, -1)):
+            return (f"the cross closed form was derived for the fingers in opposite concave corners, theta = "
+                    f"+-{corner:g} degrees modulo 180 (45 modulo 90 when t1 = t2), got theta = {theta:g} degrees")
+        return None
+
     def closed_form_parameters(self):
-        """The paper's parameter set for this scenario's closed form (a frozen dataclass)."""
+        """The closed form's parameter set for this scenario (a frozen dataclass of :mod:`conditions`, mm).
+
+        Raises
+        ------
+        ScenarioError
+            The scenario names no closed form, or it does not apply to the hand or pose
+            (:meth:`closed_form_applicability`).
+        """
         o, h = self.object_spec, self.hand_spec
+        reason = self.closed_form_applicability()
+        if reason is not None:
+            raise ScenarioError(f"{self.source}: closed_form = {self.closed_form!r} does not apply: {reason}")
         if self.closed_form == "cross":
             from conditions.cross import CrossParameters
             s = self.soft_spec
@@ -165,7 +268,7 @@ class Scenario:
             from conditions.strap import StrapParameters
             return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
         if self.closed_form in ("cylinders", "spheres"):  # bodies on a string: our closed forms
-            from verify.string_check import round_body_parameters
+            from conditions.round_bodies import round_body_parameters
             return round_body_parameters(self)
         if self.closed_form == "cuboids":
             from conditions.string_bodies import CuboidStringParameters
@@ -173,10 +276,16 @@ class Scenario:
                                           L=h["L"], T=h["T"], soft_offset=h.get("soft_offset", 0.0),
                                           r_rigid=h.get("r_rigid", 7.0))
         raise ScenarioError(f"{self.source}: scenario {self.name!r} has no closed form of the paper "
-                            f"(closed_form is one of {', '.join(_CLOSED_FORMS)})")
+                            f"(closed_form is one of {', '.join(CLOSED_FORMS)})")
 
     def closed_form_ranges(self):
-        """The closed-form ranges (:class:`~conditions.interval.ConditionRanges`) of this scenario."""
+        """The closed-form ranges (:class:`~conditions.interval.ConditionRanges`) of this scenario, mm.
+
+        Raises
+        ------
+        ScenarioError
+            As :meth:`closed_form_parameters`.
+        """
         params = self.closed_form_parameters()
         if self.closed_form == "cross":
             from conditions.cross import cross_conditions
@@ -188,15 +297,10 @@ class Scenario:
             from conditions.strap import strap_conditions
             return strap_conditions(params)
         if self.closed_form in ("cylinders", "spheres"):
-            from verify.string_check import round_body_conditions
+            from conditions.round_bodies import round_body_conditions
             return round_body_conditions(params)
         from conditions.string_bodies import cuboid_string_conditions
         return cuboid_string_conditions(params)
-
-    @property
-    def is_string_bodies(self) -> bool:
-        """Bodies on a string held by a parallel gripper (checked by :mod:`verify.string_check`)."""
-        return self.hand_spec.get("type") == "parallel-gripper"
 
     def _where(self, table: str) -> str:
         return f"{self.source} [{table}]"
@@ -219,11 +323,14 @@ def _build_shape(spec: dict, where: str):
     spec = dict(spec)
     if "wkt" in spec:
         _only(spec, {"wkt", "shape"}, where)
-        return shapes.from_wkt(spec["wkt"], where), 0.0
+        try:
+            return shapes.from_wkt(spec["wkt"], where), 0.0
+        except ValueError as exc:
+            raise ScenarioError(" ".join(str(exc).split())) from None
     kind = spec.pop("shape", None)
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
-    if kind in ("four_bar", "n_bar", "strap", "cuboids", "cylinders", "spheres"):
+    if kind in LOOP_SHAPES + STRING_SHAPES:
         # four_bar: verify/loop_check.py; n_bar, strap: verify/nbar_check.py; bodies on a string: verify/string_check.py
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
@@ -241,62 +348,136 @@ def _build_shape(spec: dict, where: str):
     return out if isinstance(out, tuple) else (out, 0.0)
 
 
+def _angle_distance(a: float, b: float, period: float) -> float:
+    """Distance between two angles modulo ``period`` (degrees)."""
+    d = (a - b) % period
+    return min(d, period - d)
+
+
+def _is_file_argument(text: str) -> bool:
+    """A path (contains a separator, or names an existing non-directory) rather than a built-in name."""
+    seps = {"/", os.sep} | ({os.altsep} if os.altsep else set())
+    return any(sep in text for sep in seps) or (os.path.lexists(text) and not os.path.isdir(text))
+
+
+def _read_scenario_text(path: Path) -> str:
+    """The text of a scenario file, refusing what is not a small regular UTF-8 file (one-line errors)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ScenarioError(f"{path}: is a directory, not a scenario TOML file")
+    if not stat.S_ISREG(st.st_mode):
+        raise ScenarioError(f"{path}: not a regular file (a FIFO, device or socket); give a scenario TOML file")
+    if st.st_size > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"{path}: {st.st_size} bytes; a scenario file may have at most "
+                            f"{MAX_SCENARIO_BYTES} bytes (1 MB)")
+    try:
+        # O_NONBLOCK: should the path have been replaced by a FIFO since the stat, opening does not block.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                raise ScenarioError(f"{path}: not a regular file; give a scenario TOML file")
+            raw = fh.read(MAX_SCENARIO_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario file: {exc.strerror or exc}") from None
+    if len(raw) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"{path}: a scenario file may have at most {MAX_SCENARIO_BYTES} bytes (1 MB)")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (invalid byte at offset {exc.start})") from None
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a built-in scenario by name, or a scenario TOML file by path.
+    """Load a scenario TOML file by path, or a built-in scenario by name.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A file when it contains a path separator or names an existing file (``./H`` is the file
+        ``H`` in the working directory, never the built-in); otherwise a built-in name
+        (:func:`builtin_scenarios`).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario (lengths mm, angles degrees).
 
     Raises
     ------
     ScenarioError
-        The file does not exist or is not valid TOML, a key is unknown or missing,
-        or a value is out of range; the message names the file and the key.
+        One line naming the file (and the table and key): the file is missing, unreadable, a
+        directory or not a regular file, over 1 MB, not UTF-8 or not valid TOML; or a key is
+        unknown or missing, or a value has the wrong type or is out of range (:mod:`verify.schema`).
     """
-    path = Path(name_or_path)
-    if not path.suffix and (SCENARIO_DIR / f"{name_or_path}.toml").exists():
-        path = SCENARIO_DIR / f"{name_or_path}.toml"
-    if not path.exists():
-        raise ScenarioError(f"no scenario {str(name_or_path)!r}: not a file, and not a built-in "
+    text = os.fspath(name_or_path)
+    if _is_file_argument(text):
+        path = Path(text)
+    elif text in builtin_scenarios():
+        path = SCENARIO_DIR / f"{text}.toml"
+    else:
+        raise ScenarioError(f"no scenario {text!r}: not a file, and not a built-in "
                             f"scenario ({', '.join(builtin_scenarios())})")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     source = str(path)
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise ScenarioError(f"{source}: unknown key(s) {sorted(unknown)}; allowed: {sorted(_TOP_KEYS)}")
-    closed_form = data.get("closed_form")
-    if closed_form is not None and closed_form not in _CLOSED_FORMS:
-        raise ScenarioError(f"{source}: closed_form must be one of {', '.join(_CLOSED_FORMS)}, got {closed_form!r}")
-    pose = data.get("pose", {})
-    _only(pose, {"x", "y", "theta"}, f"{source} [pose]")
-    for key, value in pose.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{source} [pose]: {key} must be a number (x, y mm; theta degrees), got {value!r}")
-    q = (float(pose.get("x", 0.0)), float(pose.get("y", 0.0)), float(pose.get("theta", 0.0)))
-    if not all(math.isfinite(v) for v in q):
-        raise ScenarioError(f"{source} [pose]: x, y (mm) and theta (degrees) must be finite, got {q}")
-    _only(data.get("grid", {}), _GRID_KEYS, f"{source} [grid]")
-    _only(data.get("sweep", {}), {"from", "to", "step", "resolution", "angle_resolution"}, f"{source} [sweep]")
-    for table in ("grid", "sweep"):
-        for key, value in data.get(table, {}).items():
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ScenarioError(f"{source} [{table}]: {key} must be a finite number (mm, degrees or GB), "
-                                    f"got {value!r}")
-    paper = data.get("paper_setting")
-    for table in ("object", "hand"):
-        if table not in data:
-            raise ScenarioError(f"{source}: missing table [{table}]")
+    try:
+        data = tomllib.loads(_read_scenario_text(path))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not valid TOML: nested too deeply") from None
+    try:
+        model = validate_scenario(data, source)
+    except RecursionError:
+        raise ScenarioError(f"{source}: values nested too deeply") from None
+    soft = model.soft
     return Scenario(
-        name=data.get("name", path.stem),
-        description=data.get("description", ""),
+        name=model.name if model.name is not None else path.stem,
+        description=model.description,
         source=source,
-        parameter=data.get("parameter", "d"),
-        closed_form=closed_form,
-        paper_setting=None if paper is None else float(paper),
-        object_spec=data["object"],
-        soft_spec=data.get("soft", {}),
-        hand_spec=data["hand"],
-        pose=q,
-        grid=data.get("grid", {}),
-        sweep=data.get("sweep", {}),
+        parameter=model.parameter,
+        closed_form=model.closed_form,
+        paper_setting=model.paper_setting,
+        object_spec=model.object.model_dump(exclude_unset=True),
+        soft_spec={} if soft is None else soft.model_dump(exclude_unset=True),
+        hand_spec=model.hand.model_dump(exclude_unset=True),
+        pose=(model.pose.x, model.pose.y, model.pose.theta),
+        grid=model.grid.model_dump(exclude_unset=True),
+        sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
     )
+
+
+def check_output_path(path: str | os.PathLike, what: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """Refuse, before any computing, an output file that cannot be written.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to be written (a figure, an animation, ...).
+    what : str
+        What the file is, for the message (``"--out"``, ``"figure file"``).
+    suffixes : tuple of str, optional
+        Allowed suffixes, lower case with the dot (``(".png", ".svg")``); any when None.
+
+    Raises
+    ------
+    ScenarioError
+        One line: the suffix is not allowed, the path is a directory, its directory is missing
+        or not writable, or the file exists and is not writable.
+    """
+    p = Path(os.fspath(path))
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise ScenarioError(f"{what} {str(p)!r}: suffix {p.suffix or '(none)'!r} is not supported; "
+                            f"use one of {', '.join(suffixes)}")
+    if p.is_dir():
+        raise ScenarioError(f"{what} {str(p)!r}: is a directory; give a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ScenarioError(f"{what} {str(p)!r}: directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ScenarioError(f"{what} {str(p)!r}: directory {str(parent)!r} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise ScenarioError(f"{what} {str(p)!r}: the file exists and is not writable")

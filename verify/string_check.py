@@ -40,12 +40,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from conditions.round_bodies import closed_form_body_bound, round_body_conditions, round_body_parameters
 from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, find_passage
 from verify.check import PROVEN, REFUTED, UNKNOWN, conjunction
 
 __all__ = ["StringBodies", "StringCheckResult", "StringSweepResult", "string_bodies_model", "check_string_bodies",
            "run_string_sweep", "run_check_command", "run_sweep_command", "round_body_parameters",
-           "round_body_conditions", "STRING_SHAPES", "VERDICT_KEYS"]
+           "round_body_conditions", "closed_form_body_bound", "STRING_SHAPES", "VERDICT_KEYS"]
+# round_body_parameters, round_body_conditions and closed_form_body_bound live in conditions.round_bodies
+# (scenario parsing imports no verifier); they are re-exported here for existing callers.
 
 STRING_SHAPES = ("cuboids", "cylinders", "spheres")
 VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
@@ -136,60 +139,6 @@ def string_bodies_model(scenario) -> StringBodies:
     else:
         sections = (CrossSection.disc("disc", _number(o, "D", wo)),)
     return StringBodies(body, sections, r, L, T, soft)
-
-
-def round_body_parameters(scenario):
-    """The closed-form parameter set of a ``cylinders`` or ``spheres`` scenario (:mod:`conditions.round_bodies`)."""
-    from conditions.round_bodies import CylinderStringParameters, SphereStringParameters
-    m = string_bodies_model(scenario)
-    o = scenario.object_spec
-    r_rigid = scenario.hand_spec.get("r_rigid", 7.0)
-    if m.body == "cylinders":
-        return CylinderStringParameters(D=o["D"], length=o["length"], r_string=m.r_string, L=m.L, T=m.T,
-                                        soft_offset=m.soft_offset, r_rigid=r_rigid)
-    if m.body == "spheres":
-        return SphereStringParameters(D=o["D"], r_string=m.r_string, L=m.L, T=m.T, soft_offset=m.soft_offset,
-                                      r_rigid=r_rigid)
-    raise _error(f"{scenario.source} [object]", f"closed_form = {scenario.closed_form!r} needs shape = "
-                                                f"{scenario.closed_form!r}, got {m.body!r}")
-
-
-def round_body_conditions(params):
-    """Closed-form ranges of a :class:`~conditions.round_bodies.SphereStringParameters` or cylinder set."""
-    from conditions.round_bodies import CylinderStringParameters, cylinder_string_conditions, \
-        sphere_string_conditions
-    if isinstance(params, CylinderStringParameters):
-        return cylinder_string_conditions(params)
-    return sphere_string_conditions(params)
-
-
-def closed_form_body_bound(params) -> tuple[float, str]:
-    """The closed form's bound for the body alone (Eq. 37 without Eq. 26): ``(bound mm, binding term)``.
-
-    Cuboids: the least of Eqs. 27, 28, 32, 36; spheres: our disc bound;
-    cylinders: the least of the end disc's bound and the side rectangle's Eqs. 27, 28, 32, 36.
-    ``(inf, "")`` when no term binds.
-    """
-    from conditions.round_bodies import CylinderStringParameters, SphereStringParameters, disc_bound_case
-    from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound,
-                                          longitudinal_bound, tip_gap_bound)
-
-    def cuboid_terms(p, prefix=""):
-        return [(f"{prefix}Eq. 27", longitudinal_bound(p)), (f"{prefix}Eq. 28", lateral_bound(p)),
-                (f"{prefix}Eq. 32", diagonal_bound(p)), (f"{prefix}Eq. 36", tip_gap_bound(p))]
-
-    if isinstance(params, CuboidStringParameters):
-        terms = cuboid_terms(params)
-    elif isinstance(params, SphereStringParameters):
-        bound, state = disc_bound_case(params.D, params.L, params.T)
-        terms = [(f"disc ({state})", bound)]
-    elif isinstance(params, CylinderStringParameters):
-        bound, state = disc_bound_case(params.D, params.L, params.T)
-        terms = [(f"end disc ({state})", bound)] + cuboid_terms(params.side(), "side ")
-    else:
-        raise ValueError(f"not a bodies-on-a-string parameter set: {type(params).__name__}")
-    best = min(terms, key=lambda t: t[1])
-    return (best[1], best[0]) if math.isfinite(best[1]) else (math.inf, "")
 
 
 # ------------------------------------------------------------------------ one setting
@@ -403,7 +352,8 @@ def run_string_sweep(scenario, values=None, *, resolution: float | None = None,
     if values is None:
         values = scenario_sweep_values(scenario)
     try:
-        ranges = scenario.closed_form_ranges() if scenario.closed_form else None
+        ranges = (scenario.closed_form_ranges()
+                  if scenario.closed_form and scenario.closed_form_applicability() is None else None)
     except ValueError:
         ranges = None
     rows, findings = [], []
@@ -495,7 +445,7 @@ def run_check_command(scenario, args) -> int:
           f"{result.max_depth} times, {result.seconds:.2f} s")
     for key, label in _LABELS.items():
         print(f"  {label:<32} {result.verdict[key]:<9} {result.reasons[key]}")
-    if scenario.closed_form:
+    if scenario.closed_form and scenario.closed_form_applicability() is None:
         ranges = scenario.closed_form_ranges()
         cf = "holds" if ranges.grasp.contains(args.d) else "does not hold"
         print(f"  closed form ({ranges.grasp.describe('d_tip')}): {cf} at {args.d:g} mm")

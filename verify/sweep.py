@@ -195,7 +195,7 @@ class _Checker:
         self.angle_resolution = angle_resolution
         self.memory_budget_gb = memory_budget_gb
         self.ranges = None
-        if scenario.closed_form:
+        if scenario.closed_form and scenario.closed_form_applicability() is None:
             self.ranges = scenario.closed_form_ranges()
         self.count = 0
         self.cache = {}  # verdicts of every check made: brackets of different verdicts share midpoints

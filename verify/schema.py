@@ -1,0 +1,675 @@
+"""The scenario file's schema: strict pydantic models of every table, and one-line errors.
+
+A scenario file (TOML; format in the README) is validated here, in one place,
+before anything is built from it: every table rejects unknown keys (naming the
+nearest valid one), numbers are numbers (a boolean or a string never is; a TOML
+integer is taken where a float is expected), lengths are finite and positive,
+sizes that drive an allocation (``segments``, ``n``, ``links``, ``quad_segs``,
+the number of fingers) are bounded, and a ``closed_form`` must name the kind of
+object the scenario has. Lengths are mm and angles degrees throughout.
+
+:func:`validate_scenario` turns the parsed TOML into a :class:`ScenarioModel`;
+a pydantic ``ValidationError`` becomes one line, ``"<file> [table]: key: what is
+wrong, what is allowed"`` (see :func:`format_validation_error`).
+
+This module imports no verifier: only pydantic and the standard library.
+"""
+
+from __future__ import annotations
+
+import difflib
+import reprlib
+import typing
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
+
+__all__ = [
+    "MAX_SEGMENTS",
+    "MAX_QUAD_SEGS",
+    "MAX_N_BAR_LINKS",
+    "MAX_STRAP_LINKS",
+    "MAX_FINGERS",
+    "CLOSED_FORMS",
+    "POLYGON_SHAPES",
+    "LOOP_SHAPES",
+    "STRING_SHAPES",
+    "HAND_TYPES",
+    "ScenarioError",
+    "ScenarioModel",
+    "validate_scenario",
+    "format_validation_error",
+]
+
+#: Most vertices of a polygonized disc or ellipse.
+MAX_SEGMENTS = 4096
+#: Most segments per quarter circle of a soft offset's rounded corners.
+MAX_QUAD_SEGS = 1024
+#: Links of an ``n_bar`` loop (its branch-and-bound searches n - 1 link directions).
+MIN_N_BAR_LINKS, MAX_N_BAR_LINKS = 4, 12
+#: Links of the many-link loop that gives the strap's witnesses.
+MIN_STRAP_LINKS, MAX_STRAP_LINKS = 4, 4096
+#: Most fingers of a ``type = "fingers"`` hand.
+MAX_FINGERS = 64
+_MAX_TEXT = 10_000
+
+#: The closed forms a scenario may name, and the object shapes each was derived for.
+CLOSED_FORMS = {
+    "cross": ("cross",),
+    "four-bar": ("four_bar", "n_bar"),  # n_bar only with n = 4
+    "strap": ("strap",),
+    "cuboids": ("cuboids",),
+    "cylinders": ("cylinders",),
+    "spheres": ("spheres",),
+}
+#: Rigid polygon shapes by name (``cspace.shapes.SHAPES``), and ``wkt``.
+POLYGON_SHAPES = ("cross", "H", "U", "L", "T", "rectangle", "triangle", "disc", "ellipse", "cuboid_section")
+#: Loops checked over their joint configurations.
+LOOP_SHAPES = ("four_bar", "n_bar", "strap")
+#: Bodies on a string, held by a parallel gripper.
+STRING_SHAPES = ("cuboids", "cylinders", "spheres")
+#: Hand types.
+HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
+
+_CONFIG = ConfigDict(strict=True, extra="forbid", frozen=True)
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the one-line message names the file, the table and the key."""
+
+# ------------------------------------------------------------------------------------ value types
+_LEN = "a finite number > 0 (mm)"
+Length = Annotated[float, Field(gt=0, allow_inf_nan=False, description=_LEN)]
+Offset = Annotated[float, Field(ge=0, allow_inf_nan=False, description="a finite number >= 0 (mm)")]
+Coordinate = Annotated[float, Field(allow_inf_nan=False, description="a finite number (mm)")]
+Angle = Annotated[float, Field(allow_inf_nan=False, description="a finite number (degrees)")]
+Text = Annotated[str, Field(max_length=_MAX_TEXT, description=f"a string (at most {_MAX_TEXT} characters)")]
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2,
+                                          description="an array of two finite numbers [x, y] (mm)")]
+Segments = Annotated[int, Field(ge=8, le=MAX_SEGMENTS,
+                                description=f"an integer from 8 to {MAX_SEGMENTS} (polygon vertices)")]
+
+
+class _Table(BaseModel):
+    """Base of every table: strict types, no unknown keys, immutable."""
+
+    model_config = _CONFIG
+
+
+# ----------------------------------------------------------------------------------- rigid polygons
+class CrossShape(_Table):
+    """The cross of the paper's Fig. 6: bars ``W1`` (along x, y-thickness ``t2``) and ``W2`` (``t1``), mm."""
+
+    shape: Literal["cross"]
+    W1: Length
+    W2: Length
+    t1: Length
+    t2: Length
+
+
+class SoftCrossShape(_Table):
+    """The soft cross of Fig. 6: bars ``W3`` (along x, y-thickness ``t4``) and ``W4`` (``t3``), mm."""
+
+    shape: Literal["cross"]
+    W3: Length
+    W4: Length
+    t3: Length
+    t4: Length
+
+
+class _Bars(_Table):
+    width: Length
+    height: Length
+    thickness: Length
+
+
+class HShape(_Bars):
+    """H of overall ``width`` x ``height`` and bar ``thickness`` (mm)."""
+
+    shape: Literal["H"]
+
+
+class UShape(_Bars):
+    """U of overall ``width`` x ``height`` and bar ``thickness`` (mm)."""
+
+    shape: Literal["U"]
+
+
+class LShape(_Bars):
+    """L of overall ``width`` x ``height`` and bar ``thickness`` (mm)."""
+
+    shape: Literal["L"]
+
+
+class TShape(_Bars):
+    """T of overall ``width`` x ``height`` and bar ``thickness`` (mm)."""
+
+    shape: Literal["T"]
+
+
+class RectangleShape(_Table):
+    """Rectangle ``width`` x ``height`` (mm)."""
+
+    shape: Literal["rectangle"]
+    width: Length
+    height: Length
+
+
+class TriangleShape(_Table):
+    """Equilateral triangle of ``side`` (mm)."""
+
+    shape: Literal["triangle"]
+    side: Length
+
+
+class DiscShape(_Table):
+    """Disc of ``radius`` (mm) as a regular polygon of ``segments`` vertices (8 to :data:`MAX_SEGMENTS`)."""
+
+    shape: Literal["disc"]
+    radius: Length
+    segments: Segments = 128
+
+
+class EllipseShape(_Table):
+    """Ellipse with semi-axes ``a`` (x) and ``b`` (y), mm, as a polygon of ``segments`` vertices."""
+
+    shape: Literal["ellipse"]
+    a: Length
+    b: Length
+    segments: Segments = 128
+
+
+class CuboidSectionShape(_Table):
+    """The ``a x b`` face of a cuboid (mm)."""
+
+    shape: Literal["cuboid_section"]
+    a: Length
+    b: Length
+
+
+class WktShape(_Table):
+    """A Polygon or MultiPolygon in WKT, coordinates in mm (parsed when the object is built)."""
+
+    shape: Annotated[Literal["wkt"], Field(description='"wkt" (or leave shape out)')] = "wkt"
+    wkt: Annotated[str, Field(min_length=1, max_length=1_000_000,
+                              description="a WKT string (POLYGON or MULTIPOLYGON, mm)")]
+
+
+# ----------------------------------------------------------------------------------------- loops
+class FourBarShape(_Table):
+    """Rhombic four-bar loop (Fig. 11): links ``a`` between joint centres, half-thickness ``t`` (mm)."""
+
+    shape: Literal["four_bar"]
+    a: Length
+    t: Length
+
+
+class NBarShape(_Table):
+    """Closed loop of ``n`` equal links of length ``a`` and half-thickness ``t`` (mm)."""
+
+    shape: Literal["n_bar"]
+    n: Annotated[int, Field(ge=MIN_N_BAR_LINKS, le=MAX_N_BAR_LINKS, description=(
+        f"an integer >= {MIN_N_BAR_LINKS} (links), limited to n <= {MAX_N_BAR_LINKS} (the branch-and-bound "
+        "searches n - 1 link directions; model a longer loop as a strap)"))]
+    a: Length
+    t: Length
+
+
+class StrapShape(_Table):
+    """Inextensible band: centre line ``l``, half-thickness ``t`` (mm), ``links`` of its witness loop."""
+
+    shape: Literal["strap"]
+    l: Length  # noqa: E741 (the paper's name)
+    t: Length
+    links: Annotated[int, Field(ge=MIN_STRAP_LINKS, le=MAX_STRAP_LINKS, description=(
+        f"an integer from {MIN_STRAP_LINKS} to {MAX_STRAP_LINKS} (links of the many-link loop for the "
+        "strap's witnesses)"))] = 256
+
+
+# -------------------------------------------------------------------------------- bodies on a string
+class CuboidsShape(_Table):
+    """Two ``a x b x c`` cuboids on a string of radius ``r_string`` and length ``l`` (Fig. 15), mm."""
+
+    shape: Literal["cuboids"]
+    a: Length
+    b: Length
+    c: Length
+    r_string: Length
+    l: Length | None = None  # noqa: E741
+
+
+class CylindersShape(_Table):
+    """Two cylinders (diameter ``D``, ``length``) on a string of radius ``r_string``, mm."""
+
+    shape: Literal["cylinders"]
+    D: Length
+    length: Length
+    r_string: Length
+    l: Length | None = None  # noqa: E741
+
+
+class SpheresShape(_Table):
+    """Two spheres of diameter ``D`` on a string of radius ``r_string``, mm."""
+
+    shape: Literal["spheres"]
+    D: Length
+    r_string: Length
+    l: Length | None = None  # noqa: E741
+
+
+_OBJECT_MODELS = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
+                  "rectangle": RectangleShape, "triangle": TriangleShape, "disc": DiscShape,
+                  "ellipse": EllipseShape, "cuboid_section": CuboidSectionShape, "wkt": WktShape,
+                  "four_bar": FourBarShape, "n_bar": NBarShape, "strap": StrapShape,
+                  "cuboids": CuboidsShape, "cylinders": CylindersShape, "spheres": SpheresShape}
+
+
+def _shape_tag(value: Any) -> str | None:
+    if not isinstance(value, dict):
+        return None
+    if "shape" in value:
+        shape = value["shape"]
+        return shape if isinstance(shape, str) else None
+    return "wkt" if "wkt" in value else None
+
+
+ObjectTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _OBJECT_MODELS.items())],  # noqa: UP007
+                        Discriminator(_shape_tag)]
+
+
+# ------------------------------------------------------------------------------------------- soft
+class SoftOffset(_Table):
+    """A soft layer of thickness ``offset`` (mm) around the rigid part; ``quad_segs`` per quarter circle."""
+
+    offset: Offset
+    quad_segs: Annotated[int, Field(ge=1, le=MAX_QUAD_SEGS, description=(
+        f"an integer >= 1 (segments per quarter circle of the offset's arcs), at most {MAX_QUAD_SEGS}"))] = 16
+
+
+class NoSoft(_Table):
+    """An empty ``[soft]`` table: no soft part."""
+
+
+_SOFT_MODELS = dict(_OBJECT_MODELS, cross=SoftCrossShape, offset=SoftOffset, empty=NoSoft)
+for _k in LOOP_SHAPES + STRING_SHAPES:
+    del _SOFT_MODELS[_k]
+
+
+def _soft_tag(value: Any) -> str | None:
+    if not isinstance(value, dict):
+        return None
+    if not value:
+        return "empty"
+    if "offset" in value or ("quad_segs" in value and "shape" not in value):
+        return "offset"
+    return _shape_tag(value)
+
+
+SoftTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _SOFT_MODELS.items())],  # noqa: UP007
+                      Discriminator(_soft_tag)]
+
+
+# ------------------------------------------------------------------------------------------ hands
+def _check_soft_radius(r_rigid: float, r_soft: float | None, key: str = "r_soft") -> None:
+    if r_soft is not None and r_soft < r_rigid:
+        raise ValueError(f"{key}: must be >= r_rigid (the soft layer surrounds the rigid disc), got "
+                         f"r_soft={r_soft}, r_rigid={r_rigid} mm")
+
+
+class TwoFingerHand(_Table):
+    """Two disc fingers at ``(+-d/2, 0)``: rigid radius ``r_rigid``, soft radius ``r_soft`` (mm)."""
+
+    type: Literal["two-finger"]
+    r_rigid: Length
+    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+
+    @model_validator(mode="after")
+    def _soft_contains_rigid(self):
+        _check_soft_radius(self.r_rigid, self.r_soft)
+        return self
+
+
+class ThreeFingerHand(_Table):
+    """Three disc fingers at distance ``r_d``, 120 degrees apart from ``first_angle`` (degrees); radii mm."""
+
+    type: Literal["three-finger"]
+    r_rigid: Length
+    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+    first_angle: Angle = 90.0
+
+    @model_validator(mode="after")
+    def _soft_contains_rigid(self):
+        _check_soft_radius(self.r_rigid, self.r_soft)
+        return self
+
+
+class FingerSpec(_Table):
+    """One finger of a ``fingers`` hand: centre ``origin + d * direction`` (mm), radii (mm)."""
+
+    origin: Point
+    direction: Annotated[list[Coordinate], Field(min_length=2, max_length=2, description=(
+        "an array of two finite numbers [dx, dy] (mm per mm of the parameter)"))] = [0.0, 0.0]
+    r_rigid: Length
+    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+
+    @model_validator(mode="after")
+    def _soft_contains_rigid(self):
+        _check_soft_radius(self.r_rigid, self.r_soft)
+        return self
+
+
+class FingersHand(_Table):
+    """Explicit disc fingers (at most :data:`MAX_FINGERS`), and the name of the swept parameter."""
+
+    type: Literal["fingers"]
+    finger: Annotated[list[FingerSpec], Field(min_length=1, max_length=MAX_FINGERS, description=(
+        f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
+        "r_rigid = r, r_soft = s })"))]
+    parameter: Text | None = None
+
+
+class ParallelGripper(_Table):
+    """Parallel gripper (Fig. 15): jaw side ``L``, tip ``T``, link radius ``r_rigid``, ``soft_offset`` (mm)."""
+
+    type: Literal["parallel-gripper"]
+    L: Length
+    T: Length
+    r_rigid: Length | None = None
+    soft_offset: Offset | None = None
+
+
+_HAND_MODELS = {"two-finger": TwoFingerHand, "three-finger": ThreeFingerHand, "fingers": FingersHand,
+                "parallel-gripper": ParallelGripper}
+
+
+def _type_tag(value: Any) -> str | None:
+    if not isinstance(value, dict):
+        return None
+    kind = value.get("type")
+    return kind if isinstance(kind, str) else None
+
+
+HandTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _HAND_MODELS.items())],  # noqa: UP007
+                      Discriminator(_type_tag)]
+
+
+# ------------------------------------------------------------------------------ pose, grid, sweep
+class PoseTable(_Table):
+    """The object's configuration ``q_obj = (x mm, y mm, theta degrees)``."""
+
+    x: Coordinate = 0.0
+    y: Coordinate = 0.0
+    theta: Angle = 0.0
+
+
+_CELL = "a finite number > 0 (mm)"
+_ACELL = "a finite number > 0 (degrees)"
+
+
+class GridTable(_Table):
+    """Cell sizes of a check: ``resolution`` (mm), ``angle_resolution`` (degrees); ``memory_budget_gb``."""
+
+    resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
+    angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
+    memory_budget_gb: Annotated[float, Field(gt=0, allow_inf_nan=False,
+                                             description="a finite number > 0 (GB)")] | None = None
+
+
+class SweepTable(_Table):
+    """The sweep's range ``from``, ``to``, ``step`` (mm) and the cells of its rows (mm, degrees)."""
+
+    start: Annotated[Coordinate | None, Field(alias="from")] = None
+    stop: Annotated[Coordinate | None, Field(alias="to")] = None
+    step: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
+    resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
+    angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
+
+
+# ------------------------------------------------------------------------------------- the file
+class ScenarioModel(_Table):
+    """A whole scenario file: top-level keys and the tables ``[object]``, ``[soft]``, ``[hand]``, ...
+
+    Lengths are mm and angles degrees. A ``closed_form`` must name the object kind it was derived
+    for (``CLOSED_FORMS``); whether the hand and pose fit it is asked by
+    ``verify.scenario.Scenario.closed_form_applicability``, not here.
+    """
+
+    name: Text | None = None
+    description: Text = ""
+    closed_form: Annotated[Literal[tuple(CLOSED_FORMS)] | None,  # type: ignore[valid-type]
+                           Field(description="one of " + ", ".join(CLOSED_FORMS))] = None
+    parameter: Text = "d"
+    paper_setting: Annotated[float | None, Field(allow_inf_nan=False,
+                                                 description="a finite number (mm)")] = None
+    object: ObjectTable
+    soft: SoftTable | None = None
+    hand: HandTable
+    pose: PoseTable = PoseTable()
+    grid: GridTable = GridTable()
+    sweep: SweepTable = SweepTable()
+
+    @model_validator(mode="after")
+    def _closed_form_names_the_object(self):
+        if self.closed_form is None:
+            return self
+        shape = self.object.shape
+        allowed = CLOSED_FORMS[self.closed_form]
+        if shape not in allowed or (shape == "n_bar" and self.object.n != 4):
+            derived = " or ".join(f'shape = "{s}"' for s in allowed)
+            if self.closed_form == "four-bar":
+                derived += " with n = 4"
+            got = f"shape {shape!r}" + (f" with n = {self.object.n}" if shape == "n_bar" else "")
+            raise ValueError(f"closed_form: {self.closed_form!r} was derived for [object] {derived}, got {got}")
+        return self
+
+
+_TABLES = {"object": ObjectTable, "soft": SoftTable, "hand": HandTable, "pose": PoseTable, "grid": GridTable,
+           "sweep": SweepTable}
+_UNIONS = {"object": (_OBJECT_MODELS, "shape", _shape_tag), "soft": (_SOFT_MODELS, "shape", _soft_tag),
+           "hand": (_HAND_MODELS, "type", _type_tag)}
+
+
+# ------------------------------------------------------------------------------------- messages
+_REPR = reprlib.Repr()
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong, _REPR.maxlist, _REPR.maxdict = 60, 60, 40, 6, 6
+
+
+def _short(value: Any) -> str:
+    return _REPR.repr(value)
+
+
+def _keys(model: type[BaseModel]) -> list[str]:
+    return [f.alias or name for name, f in model.model_fields.items()]
+
+
+def _field(model: type[BaseModel], key: str):
+    for name, f in model.model_fields.items():
+        if (f.alias or name) == key:
+            return f
+    return None
+
+
+def _what(model: type[BaseModel] | None, key: str) -> str:
+    """What ``key`` of ``model`` allows, for a message."""
+    f = None if model is None else _field(model, key)
+    if f is not None and f.description:
+        return f.description
+    described = None if f is None else _inner_description(f.annotation)
+    if described:
+        return described
+    if f is not None and isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel):
+        return f"a table ([{key}] with {', '.join(_keys(f.annotation))})"
+    return "a valid value"
+
+
+def _inner_description(annotation: Any) -> str | None:
+    """The description of a ``Field`` inside an ``Annotated`` in ``annotation`` (e.g. ``Length | None``)."""
+    for meta in getattr(annotation, "__metadata__", ()):
+        if getattr(meta, "description", None):
+            return meta.description
+    for arg in typing.get_args(annotation):
+        found = _inner_description(arg)
+        if found:
+            return found
+    return None
+
+
+def _table_description(table: str) -> str:
+    if table in _UNIONS:
+        models, tag, _ = _UNIONS[table]
+        return f"a table ([{table}] with {tag} = one of {', '.join(k for k in models if k not in ('empty', 'offset'))})"
+    return f"a table ([{table}] with {', '.join(_keys(_TABLES[table]))})"
+
+
+def _union_message(table: str, value: Any) -> str:
+    """Why the ``[object]``/``[soft]``/``[hand]`` value selects none of its models."""
+    models, tag, _ = _UNIONS[table]
+    if not isinstance(value, dict):
+        return f"{table}: must be {_table_description(table)}, got {_short(value)}"
+    names = [k for k in models if k not in ("empty", "offset")]
+    if table == "soft":
+        names.append("or offset = thickness (mm)")
+    if tag in value:
+        return f"{tag}: must be one of {', '.join(names)}, got {_short(value[tag])}"
+    if table == "hand":
+        return f"missing key 'type': one of {', '.join(names)}"
+    return f"give 'shape' (one of {', '.join(names)}) or 'wkt'"
+
+
+def _one_error(source: str, err: dict) -> str:
+    loc, etype = tuple(err["loc"]), err["type"]
+    if not loc:  # the whole file (a model-level check)
+        return f"{source}: {_error_text(err)}"
+    top = loc[0]
+    if top not in _TABLES:  # a top-level key
+        if etype == "extra_forbidden":
+            return f"{source}: {_unknown(top, ScenarioModel, 'the top level')}"
+        if etype == "missing":
+            return f"{source}: missing table [{top}]"
+        return f"{source}: {top}: must be {_what(ScenarioModel, top)}, got {_short(err.get('input'))}"
+    where = f"{source} [{top}]"
+    rest = loc[1:]
+    if not rest and etype == "missing":
+        return f"{source}: missing table [{top}]"
+    model: type[BaseModel] | None = None
+    if top in _UNIONS:
+        models = _UNIONS[top][0]
+        if not rest or etype.startswith("union_tag"):
+            if not isinstance(err.get("input"), dict):
+                return f"{source}: {_union_message(top, err.get('input'))}"
+            return f"{where}: {_union_message(top, err.get('input'))}"
+        model, rest = models.get(rest[0]), rest[1:]
+    else:
+        model = _TABLES[top]
+    if not rest and etype in ("model_type", "model_attributes_type", "dict_type"):
+        return f"{source}: {top}: must be {_table_description(top)}, got {_short(err.get('input'))}"
+    # Walk nested tables (the fingers of a hand: finger[i].key).
+    path = []
+    while len(rest) > 1 and model is not None:
+        f = _field(model, rest[0])
+        inner = _list_item_model(f)
+        if inner is None or not isinstance(rest[1], int):
+            break
+        path.append(f"{rest[0]}[{rest[1]}]")
+        model, rest = inner, rest[2:]
+    prefix = ".".join(path)
+    if not rest:  # an error about a whole nested table (finger[i] not a table, or a model check)
+        if etype in ("model_type", "model_attributes_type", "dict_type"):
+            keys = ", ".join(_keys(model)) if model is not None else ""
+            return f"{where}: {prefix}: must be a table (with {keys}), got {_short(err.get('input'))}"
+        text = _error_text(err)
+        return f"{where}: {prefix + '.' if prefix else ''}{text}"
+    key = str(rest[0])
+    name = f"{prefix}.{key}" if prefix else key
+    if etype == "extra_forbidden":
+        return f"{where}: {_unknown(key, model, f'[{top}]', prefix)}"
+    if etype == "missing":
+        return f"{where}: missing key {name!r}: {_what(model, key)}"
+    if len(rest) > 1 and isinstance(rest[1], int):  # an element of an array such as origin = [x, y]
+        return (f"{where}: {name}: must be {_what(model, key)}, got element {rest[1]} = "
+                f"{_short(err.get('input'))}")
+    return f"{where}: {name}: must be {_what(model, key)}, got {_short(err.get('input'))}"
+
+
+def _list_item_model(f) -> type[BaseModel] | None:
+    if f is None:
+        return None
+    args = getattr(f.annotation, "__args__", ())
+    for a in args:
+        if isinstance(a, type) and issubclass(a, BaseModel):
+            return a
+    return None
+
+
+def _unknown(key: str, model: type[BaseModel] | None, where: str, prefix: str = "") -> str:
+    allowed = _keys(model) if model is not None else []
+    name = f"{prefix}.{key}" if prefix else key
+    close = difflib.get_close_matches(key, allowed, n=1)
+    if close:
+        return f"unknown key {name!r}; did you mean {close[0]!r}?"
+    return f"unknown key {name!r}; allowed: {', '.join(allowed)}"
+
+
+def _error_text(err: dict) -> str:
+    ctx = err.get("ctx") or {}
+    if "error" in ctx:
+        return str(ctx["error"])
+    return err["msg"]
+
+
+def format_validation_error(source: str, exc: ValidationError) -> str:
+    """One line for a scenario file's validation error: ``"<file> [table]: key: what is wrong, allowed"``.
+
+    Parameters
+    ----------
+    source : str
+        The file, for the message.
+    exc : pydantic.ValidationError
+        The error of :meth:`ScenarioModel.model_validate`.
+
+    Returns
+    -------
+    str
+        The first error's message, then the number of further errors, on one line.
+    """
+    # An unknown key first: a misspelt key also makes the key it stands for missing.
+    errors = sorted(exc.errors(include_url=False), key=lambda e: e["type"] != "extra_forbidden")
+    first = _one_error(source, errors[0]) if errors else f"{source}: invalid scenario"
+    first = " ".join(first.split())  # one line, whatever the input held
+    more = len(errors) - 1
+    return first + (f" (and {more} more error{'s' if more > 1 else ''})" if more > 0 else "")
+
+
+def validate_scenario(data: dict, source: str) -> ScenarioModel:
+    """Validate a parsed scenario file.
+
+    Parameters
+    ----------
+    data : dict
+        The TOML document (``tomllib.loads``).
+    source : str
+        The file it came from, for messages.
+
+    Returns
+    -------
+    ScenarioModel
+        The validated, immutable scenario (lengths mm, angles degrees).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file, the table and the key.
+
+    Examples
+    --------
+    >>> validate_scenario({"object": {"shape": "disc", "radius": 5}, "hand": {"type": "two-finger",
+    ...                    "r_rigid": 1, "r_sof": 2}}, "s.toml")
+    Traceback (most recent call last):
+    ...
+    verify.schema.ScenarioError: s.toml [hand]: unknown key 'r_sof'; did you mean 'r_soft'?
+    """
+    try:
+        return ScenarioModel.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(format_validation_error(source, exc)) from None
+
