@@ -360,8 +360,8 @@ def _is_file_argument(text: str) -> bool:
     return any(sep in text for sep in seps) or (os.path.lexists(text) and not os.path.isdir(text))
 
 
-def _read_scenario_text(path: Path) -> str:
-    """The text of a scenario file, refusing what is not a small regular UTF-8 file (one-line errors)."""
+def _read_scenario_text(path: str) -> str:
+    """The text of the scenario file ``path`` (as given, for messages), refusing what is not a small regular UTF-8 file (one-line errors)."""
     try:
         st = os.stat(path)
     except FileNotFoundError:
@@ -416,15 +416,15 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """
     text = os.fspath(name_or_path)
     if _is_file_argument(text):
-        path = Path(text)
+        path, source = Path(text), text  # the file as the user named it (``./H``, not ``H``)
     elif text in builtin_scenarios():
         path = SCENARIO_DIR / f"{text}.toml"
+        source = str(path)
     else:
         raise ScenarioError(f"no scenario {text!r}: not a file, and not a built-in "
                             f"scenario ({', '.join(builtin_scenarios())})")
-    source = str(path)
     try:
-        data = tomllib.loads(_read_scenario_text(path))
+        data = tomllib.loads(_read_scenario_text(source))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
     except RecursionError:
