@@ -361,7 +361,11 @@ def _is_file_argument(text: str) -> bool:
 
 
 def _read_scenario_text(path: str) -> str:
-    """The text of the scenario file ``path`` (as given, for messages), refusing what is not a small regular UTF-8 file (one-line errors)."""
+    """The text of the scenario file ``path`` (named as given, for messages).
+
+    Refuses, with a one-line :class:`ScenarioError`, what is not a regular UTF-8 file of at most
+    :data:`MAX_SCENARIO_BYTES`; the file type is checked before the file is opened, so a FIFO never blocks.
+    """
     try:
         st = os.stat(path)
     except FileNotFoundError:

@@ -517,7 +517,8 @@ def _inner_description(annotation: Any) -> str | None:
 def _table_description(table: str) -> str:
     if table in _UNIONS:
         models, tag, _ = _UNIONS[table]
-        return f"a table ([{table}] with {tag} = one of {', '.join(k for k in models if k not in ('empty', 'offset'))})"
+        names = ", ".join(k for k in models if k not in ("empty", "offset"))
+        return f"a table ([{table}] with {tag} = one of {names})"
     return f"a table ([{table}] with {', '.join(_keys(_TABLES[table]))})"
 
 
