@@ -13,7 +13,7 @@ from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_c
                          link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
 from cspace.nbar_search import search
 from verify.cli import main
-from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance
+from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
 from verify.scenario import load_scenario
 from verify.kinds.n_bar import NBarVerifier
 from verify.sweep import run_sweep
@@ -193,7 +193,7 @@ def test_bad_scenarios(tmp_path, obj, match):
     f.write_text(f'name = "x"\nparameter = "d_mn"\n[object]\n{obj}\n[hand]\ntype = "two-finger"\n'
                  'r_rigid = 7.0\nr_soft = 10.0\n')
     with pytest.raises(ScenarioError, match=match):
-        load_scenario(f).loop()
+        loop_setting(load_scenario(f))
     assert main(["check", str(f), "--d", "50"]) == 2
 
 
@@ -238,5 +238,5 @@ def test_soft_radius_below_rigid_names_the_hand(tmp_path):
     f = tmp_path / "loop.toml"
     f.write_text('name = "x"\nparameter = "d_mn"\n[object]\nshape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\n'
                  '[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 5.0\n')
-    with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft must be >= r_rigid"):
-        load_scenario(f).loop()
+    with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft: must be >= r_rigid"):
+        loop_setting(load_scenario(f))
