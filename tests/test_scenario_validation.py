@@ -208,7 +208,6 @@ def test_every_builtin_closed_form_applies():
     ("cross", "x = 0.0", "x = 1.0", "x = y = 0"),
     ("cross", "r_rigid = 7.0", "r_rigid = 7.0\nr_soft = 9.0", "rigid fingers"),
     ("four-bar", "r_soft = 10.5", "", "give r_soft"),
-    ("strap", 'type = "two-finger"', 'type = "three-finger"', "two-finger hand"),
 ])
 def test_a_closed_form_off_its_hand_or_pose_does_not_apply(tmp_path, scenario, old, new, reason):
     text = _builtin_text(scenario)
@@ -353,9 +352,19 @@ def test_kind(name, kind):
 
 def test_round_body_functions_live_in_conditions():
     from conditions import round_bodies
-    from verify import string_check
+    from verify.kinds import string_bodies_check
 
     for name in ("round_body_parameters", "round_body_conditions", "closed_form_body_bound"):
-        assert getattr(string_check, name) is getattr(round_bodies, name)
+        assert not hasattr(string_bodies_check, name)  # one home: conditions.round_bodies
     p = round_bodies.round_body_parameters(load_scenario("spheres"))
     assert math.isclose(round_bodies.round_body_conditions(p).grasp.upper, 6.0)
+
+
+@pytest.mark.parametrize("shape", ['shape = "n_bar"\nn = 5\na = 60.0\nt = 3.0', 'shape = "four_bar"\na = 79.9\nt = 3.7',
+                                   'shape = "strap"\nl = 300.0\nt = 3.0'])
+def test_loops_need_a_two_finger_hand(tmp_path, shape):
+    # The loop verifiers put the fingers at (+-d_mn/2, 0); another hand would be silently ignored.
+    f = tmp_path / "loop.toml"
+    f.write_text(f'parameter = "d_mn"\n[object]\n{shape}\n[hand]\ntype = "three-finger"\nr_rigid = 7.0\nr_soft = 9.0\n')
+    with pytest.raises(ScenarioError, match=r'type must be "two-finger", got .three-finger.'):
+        load_scenario(f)

@@ -82,7 +82,7 @@ def sweep_text(sweep) -> str:
     digits = _digits(sweep.tolerance)
     lines.append("critical settings (the verdict changes inside [lo, hi], mm):")
     for b in sweep.critical.values():
-        cells = "" if b.finest_cell_mm is None else f"finest cells {b.finest_cell_mm:g} mm x {b.finest_cell_deg:g} deg, "
+        cells = "" if not b.finest_cell_mm else f"finest cells {b.finest_cell_mm:g} mm x {b.finest_cell_deg:g} deg, "
         if b.one_sided:
             end = b.proven_end
             verdict = b.v_hi if b.v_lo == EMPTY_AT_RESOLUTION else b.v_lo

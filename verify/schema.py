@@ -449,6 +449,13 @@ class ScenarioModel(_Table):
     sweep: SweepTable = SweepTable()
 
     @model_validator(mode="after")
+    def _loops_need_two_fingers(self):
+        if self.object.shape in ("four_bar", "n_bar", "strap") and self.hand.type != "two-finger":
+            raise ValueError(f"hand: type: a loop ([object] shape = {self.object.shape!r}) is verified around two "
+                             f"fingers at (+-d_mn/2, 0): type must be \"two-finger\", got {self.hand.type!r}")
+        return self
+
+    @model_validator(mode="after")
     def _closed_form_names_the_object(self):
         if self.closed_form is None:
             return self

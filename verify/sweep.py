@@ -356,8 +356,9 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
                                         deadline=math.inf if exact else deadline, hints=hints)
         v_lo, v_hi = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
         kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
-        b = Bracket(key, kind, lo, hi, str(v_lo), str(v_hi), None if exact else finest[0],
-                    None if exact else finest[1], decider.checks - before, why, limit, key in verifier.monotone,
+        # An exactly decided verdict needs no cells: its finest cells are 0.
+        b = Bracket(key, kind, lo, hi, str(v_lo), str(v_hi), 0.0 if exact else finest[0],
+                    0.0 if exact else finest[1], decider.checks - before, why, limit, key in verifier.monotone,
                     _end_witnesses(decider, key, lo, hi))
         critical[_unique_name(critical, b.name)] = b
 

@@ -43,8 +43,6 @@ __all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop",
            "exact_witness_clearance", "perimeter_bound"]
 
 LOOP_SHAPES = ("n_bar", "strap")
-_N_BAR_KEYS = {"shape", "n", "a", "t"}
-_STRAP_KEYS = {"shape", "l", "t", "links"}
 
 
 @dataclass(frozen=True)
@@ -80,68 +78,32 @@ class LoopSetting:
         return self.r_soft + self.loop.t
 
 
-#: Most links of an ``n_bar`` loop (its search has n + 1 dimensions) and of the strap's witness loop.
-MAX_LINKS_N_BAR = 12
-MAX_LINKS_STRAP = 4096
-
-
 def loop_setting(scenario) -> LoopSetting | None:
-    """The :class:`LoopSetting` of a scenario whose object is a loop, else ``None``.
+    """The :class:`LoopSetting` of a scenario whose object is a loop (``n_bar`` or ``strap``), else ``None``.
+
+    The scenario's tables are validated already (:mod:`verify.schema`: keys, types, ranges, link counts);
+    a loop also needs soft fingers.
 
     Raises
     ------
     ScenarioError
-        An unknown or missing key, or a value out of range (naming the table and key).
+        ``r_soft`` missing from ``[hand]``.
     """
     from verify.scenario import ScenarioError
 
-    o = scenario.object_spec
+    o, h = scenario.object_spec, scenario.hand_spec
     kind = o.get("shape")
     if kind not in LOOP_SHAPES:
         return None
-    where = f"{scenario.source} [object]"
-    allowed = _N_BAR_KEYS if kind == "n_bar" else _STRAP_KEYS
-    unknown = set(o) - allowed
-    if unknown:
-        raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)} for shape {kind!r}; "
-                            f"allowed: {sorted(allowed)}")
-    h = scenario.hand_spec
-    hwhere = f"{scenario.source} [hand]"
-    if h.get("type") != "two-finger":
-        raise ScenarioError(f"{hwhere}: a loop needs type = \"two-finger\", got {h.get('type')!r}")
-    try:
-        for key in ("t",) + (("n", "a") if kind == "n_bar" else ("l",)):
-            if key not in o:
-                raise ScenarioError(f"{where}: missing key {key!r}")
-        for key in ("r_rigid", "r_soft"):
-            if key not in h:
-                raise ScenarioError(f"{hwhere}: missing key {key!r}")
-        r_rigid, r_soft = (_positive(h[k], k) for k in ("r_rigid", "r_soft"))
-        if r_soft < r_rigid:
-            raise ScenarioError(f"{hwhere}: r_soft must be >= r_rigid, got r_soft={r_soft}, r_rigid={r_rigid} mm")
-        if kind == "n_bar":
-            n = o["n"]
-            if isinstance(n, int) and not isinstance(n, bool) and n > MAX_LINKS_N_BAR:
-                raise ValueError(f"n = {n} links: the branch-and-bound searches n - 1 link directions and is "
-                                 f"limited to n <= {MAX_LINKS_N_BAR}; model a longer loop as a strap")
-            return LoopSetting("n_bar", LoopParameters(o["n"], o["a"], o["t"]), r_rigid, r_soft)
-        links = o.get("links", 256)
-        length = _positive(o["l"], "l")
-        if isinstance(links, bool) or not isinstance(links, int) or not 4 <= links <= MAX_LINKS_STRAP:
-            raise ValueError(f"links (the many-link loop for the strap's witnesses) must be an integer from 4 "
-                             f"to {MAX_LINKS_STRAP}, got {links!r}")
-        loop = LoopParameters(links, length / links, o["t"])
-        return LoopSetting("strap", loop, r_rigid, r_soft, strap_length=length)
-    except ScenarioError:
-        raise
-    except ValueError as exc:
-        raise ScenarioError(f"{where}: {exc}") from None
-
-
-def _positive(v, name):
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a finite number > 0 (mm), got {v!r}")
-    return float(v)
+    if h.get("r_soft") is None:
+        raise ScenarioError(f"{scenario.source} [hand]: missing key 'r_soft': a loop's verdicts need the soft "
+                            "layer's outer radius (mm)")
+    r_rigid, r_soft = float(h["r_rigid"]), float(h["r_soft"])
+    if kind == "n_bar":
+        return LoopSetting("n_bar", LoopParameters(o["n"], o["a"], o["t"]), r_rigid, r_soft)
+    links = o.get("links", 256)
+    return LoopSetting("strap", LoopParameters(links, o["l"] / links, o["t"]), r_rigid, r_soft,
+                       strap_length=float(o["l"]))
 
 
 # ----------------------------------------------------------------------------- decisions

@@ -48,30 +48,9 @@ __all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_st
 
 STRING_SHAPES = ("cuboids", "cylinders", "spheres")
 VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
-_OBJECT_KEYS = {"cuboids": {"shape", "a", "b", "c", "r_string", "l"},
-                "cylinders": {"shape", "D", "length", "r_string", "l"},
-                "spheres": {"shape", "D", "r_string", "l"}}
-_HAND_KEYS = {"type", "L", "T", "r_rigid", "soft_offset"}
 _DEFAULT_RES, _DEFAULT_ARES = 1.0, 2.0
 #: Halvings of an undecided box of poses in a check.
 DEFAULT_DEPTH = 12
-
-
-def _error(where: str, message: str):
-    from verify.scenario import ScenarioError
-    return ScenarioError(f"{where}: {message}")
-
-
-def _number(spec: dict, key: str, where: str, *, required: bool = True, default=None, allow_zero=False) -> float:
-    if key not in spec:
-        if required:
-            raise _error(where, f"missing key {key!r} (mm)")
-        return default
-    v = spec[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 \
-            or (v == 0 and not allow_zero):
-        raise _error(where, f"{key} must be a finite number {'>= 0' if allow_zero else '> 0'} (mm), got {v!r}")
-    return float(v)
 
 
 @dataclass(frozen=True)
@@ -102,41 +81,19 @@ class StringBodies:
 
 
 def string_bodies_model(scenario) -> StringBodies:
-    """The :class:`StringBodies` of a scenario with a parallel gripper.
-
-    Raises
-    ------
-    ScenarioError
-        Unknown shape or key, a missing or non-positive measure (naming the file and key).
-    """
+    """The :class:`StringBodies` of a scenario with a parallel gripper (tables validated by :mod:`verify.schema`)."""
     o, h = scenario.object_spec, scenario.hand_spec
-    wo, wh = f"{scenario.source} [object]", f"{scenario.source} [hand]"
-    if h.get("type") != "parallel-gripper":
-        raise _error(wh, f"bodies on a string need type = \"parallel-gripper\", got {h.get('type')!r}")
-    body = o.get("shape")
-    if body not in _OBJECT_KEYS:
-        raise _error(wo, f"a parallel gripper holds bodies on a string: shape must be one of "
-                         f"{', '.join(STRING_SHAPES)}, got {body!r}")
-    unknown = set(o) - _OBJECT_KEYS[body]
-    if unknown:
-        raise _error(wo, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_OBJECT_KEYS[body])}")
-    unknown = set(h) - _HAND_KEYS
-    if unknown:
-        raise _error(wh, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_HAND_KEYS)}")
-    r = _number(o, "r_string", wo)
-    _number(o, "l", wo, required=False)
-    L, T = _number(h, "L", wh), _number(h, "T", wh)
-    soft = _number(h, "soft_offset", wh, required=False, default=0.0, allow_zero=True)
-    _number(h, "r_rigid", wh, required=False)
+    body = o["shape"]
     if body == "cuboids":
-        a, b, _c = sorted((_number(o, "a", wo), _number(o, "b", wo), _number(o, "c", wo)))
+        a, b, _c = sorted((float(o["a"]), float(o["b"]), float(o["c"])))
         sections = (CrossSection.rectangle("a x b face", a, b),)
     elif body == "cylinders":
-        D, length = _number(o, "D", wo), _number(o, "length", wo)
+        D, length = float(o["D"]), float(o["length"])
         sections = (CrossSection.disc("end disc", D), CrossSection.rectangle("side D x length", D, length))
     else:
-        sections = (CrossSection.disc("disc", _number(o, "D", wo)),)
-    return StringBodies(body, sections, r, L, T, soft)
+        sections = (CrossSection.disc("disc", float(o["D"])),)
+    return StringBodies(body, sections, float(o["r_string"]), float(h["L"]), float(h["T"]),
+                        float(h.get("soft_offset", 0.0)))
 
 
 # ------------------------------------------------------------------------ one setting
