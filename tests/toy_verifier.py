@@ -22,13 +22,13 @@ class ToyVerifier(Verifier):
             return UNKNOWN
         return PROVEN if self.truth(d) else REFUTED
 
-    def check(self, d, budget=None, *, keys=None):
+    def _check(self, d, budget, *, keys=None):
         self.calls.append(("check", d))
         v = self._verdict(d, not self.undecided(d))
         return CheckResult("toy", self.kind, "d", d, {k: v for k in self.labels},
                            {k: "formula" for k in self.labels}, 0.0)
 
-    def settle(self, d, key, budget=None):
+    def _settle(self, d, key, budget):
         self.calls.append(("settle", d))
         v = self._verdict(d, self.settled_ok(d))
         return Settled(v, "settled formula", limited_by=None if v != UNKNOWN else "cell budget")

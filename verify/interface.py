@@ -20,6 +20,7 @@ command line use nothing else. Kinds register themselves by name
 from __future__ import annotations
 
 import importlib
+import math
 from abc import ABC, abstractmethod
 from typing import ClassVar
 
@@ -90,13 +91,32 @@ class Verifier(ABC):
         assert not missing, f"{type(self).__name__} lacks the verdicts {missing}"
         return keys
 
-    @abstractmethod
+    @property
+    def parameter_minimum(self) -> float:
+        """The least meaningful hand parameter, mm: 0 for a distance (an opening, a radius, a tip gap).
+
+        Only a hand of explicit fingers (``type = "fingers"``) moves them along
+        directions where a negative parameter means something.
+        """
+        return -math.inf if self.scenario.hand_spec.get("type") == "fingers" else 0.0
+
+    def validate_setting(self, d) -> float:
+        """``d`` as a float (mm), or a ValueError naming the parameter and its allowed range."""
+        name = self.scenario.parameter
+        if isinstance(d, bool) or not isinstance(d, (int, float)) or not math.isfinite(d):
+            raise ValueError(f"the hand parameter {name} must be a finite number (mm), got {d!r}")
+        if d < self.parameter_minimum:
+            raise ValueError(f"the hand parameter {name} is a distance: it must be >= {self.parameter_minimum:g} mm, "
+                             f"got {d:g} mm")
+        return float(d)
+
     def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
         """Certified verdicts at hand parameter ``d`` (mm) within ``budget``.
 
         ``keys``: the verdicts the caller needs (default all); a kind may skip
         the work of the others and report them ``unknown`` ("not computed").
         """
+        return self._check(self.validate_setting(d), budget or self.budget, keys=keys)
 
     def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
         """Refine verdict ``key`` at ``d`` (mm) where :meth:`check` left it undecided.
@@ -104,6 +124,16 @@ class Verifier(ABC):
         Returns None when this kind has no refinement for ``key`` (the check's
         verdict stands).
         """
+        if key not in self.labels:
+            raise ValueError(f"unknown verdict {key!r}; this kind has {', '.join(self.labels)}")
+        return self._settle(self.validate_setting(d), key, budget or self.budget)
+
+    @abstractmethod
+    def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
+        """The kind's check at a validated ``d`` (mm)."""
+
+    def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
+        """The kind's refinement at a validated ``d`` (mm); None: no refinement for ``key``."""
         return None
 
     def exact(self, key: str) -> bool:

@@ -61,9 +61,8 @@ class FourBarVerifier(Verifier):
             self._cache[key] = r
         return self._cache[key]
 
-    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+    def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d_mn = d`` (mm)."""
-        budget = budget or self.budget
         r = self._run(d, DEFAULT_REFINE_LEVELS, budget.memory_gb, label=keys is None)
         return self._result(r)
 
@@ -90,9 +89,8 @@ class FourBarVerifier(Verifier):
                            {"cell_mm": cell_mm, "cell_deg": cell_deg}, witnesses, self.closed_form_at(r.d), details,
                            r, legacy_keys=("grid", "cells", "components"))
 
-    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
+    def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Split the undecided cells more times (up to ``settle_levels`` + ``budget.levels`` - 6 levels)."""
-        budget = budget or self.budget
         levels = self.settle_levels + budget.levels - 6
         if levels <= DEFAULT_REFINE_LEVELS:
             return None

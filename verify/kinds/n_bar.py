@@ -61,9 +61,8 @@ class NBarVerifier(Verifier):
     def _seconds(self, budget: Budget, factor: float = 1.0) -> float:
         return factor * (SEARCH_SECONDS if math.isinf(budget.seconds) else budget.seconds)
 
-    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+    def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d_mn = d`` (mm)."""
-        budget = budget or self.budget
         return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes))
 
     def _result(self, res) -> CheckResult:
@@ -81,9 +80,8 @@ class NBarVerifier(Verifier):
                            {"cell_mm": None, "cell_deg": None}, witnesses, self.closed_form_at(res.d), details, res,
                            legacy_keys=("method", "rigid_search", "soft_search"))
 
-    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled:
+    def _settle(self, d: float, key: str, budget: Budget) -> Settled:
         """Search again with four times the boxes and three times the seconds."""
-        budget = budget or self.budget
         res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
                                       max_boxes=4 * budget.boxes))
         v = res.verdict[key]

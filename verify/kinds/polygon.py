@@ -90,9 +90,8 @@ class PolygonVerifier(Verifier):
         """``q_obj_free`` is decided exactly at q_obj (Eq. 9), with no grid."""
         return key == "q_obj_free"
 
-    def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
+    def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
-        budget = budget or self.budget
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
@@ -143,9 +142,8 @@ class PolygonVerifier(Verifier):
         return self._native[2]
 
     # ----------------------------------------------------------------- refinement
-    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
+    def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Settle ``key`` at ``d`` (mm) by refinement (see the class docstring); None for ``q_obj_free``."""
-        budget = budget or self.budget
         if key == "q_obj_free":
             return None
         if not self.adaptive:

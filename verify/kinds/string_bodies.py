@@ -55,7 +55,7 @@ class StringBodiesVerifier(Verifier):
                        "soft_deformation": "soft-part deformation (Eq. 38)", "grasp": "caging-based grasp"}
         self.monotone = {k: "holds below" for k in self.labels}
 
-    def check(self, d: float, budget: Budget | None = None, *, keys=None, depth: int = DEFAULT_DEPTH) -> CheckResult:
+    def _check(self, d: float, budget: Budget, *, keys=None, depth: int = DEFAULT_DEPTH) -> CheckResult:
         """Certified verdicts at ``d_tip = d`` (mm, >= 0)."""
         r = check_string_bodies(self.model, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
                                 max_depth=depth)
@@ -76,13 +76,12 @@ class StringBodiesVerifier(Verifier):
                             "cell_deg": min(s.finest_deg for s in r.sections)}, witnesses,
                            self.closed_form_at(r.d), details, r, legacy_keys=("sections", "string", "soft", "grid"))
 
-    def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled:
+    def _settle(self, d: float, key: str, budget: Budget) -> Settled:
         """Halve undecided boxes more times (``12 + budget.levels - 2``)."""
-        budget = budget or self.budget
         depth = DEFAULT_DEPTH + budget.levels - 2
         if depth <= DEFAULT_DEPTH:
             return Settled(UNKNOWN, "no deeper boxes in the budget", limited_by="cell budget")
-        res = self.check(d, budget, depth=depth)
+        res = self._check(d, budget, depth=depth)
         v = res.verdict[key]
         return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
                        "cell budget" if v == UNKNOWN else None, res.witnesses.get(key))

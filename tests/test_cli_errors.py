@@ -1,0 +1,60 @@
+"""Bad input at the command line: one line on stderr naming the problem, before any computing."""
+
+import pytest
+
+from verify.cli import main
+from verify.kinds.polygon import PolygonVerifier
+
+
+@pytest.fixture
+def no_computing(monkeypatch):
+    """Fail the test if a polygon check runs at all."""
+    def refuse(*args, **kwargs):
+        raise AssertionError("a check ran before the bad input was refused")
+    monkeypatch.setattr(PolygonVerifier, "_check", refuse)
+
+
+def _one_line_error(capsys, *needles):
+    err = capsys.readouterr().err
+    assert err.startswith("caging-verify: error: ") and err.count("\n") == 1, err
+    for needle in needles:
+        assert needle in err, err
+    return err
+
+
+@pytest.mark.parametrize("argv, needles", [
+    (["check", "disc-3f", "--d", "-28"], ["r_d is a distance", ">= 0 mm"]),
+    (["check", "cross", "--d", "nan"], ["--d must be a finite number"]),
+    (["check", "cross", "--d", "65", "--resolution", "inf"], ["--resolution must be a finite number > 0"]),
+    (["sweep", "cross", "--plot", "no/such/dir/band.png"], ["--plot", "does not exist"]),
+    (["sweep", "cross", "--plot", "band.bmp"], ["--plot", "suffix"]),
+    (["sweep", "cross", "--tolerance", "0"], ["--tolerance must be a finite number > 0"]),
+    (["sweep", "cross", "--max-refine", "-1"], ["--max-refine must be >= 0"]),
+    (["plot", "cross", "--d", "65", "--out", "."], ["--out", "suffix"]),
+    (["plot", "cross", "--d", "65", "--out", "benchmarks"], ["--out", "suffix"]),
+    (["plot", "cross", "--d", "65", "--out", "x.png", "--gif", "no/such/dir/x.gif"], ["--gif", "does not exist"]),
+])
+def test_bad_options_are_refused_before_computing(capsys, no_computing, argv, needles):
+    assert main(argv) == 2
+    _one_line_error(capsys, *needles)
+
+
+def test_ctrl_c_ends_with_exit_130_and_one_line(capsys, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(PolygonVerifier, "_check", interrupted)
+    assert main(["check", "cross", "--d", "65"]) == 130
+    assert capsys.readouterr().err == "caging-verify: interrupted\n"
+
+
+def test_a_negative_setting_is_allowed_where_fingers_move_along_a_direction(capsys):
+    # c-ring: the rod's centre at x_f = -1 mm, inside the ring: caged.
+    assert main(["check", "c-ring", "--d", "-1", "--resolution", "1", "--angle-resolution", "2", "--json"]) == 0
+    assert '"rigid_caging": "proven"' in capsys.readouterr().out
+
+
+def test_an_output_path_that_is_a_directory_is_refused(capsys, no_computing, tmp_path):
+    target = tmp_path / "figure.png"
+    target.mkdir()
+    assert main(["plot", "cross", "--d", "65", "--out", str(target)]) == 2
+    _one_line_error(capsys, "--out", "is a directory")
