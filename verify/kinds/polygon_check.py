@@ -112,6 +112,8 @@ class GridCheck:
     escape_start: tuple | None = None
     q_dist_reach: tuple | None = field(default=None, repr=False)
     soft_over: Components | None = field(default=None, repr=False)  # C'_free's O labels, when Eq. 10 is decided
+    # Cells of q_obj's U components that a free segment joins to q_obj (surely free, joined to it), on ``grid``.
+    q_component_under: np.ndarray | None = field(default=None, repr=False)
 
     def q_component_window(self):
         """Bounding box of q_obj's possibly-free component: ``(x_lo, x_hi, y_lo, y_hi, theta_lo, theta_hi)``.
@@ -217,6 +219,26 @@ def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, fl
     idx = np.argwhere(mask)
     xs, ys = grid.xs[idx[:, 0]], grid.ys[idx[:, 1]]
     return grid.cell_centre(*idx[int(np.argmin(np.hypot(xs - q[0], ys - q[1])))])
+
+
+#: Most cell centres whose exact clearance is computed in search of a point witness.
+MAX_POINT_WITNESSES = 50_000
+
+
+def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, cells: np.ndarray, err: float):
+    """A cell centre of ``cells`` (on ``grid``) that is exactly soft-free beyond ``err``, as
+    ``(x mm, y mm, theta deg)``, or None (also when there are more than MAX_POINT_WITNESSES cells)."""
+    idx = np.argwhere(cells)
+    if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:
+        return None
+    pts = np.column_stack([grid.x_lo + (idx[:, 0] + 0.5) * grid.cell_mm, grid.y_lo + (idx[:, 1] + 0.5) * grid.cell_mm,
+                           grid.theta_lo_deg + idx[:, 2] * grid.cell_deg])
+    c = clearance(obj.soft, centres, soft_radii, pts)
+    ok = np.flatnonzero(c >= err + FLOAT_ALLOWANCE_MM)
+    if ok.size == 0:
+        return None
+    best = ok[int(np.argmax(c[ok]))]
+    return tuple(float(v) for v in pts[best])
 
 
 def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), *,
@@ -375,6 +397,20 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
                                        "joined to q_obj through surely free cells"
                                        % _nearest_cell(witness, ugrid, q))
+    elif q_free and _decide_free(q_soft, err) == PROVEN:
+        # A point witness: q_obj itself is soft-free beyond the polygonization error.
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
+                                       f"exceeds the polygonization error {err:.2g} mm)")
+    elif (point := _soft_free_centre(obj, centres, hand.soft_radii, ugrid,
+                                     in_u & (soft_in_rigid[ui0:ui1, uj0:uj1] != BLOCKED), err)) is not None:
+        # A point witness: the centre of a surely (rigid-)free cell of q_obj's U component whose exact
+        # soft clearance exceeds the polygonization error. It is a real configuration of C'_free, joined
+        # to q_obj inside surely free cells.
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
+                                       "clearance beyond the polygonization error), joined to q_obj through surely "
+                                       "free cells" % point)
     else:
         verdict["soft_deformation"] = UNKNOWN
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
@@ -385,22 +421,37 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     rigid_full[in_rigid] = rigid_cls
     q_over_full = np.zeros(grid.shape, dtype=bool)
     q_over_full[in_rigid] = q_over
+    in_u_full = np.zeros(grid.shape, dtype=bool)
+    in_u_full[i0 + ui0:i0 + ui1, j0 + uj0:j0 + uj1] = in_u
     if soft_job is None:
         result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full,
                                       soft_cls, q_over_full, in_u, caged, "not decided on a sub-window"
                                       if window is not None else "not computed")
         result.q_dist_reach = q_dist_reach
+        result.q_component_under = in_u_full
         return result
     over_s, under_s, n_reached = soft_job.result()
     enclosed = ~over_s.touches_border
     enclosed[0] = False
     soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
                       else np.zeros(grid.shape, dtype=bool))
+    pocket_point = None
+    if not np.any(soft_ics_cells) and over_s.n_enclosed:
+        # A point witness of an Eq. 10 pocket: the centre of a possibly soft-free cell of an enclosed O'
+        # component whose exact soft clearance exceeds the polygonization error. It lies in C'_free, and
+        # its component of C'_free lies inside that enclosed component, which does not reach Q_dist.
+        pocket_point = _soft_free_centre(obj, centres, hand.soft_radii, grid,
+                                         soft_possible & enclosed[over_s.labels], err)
     if np.any(soft_ics_cells):
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
                                           "its component cannot reach Q_dist"
                                           % _nearest_cell(soft_ics_cells, grid, q))
+    elif pocket_point is not None:
+        verdict["eq10_soft_ics_empty"] = REFUTED
+        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
+                                          "soft clearance exceeds the polygonization error, in a component of "
+                                          "possibly soft-free cells that cannot reach Q_dist" % pocket_point)
     elif over_s.n_enclosed == 0:
         verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
         reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
@@ -436,6 +487,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                          rigid_full, soft_cls, q_over_full, escape_start)
     result.q_dist_reach = q_dist_reach
     result.soft_over = over_s
+    result.q_component_under = in_u_full
     return result
 
 
