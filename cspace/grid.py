@@ -162,6 +162,7 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
 
     Notes
     -----
+    The lower corner is moved down (by less than a cell) so that q_obj's ``(x, y)`` is a cell centre.
     The window is the fingers' bounding box grown by ``reach + max radius +
     margin`` with a margin of two cells plus the cell's error bound, so that
     every border cell is surely free: there a finger is farther from the
@@ -186,6 +187,9 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     if not all(math.isfinite(float(v)) for v in (*lo, *hi)) or not all(c < 1e15 for c in counts):
         raise ValueError(f"the configuration window ({counts[0]:.3g} x {counts[1]:.3g} cells of {cell_mm:g} mm) "
                          "is far too large: a hand parameter or pose (mm) is too large")
+    # Align the grid so that a cell centre lies on q_obj's (x, y): the window only grows (its border stays
+    # surely free), and a slot or passage centred on q_obj is sampled on its centre line.
+    lo = [float(p) - (math.ceil((float(p) - float(v)) / cell_mm - 0.5) + 0.5) * cell_mm for p, v in zip(pose_xy, lo)]
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     _check_budget(nx, ny, ntheta, memory_budget_gb)
