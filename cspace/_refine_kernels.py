@@ -470,3 +470,67 @@ def _pocket(cells, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_ra
                 else:
                     undecided = True
     return (-1 if undecided else 0), 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_rad,
+                r_edges, r_radius, r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra):
+    """Split the grid cells ``cells`` (rows i, j, k) of a closed cage that may be soft-free, depth first.
+
+    A child is settled when it is rigid-BLOCKED (it holds no configuration of C_free) or soft-BLOCKED (none
+    of C'_free). In a cell of ``linked`` (surely rigid-free and joined to q_obj), a soft-FREE child, or a
+    child centre that is exactly soft-free beyond ``extra``, is a witness. Returns ``(status, x, y, theta)``:
+    1 with the witness (mm, mm, rad); 0 when every child is settled; -1 when some child is still MIXED at
+    ``max_level``; -2 when ``max_leaves`` children were made.
+    """
+    cap = 8 * max_level + cells.shape[0] + 8
+    sl = np.empty(cap, dtype=np.int64)
+    sa = np.empty(cap, dtype=np.int64)
+    sb = np.empty(cap, dtype=np.int64)
+    se = np.empty(cap, dtype=np.int64)
+    sk = np.empty(cap, dtype=np.bool_)
+    top = 0
+    for q in range(cells.shape[0]):
+        sl[top] = 0
+        sa[top] = cells[q, 0]
+        sb[top] = cells[q, 1]
+        se[top] = cells[q, 2]
+        sk[top] = linked[q]
+        top += 1
+    undecided = False
+    made = 0
+    while top > 0:
+        top -= 1
+        l1 = sl[top] + 1
+        a0, b0, e0, lk = sa[top], sb[top], se[top], sk[top]
+        f = float(np.int64(1) << l1)
+        half_xy = 0.5 * math.sqrt(2.0) * cell_mm / f
+        half_th = 0.5 * cell_rad / f
+        made += 8
+        if made > max_leaves:
+            return -2, 0.0, 0.0, 0.0
+        for c in range(8):
+            a = 2 * a0 + (c & 1)
+            b = 2 * b0 + ((c >> 1) & 1)
+            e = 2 * e0 + ((c >> 2) & 1)
+            x = x_lo + (a + 0.5) / f * cell_mm
+            y = y_lo + (b + 0.5) / f * cell_mm
+            th = theta_lo + ((e + 0.5) / f - 0.5) * cell_rad
+            if _classify_box(x, y, th, r_edges, r_radius, r_centres, r_radii, half_xy, half_th, extra) == _B_BLOCKED:
+                continue
+            cs = _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, half_xy, half_th, extra)
+            if cs == _B_BLOCKED:
+                continue
+            if lk and (cs == _B_FREE or _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii,
+                                                       0.0, 0.0, extra) == _B_FREE):
+                return 1, x, y, th
+            if l1 < max_level:
+                sl[top] = l1
+                sa[top] = a
+                sb[top] = b
+                se[top] = e
+                sk[top] = lk
+                top += 1
+            else:
+                undecided = True
+    return (-1 if undecided else 0), 0.0, 0.0, 0.0

@@ -116,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="polygons: re-check unknown settings on finer uniform grids (--max-refine) instead of "
                         "splitting only the mixed cells that decide")
     p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
-                   help="stop refining brackets after this long; they stay sound (default 120 s)")
+                   help="stop bisecting brackets this long after the rows are done; they stay sound and say "
+                        "that the time limit stopped them (default 120 s)")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png, .svg or .pdf)")
     p.set_defaults(run=_run_sweep)

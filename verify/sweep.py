@@ -294,8 +294,8 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
     tolerance : float
         Bisect each bracket down to this width, mm (exactly decided verdicts: 0.001 mm).
     time_limit : float
-        Seconds after which bisection stops; the brackets stay sound and say so
-        (``limited_by = "time limit"``).
+        Seconds the bisection may take after the rows; then it stops, and the
+        brackets stay sound and say so (``limited_by = "time limit"``).
     budget : Budget, optional
         Limits of each check and refinement; default the verifier's.
     progress : bool, optional
@@ -334,7 +334,8 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
                              result.resolution.get("cell_deg"), time.perf_counter() - t))
     _settle_one_sided_ends(decider, rows, keys)
 
-    deadline = start + time_limit
+    # The rows are the sweep itself; the time limit bounds the bisection that follows them.
+    deadline = time.perf_counter() + time_limit
     critical: dict = {}
     pairs = [(key, t) for key in keys for t in _transitions(rows, key)]
     for key, (d0, v0, d1, v1) in with_progress(pairs, "critical settings", progress, unit="bracket"):

@@ -28,8 +28,8 @@ from cspace.grid import BYTES_PER_CELL
 from verify.interface import Verifier
 from verify.kinds.polygon_check import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free,
                                         check_setting)
-from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets
-from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness
+from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets, refine_soft
+from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness, conjunction
 
 __all__ = ["PolygonVerifier", "REFINEMENT_MAX_CELLS"]
 
@@ -150,29 +150,42 @@ class PolygonVerifier(Verifier):
             return self._settle_uniform(d, key, budget)
         memo = (round(float(d), 9), "eq10" if key == _EQ10 else "cage", budget)
         if memo not in self._refined:
-            self._refined[memo] = self._refine(d, key, budget)
+            self._refined[memo] = self._refine_pockets(d, budget) if key == _EQ10 else self._refine_cage(d, budget)
         outcome = self._refined[memo]
-        if key == _EQ10:
-            return outcome
-        rc = outcome
-        v = Verdict(rc.verdict[key])
-        return Settled(v, rc.reasons[key], rc.finest_cell_mm, rc.finest_cell_deg,
-                       None if v != UNKNOWN else "cell budget")
+        return outcome if key == _EQ10 else outcome[key]
 
-    def _refine(self, d: float, key: str, budget: Budget):
-        """Eq. 10: the pocket refinement's Settled; the cage keys: the cage refinement (:class:`RefinedCage`)."""
-        if key == _EQ10:
-            base = self._base(d, eq10=True)
-            pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
-                                   seconds=budget.seconds)
-            cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-            v, why = refine_pockets(self.obj, self.hand, base, pockets, cage)
-            f = 2.0 ** pockets.max_level
-            return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
-                           None if v in (PROVEN, REFUTED) else "cell budget")
+    def _refine_pockets(self, d: float, budget: Budget) -> Settled:
+        """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
+        base = self._base(d, eq10=True)
+        pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
+                               seconds=budget.seconds)
+        cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
+        v, why = refine_pockets(self.obj, self.hand, base, pockets, cage)
+        f = 2.0 ** pockets.max_level
+        return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
+                       None if v in (PROVEN, REFUTED) else "cell budget")
+
+    def _refine_cage(self, d: float, budget: Budget) -> dict:
+        """The cage keys settled together: the CEGAR loop where the cage is undecided; where the grid closed
+        the cage but left soft deformation open, the cage's possibly soft-free cells split."""
         base = self._base(d, eq10=False)
-        return refine_cage(self.obj, self.hand, base, RefineBudget(max_level=budget.levels, max_leaves=budget.cells,
-                                                                   seconds=budget.seconds))
+        rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
+        rc = refine_cage(self.obj, self.hand, base, rb)
+        verdict, reasons = dict(rc.verdict), dict(rc.reasons)
+        limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
+        cells = (rc.finest_cell_mm, rc.finest_cell_deg)
+        if base.verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
+            v, why, limit = refine_soft(self.obj, self.hand, base, rb)
+            verdict["soft_deformation"], reasons["soft_deformation"] = v, why
+            verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
+            limits["soft_deformation"] = limits["grasp"] = limit or "cell budget"
+            f = 2.0 ** rb.max_level
+            cells = (base.grid.cell_mm / f, base.grid.cell_deg / f)
+        out = {}
+        for k in _CAGE_KEYS:
+            v = Verdict(verdict[k])
+            out[k] = Settled(v, reasons[k], *cells, limited_by=None if v != UNKNOWN else limits[k])
+        return out
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component

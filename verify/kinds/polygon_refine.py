@@ -79,7 +79,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cspace._refine_kernels import (_INF, _border_sources, _free_pairs, _leaf_at, _pocket, _search, _select,
-                                     _soft_blocked_reached, _split, _tree_border)
+                                     _soft_blocked_reached, _soft_cells, _split, _tree_border)
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
 from cspace.grid import make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
@@ -87,7 +87,7 @@ from cspace.topology import label_periodic
 from verify.kinds.polygon_check import GridCheck
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
-__all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "DEFAULT_MAX_LEVEL"]
+__all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "refine_soft", "DEFAULT_MAX_LEVEL"]
 
 #: Default number of halvings of the grid's cells (1 mm -> 1/64 mm, 1 degree -> 1/64 degree).
 DEFAULT_MAX_LEVEL = 6
@@ -135,6 +135,7 @@ class RefinedCage:
     finest_cell_mm: float
     finest_cell_deg: float
     seconds: float
+    limited_by: str = ""  # when rigid_caging stays unknown: "cell budget", "time limit" or "resolution"
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -185,6 +186,7 @@ class _Search:
     nlab: int
     flab: np.ndarray
     tree: tuple
+    limited_by: str = ""  # when unknown: "cell budget", "time limit" or "resolution"
 
 
 class _Cegar:
@@ -230,6 +232,7 @@ class _Cegar:
         coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, self.ftouch,
                                         *self.tree[:6], 0)
         size = 0
+        limit = ""
         while True:
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
             if size != nc + nlab + lvl.size:
@@ -244,6 +247,7 @@ class _Cegar:
                     lvl, ta, tb, te, tcls, tchild)
             m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near)
             if m < 0:
+                limit = "cell budget"
                 break
             if m == _INF:
                 status = PROVEN
@@ -252,21 +256,25 @@ class _Cegar:
                 status = REFUTED
                 break
             if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
+                limit = "cell budget" if rounds >= budget.max_rounds else "time limit"
                 break
             db.fill(_INF)
             border = np.concatenate([coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                      _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
                                                   tcls, tchild, self.n_tree), np.flatnonzero(near)])
             if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near) < 0:
+                limit = "cell budget"
                 break
             ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild)
             if ids.size == 0:
                 slack += 1
                 if slack > budget.slack + 8:
+                    limit = "resolution"  # the cheapest chains' mixed cells are at max_level
                     break
                 continue
             need = self.n_tree + 9 * ids.size
             if need > budget.max_leaves:
+                limit = "cell budget"
                 break
             if need > lvl.size:
                 self.tree = _grow(self.tree, max(need, 2 * lvl.size))
@@ -279,7 +287,8 @@ class _Cegar:
         lvl, tchild = self.tree[0], self.tree[5]
         deepest = int(lvl[:self.n_tree].max()) if self.n_tree else 0
         leaves = int(np.count_nonzero(tchild[:self.n_tree] < 0))
-        return _Search(status, rounds, self.n_tree, deepest, leaves, dq, nc, nlab, flab, self.tree)
+        return _Search(status, rounds, self.n_tree, deepest, leaves, dq, nc, nlab, flab, self.tree,
+                       limit if status == UNKNOWN else "")
 
 
 def _how(run: _Search, g) -> str:
@@ -342,7 +351,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         verdict["grasp"] = REFUTED
     f = 2.0 ** run.deepest
     return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
-                       time.perf_counter() - start)
+                       time.perf_counter() - start, run.limited_by)
 
 
 def _new_tree(cap):
@@ -457,3 +466,56 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
                                      f"{g.cell_deg / f:g} deg; the others reach Q_dist")
     return UNKNOWN, (f"{open_pockets} of {len(enclosed)} enclosed component(s) of possibly soft-free cells stay "
                      f"undecided down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg")
+
+
+# ---------------------------------------------------------------------------------------------------
+# Soft deformation inside a proven cage
+# ---------------------------------------------------------------------------------------------------
+
+
+def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> tuple[str, str, str]:
+    """Settle ``soft_deformation`` inside a cage that the grid proved closed, by splitting its cells that may
+    be soft-free.
+
+    Every free configuration of q_obj's component P lies in a cell of q_obj's possibly-free component
+    (``result.q_component_over``, closed); splitting those cells until each child is rigid-BLOCKED or
+    soft-BLOCKED proves that P and C'_free do not meet. A soft-free child (or child centre, exact
+    clearance beyond the polygonization error) inside a surely free cell joined to q_obj
+    (``result.q_component_under``) refutes it.
+
+    Returns
+    -------
+    (verdict, reason, limited_by) : tuple of str
+        ``limited_by`` is ``"resolution"`` (children still mixed at ``budget.max_level``), ``"cell budget"``
+        (``budget.max_leaves`` spent) or ``""``.
+    """
+    v, why = result.verdict["soft_deformation"], result.reasons["soft_deformation"]
+    if (v != UNKNOWN or result.verdict["rigid_caging"] != PROVEN or result.rigid_class.size == 0
+            or result.q_component_under is None):
+        return v, why, ""
+    g = result.grid
+    extra = _error_bound(obj, hand, result)
+    r_edges, r_radius = _part(obj.rigid)
+    s_edges, s_radius = _part(obj.soft)
+    r_centres, r_radii = _fingers(hand.centres(result.d), hand.rigid_radii)
+    s_centres, s_radii = _fingers(hand.centres(result.d), hand.soft_radii)
+    mask = result.q_component_over & (result.soft_class != BLOCKED)
+    cells = np.argwhere(mask).astype(np.int64)
+    linked = np.ascontiguousarray(result.q_component_under[tuple(cells.T)])
+    # Cells joined to q_obj first: a witness is more likely there.
+    order = np.argsort(~linked, kind="stable")
+    cells, linked = np.ascontiguousarray(cells[order]), linked[order]
+    status, x, y, th = _soft_cells(cells, linked, budget.max_level, budget.max_leaves, g.x_lo, g.y_lo, g.cell_mm,
+                                   math.radians(g.theta_lo_deg), math.radians(g.cell_deg), r_edges, r_radius,
+                                   r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra)
+    f = 2.0 ** budget.max_level
+    if status == 1:
+        return REFUTED, ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (a surely soft-free refined "
+                         "cell, or its exactly soft-free centre), inside a surely free cell joined to q_obj"
+                         % (x, y, math.degrees(th))), ""
+    if status == 0:
+        return PROVEN, (f"every refined cell of q_obj's closed possibly-free component ({cells.shape[0]} cells split, "
+                        f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg) is surely rigid- or soft-blocked"), ""
+    limit = "cell budget" if status == -2 else "resolution"
+    return UNKNOWN, (why + f"; still undecided after splitting {cells.shape[0]} cells (limited by {limit}: "
+                     f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)"), limit
