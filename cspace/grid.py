@@ -103,7 +103,7 @@ class GridSpec:
         if not (0 <= i < self.nx and 0 <= j < self.ny):
             raise ValueError(f"configuration ({x}, {y}) mm lies outside the grid window")
         if self.periodic:
-            k = round((theta_deg % self.period_deg) / self.cell_deg) % self.ntheta
+            k = round(((theta_deg - self.theta_lo_deg) % self.period_deg) / self.cell_deg) % self.ntheta
         else:
             # The copy of the angle nearest the range's middle, then the same rounding as window_grid.
             middle = self.theta_lo_deg + 0.5 * (self.ntheta - 1) * self.cell_deg
@@ -137,7 +137,7 @@ class GridSpec:
 
 def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float, pose_xy: tuple[float, float],
               *, cell_mm: float, cell_deg: float, period_deg: float = 360.0, extra_bound: float = 0.0,
-              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB) -> GridSpec:
+              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta_deg: float = 0.0) -> GridSpec:
     """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
 
     Parameters
@@ -159,10 +159,14 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
         Added to the cell bound (mm): the polygonization error of a curved shape.
     memory_budget_gb : float
         Largest memory (GB, 1e9 bytes) the grid may take; see ``BYTES_PER_CELL``.
+    pose_theta_deg : float
+        The object's angle at ``q_obj``, degrees: the theta cells are shifted (by less than a cell) so
+        that it is a cell centre.
 
     Notes
     -----
-    The lower corner is moved down (by less than a cell) so that q_obj's ``(x, y)`` is a cell centre.
+    The lower corner is moved down (by less than a cell) so that q_obj's ``(x, y)`` is a cell centre, and
+    the first theta cell's centre is ``pose_theta_deg`` modulo the cell size.
     The window is the fingers' bounding box grown by ``reach + max radius +
     margin`` with a margin of two cells plus the cell's error bound, so that
     every border cell is surely free: there a finger is farther from the
@@ -193,7 +197,13 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     _check_budget(nx, ny, ntheta, memory_budget_gb)
-    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg))
+    if not math.isfinite(pose_theta_deg):
+        raise ValueError(f"the pose angle must be finite (degrees), got {pose_theta_deg!r}")
+    theta_lo = float(pose_theta_deg % dtheta)
+    if dtheta - theta_lo < 1e-9 * dtheta:  # pose_theta_deg is a multiple of the cell: no shift
+        theta_lo = 0.0
+    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg),
+                    theta_lo)
 
 
 def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float) -> None:

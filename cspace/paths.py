@@ -47,7 +47,7 @@ def escape_path(rigid_class: np.ndarray, grid: GridSpec, start_cell) -> np.ndarr
         c = parent[c]
     chain.reverse()
     idx = np.array(chain)
-    path = np.column_stack([grid.xs[idx[:, 0]], grid.ys[idx[:, 1]], idx[:, 2] * grid.cell_deg])
+    path = np.column_stack([grid.xs[idx[:, 0]], grid.ys[idx[:, 1]], grid.thetas_deg[idx[:, 2]]])
     steps = np.diff(path[:, 2])
     steps = (steps + grid.period_deg / 2) % grid.period_deg - grid.period_deg / 2
     path[1:, 2] = path[0, 2] + np.cumsum(steps)

@@ -452,3 +452,14 @@ def test_a_thin_feature_of_no_area_breaks_the_symmetry():
     needle = shapes.from_wkt("POLYGON((-20 -20,20 -20,20 -5e-9,60 -5e-9,60 5e-9,20 5e-9,20 20,-20 20,-20 -20))")
     assert rotational_symmetry(needle) == 1
     assert rotational_symmetry(box(-20, -20, 20, 20)) == 4
+
+
+@pytest.mark.parametrize("pose", [(0.0, 0.0, 0.0), (1.234, -0.77, 33.3), (-5.01, 2.6, -91.25), (0.3, 0.1, 359.9)])
+def test_a_cell_centre_lies_on_q_obj(pose):
+    # A slot or passage centred on q_obj is sampled on its centre line (the C-ring's rod missed it by 0.165 mm).
+    centres, radii = np.array([[-20.0, 0.0], [20.0, 0.0]]), np.array([7.0, 7.0])
+    grid = make_grid(centres, radii, 30.0, pose[:2], cell_mm=0.5, cell_deg=1.0, pose_theta_deg=pose[2])
+    centre = grid.cell_centre(*grid.cell_of(*pose))
+    assert np.allclose(centre[:2], pose[:2], atol=1e-9)
+    assert abs((centre[2] - pose[2] + 180.0) % 360.0 - 180.0) < 1e-9
+    assert 0.0 <= grid.theta_lo_deg < grid.cell_deg

@@ -301,7 +301,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # A symmetry is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
     err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
     if window is None:
-        grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], cell_mm=resolution,
+        grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], pose_theta_deg=q[2], cell_mm=resolution,
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,
                          memory_budget_gb=memory_budget_gb)
         rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
@@ -509,6 +509,7 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     ci_hi = np.floor((lo_x + grid.cell_mm - coarse.x_lo) / coarse.cell_mm - eps).astype(np.int64)
     cj_hi = np.floor((lo_y + grid.cell_mm - coarse.y_lo) / coarse.cell_mm - eps).astype(np.int64)
     th_lo = grid.theta_lo_deg + idx[:, 2] * grid.cell_deg - grid.cell_deg / 2
+    th_lo = th_lo - coarse.theta_lo_deg  # angles from the coarse grid's first cell centre
     ck = np.floor((th_lo + coarse.cell_deg / 2) / coarse.cell_deg + eps).astype(np.int64)
     ck_hi = np.floor((th_lo + grid.cell_deg + coarse.cell_deg / 2) / coarse.cell_deg - eps).astype(np.int64)
     inside = (ci == ci_hi) & (cj == cj_hi) & (ck == ck_hi) & (ci >= 0) & (cj >= 0) & \

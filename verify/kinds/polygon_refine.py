@@ -153,7 +153,8 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
     order = rotational_symmetry(obj.rigid, obj.soft)
     err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
     g = result.grid
-    whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2], cell_mm=g.cell_mm,
+    whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2],
+                      pose_theta_deg=result.q_obj[2], cell_mm=g.cell_mm,
                       cell_deg=g.cell_deg, period_deg=360.0 / order, extra_bound=err, memory_budget_gb=1e12)
     if whole != g:
         raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
