@@ -133,3 +133,20 @@ def test_a_bracket_stuck_at_an_undecided_band_says_why():
     assert 3.99 <= lo <= 4.0 and 6.0 <= hi <= 6.01 and limit == "cell budget"
     _, _, _, _, limit = _shrink(decide, 0.0, "proven", 10.0, "refuted", tolerance=0.01, deadline=0.0)
     assert limit == "time limit"
+
+
+@pytest.mark.slow
+def test_cross_soft_pocket_end_is_one_sided_and_below_the_hand_value():
+    """The soft cross alone is caged (Eq. 10 refuted) until its own Eq. 11 critical state,
+    hypot((W3 + t3)/2 + r, t4 + r) + r = 94.268 mm. Beyond the pocket the grid can only say
+    "empty at this resolution", which is no proof: the bracket is one-sided."""
+    W3, t3, t4, r = 99.7, 35.6, 38.2, 7.0
+    by_hand = math.hypot((W3 + t3) / 2 + r, t4 + r) + r
+    assert abs(by_hand - 94.268) < 1e-3
+    # Rows on 1 mm x 1 deg cells: a pocket at 92 mm, none found at 96 (the pocket search runs at bracket ends).
+    sweep = run_sweep(load_scenario("cross"), [92.0, 96.0], tolerance=0.1, progress=False)
+    (b,) = [b for b in sweep.critical.values() if b.key == "eq10_soft_ics_empty"]
+    assert b.kind == "lower" and b.one_sided and b.v_lo == REFUTED and b.v_hi == "empty at this resolution"
+    assert by_hand - 0.2 <= b.proven_end <= by_hand   # a pocket is proven at the end, never beyond the truth
+    doc = b.to_dict()
+    assert doc["one_sided"] and doc["not_proven_beyond"] == b.proven_end
