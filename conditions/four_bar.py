@@ -23,8 +23,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from scipy.optimize import brentq
-
 from conditions.interval import ConditionRanges, Interval, check_length
 
 __all__ = [
@@ -129,6 +127,8 @@ def critical_alpha(a: float, t: float, r: float) -> float:
     k = (r + t) / a
     # Eq. 46 multiplied by cos(alpha): continuous and increasing on [0, pi/2],
     # -k at 0 and 1 at pi/2, so brentq brackets the root without a pole.
+    from scipy.optimize import brentq  # imported here: the other closed forms need no scipy
+
     return brentq(lambda al: math.sin(al) ** 3 - k * math.cos(al), 0.0, math.pi / 2, xtol=1e-15)
 
 

@@ -19,8 +19,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from scipy.optimize import minimize_scalar
-
 from conditions.interval import ConditionRanges, Interval, check_length
 
 __all__ = [
@@ -213,6 +211,8 @@ def tip_gap_minimum(p: CuboidStringParameters) -> tuple[float, float, int]:
     best_theta, best = grid[i], values[i]
     left, right = grid[max(i - 1, 0)], grid[min(i + 1, _GRID - 1)]
     if right > left:
+        from scipy.optimize import minimize_scalar  # imported here: the other closed forms need no scipy
+
         res = minimize_scalar(lambda th: tip_gap_d1(th, p), bounds=(left, right),
                               method="bounded", options={"xatol": 1e-12})
         if math.isfinite(res.fun) and res.fun < best:

@@ -23,13 +23,12 @@ import dataclasses
 import functools
 import time
 
-from cspace.clearance import clearance
-from cspace.grid import BYTES_PER_CELL
 from verify.interface import Verifier
-from verify.kinds.polygon_check import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free,
-                                        check_setting)
-from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets, refine_soft
-from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness, conjunction
+from verify.verdicts import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Settled, Verdict,
+                             Witness, conjunction)
+
+# The grid check, its refinement and their numba kernels are imported where a check runs, so that the
+# closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
 
 __all__ = ["PolygonVerifier", "REFINEMENT_MAX_CELLS"]
 
@@ -92,6 +91,7 @@ class PolygonVerifier(Verifier):
 
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
+        from verify.kinds.polygon_check import check_setting
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
@@ -103,6 +103,8 @@ class PolygonVerifier(Verifier):
         return self._result(native)
 
     def _q_obj_only(self, d: float) -> CheckResult:
+        from cspace.clearance import clearance
+        from verify.kinds.polygon_check import _decide_free
         start = time.perf_counter()
         q = self.scenario.pose
         c = float(clearance(self.obj.rigid, self.hand.centres(d), self.hand.rigid_radii, [q])[0])
@@ -156,6 +158,7 @@ class PolygonVerifier(Verifier):
 
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
         """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
+        from verify.kinds.polygon_refine import RefineBudget, refine_pockets
         base = self._base(d, eq10=True)
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds)
@@ -168,6 +171,7 @@ class PolygonVerifier(Verifier):
     def _refine_cage(self, d: float, budget: Budget) -> dict:
         """The cage keys settled together: the CEGAR loop where the cage is undecided; where the grid closed
         the cage but left soft deformation open, the cage's possibly soft-free cells split."""
+        from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
         rc = refine_cage(self.obj, self.hand, base, rb)
@@ -190,6 +194,7 @@ class PolygonVerifier(Verifier):
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component
         closed inside a sub-window is closed everywhere), then over the whole window."""
+        from cspace.grid import BYTES_PER_CELL
         small = dataclasses.replace(budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
@@ -217,6 +222,7 @@ class PolygonVerifier(Verifier):
         return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", *finest, "resolution")
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
+        from verify.kinds.polygon_check import check_setting
         f = 2.0 ** level
         try:
             escape_map = None
@@ -263,6 +269,7 @@ class PolygonVerifier(Verifier):
              **options) -> str:
         """Draw the check at ``d`` (mm): a theta slice (``kind="slice"``, theta in degrees) or an escape."""
         from cspace.paths import escape_path
+        from verify.kinds.polygon_check import check_setting
         from verify.plots import plot_escape, plot_slice
 
         if kind not in ("slice", "escape"):
