@@ -355,6 +355,8 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
         hints = [] if exact else [e for b in critical.values() if verifier.exact(b.key) for e in (b.lo, b.hi)]
         lo, hi, why, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
                                         deadline=math.inf if exact else deadline, hints=hints)
+        if exact and limit == "resolution":  # an exact verdict is undecided only within the polygon's error of contact
+            limit = "polygonization error"
         v_lo, v_hi = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
         kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
         # An exactly decided verdict needs no cells: its finest cells are 0.
