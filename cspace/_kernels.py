@@ -129,50 +129,61 @@ def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th
     return FREE if all_free else MIXED
 
 
+@njit(cache=True)
+def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
+                   block, out):
+    """Certified classes of the cells of block ``(bi, bj, bt)`` (``block`` cells a side) into ``out``.
+
+    The block is first tested as a whole (with its own, larger half-sizes): a class decided for the
+    block holds for each of its cells, since every cell lies inside it. Only an undecided block is
+    classified cell by cell. Both :func:`classify_grid` and the on-demand fills of
+    :mod:`cspace._fill_kernels` call this, so a cell gets the same class either way.
+    """
+    nx, ny, nt = out.shape
+    i0 = bi * block
+    i1 = min(i0 + block, nx)
+    j0 = bj * block
+    j1 = min(j0 + block, ny)
+    k0 = bt * block
+    k1 = min(k0 + block, nt)
+    half_x = 0.5 * (i1 - i0) * cell_mm
+    half_y = 0.5 * (j1 - j0) * cell_mm
+    cls = _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
+                        0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
+                        math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad,
+                        extra)
+    if cls != MIXED:
+        for i in range(i0, i1):
+            for j in range(j0, j1):
+                for k in range(k0, k1):
+                    out[i, j, k] = cls
+        return
+    cell_half_xy = 0.5 * math.sqrt(2.0) * cell_mm
+    cell_half_theta = 0.5 * cell_rad
+    for k in range(k0, k1):
+        for i in range(i0, i1):
+            for j in range(j0, j1):
+                out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
+                                             radii, cell_half_xy, cell_half_theta, extra)
+
+
 @njit(parallel=True, cache=True)
 def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out):
     """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
 
     Each cell is classified by :func:`_classify_box` with half its x-y diagonal
     and half its theta width (``thetas`` are the cell-centre angles in radians,
-    evenly spaced ``cell_rad`` apart). Cells are visited in blocks of ``block``
-    cells per axis: a block that the same test decides as a whole (with the
-    block's own, larger half-sizes) gives that class to all its cells, which is
-    sound because every cell lies inside the block; only undecided blocks are
-    visited cell by cell.
+    evenly spaced ``cell_rad`` apart), block by block (:func:`classify_block`).
     """
     nx, ny, nt = out.shape
     nbx = (nx + block - 1) // block
     nby = (ny + block - 1) // block
     nbt = (nt + block - 1) // block
-    cell_half_xy = 0.5 * math.sqrt(2.0) * cell_mm
-    cell_half_theta = 0.5 * cell_rad
     for bi in prange(nbx):
-        i0 = bi * block
-        i1 = min(i0 + block, nx)
         for bj in range(nby):
-            j0 = bj * block
-            j1 = min(j0 + block, ny)
             for bt in range(nbt):
-                k0 = bt * block
-                k1 = min(k0 + block, nt)
-                half_x = 0.5 * (i1 - i0) * cell_mm
-                half_y = 0.5 * (j1 - j0) * cell_mm
-                cls = _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
-                                    0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
-                                    math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad,
-                                    extra)
-                if cls != MIXED:
-                    for i in range(i0, i1):
-                        for j in range(j0, j1):
-                            for k in range(k0, k1):
-                                out[i, j, k] = cls
-                    continue
-                for k in range(k0, k1):
-                    for i in range(i0, i1):
-                        for j in range(j0, j1):
-                            out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
-                                                         radii, cell_half_xy, cell_half_theta, extra)
+                classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad,
+                               extra, block, out)
 
 
 @njit(parallel=True, cache=True)

@@ -95,9 +95,14 @@ class PolygonVerifier(Verifier):
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
+        # Without Eq. 10 the cage's verdicts come from fills from q_obj that classify only what they reach
+        # (the same verdicts as the whole grid; polygon_check._check_on_demand); uniform refinement keeps
+        # the whole grid, whose escape map its sub-window checks use.
         native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10)
-        self._native = (round(float(d), 9), eq10, native)
+                               angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
+                               on_demand=self.adaptive and not eq10)
+        if eq10 or not self.adaptive:  # a whole grid, kept for refinement at the same setting
+            self._native = (round(float(d), 9), eq10, native)
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
             self._cage_window = native.q_component_window()
         return self._result(native)
@@ -137,11 +142,16 @@ class PolygonVerifier(Verifier):
 
     def _base(self, d: float, eq10: bool):
         """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
+        from verify.kinds.polygon_check import check_setting
+
         kept = self._native
         if kept is not None and kept[0] == round(float(d), 9) and (kept[1] or not eq10):
             return kept[2]
-        self.check(d, keys=None if eq10 else ("rigid_caging",))
-        return self._native[2]
+        native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
+                               eq10=eq10)
+        self._native = (round(float(d), 9), eq10, native)
+        return native
 
     # ----------------------------------------------------------------- refinement
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:

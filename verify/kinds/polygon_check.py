@@ -114,6 +114,8 @@ class GridCheck:
     soft_over: Components | None = field(default=None, repr=False)  # C'_free's O labels, when Eq. 10 is decided
     # Cells of q_obj's U components that a free segment joins to q_obj (surely free, joined to it), on ``grid``.
     q_component_under: np.ndarray | None = field(default=None, repr=False)
+    #: Cells classified (rigid and soft): the whole grid's cells, or fewer for an on-demand check.
+    classified_cells: int | None = None
 
     def q_component_window(self):
         """Bounding box of q_obj's possibly-free component: ``(x_lo, x_hi, y_lo, y_hi, theta_lo, theta_hi)``.
@@ -166,9 +168,8 @@ def _decide_free(value: float, error: float) -> str:
     return UNKNOWN
 
 
-def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
-                   part_radius: float) -> dict:
-    """``U`` components that a straight free segment joins to ``q``: label -> one such cell.
+def _linked_cells(class_of, grid: GridSpec, q, q_free_margin: float, part_radius: float) -> list:
+    """FREE cells that a straight free segment joins to ``q``, as ``(i, j, k)``; ``class_of(cells)`` gives classes.
 
     The cell holding ``q`` counts when it is FREE (a cell is convex). A FREE
     neighbour counts when some point of it lies within q's free ball: moving by
@@ -177,14 +178,14 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     nearest point is free when that stays below q's clearance.
     """
     i0, j0, k0 = grid.cell_of(*q)
-    labels = {}
+    near = []
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             for dk in (-1, 0, 1):
                 i, j, k = i0 + di, j0 + dj, k0 + dk
                 if grid.periodic:
                     k %= grid.ntheta
-                if not (0 <= i < grid.nx and 0 <= j < grid.ny and 0 <= k < grid.ntheta) or cls[i, j, k] != FREE:
+                if not (0 <= i < grid.nx and 0 <= j < grid.ny and 0 <= k < grid.ntheta):
                     continue
                 if (di, dj, dk) != (0, 0, 0):
                     x, y, th = grid.cell_centre(i, j, k)
@@ -195,7 +196,19 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
                     gap_th = max(0.0, dth - grid.cell_deg / 2)
                     if math.hypot(gap_x, gap_y) + part_radius * math.radians(gap_th) >= q_free_margin:
                         continue
-                labels.setdefault(int(comps.labels[i, j, k]), (i, j, k))
+                near.append((i, j, k))
+    if not near:
+        return []
+    classes = class_of(np.array(near, dtype=np.int64))
+    return [c for c, v in zip(near, classes, strict=True) if v == FREE]
+
+
+def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
+                   part_radius: float) -> dict:
+    """``U`` components that a straight free segment joins to ``q`` (:func:`_linked_cells`): label -> one such cell."""
+    labels = {}
+    for c in _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius):
+        labels.setdefault(int(comps.labels[c]), c)
     labels.pop(0, None)
     return labels
 
@@ -245,7 +258,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                   resolution: float = DEFAULT_RESOLUTION_MM,
                   angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
                   memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, window=None,
-                  eq10: bool = True, escape_map=None) -> GridCheck:
+                  eq10: bool = True, escape_map=None, on_demand: bool = False) -> GridCheck:
     """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
 
     Parameters
@@ -281,6 +294,12 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         Decide Eq. 10 as printed (labels C'_free over the whole window). With
         False it is reported ``unknown`` and, when q_obj is not free, nothing
         is labelled at all: for sweeps that bracket the other verdicts.
+    on_demand : bool
+        With ``eq10=False`` on the whole window: classify cells only where the
+        fills from q_obj reach them (:func:`_check_on_demand`); the verdicts, the
+        component sizes and the volumes are those of the whole grid, and the
+        result's class arrays hold ``cspace.fill.UNSEEN`` (-1) where nothing
+        reached. Not for refinement, which needs every class.
 
     Returns
     -------
@@ -324,6 +343,9 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         return GridCheck(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
                            time.perf_counter() - start, empty, empty, empty.astype(bool), None)
 
+    if on_demand and window is None and not eq10:
+        return _check_on_demand(obj, hand, d, q, grid, rgrid, (i0, j0), centres, err, q_rigid, q_soft, verdict,
+                                reasons, start)
     rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
     soft_possible = soft_cls != BLOCKED
@@ -488,6 +510,102 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     result.q_dist_reach = q_dist_reach
     result.soft_over = over_s
     result.q_component_under = in_u_full
+    return result
+
+
+def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid, q_soft, verdict, reasons,
+                     start) -> GridCheck:
+    """The verdicts about q_obj's cage (Eqs. 7-9 and what the grasp needs of Eq. 10) from fills that stop early.
+
+    Why it equals the whole-grid check: cell classes are computed by the same blocks and the same certified
+    test (:class:`cspace.fill.LazyClasses`), whatever the order; q_obj's component of possibly-free cells is
+    found by a fill with the whole grid's connectivity (26 neighbours, theta periodic), so it is closed
+    exactly when the labelled component does not touch the border, with the same cells. The surely free
+    cells joined to q_obj (face neighbours from the same linked cells) are the union of the same ``U``
+    components, so an escape, the soft witnesses and the volumes are found alike. The fill of ``O`` stops at
+    the first border cell (no cage), and the fill of ``U`` at the first border cell (an escape): then nothing
+    more is needed. Only Eq. 10 as printed needs every cell (``eq10=True``).
+    """
+    from cspace.fill import LazyClasses
+
+    i0, j0 = offset
+    q_free = verdict["q_obj_free"] == PROVEN
+    rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
+    soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
+    caged, q_over = False, np.zeros(rgrid.shape, dtype=bool)
+    if q_free:
+        qc = rgrid.cell_of(*q)
+        if rigid.classes_of(np.array([qc]))[0] != BLOCKED:
+            caged, q_over, _, _ = rigid.fill([qc], full=True)
+            if not caged:
+                q_over = np.zeros(rgrid.shape, dtype=bool)  # cut short at the border: not the whole component
+    linked = _linked_cells(rigid.classes_of, rgrid, q, q_rigid - err, obj.radius) if q_free else []
+    in_u, escapes, escape_start = np.zeros(rgrid.shape, dtype=bool), False, None
+    if linked:
+        closed_u, in_u, _, source = rigid.fill(linked, full=False)
+        escapes = not closed_u and not caged
+        if escapes:  # the linked cell whose surely free cells reach Q_dist starts the escape path
+            escape_start = (i0 + source[0], j0 + source[1], source[2])
+            in_u = np.zeros(rgrid.shape, dtype=bool)  # cut short at the border
+
+    def soft_classes(mask):
+        cells = np.argwhere(mask)
+        cells[:, 0] += i0
+        cells[:, 1] += j0
+        return cells, soft.classes_of(cells)
+
+    if caged:
+        verdict["rigid_caging"] = PROVEN
+        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(np.count_nonzero(q_over))} cells) "
+                                   "does not reach Q_dist")
+    elif escapes:
+        verdict["rigid_caging"] = REFUTED
+        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path"
+    else:
+        verdict["rigid_caging"] = UNKNOWN
+        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
+                                   "path was found: refine the resolution")
+    u_cells, u_soft = soft_classes(in_u) if not escapes else (np.zeros((0, 3), dtype=np.int64), np.zeros(0))
+    if caged and not np.any(soft_classes(q_over)[1] != BLOCKED):
+        verdict["soft_deformation"] = PROVEN
+        reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
+    elif escapes:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
+    elif np.any(u_soft == FREE):
+        witness = np.zeros(grid.shape, dtype=bool)
+        witness[tuple(u_cells[u_soft == FREE].T)] = True
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
+                                       "joined to q_obj through surely free cells" % _nearest_cell(witness, grid, q))
+    elif q_free and _decide_free(q_soft, err) == PROVEN:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
+                                       f"exceeds the polygonization error {err:.2g} mm)")
+    else:
+        mask = np.zeros(grid.shape, dtype=bool)
+        mask[tuple(u_cells[u_soft != BLOCKED].T)] = True
+        point = _soft_free_centre(obj, centres, hand.soft_radii, grid, mask, err)
+        if point is not None:
+            verdict["soft_deformation"] = REFUTED
+            reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
+                                           "clearance beyond the polygonization error), joined to q_obj through "
+                                           "surely free cells" % point)
+        else:
+            verdict["soft_deformation"] = UNKNOWN
+            reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
+    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
+    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
+    rigid_full[in_rigid] = rigid.cls
+    q_over_full = np.zeros(grid.shape, dtype=bool)
+    q_over_full[in_rigid] = q_over
+    in_u_full = np.zeros(grid.shape, dtype=bool)
+    in_u_full[in_rigid] = in_u
+    result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full, soft.cls,
+                                  q_over_full, in_u, caged, "not computed")
+    result.escape_start = escape_start
+    result.q_component_under = in_u_full
+    result.classified_cells = rigid.classified_cells + soft.classified_cells
     return result
 
 

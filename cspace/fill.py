@@ -1,0 +1,106 @@
+"""Cell classes computed on demand, and flood fills from q_obj that stop as soon as the answer is known.
+
+A verdict about q_obj's cage needs only the cells of q_obj's component and their neighbours; a
+:class:`LazyClasses` classifies a block of cells (the same blocks and the same certified test as
+:func:`cspace.clearance.classify`) only when a fill first reaches one of its cells, so the cost grows
+with the cage, not with the grid. Lengths are mm, angles degrees.
+
+Why a fill gives what the whole grid gives: a cell's class depends only on the cell and its block,
+never on the order of classification, so each class equals the whole grid's; the fill visits exactly
+the cells that labelling the whole grid puts in the sources' component (the same connectivity, the
+same periodic theta), so the component, its size and whether it meets the border are the same.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from cspace import _fill_kernels
+from cspace.clearance import _BLOCK, FLOAT_ALLOWANCE_MM, _fingers, polygon_edges
+from cspace.grid import GridSpec
+
+__all__ = ["LazyClasses", "UNSEEN"]
+
+UNSEEN = int(_fill_kernels.UNSEEN)
+
+
+class LazyClasses:
+    """Certified classes (FREE / MIXED / BLOCKED) of one part on ``grid``, computed block by block on demand.
+
+    Parameters
+    ----------
+    geom : Polygon or MultiPolygon
+        The object part in its own frame, mm.
+    centres : array_like, shape (n, 2)
+        Finger centres, mm.
+    radii : array_like, shape (n,)
+        Finger radii, mm.
+    grid : GridSpec
+    polygonization_error : float
+        Largest distance (mm) between ``geom`` and the curved shape it stands for.
+
+    Attributes
+    ----------
+    cls : ndarray of int8, shape (nx, ny, ntheta)
+        The classes so far; ``UNSEEN`` (-1) where no fill has reached the cell's block.
+    """
+
+    def __init__(self, geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0):
+        if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
+            raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
+        self.grid = grid
+        self.centres, self.radii = _fingers(centres, radii)
+        self.edges = polygon_edges(geom)
+        coords = shapely.get_coordinates(geom)
+        self.part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
+        self.extra = polygonization_error + FLOAT_ALLOWANCE_MM
+        self.cls = np.full(grid.shape, UNSEEN, dtype=np.int8)
+        nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
+        self.done = np.zeros(nb, dtype=np.bool_)
+        self._thetas = np.radians(grid.thetas_deg)
+
+    def _args(self):
+        g = self.grid
+        return (g.xs, g.ys, self._thetas, self.edges, self.part_radius, self.centres, self.radii, g.cell_mm,
+                math.radians(g.cell_deg), self.extra, _BLOCK)
+
+    @property
+    def classified_cells(self) -> int:
+        """Cells whose class is known (the work done), out of ``grid.n_cells``."""
+        return int(np.count_nonzero(self.cls != UNSEEN))
+
+    def classes_of(self, cells: np.ndarray) -> np.ndarray:
+        """Classes of ``cells`` (int array of rows ``(i, j, k)``), classifying their blocks if needed."""
+        cells = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 3)
+        out = np.empty(cells.shape[0], dtype=np.int8)
+        _fill_kernels.classes_of(cells, self.cls, self.done, *self._args(), out)
+        return out
+
+    def fill(self, sources, *, full: bool, stop_at_border: bool = True):
+        """The cells reached from ``sources`` (rows ``(i, j, k)``, whose classes the caller has checked).
+
+        ``full``: cells not BLOCKED, 26 neighbours (an over-approximation of a free set); else FREE
+        cells, 6 face neighbours (an under-approximation). Returns ``(closed, reached, count,
+        border_source)``: ``closed`` is False when the fill met the window's x/y border (where it stops,
+        with ``stop_at_border``); ``reached`` is a bool array of the grid's shape (complete when closed
+        or when not stopping); ``border_cell`` is ``(i, j, k)`` of the first border cell met, or None.
+        """
+        g = self.grid
+        sources = np.ascontiguousarray(sources, dtype=np.int64).reshape(-1, 3)
+        mark = np.zeros(g.shape, dtype=np.uint8)
+        cap = max(1024, sources.shape[0])
+        while True:
+            n = min(cap, g.n_cells)
+            queue, origin = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+            status, count, touched, source = _fill_kernels.fill(sources, full, not full, g.periodic, stop_at_border,
+                                                                self.cls, self.done, mark, queue, origin,
+                                                                *self._args())
+            if status >= 0:
+                break
+            mark[:] = 0  # the queue was too short: start again with a longer one (classes are kept)
+            cap *= 8
+        border = None if touched < 0 else tuple(int(v) for v in sources[source])
+        return status == 1 and touched < 0, mark.view(np.bool_), int(count), border

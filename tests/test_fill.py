@@ -1,0 +1,80 @@
+"""On-demand fills from q_obj against the whole grid: the same verdicts and the same component sizes.
+
+The on-demand check (``check_setting(..., eq10=False, on_demand=True)``) classifies only the cells its
+fills reach; the whole-grid check classifies and labels every cell. Both must agree exactly, on every
+built-in polygon scenario and on seeded random polygons held by two and three fingers.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Polygon
+
+from cspace.fill import UNSEEN
+from cspace.hands import three_finger_hand, two_finger_hand
+from cspace.shapes import ObjectModel
+from verify.kinds.polygon_check import check_setting
+from verify.scenario import builtin_scenarios, load_scenario
+
+KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp")
+
+
+def _pair(obj, hand, d, pose, res, ares):
+    whole = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=False)
+    lazy = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=False, on_demand=True)
+    return whole, lazy
+
+
+def _same(whole, lazy, where):
+    assert {k: whole.verdict[k] for k in KEYS} == {k: lazy.verdict[k] for k in KEYS}, where
+    assert whole.volumes == lazy.volumes, where  # the sizes of q_obj's components (O and U) when caged
+    if whole.verdict["rigid_caging"] == "proven":
+        assert np.array_equal(whole.q_component_over, lazy.q_component_over), where
+        assert np.array_equal(whole.q_component_under, lazy.q_component_under), where
+    seen = lazy.rigid_class != UNSEEN
+    assert np.array_equal(whole.rigid_class[seen], lazy.rigid_class[seen]), where  # classes agree where computed
+    if lazy.escape_start is not None:  # a surely free cell joined to q_obj and to Q_dist
+        assert whole.rigid_class[lazy.escape_start] == 2 and whole.verdict["rigid_caging"] == "refuted"
+
+
+POLYGON_SCENARIOS = [n for n in builtin_scenarios() if load_scenario(n).kind == "polygon"]
+
+
+@pytest.mark.parametrize("name", POLYGON_SCENARIOS)
+def test_builtin_scenarios_agree(name):
+    s = load_scenario(name)
+    obj, hand = s.object_model(), s.hand()
+    sw = s.sweep
+    settings = {s.paper_setting, sw["from"], sw["to"], 0.5 * (sw["from"] + sw["to"]),
+                sw["from"] + 0.3 * (sw["to"] - sw["from"])} - {None}
+    for d in sorted(settings):
+        whole, lazy = _pair(obj, hand, d, s.pose, 1.0, 2.0)
+        _same(whole, lazy, (name, d))
+
+
+def _random_polygon(rng, n, r_lo, r_hi):
+    angles = np.sort(rng.uniform(0, 2 * math.pi, n))
+    radii = rng.uniform(r_lo, r_hi, n)
+    return Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("fingers", [2, 3])
+def test_random_polygons_agree(seed, fingers):
+    rng = np.random.default_rng(1000 * fingers + seed)
+    rigid = _random_polygon(rng, int(rng.integers(5, 11)), 6.0, 20.0)
+    obj = ObjectModel(rigid, rigid, 0.0).with_soft(offset=float(rng.uniform(1.0, 4.0)))
+    r = float(rng.uniform(3.0, 8.0))
+    hand = two_finger_hand(r) if fingers == 2 else three_finger_hand(r)
+    pose = (float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(0, 360)))
+    for d in rng.uniform(10.0, 55.0, 4):
+        whole, lazy = _pair(obj, hand, float(d), pose, 1.0, 3.0)
+        _same(whole, lazy, (seed, fingers, float(d)))
+
+
+def test_on_demand_classifies_a_small_part_of_the_grid():
+    s = load_scenario("cross")
+    _, lazy = _pair(s.object_model(), s.hand(), 60.0, s.pose, 1.0, 1.0)
+    assert lazy.verdict["grasp"] == "proven"
+    assert lazy.classified_cells < 0.1 * (2 * lazy.grid.n_cells)
