@@ -39,8 +39,13 @@ import math
 from dataclasses import dataclass
 
 from conditions.interval import ConditionRanges, Interval, check_length
-from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound, longitudinal_bound,
-                                      tip_gap_bound)
+from conditions.string_bodies import (
+    CuboidStringParameters,
+    diagonal_bound,
+    lateral_bound,
+    longitudinal_bound,
+    tip_gap_bound,
+)
 
 __all__ = ["SphereStringParameters", "CylinderStringParameters", "disc_bound", "disc_bound_case",
            "sphere_string_conditions", "cylinder_string_conditions", "round_body_parameters",

@@ -11,8 +11,17 @@ import math
 import numpy as np
 from numba import njit
 
-from cspace.nbar import (_angle_terms, _closure_range, _dist_upper, _segdist, _segments_meet, _simple,
-                         _vertices, _vertices_cs, _winding)
+from cspace.nbar import (
+    _angle_terms,
+    _closure_range,
+    _dist_upper,
+    _segdist,
+    _segments_meet,
+    _simple,
+    _vertices,
+    _vertices_cs,
+    _winding,
+)
 
 #: Slack (mm) of the removal rules: a box is removed only when a bound misses by more than this.
 _MARGIN = 1e-7

@@ -175,7 +175,8 @@ def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, back
            cur, n_cur, nxt, n_nxt):
     """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search (MIXED leaves cost 1,
     onto the next layer ``nxt``; the others 0, onto ``cur``); returns the new ``(n_cur, n_nxt)``. Marks ``u``
-    in ``near`` when a neighbour is a FREE component on the border (skipped when searching ``backward``)."""
+    in ``near`` when a neighbour is a FREE component on the border (skipped when searching ``backward``).
+    """
     for q in range(nout):
         v = out[q]
         if within[v] > limit:
@@ -208,7 +209,8 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
     q_obj) ends a chain at its first node on the border (it does not go on into Q_dist) and marks in
     ``near`` the nodes next to a FREE component on the border. The second search (``backward``, from
     the border, which only aims the splitting) starts from those nodes instead of expanding the large
-    FREE components on the border, and enters only nodes of the first one's cheapest chains."""
+    FREE components on the border, and enters only nodes of the first one's cheapest chains.
+    """
     base_tree = nc + nlab
     cur, nxt = buf_a, buf_b
     n_cur = 0

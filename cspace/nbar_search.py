@@ -36,8 +36,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace._nbar_kernels import _WITNESS_MARGIN, _eval_box, _run
-from cspace.nbar import (N_HULL_DIRECTIONS, LoopParameters, finger_centres, is_simple, link_distances,
-                         weights, winding_number)
+from cspace.nbar import (
+    N_HULL_DIRECTIONS,
+    LoopParameters,
+    finger_centres,
+    is_simple,
+    link_distances,
+    weights,
+    winding_number,
+)
 
 __all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
 

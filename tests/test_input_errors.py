@@ -1,13 +1,11 @@
 """Bad input found by review: each is refused with a message naming the problem, or answered soundly."""
 
-import math
-
 import pytest
 from shapely.geometry import box
 
 from cspace.shapes import ObjectModel
-from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.cli import main
+from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.scenario import ScenarioError, load_scenario
 
 _SQUARE = """name = "sq"
@@ -66,6 +64,7 @@ def test_threshold_not_claimed_at_zero_when_unknown_there():
     # A verdict held below 0.05 mm, refuted from 0.0605 mm, and undecided at 0 even after settling: no
     # bracket may rest on d = 0, and the one found still bounds the threshold from both sides.
     from toy_verifier import ToyVerifier
+
     from verify.sweep import run_sweep
 
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d < 0.05, undecided=lambda d: d == 0.0)

@@ -13,6 +13,7 @@ import re
 import numpy as np
 import pytest
 import shapely.affinity
+from naive import naive_clearance, naive_clearance_grid, naive_components
 from scipy import ndimage
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 
@@ -32,7 +33,6 @@ from cspace.hands import three_finger_hand, two_finger_hand
 from cspace.shapes import GeometryError, ObjectModel
 from cspace.symmetry import rotational_symmetry
 from cspace.topology import label_periodic
-from naive import naive_clearance, naive_clearance_grid, naive_components
 
 CROSS = shapes.cross(79.2, 79.2, 15.8, 15.8)
 SOFT_CROSS = shapes.cross(99.7, 100.4, 35.6, 38.2)

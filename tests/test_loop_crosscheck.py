@@ -13,8 +13,8 @@ import pytest
 from conditions.four_bar import four_bar_conditions
 from verify.kinds.four_bar_check import check_loop_scenario
 from verify.kinds.n_bar_setting import check_loop, loop_setting
-from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 from verify.scenario import load_scenario
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 
 GRID = load_scenario("four-bar")
 BNB = load_scenario("four-bar-nbar")

@@ -1,7 +1,7 @@
 """Loops of n equal links and the strap: geometry, certified bounds, branch-and-bound verdicts (mm)."""
 
-import re
 import math
+import re
 
 import numpy as np
 import pytest
@@ -9,15 +9,24 @@ from shapely.geometry import LineString, Point
 
 from conditions.four_bar import FourBarParameters, four_bar_conditions
 from conditions.strap import critical_opening
-from cspace.nbar import (LoopParameters, box_bounds, box_bounds_affine, finger_centres, is_simple,
-                         link_distances, loop_clearance, loop_vertices, stadium_loop, winding_number)
+from cspace.nbar import (
+    LoopParameters,
+    box_bounds,
+    box_bounds_affine,
+    finger_centres,
+    is_simple,
+    link_distances,
+    loop_clearance,
+    loop_vertices,
+    stadium_loop,
+    winding_number,
+)
 from cspace.nbar_search import search
 from verify.cli import main
-from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
-from verify.scenario import load_scenario
 from verify.kinds.n_bar import NBarVerifier
-from verify.sweep import run_sweep
+from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
 from verify.scenario import ScenarioError, load_scenario
+from verify.sweep import run_sweep
 
 FOUR = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
 

@@ -44,7 +44,7 @@ def _deny_writes_under(monkeypatch, *roots):
 
 
 def test_writable_package_needs_nothing(tmp_path):
-    """numba can cache in-tree: no folder is proposed."""
+    """Numba can cache in-tree: no folder is proposed."""
     assert config.cache_dir_for(str(tmp_path)) is None
 
 

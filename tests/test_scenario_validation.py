@@ -9,8 +9,14 @@ from pathlib import Path
 import pytest
 
 from verify.cli import main
-from verify.scenario import (MAX_SCENARIO_BYTES, SCENARIO_DIR, ScenarioError, builtin_scenarios,
-                             check_output_path, load_scenario)
+from verify.scenario import (
+    MAX_SCENARIO_BYTES,
+    SCENARIO_DIR,
+    ScenarioError,
+    builtin_scenarios,
+    check_output_path,
+    load_scenario,
+)
 
 _REPO = Path(__file__).resolve().parents[1]
 

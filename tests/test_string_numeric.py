@@ -11,15 +11,34 @@ import random
 import numpy as np
 import pytest
 
-from conditions.round_bodies import (CylinderStringParameters, SphereStringParameters, cylinder_string_conditions,
-                                     disc_bound, disc_bound_case, sphere_string_conditions)
-from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound, longitudinal_bound,
-                                      tip_gap_bound)
-from cspace.jaws import (NEVER, PASSES, CrossSection, JawWindow, containment_margin, find_passage, section_polygon,
-                         window_polygon)
+from conditions.round_bodies import (
+    CylinderStringParameters,
+    SphereStringParameters,
+    cylinder_string_conditions,
+    disc_bound,
+    disc_bound_case,
+    sphere_string_conditions,
+)
+from conditions.string_bodies import (
+    CuboidStringParameters,
+    diagonal_bound,
+    lateral_bound,
+    longitudinal_bound,
+    tip_gap_bound,
+)
+from cspace.jaws import (
+    NEVER,
+    PASSES,
+    CrossSection,
+    JawWindow,
+    containment_margin,
+    find_passage,
+    section_polygon,
+    window_polygon,
+)
 from verify.cli import main
-from verify.scenario import ScenarioError, load_scenario
 from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model
+from verify.scenario import ScenarioError, load_scenario
 from verify.sweep import run_sweep
 
 PAPER_L, PAPER_T = 30.7, 20.0

@@ -1,5 +1,6 @@
 """Sweeps and critical brackets: hand-derived truths inside the brackets, the JSON contract,
-and cross-validation of the paper's closed form (its claim is sufficiency)."""
+and cross-validation of the paper's closed form (its claim is sufficiency).
+"""
 
 import json
 import math
@@ -7,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.cli import main
+from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.scenario import load_scenario
 from verify.sweep import run_sweep, sweep_values
 
@@ -95,7 +96,8 @@ def test_sweep_bad_input(capsys):
 
 def test_cross_closed_form_is_never_contradicted():
     """Cross-validation: where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed,
-    the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp."""
+    the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp.
+    """
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)
     sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0,

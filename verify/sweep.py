@@ -26,8 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from verify.verdicts import (COMMON_KEYS, EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget,
-                             CheckResult)
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget, CheckResult
 
 __all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_sweep_values", "DEFAULT_TOLERANCE_MM"]
 

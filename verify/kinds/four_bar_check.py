@@ -70,7 +70,6 @@ from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
 from cspace.hands import Hand
 from cspace.loop_topology import label_loop_cells
 from cspace.loops import FourBarLoop, LoopGrid
-from cspace.loop_topology import label_loop_cells
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -79,7 +78,7 @@ __all__ = [
     "check_loop",
     "check_loop_scenario",
     "loop_from_scenario",
-    
+
     "DEFAULT_LOOP_RESOLUTION_MM",
     "DEFAULT_LOOP_ANGLE_RESOLUTION_DEG",
     "DEFAULT_REFINE_LEVELS",

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 from verify.interface import Verifier
-from verify.kinds.n_bar_setting import (check_loop, describe_setting, loop_setting, perimeter_bound)
+from verify.kinds.n_bar_setting import check_loop, describe_setting, loop_setting, perimeter_bound
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 
 __all__ = ["NBarVerifier", "SEARCH_SECONDS"]

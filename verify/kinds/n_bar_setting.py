@@ -34,8 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
-                         winding_number)
+from cspace.nbar import LoopParameters, finger_centres, is_simple, link_distances, stadium_loop, winding_number
 from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 from verify.verdicts import conjunction
 

@@ -227,7 +227,8 @@ MAX_POINT_WITNESSES = 50_000
 
 def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, cells: np.ndarray, err: float):
     """A cell centre of ``cells`` (on ``grid``) that is exactly soft-free beyond ``err``, as
-    ``(x mm, y mm, theta deg)``, or None (also when there are more than MAX_POINT_WITNESSES cells)."""
+    ``(x mm, y mm, theta deg)``, or None (also when there are more than MAX_POINT_WITNESSES cells).
+    """
     idx = np.argwhere(cells)
     if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:
         return None

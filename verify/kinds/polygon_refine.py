@@ -78,8 +78,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cspace._refine_kernels import (_INF, _border_sources, _free_pairs, _leaf_at, _pocket, _search, _select,
-                                     _soft_blocked_reached, _soft_cells, _split, _tree_border)
+from cspace._refine_kernels import (
+    _INF,
+    _border_sources,
+    _free_pairs,
+    _leaf_at,
+    _pocket,
+    _search,
+    _select,
+    _soft_blocked_reached,
+    _soft_cells,
+    _split,
+    _tree_border,
+)
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
 from cspace.grid import make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
@@ -193,7 +204,8 @@ class _Search:
 class _Cegar:
     """The CEGAR loop of the module docstring for one part against its fingers, on the grid ``g``'s cell
     classes ``cls3`` (a whole window: its border is Q_dist). The split cells are kept between runs from
-    different configurations: splitting is sound whatever aimed it."""
+    different configurations: splitting is sound whatever aimed it.
+    """
 
     def __init__(self, cls3: np.ndarray, g, edges, part_radius, centres, radii, extra, budget: RefineBudget,
                  free=None):
@@ -219,7 +231,8 @@ class _Cegar:
 
     def run(self, point, start: float) -> _Search:
         """From the configuration ``point`` (x mm, y mm, theta degrees): proven (its possibly-free component
-        is closed), refuted (a surely free chain reaches Q_dist) or unknown."""
+        is closed), refuted (a surely free chain reaches Q_dist) or unknown.
+        """
         g, budget, nc, nlab, cls0, flab, root = self.g, self.budget, self.nc, self.nlab, self.cls0, self.flab, self.root
         L = budget.max_level
         S = np.int64(1) << L

@@ -21,8 +21,8 @@ from __future__ import annotations
 import math
 
 from conditions.interval import Interval
-from verify.interface import Verifier
 from conditions.round_bodies import closed_form_body_bound
+from verify.interface import Verifier
 from verify.kinds.string_bodies_check import DEFAULT_DEPTH, check_string_bodies, passage_reason, string_bodies_model
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 

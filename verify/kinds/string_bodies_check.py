@@ -36,9 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-
-import numpy as np
+from dataclasses import dataclass
 
 from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, find_passage
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN, conjunction
