@@ -47,7 +47,9 @@ def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
     kernel, _ = best_of(
         lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid)
     )
-    peak = peak_traced_bytes(lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
+    peak = peak_traced_bytes(
+        lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
+    )
     others = {}
     for other in (70.0, 82.5, 95.5, 96.5):
         t, r = best_of(

@@ -38,9 +38,10 @@ def main() -> dict:
         scenario = load_scenario(name)
         model = string_bodies_model(scenario)
         check_string_bodies(model, held)  # warm-up (compiles or loads the numba cache)
-        t_held, r_held = best_of(lambda: check_string_bodies(model, held))
-        t_pass, r_pass = best_of(lambda: check_string_bodies(model, passing))
-        t_sweep, sweep = best_of(lambda: run_sweep(scenario, tolerance=0.01, progress=False), repeat=1)
+        t_held, r_held = best_of(lambda model=model, held=held: check_string_bodies(model, held))
+        t_pass, r_pass = best_of(lambda model=model, passing=passing: check_string_bodies(model, passing))
+        t_sweep, sweep = best_of(lambda scenario=scenario: run_sweep(scenario, tolerance=0.01, progress=False),
+                                 repeat=1)
         entry = {
             "scenario": name,
             "check_held": {"d_tip_mm": held, "seconds": round(t_held, 4), "verdict": r_held.verdict["body_held"],

@@ -1,10 +1,10 @@
-"""Private numba kernels of :mod:`verify.kinds.polygon_refine`: the leaves' adjacency, the 0-1 searches, splitting, pockets.
+"""Private numba kernels of :mod:`verify.kinds.polygon_refine`: leaves' adjacency, 0-1 searches, splitting, pockets.
 
-No input checks here: :func:`verify.kinds.polygon_refine.refine_cage` and :func:`verify.kinds.polygon_refine.refine_pockets` check
-their inputs, build the grid's classes, FREE components and the tree arrays, then call these. Every cell
-is classified by the certified kernel :func:`cspace._kernels._classify_box`; the soundness of the
-verdicts drawn from these searches is argued in :mod:`verify.kinds.polygon_refine`. Lengths are mm, angles radians
-inside the kernels.
+No input checks here: :func:`verify.kinds.polygon_refine.refine_cage` and
+:func:`verify.kinds.polygon_refine.refine_pockets` check their inputs, build the grid's classes, FREE
+components and the tree arrays, then call these. Every cell is classified by the certified kernel
+:func:`cspace._kernels._classify_box`; the soundness of the verdicts drawn from these searches is argued in
+:mod:`verify.kinds.polygon_refine`. Lengths are mm, angles radians inside the kernels.
 """
 
 import math
@@ -173,9 +173,11 @@ def _on_border(v, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
 @njit(cache=True)
 def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near, tcls, dist,
            cur, n_cur, nxt, n_nxt):
-    """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search (MIXED leaves cost 1,
-    onto the next layer ``nxt``; the others 0, onto ``cur``); returns the new ``(n_cur, n_nxt)``. Marks ``u``
-    in ``near`` when a neighbour is a FREE component on the border (skipped when searching ``backward``).
+    """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search.
+
+    MIXED leaves cost 1, onto the next layer ``nxt``; the others 0, onto ``cur``. Returns the new
+    ``(n_cur, n_nxt)``. Marks ``u`` in ``near`` when a neighbour is a FREE component on the border
+    (skipped when searching ``backward``).
     """
     for q in range(nout):
         v = out[q]
@@ -201,9 +203,11 @@ def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, back
 def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch, nc, nlab,
             p_ptr, p_fi, p_fj, p_fk, p_mc, lvl, ta, tb, te, tcls, tchild, slack, buf_a, buf_b, out, stack,
             within, limit, backward, near):
-    """0-1 breadth-first search over the leaves from ``sources``; fills ``dist``; returns the fewest MIXED
-    leaves on a chain to the border (``_INF`` when none), searching ``slack`` layers beyond it; -1 when
-    the neighbour buffer ``out`` overflowed (then nothing may be concluded).
+    """0-1 breadth-first search over the leaves from ``sources``.
+
+    Fills ``dist``; returns the fewest MIXED leaves on a chain to the border (``_INF`` when none),
+    searching ``slack`` layers beyond it; -1 when the neighbour buffer ``out`` overflowed (then nothing
+    may be concluded).
 
     The search only enters nodes whose ``within`` entry is at most ``limit``. The first search (from
     q_obj) ends a chain at its first node on the border (it does not go on into Q_dist) and marks in

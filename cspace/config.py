@@ -30,8 +30,9 @@ PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
 
 
 def _writable_dir(path: str) -> bool:
-    """Whether ``path`` can be created (if missing) and written into: its nearest existing ancestor
-    is a writable directory.
+    """Whether ``path`` can be created (if missing) and written into.
+
+    That is, its nearest existing ancestor is a writable directory.
     """
     path = os.path.abspath(path)
     while not os.path.exists(path):

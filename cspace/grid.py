@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL", "DEFAULT_MEMORY_BUDGET_GB"]
+__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL",
+           "DEFAULT_MEMORY_BUDGET_GB"]
 
 #: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
 #: arrays, and the labelling's temporaries.
@@ -193,7 +194,8 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
                          "is far too large: a hand parameter or pose (mm) is too large")
     # Align the grid so that a cell centre lies on q_obj's (x, y): the window only grows (its border stays
     # surely free), and a slot or passage centred on q_obj is sampled on its centre line.
-    lo = [float(p) - (math.ceil((float(p) - float(v)) / cell_mm - 0.5) + 0.5) * cell_mm for p, v in zip(pose_xy, lo)]
+    lo = [float(p) - (math.ceil((float(p) - float(v)) / cell_mm - 0.5) + 0.5) * cell_mm
+          for p, v in zip(pose_xy, lo, strict=True)]
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     _check_budget(nx, ny, ntheta, memory_budget_gb)

@@ -103,11 +103,13 @@ class Hand:
 
     def rigid_geometry(self, d: float, *, quad_segs: int = 32):
         """The rigid fingers ``A_1 ... A_n`` at ``d`` as shapely discs (mm), for drawing and checks."""
-        return [Point(c).buffer(f.r_rigid, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers)]
+        return [Point(c).buffer(f.r_rigid, quad_segs=quad_segs)
+                for c, f in zip(self.centres(d), self.fingers, strict=True)]
 
     def soft_geometry(self, d: float, *, quad_segs: int = 32):
         """The fingers with their soft layers ``A'_1 ... A'_n`` at ``d`` as shapely discs (mm)."""
-        return [Point(c).buffer(f.r_soft, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers)]
+        return [Point(c).buffer(f.r_soft, quad_segs=quad_segs)
+                for c, f in zip(self.centres(d), self.fingers, strict=True)]
 
 
 def two_finger_hand(r_rigid: float, r_soft: float | None = None) -> Hand:

@@ -284,7 +284,7 @@ def _exact_margin(section: CrossSection, window: JawWindow, pose) -> float:
     for sign in (1.0, -1.0):  # right tip, then the left tip mirrored
         q = [(sign * px, py) for px, py in pts]
         cand = list(q)
-        for (x0, y0), (x1, y1) in zip(q, q[1:] + q[:1]):
+        for (x0, y0), (x1, y1) in zip(q, q[1:] + q[:1], strict=True):
             h0, h1 = g - x0 - y0, g - x1 - y1
             if (h0 > 0) != (h1 > 0):
                 t = h0 / (h0 - h1)

@@ -27,7 +27,7 @@ def _clearance_of_placed(placed, centres, radii) -> float:
     boundary = placed.boundary
     best = np.inf
     for (cx, cy), r in zip(np.asarray(centres, dtype=float).reshape(-1, 2),
-                           np.asarray(radii, dtype=float).reshape(-1)):
+                           np.asarray(radii, dtype=float).reshape(-1), strict=False):
         p = Point(cx, cy)
         d = boundary.distance(p)
         signed = -d if placed.covers(p) else d
@@ -71,7 +71,7 @@ def naive_components(mask: np.ndarray, full: bool):
         offsets = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
     labels = np.zeros(mask.shape, dtype=np.int64)
     count = 0
-    for start in zip(*np.nonzero(mask)):
+    for start in zip(*np.nonzero(mask), strict=True):
         if labels[start]:
             continue
         count += 1

@@ -117,8 +117,10 @@ def test_bad_arguments():
 
 
 def test_sub_window_never_proves_what_needs_the_whole_component():
-    """On a sub-window, a component cut by the window border is not whole: no cage, and no proof that
-    the object cannot sit undeformed in it (a regression: soft_deformation was once 'proven' there).
+    """On a sub-window, a component cut by the window border is not whole.
+
+    No cage, and no proof that the object cannot sit undeformed in it (a regression: soft_deformation
+    was once 'proven' there).
     """
     sc = load_scenario("cross")
     obj, hand = sc.object_model(), sc.hand()
@@ -147,8 +149,9 @@ def test_touching_exactly_is_not_refuted():
 
 
 def test_thick_soft_layer_with_an_open_cage_is_not_proven_soft():
-    """Regression: the rigid part's labelling window cuts an open component; soft deformation was once
-    'proven' on the cut part while the object escaped and sat undeformed far away.
+    """Regression: the rigid part's labelling window cuts an open component.
+
+    Soft deformation was once 'proven' on the cut part while the object escaped and sat undeformed far away.
     """
     rigid = shapes.rectangle(10, 10)
     obj = ObjectModel(rigid, rigid, name="box").with_soft(offset=40.0)
@@ -174,8 +177,9 @@ def test_theta_sub_window_is_sound():
 
 
 def test_results_without_eq10_place_the_cage_where_the_whole_check_does():
-    """Regression: without Eq. 10 the rigid arrays were not placed into the result's grid, so the
-    cage's window (used to aim local refinement) came out shifted.
+    """Regression: without Eq. 10 the rigid arrays were not placed into the result's grid.
+
+    So the cage's window (used to aim local refinement) came out shifted.
     """
     sc = load_scenario("H")
     obj, hand = sc.object_model(), sc.hand()

@@ -1,5 +1,7 @@
-"""Adaptive refinement of mixed cells (verify/refine.py): refined verdicts against answers known by hand,
-against uniform grids where those decide, and the sweep's brackets with and without it.
+"""Adaptive refinement of mixed cells (verify/refine.py).
+
+Refined verdicts against answers known by hand, against uniform grids where those decide, and the
+sweep's brackets with and without it.
 """
 
 import math
@@ -120,9 +122,10 @@ def test_eq10_pockets_are_settled_by_splitting(disc, r_d, expected):
 
 @pytest.mark.parametrize("r_d", [33.0, 33.3, 33.7, 34.0])
 def test_a_pocket_behind_mixed_cells_is_found_where_the_grid_says_empty(disc, r_d):
-    """Near r_d = 33.49 the soft disc's pocket is joined to Q_dist by mixed cells only, so the grid says
-    "empty at this resolution" (no proof); closing the pocket's component by splitting refutes it,
-    and nothing is refuted where the soft disc truly escapes (r_d > 33.49).
+    """Near r_d = 33.49 the soft disc's pocket is joined to Q_dist by mixed cells only.
+
+    So the grid says "empty at this resolution" (no proof); closing the pocket's component by splitting
+    refutes it, and nothing is refuted where the soft disc truly escapes (r_d > 33.49).
     """
     sc, obj, hand = disc
     coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE)
@@ -136,8 +139,9 @@ def test_a_pocket_behind_mixed_cells_is_found_where_the_grid_says_empty(disc, r_
 
 
 def test_cross_near_its_closed_form_is_decided_by_refinement():
-    """The cross opens near 66.08 mm (Eq. 11); 1 mm cells leave 67 mm unknown, refinement finds the
-    escape (the closed form claims no cage there, so this never contradicts it).
+    """The cross opens near 66.08 mm (Eq. 11); 1 mm cells leave 67 mm unknown, refinement finds the escape.
+
+    The closed form claims no cage there, so this never contradicts it.
     """
     sc = load_scenario("cross")
     obj, hand = sc.object_model(), sc.hand()

@@ -1,4 +1,4 @@
-"""Bodies on a string, verified numerically: the jaw window (cspace.jaws) and its verdicts (verify.kinds.string_bodies_check).
+"""Bodies on a string, verified numerically: jaw window (cspace.jaws), its verdicts (verify.kinds.string_bodies_check).
 
 Lengths in mm, angles in degrees. The window W(d) is the box |x| <= T + d/2,
 0 <= y <= L with the tip gap |x| <= d/2 open below it (cspace/jaws.py).
@@ -201,7 +201,7 @@ def test_margin_sign_and_size_against_shapely(section):
     poses = np.column_stack([rng.uniform(-14, 14, 400), rng.uniform(-15, 22, 400), rng.uniform(0, 180, 400)])
     m = containment_margin(section, w, poses)
     poly_error = 0.5 * section.width * (1 - math.cos(math.pi / 256)) if section.kind == "disc" else 0.0
-    for pose, mi in zip(poses, m):
+    for pose, mi in zip(poses, m, strict=True):
         placed = section_polygon(section, pose, quad_segs=64)
         if mi > 1e-6 + poly_error:
             assert region.contains(placed)

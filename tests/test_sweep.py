@@ -1,5 +1,7 @@
-"""Sweeps and critical brackets: hand-derived truths inside the brackets, the JSON contract,
-and cross-validation of the paper's closed form (its claim is sufficiency).
+"""Sweeps and critical brackets.
+
+Hand-derived truths inside the brackets, the JSON contract, and cross-validation of the paper's
+closed form (its claim is sufficiency).
 """
 
 import json
@@ -95,8 +97,10 @@ def test_sweep_bad_input(capsys):
 
 
 def test_cross_closed_form_is_never_contradicted():
-    """Cross-validation: where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed,
-    the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp.
+    """Cross-validation against Eq. 21 and Eq. 22 (the closed form's claim is sufficiency).
+
+    Where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed, the verifier never
+    refutes it, and where it says the grasp holds, never refutes the grasp.
     """
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)

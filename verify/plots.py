@@ -53,7 +53,7 @@ def draw_object(ax, obj, hand, d, q, *, soft=True, alpha=1.0, fingers=True):
         _fill(ax, _placed(obj.soft, *q), color="#f4c27a", alpha=0.6 * alpha, lw=0, zorder=1)
     _fill(ax, _placed(obj.rigid, *q), color="#3b6ea8", alpha=alpha, lw=0, zorder=2)
     if fingers:
-        for c, f in zip(hand.centres(d), hand.fingers):
+        for c, f in zip(hand.centres(d), hand.fingers, strict=True):
             if f.r_soft > f.r_rigid:
                 ax.add_patch(Circle(c, f.r_soft, color="#e58f8f", alpha=0.6, lw=0, zorder=3))
             ax.add_patch(Circle(c, f.r_rigid, color="#444444", lw=0, zorder=4))
@@ -137,7 +137,7 @@ def plot_sweep(sweep, path, *, title: str = ""):
             if b > a:
                 ax.barh(y, b - a, left=a, height=0.7, color="#2f6db3", lw=0)
             continue
-        for d, v in zip(ds, values):
+        for d, v in zip(ds, values, strict=True):
             ax.barh(y, step, left=d - step / 2, height=0.7, color=_VERDICT_COLOURS[v], lw=0)
     first_numeric = len(lanes) - 5  # the closed-form lanes (if any) come first
     key_lane = {"q_obj_free": 0, "rigid_caging": 1, "soft_deformation": 2, "grasp": 3, "eq10_soft_ics_empty": 4}
@@ -180,7 +180,7 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows + 0.4), squeeze=False)
     for ax in axes.ravel()[len(pick):]:
         ax.axis("off")
-    for ax, n in zip(axes.ravel(), pick):
+    for ax, n in zip(axes.ravel(), pick, strict=False):
         draw_object(ax, obj, hand, result.d, configs[n], soft=False)
         ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
         ax.set_xlim(lo[0], hi[0])

@@ -331,11 +331,13 @@ def _build_shape(spec: dict, where: str):
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
     if kind in LOOP_SHAPES + STRING_SHAPES:
-        # four_bar: verify/kinds/four_bar.py; n_bar, strap: verify/kinds/n_bar.py; bodies on a string: verify/kinds/string_bodies.py
+        # four_bar: verify/kinds/four_bar.py; n_bar, strap: verify/kinds/n_bar.py;
+        # bodies on a string: verify/kinds/string_bodies.py
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
-                            "does not apply to it (`caging-verify check`, `sweep` and `conditions` use its own verifier)")
+                            "does not apply to it (`caging-verify check`, `sweep` and `conditions` use its own "
+                            "verifier)")
     builder = shapes.SHAPES.get(kind)
     if builder is None:
         raise ScenarioError(f"{where}: unknown shape {kind!r}; known: {', '.join(shapes.SHAPES)}, wkt")

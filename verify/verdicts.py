@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
-__all__ = ["Verdict", "PROVEN", "REFUTED", "UNKNOWN", "EMPTY_AT_RESOLUTION", "NOT_APPLICABLE", "conjunction", "decide_grasp",
-           "Budget", "Witness", "CheckResult", "Bracket", "Settled", "LIMITS", "COMMON_KEYS"]
+__all__ = ["Verdict", "PROVEN", "REFUTED", "UNKNOWN", "EMPTY_AT_RESOLUTION", "NOT_APPLICABLE", "conjunction",
+           "decide_grasp", "Budget", "Witness", "CheckResult", "Bracket", "Settled", "LIMITS", "COMMON_KEYS"]
 
 
 class Verdict(StrEnum):

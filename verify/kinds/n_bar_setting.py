@@ -121,7 +121,7 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
 
 def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20.0,
            max_boxes: int = 50_000_000) -> SearchResult:
-    """Does a closed loop around both fingers clear discs of radius ``rho`` (mm) at opening ``d`` (mm)?"""
+    """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm)."""
     start = time.perf_counter()
     loop = setting.loop
     v = stadium_loop(loop, d, rho)

@@ -165,8 +165,10 @@ class PolygonVerifier(Verifier):
                        None if v in (PROVEN, REFUTED) else "cell budget")
 
     def _refine_cage(self, d: float, budget: Budget) -> dict:
-        """The cage keys settled together: the CEGAR loop where the cage is undecided; where the grid closed
-        the cage but left soft deformation open, the cage's possibly soft-free cells split.
+        """The cage keys settled together.
+
+        The CEGAR loop where the cage is undecided; where the grid closed the cage but left soft
+        deformation open, the cage's possibly soft-free cells split.
         """
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
@@ -188,10 +190,13 @@ class PolygonVerifier(Verifier):
         return out
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
-        """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component
-        closed inside a sub-window is closed everywhere), then over the whole window.
+        """Re-check at ``d`` on finer grids.
+
+        First on a sub-window around the latest proven cage (a component closed inside a sub-window is
+        closed everywhere), then over the whole window.
         """
-        small = dataclasses.replace(budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
+        small = dataclasses.replace(budget,
+                                    memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
         if key in _CAGE_KEYS and self._cage_window is not None:

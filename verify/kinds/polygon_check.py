@@ -133,7 +133,8 @@ class GridCheck:
             if occupied.all():
                 return box + (None, None)
             ks = np.nonzero(occupied)[0]
-            return box + (g.theta_lo_deg + (ks.min() - 0.5) * g.cell_deg, g.theta_lo_deg + (ks.max() + 0.5) * g.cell_deg)
+            return box + (g.theta_lo_deg + (ks.min() - 0.5) * g.cell_deg,
+                          g.theta_lo_deg + (ks.max() + 0.5) * g.cell_deg)
         # The longest circular run of empty theta cells; the arc is its complement.
         n = occupied.size
         best_len, best_end, run = 0, 0, 0
@@ -226,8 +227,9 @@ MAX_POINT_WITNESSES = 50_000
 
 
 def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, cells: np.ndarray, err: float):
-    """A cell centre of ``cells`` (on ``grid``) that is exactly soft-free beyond ``err``, as
-    ``(x mm, y mm, theta deg)``, or None (also when there are more than MAX_POINT_WITNESSES cells).
+    """A cell centre of ``cells`` (on ``grid``) that is exactly soft-free beyond ``err``, or None.
+
+    The centre is ``(x mm, y mm, theta deg)``; None also when there are more than MAX_POINT_WITNESSES cells.
     """
     idx = np.argwhere(cells)
     if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:

@@ -155,8 +155,9 @@ class RefinedCage:
 
 
 def _error_bound(obj, hand, result: GridCheck) -> float:
-    """The cells' extra bound (mm) as :func:`verify.kinds.polygon_check.check_setting` uses it, after checking that
-    ``result`` is a whole-window check of ``obj`` in ``hand``: its border must be Q_dist.
+    """The cells' extra bound (mm) as :func:`verify.kinds.polygon_check.check_setting` uses it.
+
+    Checks first that ``result`` is a whole-window check of ``obj`` in ``hand``: its border must be Q_dist.
 
     Raises ``ValueError`` for a sub-window check (its border is not Q_dist, so no escape could be
     concluded) or a result of another object or hand.
@@ -202,9 +203,10 @@ class _Search:
 
 
 class _Cegar:
-    """The CEGAR loop of the module docstring for one part against its fingers, on the grid ``g``'s cell
-    classes ``cls3`` (a whole window: its border is Q_dist). The split cells are kept between runs from
-    different configurations: splitting is sound whatever aimed it.
+    """The CEGAR loop of the module docstring for one part against its fingers.
+
+    It runs on the grid ``g``'s cell classes ``cls3`` (a whole window: its border is Q_dist). The split
+    cells are kept between runs from different configurations: splitting is sound whatever aimed it.
     """
 
     def __init__(self, cls3: np.ndarray, g, edges, part_radius, centres, radii, extra, budget: RefineBudget,
@@ -230,8 +232,9 @@ class _Cegar:
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
 
     def run(self, point, start: float) -> _Search:
-        """From the configuration ``point`` (x mm, y mm, theta degrees): proven (its possibly-free component
-        is closed), refuted (a surely free chain reaches Q_dist) or unknown.
+        """From the configuration ``point`` (x mm, y mm, theta degrees): proven, refuted or unknown.
+
+        Proven: its possibly-free component is closed; refuted: a surely free chain reaches Q_dist.
         """
         g, budget, nc, nlab, cls0, flab, root = self.g, self.budget, self.nc, self.nlab, self.cls0, self.flab, self.root
         L = budget.max_level
@@ -273,7 +276,8 @@ class _Cegar:
                 limit = "cell budget" if rounds >= budget.max_rounds else "time limit"
                 break
             db.fill(_INF)
-            border = np.concatenate([coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
+            border = np.concatenate([coarse_border[(coarse_border < nc)
+                                                   & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                      _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
                                                   tcls, tchild, self.n_tree), np.flatnonzero(near)])
             if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near) < 0:
@@ -376,16 +380,18 @@ def _new_tree(cap):
 
 def _grow(tree, cap):
     new = _new_tree(cap)
-    for a, b in zip(new, tree):
+    for a, b in zip(new, tree, strict=True):
         a[:b.size] = b
     return new
 
 
 def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
                    cage_budget: RefineBudget | None = None) -> tuple[str, str]:
-    """Settle ``eq10_soft_ics_empty``: split enclosed components of possibly soft-free cells that are all
-    MIXED, and (with ``cage_budget``) try to close the component of surely soft-free cells that the grid
-    joins to Q_dist only through mixed cells.
+    """Settle ``eq10_soft_ics_empty``.
+
+    Split enclosed components of possibly soft-free cells that are all MIXED, and (with ``cage_budget``)
+    try to close the component of surely soft-free cells that the grid joins to Q_dist only through
+    mixed cells.
 
     Parameters
     ----------
@@ -413,7 +419,6 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
     if verdict not in (UNKNOWN, EMPTY_AT_RESOLUTION) or result.soft_class.size == 0:
         return verdict, why
     start = time.perf_counter()
-    g = result.grid
     extra = _error_bound(obj, hand, result)
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
@@ -488,8 +493,7 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
 
 
 def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> tuple[str, str, str]:
-    """Settle ``soft_deformation`` inside a cage that the grid proved closed, by splitting its cells that may
-    be soft-free.
+    """Settle ``soft_deformation`` inside a grid-proven closed cage by splitting its cells that may be soft-free.
 
     Every free configuration of q_obj's component P lies in a cell of q_obj's possibly-free component
     (``result.q_component_over``, closed); splitting those cells until each child is rigid-BLOCKED or

@@ -192,7 +192,8 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
         reasons["soft_deformation"] = f"d_soft = {d_soft:.3f} mm <= 0: the soft parts touch"
     else:
         verdict["soft_deformation"] = _held(soft)
-        reasons["soft_deformation"] = passage_reason(soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)")
+        reasons["soft_deformation"] = passage_reason(
+            soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)")
     verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons["grasp"] = "rigid_caging and soft_deformation (Eqs. 37, 38)"
     return StringCheckResult(d, verdict, reasons, sections, string, soft, res, ares, depth,
