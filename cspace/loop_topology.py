@@ -94,9 +94,9 @@ def _merge_seam(labels: np.ndarray, count: int):
             pairs.append(np.column_stack([a[both], b[both]]))
     if not pairs:
         return labels, count
-    pairs = np.vstack(pairs)
+    edges = np.vstack(pairs)
     graph = coo_matrix(
-        (np.ones(len(pairs), dtype=np.int32), (pairs[:, 0], pairs[:, 1])), shape=(count + 1, count + 1)
+        (np.ones(len(edges), dtype=np.int32), (edges[:, 0], edges[:, 1])), shape=(count + 1, count + 1)
     )
     n, root = connected_components(graph, directed=False)
     # Node 0 (outside) is isolated and numbered 0; merged components become 1 .. n - 1.

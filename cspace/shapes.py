@@ -14,7 +14,9 @@ ellipse, triangle, rectangle, L and T (three-fingered hand), the four-bar loop
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -302,7 +304,7 @@ def from_wkt(text: str, name: str = "WKT polygon"):
 
 
 #: Shape constructors by name, as scenario files refer to them.
-SHAPES = {
+SHAPES: dict[str, Callable[..., Any]] = {
     "cross": cross,
     "H": h_shape,
     "U": u_shape,

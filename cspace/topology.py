@@ -102,8 +102,8 @@ def _merge_seam(labels: np.ndarray, count: int, full: bool):
             pairs.append(np.column_stack([a[both], b[both]]))
     if not pairs:
         return labels, count
-    pairs = np.vstack(pairs)  # duplicates are summed by the sparse matrix, which is harmless
-    graph = coo_matrix((np.ones(len(pairs), dtype=np.int32), (pairs[:, 0], pairs[:, 1])),
+    edges = np.vstack(pairs)  # duplicates are summed by the sparse matrix, which is harmless
+    graph = coo_matrix((np.ones(len(edges), dtype=np.int32), (edges[:, 0], edges[:, 1])),
                        shape=(count + 1, count + 1))
     n, root = connected_components(graph, directed=False)
     # Components are numbered by their lowest node; node 0 ("outside the set") is isolated, so it

@@ -20,6 +20,7 @@ from __future__ import annotations
 import difflib
 import reprlib
 import typing
+from collections.abc import Mapping
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
@@ -257,7 +258,7 @@ class SpheresShape(_Table):
     l: Length | None = None  # noqa: E741
 
 
-_OBJECT_MODELS = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
+_OBJECT_MODELS: dict[str, type[_Table]] = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
                   "rectangle": RectangleShape, "triangle": TriangleShape, "disc": DiscShape,
                   "ellipse": EllipseShape, "cuboid_section": CuboidSectionShape, "wkt": WktShape,
                   "four_bar": FourBarShape, "n_bar": NBarShape, "strap": StrapShape,
@@ -273,8 +274,11 @@ def _shape_tag(value: Any) -> str | None:
     return "wkt" if "wkt" in value else None
 
 
-ObjectTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _OBJECT_MODELS.items())],  # noqa: UP007
-                        Discriminator(_shape_tag)]
+if typing.TYPE_CHECKING:  # mypy cannot build a Union from the models' dict: to it, a table of one of them
+    ObjectTable = _Table
+else:
+    ObjectTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _OBJECT_MODELS.items())],  # noqa: UP007
+                            Discriminator(_shape_tag)]
 
 
 # ------------------------------------------------------------------------------------------- soft
@@ -290,7 +294,7 @@ class NoSoft(_Table):
     """An empty ``[soft]`` table: no soft part."""
 
 
-_SOFT_MODELS = dict(_OBJECT_MODELS, cross=SoftCrossShape, offset=SoftOffset, empty=NoSoft)
+_SOFT_MODELS: dict[str, type[_Table]] = dict(_OBJECT_MODELS, cross=SoftCrossShape, offset=SoftOffset, empty=NoSoft)
 for _k in LOOP_SHAPES + STRING_SHAPES:
     del _SOFT_MODELS[_k]
 
@@ -305,8 +309,11 @@ def _soft_tag(value: Any) -> str | None:
     return _shape_tag(value)
 
 
-SoftTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _SOFT_MODELS.items())],  # noqa: UP007
-                      Discriminator(_soft_tag)]
+if typing.TYPE_CHECKING:  # as ObjectTable
+    SoftTable = _Table
+else:
+    SoftTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _SOFT_MODELS.items())],  # noqa: UP007
+                          Discriminator(_soft_tag)]
 
 
 # ------------------------------------------------------------------------------------------ hands
@@ -378,8 +385,8 @@ class ParallelGripper(_Table):
     soft_offset: Offset | None = None
 
 
-_HAND_MODELS = {"two-finger": TwoFingerHand, "three-finger": ThreeFingerHand, "fingers": FingersHand,
-                "parallel-gripper": ParallelGripper}
+_HAND_MODELS: dict[str, type[_Table]] = {"two-finger": TwoFingerHand, "three-finger": ThreeFingerHand,
+                                         "fingers": FingersHand, "parallel-gripper": ParallelGripper}
 
 
 def _type_tag(value: Any) -> str | None:
@@ -389,8 +396,11 @@ def _type_tag(value: Any) -> str | None:
     return kind if isinstance(kind, str) else None
 
 
-HandTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _HAND_MODELS.items())],  # noqa: UP007
-                      Discriminator(_type_tag)]
+if typing.TYPE_CHECKING:  # as ObjectTable
+    HandTable = _Table
+else:
+    HandTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _HAND_MODELS.items())],  # noqa: UP007
+                          Discriminator(_type_tag)]
 
 
 # ------------------------------------------------------------------------------ pose, grid, sweep
@@ -544,7 +554,7 @@ def _union_message(table: str, value: Any) -> str:
     return f"give 'shape' (one of {', '.join(names)}) or 'wkt'"
 
 
-def _one_error(source: str, err: dict) -> str:
+def _one_error(source: str, err: Mapping[str, Any]) -> str:
     loc, etype = tuple(err["loc"]), err["type"]
     if not loc:  # the whole file (a model-level check)
         return f"{source}: {_error_text(err)}"
@@ -618,7 +628,7 @@ def _unknown(key: str, model: type[BaseModel] | None, where: str, prefix: str = 
     return f"unknown key {name!r}; allowed: {', '.join(allowed)}"
 
 
-def _error_text(err: dict) -> str:
+def _error_text(err: Mapping[str, Any]) -> str:
     ctx = err.get("ctx") or {}
     if "error" in ctx:
         return str(ctx["error"])

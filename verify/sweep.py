@@ -170,7 +170,7 @@ class _Decider:
         self.results: dict = {}     # (d, keys) -> CheckResult
         self.settled: dict = {}     # (d, key) -> Settled or None
         self.checks = 0
-        self.finest = {}            # d -> (cell_mm, cell_deg) finest behind its verdicts
+        self.finest: dict = {}      # d -> (cell_mm, cell_deg) finest behind its verdicts
 
     def check(self, d: float, keys=None) -> CheckResult:
         dk = round(d, 9)
@@ -245,7 +245,7 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         if time.perf_counter() >= deadline:
             limit = "time limit"
             break
-        if band_lo is None:
+        if band_lo is None or band_hi is None:  # the band's ends are set and cleared together
             mid = 0.5 * (lo + hi)
         elif band_lo - lo >= hi - band_hi:
             mid = 0.5 * (lo + band_lo)
@@ -264,11 +264,13 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
             limit = why_not or "resolution"
             band_lo = mid if band_lo is None else min(band_lo, mid)
             band_hi = mid if band_hi is None else max(band_hi, mid)
-        if band_lo is not None:  # keep the band inside the bracket; drop it once it is left behind
+        # Keep the band inside the bracket; drop it once it is left behind.
+        if band_lo is not None and band_hi is not None:
             band_lo, band_hi = max(band_lo, lo), min(band_hi, hi)
             if band_lo >= band_hi and not (lo < band_lo < hi):
                 band_lo = band_hi = None
-        if band_lo is not None and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4:
+        if (band_lo is not None and band_hi is not None
+                and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4):
             break
     return lo, hi, witness, evaluations, (None if hi - lo <= tolerance else limit or "resolution")
 

@@ -12,7 +12,7 @@ exactly. The closed form that applies: Eq. 25 (with the erratum of Eq. 24, see
 from __future__ import annotations
 
 from verify.interface import Verifier
-from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS, check_loop, loop_from_scenario
+from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS, LoopCheckResult, check_loop, loop_from_scenario
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 
 __all__ = ["FourBarVerifier"]
@@ -50,7 +50,7 @@ class FourBarVerifier(Verifier):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.loop = loop_from_scenario(scenario)
         self.hand = scenario.hand()
-        self._cache = {}
+        self._cache: dict[tuple[float, int, bool], LoopCheckResult] = {}
 
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)

@@ -60,6 +60,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize
@@ -127,7 +128,7 @@ class LoopCheckResult:
     cells: dict
     components: dict
     seconds: float
-    code: np.ndarray = field(repr=False, default=None)
+    code: np.ndarray | None = field(repr=False, default=None)
 
     def to_dict(self) -> dict:
         """JSON form (mm and degrees)."""
@@ -248,7 +249,7 @@ def _best(geo: _Geometry, grid: LoopGrid, code: np.ndarray):
         best_val,
         best_idx,
     )
-    out = {}
+    out: dict[int, tuple[float, np.ndarray | None]] = {}
     for col in (0, 1):
         i = int(np.argmax(best_val[:, col]))
         if best_idx[i, col] < 0:
@@ -315,7 +316,9 @@ def check_loop(
     if not (isinstance(refine, int) and refine >= 0):
         raise ValueError(f"refine must be an integer >= 0 (levels), got {refine!r}")
     geo = _Geometry(loop, *loops._fingers(hand.centres(d), hand.rigid_radii, hand.soft_radii))
-    verdict, reasons, witnesses = {}, {}, {"rigid_caging": None, "soft_free": None}
+    verdict: dict = {}
+    reasons: dict = {}
+    witnesses: dict[str, Any] = {"rigid_caging": None, "soft_free": None}
     window = loops.loop_window(loop, geo.centres, geo.r_rigid)
     if window is None:
         verdict["rigid_caging"] = REFUTED
@@ -350,7 +353,7 @@ def check_loop(
     rigid, soft, surround = loops.rigid_class(codes), loops.soft_class(codes), loops.surround_class(codes)
     soft_open = soft != BLOCKED
     n_relevant, n_soft_open = len(codes), int(np.count_nonzero(soft_open))
-    cells = {
+    cells: dict[str, int | dict] = {
         "grid": grid.n_cells,
         "possibly_caged": n_relevant,
         "surely_caged": int(np.count_nonzero((rigid == FREE) & (surround == loops.SURE))),

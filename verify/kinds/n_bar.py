@@ -56,7 +56,9 @@ class NBarVerifier(Verifier):
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
                  budget: Budget | None = None, adaptive: bool = True):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
-        self.setting = loop_setting(scenario)
+        setting = loop_setting(scenario)
+        assert setting is not None  # this verifier is registered for the loop shapes only
+        self.setting = setting
 
     def _seconds(self, budget: Budget, factor: float = 1.0) -> float:
         return factor * (SEARCH_SECONDS if math.isinf(budget.seconds) else budget.seconds)

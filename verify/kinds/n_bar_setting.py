@@ -131,6 +131,7 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
                             f"clearance "
                             f"{clear:.6f} mm (evaluated exactly)", 0, time.perf_counter() - start, v, clear)
     if setting.kind == "strap":
+        assert setting.strap_length is not None  # loop_setting sets it for a strap
         bound = (setting.strap_length - 2 * math.pi * rho) / 2
         if d > bound:
             return SearchResult("empty", f"l = {setting.strap_length:g} mm < 2 d + 2 pi rho = "

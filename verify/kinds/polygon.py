@@ -26,7 +26,15 @@ import time
 from cspace.clearance import clearance
 from cspace.grid import BYTES_PER_CELL
 from verify.interface import Verifier
-from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
+from verify.kinds.polygon_check import (
+    EMPTY_AT_RESOLUTION,
+    PROVEN,
+    REFUTED,
+    UNKNOWN,
+    GridCheck,
+    _decide_free,
+    check_setting,
+)
 from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets, refine_soft
 from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness, conjunction
 
@@ -70,9 +78,10 @@ class PolygonVerifier(Verifier):
                  budget: Budget | None = None, adaptive: bool = True):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.adaptive = adaptive
-        self._native = None       # (d, eq10, result) of the latest whole-window check, with its cell classes
+        # (d, eq10, result) of the latest whole-window check, with its cell classes
+        self._native: tuple[float, bool, GridCheck] | None = None
         self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
-        self._refined = {}        # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
+        self._refined: dict = {}  # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
 
     @functools.cached_property
     def obj(self):
@@ -138,6 +147,7 @@ class PolygonVerifier(Verifier):
         if kept is not None and kept[0] == round(float(d), 9) and (kept[1] or not eq10):
             return kept[2]
         self.check(d, keys=None if eq10 else ("rigid_caging",))
+        assert self._native is not None  # set by the check (not only q_obj_free was asked for)
         return self._native[2]
 
     # ----------------------------------------------------------------- refinement
@@ -220,7 +230,8 @@ class PolygonVerifier(Verifier):
             finest = [min(finest[0], r.grid.cell_mm), min(finest[1], r.grid.cell_deg)]
             if r.verdict[key] not in (UNKNOWN, EMPTY_AT_RESOLUTION):
                 return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
-        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", *finest, "resolution")
+        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", finest[0], finest[1],
+                       "resolution")
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
         f = 2.0 ** level

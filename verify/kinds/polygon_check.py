@@ -178,7 +178,7 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
     nearest point is free when that stays below q's clearance.
     """
     i0, j0, k0 = grid.cell_of(*q)
-    labels = {}
+    labels: dict[int, tuple[int, int, int]] = {}
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             for dk in (-1, 0, 1):

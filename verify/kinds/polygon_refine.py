@@ -223,8 +223,8 @@ class _Cegar:
         self.nc = self.cls0.size
         p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, nx, ny, nt, g.periodic)
         order = np.argsort(p_lab, kind="stable")
-        self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64),
-                      *(np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc)))
+        p_fi, p_fj, p_fk, p_mc = (np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc))
+        self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64), p_fi, p_fj, p_fk, p_mc)
         self.tree = _new_tree(1 << 16)
         self.root = np.full(self.nc, -1, dtype=np.int64)
         self.n_tree = 0
@@ -246,8 +246,9 @@ class _Cegar:
         q_f = ((x - g.x_lo) / g.cell_mm, (y - g.y_lo) / g.cell_mm, k + 0.5 + dth / g.cell_deg)
         q_cell = (i * ny + j) * nt + k
         rounds, slack, status = 0, budget.slack, UNKNOWN
+        lvl, ta, tb, te, tcls, tchild, tcell = self.tree
         coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, self.ftouch,
-                                        *self.tree[:6], 0)
+                                        lvl, ta, tb, te, tcls, tchild, 0)
         size = 0
         limit = ""
         while True:

@@ -38,8 +38,8 @@ import math
 import time
 from dataclasses import dataclass
 
-from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, find_passage
-from verify.verdicts import PROVEN, REFUTED, UNKNOWN, conjunction
+from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, PassageResult, find_passage
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Verdict, conjunction
 
 __all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_string_bodies", "passage_reason",
            "STRING_SHAPES", "VERDICT_KEYS", "DEFAULT_DEPTH"]
@@ -84,7 +84,7 @@ def string_bodies_model(scenario) -> StringBodies:
     body = o["shape"]
     if body == "cuboids":
         a, b, _c = sorted((float(o["a"]), float(o["b"]), float(o["c"])))
-        sections = (CrossSection.rectangle("a x b face", a, b),)
+        sections: tuple[CrossSection, ...] = (CrossSection.rectangle("a x b face", a, b),)
     elif body == "cylinders":
         D, length = float(o["D"]), float(o["length"])
         sections = (CrossSection.disc("end disc", D), CrossSection.rectangle("side D x length", D, length))
@@ -95,11 +95,12 @@ def string_bodies_model(scenario) -> StringBodies:
 
 
 # ------------------------------------------------------------------------ one setting
-def _held(result) -> str:
+def _held(result) -> Verdict:
     return {NEVER: PROVEN, PASSES: REFUTED}.get(result.verdict, UNKNOWN)
 
 
-def _gap_check(section: CrossSection, model: StringBodies, gap: float, *, resolution: float, max_depth: int):
+def _gap_check(section: CrossSection, model: StringBodies, gap: float, *, resolution: float,
+               max_depth: int) -> PassageResult | None:
     """Can the disc ``section`` sit below the tips of a gap ``gap`` mm wide? (``None`` when ``gap <= 0``)."""
     if gap <= 0:
         return None
@@ -118,8 +119,8 @@ class StringCheckResult:
     verdict: dict
     reasons: dict
     sections: list
-    string: object
-    soft: object
+    string: PassageResult | None
+    soft: PassageResult | None
     resolution: float
     angle_resolution: float
     max_depth: int
