@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench clean
+.PHONY: demo test lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,6 +18,9 @@ demo: $(STAMP)  ## the main job on the built-in cross example
 
 test: $(STAMP)  ## the whole test suite
 	$(BIN)/python -m pytest
+
+lint: $(STAMP)  ## ruff and mypy (configured in pyproject.toml)
+	$(BIN)/ruff check . && $(BIN)/mypy
 
 bench: $(STAMP)  ## the benchmarks (not part of the tests)
 	$(BIN)/python benchmarks/run.py
