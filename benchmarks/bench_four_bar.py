@@ -25,9 +25,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
+
 from cspace.loops import classify_loop  # noqa: E402
 from verify.kinds.four_bar_check import check_loop_scenario, loop_from_scenario  # noqa: E402
-from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
@@ -46,7 +47,9 @@ def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
     kernel, _ = best_of(
         lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid)
     )
-    peak = peak_traced_bytes(lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
+    peak = peak_traced_bytes(
+        lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
+    )
     others = {}
     for other in (70.0, 82.5, 95.5, 96.5):
         t, r = best_of(

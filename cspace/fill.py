@@ -14,6 +14,7 @@ same periodic theta), so the component, its size and whether it meets the border
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import shapely
@@ -76,7 +77,8 @@ class LazyClasses:
         """Classes of ``cells`` (int array of rows ``(i, j, k)``), classifying their blocks if needed."""
         cells = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 3)
         out = np.empty(cells.shape[0], dtype=np.int8)
-        _fill_kernels.classes_of(cells, self.cls, self.done, *self._args(), out)
+        kernel: Callable[..., None] = _fill_kernels.classes_of  # a numba dispatcher: its arity is the kernel's
+        kernel(cells, self.cls, self.done, *self._args(), out)
         return out
 
     def fill(self, sources, *, full: bool, stop_at_border: bool = True):

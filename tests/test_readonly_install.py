@@ -44,7 +44,7 @@ def _deny_writes_under(monkeypatch, *roots):
 
 
 def test_writable_package_needs_nothing(tmp_path):
-    """numba can cache in-tree: no folder is proposed."""
+    """Numba can cache in-tree: no folder is proposed."""
     assert config.cache_dir_for(str(tmp_path)) is None
 
 
@@ -133,7 +133,8 @@ _SCRIPT = textwrap.dedent("""
     from types import SimpleNamespace
     from cspace.clearance import FREE
     from cspace.paths import escape_path
-    grid = SimpleNamespace(xs=np.arange(3.0), ys=np.arange(3.0), cell_deg=90.0, period_deg=360.0)
+    grid = SimpleNamespace(xs=np.arange(3.0), ys=np.arange(3.0), thetas_deg=np.arange(4) * 90.0, cell_deg=90.0,
+                           period_deg=360.0)
     assert escape_path(np.full((3, 3, 4), FREE), grid, (1, 1, 0)) is not None  # compiles _bfs, caches it
     print("CACHE", os.environ["NUMBA_CACHE_DIR"])
 """)

@@ -9,8 +9,14 @@ from pathlib import Path
 import pytest
 
 from verify.cli import main
-from verify.scenario import (MAX_SCENARIO_BYTES, SCENARIO_DIR, ScenarioError, builtin_scenarios,
-                             check_output_path, load_scenario)
+from verify.scenario import (
+    MAX_SCENARIO_BYTES,
+    SCENARIO_DIR,
+    ScenarioError,
+    builtin_scenarios,
+    check_output_path,
+    load_scenario,
+)
 
 _REPO = Path(__file__).resolve().parents[1]
 
@@ -50,8 +56,10 @@ def test_unknown_key_in_the_cuboids_hand_names_the_nearest_key(tmp_path):
     ("cross", 'parameter = "d_mn"', 'paramter = "d_mn"', "FILE: unknown key 'paramter'; did you mean 'parameter'?"),
     ("cross", "W1 = 79.2", "W11 = 79.2", "FILE [object]: unknown key 'W11'; did you mean 'W1'?"),
     ("cross", "W3 = 99.7", "W33 = 99.7", "FILE [soft]: unknown key 'W33'; did you mean 'W3'?"),
-    ("H", "offset = 5.0", "offset = 5.0\nquad_seg = 8", "FILE [soft]: unknown key 'quad_seg'; did you mean 'quad_segs'?"),
-    ("cross", "r_rigid = 7.0", "r_rigid = 7.0\nr_sotf = 7.0", "FILE [hand]: unknown key 'r_sotf'; did you mean 'r_soft'?"),
+    ("H", "offset = 5.0", "offset = 5.0\nquad_seg = 8",
+     "FILE [soft]: unknown key 'quad_seg'; did you mean 'quad_segs'?"),
+    ("cross", "r_rigid = 7.0", "r_rigid = 7.0\nr_sotf = 7.0",
+     "FILE [hand]: unknown key 'r_sotf'; did you mean 'r_soft'?"),
     ("disc-3f", "r_rigid = 7.0", "r_rigid = 7.0\nfirst_angel = 90", "did you mean 'first_angle'?"),
     ("c-ring", "r_rigid = 12.0 }", "r_rigid = 12.0, r_sof = 12.0 }",
      "FILE [hand]: unknown key 'finger[0].r_sof'; did you mean 'r_soft'?"),
@@ -96,7 +104,8 @@ def test_integers_are_taken_for_floats(tmp_path):
 # --- rule 3: every wrong type is one line ---------------------------------------------------------
 
 @pytest.mark.parametrize("text, expected", [
-    ('object = "cross"\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n', "FILE: object: must be a table ([object] with shape"),
+    ('object = "cross"\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n',
+     "FILE: object: must be a table ([object] with shape"),
     (_DISC + "pose = 3\n", None),  # a key after [hand] belongs to it
     ('pose = 3\n' + _DISC, "FILE: pose: must be a table ([pose] with x, y, theta), got 3"),
     ('grid = [1, 2]\n' + _DISC, "FILE: grid: must be a table ([grid] with resolution"),
@@ -110,8 +119,10 @@ def test_integers_are_taken_for_floats(tmp_path):
      "FILE [hand]: finger[0]: must be a table (with origin, direction, r_rigid, r_soft), got 3"),
     ('[object]\nshape = "disc"\nradius = 1.0\n[hand]\ntype = "fingers"\nfinger = [{ origin = 1, r_rigid = 1.0 }]\n',
      "FILE [hand]: finger[0].origin: must be an array of two finite numbers [x, y] (mm), got 1"),
-    ('[object]\nshape = 7\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n', "FILE [object]: shape: must be one of cross, H,"),
-    ('[object]\nshape = "pyramid"\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n', "FILE [object]: shape: must be one of"),
+    ('[object]\nshape = 7\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n',
+     "FILE [object]: shape: must be one of cross, H,"),
+    ('[object]\nshape = "pyramid"\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n',
+     "FILE [object]: shape: must be one of"),
     ('[object]\nradius = 1.0\n[hand]\ntype = "two-finger"\nr_rigid = 1.0\n', "FILE [object]: give 'shape'"),
     ('[object]\nshape = "disc"\nradius = 1.0\n[hand]\ntype = 2\n', "FILE [hand]: type: must be one of two-finger,"),
     ('[object]\nshape = "disc"\nradius = 1.0\n[hand]\nr_rigid = 1.0\n', "FILE [hand]: missing key 'type'"),
@@ -177,12 +188,14 @@ def test_file_over_one_megabyte_is_refused(tmp_path):
     ("H", "thickness = 12.0", "thickness = -12.0", "FILE [object]: thickness: must be a finite number > 0"),
     ("H", "offset = 5.0", "offset = -1.0", "FILE [soft]: offset: must be a finite number >= 0 (mm)"),
     ("cross", "t3 = 35.6", "t3 = 0.0", "FILE [soft]: t3: must be a finite number > 0 (mm)"),
-    ("cross", "paper_setting = 65.0", "paper_setting = inf", "FILE: paper_setting: must be a finite number (mm), got inf"),
+    ("cross", "paper_setting = 65.0", "paper_setting = inf",
+     "FILE: paper_setting: must be a finite number (mm), got inf"),
     ("cross", "x = 0.0", "x = -inf", "FILE [pose]: x: must be a finite number (mm), got -inf"),
     ("cross", "theta = 45.0", "theta = nan", "FILE [pose]: theta: must be a finite number (degrees), got nan"),
     ("cross", "resolution = 0.5", "resolution = 0.0", "FILE [grid]: resolution: must be a finite number > 0 (mm)"),
     ("cross", "angle_resolution = 0.5", "angle_resolution = inf", "FILE [grid]: angle_resolution: must be a finite"),
-    ("four-bar", "[sweep]", "memory_budget_gb = -1\n[sweep]", "FILE [grid]: memory_budget_gb: must be a finite number > 0"),
+    ("four-bar", "[sweep]", "memory_budget_gb = -1\n[sweep]",
+     "FILE [grid]: memory_budget_gb: must be a finite number > 0"),
     ("cross", "step = 2.0", "step = -2.0", "FILE [sweep]: step: must be a finite number > 0 (mm)"),
     ("cross", "from = 40.0", "from = nan", "FILE [sweep]: from: must be a finite number (mm)"),
     ("c-ring", "origin = [0.0, 0.0]", "origin = [0.0, inf]", "FILE [hand]: finger[0].origin: must be an array of two"),

@@ -1,4 +1,4 @@
-"""Bodies on a string, verified numerically: the jaw window (cspace.jaws) and its verdicts (verify.kinds.string_bodies_check).
+"""Bodies on a string, verified numerically: jaw window (cspace.jaws), its verdicts (verify.kinds.string_bodies_check).
 
 Lengths in mm, angles in degrees. The window W(d) is the box |x| <= T + d/2,
 0 <= y <= L with the tip gap |x| <= d/2 open below it (cspace/jaws.py).
@@ -11,15 +11,34 @@ import random
 import numpy as np
 import pytest
 
-from conditions.round_bodies import (CylinderStringParameters, SphereStringParameters, cylinder_string_conditions,
-                                     disc_bound, disc_bound_case, sphere_string_conditions)
-from conditions.string_bodies import (CuboidStringParameters, diagonal_bound, lateral_bound, longitudinal_bound,
-                                      tip_gap_bound)
-from cspace.jaws import (NEVER, PASSES, CrossSection, JawWindow, containment_margin, find_passage, section_polygon,
-                         window_polygon)
+from conditions.round_bodies import (
+    CylinderStringParameters,
+    SphereStringParameters,
+    cylinder_string_conditions,
+    disc_bound,
+    disc_bound_case,
+    sphere_string_conditions,
+)
+from conditions.string_bodies import (
+    CuboidStringParameters,
+    diagonal_bound,
+    lateral_bound,
+    longitudinal_bound,
+    tip_gap_bound,
+)
+from cspace.jaws import (
+    NEVER,
+    PASSES,
+    CrossSection,
+    JawWindow,
+    containment_margin,
+    find_passage,
+    section_polygon,
+    window_polygon,
+)
 from verify.cli import main
-from verify.scenario import ScenarioError, load_scenario
 from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model
+from verify.scenario import ScenarioError, load_scenario
 from verify.sweep import run_sweep
 
 PAPER_L, PAPER_T = 30.7, 20.0
@@ -182,7 +201,7 @@ def test_margin_sign_and_size_against_shapely(section):
     poses = np.column_stack([rng.uniform(-14, 14, 400), rng.uniform(-15, 22, 400), rng.uniform(0, 180, 400)])
     m = containment_margin(section, w, poses)
     poly_error = 0.5 * section.width * (1 - math.cos(math.pi / 256)) if section.kind == "disc" else 0.0
-    for pose, mi in zip(poses, m):
+    for pose, mi in zip(poses, m, strict=True):
         placed = section_polygon(section, pose, quad_segs=64)
         if mi > 1e-6 + poly_error:
             assert region.contains(placed)
@@ -234,7 +253,7 @@ def test_bad_hand_and_cli_errors(tmp_path, capsys):
     assert main(["check", path, "--d", "4"]) == 2
     assert "unknown key" in capsys.readouterr().err
     assert main(["check", "spheres", "--d", "-1"]) == 2
-    assert "d_tip must be" in capsys.readouterr().err
+    assert "d_tip is a distance: it must be >= 0 mm" in capsys.readouterr().err
     assert main(["check", "spheres", "--d", "4", "--resolution", "0"]) == 2
     assert "resolution must be" in capsys.readouterr().err
 

@@ -1,5 +1,8 @@
-"""Sweeps and critical brackets: hand-derived truths inside the brackets, the JSON contract,
-and cross-validation of the paper's closed form (its claim is sufficiency)."""
+"""Sweeps and critical brackets.
+
+Hand-derived truths inside the brackets, the JSON contract, and cross-validation of the paper's
+closed form (its claim is sufficiency).
+"""
 
 import json
 import math
@@ -7,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.cli import main
+from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.scenario import load_scenario
 from verify.sweep import run_sweep, sweep_values
 
@@ -94,8 +97,11 @@ def test_sweep_bad_input(capsys):
 
 
 def test_cross_closed_form_is_never_contradicted():
-    """Cross-validation: where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed,
-    the verifier never refutes it (sufficiency), and where it says the grasp holds, never refutes the grasp."""
+    """Cross-validation against Eq. 21 and Eq. 22 (the closed form's claim is sufficiency).
+
+    Where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed, the verifier never
+    refutes it, and where it says the grasp holds, never refutes the grasp.
+    """
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)
     sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0,
@@ -137,9 +143,11 @@ def test_a_bracket_stuck_at_an_undecided_band_says_why():
 
 @pytest.mark.slow
 def test_cross_soft_pocket_end_is_one_sided_and_below_the_hand_value():
-    """The soft cross alone is caged (Eq. 10 refuted) until its own Eq. 11 critical state,
-    hypot((W3 + t3)/2 + r, t4 + r) + r = 94.268 mm. Beyond the pocket the grid can only say
-    "empty at this resolution", which is no proof: the bracket is one-sided."""
+    """The soft cross alone is caged (Eq. 10 refuted) until its own Eq. 11 critical state.
+
+    By hand hypot((W3 + t3)/2 + r, t4 + r) + r = 94.268 mm. Beyond the pocket the grid can only say
+    "empty at this resolution", which is no proof: the bracket is one-sided.
+    """
     W3, t3, t4, r = 99.7, 35.6, 38.2, 7.0
     by_hand = math.hypot((W3 + t3) / 2 + r, t4 + r) + r
     assert abs(by_hand - 94.268) < 1e-3

@@ -34,8 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cspace.nbar import (LoopParameters, finger_centres, is_simple, link_distances, stadium_loop,
-                         winding_number)
+from cspace.nbar import LoopParameters, finger_centres, is_simple, link_distances, stadium_loop, winding_number
 from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 from verify.verdicts import conjunction
 
@@ -122,7 +121,7 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
 
 def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20.0,
            max_boxes: int = 50_000_000) -> SearchResult:
-    """Does a closed loop around both fingers clear discs of radius ``rho`` (mm) at opening ``d`` (mm)?"""
+    """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm)."""
     start = time.perf_counter()
     loop = setting.loop
     v = stadium_loop(loop, d, rho)
@@ -132,6 +131,7 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
                             f"clearance "
                             f"{clear:.6f} mm (evaluated exactly)", 0, time.perf_counter() - start, v, clear)
     if setting.kind == "strap":
+        assert setting.strap_length is not None  # loop_setting sets it for a strap
         bound = (setting.strap_length - 2 * math.pi * rho) / 2
         if d > bound:
             return SearchResult("empty", f"l = {setting.strap_length:g} mm < 2 d + 2 pi rho = "

@@ -22,10 +22,24 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
+from typing import TYPE_CHECKING
 
 from verify.interface import Verifier
-from verify.verdicts import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Settled, Verdict,
-                             Witness, conjunction)
+from verify.verdicts import (
+    EMPTY_AT_RESOLUTION,
+    PROVEN,
+    REFUTED,
+    UNKNOWN,
+    Budget,
+    CheckResult,
+    Settled,
+    Verdict,
+    Witness,
+    conjunction,
+)
+
+if TYPE_CHECKING:
+    from verify.kinds.polygon_check import GridCheck
 
 # The grid check, its refinement and their numba kernels are imported where a check runs, so that the
 # closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
@@ -70,9 +84,10 @@ class PolygonVerifier(Verifier):
                  budget: Budget | None = None, adaptive: bool = True):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.adaptive = adaptive
-        self._native = None       # (d, eq10, result) of the latest whole-window check, with its cell classes
+        # (d, eq10, result) of the latest whole-window check, with its cell classes
+        self._native: tuple[float, bool, GridCheck] | None = None
         self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
-        self._refined = {}        # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
+        self._refined: dict = {}  # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
 
     @functools.cached_property
     def obj(self):
@@ -179,8 +194,11 @@ class PolygonVerifier(Verifier):
                        None if v in (PROVEN, REFUTED) else "cell budget")
 
     def _refine_cage(self, d: float, budget: Budget) -> dict:
-        """The cage keys settled together: the CEGAR loop where the cage is undecided; where the grid closed
-        the cage but left soft deformation open, the cage's possibly soft-free cells split."""
+        """The cage keys settled together.
+
+        The CEGAR loop where the cage is undecided; where the grid closed the cage but left soft
+        deformation open, the cage's possibly soft-free cells split.
+        """
         from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
@@ -202,10 +220,15 @@ class PolygonVerifier(Verifier):
         return out
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
-        """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component
-        closed inside a sub-window is closed everywhere), then over the whole window."""
+        """Re-check at ``d`` on finer grids.
+
+        First on a sub-window around the latest proven cage (a component closed inside a sub-window is
+        closed everywhere), then over the whole window.
+        """
         from cspace.grid import BYTES_PER_CELL
-        small = dataclasses.replace(budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
+
+        small = dataclasses.replace(budget,
+                                    memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
         if key in _CAGE_KEYS and self._cage_window is not None:
@@ -229,7 +252,8 @@ class PolygonVerifier(Verifier):
             finest = [min(finest[0], r.grid.cell_mm), min(finest[1], r.grid.cell_deg)]
             if r.verdict[key] not in (UNKNOWN, EMPTY_AT_RESOLUTION):
                 return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
-        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", *finest, "resolution")
+        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", finest[0], finest[1],
+                       "resolution")
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
         from verify.kinds.polygon_check import check_setting
