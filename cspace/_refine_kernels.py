@@ -540,3 +540,22 @@ def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta
             else:
                 undecided = True
     return (-1 if undecided else 0), 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _reached_cells(dq, nc, nlab, n_tree, flab, tcell, tchild, tcls, out):
+    """Mark in ``out`` (bool, one per grid cell) every grid cell holding a leaf the search reached.
+
+    Unsplit cells by their own node, FREE cells by their component's node, split cells by their
+    reached non-BLOCKED leaves. A cell marked without need only makes a later proof harder.
+    """
+    reached_label = np.zeros(nlab + 1, dtype=np.bool_)
+    for lab in range(1, nlab + 1):
+        reached_label[lab] = dq[nc + lab - 1] < _INF
+    for c in range(nc):
+        if dq[c] < _INF or (flab[c] > 0 and reached_label[flab[c]]):
+            out[c] = True
+    base = nc + nlab
+    for n in range(n_tree):
+        if tchild[n] < 0 and tcls[n] != _B_BLOCKED and dq[base + n] < _INF:
+            out[tcell[n]] = True

@@ -175,3 +175,21 @@ def test_bad_input():
     assert part.verdict["rigid_caging"] == UNKNOWN
     with pytest.raises(ValueError, match="needs a whole-window check"):  # its border is not Q_dist
         refine_cage(obj, hand, part)
+
+
+def test_soft_deformation_is_settled_inside_a_cage_that_only_refinement_closes():
+    """U at 30.9 mm on 1 mm / 1 deg cells: refinement closes the cage and then settles the soft part.
+
+    The grid leaves the cage open (its loss is near 31.0-31.1 mm), the CEGAR loop closes it, and the
+    cells holding that cage are split for the soft part. By hand the soft base
+    (t + 2s = 18 mm thick) cannot sit between fingers closer than t + 2s + 2r = 32 mm without touching one.
+    """
+    from verify.interface import verifier_for
+
+    v = verifier_for(load_scenario("U"), for_sweep=True)
+    check = v.check(30.9, keys=("soft_deformation",))
+    assert check.verdict["rigid_caging"] == UNKNOWN and check.verdict["soft_deformation"] == UNKNOWN
+    assert v.settle(30.9, "rigid_caging").verdict == PROVEN
+    soft = v.settle(30.9, "soft_deformation")
+    assert soft.verdict == PROVEN and "rigid- or soft-blocked" in soft.reason
+    assert v.settle(30.9, "grasp").verdict == PROVEN

@@ -206,8 +206,11 @@ class PolygonVerifier(Verifier):
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
         limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
-        if base.verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
-            v, why, limit = refine_soft(self.obj, self.hand, base, rb)
+        if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
+            # The cage is closed (by the grid, or by the CEGAR loop, which says which cells hold it) but
+            # soft deformation is open: split the cage's possibly soft-free cells.
+            v, why, limit = refine_soft(self.obj, self.hand, base, rb,
+                                        None if base.verdict["rigid_caging"] == PROVEN else rc.cage_cells)
             verdict["soft_deformation"], reasons["soft_deformation"] = v, why
             verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
             limits["soft_deformation"] = limits["grasp"] = limit or "cell budget"

@@ -84,6 +84,7 @@ from cspace._refine_kernels import (
     _free_pairs,
     _leaf_at,
     _pocket,
+    _reached_cells,
     _search,
     _select,
     _soft_blocked_reached,
@@ -147,6 +148,9 @@ class RefinedCage:
     finest_cell_deg: float
     seconds: float
     limited_by: str = ""  # when rigid_caging stays unknown: "cell budget", "time limit" or "resolution"
+    #: When the cage is proven but soft deformation is not: the grid cells holding the leaves of q_obj's
+    #: component (bool, the grid's shape), for :func:`refine_soft`.
+    cage_cells: np.ndarray | None = None
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -347,6 +351,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
     run = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget).run(result.q_obj, start)
     status, how = run.status, _how(run, g)
+    cage_cells = None
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
         why["rigid_caging"] = "q_obj's possibly-free component of refined cells does not reach Q_dist " + how
@@ -358,6 +363,10 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         if _soft_blocked_reached(run.dq, run.nc, run.nlab, run.n_tree, soft0, bad == 0, tcell, tchild, tcls):
             verdict["soft_deformation"] = PROVEN
             why["soft_deformation"] = "every refined cell of q_obj's possibly-free component is surely soft-blocked"
+        else:  # the grid cells holding the cage, for refine_soft
+            cage_cells = np.zeros(run.nc, dtype=np.bool_)
+            _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, cage_cells)
+            cage_cells = cage_cells.reshape(g.shape)
     elif status == REFUTED:
         why["rigid_caging"] = "a chain of surely free refined cells joins q_obj to Q_dist: an escape path " + how
         verdict["soft_deformation"] = REFUTED
@@ -370,7 +379,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         verdict["grasp"] = REFUTED
     f = 2.0 ** run.deepest
     return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
-                       time.perf_counter() - start, run.limited_by)
+                       time.perf_counter() - start, run.limited_by, cage_cells)
 
 
 def _new_tree(cap):
@@ -493,11 +502,14 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
 # ---------------------------------------------------------------------------------------------------
 
 
-def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> tuple[str, str, str]:
-    """Settle ``soft_deformation`` inside a grid-proven closed cage by splitting its cells that may be soft-free.
+def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
+                cage: np.ndarray | None = None) -> tuple[str, str, str]:
+    """Settle ``soft_deformation`` inside a closed cage by splitting its cells that may be soft-free.
 
     Every free configuration of q_obj's component P lies in a cell of q_obj's possibly-free component
-    (``result.q_component_over``, closed); splitting those cells until each child is rigid-BLOCKED or
+    (``result.q_component_over`` when the grid closed the cage, or ``cage``: the grid cells holding
+    the leaves of a cage that :func:`refine_cage` proved closed); splitting those cells until each child is
+    rigid-BLOCKED or
     soft-BLOCKED proves that P and C'_free do not meet. A soft-free child (or child centre, exact
     clearance beyond the polygonization error) inside a surely free cell joined to q_obj
     (``result.q_component_under``) refutes it.
@@ -509,7 +521,7 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         (``budget.max_leaves`` spent) or ``""``.
     """
     v, why = result.verdict["soft_deformation"], result.reasons["soft_deformation"]
-    if (v != UNKNOWN or result.verdict["rigid_caging"] != PROVEN or result.rigid_class.size == 0
+    if (v != UNKNOWN or (result.verdict["rigid_caging"] != PROVEN and cage is None) or result.rigid_class.size == 0
             or result.q_component_under is None):
         return v, why, ""
     g = result.grid
@@ -518,7 +530,7 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     s_edges, s_radius = _part(obj.soft)
     r_centres, r_radii = _fingers(hand.centres(result.d), hand.rigid_radii)
     s_centres, s_radii = _fingers(hand.centres(result.d), hand.soft_radii)
-    mask = result.q_component_over & (result.soft_class != BLOCKED)
+    mask = (result.q_component_over if cage is None else cage) & (result.soft_class != BLOCKED)
     cells = np.argwhere(mask).astype(np.int64)
     linked = np.ascontiguousarray(result.q_component_under[tuple(cells.T)])
     # Cells joined to q_obj first: a witness is more likely there.
