@@ -351,7 +351,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
     run = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget).run(result.q_obj, start)
     status, how = run.status, _how(run, g)
-    cage_cells = None
+    cage_cells: np.ndarray | None = None
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
         why["rigid_caging"] = "q_obj's possibly-free component of refined cells does not reach Q_dist " + how
@@ -364,9 +364,9 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
             verdict["soft_deformation"] = PROVEN
             why["soft_deformation"] = "every refined cell of q_obj's possibly-free component is surely soft-blocked"
         else:  # the grid cells holding the cage, for refine_soft
-            cage_cells = np.zeros(run.nc, dtype=np.bool_)
-            _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, cage_cells)
-            cage_cells = cage_cells.reshape(g.shape)
+            reached = np.zeros(run.nc, dtype=np.bool_)
+            _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, reached)
+            cage_cells = reached.reshape(g.shape)
     elif status == REFUTED:
         why["rigid_caging"] = "a chain of surely free refined cells joins q_obj to Q_dist: an escape path " + how
         verdict["soft_deformation"] = REFUTED
