@@ -1,25 +1,37 @@
 # Two commands on a fresh machine: `make demo` and `make test`.
-# Each creates .venv and installs the package (with its test extra) when needed.
+# Each creates .venv and installs what it needs by itself: `demo` the package alone,
+# `test` the package with its test extra (pytest, the notebook runner, ezdxf).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: demo test bench clean
+.PHONY: demo test docs figures bench clean
 
-$(STAMP): pyproject.toml
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+$(VENV)/.installed-demo: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
-	touch $(STAMP)
+	touch $@ $(VENV)/.installed-demo
 
-demo: $(STAMP)  ## the main job on the built-in cross example
+demo: $(VENV)/.installed-demo  ## the main job on the built-in cross example
 	$(BIN)/caging-verify conditions cross
 	$(BIN)/caging-verify check cross --d 65
 
-test: $(STAMP)  ## the whole test suite
+test: $(VENV)/.installed-test  ## the whole test suite
 	$(BIN)/python -m pytest
 
-bench: $(STAMP)  ## the benchmarks (not part of the tests)
+docs: $(VENV)/.installed-test  ## rewrite every example output shown in README.md and docs/*.md
+	$(BIN)/python docs/generate.py
+
+figures: $(VENV)/.installed-demo  ## redraw docs/figures/
+	$(BIN)/python docs/figures.py
+
+bench: $(VENV)/.installed-test  ## the benchmarks (not part of the tests)
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -13,6 +13,13 @@ Lengths are in mm and angles in degrees everywhere. Subcommands:
 ``plot SCENARIO --d D --out FILE``
     A figure of the check at one setting.
 
+``init FILE``
+    Write a commented scenario template to start from.
+
+With ``--fail-unless-proven[=VERDICT]`` (default the grasp), ``check`` exits 1 when
+the verdict is not proven at D, and ``sweep`` when it is proven at no setting:
+a script or CI job can gate on a verdict by its exit status.
+
 The CLI never asks which kind of object it holds: the scenario's verifier
 (:func:`verify.interface.verifier_for`) answers, :mod:`verify.report` prints.
 """
@@ -68,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Caging-based grasping of deformable objects: the paper's closed-form sufficient "
                     "conditions and a certified numeric verifier of its definition (Eqs. 1-10).",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    from verify._version import __version__
+    parser.add_argument("--version", action="version", version=f"caging-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = _subcommand(
@@ -92,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter (d_mn, r_d, ...), mm")
     _cells(p, "")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    _gate(p, "is not proven at D")
     p.set_defaults(run=_run_check)
 
     p = _subcommand(
@@ -120,6 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "that the time limit stopped them (default 120 s)")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png, .svg or .pdf)")
+    _gate(p, "is proven at no setting of the sweep")
     p.set_defaults(run=_run_sweep)
 
     p = _subcommand(
@@ -139,6 +150,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
     return parser
+
+
+def _gate(p, when: str) -> None:
+    p.add_argument("--fail-unless-proven", nargs="?", const="grasp", metavar="VERDICT",
+                   help=f"exit with status 1 when VERDICT (default grasp; e.g. rigid_caging, soft_deformation) {when}, "
+                        "after printing the output as usual")
+
+
+def _gate_key(args, verifier) -> str | None:
+    """The verdict key of ``--fail-unless-proven``, checked against the verifier's keys before any computing."""
+    key = getattr(args, "fail_unless_proven", None)
+    if key is not None and key not in verifier.labels:
+        raise ValueError(f"--fail-unless-proven {key!r}: not a verdict of this scenario; one of "
+                         f"{', '.join(verifier.labels)} (write --fail-unless-proven=VERDICT after SCENARIO)")
+    return key
 
 
 def _finite(name: str, value, *, positive: bool = False) -> None:
@@ -191,11 +217,16 @@ def _run_check(args) -> int:
 
     _finite("--d", args.d)
     verifier = _verifier(args)
+    gate = _gate_key(args, verifier)
     result = verifier.check(args.d)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
         print(check_text(verifier, result))
+    if gate is not None and result.verdict[gate] != "proven":
+        print(f"caging-verify: {gate} is {result.verdict[gate]} at {result.parameter} = {result.d:g} mm, not proven "
+              "(--fail-unless-proven)", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -209,6 +240,7 @@ def _run_sweep(args) -> int:
     _finite("--tolerance", args.tolerance, positive=True)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
+    gate = _gate_key(args, verifier)
     values = scenario_sweep_values(verifier.scenario, args.start, args.stop, args.step)
     result = run_sweep(verifier, values, tolerance=args.tolerance, time_limit=args.time_limit,
                        progress=False if args.json else None)
@@ -216,10 +248,13 @@ def _run_sweep(args) -> int:
         verifier.plot_sweep(result, args.plot)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
-        return 0
-    print(sweep_text(result))
-    if args.plot:
-        print(f"band chart written to {args.plot}")
+    else:
+        print(sweep_text(result))
+        if args.plot:
+            print(f"band chart written to {args.plot}")
+    if gate is not None and not any(r.numeric[gate] == "proven" for r in result.rows):
+        print(f"caging-verify: {gate} is proven at no setting of the sweep (--fail-unless-proven)", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -239,7 +274,7 @@ def _run_plot(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code.
 
-    Exit codes: 0 done, 2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
+    Exit codes: 0 done, 1 the verdict of ``--fail-unless-proven`` is not proven, 2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
     """
     try:
         parser = build_parser()
