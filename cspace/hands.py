@@ -9,6 +9,12 @@ affine function of the swept hand parameter ``d`` (mm)::
 which covers the paper's two-fingered hand (fingers at ``(+-d_mn/2, 0)``),
 a three-fingered hand with fingers at radius ``r_d`` 120 degrees apart, and
 any other hand whose fingers open along straight lines.
+
+A hand may instead sweep a finger radius (``swept = "r_rigid"`` or ``"r_soft"``):
+the centres stay where they are at the fixed setting ``setting`` (mm) and the
+swept parameter ``d`` is the radius of every finger (mm). A hand whose centres
+do not move and which sweeps nothing is *fixed* (:attr:`Hand.fixed`): its
+verdicts do not depend on ``d``.
 """
 
 from __future__ import annotations
@@ -21,7 +27,10 @@ from shapely.geometry import Point
 
 from conditions.interval import check_length
 
-__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand"]
+__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand", "SWEPT_RADII"]
+
+#: Finger radii a hand may sweep.
+SWEPT_RADII = ("r_rigid", "r_soft")
 
 
 @dataclass(frozen=True)
@@ -72,15 +81,56 @@ class Hand:
     fingers : tuple of Finger
     parameter : str
         Name of the swept parameter (``"d_mn"``, ``"r_d"``, ...), mm.
+    swept : {None, "r_rigid", "r_soft"}
+        None: ``d`` moves the centres. ``"r_rigid"``: ``d`` is every finger's rigid radius (mm; a
+        finger's soft layer keeps its thickness ``r_soft - r_rigid``); ``"r_soft"``: ``d`` is every
+        finger's soft radius (mm, at least the largest rigid radius).
+    setting : float
+        With ``swept``: the hand setting at which the centres stay, mm.
     """
 
     fingers: tuple[Finger, ...]
     parameter: str = "d"
+    swept: str | None = None
+    setting: float = 0.0
 
     def __post_init__(self):
         if len(self.fingers) == 0:
             raise ValueError("a hand needs at least one finger")
         object.__setattr__(self, "fingers", tuple(self.fingers))
+        if self.swept not in (None,) + SWEPT_RADII:
+            raise ValueError(f"swept must be one of {', '.join(SWEPT_RADII)} (or None), got {self.swept!r}")
+        if not math.isfinite(self.setting):
+            raise ValueError(f"setting must be a finite number (mm), got {self.setting!r}")
+
+    @property
+    def fixed(self) -> bool:
+        """Whether nothing moves with ``d``: no radius is swept and every direction is zero."""
+        return self.swept is None and all(f.direction == (0.0, 0.0) for f in self.fingers)
+
+    @property
+    def parameter_minimum(self) -> float:
+        """The least meaningful ``d`` of a radius sweep, mm (> 0 for ``r_rigid``; the largest rigid radius
+        for ``r_soft``); ``-inf`` when ``d`` moves the centres (the kind decides)."""
+        if self.swept == "r_soft":
+            return float(max(f.r_rigid for f in self.fingers))
+        return 0.0 if self.swept == "r_rigid" else -math.inf
+
+    def at(self, d: float) -> Hand:
+        """The hand with its swept radius set to ``d`` (mm): fixed centres, concrete radii; itself otherwise."""
+        if self.swept is None:
+            return self
+        fingers = []
+        for f in self.fingers:
+            centre = f.centre(self.setting)
+            if self.swept == "r_rigid":
+                radii = (d, d + (f.r_soft - f.r_rigid))
+            else:
+                if d < f.r_rigid:
+                    raise ValueError(f"the soft radius {d:g} mm is below a finger's rigid radius {f.r_rigid:g} mm")
+                radii = (f.r_rigid, d)
+            fingers.append(Finger(centre, (0.0, 0.0), *radii))
+        return Hand(tuple(fingers), parameter=self.parameter)
 
     def centres(self, d: float) -> np.ndarray:
         """Finger centres at parameter ``d`` (mm), shape ``(n_fingers, 2)``, mm."""

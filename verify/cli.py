@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "needs it, the grasp, and the kind's own (q_obj free and Eq. 10 as printed for polygons; body "
                     "and string for bodies on a string). 'proven' and 'refuted' are proofs; 'unknown' means the "
                     "resolution cannot decide (try a finer one).")
-    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter (d_mn, r_d, ...), mm")
+    p.add_argument("--d", type=float, metavar="D",
+                   help="the swept hand parameter (d_mn, r_d, a finger radius, ...), mm; not needed for a fixed hand")
     _cells(p, "")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _gate(p, "is not proven at D")
@@ -141,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "object at q_obj; --kind escape, when the cage is open, the object's path from q_obj to "
                     "Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif). The "
                     "four-bar loop: its witness configuration around the fingers at D.")
-    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    p.add_argument("--d", type=float, metavar="D", help="the swept hand parameter, mm; not needed for a fixed hand")
     p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
     p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png, .svg or .pdf")
     p.add_argument("--gif", metavar="FILE", help="with --kind escape: also write an animated GIF")
@@ -195,6 +196,18 @@ def _verifier(args, *, for_sweep: bool = False):
                         adaptive=not getattr(args, "no_adaptive", False))
 
 
+def _setting(args, verifier) -> float:
+    """``--d``, or the setting of a fixed hand; a one-line error when a moving hand is given no ``--d``."""
+    fixed = verifier.scenario.fixed_setting
+    if args.d is None:
+        if fixed is None:
+            raise ValueError(f"--d is required: the hand of {verifier.scenario.name!r} moves with "
+                             f"{verifier.scenario.parameter} (mm)")
+        return fixed
+    _finite("--d", args.d)
+    return args.d
+
+
 def _run_conditions(args) -> int:
     from verify.interface import verifier_for
     from verify.report import conditions_document, conditions_text
@@ -215,10 +228,10 @@ def _run_conditions(args) -> int:
 def _run_check(args) -> int:
     from verify.report import check_text
 
-    _finite("--d", args.d)
     verifier = _verifier(args)
+    d = _setting(args, verifier)
     gate = _gate_key(args, verifier)
-    result = verifier.check(args.d)
+    result = verifier.check(d)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
@@ -240,6 +253,9 @@ def _run_sweep(args) -> int:
     _finite("--tolerance", args.tolerance, positive=True)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
+    if verifier.scenario.fixed_setting is not None:
+        raise ValueError(f"scenario {verifier.scenario.name!r} has a fixed hand: nothing to sweep; use "
+                         "`caging-verify check` (no --d), or sweep a finger radius ([hand] swept = \"r_rigid\")")
     gate = _gate_key(args, verifier)
     values = scenario_sweep_values(verifier.scenario, args.start, args.stop, args.step)
     result = run_sweep(verifier, values, tolerance=args.tolerance, time_limit=args.time_limit,
@@ -264,10 +280,9 @@ def _run_plot(args) -> int:
     check_output_path(args.out, "--out", suffixes=_FIGURE_SUFFIXES)
     if args.gif:
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
-    _finite("--d", args.d)
     _finite("--theta", args.theta)
     verifier = _verifier(args)
-    print(verifier.plot(args.d, args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    print(verifier.plot(_setting(args, verifier), args.out, kind=args.kind, theta=args.theta, gif=args.gif))
     return 0
 
 

@@ -167,23 +167,28 @@ class Scenario:
         spec = self.hand_spec
         where = self._where("hand")
         kind = spec.get("type")
+        moving = {"swept", "setting"}
         try:
             if kind == "two-finger":
-                _only(spec, {"type", "r_rigid", "r_soft"}, where)
-                return two_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"))
-            if kind == "three-finger":
-                _only(spec, {"type", "r_rigid", "r_soft", "first_angle"}, where)
-                return three_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"),
+                _only(spec, {"type", "r_rigid", "r_soft"} | moving, where)
+                hand = two_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"))
+            elif kind == "three-finger":
+                _only(spec, {"type", "r_rigid", "r_soft", "first_angle"} | moving, where)
+                hand = three_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"),
                                          first_angle_deg=float(spec.get("first_angle", 90.0)))
-            if kind == "fingers":
-                _only(spec, {"type", "finger", "parameter"}, where)
+            elif kind == "fingers":
+                _only(spec, {"type", "finger", "parameter"} | moving, where)
                 fingers = []
                 for i, f in enumerate(_req(spec, "finger", where)):
                     fw = f"{where}.finger[{i}]"
                     _only(f, {"origin", "direction", "r_rigid", "r_soft"}, fw)
                     fingers.append(Finger(tuple(_req(f, "origin", fw)), tuple(f.get("direction", (0.0, 0.0))),
                                           _req(f, "r_rigid", fw), f.get("r_soft")))
-                return Hand(tuple(fingers), parameter=spec.get("parameter", self.parameter))
+                hand = Hand(tuple(fingers), parameter=spec.get("parameter", self.parameter))
+            else:
+                hand = None
+            if hand is not None:
+                return _moving(hand, spec.get("swept"), spec.get("setting"), self.parameter)
         except ValueError as exc:
             if isinstance(exc, ScenarioError):
                 raise
@@ -192,6 +197,23 @@ class Scenario:
             raise ScenarioError(f"{where}: a parallel gripper has no disc-finger model in the "
                                 "(x, y, theta) verifier; only its closed form is available")
         raise ScenarioError(f"{where}: type must be one of {', '.join(HAND_TYPES)}, got {kind!r}")
+
+    @property
+    def fixed_setting(self) -> float | None:
+        """The setting (mm) of a fixed hand, whose verdicts need no ``--d``; None when the hand moves.
+
+        A hand is fixed when it sweeps no radius and either names a ``setting`` or has fingers that do
+        not move (a ``fingers`` hand whose directions are all zero; its setting is then 0).
+        """
+        h = self.hand_spec
+        if h.get("type") not in ("two-finger", "three-finger", "fingers") or h.get("swept") is not None:
+            return None
+        if h.get("setting") is not None:
+            return float(h["setting"])
+        if h.get("type") == "fingers" and all(tuple(f.get("direction", (0.0, 0.0))) == (0.0, 0.0)
+                                              for f in h.get("finger", ())):
+            return 0.0
+        return None
 
     # ------------------------------------------------------------ closed forms
     def closed_form_applicability(self) -> str | None:
@@ -215,6 +237,9 @@ class Scenario:
         if cf is None:
             return None
         kind = h.get("type")
+        if h.get("swept") is not None:
+            return (f"the {cf} closed form is written in the hand opening, not in a swept finger radius "
+                    f"({h['swept']})")
         if cf in STRING_SHAPES:
             if kind != "parallel-gripper":
                 return f"the {cf} closed form was derived for a parallel gripper, not a {kind} hand"
@@ -304,6 +329,16 @@ class Scenario:
 
     def _where(self, table: str) -> str:
         return f"{self.source} [{table}]"
+
+
+def _moving(hand: Hand, swept: str | None, setting: float | None, parameter: str) -> Hand:
+    """``hand`` with a swept radius at the fixed ``setting`` (mm), or fixed at ``setting``, or as it is."""
+    if swept is not None:
+        return Hand(hand.fingers, parameter=parameter, swept=swept, setting=0.0 if setting is None else setting)
+    if setting is not None:
+        return Hand(tuple(Finger(f.centre(setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
+                    parameter=parameter)
+    return hand
 
 
 def _req(spec: dict, key: str, where: str):
@@ -438,11 +473,15 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     except RecursionError:
         raise ScenarioError(f"{source}: values nested too deeply") from None
     soft = model.soft
+    parameter = model.parameter
+    swept = getattr(model.hand, "swept", None)
+    if swept is not None and "parameter" not in model.model_fields_set:
+        parameter = swept  # a radius sweep is named by the radius
     return Scenario(
         name=model.name if model.name is not None else path.stem,
         description=model.description,
         source=source,
-        parameter=model.parameter,
+        parameter=parameter,
         closed_form=model.closed_form,
         paper_setting=model.paper_setting,
         object_spec=model.object.model_dump(exclude_unset=True),

@@ -316,12 +316,20 @@ def _check_soft_radius(r_rigid: float, r_soft: float | None, key: str = "r_soft"
                          f"r_soft={r_soft}, r_rigid={r_rigid} mm")
 
 
+_SWEPT = Annotated[Literal["r_rigid", "r_soft"] | None, Field(description=(
+    '"r_rigid" or "r_soft": the swept parameter is every finger\'s rigid (soft) radius, mm'))]
+_SETTING = Annotated[float | None, Field(allow_inf_nan=False, description=(
+    "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"))]
+
+
 class TwoFingerHand(_Table):
     """Two disc fingers at ``(+-d/2, 0)``: rigid radius ``r_rigid``, soft radius ``r_soft`` (mm)."""
 
     type: Literal["two-finger"]
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
     @model_validator(mode="after")
     def _soft_contains_rigid(self):
@@ -336,6 +344,8 @@ class ThreeFingerHand(_Table):
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
     first_angle: Angle = 90.0
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
     @model_validator(mode="after")
     def _soft_contains_rigid(self):
@@ -366,6 +376,8 @@ class FingersHand(_Table):
         f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
         "r_rigid = r, r_soft = s })"))]
     parameter: Text | None = None
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
 
 class ParallelGripper(_Table):
@@ -447,6 +459,13 @@ class ScenarioModel(_Table):
     pose: PoseTable = PoseTable()
     grid: GridTable = GridTable()
     sweep: SweepTable = SweepTable()
+
+    @model_validator(mode="after")
+    def _radius_sweeps_are_polygons(self):
+        if getattr(self.hand, "swept", None) is not None and self.object.shape in LOOP_SHAPES:
+            raise ValueError(f"hand: swept: a finger radius is swept only around a rigid polygon, not a loop "
+                             f"([object] shape = {self.object.shape!r})")
+        return self
 
     @model_validator(mode="after")
     def _loops_need_two_fingers(self):

@@ -85,6 +85,13 @@ class PolygonVerifier(Verifier):
         """The disc fingers (:class:`cspace.hands.Hand`, mm), built on first use."""
         return self.scenario.hand()
 
+    @property
+    def parameter_minimum(self) -> float:
+        """The least meaningful ``d``, mm: that of a swept finger radius, else the hand's (see the base class)."""
+        if self.scenario.hand_spec.get("swept") is not None:
+            return self.hand.parameter_minimum
+        return super().parameter_minimum
+
     # ----------------------------------------------------------------- checks
     def exact(self, key: str) -> bool:
         """``q_obj_free`` is decided exactly at q_obj (Eq. 9), with no grid."""
@@ -95,7 +102,7 @@ class PolygonVerifier(Verifier):
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
-        native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10)
         self._native = (round(float(d), 9), eq10, native)
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
@@ -105,7 +112,7 @@ class PolygonVerifier(Verifier):
     def _q_obj_only(self, d: float) -> CheckResult:
         start = time.perf_counter()
         q = self.scenario.pose
-        c = float(clearance(self.obj.rigid, self.hand.centres(d), self.hand.rigid_radii, [q])[0])
+        c = float(clearance(self.obj.rigid, self.hand.at(d).centres(d), self.hand.at(d).rigid_radii, [q])[0])
         v = Verdict(_decide_free(c, self.obj.polygonization_error))
         verdict = {k: UNKNOWN for k in self.labels}
         reasons = {k: "not computed" for k in self.labels}
@@ -160,7 +167,7 @@ class PolygonVerifier(Verifier):
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds)
         cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        v, why = refine_pockets(self.obj, self.hand, base, pockets, cage)
+        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage)
         f = 2.0 ** pockets.max_level
         return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
                        None if v in (PROVEN, REFUTED) else "cell budget")
@@ -170,12 +177,12 @@ class PolygonVerifier(Verifier):
         the cage but left soft deformation open, the cage's possibly soft-free cells split."""
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        rc = refine_cage(self.obj, self.hand, base, rb)
+        rc = refine_cage(self.obj, self.hand.at(d), base, rb)
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
         limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
         if base.verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
-            v, why, limit = refine_soft(self.obj, self.hand, base, rb)
+            v, why, limit = refine_soft(self.obj, self.hand.at(d), base, rb)
             verdict["soft_deformation"], reasons["soft_deformation"] = v, why
             verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
             limits["soft_deformation"] = limits["grasp"] = limit or "cell budget"
@@ -222,7 +229,7 @@ class PolygonVerifier(Verifier):
             escape_map = None
             if window is not None and self._native is not None and self._native[0] == round(float(d), 9):
                 escape_map = self._native[2].q_dist_reach
-            return check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution / f,
+            return check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution / f,
                                  angle_resolution=self.angle_resolution / f, memory_budget_gb=budget.memory_gb,
                                  window=window, eq10=eq10 and window is None, escape_map=escape_map)
         except (MemoryError, ValueError):
@@ -267,16 +274,16 @@ class PolygonVerifier(Verifier):
 
         if kind not in ("slice", "escape"):
             raise ValueError(f"plot kind must be 'slice' or 'escape', got {kind!r}")
-        native = check_setting(self.obj, self.hand, d, self.scenario.pose, resolution=self.resolution,
+        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb)
         if kind == "slice":
-            path = plot_slice(native, self.obj, self.hand, out, theta_deg=theta,
+            path = plot_slice(native, self.obj, self.hand.at(d), out, theta_deg=theta,
                               title=f"{self.scenario.name}: {self.scenario.parameter} = {d:g} mm")
             return f"slice written to {path}"
         if native.escape_start is None:
             raise ValueError(f"no escape to draw at {self.scenario.parameter} = {d:g} mm: rigid caging is "
                              f"{native.verdict['rigid_caging']} ({native.reasons['rigid_caging']})")
         configs = escape_path(native.rigid_class, native.grid, native.escape_start)
-        path = plot_escape(native, self.obj, self.hand, configs, out, gif)
+        path = plot_escape(native, self.obj, self.hand.at(d), configs, out, gif)
         return f"escape filmstrip written to {path}" + (f", animation to {gif}" if gif else "")
 
