@@ -231,10 +231,23 @@ def t_shape(width: float, height: float, thickness: float) -> Polygon:
     return _centered(shape).normalize()
 
 
-def rectangle(width: float, height: float) -> Polygon:
-    """Rectangle centred on the origin (mm)."""
+def rectangle(width: float, height: float, *, corner_radius: float = 0.0, quad_segs: int = 16):
+    """Rectangle centred on the origin (mm), with corners rounded to ``corner_radius`` (mm).
+
+    Returns the polygon alone for sharp corners; with ``corner_radius > 0`` the polygon, whose
+    rounded corners are inscribed polygons of ``quad_segs`` segments per quarter circle, and its
+    polygonization error ``r (1 - cos(pi / (4 quad_segs)))`` (mm).
+    """
     width, height = check_length("width", width), check_length("height", height)
-    return box(-width / 2, -height / 2, width / 2, height / 2).normalize()
+    r = check_length("corner_radius", corner_radius, allow_zero=True)
+    if r == 0:
+        return box(-width / 2, -height / 2, width / 2, height / 2).normalize()
+    if 2 * r > min(width, height):
+        raise GeometryError(f"corner_radius must be at most half the smaller side, got corner_radius={r}, "
+                            f"width={width}, height={height} mm")
+    core = box(-width / 2 + r, -height / 2 + r, width / 2 - r, height / 2 - r) if 2 * r < min(width, height) \
+        else LineString([(-width / 2 + r, -height / 2 + r), (width / 2 - r, height / 2 - r)])
+    return core.buffer(r, quad_segs=quad_segs).normalize(), _arc_error(r, quad_segs)
 
 
 def triangle(side: float) -> Polygon:

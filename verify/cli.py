@@ -150,6 +150,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, metavar="MM", help="cell size in x and y, mm")
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
+
+    p = sub.add_parser("init", help="write a commented scenario template to start from",
+                       description="Write a commented scenario TOML file (a rounded rectangle in a two-finger hand, "
+                                   "with every other object source and hand commented out) to FILE.",
+                       epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.set_defaults(run=_run_init)
     return parser
 
 
@@ -283,6 +291,20 @@ def _run_plot(args) -> int:
     _finite("--theta", args.theta)
     verifier = _verifier(args)
     print(verifier.plot(_setting(args, verifier), args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    return 0
+
+
+def _run_init(args) -> int:
+    from pathlib import Path
+
+    from verify.scenario import ScenarioError, check_output_path
+
+    check_output_path(args.file, "scenario file", suffixes=(".toml",))
+    if os.path.exists(args.file) and not args.force:
+        raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
+    template = Path(__file__).parent / "templates" / "scenario.toml"
+    Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
+    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 40")
     return 0
 
 

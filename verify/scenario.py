@@ -21,7 +21,7 @@ from pathlib import Path
 from cspace import shapes
 from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
-from verify.schema import CLOSED_FORMS, HAND_TYPES, LOOP_SHAPES, STRING_SHAPES, ScenarioError, validate_scenario
+from verify.schema import CLOSED_FORMS, FILE_SHAPES, HAND_TYPES, LOOP_SHAPES, STRING_SHAPES, ScenarioError, validate_scenario
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "check_output_path",
            "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
@@ -133,7 +133,7 @@ class Scenario:
         ScenarioError
             The object is not a rigid polygon, or its geometry is invalid (naming the file and table).
         """
-        rigid, error = _build_shape(self.object_spec, self._where("object"))
+        rigid, error = _build_shape(self.object_spec, self._where("object"), self._folder())
         try:
             model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"))
         except ValueError as exc:
@@ -150,7 +150,7 @@ class Scenario:
             # The paper names the soft cross's measurements W3, W4, t3, t4.
             renames = {"W3": "W1", "W4": "W2", "t3": "t1", "t4": "t2"}
             spec = {renames.get(k, k): v for k, v in spec.items()}
-        soft, soft_error = _build_shape(spec, self._where("soft"))
+        soft, soft_error = _build_shape(spec, self._where("soft"), self._folder())
         try:
             return ObjectModel(rigid, soft, max(error, soft_error), name=model.name)
         except ValueError as exc:
@@ -327,8 +327,142 @@ class Scenario:
         from conditions.string_bodies import cuboid_string_conditions
         return cuboid_string_conditions(params)
 
+    # ------------------------------------------------------------ from Python, to TOML
+    @classmethod
+    def from_geometry(cls, rigid, soft=None, hand=None, *, pose=(0.0, 0.0, 0.0), name: str = "object",
+                      description: str = "", parameter: str | None = None, polygonization_error_mm: float = 0.0,
+                      resolution: float | None = None, angle_resolution: float | None = None,
+                      sweep: tuple[float, float, float] | None = None) -> Scenario:
+        """A scenario from shapely geometry and a hand, validated as a scenario file would be.
+
+        Parameters
+        ----------
+        rigid : Polygon or MultiPolygon
+            The rigid part ``A_obj`` at the reference pose, mm (its reference point is the origin).
+        soft : Polygon, MultiPolygon or float, optional
+            The whole object undeformed ``A'_obj`` (mm), or the thickness of a soft layer around the
+            rigid part (mm); None: no soft part.
+        hand : Hand or sequence of Finger
+            Disc fingers (:mod:`cspace.hands`; centres ``origin + d * direction``, mm).
+        pose : tuple of float, keyword-only
+            ``q_obj = (x mm, y mm, theta degrees)``.
+        name, description : str, keyword-only
+        parameter : str, optional, keyword-only
+            Name of the swept parameter (default the hand's, e.g. ``d_mn``).
+        polygonization_error_mm : float, keyword-only
+            How far the polygons may be from the curved outline they stand for, mm (>= 0).
+        resolution, angle_resolution : float, optional, keyword-only
+            Cell sizes of a check, mm and degrees (``[grid]``).
+        sweep : tuple of float, optional, keyword-only
+            ``(from, to, step)`` of a sweep, mm (``[sweep]``).
+
+        Returns
+        -------
+        Scenario
+            Its ``source`` is ``"<python>"``; :meth:`to_toml` writes it as a file.
+        """
+        from cspace.hands import Hand as _Hand
+
+        if hand is None:
+            raise ScenarioError("give the hand: a cspace.hands.Hand or a list of cspace.hands.Finger")
+        h = hand if isinstance(hand, _Hand) else _Hand(tuple(hand), parameter=parameter or "d")
+        fingers = []
+        for f in h.fingers:
+            spec = {"origin": list(f.origin), "direction": list(f.direction), "r_rigid": f.r_rigid}
+            if f.r_soft > f.r_rigid:
+                spec["r_soft"] = f.r_soft
+            fingers.append(spec)
+        hand_spec = {"type": "fingers", "finger": fingers}
+        if h.swept is not None:
+            hand_spec.update(swept=h.swept, setting=h.setting)
+        obj = {"wkt": _wkt(rigid, "rigid")}
+        if polygonization_error_mm:
+            obj["polygonization_error_mm"] = float(polygonization_error_mm)
+        data = {"name": name, "description": description, "parameter": parameter or h.parameter,
+                "object": obj, "hand": hand_spec,
+                "pose": dict(zip(("x", "y", "theta"), (float(v) for v in pose), strict=True))}
+        if soft is not None:
+            data["soft"] = {"offset": float(soft)} if isinstance(soft, (int, float)) else {"wkt": _wkt(soft, "soft")}
+        grid = {k: float(v) for k, v in (("resolution", resolution), ("angle_resolution", angle_resolution))
+                if v is not None}
+        if grid:
+            data["grid"] = grid
+        if sweep is not None:
+            data["sweep"] = dict(zip(("from", "to", "step"), (float(v) for v in sweep), strict=True))
+        return _from_model(validate_scenario(data, "<python>"), name, "<python>")
+
+    def to_dict(self) -> dict:
+        """The scenario as the tables of its TOML file (lengths mm, angles degrees)."""
+        data = {"name": self.name, "description": self.description, "parameter": self.parameter}
+        for key, value in (("closed_form", self.closed_form), ("paper_setting", self.paper_setting)):
+            if value is not None:
+                data[key] = value
+        data["object"] = dict(self.object_spec)
+        if self.soft_spec:
+            data["soft"] = dict(self.soft_spec)
+        data["hand"] = dict(self.hand_spec)
+        data["pose"] = dict(zip(("x", "y", "theta"), self.pose, strict=True))
+        for key in ("grid", "sweep"):
+            if getattr(self, key):
+                data[key] = dict(getattr(self, key))
+        return data
+
+    def to_toml(self, path: str | os.PathLike) -> Path:
+        """Write the scenario as a TOML file that :func:`load_scenario` reads back to an equal scenario.
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        check_output_path(path, "scenario file", suffixes=(".toml",))
+        p = Path(os.fspath(path))
+        p.write_text(_toml(self.to_dict()), encoding="utf-8")
+        return p
+
     def _where(self, table: str) -> str:
         return f"{self.source} [{table}]"
+
+    def _folder(self) -> Path:
+        """The folder that file names in the scenario are relative to (the file's; else the working one)."""
+        p = Path(self.source)
+        return p.parent if p.is_file() else Path(".")
+
+
+def _wkt(geom, what: str) -> str:
+    """Full-precision WKT of a validated polygon (mm)."""
+    try:
+        return shapes.validate_polygon(geom, f"the {what} part").wkt
+    except (ValueError, AttributeError) as exc:
+        raise ScenarioError(f"the {what} part: {exc}") from None
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
+
+
+def _toml(data: dict) -> str:
+    """A TOML document of top-level values, tables and arrays of tables (enough for a scenario)."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)]
+    for table, values in data.items():
+        if not isinstance(values, dict):
+            continue
+        lines += ["", f"[{table}]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in values.items()
+                  if not (isinstance(v, list) and v and isinstance(v[0], dict))]
+        for k, v in values.items():
+            if isinstance(v, list) and v and isinstance(v[0], dict):
+                for item in v:
+                    lines += ["", f"[[{table}.{k}]]"] + [f"{ik} = {_toml_value(iv)}" for ik, iv in item.items()]
+    return "\n".join(lines) + "\n"
 
 
 def _moving(hand: Hand, swept: str | None, setting: float | None, parameter: str) -> Hand:
@@ -353,16 +487,26 @@ def _only(spec: dict, allowed: set, where: str):
         raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
 
 
-def _build_shape(spec: dict, where: str):
-    """Build a polygon and its polygonization error (mm) from a shape table."""
+def _build_shape(spec: dict, where: str, folder: Path | None = None):
+    """Build a polygon and its polygonization error (mm) from a shape table (files relative to ``folder``)."""
     spec = dict(spec)
     if "wkt" in spec:
-        _only(spec, {"wkt", "shape"}, where)
+        _only(spec, {"wkt", "shape", "polygonization_error_mm"}, where)
         try:
-            return shapes.from_wkt(spec["wkt"], where), 0.0
+            return shapes.from_wkt(spec["wkt"], where), float(spec.get("polygonization_error_mm", 0.0))
         except ValueError as exc:
             raise ScenarioError(" ".join(str(exc).split())) from None
     kind = spec.pop("shape", None)
+    if kind in FILE_SHAPES:
+        from cspace import outlines
+        path = outlines.resolve(spec.pop("file"), folder)
+        reader = {"png": outlines.from_png, "dxf": outlines.from_dxf, "csv": outlines.from_csv}[kind]
+        try:
+            if kind == "png":
+                return reader(path, spec.pop("mm_per_pixel"), **spec)
+            return reader(path, **spec)
+        except ValueError as exc:
+            raise ScenarioError(f"{where}: {' '.join(str(exc).split())}") from None
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
     if kind in LOOP_SHAPES + STRING_SHAPES:
@@ -472,13 +616,18 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         model = validate_scenario(data, source)
     except RecursionError:
         raise ScenarioError(f"{source}: values nested too deeply") from None
+    return _from_model(model, path.stem, source)
+
+
+def _from_model(model, default_name: str, source: str) -> Scenario:
+    """The :class:`Scenario` of a validated :class:`~verify.schema.ScenarioModel`."""
     soft = model.soft
     parameter = model.parameter
     swept = getattr(model.hand, "swept", None)
     if swept is not None and "parameter" not in model.model_fields_set:
         parameter = swept  # a radius sweep is named by the radius
     return Scenario(
-        name=model.name if model.name is not None else path.stem,
+        name=model.name if model.name is not None else default_name,
         description=model.description,
         source=source,
         parameter=parameter,

@@ -32,6 +32,7 @@ __all__ = [
     "MAX_FINGERS",
     "CLOSED_FORMS",
     "POLYGON_SHAPES",
+    "FILE_SHAPES",
     "LOOP_SHAPES",
     "STRING_SHAPES",
     "HAND_TYPES",
@@ -64,6 +65,8 @@ CLOSED_FORMS = {
 }
 #: Rigid polygon shapes by name (``cspace.shapes.SHAPES``), and ``wkt``.
 POLYGON_SHAPES = ("cross", "H", "U", "L", "T", "rectangle", "triangle", "disc", "ellipse", "cuboid_section")
+#: Outlines read from files (:mod:`cspace.outlines`).
+FILE_SHAPES = ("png", "dxf", "csv")
 #: Loops checked over their joint configurations.
 LOOP_SHAPES = ("four_bar", "n_bar", "strap")
 #: Bodies on a string, held by a parallel gripper.
@@ -148,11 +151,14 @@ class TShape(_Bars):
 
 
 class RectangleShape(_Table):
-    """Rectangle ``width`` x ``height`` (mm)."""
+    """Rectangle ``width`` x ``height`` (mm), corners rounded to ``corner_radius`` (mm)."""
 
     shape: Literal["rectangle"]
     width: Length
     height: Length
+    corner_radius: Offset = 0.0
+    quad_segs: Annotated[int, Field(ge=1, le=MAX_QUAD_SEGS, description=(
+        f"an integer >= 1 (segments per quarter circle of a rounded corner), at most {MAX_QUAD_SEGS}"))] = 16
 
 
 class TriangleShape(_Table):
@@ -193,6 +199,43 @@ class WktShape(_Table):
     shape: Annotated[Literal["wkt"], Field(description='"wkt" (or leave shape out)')] = "wkt"
     wkt: Annotated[str, Field(min_length=1, max_length=1_000_000,
                               description="a WKT string (POLYGON or MULTIPOLYGON, mm)")]
+    polygonization_error_mm: Annotated[Offset, Field(description=(
+        "a finite number >= 0 (mm): how far the polygon may be from the curved outline it stands for"))] = 0.0
+
+
+_FILE = Annotated[str, Field(min_length=1, max_length=4096, description=(
+    "a file name (relative to the scenario file's folder)"))]
+
+
+class PngShape(_Table):
+    """A PNG mask traced with scikit-image: ``file``, scale ``mm_per_pixel`` (mm), ``threshold`` in [0, 1]."""
+
+    shape: Literal["png"]
+    file: _FILE
+    mm_per_pixel: Length
+    threshold: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False,
+                                      description="a number in [0, 1] (object pixels are above it)")] = 0.5
+    invert: Annotated[bool, Field(description="true or false (true: the object is the dark pixels)")] = False
+    tolerance_px: Annotated[float, Field(ge=0, le=100, allow_inf_nan=False, description=(
+        "a number from 0 to 100 (pixels): the polygon approximation's tolerance"))] = 0.5
+
+
+class DxfShape(_Table):
+    """A DXF drawing's closed outline (needs the extra ``dxf``): ``file``, ``mm_per_unit``, ``layer``."""
+
+    shape: Literal["dxf"]
+    file: _FILE
+    mm_per_unit: Length = 1.0
+    layer: Text | None = None
+    arc_error_mm: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, description=(
+        "a number > 0 and <= 10 (mm): the largest sagitta of an arc's polygon"))] = 0.01
+
+
+class CsvShape(_Table):
+    """A ring of ``x, y`` rows in mm (``file``)."""
+
+    shape: Literal["csv"]
+    file: _FILE
 
 
 # ----------------------------------------------------------------------------------------- loops
@@ -260,6 +303,7 @@ class SpheresShape(_Table):
 _OBJECT_MODELS = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
                   "rectangle": RectangleShape, "triangle": TriangleShape, "disc": DiscShape,
                   "ellipse": EllipseShape, "cuboid_section": CuboidSectionShape, "wkt": WktShape,
+                  "png": PngShape, "dxf": DxfShape, "csv": CsvShape,
                   "four_bar": FourBarShape, "n_bar": NBarShape, "strap": StrapShape,
                   "cuboids": CuboidsShape, "cylinders": CylindersShape, "spheres": SpheresShape}
 

@@ -121,6 +121,12 @@ class SweepResult:
                 "monotone": self.monotone, "thresholds": thresholds, "findings": self.findings,
                 "seconds": round(self.seconds, 2)}
 
+    def to_json(self) -> str:
+        """The text of ``caging-verify sweep --json`` (:meth:`to_dict` as indented JSON)."""
+        import json
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+
+
 
 def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
     """Values ``start, start + step, ..., <= stop`` (mm), validated."""

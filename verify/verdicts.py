@@ -210,6 +210,11 @@ class CheckResult:
             doc.setdefault(key, self.details[key])
         return doc
 
+    def to_json(self) -> str:
+        """The text of ``caging-verify check --json`` (:meth:`to_dict` as indented JSON)."""
+        import json
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
+
 
 @dataclass(frozen=True)
 class Settled:
