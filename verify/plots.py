@@ -22,7 +22,7 @@ from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED  # noqa: E402
 
 __all__ = ["plot_slice", "plot_sweep", "plot_escape", "draw_object"]
 
-_VERDICT_COLOURS = {PROVEN: "#2e9e44", REFUTED: "#d0433a", EMPTY_AT_RESOLUTION: "#9fd3a8", "unknown": "#b9b9b9"}
+_VERDICT_COLOURS = {PROVEN: "#2e9e44", REFUTED: "#d0433a", EMPTY_AT_RESOLUTION: "#c7e9c0", "unknown": "#bdbdbd"}
 
 
 def _save(fig, path):
@@ -95,8 +95,15 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
                        Patch(color="#cfe8c9", label="free of the soft parts too (C'_free)"),
                        Patch(color="#f0a030", label="uncertain at this resolution"),
                        plt.Line2D([], [], marker="*", color="black", ls="", label="q_obj")],
-              loc="upper right", fontsize=7, framealpha=0.9)
+              loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=7, frameon=False)
     draw_object(bx, obj, hand, result.d, q)
+    parts = [Patch(color="#3b6ea8", label="rigid part A_obj")]
+    if not obj.soft.equals(obj.rigid):
+        parts.append(Patch(color="#f4c27a", alpha=0.6, label="soft part A'_obj"))
+    parts.append(Patch(color="#444444", label="rigid finger"))
+    if any(f.r_soft > f.r_rigid for f in hand.fingers):
+        parts.append(Patch(color="#e58f8f", alpha=0.6, label="finger's soft layer"))
+    bx.legend(handles=parts, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
     bx.set_xlabel("x (mm)")
     bx.set_ylabel("y (mm)")
     v = result.verdict
@@ -106,60 +113,97 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     return _save(fig, path)
 
 
+_UNDECIDED = "#f2c94c"  # the span where a change lies (a bracket's inside, or between differing rows)
+_HATCH = {"unknown": "xx", EMPTY_AT_RESOLUTION: "..", "undecided": "////"}
+
+
+def _verdict_spans(ds, values, brackets):
+    """Spans ``(a, b, verdict)`` (mm) of one lane: a verdict only where it is known, a change as ``"undecided"``.
+
+    Neighbouring rows with one verdict are joined; between rows that differ, a bracket's ends carry
+    their verdicts and its inside is undecided; with no bracket the whole gap is undecided.
+    """
+    spans = []
+    for n, (d, v) in enumerate(zip(ds, values, strict=True)):
+        if n + 1 == len(ds):
+            spans.append((d, d, str(v)))
+            break
+        e, w = ds[n + 1], values[n + 1]
+        if v == w:
+            spans.append((d, e, str(v)))
+            continue
+        inside = [b for b in brackets if d - 1e-9 <= b.lo and b.hi <= e + 1e-9]
+        if inside:
+            b = min(inside, key=lambda b: b.width)
+            spans += [(d, b.lo, str(v)), (b.lo, b.hi, "undecided"), (b.hi, e, str(w))]
+        else:
+            spans.append((d, e, "undecided"))
+    return spans
+
+
 def plot_sweep(sweep, path, *, title: str = ""):
-    """The sweep as a band chart: closed-form ranges against numeric verdicts and brackets (mm)."""
+    """The sweep as a band chart: each verdict where it is certified, each change at its bracket (mm).
+
+    One lane per numeric verdict (and per closed-form condition, drawn as its exact interval): green
+    proven, red refuted, grey hatched unknown, pale green dotted "empty at this resolution" (no proof);
+    amber hatched where a verdict changes and the sweep could not say where (inside a certified
+    bracket, or between two rows that differ). Nothing is drawn beyond the first and last settings.
+    """
     rows = sweep.rows
     ds = np.array([r.d for r in rows])
-    step = np.median(np.diff(ds)) if len(ds) > 1 else 1.0
-    lanes = []
-    if rows and rows[0].closed_form:
-        for key, label in (("rigid_caging", "closed form: rigid caging"),
-                           ("soft_deformation", "closed form: soft deformation"),
-                           ("grasp", "closed form: grasp")):
-            lanes.append((label, [PROVEN if r.closed_form[key] else REFUTED for r in rows]))
-    for key, label in (("q_obj_free", "numeric: q_obj free (Eq. 9)"), ("rigid_caging", "numeric: rigid caging"),
-                       ("soft_deformation", "numeric: soft deformation"), ("grasp", "numeric: grasp"),
-                       ("eq10_soft_ics_empty", "numeric: Eq. 10 as printed")):
-        lanes.append((label, [r.numeric[key] for r in rows]))
-    fig, ax = plt.subplots(figsize=(11, 0.5 * len(lanes) + 1.8))
-    span = (ds[0] - step / 2, ds[-1] + step / 2)
     ranges = sweep.closed_form_ranges
-    for n, (label, values) in enumerate(lanes):
+    lanes = []  # (label, spans, is_closed_form)
+    if ranges is not None:
+        for key, label in (("rigid_caging", "closed form: rigid caging"),
+                           ("soft_deformation", "closed form: soft deformation"), ("grasp", "closed form: grasp")):
+            interval = getattr(ranges, key)
+            a = ds[0] if interval.lower is None else max(ds[0], interval.lower)
+            b = ds[-1] if interval.upper is None else min(ds[-1], interval.upper)
+            lanes.append((label, [(a, b, "holds")] if b > a else [], True))
+    for key, label in sweep.labels.items():
+        brackets = [b for b in sweep.critical.values() if b.key == key]
+        lanes.append((f"numeric: {label}", _verdict_spans(ds, [r.numeric[key] for r in rows], brackets), False))
+    fig, ax = plt.subplots(figsize=(11, 0.45 * len(lanes) + 2.0))
+    width = max(ds[-1] - ds[0], 1e-9)
+    for n, (label, spans, closed) in enumerate(lanes):
         y = len(lanes) - 1 - n
-        if label.startswith("closed form") and ranges is not None:
-            # The closed form is an exact interval: draw it as one, not sampled at the rows.
-            interval = {"closed form: rigid caging": ranges.rigid_caging,
-                        "closed form: soft deformation": ranges.soft_deformation,
-                        "closed form: grasp": ranges.grasp}[label]
-            a = span[0] if interval.lower is None else max(span[0], interval.lower)
-            b = span[1] if interval.upper is None else min(span[1], interval.upper)
-            ax.barh(y, span[1] - span[0], left=span[0], height=0.7, color="#e8e8e8", lw=0)
-            if b > a:
-                ax.barh(y, b - a, left=a, height=0.7, color="#2f6db3", lw=0)
-            continue
-        for d, v in zip(ds, values):
-            ax.barh(y, step, left=d - step / 2, height=0.7, color=_VERDICT_COLOURS[v], lw=0)
-    first_numeric = len(lanes) - 5  # the closed-form lanes (if any) come first
-    key_lane = {"q_obj_free": 0, "rigid_caging": 1, "soft_deformation": 2, "grasp": 3, "eq10_soft_ics_empty": 4}
-    for b in sweep.critical.values():
-        y = len(lanes) - 1 - (first_numeric + key_lane[b.key])
-        ax.plot([b.lo, b.hi], [y, y], color="black", lw=3, solid_capstyle="butt")
-        ax.plot([b.lo, b.hi], [y, y], ls="", marker="|", color="black", ms=14)
-    if sweep.closed_form_range:
-        for v in (sweep.closed_form_range["lower"], sweep.closed_form_range["upper"]):
-            if v is not None:
-                ax.axvline(v, color="#2f6db3", ls="--", lw=1)
+        if closed:
+            ax.barh(y, ds[-1] - ds[0], left=ds[0], height=0.7, color="white", ec="#2f6db3", lw=0.8)
+        for a, b, v in spans:
+            w = max(b - a, width * 0.002)  # a single row (or a hair-thin span) stays visible
+            colour = "#2f6db3" if v == "holds" else _UNDECIDED if v == "undecided" else _VERDICT_COLOURS[v]
+            ax.barh(y, w, left=a - (w - (b - a)) / 2, height=0.7, color=colour, lw=0, hatch=_HATCH.get(v),
+                    ec="#555555" if v in _HATCH else None)
+    for b in sweep.critical.values():  # the brackets' ends, so a hair-thin bracket is still seen
+        lane = next(i for i, (label, _, c) in enumerate(lanes) if not c and label == f"numeric: {sweep.labels[b.key]}")
+        y = len(lanes) - 1 - lane
+        ax.plot([b.lo, b.hi], [y, y], ls="", marker="|", color="black", ms=13, mew=1.2)
+    ax.set_xlim(ds[0] - 0.01 * width, ds[-1] + 0.01 * width)
     ax.set_yticks(range(len(lanes)))
-    ax.set_yticklabels([label for label, _ in reversed(lanes)], fontsize=8)
+    ax.set_yticklabels([label for label, _, _ in reversed(lanes)], fontsize=8)
     ax.set_xlabel(f"{sweep.parameter} (mm)")
-    ax.legend(handles=[Patch(color="#2f6db3", label="closed form holds"),
-                       Patch(color=_VERDICT_COLOURS[PROVEN], label="proven"),
-                       Patch(color=_VERDICT_COLOURS[REFUTED], label="refuted"),
-                       Patch(color=_VERDICT_COLOURS["unknown"], label="unknown"),
-                       Patch(color=_VERDICT_COLOURS[EMPTY_AT_RESOLUTION], label="empty at this resolution"),
-                       plt.Line2D([], [], color="black", lw=3, label="critical bracket [lo, hi]")],
-              loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=6, fontsize=7, frameon=False)
-    ax.set_title(title or f"{sweep.scenario}: closed-form ranges against certified numeric verdicts")
+    handles = [Patch(color=_VERDICT_COLOURS[PROVEN], label="proven"),
+               Patch(color=_VERDICT_COLOURS[REFUTED], label="refuted"),
+               Patch(fc=_VERDICT_COLOURS["unknown"], ec="#555555", hatch="xx", label="unknown (resolution)"),
+               Patch(fc=_UNDECIDED, ec="#555555", hatch="////", label="verdict changes somewhere here"),
+               plt.Line2D([], [], ls="", marker="|", color="black", ms=10, label="certified bracket ends")]
+    if any(v == EMPTY_AT_RESOLUTION for r in rows for v in r.numeric.values()):
+        handles.insert(3, Patch(fc=_VERDICT_COLOURS[EMPTY_AT_RESOLUTION], ec="#555555", hatch="..",
+                                label="empty at this resolution (no proof)"))
+    if ranges is not None:
+        handles = [Patch(color="#2f6db3", label="closed form holds"),
+                   Patch(fc="white", ec="#2f6db3", label="closed form silent")] + handles
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16 - 0.9 / (len(lanes) + 4)),
+              ncol=4, fontsize=7, frameon=False)
+    if title:
+        pass
+    elif ranges is not None:
+        title = f"{sweep.scenario}: the paper's closed-form ranges against certified verdicts"
+    elif sweep.closed_form_note:
+        title = f"{sweep.scenario}: certified verdicts (closed form not applicable: {sweep.closed_form_note})"
+    else:
+        title = f"{sweep.scenario}: certified verdicts over {sweep.parameter}"
+    ax.set_title(title, fontsize=9 if len(title) > 90 else 11)
     return _save(fig, path)
 
 

@@ -91,7 +91,7 @@ def sweep_text(sweep) -> str:
         else:
             lines.append(f"  {b.name:<32} [{b.lo:.{digits}f}, {b.hi:.{digits}f}]  width {b.width:.{digits}f} mm  "
                          f"({cells}{b.checks} checks)")
-        if b.limited_by and not b.one_sided:
+        if b.limited_by and not b.one_sided and b.width > sweep.tolerance:
             lines.append(f"    wider than {sweep.tolerance:g} mm: limited by the {b.limited_by}")
     if sweep.closed_form_note:
         lines.append(f"closed form: not applicable ({sweep.closed_form_note})")
@@ -131,16 +131,24 @@ def _bracket_between(sweep, key: str, a: float, b: float):
                 None)
 
 
+_ANSWER_NAMES = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation", "grasp": "grasp"}
+
+
 def answer_lines(sweep) -> list[str]:
-    """One line per common verdict: where it is proven, where it is lost, and what the closed form gives away."""
+    """One rounded line per common verdict: where it is certified, where it is lost, what the closed form gives away.
+
+    A certified end is rounded inwards (into the range where the verdict is proven), an end where it is lost
+    outwards, and "gives away at most" upwards, to the decimals that the bisection tolerance justifies.
+    """
     name, digits = sweep.parameter, _digits(sweep.tolerance)
     out = []
     step = (sweep.rows[1].d - sweep.rows[0].d) if len(sweep.rows) > 1 else None
+    sampled = False
     for key in ("rigid_caging", "soft_deformation", "grasp"):
-        label = sweep.labels.get(key, key).split(" (")[0]
+        label = _ANSWER_NAMES[key]
         runs = _proven_runs(sweep, key)
         if not runs:
-            out.append(f"{label}: proven at no setting checked")
+            out.append(f"{label}: certified at no setting checked")
             continue
         parts = []
         for first, last, before, after in runs:
@@ -151,20 +159,25 @@ def answer_lines(sweep) -> list[str]:
             text = f"[{_round(start, digits, 'up')}, {_round(stop, digits, 'down')}] mm"
             lost = []
             if lo_b is not None and not lo_b.one_sided:
-                lost.append(f"refuted at {_round(lo_b.lo, digits, 'down')}")
+                lost.append(f"not at {_round(lo_b.lo, digits, 'down')}")
             if hi_b is not None and not hi_b.one_sided:
                 lost.append(f"lost by {_round(hi_b.hi, digits, 'up')}")
             parts.append(text + (f" ({', '.join(lost)})" if lost else ""))
-        monotone = sweep.monotone.get(key)
-        how = (f"{monotone} its threshold (monotone in {name})" if monotone else
-               f"at every setting checked{f' (rows every {step:g} mm and the bisection points)' if step else ''}")
-        line = f"{label} proven for {name} in {' and '.join(parts)}, {how}"
+        line = f"{label} certified for {name} in {' and '.join(parts)}"
+        if key in sweep.monotone:
+            line += f" (monotone: {sweep.monotone[key]} its threshold)"
+        else:
+            sampled = True
         cons = sweep.conservativeness_by_verdict_mm.get(key)
         if cons and sweep.closed_form_ranges is not None:
             interval = getattr(sweep.closed_form_ranges, key)
             most = max(v["at_most"] for v in cons.values())
-            line += f"; closed form {interval.describe(name, digits=digits)} gives away at most {most:.{digits}f} mm"
+            line += (f"; closed form {interval.describe(name, digits=digits)} gives away at most "
+                     f"{_round(max(most, 0.0), max(1, digits - 1), 'up')} mm")
         out.append(line)
+    if sampled and step:
+        out.append(f"(a certified range is certified at every setting checked: rows every {step:g} mm and the "
+                   "bisection points; these verdicts are not known to be monotone)")
     return out
 
 

@@ -1,0 +1,69 @@
+"""Regenerate every figure in docs/figures/ (``make figures``); the list below is the whole folder.
+
+Each figure is made by the command a user would run (``caging-verify ...``) or, for the two that
+combine several checks, by the plotting function that the command uses. Run from the repository
+root: ``python docs/figures.py [NAME ...]`` (default all; a sweep takes minutes on two cores).
+tests/test_docs.py checks that docs/figures/ holds exactly the files named here.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parent / "figures"
+
+
+def _cli(*args: str) -> None:
+    from verify.cli import main
+    code = main(list(args))
+    if code != 0:
+        raise SystemExit(f"caging-verify {' '.join(args)} exited {code}")
+
+
+def _four_bar_witnesses(path: Path) -> None:
+    from verify.interface import verifier_for
+    from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS
+    from verify.plots_four_bar import plot_loop_checks
+    from verify.scenario import load_scenario
+
+    v = verifier_for(load_scenario("four-bar"))
+    results = [v._run(d, DEFAULT_REFINE_LEVELS, v.budget.memory_gb, label=True) for d in (80.0, 88.8, 95.5, 97.0)]
+    plot_loop_checks(results, v.loop, v.hand, path)
+
+
+def _jaw_window(path: Path) -> None:
+    from verify.plots_string_bodies import window_figure
+    window_figure(str(path))
+
+
+#: file name -> how it is made (a command line, or a function of the output path).
+FIGURES = {
+    "cross_sweep.png": ("sweep", "cross", "--plot", "{out}"),
+    "cross_slice_65.png": ("plot", "cross", "--d", "65", "--out", "{out}"),
+    "cross_escape_80.png": ("plot", "cross", "--d", "80", "--kind", "escape", "--out", "{out}",
+                            "--gif", "{dir}/cross_escape_80.gif"),
+    "cross_escape_80.gif": None,  # written with cross_escape_80.png
+    "cylinders_sweep.png": ("sweep", "cylinders", "--plot", "{out}"),
+    "four_bar_witnesses.png": _four_bar_witnesses,
+    "jaw_window.png": _jaw_window,
+}
+
+
+def make(name: str) -> None:
+    """Write ``docs/figures/<name>``."""
+    how = FIGURES[name]
+    out = OUT / name
+    if how is None:
+        return
+    if callable(how):
+        how(out)
+    else:
+        _cli(*(a.format(out=out, dir=OUT) for a in how))
+    print(f"wrote {out.relative_to(OUT.parent.parent)}")
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(OUT.parent.parent))
+    for n in sys.argv[1:] or list(FIGURES):
+        make(n)
