@@ -120,24 +120,19 @@ _HATCH = {"unknown": "xx", EMPTY_AT_RESOLUTION: "..", "undecided": "////"}
 def _verdict_spans(ds, values, brackets):
     """Spans ``(a, b, verdict)`` (mm) of one lane: a verdict only where it is known, a change as ``"undecided"``.
 
-    Neighbouring rows with one verdict are joined; between rows that differ, a bracket's ends carry
-    their verdicts and its inside is undecided; with no bracket the whole gap is undecided.
+    The evidence is the rows' verdicts and the brackets' ends, in order of the setting: between two
+    neighbouring points with one verdict the lane has it; between points that differ (or where one is
+    unknown and the other decided) the change lies somewhere there, drawn as undecided.
     """
+    points = sorted([(float(d), str(v)) for d, v in zip(ds, values, strict=True)]
+                    + [(b.lo, str(b.v_lo)) for b in brackets] + [(b.hi, str(b.v_hi)) for b in brackets])
+    if len(points) == 1:
+        return [(points[0][0], points[0][0], points[0][1])]
     spans = []
-    for n, (d, v) in enumerate(zip(ds, values, strict=True)):
-        if n + 1 == len(ds):
-            spans.append((d, d, str(v)))
-            break
-        e, w = ds[n + 1], values[n + 1]
-        if v == w:
-            spans.append((d, e, str(v)))
+    for (a, v), (b, w) in zip(points[:-1], points[1:], strict=True):
+        if b - a <= 0:
             continue
-        inside = [b for b in brackets if d - 1e-9 <= b.lo and b.hi <= e + 1e-9]
-        if inside:
-            b = min(inside, key=lambda b: b.width)
-            spans += [(d, b.lo, str(v)), (b.lo, b.hi, "undecided"), (b.hi, e, str(w))]
-        else:
-            spans.append((d, e, "undecided"))
+        spans.append((a, b, v if v == w else "undecided"))
     return spans
 
 
