@@ -110,8 +110,11 @@ class Hand:
 
     @property
     def parameter_minimum(self) -> float:
-        """The least meaningful ``d`` of a radius sweep, mm (> 0 for ``r_rigid``; the largest rigid radius
-        for ``r_soft``); ``-inf`` when ``d`` moves the centres (the kind decides)."""
+        """The least meaningful ``d`` of a radius sweep, mm.
+
+        0 for ``r_rigid`` (a radius must be > 0), the largest rigid radius for ``r_soft``;
+        ``-inf`` when ``d`` moves the centres (the kind decides).
+        """
         if self.swept == "r_soft":
             return float(max(f.r_rigid for f in self.fingers))
         return 0.0 if self.swept == "r_rigid" else -math.inf

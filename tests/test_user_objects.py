@@ -1,5 +1,7 @@
-"""A user's own object: PNG masks, DXF drawings, CSV rings, rounded rectangles, WKT with an error, radius sweeps,
-fixed hands, `init`, and the Python API (check, sweep, Scenario.from_geometry / to_toml)."""
+"""A user's own object: files (PNG, DXF, CSV), rounded rectangles, WKT errors, radius sweeps, fixed hands, the API.
+
+Also `init` and Scenario.from_geometry / to_toml.
+"""
 
 import json
 import math

@@ -311,7 +311,8 @@ def _run_init(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code.
 
-    Exit codes: 0 done, 1 the verdict of ``--fail-unless-proven`` is not proven, 2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
+    Exit codes: 0 done, 1 the verdict of ``--fail-unless-proven`` is not proven,
+    2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
     """
     try:
         parser = build_parser()

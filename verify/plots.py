@@ -160,7 +160,7 @@ def plot_sweep(sweep, path, *, title: str = ""):
         lanes.append((f"numeric: {label}", _verdict_spans(ds, [r.numeric[key] for r in rows], brackets), False))
     fig, ax = plt.subplots(figsize=(11, 0.45 * len(lanes) + 2.0))
     width = max(ds[-1] - ds[0], 1e-9)
-    for n, (label, spans, closed) in enumerate(lanes):
+    for n, (_, spans, closed) in enumerate(lanes):
         y = len(lanes) - 1 - n
         if closed:
             ax.barh(y, ds[-1] - ds[0], left=ds[0], height=0.7, color="white", ec="#2f6db3", lw=0.8)
