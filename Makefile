@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test docs figures bench clean
+.PHONY: demo test figures bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,9 +24,6 @@ demo: $(VENV)/.installed-demo  ## the main job on the built-in cross example
 
 test: $(VENV)/.installed-test  ## the whole test suite
 	$(BIN)/python -m pytest
-
-docs: $(VENV)/.installed-test  ## rewrite every example output shown in README.md and docs/*.md
-	$(BIN)/python docs/generate.py
 
 figures: $(VENV)/.installed-demo  ## redraw docs/figures/
 	$(BIN)/python docs/figures.py
