@@ -13,6 +13,13 @@ Lengths are in mm and angles in degrees everywhere. Subcommands:
 ``plot SCENARIO --d D --out FILE``
     A figure of the check at one setting.
 
+``init FILE``
+    Write a commented scenario template to start from.
+
+With ``--fail-unless-proven[=VERDICT]`` (default the grasp), ``check`` exits 1 when
+the verdict is not proven at D, and ``sweep`` when it is proven at no setting:
+a script or CI job can gate on a verdict by its exit status.
+
 The CLI never asks which kind of object it holds: the scenario's verifier
 (:func:`verify.interface.verifier_for`) answers, :mod:`verify.report` prints.
 """
@@ -68,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Caging-based grasping of deformable objects: the paper's closed-form sufficient "
                     "conditions and a certified numeric verifier of its definition (Eqs. 1-10).",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    from verify._version import __version__
+    parser.add_argument("--version", action="version", version=f"caging-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = _subcommand(
@@ -89,9 +98,11 @@ def build_parser() -> argparse.ArgumentParser:
                     "needs it, the grasp, and the kind's own (q_obj free and Eq. 10 as printed for polygons; body "
                     "and string for bodies on a string). 'proven' and 'refuted' are proofs; 'unknown' means the "
                     "resolution cannot decide (try a finer one).")
-    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter (d_mn, r_d, ...), mm")
+    p.add_argument("--d", type=float, metavar="D",
+                   help="the swept hand parameter (d_mn, r_d, a finger radius, ...), mm; not needed for a fixed hand")
     _cells(p, "")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    _gate(p, "is not proven at D")
     p.set_defaults(run=_run_check)
 
     p = _subcommand(
@@ -120,6 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "that the time limit stopped them (default 120 s)")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png, .svg or .pdf)")
+    _gate(p, "is proven at no setting of the sweep")
     p.set_defaults(run=_run_sweep)
 
     p = _subcommand(
@@ -130,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "object at q_obj; --kind escape, when the cage is open, the object's path from q_obj to "
                     "Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif). The "
                     "four-bar loop: its witness configuration around the fingers at D.")
-    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    p.add_argument("--d", type=float, metavar="D", help="the swept hand parameter, mm; not needed for a fixed hand")
     p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
     p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png, .svg or .pdf")
     p.add_argument("--gif", metavar="FILE", help="with --kind escape: also write an animated GIF")
@@ -138,7 +150,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, metavar="MM", help="cell size in x and y, mm")
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
+
+    p = sub.add_parser("init", help="write a commented scenario template to start from",
+                       description="Write a commented scenario TOML file (a rounded rectangle in a two-finger hand, "
+                                   "with every other object source and hand commented out) to FILE.",
+                       epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.set_defaults(run=_run_init)
     return parser
+
+
+def _gate(p, when: str) -> None:
+    p.add_argument("--fail-unless-proven", nargs="?", const="grasp", metavar="VERDICT",
+                   help=f"exit with status 1 when VERDICT (default grasp; e.g. rigid_caging, soft_deformation) {when}, "
+                        "after printing the output as usual")
+
+
+def _gate_key(args, verifier) -> str | None:
+    """The verdict key of ``--fail-unless-proven``, checked against the verifier's keys before any computing."""
+    key = getattr(args, "fail_unless_proven", None)
+    if key is not None and key not in verifier.labels:
+        raise ValueError(f"--fail-unless-proven {key!r}: not a verdict of this scenario; one of "
+                         f"{', '.join(verifier.labels)} (write --fail-unless-proven=VERDICT after SCENARIO)")
+    return key
 
 
 def _finite(name: str, value, *, positive: bool = False) -> None:
@@ -169,6 +204,18 @@ def _verifier(args, *, for_sweep: bool = False):
                         adaptive=not getattr(args, "no_adaptive", False))
 
 
+def _setting(args, verifier) -> float:
+    """``--d``, or the setting of a fixed hand; a one-line error when a moving hand is given no ``--d``."""
+    fixed = verifier.scenario.fixed_setting
+    if args.d is None:
+        if fixed is None:
+            raise ValueError(f"--d is required: the hand of {verifier.scenario.name!r} moves with "
+                             f"{verifier.scenario.parameter} (mm)")
+        return fixed
+    _finite("--d", args.d)
+    return args.d
+
+
 def _run_conditions(args) -> int:
     from verify.interface import verifier_for
     from verify.report import conditions_document, conditions_text
@@ -189,13 +236,18 @@ def _run_conditions(args) -> int:
 def _run_check(args) -> int:
     from verify.report import check_text
 
-    _finite("--d", args.d)
     verifier = _verifier(args)
-    result = verifier.check(args.d)
+    d = _setting(args, verifier)
+    gate = _gate_key(args, verifier)
+    result = verifier.check(d)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
         print(check_text(verifier, result))
+    if gate is not None and result.verdict[gate] != "proven":
+        print(f"caging-verify: {gate} is {result.verdict[gate]} at {result.parameter} = {result.d:g} mm, not proven "
+              "(--fail-unless-proven)", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -209,6 +261,10 @@ def _run_sweep(args) -> int:
     _finite("--tolerance", args.tolerance, positive=True)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
+    if verifier.scenario.fixed_setting is not None:
+        raise ValueError(f"scenario {verifier.scenario.name!r} has a fixed hand: nothing to sweep; use "
+                         "`caging-verify check` (no --d), or sweep a finger radius ([hand] swept = \"r_rigid\")")
+    gate = _gate_key(args, verifier)
     values = scenario_sweep_values(verifier.scenario, args.start, args.stop, args.step)
     result = run_sweep(verifier, values, tolerance=args.tolerance, time_limit=args.time_limit,
                        progress=False if args.json else None)
@@ -216,10 +272,13 @@ def _run_sweep(args) -> int:
         verifier.plot_sweep(result, args.plot)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
-        return 0
-    print(sweep_text(result))
-    if args.plot:
-        print(f"band chart written to {args.plot}")
+    else:
+        print(sweep_text(result))
+        if args.plot:
+            print(f"band chart written to {args.plot}")
+    if gate is not None and not any(r.numeric[gate] == "proven" for r in result.rows):
+        print(f"caging-verify: {gate} is proven at no setting of the sweep (--fail-unless-proven)", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -229,17 +288,31 @@ def _run_plot(args) -> int:
     check_output_path(args.out, "--out", suffixes=_FIGURE_SUFFIXES)
     if args.gif:
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
-    _finite("--d", args.d)
     _finite("--theta", args.theta)
     verifier = _verifier(args)
-    print(verifier.plot(args.d, args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    print(verifier.plot(_setting(args, verifier), args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    return 0
+
+
+def _run_init(args) -> int:
+    from pathlib import Path
+
+    from verify.scenario import ScenarioError, check_output_path
+
+    check_output_path(args.file, "scenario file", suffixes=(".toml",))
+    if os.path.exists(args.file) and not args.force:
+        raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
+    template = Path(__file__).parent / "templates" / "scenario.toml"
+    Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
+    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 40")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code.
 
-    Exit codes: 0 done, 2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
+    Exit codes: 0 done, 1 the verdict of ``--fail-unless-proven`` is not proven,
+    2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
     """
     try:
         parser = build_parser()

@@ -33,6 +33,7 @@ __all__ = [
     "MAX_FINGERS",
     "CLOSED_FORMS",
     "POLYGON_SHAPES",
+    "FILE_SHAPES",
     "LOOP_SHAPES",
     "STRING_SHAPES",
     "HAND_TYPES",
@@ -65,6 +66,8 @@ CLOSED_FORMS = {
 }
 #: Rigid polygon shapes by name (``cspace.shapes.SHAPES``), and ``wkt``.
 POLYGON_SHAPES = ("cross", "H", "U", "L", "T", "rectangle", "triangle", "disc", "ellipse", "cuboid_section")
+#: Outlines read from files (:mod:`cspace.outlines`).
+FILE_SHAPES = ("png", "dxf", "csv")
 #: Loops checked over their joint configurations.
 LOOP_SHAPES = ("four_bar", "n_bar", "strap")
 #: Bodies on a string, held by a parallel gripper.
@@ -149,11 +152,14 @@ class TShape(_Bars):
 
 
 class RectangleShape(_Table):
-    """Rectangle ``width`` x ``height`` (mm)."""
+    """Rectangle ``width`` x ``height`` (mm), corners rounded to ``corner_radius`` (mm)."""
 
     shape: Literal["rectangle"]
     width: Length
     height: Length
+    corner_radius: Offset = 0.0
+    quad_segs: Annotated[int, Field(ge=1, le=MAX_QUAD_SEGS, description=(
+        f"an integer >= 1 (segments per quarter circle of a rounded corner), at most {MAX_QUAD_SEGS}"))] = 16
 
 
 class TriangleShape(_Table):
@@ -194,6 +200,43 @@ class WktShape(_Table):
     shape: Annotated[Literal["wkt"], Field(description='"wkt" (or leave shape out)')] = "wkt"
     wkt: Annotated[str, Field(min_length=1, max_length=1_000_000,
                               description="a WKT string (POLYGON or MULTIPOLYGON, mm)")]
+    polygonization_error_mm: Annotated[Offset, Field(description=(
+        "a finite number >= 0 (mm): how far the polygon may be from the curved outline it stands for"))] = 0.0
+
+
+_FILE = Annotated[str, Field(min_length=1, max_length=4096, description=(
+    "a file name (relative to the scenario file's folder)"))]
+
+
+class PngShape(_Table):
+    """A PNG mask traced with scikit-image: ``file``, scale ``mm_per_pixel`` (mm), ``threshold`` in [0, 1]."""
+
+    shape: Literal["png"]
+    file: _FILE
+    mm_per_pixel: Length
+    threshold: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False,
+                                      description="a number in [0, 1] (object pixels are above it)")] = 0.5
+    invert: Annotated[bool, Field(description="true or false (true: the object is the dark pixels)")] = False
+    tolerance_px: Annotated[float, Field(ge=0, le=100, allow_inf_nan=False, description=(
+        "a number from 0 to 100 (pixels): the polygon approximation's tolerance"))] = 0.5
+
+
+class DxfShape(_Table):
+    """A DXF drawing's closed outline (needs the extra ``dxf``): ``file``, ``mm_per_unit``, ``layer``."""
+
+    shape: Literal["dxf"]
+    file: _FILE
+    mm_per_unit: Length = 1.0
+    layer: Text | None = None
+    arc_error_mm: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, description=(
+        "a number > 0 and <= 10 (mm): the largest sagitta of an arc's polygon"))] = 0.01
+
+
+class CsvShape(_Table):
+    """A ring of ``x, y`` rows in mm (``file``)."""
+
+    shape: Literal["csv"]
+    file: _FILE
 
 
 # ----------------------------------------------------------------------------------------- loops
@@ -261,6 +304,7 @@ class SpheresShape(_Table):
 _OBJECT_MODELS: dict[str, type[_Table]] = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
                   "rectangle": RectangleShape, "triangle": TriangleShape, "disc": DiscShape,
                   "ellipse": EllipseShape, "cuboid_section": CuboidSectionShape, "wkt": WktShape,
+                  "png": PngShape, "dxf": DxfShape, "csv": CsvShape,
                   "four_bar": FourBarShape, "n_bar": NBarShape, "strap": StrapShape,
                   "cuboids": CuboidsShape, "cylinders": CylindersShape, "spheres": SpheresShape}
 
@@ -323,12 +367,20 @@ def _check_soft_radius(r_rigid: float, r_soft: float | None, key: str = "r_soft"
                          f"r_soft={r_soft}, r_rigid={r_rigid} mm")
 
 
+_SWEPT = Annotated[Literal["r_rigid", "r_soft"] | None, Field(description=(
+    '"r_rigid" or "r_soft": the swept parameter is every finger\'s rigid (soft) radius, mm'))]
+_SETTING = Annotated[float | None, Field(allow_inf_nan=False, description=(
+    "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"))]
+
+
 class TwoFingerHand(_Table):
     """Two disc fingers at ``(+-d/2, 0)``: rigid radius ``r_rigid``, soft radius ``r_soft`` (mm)."""
 
     type: Literal["two-finger"]
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
     @model_validator(mode="after")
     def _soft_contains_rigid(self):
@@ -343,6 +395,8 @@ class ThreeFingerHand(_Table):
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
     first_angle: Angle = 90.0
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
     @model_validator(mode="after")
     def _soft_contains_rigid(self):
@@ -373,6 +427,8 @@ class FingersHand(_Table):
         f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
         "r_rigid = r, r_soft = s })"))]
     parameter: Text | None = None
+    swept: _SWEPT = None
+    setting: _SETTING = None
 
 
 class ParallelGripper(_Table):
@@ -457,6 +513,13 @@ class ScenarioModel(_Table):
     pose: PoseTable = PoseTable()
     grid: GridTable = GridTable()
     sweep: SweepTable = SweepTable()
+
+    @model_validator(mode="after")
+    def _radius_sweeps_are_polygons(self):
+        if getattr(self.hand, "swept", None) is not None and self.object.shape in LOOP_SHAPES:
+            raise ValueError(f"hand: swept: a finger radius is swept only around a rigid polygon, not a loop "
+                             f"([object] shape = {self.object.shape!r})")
+        return self
 
     @model_validator(mode="after")
     def _loops_need_two_fingers(self):
