@@ -127,7 +127,7 @@ class Hand:
         for f in self.fingers:
             centre = f.centre(self.setting)
             if self.swept == "r_rigid":
-                radii = (d, d + (f.r_soft - f.r_rigid))
+                radii = (d, d + ((f.r_soft or f.r_rigid) - f.r_rigid))  # r_soft is r_rigid when not given
             else:
                 if d < f.r_rigid:
                     raise ValueError(f"the soft radius {d:g} mm is below a finger's rigid radius {f.r_rigid:g} mm")

@@ -33,6 +33,7 @@ import math
 import os
 import stat
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import shapely
@@ -220,7 +221,7 @@ def from_csv(path: str | os.PathLike):
         text = _read_bytes(path, "CSV file").decode("utf-8")
     except UnicodeDecodeError:
         raise OutlineError(f"{name}: not UTF-8 text") from None
-    points = []
+    points: list[tuple[float, float]] = []
     for n, line in enumerate(io.StringIO(text), start=1):
         line = line.split("#", 1)[0].strip()
         if not line:
@@ -315,6 +316,7 @@ def from_dxf(path: str | os.PathLike, *, mm_per_unit: float = 1.0, layer: str | 
         raise OutlineError(f"{name}: cannot read the DXF drawing: {' '.join(str(exc).split())}") from None
     tol = arc_error_mm / mm_per_unit  # drawing units
     rings, err, pieces, total = [], 0.0, [], 0
+    e: Any  # ezdxf's entities: the attributes read depend on dxftype()
     for e in doc.modelspace():
         if layer is not None and e.dxf.get("layer") != layer:
             continue

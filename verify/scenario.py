@@ -15,8 +15,10 @@ import math
 import os
 import stat
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from cspace import shapes
 from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
@@ -377,16 +379,16 @@ class Scenario:
         fingers = []
         for f in h.fingers:
             spec = {"origin": list(f.origin), "direction": list(f.direction), "r_rigid": f.r_rigid}
-            if f.r_soft > f.r_rigid:
+            if (f.r_soft or f.r_rigid) > f.r_rigid:  # r_soft is r_rigid when not given
                 spec["r_soft"] = f.r_soft
             fingers.append(spec)
-        hand_spec = {"type": "fingers", "finger": fingers}
+        hand_spec: dict[str, Any] = {"type": "fingers", "finger": fingers}
         if h.swept is not None:
             hand_spec.update(swept=h.swept, setting=h.setting)
-        obj = {"wkt": _wkt(rigid, "rigid")}
+        obj: dict[str, Any] = {"wkt": _wkt(rigid, "rigid")}
         if polygonization_error_mm:
             obj["polygonization_error_mm"] = float(polygonization_error_mm)
-        data = {"name": name, "description": description, "parameter": parameter or h.parameter,
+        data: dict[str, Any] = {"name": name, "description": description, "parameter": parameter or h.parameter,
                 "object": obj, "hand": hand_spec,
                 "pose": dict(zip(("x", "y", "theta"), (float(v) for v in pose), strict=True))}
         if soft is not None:
@@ -401,7 +403,7 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The scenario as the tables of its TOML file (lengths mm, angles degrees)."""
-        data = {"name": self.name, "description": self.description, "parameter": self.parameter}
+        data: dict[str, Any] = {"name": self.name, "description": self.description, "parameter": self.parameter}
         for key, value in (("closed_form", self.closed_form), ("paper_setting", self.paper_setting)):
             if value is not None:
                 data[key] = value
@@ -508,7 +510,9 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None):
     if kind in FILE_SHAPES:
         from cspace import outlines
         path = outlines.resolve(spec.pop("file"), folder)
-        reader = {"png": outlines.from_png, "dxf": outlines.from_dxf, "csv": outlines.from_csv}[kind]
+        readers: dict[str, Callable[..., Any]] = {"png": outlines.from_png, "dxf": outlines.from_dxf,
+                                                  "csv": outlines.from_csv}
+        reader = readers[kind]
         try:
             if kind == "png":
                 return reader(path, spec.pop("mm_per_pixel"), **spec)
