@@ -70,8 +70,10 @@ class LazyClasses:
 
     @property
     def classified_cells(self) -> int:
-        """Cells whose class is known (the work done), out of ``grid.n_cells``."""
-        return int(np.count_nonzero(self.cls != UNSEEN))
+        """Cells whose class is known (the work done: the cells of the classified blocks), of ``grid.n_cells``."""
+        blocks = np.argwhere(self.done)  # the block array is small: a block holds up to _BLOCK^3 cells
+        sizes = [np.minimum(_BLOCK, n - blocks[:, a] * _BLOCK) for a, n in enumerate(self.grid.shape)]
+        return int(np.sum(sizes[0] * sizes[1] * sizes[2]))
 
     def classes_of(self, cells: np.ndarray) -> np.ndarray:
         """Classes of ``cells`` (int array of rows ``(i, j, k)``), classifying their blocks if needed."""
@@ -85,10 +87,10 @@ class LazyClasses:
         """The cells reached from ``sources`` (rows ``(i, j, k)``, whose classes the caller has checked).
 
         ``full``: cells not BLOCKED, 26 neighbours (an over-approximation of a free set); else FREE
-        cells, 6 face neighbours (an under-approximation). Returns ``(closed, reached, count,
+        cells, 6 face neighbours (an under-approximation). Returns ``(closed, reached, cells,
         border_source)``: ``closed`` is False when the fill met the window's x/y border (where it stops,
-        with ``stop_at_border``); ``reached`` is a bool array of the grid's shape (complete when closed
-        or when not stopping); ``border_cell`` is ``(i, j, k)`` of the first border cell met, or None.
+        with ``stop_at_border``); ``reached`` is a bool array of the grid's shape and ``cells`` the same
+        cells as rows ``(i, j, k)`` (complete when closed or when not stopping); ``border_cell`` is ``(i, j, k)`` of the first border cell met, or None.
         """
         g = self.grid
         sources = np.ascontiguousarray(sources, dtype=np.int64).reshape(-1, 3)
@@ -105,4 +107,6 @@ class LazyClasses:
             mark[:] = 0  # the queue was too short: start again with a longer one (classes are kept)
             cap *= 8
         border = None if touched < 0 else tuple(int(v) for v in sources[source])
-        return status == 1 and touched < 0, mark.view(np.bool_), int(count), border
+        flat = queue[:count]
+        cells = np.column_stack([flat // (g.ny * g.ntheta), (flat // g.ntheta) % g.ny, flat % g.ntheta])
+        return status == 1 and touched < 0, mark.view(np.bool_), cells, border

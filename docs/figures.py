@@ -32,6 +32,14 @@ def _four_bar_witnesses(path: Path) -> None:
     plot_loop_checks(results, v.loop, v.hand, path)
 
 
+def _cost(path: Path) -> None:
+    import runpy
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "benchmarks"))
+    runpy.run_path(str(root / "benchmarks" / "bench_cost.py"), run_name="__main__")  # writes this figure
+
+
 def _jaw_window(path: Path) -> None:
     from verify.plots_string_bodies import window_figure
     window_figure(str(path))
@@ -47,6 +55,7 @@ FIGURES = {
     "cylinders_sweep.png": ("sweep", "cylinders", "--plot", "{out}"),
     "four_bar_witnesses.png": _four_bar_witnesses,
     "jaw_window.png": _jaw_window,
+    "cost_against_resolution.png": _cost,  # benchmarks/bench_cost.py (a benchmark: run it on a quiet machine)
 }
 
 

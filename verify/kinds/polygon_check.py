@@ -535,26 +535,26 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     q_free = verdict["q_obj_free"] == PROVEN
     rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
-    caged, q_over = False, np.zeros(rgrid.shape, dtype=bool)
+    none = np.zeros((0, 3), dtype=np.int64)
+    caged, q_over, over_cells = False, np.zeros(rgrid.shape, dtype=bool), none
     if q_free:
         qc = rgrid.cell_of(*q)
         if rigid.classes_of(np.array([qc]))[0] != BLOCKED:
-            caged, q_over, _, _ = rigid.fill([qc], full=True)
-            if not caged:
-                q_over = np.zeros(rgrid.shape, dtype=bool)  # cut short at the border: not the whole component
+            caged, q_over, over_cells, _ = rigid.fill([qc], full=True)
+            if not caged:  # cut short at the border: not the whole component
+                q_over, over_cells = np.zeros(rgrid.shape, dtype=bool), none
     linked = _linked_cells(rigid.classes_of, rgrid, q, q_rigid - err, obj.radius) if q_free else []
-    in_u, escapes, escape_start = np.zeros(rgrid.shape, dtype=bool), False, None
+    in_u, u_cells, escapes, escape_start = np.zeros(rgrid.shape, dtype=bool), none, False, None
     if linked:
-        closed_u, in_u, _, source = rigid.fill(linked, full=False)
+        closed_u, in_u, u_cells, source = rigid.fill(linked, full=False)
         escapes = not closed_u and not caged
         if escapes:  # the linked cell whose surely free cells reach Q_dist starts the escape path
             escape_start = (i0 + source[0], j0 + source[1], source[2])
-            in_u = np.zeros(rgrid.shape, dtype=bool)  # cut short at the border
+            in_u, u_cells = np.zeros(rgrid.shape, dtype=bool), none  # cut short at the border
 
-    def soft_classes(mask):
-        cells = np.argwhere(mask)
-        cells[:, 0] += i0
-        cells[:, 1] += j0
+    def soft_classes(cells):
+        """The soft classes of rigid-window cells (rows i, j, k), and those cells on the soft grid."""
+        cells = cells + np.array([i0, j0, 0])
         return cells, soft.classes_of(cells)
 
     if caged:
@@ -568,8 +568,8 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
         verdict["rigid_caging"] = UNKNOWN
         reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
                                    "path was found: refine the resolution")
-    u_cells, u_soft = soft_classes(in_u) if not escapes else (np.zeros((0, 3), dtype=np.int64), np.zeros(0))
-    if caged and not np.any(soft_classes(q_over)[1] != BLOCKED):
+    u_cells, u_soft = soft_classes(u_cells)
+    if caged and not np.any(soft_classes(over_cells)[1] != BLOCKED):
         verdict["soft_deformation"] = PROVEN
         reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
     elif escapes:
