@@ -90,7 +90,8 @@ class LazyClasses:
         cells, 6 face neighbours (an under-approximation). Returns ``(closed, reached, cells,
         border_source)``: ``closed`` is False when the fill met the window's x/y border (where it stops,
         with ``stop_at_border``); ``reached`` is a bool array of the grid's shape and ``cells`` the same
-        cells as rows ``(i, j, k)`` (complete when closed or when not stopping); ``border_cell`` is ``(i, j, k)`` of the first border cell met, or None.
+        cells as rows ``(i, j, k)`` (complete when closed or when not stopping); ``border_source`` is the
+        source ``(i, j, k)`` from which the first border cell met was reached, or None.
         """
         g = self.grid
         sources = np.ascontiguousarray(sources, dtype=np.int64).reshape(-1, 3)
