@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test lint figures bench clean
+.PHONY: demo test lint figures docs bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,9 @@ lint: $(VENV)/.installed-test  ## ruff and mypy (configured in pyproject.toml)
 
 figures: $(VENV)/.installed-demo  ## redraw docs/figures/
 	$(BIN)/python docs/figures.py
+
+docs: $(VENV)/.installed-test  ## rewrite every example output in README.md and docs/, render the notebooks
+	$(BIN)/python docs/generate.py --notebooks
 
 bench: $(VENV)/.installed-test  ## the benchmarks (not part of the tests)
 	$(BIN)/python benchmarks/run.py
