@@ -5,7 +5,7 @@ branch-and-bound over loop configurations (``four-bar-nbar``: joint centroid and
 verify/kinds/n_bar.py) decide the same questions for the same loop (a = 79.9, t = 3.7 mm) and hand
 (r_rigid = 7, r_soft = 10.5 mm) by different methods. Their proofs must never contradict each other,
 and away from Eq. 25's ends (81.926 and 95.628 mm, which both verifiers bracket) both must decide the
-value that Eq. 23 gives exactly for the rhombus (see the README's Loops section).
+value that Eq. 23 gives exactly for the rhombus (see docs/kinds.md, the four-bar loop).
 """
 
 import pytest

@@ -1,6 +1,6 @@
 """Figures for bodies on a string: the jaw window with cross-sections, and a sweep's thresholds (mm).
 
-:func:`window_figure` draws ``docs/figures/jaw_window.png`` (the README's figure of
+:func:`window_figure` draws ``docs/figures/jaw_window.png`` (the figure of
 the window model); :func:`plot_string_sweep` draws ``caging-verify sweep --plot``
 for a parallel-gripper scenario.
 """
@@ -55,7 +55,7 @@ def _draw_section(ax, section: CrossSection, window: JawWindow, pose, label: str
 
 
 def window_figure(out: str) -> str:
-    """The README's figure of the window model, written to ``out`` (PNG or SVG); returns ``out``.
+    """The figure of the window model (docs/kinds.md), written to ``out`` (PNG or SVG); returns ``out``.
 
     Three panels: the paper's ``a x b`` face (25.1 x 45.1 mm) on its side at
     ``d_tip = 4`` (blocked by the sides: 45.1 > 2T + d_tip = 44) and at a

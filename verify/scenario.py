@@ -1,6 +1,6 @@
 """Scenario files: an object, its soft part, a hand, the swept parameter, a pose and a grid.
 
-A scenario is a TOML file (format in the README). The built-in scenarios are
+A scenario is a TOML file (format in docs/scenario-files.md). The built-in scenarios are
 such files in ``verify/scenarios/``; :func:`load_scenario` takes a built-in
 name or a path, reads the file defensively and validates it against the
 schema of :mod:`verify.schema`. Lengths are mm and angles degrees throughout.

@@ -1,6 +1,6 @@
 """The scenario file's schema: strict pydantic models of every table, and one-line errors.
 
-A scenario file (TOML; format in the README) is validated here, in one place,
+A scenario file (TOML; format in docs/scenario-files.md) is validated here, in one place,
 before anything is built from it: every table rejects unknown keys (naming the
 nearest valid one), numbers are numbers (a boolean or a string never is; a TOML
 integer is taken where a float is expected), lengths are finite and positive,
