@@ -23,7 +23,7 @@ from _timing import best_of  # noqa: E402  (benchmarks/_timing.py)
 
 from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
-from verify.sweep import run_sweep  # noqa: E402
+from verify.sweeps import run_sweep  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 

@@ -67,7 +67,7 @@ def bench_sweep(uniform: bool = True) -> dict:
     }
     if uniform:
         from verify.scenario import load_scenario
-        from verify.sweep import run_sweep
+        from verify.sweeps import run_sweep
         t = time.perf_counter()
         old = run_sweep(load_scenario("cross"), adaptive=False, progress=False, time_limit=600.0).to_dict()
         result["uniform_refinement"] = {"wall_seconds": round(time.perf_counter() - t, 2),

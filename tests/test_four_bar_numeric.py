@@ -30,7 +30,7 @@ from verify.cli import main
 from verify.kinds.four_bar_check import check_loop, check_loop_scenario
 from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.scenario import ScenarioError, load_scenario
-from verify.sweep import run_sweep
+from verify.sweeps import run_sweep
 
 # The paper's loop and hand (Eq. 25): a = 79.9, t = 3.7, r_rigid = 7, r_soft = 10.5 mm.
 LOOP = FourBarLoop(79.9, 3.7)

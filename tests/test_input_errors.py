@@ -65,7 +65,7 @@ def test_threshold_not_claimed_at_zero_when_unknown_there():
     # bracket may rest on d = 0, and the one found still bounds the threshold from both sides.
     from toy_verifier import ToyVerifier
 
-    from verify.sweep import run_sweep
+    from verify.sweeps import run_sweep
 
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d < 0.05, undecided=lambda d: d == 0.0)
     sweep = run_sweep(toy, [0.0, 0.02, 1.0], tolerance=0.01, progress=False)

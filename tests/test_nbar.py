@@ -26,7 +26,7 @@ from verify.cli import main
 from verify.kinds.n_bar import NBarVerifier
 from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
 from verify.scenario import ScenarioError, load_scenario
-from verify.sweep import run_sweep
+from verify.sweeps import run_sweep
 
 FOUR = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
 

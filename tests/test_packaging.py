@@ -70,3 +70,15 @@ def test_fail_unless_proven_sweep(capsys):
     assert main(args) == 0
     assert main([*args, "--fail-unless-proven"]) == 1
     assert "proven at no setting" in capsys.readouterr().err
+
+
+def test_api_names_stay_functions_once_every_module_is_loaded():
+    # A submodule named like an API function would replace it on the package (verify.sweep was one).
+    import pkgutil
+
+    import verify
+
+    for m in pkgutil.walk_packages(verify.__path__, "verify."):
+        __import__(m.name)
+    from verify import check, sweep
+    assert callable(check) and callable(sweep) and check.__module__ == sweep.__module__ == "verify.api"

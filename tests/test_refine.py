@@ -16,7 +16,7 @@ from cspace.shapes import ObjectModel
 from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
 from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets
 from verify.scenario import load_scenario
-from verify.sweep import run_sweep
+from verify.sweeps import run_sweep
 from verify.verdicts import Budget
 
 # disc-3f: rigid disc R = 20 mm inside a soft disc of 22 mm, three rigid fingers r = 7 mm at r_d, 120 degrees

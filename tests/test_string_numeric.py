@@ -39,7 +39,7 @@ from cspace.jaws import (
 from verify.cli import main
 from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model
 from verify.scenario import ScenarioError, load_scenario
-from verify.sweep import run_sweep
+from verify.sweeps import run_sweep
 
 PAPER_L, PAPER_T = 30.7, 20.0
 FACE = CrossSection.rectangle("a x b face", 25.1, 45.1)

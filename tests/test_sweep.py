@@ -13,7 +13,7 @@ import pytest
 from verify.cli import main
 from verify.kinds.polygon_check import PROVEN, REFUTED
 from verify.scenario import load_scenario
-from verify.sweep import run_sweep, sweep_values
+from verify.sweeps import run_sweep, sweep_values
 
 # disc-3f: rigid disc R = 20 mm with a 2 mm soft layer, three rigid fingers r = 7 mm at r_d.
 R, SOFT, r = 20.0, 2.0, 7.0
@@ -116,7 +116,7 @@ def test_cross_closed_form_is_never_contradicted():
 
 def test_bisection_goes_on_past_an_undecided_band():
     """Regression: once the proven end passed the undecided band, bisection once stopped early."""
-    from verify.sweep import _shrink
+    from verify.sweeps import _shrink
 
     def decide(d):
         if 4.9 < d < 5.1:
@@ -128,7 +128,7 @@ def test_bisection_goes_on_past_an_undecided_band():
 
 
 def test_a_bracket_stuck_at_an_undecided_band_says_why():
-    from verify.sweep import _shrink
+    from verify.sweeps import _shrink
 
     def decide(d):
         if 4.0 < d < 6.0:

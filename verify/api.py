@@ -96,7 +96,7 @@ def sweep(rigid, soft=None, hand=None, *, start: float | None = None, stop: floa
     SweepResult
         ``rows``, ``critical`` (brackets), the closed-form comparison; ``to_json()`` gives ``sweep --json``.
     """
-    from verify.sweep import run_sweep, scenario_sweep_values
+    from verify.sweeps import run_sweep, scenario_sweep_values
 
     scenario = _scenario(rigid, soft, hand, pose, polygonization_error_mm, parameter, name)
     if scenario.fixed_setting is not None:

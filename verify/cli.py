@@ -254,7 +254,7 @@ def _run_check(args) -> int:
 def _run_sweep(args) -> int:
     from verify.report import sweep_text
     from verify.scenario import check_output_path
-    from verify.sweep import run_sweep, scenario_sweep_values
+    from verify.sweeps import run_sweep, scenario_sweep_values
 
     if args.plot:
         check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)

@@ -12,7 +12,7 @@ answers the same questions for every kind of object:
 - :attr:`Verifier.monotone`: which verdicts are monotone in ``d``; the sweep
   relies on monotonicity only where it is declared.
 
-The sweep (:mod:`verify.sweep`), the report (:mod:`verify.report`) and the
+The sweep (:mod:`verify.sweeps`), the report (:mod:`verify.report`) and the
 command line use nothing else. Kinds register themselves by name
 (:data:`KINDS`); the modules are imported only when a scenario needs them.
 """
@@ -189,7 +189,7 @@ class Verifier(ABC):
                          "use `check` and `sweep`, which report witness configurations")
 
     def plot_sweep(self, sweep, out: str) -> None:
-        """Draw a sweep (:class:`verify.sweep.SweepResult`) as a band chart into ``out``."""
+        """Draw a sweep (:class:`verify.sweeps.SweepResult`) as a band chart into ``out``."""
         from verify.plots import plot_sweep
         plot_sweep(sweep, out)
 

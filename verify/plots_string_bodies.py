@@ -87,7 +87,7 @@ def window_figure(out: str) -> str:
 def plot_string_sweep(result, out: str) -> str:
     """Bars of each monotone verdict's threshold bracket beside the closed-form upper ends (mm), written to ``out``.
 
-    ``result`` is a :class:`verify.sweep.SweepResult` whose verdicts hold below their thresholds.
+    ``result`` is a :class:`verify.sweeps.SweepResult` whose verdicts hold below their thresholds.
     """
     brackets = [b for b in result.critical.values() if b.monotone and b.kind == "upper"]
     keys = [b.key for b in brackets]

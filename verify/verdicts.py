@@ -1,7 +1,7 @@
 """The types every verifier shares: a verdict, a budget, a witness, a check result and a bracket.
 
 Every object kind (:mod:`verify.kinds`) answers the same questions with these
-types, so that the sweep (:mod:`verify.sweep`), the report (:mod:`verify.report`)
+types, so that the sweep (:mod:`verify.sweeps`), the report (:mod:`verify.report`)
 and the command line never ask which kind they hold. Lengths are mm and angles
 degrees throughout.
 
