@@ -79,6 +79,7 @@ def test_api_names_stay_functions_once_every_module_is_loaded():
     import verify
 
     for m in pkgutil.walk_packages(verify.__path__, "verify."):
-        __import__(m.name)
+        if not m.name.endswith("__main__"):  # that one runs the command line
+            __import__(m.name)
     from verify import check, sweep
     assert callable(check) and callable(sweep) and check.__module__ == sweep.__module__ == "verify.api"
