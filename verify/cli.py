@@ -152,7 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_run_plot)
 
     p = sub.add_parser("init", help="write a commented scenario template to start from",
-                       description="Write a commented scenario TOML file (a rounded rectangle in a two-finger hand, "
+                       description="Write a commented scenario TOML file (an H in a two-finger hand, "
                                    "with every other object source and hand commented out) to FILE.",
                        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
@@ -304,7 +304,7 @@ def _run_init(args) -> int:
         raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
     template = Path(__file__).parent / "templates" / "scenario.toml"
     Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
-    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 40")
+    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 31")
     return 0
 
 
