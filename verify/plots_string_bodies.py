@@ -89,15 +89,26 @@ def plot_string_sweep(result, out: str) -> str:
 
     ``result`` is a :class:`verify.sweeps.SweepResult` whose verdicts hold below their thresholds.
     """
-    brackets = [b for b in result.critical.values() if b.monotone and b.kind == "upper"]
-    keys = [b.key for b in brackets]
+    brackets = {b.key: b for b in result.critical.values() if b.monotone and b.kind == "upper"}
+    # A verdict with no bracket held (or failed) at every row: drawn over the rows, said in its label.
+    keys = [k for k in result.labels if k in brackets or k in result.monotone]
+    last = result.rows[-1].d if result.rows else 0.0
     fig, ax = plt.subplots(figsize=(8, 0.45 * len(keys) + 1.5))
-    for i, t in enumerate(brackets):
-        ax.barh(i, t.lo, color="#2a9d2a", alpha=0.6)
-        ax.barh(i, t.hi - t.lo, left=t.lo, color="#bbbbbb")
-        cf = result.closed_form_by_verdict.get(t.key)
+    labels = []
+    for i, key in enumerate(keys):
+        t = brackets.get(key)
+        if t is not None:
+            ax.barh(i, t.lo, color="#2a9d2a", alpha=0.6)
+            ax.barh(i, t.hi - t.lo, left=t.lo, color="#bbbbbb")
+            labels.append(key)
+        else:
+            held = all(r.numeric[key] == "proven" for r in result.rows)
+            ax.barh(i, last, color="#2a9d2a" if held else "#d0433a", alpha=0.6)
+            labels.append(f"{key} ({'held' if held else 'not held'} at every row)")
+        cf = result.closed_form_by_verdict.get(key)
         if cf and cf["upper"] is not None:
             ax.plot([cf["upper"]] * 2, [i - 0.4, i + 0.4], color="#1f77b4", lw=2)
+    keys = labels
     ax.set_yticks(range(len(keys)), keys, fontsize=8)
     ax.set_xlabel("d_tip (mm): proven held (green), bracket (grey), closed form's end (blue)")
     ax.set_title(f"{result.scenario}: thresholds of d_tip", fontsize=9)
