@@ -14,7 +14,7 @@ import numpy as np
 import shapely.affinity
 from shapely.geometry import Point
 
-__all__ = ["place", "naive_clearance", "naive_clearance_grid", "naive_components"]
+__all__ = ["place", "naive_clearance", "naive_clearance_grid", "naive_components", "naive_minimax"]
 
 
 def place(geom, x: float, y: float, theta_deg: float):
@@ -85,3 +85,29 @@ def naive_components(mask: np.ndarray, full: bool):
                     labels[a, b, c] = count
                     queue.append((a, b, c))
     return labels, count
+
+
+def naive_minimax(allowed: np.ndarray, cost: np.ndarray, seed, full: bool) -> float:
+    """Least threshold ``T`` such that the allowed cells of cost <= T join ``seed`` to the x/y border.
+
+    Tries every distinct cost in increasing order and floods from the seed by breadth-first
+    search over explicit neighbour lists (theta periodic); inf when no threshold joins them.
+    """
+    nx, ny, nt = allowed.shape
+    steps = [s for s in itertools.product((-1, 0, 1), repeat=3) if any(s) and (full or sum(map(abs, s)) == 1)]
+    for t in np.unique(cost[allowed]):
+        ok = allowed & (cost <= t)
+        if not ok[tuple(seed)]:
+            continue
+        seen = {tuple(seed)}
+        queue = deque([tuple(seed)])
+        while queue:
+            i, j, k = queue.popleft()
+            if i in (0, nx - 1) or j in (0, ny - 1):
+                return float(t)
+            for di, dj, dk in steps:
+                c = (i + di, j + dj, (k + dk) % nt)
+                if 0 <= c[0] < nx and 0 <= c[1] < ny and c not in seen and ok[c]:
+                    seen.add(c)
+                    queue.append(c)
+    return float("inf")

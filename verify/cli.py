@@ -12,6 +12,12 @@ Lengths are in mm and angles in degrees everywhere. Subcommands:
     Verdicts over a range of the hand parameter and the brackets of every change.
 ``plot SCENARIO --d D --out FILE``
     A figure of the check at one setting.
+``energy SCENARIO --d D``
+    Certified bounds on the escape energy under the scenario's ``[gravity]``.
+``design SCENARIO``
+    The most robust hand setting: certified margins over the grasp range.
+``escape SCENARIO --d D``
+    An independent escape search with OMPL (the optional extra ``[ompl]``).
 
 The CLI never asks which kind of object it holds: the scenario's verifier
 (:func:`verify.interface.verifier_for`) answers, :mod:`verify.report` prints.
@@ -138,6 +144,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, metavar="MM", help="cell size in x and y, mm")
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
+
+    p = _subcommand(
+        sub, "energy", help="certified bounds on the escape energy under gravity (mJ, mm of climb)",
+        description="Bound the escape energy of SCENARIO at hand parameter D (mm) under its [gravity] table: "
+                    "the least, over paths from q_obj to Q_dist in C_free, of the highest potential energy on "
+                    "the path minus that at q_obj. The lower bound is a proof (from the possibly free cells, each "
+                    "at its lowest potential); the upper bound comes with an escape path through surely free "
+                    "cells. A cage has infinite escape energy.")
+    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    _cells(p, "")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_run_energy)
     return parser
 
 
@@ -233,6 +251,14 @@ def _run_plot(args) -> int:
     _finite("--theta", args.theta)
     verifier = _verifier(args)
     print(verifier.plot(args.d, args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    return 0
+
+
+def _run_energy(args) -> int:
+    _finite("--d", args.d)
+    verifier = _verifier(args)
+    result = verifier.escape_energy(args.d)
+    print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())
     return 0
 
 

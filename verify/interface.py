@@ -183,6 +183,28 @@ class Verifier(ABC):
         """What is known in closed form where the paper gives none (e.g. necessary bounds), or None."""
         return None
 
+    # ----------------------------------------------------------------- beyond the paper
+    #: Why this kind has no escape energy under gravity (None: it has one).
+    no_energy: ClassVar[str | None] = "the escape energy is computed over (x, y, theta) cells of one rigid part"
+
+    def escape_energy(self, d: float, budget: Budget | None = None):
+        """Certified bounds on the escape energy under the scenario's ``[gravity]`` at ``d`` (mm).
+
+        Returns a :class:`verify.energy.EscapeEnergy`. Raises a ValueError when the scenario
+        has no ``[gravity]`` table or the kind has no escape energy (:attr:`no_energy` says why).
+        """
+        d = self.validate_setting(d)
+        if self.no_energy is not None:
+            raise ValueError(f"the escape energy is not available for {self.scenario.name!r} "
+                             f"({self.kind}): {self.no_energy}")
+        if self.scenario.gravity is None:
+            raise ValueError(f"{self.scenario.source}: scenario {self.scenario.name!r} has no [gravity] table "
+                             "(direction or angle, mass in g, com in mm)")
+        return self._escape_energy(d, budget or self.budget)
+
+    def _escape_energy(self, d: float, budget: Budget):
+        raise NotImplementedError
+
     def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
         """Draw the check at ``d`` (mm) into ``out``; returns a sentence saying what was written."""
         raise ValueError(f"`plot` is not available for {self.scenario.name!r}: {self.no_plot or self.method}; "

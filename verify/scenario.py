@@ -87,6 +87,9 @@ class Scenario:
     sweep : dict
         The ``[sweep]`` table (``from``, ``to``, ``step``, mm; optional ``resolution``
         mm and ``angle_resolution`` degrees for the sweep's rows, which bisection refines).
+    gravity : dict or None
+        The ``[gravity]`` table, normalized: ``down`` (unit vector, where things fall), ``mass_g``
+        (g) and ``com`` (centre of mass in the object's frame, mm); None without gravity.
     """
 
     name: str
@@ -101,6 +104,7 @@ class Scenario:
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     grid: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)
+    gravity: dict | None = None
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -451,7 +455,20 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         pose=(model.pose.x, model.pose.y, model.pose.theta),
         grid=model.grid.model_dump(exclude_unset=True),
         sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
+        gravity=_gravity(model.gravity),
     )
+
+
+def _gravity(table) -> dict | None:
+    """The ``[gravity]`` table as ``down`` (unit vector), ``mass_g`` (g) and ``com`` (mm), or None."""
+    if table is None:
+        return None
+    if table.direction is not None:
+        ux, uy = table.direction
+    else:
+        ux, uy = math.cos(math.radians(table.angle)), math.sin(math.radians(table.angle))
+    norm = math.hypot(ux, uy)
+    return {"down": (ux / norm, uy / norm), "mass_g": float(table.mass), "com": tuple(float(v) for v in table.com)}
 
 
 def check_output_path(path: str | os.PathLike, what: str, suffixes: tuple[str, ...] | None = None) -> None:

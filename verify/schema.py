@@ -402,6 +402,31 @@ class PoseTable(_Table):
     theta: Angle = 0.0
 
 
+class GravityTable(_Table):
+    """Gravity in the plane: its direction, the object's mass (g) and centre of mass (object frame, mm).
+
+    The direction (where things fall) is given once: ``direction = [ux, uy]``, a unit vector
+    (within 1e-3; it is normalized), or ``angle`` in degrees from the x-axis (``-90``: along -y).
+    """
+
+    direction: Annotated[list[Coordinate], Field(min_length=2, max_length=2, description=(
+        "an array of two finite numbers [ux, uy], a unit vector (the direction things fall)"))] | None = None
+    angle: Annotated[Angle | None, Field(description="a finite number (degrees from the x-axis)")] = None
+    mass: Annotated[float, Field(gt=0, allow_inf_nan=False, description="a finite number > 0 (g)")]
+    com: Point = [0.0, 0.0]
+
+    @model_validator(mode="after")
+    def _one_direction(self):
+        if (self.direction is None) == (self.angle is None):
+            raise ValueError("give the gravity direction once: direction = [ux, uy] (a unit vector) or angle "
+                             "(degrees)" + (", not both" if self.direction is not None else ""))
+        if self.direction is not None:
+            norm = (self.direction[0] ** 2 + self.direction[1] ** 2) ** 0.5
+            if abs(norm - 1.0) > 1e-3:
+                raise ValueError(f"direction: must be a unit vector (length 1 within 1e-3), got length {norm:.6g}")
+        return self
+
+
 _CELL = "a finite number > 0 (mm)"
 _ACELL = "a finite number > 0 (degrees)"
 
@@ -447,6 +472,7 @@ class ScenarioModel(_Table):
     pose: PoseTable = PoseTable()
     grid: GridTable = GridTable()
     sweep: SweepTable = SweepTable()
+    gravity: GravityTable | None = None
 
     @model_validator(mode="after")
     def _loops_need_two_fingers(self):
@@ -471,7 +497,7 @@ class ScenarioModel(_Table):
 
 
 _TABLES = {"object": ObjectTable, "soft": SoftTable, "hand": HandTable, "pose": PoseTable, "grid": GridTable,
-           "sweep": SweepTable}
+           "sweep": SweepTable, "gravity": GravityTable}
 _UNIONS = {"object": (_OBJECT_MODELS, "shape", _shape_tag), "soft": (_SOFT_MODELS, "shape", _soft_tag),
            "hand": (_HAND_MODELS, "type", _type_tag)}
 

@@ -141,6 +141,17 @@ class PolygonVerifier(Verifier):
         self.check(d, keys=None if eq10 else ("rigid_caging",))
         return self._native[2]
 
+    # ----------------------------------------------------------------- gravity
+    no_energy = None
+
+    def _escape_energy(self, d: float, budget: Budget):
+        """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes
+        (:mod:`verify.kinds.polygon_energy`)."""
+        from verify.kinds.polygon_energy import escape_energy
+        native = self._base(d, eq10=False)
+        return escape_energy(self.obj, self.hand, native, self.scenario.pose, self.scenario.gravity,
+                             scenario=self.scenario.name)
+
     # ----------------------------------------------------------------- refinement
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Settle ``key`` at ``d`` (mm) by refinement (see the class docstring); None for ``q_obj_free``."""

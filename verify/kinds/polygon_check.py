@@ -168,16 +168,26 @@ def _decide_free(value: float, error: float) -> str:
 
 def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
                    part_radius: float) -> dict:
-    """``U`` components that a straight free segment joins to ``q``: label -> one such cell.
+    """``U`` components that a straight free segment joins to ``q``: label -> one such cell (:func:`linked_cells`)."""
+    labels = {}
+    for cell in linked_cells(cls, grid, q, q_free_margin, part_radius):
+        labels.setdefault(int(comps.labels[cell]), cell)
+    labels.pop(0, None)
+    return labels
+
+
+def linked_cells(cls: np.ndarray, grid: GridSpec, q, q_free_margin: float, part_radius: float) -> list:
+    """FREE cells among ``q``'s cell and its 26 neighbours that a straight free segment joins to ``q``.
 
     The cell holding ``q`` counts when it is FREE (a cell is convex). A FREE
     neighbour counts when some point of it lies within q's free ball: moving by
     ``(dx, dy, dtheta)`` changes the clearance by at most
     ``hypot(dx, dy) + R |dtheta|``, so the segment from ``q`` to the cell's
-    nearest point is free when that stays below q's clearance.
+    nearest point is free when that stays below q's clearance
+    (``q_free_margin``, mm; ``part_radius`` R, mm). Returns index triples.
     """
     i0, j0, k0 = grid.cell_of(*q)
-    labels = {}
+    cells = []
     for di in (-1, 0, 1):
         for dj in (-1, 0, 1):
             for dk in (-1, 0, 1):
@@ -195,9 +205,8 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
                     gap_th = max(0.0, dth - grid.cell_deg / 2)
                     if math.hypot(gap_x, gap_y) + part_radius * math.radians(gap_th) >= q_free_margin:
                         continue
-                labels.setdefault(int(comps.labels[i, j, k]), (i, j, k))
-    labels.pop(0, None)
-    return labels
+                cells.append((i, j, k))
+    return cells
 
 
 _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling")
