@@ -181,3 +181,11 @@ def clearance_points(configs, edges, centres, radii, out):
     for n in prange(configs.shape[0]):
         th = configs[n, 2]
         out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(th), math.sin(th), edges, centres, radii)
+
+
+@njit(cache=True)
+def clearance_points_serial(configs, edges, centres, radii, out):
+    """:func:`clearance_points` on one thread: for a few configurations at a time (no thread start-up)."""
+    for n in range(configs.shape[0]):
+        out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(configs[n, 2]), math.sin(configs[n, 2]),
+                               edges, centres, radii)

@@ -44,7 +44,7 @@ from cspace import _kernels
 from cspace.grid import GridSpec
 from cspace.shapes import validate_polygon
 
-__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_on_grid",
+__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_function", "clearance_on_grid",
            "classify", "FLOAT_ALLOWANCE_MM"]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
@@ -95,6 +95,24 @@ def clearance(geom, centres, radii, configs) -> np.ndarray:
     out = np.empty(q.shape[0])
     _kernels.clearance_points(q, polygon_edges(geom), centres, radii, out)
     return out
+
+
+def clearance_function(geom, centres, radii):
+    """A fast exact clearance (mm) of ``geom`` against fixed fingers, for many small queries.
+
+    The polygon is validated and its edges built once; the returned function takes
+    ``configs`` of shape ``(n, 3)`` (x mm, y mm, theta degrees) like :func:`clearance`.
+    """
+    centres, radii = _fingers(centres, radii)
+    edges = polygon_edges(geom)
+
+    def measure(configs) -> np.ndarray:
+        q = np.array(configs, dtype=np.float64).reshape(-1, 3)
+        q[:, 2] = np.radians(q[:, 2])
+        out = np.empty(q.shape[0])
+        _kernels.clearance_points_serial(q, edges, centres, radii, out)
+        return out
+    return measure
 
 
 def _trig(grid: GridSpec):

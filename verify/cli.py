@@ -156,6 +156,38 @@ def build_parser() -> argparse.ArgumentParser:
     _cells(p, "")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_run_energy)
+
+    p = _subcommand(
+        sub, "design", help="the most robust hand setting: certified margins over the grasp range",
+        description="Scan the certified grasp range of SCENARIO (from its sweep) on a coarse set of settings and "
+                    "report the setting that maximizes a margin, each a certified lower bound (docs/design.md): "
+                    "d-margin (mm of hand parameter), pose-tolerance (mm in x and y, degrees in theta), "
+                    "finger-margin (mm of finger growth, wear or displacement), escape-energy (mJ, with "
+                    "[gravity]); and the paper's setting beside the best.")
+    p.add_argument("--objective", default="d-margin", choices=("d-margin", "pose-tolerance", "finger-margin",
+                                                                "escape-energy"), help="the margin to maximize")
+    p.add_argument("--settings", type=int, default=7, metavar="N", help="settings scanned in the grasp range (7)")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="SECONDS",
+                   help="time the sweep's bisection may take (default 60 s)")
+    _cells(p, "of the design checks (default: the scenario's [grid])")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", help="draw the margins against the setting (.png, .svg or .pdf)")
+    p.set_defaults(run=_run_design)
+
+    p = _subcommand(
+        sub, "escape", help="an independent escape search with OMPL (optional extra [ompl])",
+        description="Search an escape of SCENARIO's rigid part from q_obj to Q_dist at hand parameter D (mm) with "
+                    "OMPL in SE(2) (theta periodic over a whole turn, no symmetry), the state validity being the "
+                    "exact clearance of the rigid part. A found path is re-checked exactly. Finding none within "
+                    "the time limit is no proof of a cage. Needs: pip install .[ompl]")
+    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    p.add_argument("--time-limit", type=float, default=5.0, metavar="SECONDS", help="planning time (default 5 s)")
+    p.add_argument("--planner", default="RRTConnect", choices=("RRTConnect", "RRT", "KPIECE1", "BKPIECE1", "PRM"),
+                   help="OMPL planner (default RRTConnect)")
+    p.add_argument("--seed", type=int, metavar="N", help="OMPL's random seed")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", help="draw a found path as a filmstrip (.png, .svg or .pdf)")
+    p.set_defaults(run=_run_escape, resolution=None, angle_resolution=None)
     return parser
 
 
@@ -259,6 +291,57 @@ def _run_energy(args) -> int:
     verifier = _verifier(args)
     result = verifier.escape_energy(args.d)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())
+    return 0
+
+
+def _run_design(args) -> int:
+    from verify.design import design_text, plot_design, run_design
+    from verify.scenario import check_output_path
+
+    if args.plot:
+        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+    _finite("--time-limit", args.time_limit, positive=True)
+    if args.settings < 2:
+        raise ValueError(f"--settings must be >= 2, got {args.settings}")
+    verifier = _verifier(args)
+    if args.objective == "escape-energy" and verifier.scenario.gravity is None:
+        raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
+    result = run_design(verifier, objective=args.objective, settings=args.settings, time_limit=args.time_limit)
+    if args.plot:
+        plot_design(result, args.plot)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+    else:
+        print(design_text(result))
+        if args.plot:
+            print(f"margins written to {args.plot}")
+    return 0
+
+
+def _run_escape(args) -> int:
+    from verify.ompl_escape import ompl_available
+    from verify.scenario import check_output_path
+
+    if args.plot:
+        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+    _finite("--d", args.d)
+    _finite("--time-limit", args.time_limit, positive=True)
+    verifier = _verifier(args)
+    if not ompl_available():
+        raise ValueError("OMPL is not installed: pip install .[ompl]")
+    result = verifier.ompl_escape(args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed)
+    if args.plot and result.path is not None:
+        from verify.kinds.polygon_check import check_setting
+        from verify.plots import plot_escape
+        native = check_setting(verifier.obj, verifier.hand, args.d, verifier.scenario.pose,
+                               resolution=verifier.resolution, angle_resolution=verifier.angle_resolution)
+        plot_escape(native, verifier.obj, verifier.hand, result.path, args.plot, None)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+    else:
+        print(result.text())
+        if args.plot:
+            print(f"filmstrip written to {args.plot}" if result.path is not None else "no path to draw")
     return 0
 
 

@@ -19,6 +19,7 @@ command line use nothing else. Kinds register themselves by name
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 from abc import ABC, abstractmethod
@@ -203,6 +204,89 @@ class Verifier(ABC):
         return self._escape_energy(d, budget or self.budget)
 
     def _escape_energy(self, d: float, budget: Budget):
+        raise NotImplementedError
+
+    #: Why this kind has no certified robustness to a change of the fingers (None: :meth:`robust_grasp` works).
+    no_robustness: ClassVar[str | None] = "no argument that the grasp at d holds when the fingers change"
+    #: Why this kind has no pose tolerance (None: :meth:`pose_tolerance` works).
+    no_pose_tolerance: ClassVar[str | None] = "the object has no distinguished pose q_obj"
+
+    def with_finger_change(self, delta: float) -> Verifier:
+        """The same verifier on the same scenario with every finger's radii (rigid and soft) changed by ``delta`` mm.
+
+        Raises a ValueError when the hand has no disc fingers, or a rigid radius would not stay > 0.
+        """
+        spec = dict(self.scenario.hand_spec)
+
+        def change(f: dict) -> dict:
+            f = dict(f)
+            if f["r_rigid"] + delta <= 0:
+                raise ValueError(f"fingers of radius {f['r_rigid']:g} mm cannot shrink by {-delta:g} mm")
+            f["r_rigid"] = f["r_rigid"] + delta
+            if f.get("r_soft") is not None:
+                f["r_soft"] = f["r_soft"] + delta
+            return f
+        kind = spec.get("type")
+        if kind in ("two-finger", "three-finger"):
+            spec = change(spec)
+        elif kind == "fingers":
+            spec["finger"] = [change(f) for f in spec["finger"]]
+        else:
+            raise ValueError(f"the hand of {self.scenario.name!r} ({kind}) has no disc fingers to grow or shrink")
+        scenario = dataclasses.replace(self.scenario, hand_spec=spec)
+        return type(self)(scenario, resolution=self.resolution, angle_resolution=self.angle_resolution,
+                          budget=self.budget)
+
+    @property
+    def finger_speed(self) -> float:
+        """The largest distance a finger centre moves per mm of the hand parameter (dimensionless)."""
+        return max(math.hypot(*f.direction) for f in self.scenario.hand().fingers)
+
+    def robust_grasp(self, d: float, delta: float, budget: Budget | None = None) -> tuple[bool, str]:
+        """Whether the grasp at ``d`` is proven to hold for every change of the fingers within ``delta`` mm.
+
+        "Every change": each finger's radii grown or shrunk by up to ``delta``, or its centre
+        moved by up to ``delta`` in any direction (a hand position error; with
+        :attr:`finger_speed` this covers every setting within ``delta / finger_speed`` of ``d``).
+        Returns ``(proven, reason)``; a ValueError when the kind has no such argument
+        (:attr:`no_robustness`).
+        """
+        d = self.validate_setting(d)
+        if self.no_robustness is not None:
+            raise ValueError(f"finger and d margins are not available for {self.kind}: {self.no_robustness}")
+        if not (math.isfinite(delta) and delta >= 0):
+            raise ValueError(f"delta must be a finite number >= 0 (mm), got {delta!r}")
+        return self._robust_grasp(d, float(delta), budget or self.budget)
+
+    def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
+        raise NotImplementedError
+
+    def pose_tolerance(self, result: CheckResult) -> dict:
+        """The largest box of initial poses around q_obj inside q_obj's cage, from a check's cells.
+
+        Returns ``{"xy_mm": a, "theta_deg": b, "reason": ...}``: every pose within ``a`` mm in x and
+        in y and ``b`` degrees in theta of q_obj is caged with q_obj (0 when the grasp is not proven).
+        A ValueError when the kind has none (:attr:`no_pose_tolerance`).
+        """
+        if self.no_pose_tolerance is not None:
+            raise ValueError(f"the pose tolerance is not available for {self.kind}: {self.no_pose_tolerance}")
+        return self._pose_tolerance(result)
+
+    def _pose_tolerance(self, result: CheckResult) -> dict:
+        raise NotImplementedError
+
+    def ompl_escape(self, d: float, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed=None):
+        """An independent escape search with OMPL at ``d`` (mm); a :class:`verify.ompl_escape.OmplEscape`.
+
+        Needs the optional extra ``[ompl]``; a ValueError for a kind without one (:attr:`no_energy`:
+        the search is over the same (x, y, theta) configurations of one rigid part).
+        """
+        d = self.validate_setting(d)
+        if self.no_energy is not None:
+            raise ValueError(f"the OMPL escape search is not available for {self.kind}: {self.no_energy}")
+        return self._ompl_escape(d, time_limit=time_limit, planner=planner, seed=seed)
+
+    def _ompl_escape(self, d: float, **options):
         raise NotImplementedError
 
     def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:

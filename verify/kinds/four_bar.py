@@ -52,6 +52,33 @@ class FourBarVerifier(Verifier):
         self.hand = scenario.hand()
         self._cache = {}
 
+    no_robustness = None
+    no_pose_tolerance = ("the loop has no distinguished pose: its verdicts are about every configuration that "
+                         "surrounds both fingers")
+
+    def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
+        """The grasp at ``d`` (mm) for every change of the fingers within ``delta`` mm.
+
+        Rigid-part caging: a witness free among fingers grown by ``delta`` is free, and winds
+        about the fingers alike, after any change within ``delta``. Soft-part deformation: a
+        surrounding soft-free configuration after the change is a surrounding soft-free one among
+        the nominal fingers shrunk by ``delta``; so ``S ∩ C'_free`` stays empty when it is proven
+        empty for the shrunk fingers.
+        """
+        if delta == 0:
+            r = self.check(d, budget)
+            return r.verdict["grasp"] == "proven", f"grasp {r.verdict['grasp']}"
+        try:
+            grown, shrunk = self.with_finger_change(delta), self.with_finger_change(-delta)
+        except ValueError as exc:
+            return False, str(exc)
+        rigid = grown.check(d, budget).verdict["rigid_caging"]
+        if rigid != "proven":
+            return False, f"rigid-part caging {rigid} with fingers {delta:.4g} mm thicker"
+        soft = shrunk.check(d, budget).verdict["soft_deformation"]
+        return soft == "proven", (f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
+                                  f"deformation {soft} with them {delta:.4g} mm thinner")
+
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)
         if key not in self._cache:

@@ -152,6 +152,47 @@ class PolygonVerifier(Verifier):
         return escape_energy(self.obj, self.hand, native, self.scenario.pose, self.scenario.gravity,
                              scenario=self.scenario.name)
 
+    def _ompl_escape(self, d: float, **options):
+        from verify.ompl_escape import search_escape
+        return search_escape(self.obj, self.hand, d, self.scenario.pose, **options)
+
+    # ----------------------------------------------------------------- robustness
+    no_robustness = None
+    no_pose_tolerance = None
+
+    def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
+        """The grasp at ``d`` (mm) for every change of the fingers within ``delta`` mm.
+
+        A configuration free among the changed fingers is free among the nominal fingers shrunk by
+        ``delta``, so q_obj's component of ``C_free`` (and of ``C'_free``) after the change lies in
+        that of the shrunk hand: the grasp proven with every radius shrunk by ``delta`` (rigid and
+        soft) holds after the change, provided q_obj stays free, i.e. its exact rigid clearance at
+        ``d`` exceeds ``delta`` beyond the polygonization error.
+        """
+        q = self.scenario.pose
+        c = float(clearance(self.obj.rigid, self.hand.centres(d), self.hand.rigid_radii, [q])[0])
+        err = self.obj.polygonization_error + 1e-6
+        if c < delta + err:
+            return False, f"q_obj's rigid clearance {c:.4f} mm does not exceed {delta:.4g} mm"
+        if delta == 0:
+            r = self.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
+        else:
+            try:
+                shrunk = self.with_finger_change(-delta)
+            except ValueError as exc:
+                return False, str(exc)
+            r = shrunk.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
+        ok = r.verdict["grasp"] == PROVEN
+        return ok, (f"grasp {r.verdict['grasp']} with every finger {delta:.4g} mm thinner; q_obj's clearance "
+                    f"{c:.4f} mm")
+
+    def _pose_tolerance(self, result: CheckResult) -> dict:
+        """Half-widths ``a`` (mm, x and y) and ``a / R`` (rad, theta) of the largest pose box around q_obj
+        inside surely free cells (a free convex box holding q_obj is in q_obj's component), or inside
+        q_obj's exact free ball (clearance changes by at most ``hypot(dx, dy) + R |dtheta|``)."""
+        from verify.kinds.polygon_design import pose_box
+        return pose_box(result, self.obj, self.scenario.pose)
+
     # ----------------------------------------------------------------- refinement
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Settle ``key`` at ``d`` (mm) by refinement (see the class docstring); None for ``q_obj_free``."""
