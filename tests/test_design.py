@@ -1,0 +1,78 @@
+"""design: certified margins at a setting, the best setting, and what is not available for a kind."""
+
+import json
+import math
+
+import pytest
+
+from verify.cli import main
+from verify.design import run_design
+from verify.interface import verifier_for
+from verify.scenario import load_scenario
+
+
+def test_robust_grasp_is_implied_by_shrunk_fingers():
+    """disc-3f at r_d = 28: the disc (R 20) among fingers (r 7) at 28 has clearance 1 mm at q_obj; the
+    grasp survives every change below that only if the cage holds with thinner fingers too."""
+    v = verifier_for(load_scenario("disc-3f"))
+    assert v.robust_grasp(28.0, 0.0)[0]
+    ok, why = v.robust_grasp(28.0, 1.2)            # beyond q_obj's clearance: not provable
+    assert not ok and "clearance" in why
+    assert v.finger_speed == pytest.approx(1.0)
+    shrunk = v.with_finger_change(-0.5)
+    assert shrunk.scenario.hand_spec["r_rigid"] == 6.5 and v.scenario.hand_spec["r_rigid"] == 7.0
+
+
+def test_pose_tolerance_is_a_free_box():
+    v = verifier_for(load_scenario("H"))
+    r = v.check(31.0)
+    tol = v.pose_tolerance(r)
+    assert tol["xy_mm"] > 0 and tol["theta_deg"] > 0
+    # Every configuration of the box is free (exact clearance at its corners, beyond the error).
+    from cspace.clearance import clearance
+    x, y, t = v.scenario.pose
+    a, b = tol["xy_mm"], tol["theta_deg"]
+    corners = [(x + sx * a, y + sy * a, t + st * b) for sx in (-1, 1) for sy in (-1, 1) for st in (-1, 1)]
+    assert clearance(v.obj.rigid, v.hand.centres(31.0), v.hand.rigid_radii, corners).min() > 0
+
+
+def test_design_disc_3f_small_scan():
+    s = load_scenario("disc-3f")
+    v = verifier_for(s)
+    result = run_design(v, settings=3, time_limit=5.0)
+    assert result.grasp_range is not None and result.grasp_range[0] < 28.0 < result.grasp_range[1]
+    best = result.best
+    assert best is not None and best.grasp == "proven"
+    assert best.margins["d-margin"] >= result.paper.margins["d-margin"]
+    # d-margin is certified: the grasp is proven at both ends of the interval it claims.
+    m = best.margins["d-margin"]
+    if m > 0:
+        for d in (best.d - m, best.d + m):
+            assert v.check(d).verdict["grasp"] == "proven"
+    assert "escape-energy" in result.unavailable
+    doc = result.to_dict()
+    assert doc["objective"] == "d-margin" and json.dumps(doc, allow_nan=False)
+
+
+def test_loop_has_no_pose_tolerance():
+    v = verifier_for(load_scenario("four-bar"))
+    with pytest.raises(ValueError, match="no distinguished pose"):
+        v.pose_tolerance(None)
+    with pytest.raises(ValueError, match="not available"):
+        verifier_for(load_scenario("six-bar")).robust_grasp(88.0, 0.1)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["design", "cross", "--objective", "escape-energy"], "needs a [gravity] table"),
+    (["design", "cross", "--plot", "x.bmp"], "suffix"),
+    (["design", "cross", "--settings", "1"], "--settings must be >= 2"),
+])
+def test_design_cli_errors(capsys, argv, needle):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err
+
+
+def test_escape_energy_margin_is_infinite_in_a_cage():
+    v = verifier_for(load_scenario("cross-vertical"))
+    assert math.isinf(v.escape_energy(65.0).energy_lower_mj)
