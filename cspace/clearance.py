@@ -44,8 +44,8 @@ from cspace import _kernels
 from cspace.grid import GridSpec
 from cspace.shapes import validate_polygon
 
-__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_function", "clearance_on_grid",
-           "classify", "FLOAT_ALLOWANCE_MM"]
+__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_function",
+           "clearance_on_grid", "classify", "FLOAT_ALLOWANCE_MM"]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
 

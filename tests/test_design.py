@@ -13,7 +13,8 @@ from verify.scenario import load_scenario
 
 def test_robust_grasp_is_implied_by_shrunk_fingers():
     """disc-3f at r_d = 28: the disc (R 20) among fingers (r 7) at 28 has clearance 1 mm at q_obj; the
-    grasp survives every change below that only if the cage holds with thinner fingers too."""
+    grasp survives every change below that only if the cage holds with thinner fingers too.
+    """
     v = verifier_for(load_scenario("disc-3f"))
     assert v.robust_grasp(28.0, 0.0)[0]
     ok, why = v.robust_grasp(28.0, 1.2)            # beyond q_obj's clearance: not provable

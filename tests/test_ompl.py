@@ -1,5 +1,6 @@
 """OMPL as an independent check: it never finds an escape where the verifier proves a cage, and every
-escape path the verifier returns is valid under OMPL's checker. Skipped without the extra [ompl]."""
+escape path the verifier returns is valid under OMPL's checker. Skipped without the extra [ompl].
+"""
 
 import numpy as np
 import pytest

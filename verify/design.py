@@ -153,7 +153,8 @@ def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict) -> Des
                 if verifier.monotone["grasp"] == "holds below" else \
                 [b.hi for b in sweep.critical.values() if b.key == "grasp" and b.v_hi == PROVEN and b.hi <= d]
             point.margins["d-margin"] = min((abs(e - d) for e in ends), default=0.0)
-            point.notes["d-margin"] = f"to the proven end of the grasp's bracket (the grasp {verifier.monotone['grasp']})"
+            point.notes["d-margin"] = ("to the proven end of the grasp's bracket (the grasp "
+                                       f"{verifier.monotone['grasp']})")
             unavailable.setdefault("finger-margin", verifier.no_robustness)
         else:
             for k in ("finger-margin", "d-margin"):
@@ -251,7 +252,8 @@ def design_text(result: DesignResult) -> str:
     if result.grasp_range is None:
         lines.append("  the sweep proved the grasp at no setting: nothing to choose from")
     else:
-        lines.append(f"  grasp proven on the sweep from {p} = {result.grasp_range[0]:.4g} to {result.grasp_range[1]:.4g} mm")
+        lo, hi = result.grasp_range
+        lines.append(f"  grasp proven on the sweep from {p} = {lo:.4g} to {hi:.4g} mm")
     names = [k for k in OBJECTIVES if k not in result.unavailable]
     header = f"  {p + ' (mm)':>10}  {'grasp':>8}  " + "  ".join(f"{k:>16}" for k in names)
     lines.append(header)
@@ -277,8 +279,9 @@ def design_text(result: DesignResult) -> str:
     if result.paper is not None and result.best is not None:
         pv, bv = result.paper.margins.get(result.objective), result.best.margins.get(result.objective)
         if pv is not None and bv is not None:
-            lines.append(f"paper's setting {p} = {result.paper.d:g} mm: {result.objective} >= {_fmt(pv, OBJECTIVES[result.objective])}"
-                         f" against the best's {_fmt(bv, OBJECTIVES[result.objective])}")
+            unit = OBJECTIVES[result.objective]
+            lines.append(f"paper's setting {p} = {result.paper.d:g} mm: {result.objective} >= {_fmt(pv, unit)}"
+                         f" against the best's {_fmt(bv, unit)}")
     for k, why in result.unavailable.items():
         lines.append(f"not available: {k}: {why}")
     lines.append(f"({result.seconds:.1f} s; definitions: docs/design.md)")
@@ -295,7 +298,7 @@ def plot_design(result: DesignResult, out: str) -> None:
     rows = sorted(result.points + ([result.paper] if result.paper and result.paper not in result.points else []),
                   key=lambda q: q.d)
     fig, axes = plt.subplots(len(names), 1, figsize=(6, 2.2 * len(names) + 0.5), sharex=True, squeeze=False)
-    for ax, k in zip(axes[:, 0], names):
+    for ax, k in zip(axes[:, 0], names, strict=True):
         ds = [q.d for q in rows if q.margins.get(k) is not None and math.isfinite(q.margins[k])]
         vs = [q.margins[k] for q in rows if q.margins.get(k) is not None and math.isfinite(q.margins[k])]
         ax.plot(ds, vs, "o-", color="tab:blue")

@@ -122,7 +122,7 @@ def recheck_path(obj, hand, d: float, path) -> tuple[bool, float]:
     err = obj.polygonization_error + FLOAT_ALLOWANCE_MM
     R = obj.radius
     least = math.inf
-    for a, b in zip(path[:-1], path[1:]):
+    for a, b in zip(path[:-1], path[1:], strict=True):
         pending = [(a, b)]
         splits = 0
         while pending:

@@ -26,8 +26,7 @@ import time
 from cspace.clearance import clearance
 from cspace.grid import BYTES_PER_CELL
 from verify.interface import Verifier
-from verify.kinds.polygon_check import (EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free,
-                                        check_setting)
+from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, _decide_free, check_setting
 from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets, refine_soft
 from verify.verdicts import Budget, CheckResult, Settled, Verdict, Witness, conjunction
 
@@ -146,7 +145,8 @@ class PolygonVerifier(Verifier):
 
     def _escape_energy(self, d: float, budget: Budget):
         """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes
-        (:mod:`verify.kinds.polygon_energy`)."""
+        (:mod:`verify.kinds.polygon_energy`).
+        """
         from verify.kinds.polygon_energy import escape_energy
         native = self._base(d, eq10=False)
         return escape_energy(self.obj, self.hand, native, self.scenario.pose, self.scenario.gravity,
@@ -189,7 +189,8 @@ class PolygonVerifier(Verifier):
     def _pose_tolerance(self, result: CheckResult) -> dict:
         """Half-widths ``a`` (mm, x and y) and ``a / R`` (rad, theta) of the largest pose box around q_obj
         inside surely free cells (a free convex box holding q_obj is in q_obj's component), or inside
-        q_obj's exact free ball (clearance changes by at most ``hypot(dx, dy) + R |dtheta|``)."""
+        q_obj's exact free ball (clearance changes by at most ``hypot(dx, dy) + R |dtheta|``).
+        """
         from verify.kinds.polygon_design import pose_box
         return pose_box(result, self.obj, self.scenario.pose)
 
@@ -219,7 +220,8 @@ class PolygonVerifier(Verifier):
 
     def _refine_cage(self, d: float, budget: Budget) -> dict:
         """The cage keys settled together: the CEGAR loop where the cage is undecided; where the grid closed
-        the cage but left soft deformation open, the cage's possibly soft-free cells split."""
+        the cage but left soft deformation open, the cage's possibly soft-free cells split.
+        """
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
         rc = refine_cage(self.obj, self.hand, base, rb)
@@ -241,7 +243,8 @@ class PolygonVerifier(Verifier):
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids: first on a sub-window around the latest proven cage (a component
-        closed inside a sub-window is closed everywhere), then over the whole window."""
+        closed inside a sub-window is closed everywhere), then over the whole window.
+        """
         small = dataclasses.replace(budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
