@@ -12,8 +12,9 @@ from verify.scenario import load_scenario
 
 
 def test_robust_grasp_is_implied_by_shrunk_fingers():
-    """disc-3f at r_d = 28: the disc (R 20) among fingers (r 7) at 28 has clearance 1 mm at q_obj; the
-    grasp survives every change below that only if the cage holds with thinner fingers too.
+    """disc-3f at r_d = 28: clearance 1 mm at q_obj.
+
+    The disc (R 20) among fingers (r 7) at 28 survives no change beyond that clearance.
     """
     v = verifier_for(load_scenario("disc-3f"))
     assert v.robust_grasp(28.0, 0.0)[0]

@@ -1,5 +1,7 @@
-"""OMPL as an independent check: it never finds an escape where the verifier proves a cage, and every
-escape path the verifier returns is valid under OMPL's checker. Skipped without the extra [ompl].
+"""OMPL as an independent check.
+
+It never finds an escape where the verifier proves a cage, and every escape path the verifier
+returns is valid under OMPL's checker. Skipped without the extra [ompl].
 """
 
 import numpy as np
