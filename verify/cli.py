@@ -12,6 +12,12 @@ Lengths are in mm and angles in degrees everywhere. Subcommands:
     Verdicts over a range of the hand parameter and the brackets of every change.
 ``plot SCENARIO --d D --out FILE``
     A figure of the check at one setting.
+``energy SCENARIO --d D``
+    Certified bounds on the escape energy under the scenario's ``[gravity]``.
+``design SCENARIO``
+    The most robust hand setting: certified margins over the grasp range.
+``escape SCENARIO --d D``
+    An independent escape search with OMPL (the optional extra ``[ompl]``).
 
 ``init FILE``
     Write a commented scenario template to start from.
@@ -158,6 +164,50 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.set_defaults(run=_run_init)
+
+    p = _subcommand(
+        sub, "energy", help="certified bounds on the escape energy under gravity (mJ, mm of climb)",
+        description="Bound the escape energy of SCENARIO at hand parameter D (mm) under its [gravity] table: "
+                    "the least, over paths from q_obj to Q_dist in C_free, of the highest potential energy on "
+                    "the path minus that at q_obj. The lower bound is a proof (from the possibly free cells, each "
+                    "at its lowest potential); the upper bound comes with an escape path through surely free "
+                    "cells. A cage has infinite escape energy.")
+    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    _cells(p, "")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_run_energy)
+
+    p = _subcommand(
+        sub, "design", help="the most robust hand setting: certified margins over the grasp range",
+        description="Scan the certified grasp range of SCENARIO (from its sweep) on a coarse set of settings and "
+                    "report the setting that maximizes a margin, each a certified lower bound (docs/design.md): "
+                    "d-margin (mm of hand parameter), pose-tolerance (mm in x and y, degrees in theta), "
+                    "finger-margin (mm of finger growth, wear or displacement), escape-energy (mJ, with "
+                    "[gravity]); and the paper's setting beside the best.")
+    p.add_argument("--objective", default="d-margin", choices=("d-margin", "pose-tolerance", "finger-margin",
+                                                                "escape-energy"), help="the margin to maximize")
+    p.add_argument("--settings", type=int, default=7, metavar="N", help="settings scanned in the grasp range (7)")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="SECONDS",
+                   help="time the sweep's bisection may take (default 60 s)")
+    _cells(p, "of the design checks (default: the scenario's [grid])")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", help="draw the margins against the setting (.png, .svg or .pdf)")
+    p.set_defaults(run=_run_design)
+
+    p = _subcommand(
+        sub, "escape", help="an independent escape search with OMPL (optional extra [ompl])",
+        description="Search an escape of SCENARIO's rigid part from q_obj to Q_dist at hand parameter D (mm) with "
+                    "OMPL in SE(2) (theta periodic over a whole turn, no symmetry), the state validity being the "
+                    "exact clearance of the rigid part. A found path is re-checked exactly. Finding none within "
+                    "the time limit is no proof of a cage. Needs: pip install .[ompl]")
+    p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
+    p.add_argument("--time-limit", type=float, default=5.0, metavar="SECONDS", help="planning time (default 5 s)")
+    p.add_argument("--planner", default="RRTConnect", choices=("RRTConnect", "RRT", "KPIECE1", "BKPIECE1", "PRM"),
+                   help="OMPL planner (default RRTConnect)")
+    p.add_argument("--seed", type=int, metavar="N", help="OMPL's random seed")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", help="draw a found path as a filmstrip (.png, .svg or .pdf)")
+    p.set_defaults(run=_run_escape, resolution=None, angle_resolution=None)
     return parser
 
 
@@ -305,6 +355,65 @@ def _run_init(args) -> int:
     template = Path(__file__).parent / "templates" / "scenario.toml"
     Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
     print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 31")
+    return 0
+
+
+def _run_energy(args) -> int:
+    _finite("--d", args.d)
+    verifier = _verifier(args)
+    result = verifier.escape_energy(args.d)
+    print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())
+    return 0
+
+
+def _run_design(args) -> int:
+    from verify.design import design_text, plot_design, run_design
+    from verify.scenario import check_output_path
+
+    if args.plot:
+        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+    _finite("--time-limit", args.time_limit, positive=True)
+    if args.settings < 2:
+        raise ValueError(f"--settings must be >= 2, got {args.settings}")
+    verifier = _verifier(args)
+    if args.objective == "escape-energy" and verifier.scenario.gravity is None:
+        raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
+    result = run_design(verifier, objective=args.objective, settings=args.settings, time_limit=args.time_limit)
+    if args.plot:
+        plot_design(result, args.plot)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+    else:
+        print(design_text(result))
+        if args.plot:
+            print(f"margins written to {args.plot}")
+    return 0
+
+
+def _run_escape(args) -> int:
+    from verify.ompl_escape import ompl_available
+    from verify.scenario import check_output_path
+
+    if args.plot:
+        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+    _finite("--d", args.d)
+    _finite("--time-limit", args.time_limit, positive=True)
+    verifier = _verifier(args)
+    if not ompl_available():
+        raise ValueError("OMPL is not installed: pip install .[ompl]")
+    result = verifier.ompl_escape(args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed)
+    if args.plot and result.path is not None:
+        from verify.kinds.polygon_check import check_setting
+        from verify.plots import plot_escape
+        native = check_setting(verifier.obj, verifier.hand, args.d, verifier.scenario.pose,
+                               resolution=verifier.resolution, angle_resolution=verifier.angle_resolution)
+        plot_escape(native, verifier.obj, verifier.hand, result.path, args.plot, None)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
+    else:
+        print(result.text())
+        if args.plot:
+            print(f"filmstrip written to {args.plot}" if result.path is not None else "no path to draw")
     return 0
 
 

@@ -176,7 +176,8 @@ def _linked_cells(class_of, grid: GridSpec, q, q_free_margin: float, part_radius
     neighbour counts when some point of it lies within q's free ball: moving by
     ``(dx, dy, dtheta)`` changes the clearance by at most
     ``hypot(dx, dy) + R |dtheta|``, so the segment from ``q`` to the cell's
-    nearest point is free when that stays below q's clearance.
+    nearest point is free when that stays below q's clearance
+    (``q_free_margin``, mm; ``part_radius`` R, mm). Returns index triples.
     """
     i0, j0, k0 = grid.cell_of(*q)
     near = []
@@ -212,6 +213,11 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
         labels.setdefault(int(comps.labels[c]), c)
     labels.pop(0, None)
     return labels
+
+
+def linked_cells(cls: np.ndarray, grid: GridSpec, q, q_free_margin: float, part_radius: float) -> list:
+    """FREE cells of ``cls`` among ``q``'s cell and its 26 neighbours that a straight free segment joins to ``q``."""
+    return _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius)
 
 
 _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling")
