@@ -22,7 +22,7 @@ margin spaces"). Every margin is a certified lower bound (definitions in
     The certified lower bound of the escape energy under ``[gravity]``
     (:meth:`verify.interface.Verifier.escape_energy`); infinite in a cage.
 
-The scan: the sweep (:func:`verify.sweep.run_sweep`) locates the grasp range;
+The scan: the sweep (:func:`verify.sweeps.run_sweep`) locates the grasp range;
 a coarse set of settings inside it (with the scenario's ``paper_setting``) is
 checked once each, and each margin is computed at each. Lengths mm.
 """
@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from verify.sweep import run_sweep, scenario_sweep_values
+from verify.sweeps import run_sweep, scenario_sweep_values
 from verify.verdicts import PROVEN
 
 __all__ = ["OBJECTIVES", "DesignPoint", "DesignResult", "run_design", "design_text", "plot_design"]
