@@ -390,61 +390,16 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # finer check on a sub-window may reach (see ``escape_map``).
     q_dist_reach = (ugrid, under.touches_border[under.labels]) if window is None and not caged else None
 
-    if verdict["q_obj_free"] == REFUTED:
-        verdict["rigid_caging"] = REFUTED
-        reasons["rigid_caging"] = "q_obj overlaps a rigid finger (Eq. 9 fails)"
-    elif caged:
-        verdict["rigid_caging"] = PROVEN
-        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(np.count_nonzero(q_over))} cells) "
-                                   "does not reach Q_dist")
-    elif escapes:
-        verdict["rigid_caging"] = REFUTED
-        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path" + (
-            " (fine cells in the sub-window, then coarse cells)" if window is not None else "")
-    elif window is not None:
-        verdict["rigid_caging"] = UNKNOWN
-        reasons["rigid_caging"] = "q_obj's possibly-free component reaches the border of the sub-window"
-    else:
-        verdict["rigid_caging"] = UNKNOWN
-        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
-                                   "path was found: refine the resolution")
-
-    witness = in_u & (soft_in_rigid[ui0:ui1, uj0:uj1] == FREE)
-    if verdict["q_obj_free"] == REFUTED:
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
-    elif caged and not np.any(q_over & (soft_in_rigid != BLOCKED)):
-        # Only a closed component is whole here: the rigid part is labelled on its own (smaller)
-        # window, or on a sub-window, whose border cuts a component that reaches it. An open
-        # component reaches Q_dist anyway, where the object is free of the soft parts.
-        verdict["soft_deformation"] = PROVEN
-        reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
-    elif escapes:
-        # The escape path reaches Q_dist, whose configurations are free of the soft parts too.
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
-    elif np.any(witness):
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
-                                       "joined to q_obj through surely free cells"
-                                       % _nearest_cell(witness, ugrid, q))
-    elif q_free and _decide_free(q_soft, err) == PROVEN:
-        # A point witness: q_obj itself is soft-free beyond the polygonization error.
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
-                                       f"exceeds the polygonization error {err:.2g} mm)")
-    elif (point := _soft_free_centre(obj, centres, hand.soft_radii, ugrid,
-                                     in_u & (soft_in_rigid[ui0:ui1, uj0:uj1] != BLOCKED), err)) is not None:
-        # A point witness: the centre of a surely (rigid-)free cell of q_obj's U component whose exact
-        # soft clearance exceeds the polygonization error. It is a real configuration of C'_free, joined
-        # to q_obj inside surely free cells.
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
-                                       "clearance beyond the polygonization error), joined to q_obj through surely "
-                                       "free cells" % point)
-    else:
-        verdict["soft_deformation"] = UNKNOWN
-        reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
+    _decide_cage(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED, caged=caged,
+                 cage_cells=int(np.count_nonzero(q_over)), escapes=escapes, window=window)
+    soft_u = soft_in_rigid[ui0:ui1, uj0:uj1]
+    _decide_soft(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED,
+                 cage_soft_blocked=caged and not np.any(q_over & (soft_in_rigid != BLOCKED)), escapes=escapes,
+                 cell_witness=lambda: _nearest_cell(witness, ugrid, q) if np.any(witness := in_u & (soft_u == FREE))
+                 else None,
+                 q_soft=q_soft if q_free else None, err=err,
+                 point_witness=lambda: _soft_free_centre(obj, centres, hand.soft_radii, ugrid,
+                                                         in_u & (soft_u != BLOCKED), err))
 
     # Soft part: Eq. 10 as printed.
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
@@ -522,6 +477,68 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     return result
 
 
+def _decide_cage(verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, cage_cells: int, escapes: bool,
+                 window) -> None:
+    """Rigid-part caging (Eqs. 7-9), in place, from what the labelling or the fills found."""
+    if q_refuted:
+        verdict["rigid_caging"] = REFUTED
+        reasons["rigid_caging"] = "q_obj overlaps a rigid finger (Eq. 9 fails)"
+    elif caged:
+        verdict["rigid_caging"] = PROVEN
+        reasons["rigid_caging"] = f"q_obj's component of possibly-free cells ({cage_cells} cells) does not reach Q_dist"
+    elif escapes:
+        verdict["rigid_caging"] = REFUTED
+        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path" + (
+            " (fine cells in the sub-window, then coarse cells)" if window is not None else "")
+    elif window is not None:
+        verdict["rigid_caging"] = UNKNOWN
+        reasons["rigid_caging"] = "q_obj's possibly-free component reaches the border of the sub-window"
+    else:
+        verdict["rigid_caging"] = UNKNOWN
+        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
+                                   "path was found: refine the resolution")
+
+
+def _decide_soft(verdict: dict, reasons: dict, *, q_refuted: bool, cage_soft_blocked: bool, escapes: bool,
+                 cell_witness, q_soft: float | None, err: float, point_witness) -> None:
+    """What the grasp needs of Eq. 10 (soft-part deformation), in place.
+
+    ``cage_soft_blocked``: the cage is closed and every cell of it surely soft-blocked. Only a closed
+    component is whole: the rigid part is labelled on its own (smaller) window, or on a sub-window,
+    whose border cuts a component that reaches it; an open component reaches Q_dist anyway, where the
+    object is free of the soft parts. ``cell_witness()`` is the centre of a surely soft-free cell joined
+    to q_obj through surely free cells, or None; ``q_soft`` q_obj's exact soft clearance (None when
+    q_obj is not proven free); ``point_witness()`` the centre of a surely free cell joined to q_obj whose
+    exact soft clearance exceeds the polygonization error ``err``, or None: a real configuration of
+    C'_free joined to q_obj inside surely free cells. The witnesses are asked for only when needed.
+    """
+    if q_refuted:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = "q_obj is not in C_free, so there is no cage to fill"
+    elif cage_soft_blocked:
+        verdict["soft_deformation"] = PROVEN
+        reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
+    elif escapes:  # the escape path reaches Q_dist, whose configurations are free of the soft parts too
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
+    elif (cell := cell_witness()) is not None:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
+                                       "joined to q_obj through surely free cells" % cell)
+    elif q_soft is not None and _decide_free(q_soft, err) == PROVEN:  # a point witness: q_obj itself
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
+                                       f"exceeds the polygonization error {err:.2g} mm)")
+    elif (point := point_witness()) is not None:
+        verdict["soft_deformation"] = REFUTED
+        reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
+                                       "clearance beyond the polygonization error), joined to q_obj through surely "
+                                       "free cells" % point)
+    else:
+        verdict["soft_deformation"] = UNKNOWN
+        reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
+
+
 def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid, q_soft, verdict, reasons,
                      start) -> GridCheck:
     """The verdicts about q_obj's cage (Eqs. 7-9 and what the grasp needs of Eq. 10) from fills that stop early.
@@ -563,46 +580,25 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
         cells = cells + np.array([i0, j0, 0])
         return cells, soft.classes_of(cells)
 
-    if caged:
-        verdict["rigid_caging"] = PROVEN
-        reasons["rigid_caging"] = (f"q_obj's component of possibly-free cells ({int(np.count_nonzero(q_over))} cells) "
-                                   "does not reach Q_dist")
-    elif escapes:
-        verdict["rigid_caging"] = REFUTED
-        reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path"
-    else:
-        verdict["rigid_caging"] = UNKNOWN
-        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
-                                   "path was found: refine the resolution")
+    _decide_cage(verdict, reasons, q_refuted=False, caged=caged, cage_cells=int(over_cells.shape[0]),
+                 escapes=escapes, window=None)
     u_cells, u_soft = soft_classes(u_cells)
-    if caged and not np.any(soft_classes(over_cells)[1] != BLOCKED):
-        verdict["soft_deformation"] = PROVEN
-        reasons["soft_deformation"] = "every cell of q_obj's possibly-free component is surely soft-blocked"
-    elif escapes:
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
-    elif np.any(u_soft == FREE):
+
+    def cell_witness():
+        if not np.any(u_soft == FREE):
+            return None
         witness = np.zeros(grid.shape, dtype=bool)
         witness[tuple(u_cells[u_soft == FREE].T)] = True
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
-                                       "joined to q_obj through surely free cells" % _nearest_cell(witness, grid, q))
-    elif q_free and _decide_free(q_soft, err) == PROVEN:
-        verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
-                                       f"exceeds the polygonization error {err:.2g} mm)")
-    else:
+        return _nearest_cell(witness, grid, q)
+
+    def point_witness():
         mask = np.zeros(grid.shape, dtype=bool)
         mask[tuple(u_cells[u_soft != BLOCKED].T)] = True
-        point = _soft_free_centre(obj, centres, hand.soft_radii, grid, mask, err)
-        if point is not None:
-            verdict["soft_deformation"] = REFUTED
-            reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
-                                           "clearance beyond the polygonization error), joined to q_obj through "
-                                           "surely free cells" % point)
-        else:
-            verdict["soft_deformation"] = UNKNOWN
-            reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
+        return _soft_free_centre(obj, centres, hand.soft_radii, grid, mask, err)
+
+    _decide_soft(verdict, reasons, q_refuted=False,
+                 cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED), escapes=escapes,
+                 cell_witness=cell_witness, q_soft=q_soft if q_free else None, err=err, point_witness=point_witness)
     in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
     rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
     rigid_full[in_rigid] = rigid.cls
