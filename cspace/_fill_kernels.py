@@ -37,6 +37,17 @@ def _border_distance(i, j, nx, ny):
     return min(i, j, nx - 1 - i, ny - 1 - j)
 
 
+@njit(cache=True, inline="always")
+def _push(i, j, k, source, slot, nx, ny, nt, queue, origin, nxt, first):
+    """Put cell ``(i, j, k)``, reached from ``source``, in queue ``slot`` and in its border-distance bucket."""
+    b = _border_distance(i, j, nx, ny)
+    queue[slot] = (i * ny + j) * nt + k
+    origin[slot] = source
+    nxt[slot] = first[b]
+    first[b] = slot
+    return b
+
+
 @njit(cache=True)
 def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, queue, origin, xs, ys, thetas, edges,
          part_radius, centres, radii, cell_mm, cell_rad, extra, block):
@@ -65,11 +76,7 @@ def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, qu
         mark[i, j, k] = 1
         if tail >= queue.shape[0]:
             return -1, tail, touched, touched_source
-        b = _border_distance(i, j, nx, ny)
-        queue[tail] = (i * ny + j) * nt + k
-        origin[tail] = s
-        nxt[tail] = first[b]
-        first[b] = tail
+        _push(i, j, k, s, tail, nx, ny, nt, queue, origin, nxt, first)
         tail += 1
     b = 0
     while True:
@@ -114,13 +121,7 @@ def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, qu
                     mark[ni, nj, nk] = 1
                     if tail >= queue.shape[0]:
                         return -1, tail, touched, touched_source
-                    nbd = _border_distance(ni, nj, nx, ny)
-                    queue[tail] = (ni * ny + nj) * nt + nk
-                    origin[tail] = src
-                    nxt[tail] = first[nbd]
-                    first[nbd] = tail
-                    if nbd < b:
-                        b = nbd
+                    b = min(b, _push(ni, nj, nk, src, tail, nx, ny, nt, queue, origin, nxt, first))
                     tail += 1
     return (1 if touched < 0 or not stop_at_border else 0), tail, touched, touched_source
 
