@@ -197,3 +197,19 @@ def test_theta_window_edge_on_the_pose_angle():
         r = check_setting(obj, hand, 60.0, sc.pose, resolution=1.0, angle_resolution=2.0, window=window)
         assert not r.grid.periodic and r.grid.ntheta < 30
         assert r.verdict["q_obj_free"] == PROVEN
+
+
+@pytest.mark.parametrize("r_d", [27.5, 28.0])
+def test_a_point_witness_refutes_soft_deformation(r_d):
+    """triangle-3f: the fingers touch the soft layer's edges at r_d = a / (2 sqrt 3) + s + r = 27.32 mm.
+
+    Just above it no whole cell of 1 mm x 2 deg is soft-free, but q_obj itself is, by its exact soft
+    clearance r_d - 27.32 mm: a real configuration of C'_free inside the cage, so the grasp is refuted.
+    """
+    s = load_scenario("triangle-3f")
+    side, soft, r = 60.0, 3.0, 7.0
+    limit = side / (2 * math.sqrt(3)) + soft + r
+    result = check_setting(s.object_model(), s.hand(), r_d, s.pose, resolution=1.0, angle_resolution=2.0,
+                           eq10=False)
+    assert result.q_clearance["soft"] == pytest.approx(r_d - limit, abs=1e-9)
+    assert result.verdict["soft_deformation"] == REFUTED and "q_obj itself" in result.reasons["soft_deformation"]
