@@ -23,8 +23,8 @@ from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
 from verify.schema import CLOSED_FORMS, HAND_TYPES, LOOP_SHAPES, STRING_SHAPES, ScenarioError, validate_scenario
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "check_output_path",
-           "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data", "builtin_scenarios",
+           "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 #: Largest scenario file read, bytes (1 MB).
@@ -396,6 +396,88 @@ def _read_scenario_text(path: str) -> str:
         raise ScenarioError(f"{path}: not UTF-8 text (invalid byte at offset {exc.start})") from None
 
 
+def read_scenario_data(name_or_path: str | Path) -> tuple[dict, str, str]:
+    """The parsed TOML of a scenario file or a built-in scenario, not yet validated.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        As :func:`load_scenario`.
+
+    Returns
+    -------
+    data : dict
+        The TOML document.
+    source : str
+        The file, for messages.
+    stem : str
+        The file name without suffix (the scenario's name when it gives none).
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`load_scenario`, for the file and its TOML.
+    """
+    text = os.fspath(name_or_path)
+    if _is_file_argument(text):
+        path, source = Path(text), text  # the file as the user named it (``./H``, not ``H``)
+    elif text in builtin_scenarios():
+        path = SCENARIO_DIR / f"{text}.toml"
+        source = str(path)
+    else:
+        raise ScenarioError(f"no scenario {text!r}: not a file, and not a built-in "
+                            f"scenario ({', '.join(builtin_scenarios())})")
+    try:
+        data = tomllib.loads(_read_scenario_text(source))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not valid TOML: nested too deeply") from None
+    return data, source, path.stem
+
+
+def scenario_from_data(data: dict, source: str, default_name: str = "scenario") -> Scenario:
+    """Validate a parsed scenario document (:mod:`verify.schema`) and build its :class:`Scenario`.
+
+    Parameters
+    ----------
+    data : dict
+        A scenario document, as read from TOML (lengths mm, angles degrees).
+    source : str
+        Where it came from, for messages.
+    default_name : str
+        The name when ``data`` gives none.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the source, the table and the key.
+    """
+    try:
+        model = validate_scenario(data, source)
+    except RecursionError:
+        raise ScenarioError(f"{source}: values nested too deeply") from None
+    soft = model.soft
+    return Scenario(
+        name=model.name if model.name is not None else default_name,
+        description=model.description,
+        source=source,
+        parameter=model.parameter,
+        closed_form=model.closed_form,
+        paper_setting=model.paper_setting,
+        object_spec=model.object.model_dump(exclude_unset=True),
+        soft_spec={} if soft is None else soft.model_dump(exclude_unset=True),
+        hand_spec=model.hand.model_dump(exclude_unset=True),
+        pose=(model.pose.x, model.pose.y, model.pose.theta),
+        grid=model.grid.model_dump(exclude_unset=True),
+        sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
+    )
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a scenario TOML file by path, or a built-in scenario by name.
 
@@ -418,40 +500,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         directory or not a regular file, over 1 MB, not UTF-8 or not valid TOML; or a key is
         unknown or missing, or a value has the wrong type or is out of range (:mod:`verify.schema`).
     """
-    text = os.fspath(name_or_path)
-    if _is_file_argument(text):
-        path, source = Path(text), text  # the file as the user named it (``./H``, not ``H``)
-    elif text in builtin_scenarios():
-        path = SCENARIO_DIR / f"{text}.toml"
-        source = str(path)
-    else:
-        raise ScenarioError(f"no scenario {text!r}: not a file, and not a built-in "
-                            f"scenario ({', '.join(builtin_scenarios())})")
-    try:
-        data = tomllib.loads(_read_scenario_text(source))
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
-    except RecursionError:
-        raise ScenarioError(f"{source}: not valid TOML: nested too deeply") from None
-    try:
-        model = validate_scenario(data, source)
-    except RecursionError:
-        raise ScenarioError(f"{source}: values nested too deeply") from None
-    soft = model.soft
-    return Scenario(
-        name=model.name if model.name is not None else path.stem,
-        description=model.description,
-        source=source,
-        parameter=model.parameter,
-        closed_form=model.closed_form,
-        paper_setting=model.paper_setting,
-        object_spec=model.object.model_dump(exclude_unset=True),
-        soft_spec={} if soft is None else soft.model_dump(exclude_unset=True),
-        hand_spec=model.hand.model_dump(exclude_unset=True),
-        pose=(model.pose.x, model.pose.y, model.pose.theta),
-        grid=model.grid.model_dump(exclude_unset=True),
-        sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
-    )
+    data, source, stem = read_scenario_data(name_or_path)
+    return scenario_from_data(data, source, stem)
 
 
 def check_output_path(path: str | os.PathLike, what: str, suffixes: tuple[str, ...] | None = None) -> None:
