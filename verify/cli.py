@@ -12,6 +12,8 @@ Lengths are in mm and angles in degrees everywhere. Subcommands:
     Verdicts over a range of the hand parameter and the brackets of every change.
 ``plot SCENARIO --d D --out FILE``
     A figure of the check at one setting.
+``study STUDY.toml [--out DIR] [--scheduler ADDRESS] [--workers N]``
+    A design study on dask.distributed, one Parquet row per point (:mod:`verify.study`).
 
 The CLI never asks which kind of object it holds: the scenario's verifier
 (:func:`verify.interface.verifier_for`) answers, :mod:`verify.report` prints.
@@ -44,11 +46,13 @@ def _scenario_help() -> str:
             "path separator, or naming an existing file, is a file")
 
 
-def _subcommand(sub, name: str, help: str, description: str) -> argparse.ArgumentParser:
-    """A subcommand taking SCENARIO, with the shared epilog on units and equations."""
+def _subcommand(sub, name: str, help: str, description: str, *, positional: tuple[str, str, str] | None = None
+                ) -> argparse.ArgumentParser:
+    """A subcommand taking SCENARIO (or ``positional``: dest, metavar, help), with the shared epilog."""
     p = sub.add_parser(name, help=help, description=description, epilog=_EPILOG,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scenario", metavar="SCENARIO", help=_scenario_help())
+    dest, metavar, text = positional or ("scenario", "SCENARIO", _scenario_help())
+    p.add_argument(dest, metavar=metavar, help=text)
     return p
 
 
@@ -138,6 +142,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=float, metavar="MM", help="cell size in x and y, mm")
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
+
+    p = _subcommand(
+        sub, "study", help="a design study: a scenario over a grid of object and hand variants, on Dask",
+        description="Compute every point of STUDY (a study file: a base scenario, parameter axes and what to "
+                    "compute at each point; format in docs/studies.md) on dask.distributed, a local cluster "
+                    "over all cores by default, and save one row per point to OUT/results.parquet as it "
+                    "finishes. Rerunning the same command computes only the points not yet saved; a changed "
+                    "study file or product version is refused, never mixed. Needs the extra: pip install "
+                    "'caging-verifier[study]'.",
+        positional=("study", "STUDY", "a study TOML file"))
+    p.add_argument("--out", metavar="DIR", help="results directory (default: STUDY's name without .toml, "
+                                                "plus '-results', beside it)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, e.g. tcp://host:8786 "
+                                                          "(default: a local cluster)")
+    p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: all cores)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
+    p.set_defaults(run=_run_study)
     return parser
 
 
@@ -233,6 +254,35 @@ def _run_plot(args) -> int:
     _finite("--theta", args.theta)
     verifier = _verifier(args)
     print(verifier.plot(args.d, args.out, kind=args.kind, theta=args.theta, gif=args.gif))
+    return 0
+
+
+def _run_study(args) -> int:
+    from pathlib import Path
+
+    from verify.study import StudyInterrupted, load_study, run_study
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.workers is not None and args.scheduler is not None:
+        raise ValueError("give --workers (a local cluster) or --scheduler (an existing one), not both")
+    study = load_study(args.study)
+    out = args.out or str(Path(args.study).with_suffix("")) + "-results"
+    try:
+        report = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
+                           progress=False if args.json else None)
+    except StudyInterrupted as exc:
+        print(f"caging-verify: interrupted: {exc.saved} of {exc.total} points saved in {exc.out}; run the same "
+              f"command again to compute the other {exc.total - exc.saved}", file=sys.stderr)
+        return 130
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
+        return 0
+    status = ", ".join(f"{n} {s}" for s, n in report.by_status.items())
+    print(f"study {report.name}: {report.points} points ({status}) in {report.results}")
+    print(f"this run: {report.computed} computed, {report.already_saved} already saved, {report.seconds:.1f} s"
+          + (f", {report.points_per_minute:.2f} points/min on {report.workers} workers ({report.scheduler})"
+             if report.computed else ""))
     return 0
 
 

@@ -1,0 +1,546 @@
+"""Design studies: a scenario over a grid of object and hand variants, on dask.distributed, resumable.
+
+A study file (:mod:`verify.study_schema`; format in ``docs/studies.md``) names a
+base scenario and parameter axes; every combination of the axes' values is a
+*point*, a scenario with some keys set (lengths mm, angles degrees), validated
+by :mod:`verify.schema` before anything is computed. Each point computes
+either a sweep (:func:`verify.sweep.run_sweep`: the critical brackets, the
+closed form's ends and how much they give away) or one check.
+
+:func:`run_study` runs the points not yet saved on a dask.distributed cluster
+(a local one over all cores by default, or an existing scheduler), retries a
+point whose worker dies, warms the numba caches once per worker, and saves one
+row per point as it finishes (:class:`verify.study_store.StudyStore`), so an
+interrupted study resumes where it stopped. A row depends only on its point,
+never on the number of workers or the order of completion (the columns
+``seconds``, ``worker`` and ``peak_rss_mb`` excepted), as long as no bracket
+is stopped by the sweep's time limit (``*_limited_by``).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+import os
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_data, scenario_from_data
+from verify.study_schema import StudyError, StudyModel, evaluate, validate_study
+from verify.study_store import INSTALL_HINT, StudyStore, require_pyarrow
+
+__all__ = ["Study", "Point", "StudyInterrupted", "StudyReport", "load_study", "study_points", "compute_point",
+           "run_study", "row_schema", "BRACKETS", "VOLATILE_COLUMNS", "product_version"]
+
+#: Brackets saved in columns ``<name>_lo``, ``<name>_hi``, ``<name>_limited_by`` (all are in ``critical``).
+BRACKETS = ("q_obj_free_lower", "rigid_caging_lower", "rigid_caging_upper", "soft_deformation_lower",
+            "soft_deformation_upper", "grasp_lower", "grasp_upper")
+#: Columns that depend on the machine and the run, not only on the point.
+VOLATILE_COLUMNS = ("seconds", "worker", "peak_rss_mb")
+_VERDICTS = ("rigid_caging", "soft_deformation", "grasp")
+
+
+def product_version() -> str:
+    """The installed caging-verifier version (``"unknown"`` when it is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("caging-verifier")
+    except PackageNotFoundError:  # pragma: no cover
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study file and its base scenario's document.
+
+    Attributes
+    ----------
+    model : StudyModel
+    source : str
+        The study file.
+    base : dict
+        The base scenario's TOML document.
+    base_source, base_name : str
+    fingerprint : str
+        sha256 of the study, the base document and the product version.
+    version : str
+    """
+
+    model: StudyModel
+    source: str
+    base: dict
+    base_source: str
+    base_name: str
+    fingerprint: str
+    version: str
+
+    @property
+    def name(self) -> str:
+        """The study's name."""
+        return self.model.name
+
+    def manifest(self, n_points: int) -> dict:
+        """The results directory's ``study.json``."""
+        return {"name": self.name, "source": self.source, "scenario": self.base_source,
+                "fingerprint": self.fingerprint, "version": self.version, "points": n_points,
+                "compute": self.model.compute, "axes": self.model.axis_values()}
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a study: its axis values, the scenario keys it sets, its document (mm, degrees)."""
+
+    index: int
+    key: str
+    values: dict
+    settings: dict
+    document: dict
+    source: str
+    error: str | None = None
+    scenario: object = field(default=None, compare=False, repr=False)
+
+
+class StudyInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a study: ``saved`` of ``total`` points are in ``out``."""
+
+    def __init__(self, saved: int, total: int, out: str):
+        super().__init__(f"{saved} of {total} points saved in {out}")
+        self.saved, self.total, self.out = saved, total, out
+
+
+@dataclass
+class StudyReport:
+    """What a run did: points in the study, saved before, computed now, by status; the results file."""
+
+    name: str
+    out: str
+    results: str
+    points: int
+    already_saved: int
+    computed: int
+    by_status: dict
+    seconds: float
+    workers: int
+    scheduler: str
+
+    @property
+    def points_per_minute(self) -> float:
+        """Points computed per minute of wall time in this run."""
+        return 60.0 * self.computed / self.seconds if self.seconds > 0 and self.computed else 0.0
+
+    def to_dict(self) -> dict:
+        """The JSON document of ``caging-verify study --json``."""
+        return {"study": self.name, "out": self.out, "results": self.results, "points": self.points,
+                "already_saved": self.already_saved, "computed": self.computed, "by_status": self.by_status,
+                "seconds": round(self.seconds, 2), "workers": self.workers, "scheduler": self.scheduler,
+                "points_per_minute": round(self.points_per_minute, 3)}
+
+
+# ------------------------------------------------------------------------------------ loading
+def load_study(path) -> Study:
+    """Read and validate a study file and its base scenario (relative to the study file's directory).
+
+    Raises
+    ------
+    StudyError or ScenarioError
+        One line naming the file, the table and the key.
+    """
+    source = os.fspath(path)
+    try:
+        data = tomllib.loads(_read_scenario_text(source))
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
+    model = validate_study(data, source)
+    base_path = Path(source).parent / model.scenario
+    name = str(base_path) if (os.sep in model.scenario or base_path.is_file()) else model.scenario
+    base, base_source, base_name = read_scenario_data(name)
+    version = product_version()
+    digest = hashlib.sha256(json.dumps({"study": model.model_dump(mode="json", by_alias=True), "scenario": base,
+                                        "version": version}, sort_keys=True, default=str).encode()).hexdigest()
+    return Study(model, source, base, base_source, base_name, digest, version)
+
+
+def study_points(study: Study) -> list[Point]:
+    """Every point of the study, each scenario validated (a bad one carries its one-line ``error``)."""
+    axes = study.model.axis_values()
+    points = []
+    for index, combo in enumerate(itertools.product(*axes.values())):
+        values = dict(zip(axes, combo, strict=True))
+        names = {k: v for k, v in values.items() if "." not in k}
+        settings = {k: v for k, v in values.items() if "." in k}
+        settings.update({k: round(evaluate(e, names), 10) for k, e in study.model.set.items()})
+        doc = copy.deepcopy(study.base)
+        for k, v in settings.items():
+            table, _, key = k.partition(".")
+            doc.setdefault(table, {})[key] = v
+        label = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+        key = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:16]
+        source = f"{study.source} point {index} ({label})"
+        error, scenario = None, None
+        try:
+            scenario = scenario_from_data(doc, source, study.base_name)
+            if scenario.closed_form and scenario.closed_form_applicability() is None:
+                scenario.closed_form_ranges()  # bad dimensions for the closed form: an error now
+            _sweep_values(study.model, scenario)
+        except (ScenarioError, ValueError) as exc:
+            msg = str(exc)
+            error = msg if msg.startswith(source) else f"{source}: {msg}"
+        points.append(Point(index, key, values, settings, doc, source, error, scenario))
+    return points
+
+
+# ------------------------------------------------------------------------------------ one point
+def _sweep_values(model: StudyModel, scenario) -> list[float]:
+    """The rows of a point's sweep (mm): ``from``..``to``, or windows around the closed form's ends."""
+    from verify.sweep import sweep_values
+    if model.compute != "sweep":
+        return []
+    spec = model.sweep
+    if spec.start is not None:
+        return [float(v) for v in sweep_values(spec.start, spec.stop, spec.step)]
+    note = scenario.closed_form_applicability() if scenario.closed_form else "the scenario names no closed form"
+    if note is not None:
+        raise ValueError(f"[sweep] windows around the closed form need one that applies ({note}); "
+                         "give [sweep] from and to (mm)")
+    ranges = scenario.closed_form_ranges()
+    ends = []
+    if spec.upper is not None:
+        ends += [(e, spec.upper) for e in (ranges.rigid_caging.upper, ranges.grasp.upper)]
+    if spec.lower is not None:
+        ends.append((ranges.grasp.lower, spec.lower))
+    values = set()
+    for end, (below, above) in ends:
+        if end is not None and math.isfinite(end):
+            start = max(end + below, 0.0)
+            values.update(float(v) for v in sweep_values(start, max(end + above, start), spec.step))
+    if not values:
+        raise ValueError("the closed form has no finite end to put the [sweep] windows around; give from and to")
+    return sorted(round(v, 9) for v in values)
+
+
+def _payload(study: Study, point: Point) -> dict:
+    return {"index": point.index, "key": point.key, "values": point.values, "settings": point.settings,
+            "document": point.document, "source": point.source, "name": study.base_name,
+            "model": study.model.model_dump(mode="json", by_alias=True)}
+
+
+def _verifier(model: StudyModel, scenario):
+    from verify.interface import verifier_for
+    from verify.verdicts import Budget
+    spec = model.sweep if model.compute == "sweep" else model.check
+    levels = 6 + (model.sweep.max_refine if model.compute == "sweep" else 2) - 2
+    budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", 4.0), levels=levels)
+    return verifier_for(scenario, for_sweep=model.compute == "sweep", resolution=spec.resolution,
+                        angle_resolution=spec.angle_resolution, budget=budget, adaptive=True)
+
+
+def compute_point(payload: dict) -> dict:
+    """Compute one point (on a worker) and return its row (a dict of :func:`row_schema`'s columns).
+
+    An error of the point (bad dimensions the schema could not see, a grid too
+    large) is a row with ``status = "failed"`` and its message, not an exception.
+    """
+    import resource
+
+    start = time.perf_counter()
+    model = StudyModel.model_validate(payload["model"])
+    row = {"index": payload["index"], "key": payload["key"], "status": "ok", "message": None}
+    row.update(payload["values"])
+    row.update(payload["settings"])
+    try:
+        scenario = scenario_from_data(payload["document"], payload["source"], payload["name"])
+        verifier = _verifier(model, scenario)
+        if model.compute == "sweep":
+            row.update(_sweep_row(model, verifier, scenario))
+        else:
+            row.update(_check_row(model, verifier, payload["values"]))
+    except (ValueError, MemoryError) as exc:
+        row.update(status="failed", message=" ".join(str(exc).split()))
+    row["seconds"] = round(time.perf_counter() - start, 3)
+    row["worker"] = _worker_name()
+    row["peak_rss_mb"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
+    return row
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+        return str(get_worker().name)
+    except (ImportError, ValueError):
+        return f"pid {os.getpid()}"
+
+
+def _closed_form_columns(verifier, scenario) -> dict:
+    row = {"cf_applies": False, "cf_note": verifier.closed_form_note()}
+    ranges = verifier.closed_form()
+    if ranges is None:
+        return row
+    row["cf_applies"] = True
+    for k in _VERDICTS:
+        iv = getattr(ranges, k)
+        row.update({f"cf_{k}_lower": iv.lower, f"cf_{k}_upper": iv.upper, f"cf_{k}_lower_binding": iv.lower_binding,
+                    f"cf_{k}_upper_binding": iv.upper_binding, f"cf_{k}_empty": bool(iv.is_empty)})
+    if scenario.closed_form == "cross":  # which case branch of Eqs. 11-17 the measurements select
+        from conditions.cross import closed_region_bound, closed_region_case, soft_deformation_case
+        p = scenario.closed_form_parameters()
+        _, _, terms = closed_region_bound(p)
+        row.update(cf_closed_region_case=closed_region_case(p), cf_soft_case=soft_deformation_case(p),
+                   cf_terms=json.dumps({k: round(v, 6) for k, v in terms.items()}))
+    return row
+
+
+def _classify(cf_end, inclusive: bool, bracket, side: str) -> str:
+    """Where a closed-form end lies against the certified bracket of the true end (mm)."""
+    if cf_end is None or not math.isfinite(cf_end):
+        return "no closed form"
+    if bracket is None:
+        return "no bracket"
+    lo, hi = bracket.lo, bracket.hi
+    if side == "upper":
+        if cf_end > hi or (cf_end == hi and inclusive):
+            return "not sound"
+        return "conservative" if cf_end < lo else "exact"
+    if cf_end < lo or (cf_end == lo and inclusive):
+        return "not sound"
+    return "conservative" if cf_end > hi else "exact"
+
+
+def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
+    from verify.sweep import run_sweep
+    from verify.verdicts import PROVEN
+    spec = model.sweep
+    values = _sweep_values(model, scenario)
+    result = run_sweep(verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False)
+    row = {"n_rows": len(result.rows), "n_checks": sum(b.checks for b in result.critical.values()),
+           "critical": json.dumps({k: b.to_dict() for k, b in result.critical.items()}, default=str),
+           "findings": json.dumps(result.findings), "n_findings": len(result.findings)}
+    for name in BRACKETS:
+        b = result.critical.get(name)
+        row.update({f"{name}_lo": None if b is None else b.lo, f"{name}_hi": None if b is None else b.hi,
+                    f"{name}_limited_by": None if b is None else b.limited_by})
+    row.update(_closed_form_columns(verifier, scenario))
+    ranges = verifier.closed_form()
+    grasp_proven = any(r.numeric.get("grasp") == PROVEN for r in result.rows)
+    row["grasp_proven"] = grasp_proven
+    for k in ("rigid_caging", "grasp"):
+        bounds = result.conservativeness_by_verdict_mm.get(k, {})
+        for end in ("lower", "upper"):
+            b = bounds.get(end, {})
+            row[f"cons_{k}_{end}_at_least"] = b.get("at_least")
+            row[f"cons_{k}_{end}_at_most"] = b.get("at_most")
+        for end in ("lower", "upper"):
+            iv = None if ranges is None else getattr(ranges, k)
+            if iv is None:
+                cls = "no closed form"
+            elif iv.is_empty:
+                cls = "empty closed form, grasp proven" if grasp_proven else "empty closed form"
+            else:
+                cf = iv.upper if end == "upper" else iv.lower
+                inc = iv.upper_inclusive if end == "upper" else iv.lower_inclusive
+                cls = _classify(cf, inc, result.critical.get(f"{k}_{end}"), end)
+            row[f"class_{k}_{end}"] = cls
+    return row
+
+
+def _check_row(model: StudyModel, verifier, values: dict) -> dict:
+    d = evaluate(model.check.d, {k: v for k, v in values.items() if "." not in k})
+    result = verifier.check(d)
+    row = {"d": d, "verdicts": json.dumps({k: str(v) for k, v in result.verdict.items()})}
+    row.update({f"verdict_{k}": str(result.verdict[k]) for k in _VERDICTS})
+    cf = verifier.closed_form_at(d)
+    row["cf_applies"] = bool(cf and cf.get("applies"))
+    row["cf_note"] = None if not cf or cf.get("applies") else cf.get("reason")
+    for k in _VERDICTS:
+        row[f"cf_{k}"] = bool(cf[k]) if cf and cf.get("applies") else None
+    return row
+
+
+def row_schema(study: Study):
+    """The pyarrow schema of the study's rows: point, parameters, results, run (lengths mm)."""
+    pa, _ = require_pyarrow()
+    f64, s, b = pa.float64(), pa.string(), pa.bool_()
+    cols = [("index", pa.int64()), ("key", s), ("status", s), ("message", s)]
+    names = list(study.model.axis_values()) + [k for k in study.model.set if k not in study.model.axes]
+    cols += [(n, f64) for n in names]
+    if study.model.compute == "sweep":
+        cols += [("n_rows", pa.int64()), ("n_checks", pa.int64()), ("critical", s), ("findings", s),
+                 ("n_findings", pa.int64()), ("grasp_proven", b)]
+        for name in BRACKETS:
+            cols += [(f"{name}_lo", f64), (f"{name}_hi", f64), (f"{name}_limited_by", s)]
+        cols += [("cf_applies", b), ("cf_note", s)]
+        for k in _VERDICTS:
+            cols += [(f"cf_{k}_lower", f64), (f"cf_{k}_upper", f64), (f"cf_{k}_lower_binding", s),
+                     (f"cf_{k}_upper_binding", s), (f"cf_{k}_empty", b)]
+        cols += [("cf_closed_region_case", s), ("cf_soft_case", s), ("cf_terms", s)]
+        for k in ("rigid_caging", "grasp"):
+            for end in ("lower", "upper"):
+                cols += [(f"cons_{k}_{end}_at_least", f64), (f"cons_{k}_{end}_at_most", f64),
+                         (f"class_{k}_{end}", s)]
+    else:
+        cols += [("d", f64), ("verdicts", s)] + [(f"verdict_{k}", s) for k in _VERDICTS]
+        cols += [("cf_applies", b), ("cf_note", s)] + [(f"cf_{k}", b) for k in _VERDICTS]
+    cols += [("seconds", f64), ("worker", s), ("peak_rss_mb", f64)]
+    return pa.schema(cols)
+
+
+def _invalid_row(point: Point) -> dict:
+    row = {"index": point.index, "key": point.key, "status": "invalid", "message": point.error, "seconds": 0.0}
+    row.update(point.values)
+    row.update(point.settings)
+    return row
+
+
+# ------------------------------------------------------------------------------------ the run
+def _warm(payload: dict) -> None:
+    """Compile or load the numba kernels of a point's kind: one coarse check (run once per worker)."""
+    model = StudyModel.model_validate(payload["model"])
+    scenario = scenario_from_data(payload["document"], payload["source"], payload["name"])
+    spec = model.sweep if model.compute == "sweep" else model.check
+    res = 4 * (spec.resolution or scenario.sweep.get("resolution") or scenario.grid.get("resolution") or 1.0)
+    ares = 4 * (spec.angle_resolution or scenario.sweep.get("angle_resolution")
+                or scenario.grid.get("angle_resolution") or 1.0)
+    from verify.interface import verifier_for
+    d = _sweep_values(model, scenario)[0] if model.compute == "sweep" else evaluate(model.check.d, {
+        k: v for k, v in payload["values"].items() if "." not in k})
+    try:
+        verifier_for(scenario, resolution=res, angle_resolution=ares).check(d)
+    except (ValueError, MemoryError):
+        pass
+
+
+def _client(scheduler: str | None, workers: int | None):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise StudyError(f"studies run on dask.distributed: {INSTALL_HINT}") from None
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise StudyError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+        return client, None
+    import logging
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def _register_warmup(client, payload: dict) -> None:
+    from distributed import WorkerPlugin
+
+    class WarmNumba(WorkerPlugin):
+        """Warm the numba caches once per worker (also on a worker that replaces a dead one)."""
+
+        name = "caging-verify-warm-numba"
+
+        def __init__(self, payload):
+            self.payload = payload
+
+        def setup(self, worker):
+            _warm(self.payload)
+
+    client.register_plugin(WarmNumba(payload))
+
+
+def run_study(study: Study, out, *, scheduler: str | None = None, workers: int | None = None,
+              progress: bool | None = None, retries: int = 2) -> StudyReport:
+    """Compute the study's points not yet saved in ``out`` on dask.distributed; save each row as it finishes.
+
+    Parameters
+    ----------
+    study : Study
+    out : path-like
+        The results directory (:mod:`verify.study_store`).
+    scheduler : str, optional
+        Address of a running dask scheduler (``tcp://host:8786``); default a local cluster.
+    workers : int, optional
+        Workers of the local cluster (one thread each); default all cores.
+    progress : bool, optional
+        A progress bar on stderr; default when stderr is a terminal.
+    retries : int
+        Extra attempts of a point whose task fails (a worker that dies is handled by
+        the scheduler, which reschedules its points).
+
+    Returns
+    -------
+    StudyReport
+
+    Raises
+    ------
+    StudyInterrupted
+        On Ctrl-C, after the cluster is closed; the saved rows stay.
+    """
+    start = time.perf_counter()
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise StudyError(f"--workers must be an integer >= 1, got {workers!r}")
+    points = study_points(study)
+    store = StudyStore(out, study.manifest(len(points)), row_schema(study))
+    done = store.done()
+    already = sum(p.key in done for p in points)
+    for p in points:
+        if p.error is not None and p.key not in done:
+            store.write(_invalid_row(p))
+            done.add(p.key)
+    todo = [p for p in points if p.key not in done]
+    n_workers, where = 0, scheduler or "local"
+    if todo:
+        client, cluster = _client(scheduler, workers)
+        try:
+            n_workers = len(client.scheduler_info().get("workers", {})) or (workers or os.cpu_count() or 1)
+            _register_warmup(client, _payload(study, todo[0]))
+            _compute(client, study, todo, store, progress, retries)
+        except KeyboardInterrupt:
+            saved = len(store.done() & {p.key for p in points})
+            _close(client, cluster)
+            raise StudyInterrupted(saved, len(points), str(out)) from None
+        _close(client, cluster)
+    results = store.consolidate()
+    table = store.table()
+    statuses = table.column("status").to_pylist()
+    by_status = {s: statuses.count(s) for s in sorted(set(statuses))}
+    return StudyReport(study.name, str(out), str(results), len(points), already, len(todo), by_status,
+                       time.perf_counter() - start, n_workers, where)
+
+
+def _compute(client, study: Study, todo: list, store: StudyStore, progress, retries: int) -> None:
+    from distributed import as_completed
+
+    futures = {client.submit(compute_point, _payload(study, p), key=f"caging-point-{p.index}-{p.key}",
+                             pure=False, retries=retries): p for p in todo}
+    bar = None
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(todo), desc=f"study {study.name}", unit="point", file=sys.stderr)
+    try:
+        for fut in as_completed(futures):
+            p = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:  # a point whose worker died too often (KilledWorker), or a bug
+                row = _invalid_row(p)
+                row.update(status="failed", message=f"{p.source}: {type(exc).__name__}: "
+                                                    f"{' '.join(str(exc).split())}"[:2000])
+            store.write(row)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _close(client, cluster) -> None:
+    try:
+        client.close(timeout=10)
+        if cluster is not None:
+            cluster.close(timeout=10)
+    except Exception:  # noqa: BLE001 - closing after Ctrl-C: nothing left to save
+        pass
