@@ -427,7 +427,7 @@ def _client(scheduler: str | None, workers: int | None):
         return client, None
     import logging
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, scheduler_port=0, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
