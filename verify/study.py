@@ -316,7 +316,8 @@ def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
     from verify.verdicts import PROVEN
     spec = model.sweep
     values = _sweep_values(model, scenario)
-    result = run_sweep(verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False)
+    result = run_sweep(verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False,
+                       brackets=spec.brackets)
     row = {"n_rows": len(result.rows), "n_checks": sum(b.checks for b in result.critical.values()),
            "critical": json.dumps({k: b.to_dict() for k, b in result.critical.items()}, default=str),
            "findings": json.dumps(result.findings), "n_findings": len(result.findings)}

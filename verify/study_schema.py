@@ -87,7 +87,8 @@ class SweepSpec(_Table):
     The rows lie in windows around the closed form's upper ends (of rigid-part
     caging and of the grasp: ``upper = [below, above]`` mm, relative) and its
     grasp lower end (``lower``), or from ``from`` to ``to`` (mm, absolute), in
-    steps of ``step`` mm.
+    steps of ``step`` mm. ``brackets``: the verdicts whose changes are bisected
+    (default all; e.g. ``["q_obj_free", "rigid_caging", "grasp"]``).
     """
 
     start: Annotated[Number | None, Field(alias="from")] = None
@@ -102,6 +103,8 @@ class SweepSpec(_Table):
     tolerance: Positive = 0.1
     time_limit: Positive = 120.0
     max_refine: Annotated[int, Field(ge=0, le=8, description="an integer from 0 to 8")] = 2
+    brackets: Annotated[list[Annotated[str, Field(min_length=1, max_length=100)]], Field(
+        min_length=1, max_length=32, description="an array of verdict keys")] | None = None
 
     @model_validator(mode="after")
     def _one_way(self):

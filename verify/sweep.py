@@ -279,7 +279,8 @@ def _unique_name(critical: dict, name: str) -> str:
 
 
 def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM, time_limit: float = 120.0,
-              budget: Budget | None = None, progress: bool | None = None, **options) -> SweepResult:
+              budget: Budget | None = None, progress: bool | None = None, brackets=None,
+              **options) -> SweepResult:
     """Sweep a scenario over ``values`` (mm) and bracket every change of every verdict.
 
     Parameters
@@ -300,6 +301,9 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
         Limits of each check and refinement; default the verifier's.
     progress : bool, optional
         Progress bars on stderr; default when stderr is a terminal.
+    brackets : sequence of str, optional
+        Verdict keys whose changes are bisected (default all); the rows still
+        hold every verdict. A design study needs only a few.
 
     Returns
     -------
@@ -337,7 +341,11 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
     # The rows are the sweep itself; the time limit bounds the bisection that follows them.
     deadline = time.perf_counter() + time_limit
     critical: dict = {}
-    pairs = [(key, t) for key in keys for t in _transitions(rows, key)]
+    if brackets is not None:
+        unknown = [k for k in brackets if k not in keys]
+        if unknown:
+            raise ValueError(f"unknown verdicts {unknown} to bracket; this kind has {', '.join(keys)}")
+    pairs = [(key, t) for key in keys if brackets is None or key in brackets for t in _transitions(rows, key)]
     for key, (d0, v0, d1, v1) in with_progress(pairs, "critical settings", progress, unit="bracket"):
         exact = verifier.exact(key)
         before = decider.checks
