@@ -116,3 +116,33 @@ def test_cli_study_json_and_errors(reference, tmp_path, capsys):
     assert main(["study", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert err == f"caging-verify: error: {bad} [sweep]: unknown key 'tolerence'; did you mean 'tolerance'?"
+
+
+def test_ctrl_c_saves_rows_and_says_how_to_resume(tmp_path):
+    """Ctrl-C (SIGINT) mid-study: exit 130, the saved rows counted; the rerun computes only the rest."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    path = _study(tmp_path, TINY.replace('[19.0, 20.0]', '[18.0, 19.0, 20.0, 21.0]'))
+    out = tmp_path / "out"
+    # A shell may start this process with SIGINT ignored (a background job): restore Python's handler.
+    code = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "from verify.cli import main; sys.exit(main(sys.argv[1:]))")
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.Popen([sys.executable, "-c", code, "study", str(path), "--out", str(out), "--workers", "1"],
+                            stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + 240
+    while not list((out / "points").glob("*.parquet")) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    saved = len(list((out / "points").glob("*.parquet")))
+    assert proc.returncode == 130, err
+    assert f"interrupted: {saved} of 8 points saved in {out}; run the same command again" in err
+    assert 1 <= saved < 8
+    report = run_study(load_study(path), out, workers=1, progress=False)
+    assert (report.already_saved, report.computed) == (saved, 8 - saved)
+    assert len(_rows(report.results)) == 8

@@ -23,8 +23,8 @@ from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
 from verify.schema import CLOSED_FORMS, HAND_TYPES, LOOP_SHAPES, STRING_SHAPES, ScenarioError, validate_scenario
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data", "builtin_scenarios",
-           "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data",
+           "builtin_scenarios", "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 #: Largest scenario file read, bytes (1 MB).

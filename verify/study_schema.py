@@ -77,6 +77,8 @@ class RangeAxis(_Table):
         return [round(self.start + i * self.step, 10) for i in range(n)]
 
 
+Window = Annotated[list[Number], Field(min_length=2, max_length=2,
+                                       description="an array [below, above] of two finite numbers (mm)")]
 AxisValues = Annotated[list[Number], Field(min_length=1, max_length=MAX_AXIS_VALUES,
                                            description="an array of finite numbers, or a table {from, to, step}")]
 
@@ -93,10 +95,8 @@ class SweepSpec(_Table):
 
     start: Annotated[Number | None, Field(alias="from")] = None
     stop: Annotated[Number | None, Field(alias="to")] = None
-    upper: Annotated[list[Number], Field(min_length=2, max_length=2,
-                                         description="an array [below, above] of two finite numbers (mm)")] | None = None
-    lower: Annotated[list[Number], Field(min_length=2, max_length=2,
-                                         description="an array [below, above] of two finite numbers (mm)")] | None = None
+    upper: Window | None = None
+    lower: Window | None = None
     step: Positive = 1.0
     resolution: Positive | None = None
     angle_resolution: Positive | None = None
