@@ -154,6 +154,10 @@ def load_study(path) -> Study:
     source = os.fspath(path)
     try:
         data = tomllib.loads(_read_scenario_text(source))
+    except StudyError:
+        raise
+    except ScenarioError as exc:  # the same checks of the file as for a scenario, named as a study file
+        raise StudyError(str(exc).replace("scenario file", "study file")) from None
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
     model = validate_study(data, source)
