@@ -44,7 +44,12 @@ def verdict(row: dict, key: str = "rigid_caging") -> str:
 def given_away(row: dict, key: str = "rigid_caging") -> tuple[float, float] | None:
     """How much the closed-form upper end gives away, [at least, at most] mm (None: not measured)."""
     lo, hi = row.get(f"cons_{key}_upper_at_least"), row.get(f"cons_{key}_upper_at_most")
-    return None if lo is None or hi is None else (lo, hi)
+    if lo is None or hi is None:  # an empty closed-form range has no comparison in the sweep: from the columns
+        b_lo, b_hi, cf = row.get(f"{key}_upper_lo"), row.get(f"{key}_upper_hi"), row.get(f"cf_{key}_upper")
+        if None in (b_lo, b_hi, cf):
+            return None
+        lo, hi = b_lo - cf, b_hi - cf
+    return lo, hi
 
 
 def plot(rows: list[dict], out=FIGURE) -> None:
@@ -62,7 +67,7 @@ def plot(rows: list[dict], out=FIGURE) -> None:
             ax.scatter(row["h"], row["t"], s=150, c=COLOURS.get(v, "#999999"), marker=MARKERS.get(case, "o"),
                        edgecolors="black", linewidths=0.4)
             gap = given_away(row, key)
-            if v in ("conservative", "not sound") and gap is not None:
+            if v in ("conservative", "not sound", "empty closed form, grasp proven") and gap is not None:
                 ax.annotate(f"{0.5 * (gap[0] + gap[1]):.1f}", (row["h"], row["t"]), fontsize=5.5,
                             ha="center", va="center", color="white")
         ax.set_xlabel("overhang of the horizontal arm h = (W1 - t)/2 (mm); W2 = 79.2, r = 7")
@@ -98,7 +103,7 @@ def findings_table(rows: list[dict]) -> str:
     for (case, binding, v), members in sorted(groups.items()):
         gaps = [given_away(r) for r in members if given_away(r) is not None]
         span = (f"{min(g[0] for g in gaps):.2f} .. {max(g[1] for g in gaps):.2f}"
-                if gaps and v in ("conservative", "not sound") else "")
+                if gaps and v in ("conservative", "not sound", "empty closed form, grasp proven") else "")
         lines.append(f"| {case} | {binding} | {v} | {len(members)} | {span} |")
     return "\n".join(lines)
 

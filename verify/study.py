@@ -44,6 +44,9 @@ BRACKETS = ("q_obj_free_lower", "rigid_caging_lower", "rigid_caging_upper", "sof
 #: Columns that depend on the machine and the run, not only on the point.
 VOLATILE_COLUMNS = ("seconds", "worker", "peak_rss_mb")
 _VERDICTS = ("rigid_caging", "soft_deformation", "grasp")
+#: Version of what a point computes and how its row is laid out; part of the fingerprint, so that rows
+#: of an older layout are never mixed with new ones. 2: a row at the middle of the closed-form range.
+ROW_FORMAT = 2
 
 
 def product_version() -> str:
@@ -166,7 +169,7 @@ def load_study(path) -> Study:
     base, base_source, base_name = read_scenario_data(name)
     version = product_version()
     digest = hashlib.sha256(json.dumps({"study": model.model_dump(mode="json", by_alias=True), "scenario": base,
-                                        "version": version}, sort_keys=True, default=str).encode()).hexdigest()
+                                        "version": version, "row_format": ROW_FORMAT}, sort_keys=True, default=str).encode()).hexdigest()
     return Study(model, source, base, base_source, base_name, digest, version)
 
 
@@ -201,7 +204,11 @@ def study_points(study: Study) -> list[Point]:
 
 # ------------------------------------------------------------------------------------ one point
 def _sweep_values(model: StudyModel, scenario) -> list[float]:
-    """The rows of a point's sweep (mm): ``from``..``to``, or windows around the closed form's ends."""
+    """The rows of a point's sweep (mm): ``from``..``to``, or windows around the closed form's ends.
+
+    With windows, a row at the middle of a non-empty closed-form grasp range is added: a range
+    narrower than the step would otherwise have no row inside, and no bracket could test it.
+    """
     from verify.sweep import sweep_values
     if model.compute != "sweep":
         return []
@@ -219,6 +226,9 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
     if spec.lower is not None:
         ends.append((ranges.grasp.lower, spec.lower))
     values = set()
+    g = ranges.grasp
+    if not g.is_empty and g.lower is not None and g.upper is not None and math.isfinite(g.upper):
+        values.add(round(0.5 * (g.lower + g.upper), 9))  # a row inside a range narrower than the step
     for end, (below, above) in ends:
         if end is not None and math.isfinite(end):
             start = max(end + below, 0.0)
