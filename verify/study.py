@@ -168,8 +168,9 @@ def load_study(path) -> Study:
     name = str(base_path) if (os.sep in model.scenario or base_path.is_file()) else model.scenario
     base, base_source, base_name = read_scenario_data(name)
     version = product_version()
-    digest = hashlib.sha256(json.dumps({"study": model.model_dump(mode="json", by_alias=True), "scenario": base,
-                                        "version": version, "row_format": ROW_FORMAT}, sort_keys=True, default=str).encode()).hexdigest()
+    identity = {"study": model.model_dump(mode="json", by_alias=True), "scenario": base, "version": version,
+                "row_format": ROW_FORMAT}
+    digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=str).encode()).hexdigest()
     return Study(model, source, base, base_source, base_name, digest, version)
 
 
