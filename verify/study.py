@@ -504,7 +504,7 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
         if p.error is not None and p.key not in done:
             store.write(_invalid_row(p))
             done.add(p.key)
-    todo = [p for p in points if p.key not in done]
+    todo = sorted((p for p in points if p.key not in done), key=lambda p: _spread(p.index, len(points)))
     n_workers, where = 0, scheduler or "local"
     if todo:
         client, cluster = _client(scheduler, workers)
@@ -523,6 +523,16 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     by_status = {s: statuses.count(s) for s in sorted(set(statuses))}
     return StudyReport(study.name, str(out), str(results), len(points), already, len(todo), by_status,
                        time.perf_counter() - start, n_workers, where)
+
+
+def _spread(index: int, n: int) -> int:
+    """The bit-reversed ``index`` of ``n`` points, the order in which points are submitted.
+
+    The first points done are then spread over the whole grid, so that an interrupted
+    study already covers it coarsely.
+    """
+    bits = max(1, (n - 1).bit_length())
+    return int(format(index, f"0{bits}b")[::-1], 2)
 
 
 def _compute(client, study: Study, todo: list, store: StudyStore, progress, retries: int) -> None:
