@@ -33,8 +33,8 @@ from verify.schema import (
     validate_scenario,
 )
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "builtin_scenarios", "first_given", "check_output_path",
-           "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data",
+           "builtin_scenarios", "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 #: Largest scenario file read, bytes (1 MB).
@@ -593,27 +593,27 @@ def _read_scenario_text(path: str) -> str:
         raise ScenarioError(f"{path}: not UTF-8 text (invalid byte at offset {exc.start})") from None
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a scenario TOML file by path, or a built-in scenario by name.
+def read_scenario_data(name_or_path: str | Path) -> tuple[dict, str, str]:
+    """The parsed TOML of a scenario file or a built-in scenario, not yet validated.
 
     Parameters
     ----------
     name_or_path : str or Path
-        A file when it contains a path separator or names an existing file (``./H`` is the file
-        ``H`` in the working directory, never the built-in); otherwise a built-in name
-        (:func:`builtin_scenarios`).
+        As :func:`load_scenario`.
 
     Returns
     -------
-    Scenario
-        The validated scenario (lengths mm, angles degrees).
+    data : dict
+        The TOML document.
+    source : str
+        The file, for messages.
+    stem : str
+        The file name without suffix (the scenario's name when it gives none).
 
     Raises
     ------
     ScenarioError
-        One line naming the file (and the table and key): the file is missing, unreadable, a
-        directory or not a regular file, over 1 MB, not UTF-8 or not valid TOML; or a key is
-        unknown or missing, or a value has the wrong type or is out of range (:mod:`verify.schema`).
+        As :func:`load_scenario`, for the file and its TOML.
     """
     text = os.fspath(name_or_path)
     if _is_file_argument(text):
@@ -630,11 +630,35 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{source}: not valid TOML: {' '.join(str(exc).split())}") from None
     except RecursionError:
         raise ScenarioError(f"{source}: not valid TOML: nested too deeply") from None
+    return data, source, path.stem
+
+
+def scenario_from_data(data: dict, source: str, default_name: str = "scenario") -> Scenario:
+    """Validate a parsed scenario document (:mod:`verify.schema`) and build its :class:`Scenario`.
+
+    Parameters
+    ----------
+    data : dict
+        A scenario document, as read from TOML (lengths mm, angles degrees).
+    source : str
+        Where it came from, for messages.
+    default_name : str
+        The name when ``data`` gives none.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the source, the table and the key.
+    """
     try:
         model = validate_scenario(data, source)
     except RecursionError:
         raise ScenarioError(f"{source}: values nested too deeply") from None
-    return _from_model(model, path.stem, source)
+    return _from_model(model, default_name, source)
 
 
 def _from_model(model, default_name: str, source: str) -> Scenario:
@@ -659,6 +683,32 @@ def _from_model(model, default_name: str, source: str) -> Scenario:
         sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
         gravity=_gravity(model.gravity),
     )
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a scenario TOML file by path, or a built-in scenario by name.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A file when it contains a path separator or names an existing file (``./H`` is the file
+        ``H`` in the working directory, never the built-in); otherwise a built-in name
+        (:func:`builtin_scenarios`).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario (lengths mm, angles degrees).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file (and the table and key): the file is missing, unreadable, a
+        directory or not a regular file, over 1 MB, not UTF-8 or not valid TOML; or a key is
+        unknown or missing, or a value has the wrong type or is out of range (:mod:`verify.schema`).
+    """
+    data, source, stem = read_scenario_data(name_or_path)
+    return scenario_from_data(data, source, stem)
 
 
 def _gravity(table) -> dict | None:
