@@ -40,6 +40,13 @@ def _cost(path: Path) -> None:
     runpy.run_path(str(root / "benchmarks" / "bench_cost.py"), run_name="__main__")  # writes this figure
 
 
+def _study(path: Path) -> None:
+    import runpy
+
+    root = Path(__file__).resolve().parents[1]
+    runpy.run_path(str(root / "benchmarks" / "cross_family_study.py"), run_name="__main__")  # writes this figure
+
+
 def _jaw_window(path: Path) -> None:
     from verify.plots_string_bodies import window_figure
     window_figure(str(path))
@@ -56,6 +63,8 @@ FIGURES = {
     "four_bar_witnesses.png": _four_bar_witnesses,
     "jaw_window.png": _jaw_window,
     "cost_against_resolution.png": _cost,  # benchmarks/bench_cost.py (a benchmark: run it on a quiet machine)
+    "cross_design.png": ("design", "cross", "--settings", "5", "--time-limit", "30", "--plot", "{out}"),
+    "cross_family_study.png": _study,  # benchmarks/cross_family_study.py, from the study's dataset
 }
 
 

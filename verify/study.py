@@ -4,7 +4,7 @@ A study file (:mod:`verify.study_schema`; format in ``docs/studies.md``) names a
 base scenario and parameter axes; every combination of the axes' values is a
 *point*, a scenario with some keys set (lengths mm, angles degrees), validated
 by :mod:`verify.schema` before anything is computed. Each point computes
-either a sweep (:func:`verify.sweep.run_sweep`: the critical brackets, the
+either a sweep (:func:`verify.sweeps.run_sweep`: the critical brackets, the
 closed form's ends and how much they give away) or one check.
 
 :func:`run_study` runs the points not yet saved on a dask.distributed cluster
@@ -210,11 +210,12 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
     With windows, a row at the middle of a non-empty closed-form grasp range is added: a range
     narrower than the step would otherwise have no row inside, and no bracket could test it.
     """
-    from verify.sweep import sweep_values
+    from verify.sweeps import sweep_values
     if model.compute != "sweep":
         return []
-    spec = model.sweep
+    spec = model.sweep_spec
     if spec.start is not None:
+        assert spec.stop is not None  # the schema gives from and to together
         return [float(v) for v in sweep_values(spec.start, spec.stop, spec.step)]
     note = scenario.closed_form_applicability() if scenario.closed_form else "the scenario names no closed form"
     if note is not None:
@@ -248,8 +249,8 @@ def _payload(study: Study, point: Point) -> dict:
 def _verifier(model: StudyModel, scenario):
     from verify.interface import verifier_for
     from verify.verdicts import Budget
-    spec = model.sweep if model.compute == "sweep" else model.check
-    levels = 6 + (model.sweep.max_refine if model.compute == "sweep" else 2) - 2
+    spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
+    levels = 6 + (model.sweep_spec.max_refine if model.compute == "sweep" else 2) - 2
     budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", 4.0), levels=levels)
     return verifier_for(scenario, for_sweep=model.compute == "sweep", resolution=spec.resolution,
                         angle_resolution=spec.angle_resolution, budget=budget, adaptive=True)
@@ -327,9 +328,9 @@ def _classify(cf_end, inclusive: bool, bracket, side: str) -> str:
 
 
 def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
-    from verify.sweep import run_sweep
+    from verify.sweeps import run_sweep
     from verify.verdicts import PROVEN
-    spec = model.sweep
+    spec = model.sweep_spec
     values = _sweep_values(model, scenario)
     result = run_sweep(verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False,
                        brackets=spec.brackets)
@@ -365,7 +366,7 @@ def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
 
 
 def _check_row(model: StudyModel, verifier, values: dict) -> dict:
-    d = evaluate(model.check.d, {k: v for k, v in values.items() if "." not in k})
+    d = evaluate(model.check_spec.d, {k: v for k, v in values.items() if "." not in k})
     result = verifier.check(d)
     row = {"d": d, "verdicts": json.dumps({k: str(v) for k, v in result.verdict.items()})}
     row.update({f"verdict_{k}": str(result.verdict[k]) for k in _VERDICTS})
@@ -417,12 +418,12 @@ def _warm(payload: dict) -> None:
     """Compile or load the numba kernels of a point's kind: one coarse check (run once per worker)."""
     model = StudyModel.model_validate(payload["model"])
     scenario = scenario_from_data(payload["document"], payload["source"], payload["name"])
-    spec = model.sweep if model.compute == "sweep" else model.check
+    spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
     res = 4 * (spec.resolution or scenario.sweep.get("resolution") or scenario.grid.get("resolution") or 1.0)
     ares = 4 * (spec.angle_resolution or scenario.sweep.get("angle_resolution")
                 or scenario.grid.get("angle_resolution") or 1.0)
     from verify.interface import verifier_for
-    d = _sweep_values(model, scenario)[0] if model.compute == "sweep" else evaluate(model.check.d, {
+    d = _sweep_values(model, scenario)[0] if model.compute == "sweep" else evaluate(model.check_spec.d, {
         k: v for k, v in payload["values"].items() if "." not in k})
     try:
         verifier_for(scenario, resolution=res, angle_resolution=ares).check(d)

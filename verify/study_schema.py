@@ -22,7 +22,8 @@ import difflib
 import math
 import operator
 import re
-from typing import Annotated, Literal
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
@@ -144,6 +145,18 @@ class StudyModel(_Table):
     sweep: SweepSpec | None = None
     check: CheckSpec | None = None
 
+    @property
+    def sweep_spec(self) -> SweepSpec:
+        """The ``[sweep]`` table of a study that computes sweeps (the validator ensures it)."""
+        assert self.sweep is not None, "compute = 'sweep' has a [sweep] table"
+        return self.sweep
+
+    @property
+    def check_spec(self) -> CheckSpec:
+        """The ``[check]`` table of a study that computes checks (the validator ensures it)."""
+        assert self.check is not None, "compute = 'check' has a [check] table"
+        return self.check
+
     @model_validator(mode="after")
     def _consistent(self):
         for name in self.axes:
@@ -238,10 +251,10 @@ def evaluate(text: str | float, values: dict[str, float]) -> float:
     return float(ev(ast.parse(text, mode="eval")))
 
 
-_TABLES = {"sweep": SweepSpec, "check": CheckSpec}
+_TABLES: dict[str, type[BaseModel]] = {"sweep": SweepSpec, "check": CheckSpec}
 
 
-def _one_error(source: str, err: dict) -> str:
+def _one_error(source: str, err: Mapping[str, Any]) -> str:
     loc, etype = tuple(str(x) for x in err["loc"]), err["type"]
     ctx = err.get("ctx") or {}
     text = str(ctx["error"]) if "error" in ctx else err["msg"]
