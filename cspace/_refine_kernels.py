@@ -425,68 +425,17 @@ def _soft_blocked_reached(dq, nc, nlab, n_tree, soft0, label_soft_ok, tcell, tch
 
 
 @njit(cache=True)
-def _pocket(cells, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_rad, edges, part_radius,
-            centres, radii, extra):
-    """Split the MIXED grid cells of one pocket (rows i, j, k) recursively, depth first.
-
-    Returns ``(status, x, y, theta)``: 1 with the centre of a FREE leaf (mm, mm, rad); 0 when every
-    leaf is BLOCKED; -1 when undecided within ``max_level`` halvings or ``max_leaves`` cells.
-    """
-    cap = 8 * max_level + cells.shape[0] + 8
-    sl = np.empty(cap, dtype=np.int64)
-    sa = np.empty(cap, dtype=np.int64)
-    sb = np.empty(cap, dtype=np.int64)
-    se = np.empty(cap, dtype=np.int64)
-    top = 0
-    for q in range(cells.shape[0]):
-        sl[top] = 0
-        sa[top] = cells[q, 0]
-        sb[top] = cells[q, 1]
-        se[top] = cells[q, 2]
-        top += 1
-    undecided = False
-    made = 0
-    while top > 0:
-        top -= 1
-        l1 = sl[top] + 1
-        a0, b0, e0 = sa[top], sb[top], se[top]
-        f = float(np.int64(1) << l1)
-        half_xy = 0.5 * math.sqrt(2.0) * cell_mm / f
-        half_th = 0.5 * cell_rad / f
-        made += 8
-        if made > max_leaves:
-            return -1, 0.0, 0.0, 0.0
-        for c in range(8):
-            a = 2 * a0 + (c & 1)
-            b = 2 * b0 + ((c >> 1) & 1)
-            e = 2 * e0 + ((c >> 2) & 1)
-            x = x_lo + (a + 0.5) / f * cell_mm
-            y = y_lo + (b + 0.5) / f * cell_mm
-            th = theta_lo + ((e + 0.5) / f - 0.5) * cell_rad
-            cls = _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th, extra)
-            if cls == _B_FREE:
-                return 1, x, y, th
-            if cls == _B_MIXED:
-                if l1 < max_level:
-                    sl[top] = l1
-                    sa[top] = a
-                    sb[top] = b
-                    se[top] = e
-                    top += 1
-                else:
-                    undecided = True
-    return (-1 if undecided else 0), 0.0, 0.0, 0.0
-
-
-@njit(cache=True)
 def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_rad,
                 r_edges, r_radius, r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra):
-    """Split the grid cells ``cells`` (rows i, j, k) of a closed cage that may be soft-free, depth first.
+    """Split the grid cells ``cells`` (rows i, j, k) that may be soft-free, depth first.
 
-    A child is settled when it is rigid-BLOCKED (it holds no configuration of C_free) or soft-BLOCKED (none
-    of C'_free). In a cell of ``linked`` (surely rigid-free and joined to q_obj), a soft-FREE child, or a
-    child centre that is exactly soft-free beyond ``extra``, is a witness. Returns ``(status, x, y, theta)``:
-    1 with the witness (mm, mm, rad); 0 when every child is settled; -1 when some child is still MIXED at
+    Used for a closed cage (:func:`verify.kinds.polygon_refine.refine_soft`) and, with no rigid part
+    (``r_edges`` of no rows: every child is rigid-free) and every cell ``linked``, for an enclosed pocket
+    of possibly soft-free cells (Eq. 10). A child is settled when it is rigid-BLOCKED (it holds no
+    configuration of C_free) or soft-BLOCKED (none of C'_free). In a cell of ``linked`` (surely
+    rigid-free and joined to q_obj, or in the pocket), a soft-FREE child, or a child centre that is
+    exactly soft-free beyond ``extra``, is a witness. Returns ``(status, x, y, theta)``: 1 with the
+    witness (mm, mm, rad); 0 when every child is settled; -1 when some child is still MIXED at
     ``max_level``; -2 when ``max_leaves`` children were made.
     """
     cap = 8 * max_level + cells.shape[0] + 8

@@ -83,7 +83,6 @@ from cspace._refine_kernels import (
     _border_sources,
     _free_pairs,
     _leaf_at,
-    _pocket,
     _reached_cells,
     _search,
     _select,
@@ -100,6 +99,9 @@ from verify.kinds.polygon_check import GridCheck
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
 __all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "refine_soft", "DEFAULT_MAX_LEVEL"]
+
+#: An edge array of no rows: a part with no edges is free everywhere (the pockets' missing rigid part).
+_NO_EDGES = np.zeros((0, 4))
 
 #: Default number of halvings of the grid's cells (1 mm -> 1/64 mm, 1 degree -> 1/64 degree).
 DEFAULT_MAX_LEVEL = 6
@@ -477,14 +479,16 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
         cells = np.argwhere(over.labels == n).astype(np.int64)
         if np.any(result.soft_class[tuple(cells.T)] == FREE):   # decided by the grid already
             return verdict, why
-        status, x, y, th = _pocket(cells, budget.max_level, per_pocket, g.x_lo, g.y_lo, g.cell_mm,
-                                   math.radians(g.theta_lo_deg), math.radians(g.cell_deg), edges, part_radius,
-                                   centres, radii, extra)
+        # The pocket's cells split for the soft part alone (no rigid part: every child is rigid-free).
+        status, x, y, th = _soft_cells(cells, np.ones(cells.shape[0], dtype=np.bool_), budget.max_level, per_pocket,
+                                       g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg),
+                                       math.radians(g.cell_deg), _NO_EDGES, 0.0, centres, radii, edges, part_radius,
+                                       centres, radii, extra)
         if status == 1:
-            return REFUTED, ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell in "
-                             "a component of possibly soft-free cells that cannot reach Q_dist"
-                             % (x, y, math.degrees(th)))
-        if status == -1:
+            return REFUTED, ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell (or its "
+                             "exactly soft-free centre) in a component of possibly soft-free cells that cannot reach "
+                             "Q_dist" % (x, y, math.degrees(th)))
+        if status < 0:
             open_pockets += 1
         if time.perf_counter() - start > budget.seconds:
             open_pockets += 1
