@@ -18,11 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL",
+           "ON_DEMAND_BYTES_PER_CELL",
            "DEFAULT_MEMORY_BUDGET_GB"]
 
 #: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
 #: arrays, and the labelling's temporaries.
 BYTES_PER_CELL = 32
+#: Bytes an on-demand check (:mod:`cspace.fill`) holds per cell of the grid: the classes of both parts
+#: (int8), the fills' marks and the result's masks; measured 6.1 for the cross at 0.5 mm / 0.5 degree
+#: (``benchmarks/bench_cost.py``), rounded up.
+ON_DEMAND_BYTES_PER_CELL = 8
 DEFAULT_MEMORY_BUDGET_GB = 4.0
 
 
@@ -138,7 +143,8 @@ class GridSpec:
 
 def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float, pose_xy: tuple[float, float],
               *, cell_mm: float, cell_deg: float, period_deg: float = 360.0, extra_bound: float = 0.0,
-              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta_deg: float = 0.0) -> GridSpec:
+              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta_deg: float = 0.0,
+              bytes_per_cell: int = BYTES_PER_CELL) -> GridSpec:
     """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
 
     Parameters
@@ -163,6 +169,9 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     pose_theta_deg : float
         The object's angle at ``q_obj``, degrees: the theta cells are shifted (by less than a cell) so
         that it is a cell centre.
+    bytes_per_cell : int
+        What the check will hold per cell (``BYTES_PER_CELL`` for a whole-grid check,
+        ``ON_DEMAND_BYTES_PER_CELL`` for fills from q_obj), for the memory budget.
 
     Notes
     -----
@@ -198,7 +207,7 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
           for p, v in zip(pose_xy, lo, strict=True)]
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
-    _check_budget(nx, ny, ntheta, memory_budget_gb)
+    _check_budget(nx, ny, ntheta, memory_budget_gb, bytes_per_cell)
     if not math.isfinite(pose_theta_deg):
         raise ValueError(f"the pose angle must be finite (degrees), got {pose_theta_deg!r}")
     theta_lo = float(pose_theta_deg % dtheta)
@@ -208,9 +217,9 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
                     theta_lo)
 
 
-def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float) -> None:
+def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float, bytes_per_cell: int = BYTES_PER_CELL) -> None:
     """Refuse a grid of shape ``(nx, ny, ntheta)`` that would take more than ``memory_budget_gb`` GB."""
-    need = nx * ny * ntheta * BYTES_PER_CELL
+    need = nx * ny * ntheta * bytes_per_cell
     if need > memory_budget_gb * 1e9:
         raise GridTooLargeError(
             f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "

@@ -78,3 +78,20 @@ def test_on_demand_classifies_a_small_part_of_the_grid():
     _, lazy = _pair(s.object_model(), s.hand(), 60.0, s.pose, 1.0, 1.0)
     assert lazy.verdict["grasp"] == "proven"
     assert lazy.classified_cells < 0.1 * (2 * lazy.grid.n_cells)
+
+
+def test_check_fast_leaves_out_eq10_and_fits_finer_grids(capsys):
+    import json
+
+    from verify.cli import main
+
+    # 0.25 mm x 0.5 deg: 133 million cells a part, refused for a whole-grid check at the default 4 GB
+    # (32 bytes a cell), run by fills from q_obj (8 bytes a cell).
+    assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5"]) == 2
+    assert "memory budget" in capsys.readouterr().err
+    assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5", "--fast",
+                 "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["verdict"]["grasp"] == "proven"  # the paper's setting, inside the certified range [42.145, 66.047]
+    assert doc["verdict"]["eq10_soft_ics_empty"] == "unknown"
+    assert doc["reasons"]["eq10_soft_ics_empty"] == "not computed"

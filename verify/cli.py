@@ -111,6 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--d", type=float, metavar="D",
                    help="the swept hand parameter (d_mn, r_d, a finger radius, ...), mm; not needed for a fixed hand")
     _cells(p, "")
+    p.add_argument("--fast", action="store_true",
+                   help="leave out the verdicts that need every cell (Eq. 10 as printed, then 'unknown': not "
+                        "computed); the grasp's verdicts come from fills from q_obj, whose cost grows with the cage")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _gate(p, "is not proven at D")
     p.set_defaults(run=_run_check)
@@ -309,7 +312,8 @@ def _run_check(args) -> int:
     verifier = _verifier(args)
     d = _setting(args, verifier)
     gate = _gate_key(args, verifier)
-    result = verifier.check(d)
+    keys = tuple(k for k in verifier.labels if k not in verifier.whole_grid_keys) if args.fast else None
+    result = verifier.check(d, keys=keys)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:

@@ -63,6 +63,8 @@ class Verifier(ABC):
     labels: dict[str, str]
     #: Verdicts monotone in d: key -> ``"holds below"`` (proven up to a threshold) or ``"holds above"``.
     monotone: dict[str, str] = {}
+    #: Verdicts that need every cell of the grid (``check --fast`` leaves them out).
+    whole_grid_keys: ClassVar[tuple[str, ...]] = ()
     #: Why ``plot`` has no figure for this kind (None: it has one).
     no_plot: ClassVar[str | None] = None
     #: Default cell sizes, mm and degrees.

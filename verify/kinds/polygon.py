@@ -79,6 +79,7 @@ class PolygonVerifier(Verifier):
               "eq10_soft_ics_empty": "Eq. 10: C'_free_ICS empty"}
     default_resolution = 0.5
     default_angle_resolution = 0.5
+    whole_grid_keys = (_EQ10,)
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
                  budget: Budget | None = None, adaptive: bool = True):

@@ -48,7 +48,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, classify, clearance
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, make_grid, sub_window, window_grid
+from cspace.grid import (
+    BYTES_PER_CELL,
+    DEFAULT_MEMORY_BUDGET_GB,
+    ON_DEMAND_BYTES_PER_CELL,
+    GridSpec,
+    make_grid,
+    sub_window,
+    window_grid,
+)
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
@@ -329,9 +337,11 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # A symmetry is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
     err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
     if window is None:
+        lazy = on_demand and not eq10  # fills from q_obj hold a few bytes a cell, the whole grid many
         grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], pose_theta_deg=q[2], cell_mm=resolution,
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,
-                         memory_budget_gb=memory_budget_gb)
+                         memory_budget_gb=memory_budget_gb,
+                         bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if lazy else BYTES_PER_CELL)
         rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
     else:
         grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
