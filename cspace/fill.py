@@ -42,6 +42,9 @@ class LazyClasses:
     grid : GridSpec
     polygonization_error : float
         Largest distance (mm) between ``geom`` and the curved shape it stands for.
+    classes : ndarray of int8, optional
+        Every cell's class already (:func:`cspace.clearance.classify` on the same grid): the fills then
+        classify nothing.
 
     Attributes
     ----------
@@ -49,7 +52,8 @@ class LazyClasses:
         The classes so far; ``UNSEEN`` (-1) where no fill has reached the cell's block.
     """
 
-    def __init__(self, geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0):
+    def __init__(self, geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0,
+                 classes: np.ndarray | None = None):
         if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
             raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
         self.grid = grid
@@ -58,9 +62,16 @@ class LazyClasses:
         coords = shapely.get_coordinates(geom)
         self.part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
         self.extra = polygonization_error + FLOAT_ALLOWANCE_MM
-        self.cls = np.full(grid.shape, UNSEEN, dtype=np.int8)
         nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
-        self.done = np.zeros(nb, dtype=np.bool_)
+        if classes is None:
+            self.cls = np.full(grid.shape, UNSEEN, dtype=np.int8)
+            self.done = np.zeros(nb, dtype=np.bool_)
+        else:
+            if classes.shape != grid.shape or classes.dtype != np.int8:
+                raise ValueError(f"classes must be int8 of the grid's shape {grid.shape}, got {classes.dtype} "
+                                 f"{classes.shape}")
+            self.cls = classes
+            self.done = np.ones(nb, dtype=np.bool_)
         self._thetas = np.radians(grid.thetas_deg)
 
     def _args(self):

@@ -2,7 +2,8 @@
 
 Cells are boxes ``[x_i +- dx/2] x [y_j +- dy/2] x [theta_k +- dtheta/2]`` with
 centres ``x_i = x_lo + (i + 1/2) dx``, ``y_j = y_lo + (j + 1/2) dy`` and
-``theta_k = k dtheta``; theta is periodic with period ``360/k`` degrees for an
+``theta_k = theta_lo + k dtheta`` (``make_grid`` shifts the cells so that q_obj is a centre);
+theta is periodic with period ``360/k`` degrees for an
 object with k-fold rotational symmetry (:func:`cspace.symmetry.rotational_symmetry`),
 so cell ``ntheta - 1`` neighbours cell ``0``.
 
@@ -52,7 +53,8 @@ class GridSpec:
     period_deg : float
         Period of theta, degrees (360 divided by the object's symmetry order).
     theta_lo_deg : float
-        Centre of the first theta cell, degrees (0 for a whole period).
+        Centre of the first theta cell, degrees (``make_grid``: q_obj's angle modulo the cell size, so that
+        q_obj is a cell centre).
     periodic : bool
         Whether the theta cells span the whole period, so that cell ``ntheta - 1``
         neighbours cell ``0``. A grid over a theta sub-range is not periodic.

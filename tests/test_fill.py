@@ -95,3 +95,15 @@ def test_check_fast_leaves_out_eq10_and_fits_finer_grids(capsys):
     assert doc["verdict"]["grasp"] == "proven"  # the paper's setting, inside the certified range [42.145, 66.047]
     assert doc["verdict"]["eq10_soft_ics_empty"] == "unknown"
     assert doc["reasons"]["eq10_soft_ics_empty"] == "not computed"
+
+
+@pytest.mark.parametrize("name, d", [("cross", 60.0), ("cross", 80.0), ("cross", 92.0), ("disc-3f", 33.45),
+                                     ("U", 40.65)])
+def test_with_eq10_the_same_verdicts_volumes_and_soft_components(name, d):
+    # Eq. 10 needs the whole soft part; the rigid part may still come from fills.
+    s = load_scenario(name)
+    obj, hand = s.object_model(), s.hand()
+    whole = check_setting(obj, hand, d, s.pose, resolution=1.0, angle_resolution=1.0)
+    lazy = check_setting(obj, hand, d, s.pose, resolution=1.0, angle_resolution=1.0, on_demand=True)
+    assert whole.verdict == lazy.verdict and whole.volumes == lazy.volumes
+    assert lazy.components == {k: whole.components[k] for k in lazy.components} and lazy.components

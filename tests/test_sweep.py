@@ -158,3 +158,12 @@ def test_cross_soft_pocket_end_is_one_sided_and_below_the_hand_value():
     assert by_hand - 0.2 <= b.proven_end <= by_hand   # a pocket is proven at the end, never beyond the truth
     doc = b.to_dict()
     assert doc["one_sided"] and doc["not_proven_beyond"] == b.proven_end
+
+
+def test_a_bracket_quotes_the_reason_of_the_end_where_the_statement_fails():
+    from toy_verifier import ToyVerifier
+
+    # A lower end: refuted below 5, proven above; its witness must be the refutation's reason.
+    toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d >= 5.0)
+    b = run_sweep(toy, [4.0, 6.0], tolerance=0.1, progress=False).critical["grasp_lower"]
+    assert b.v_lo == REFUTED and b.lo < 5.0 <= b.hi and b.witness == "the formula says refuted"

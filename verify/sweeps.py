@@ -173,24 +173,22 @@ class _Decider:
     def __init__(self, verifier, budget: Budget, adaptive_rows: bool = True):
         self.verifier = verifier
         self.budget = budget
-        self.results: dict = {}     # (d, keys) -> CheckResult
+        self.results: dict = {}     # d -> [(verdict keys decided, or None for all, CheckResult)]
         self.settled: dict = {}     # (d, key) -> Settled or None
         self.checks = 0
         self.finest: dict = {}      # d -> (cell_mm, cell_deg) finest behind its verdicts
 
     def check(self, d: float, keys=None) -> CheckResult:
+        """The check at ``d`` (mm) deciding ``keys`` (None: the whole report), reusing one that covers them."""
         dk = round(d, 9)
-        full = self.results.get((dk, None))
-        if full is not None:
-            return full
-        if keys is not None:
-            hit = self.results.get((dk, frozenset(keys)))
-            if hit is not None:
-                return hit
+        wanted = None if keys is None else frozenset(keys)
+        for have, result in self.results.get(dk, ()):
+            if have is None or (wanted is not None and wanted <= have):
+                return result
         self.checks += 1
         # Keep the verdicts, not the kind's arrays: a sweep holds many results.
         result = dataclasses.replace(self.verifier.check(d, self.budget, keys=keys), native=None)
-        self.results[(dk, None if keys is None else frozenset(keys))] = result
+        self.results.setdefault(dk, []).append((wanted, result))
         return result
 
     def settle(self, d: float, key: str):
@@ -336,7 +334,7 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
     rows = []
     for d in with_progress(values, f"sweep {scenario.name}", progress):
         t = time.perf_counter()
-        result = decider.check(d)
+        result = decider.check(d, keys=keys)  # the verdicts only: a kind may skip the work of its full report
         numeric = dict(result.verdict)
         for key in keys:  # rows left unknown are settled before bisection
             if numeric[key] == UNKNOWN:
@@ -368,12 +366,13 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
             return v, why, None if s is None else s.limited_by
 
         hints = [] if exact else [e for b in critical.values() if verifier.exact(b.key) for e in (b.lo, b.hi)]
-        lo, hi, why, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
-                                        deadline=math.inf if exact else deadline, hints=hints)
+        lo, hi, _, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
+                                      deadline=math.inf if exact else deadline, hints=hints)
         if exact and limit == "resolution":  # an exact verdict is undecided only within the polygon's error of contact
             limit = "polygonization error"
-        v_lo, v_hi = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
+        (v_lo, why_lo), (v_hi, why_hi) = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
         kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
+        why = why_lo if v_lo == REFUTED else why_hi  # what decided the end where the statement fails
         # An exactly decided verdict needs no cells: its finest cells are 0.
         b = Bracket(key, kind, lo, hi, str(v_lo), str(v_hi), 0.0 if exact else finest[0],
                     0.0 if exact else finest[1], decider.checks - before, why, limit, key in verifier.monotone,
@@ -391,8 +390,9 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
 
 
 def _end_verdict(decider: _Decider, d: float, key: str, default):
-    v = decider.decide(d, key)[0]
-    return default if v == UNKNOWN else v
+    """``(verdict, reason)`` of ``key`` at a bracket end ``d`` (mm); the row's ``default`` where it is unknown."""
+    v, why, _ = decider.decide(d, key)
+    return (default, why) if v == UNKNOWN else (v, why)
 
 
 def _settle_one_sided_ends(decider: _Decider, rows: list, keys) -> None:

@@ -118,13 +118,15 @@ class PolygonVerifier(Verifier):
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
-        # Without Eq. 10 the cage's verdicts come from fills from q_obj that classify only what they reach
-        # (the same verdicts as the whole grid; polygon_check._check_on_demand); uniform refinement keeps
-        # the whole grid, whose escape map its sub-window checks use.
+        # A caller that names the verdicts it needs (a sweep) gets them from fills from q_obj that classify
+        # the rigid part only where they reach (the same verdicts as the whole grid;
+        # polygon_check._check_on_demand); ``keys=None`` (a check's whole report, with the rigid part's
+        # components) and uniform refinement, whose sub-window checks use the escape map, take the whole grid.
+        on_demand = self.adaptive and keys is not None
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
-                               on_demand=self.adaptive and not eq10)
-        if eq10 or not self.adaptive:  # a whole grid, kept for refinement at the same setting
+                               on_demand=on_demand)
+        if not on_demand:  # a whole grid, kept for refinement at the same setting
             self._native = (round(float(d), 9), eq10, native)
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
             self._cage_window = native.q_component_window()

@@ -362,9 +362,9 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         return GridCheck(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
                            time.perf_counter() - start, empty, empty, empty.astype(bool), None)
 
-    if on_demand and window is None and not eq10:
+    if on_demand and window is None:
         return _check_on_demand(obj, hand, d, q, grid, rgrid, (i0, j0), centres, err, q_rigid, q_soft, verdict,
-                                reasons, start)
+                                reasons, start, eq10)
     rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
     soft_possible = soft_cls != BLOCKED
@@ -427,34 +427,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         result.q_component_under = in_u_full
         return result
     over_s, under_s, n_reached = soft_job.result()
-    enclosed = ~over_s.touches_border
-    enclosed[0] = False
-    soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
-                      else np.zeros(grid.shape, dtype=bool))
-    pocket_point = None
-    if not np.any(soft_ics_cells) and over_s.n_enclosed:
-        # A point witness of an Eq. 10 pocket: the centre of a possibly soft-free cell of an enclosed O'
-        # component whose exact soft clearance exceeds the polygonization error. It lies in C'_free, and
-        # its component of C'_free lies inside that enclosed component, which does not reach Q_dist.
-        pocket_point = _soft_free_centre(obj, centres, hand.soft_radii, grid,
-                                         soft_possible & enclosed[over_s.labels], err)
-    if np.any(soft_ics_cells):
-        verdict["eq10_soft_ics_empty"] = REFUTED
-        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
-                                          "its component cannot reach Q_dist"
-                                          % _nearest_cell(soft_ics_cells, grid, q))
-    elif pocket_point is not None:
-        verdict["eq10_soft_ics_empty"] = REFUTED
-        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
-                                          "soft clearance exceeds the polygonization error, in a component of "
-                                          "possibly soft-free cells that cannot reach Q_dist" % pocket_point)
-    elif over_s.n_enclosed == 0:
-        verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
-        reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
-    else:
-        verdict["eq10_soft_ics_empty"] = UNKNOWN
-        reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
-                                          "cells, none with a surely soft-free cell: refine")
+    soft_ics_cells = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_free, soft_possible, over_s, err, q,
+                                  verdict, reasons)
 
     _decide_grasp(verdict, reasons)
 
@@ -485,6 +459,42 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     result.soft_over = over_s
     result.q_component_under = in_u_full
     return result
+
+
+def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_free, soft_possible, over_s: Components, err: float,
+                 q, verdict: dict, reasons: dict) -> np.ndarray:
+    """Eq. 10 as printed (``C'_free_ICS`` empty), in place, from the labelled soft part; returns its sure cells.
+
+    Refuted by a surely soft-free cell, or by a point witness (a cell centre whose exact soft clearance exceeds
+    the polygonization error: it lies in C'_free, and its component of C'_free lies inside the enclosed
+    component), of an enclosed component of possibly soft-free cells; "empty at this resolution" (no proof)
+    when no component avoids the border; unknown otherwise.
+    """
+    enclosed = ~over_s.touches_border
+    enclosed[0] = False
+    soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
+                      else np.zeros(grid.shape, dtype=bool))
+    pocket_point = None
+    if not np.any(soft_ics_cells) and over_s.n_enclosed:
+        pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, soft_possible & enclosed[over_s.labels], err)
+    if np.any(soft_ics_cells):
+        verdict["eq10_soft_ics_empty"] = REFUTED
+        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
+                                          "its component cannot reach Q_dist"
+                                          % _nearest_cell(soft_ics_cells, grid, q))
+    elif pocket_point is not None:
+        verdict["eq10_soft_ics_empty"] = REFUTED
+        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
+                                          "soft clearance exceeds the polygonization error, in a component of "
+                                          "possibly soft-free cells that cannot reach Q_dist" % pocket_point)
+    elif over_s.n_enclosed == 0:
+        verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
+        reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
+    else:
+        verdict["eq10_soft_ics_empty"] = UNKNOWN
+        reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
+                                          "cells, none with a surely soft-free cell: refine")
+    return soft_ics_cells
 
 
 def _decide_cage(verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, cage_cells: int, escapes: bool,
@@ -550,7 +560,7 @@ def _decide_soft(verdict: dict, reasons: dict, *, q_refuted: bool, cage_soft_blo
 
 
 def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid, q_soft, verdict, reasons,
-                     start) -> GridCheck:
+                     start, eq10: bool = False) -> GridCheck:
     """The verdicts about q_obj's cage (Eqs. 7-9 and what the grasp needs of Eq. 10) from fills that stop early.
 
     Why it equals the whole-grid check: cell classes are computed by the same blocks and the same certified
@@ -560,14 +570,17 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     cells joined to q_obj (face neighbours from the same linked cells) are the union of the same ``U``
     components, so an escape, the soft witnesses and the volumes are found alike. The fill of ``O`` stops at
     the first border cell (no cage), and the fill of ``U`` at the first border cell (an escape): then nothing
-    more is needed. Only Eq. 10 as printed needs every cell (``eq10=True``).
+    more is needed. Only Eq. 10 as printed needs every cell: with ``eq10`` the soft part is classified and
+    labelled over the whole grid (the rigid part still only where the fills reach), and the JSON's
+    ``components`` count the soft part's components only.
     """
     from cspace.fill import LazyClasses
 
     i0, j0 = offset
     q_free = verdict["q_obj_free"] == PROVEN
     rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
-    soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
+    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err) if eq10 else None
+    soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, classes=soft_cls)
     none = np.zeros((0, 3), dtype=np.int64)
     caged, q_over, over_cells = False, np.zeros(rgrid.shape, dtype=bool), none
     if q_free:
@@ -616,8 +629,27 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     q_over_full[in_rigid] = q_over
     in_u_full = np.zeros(grid.shape, dtype=bool)
     in_u_full[in_rigid] = in_u
-    result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full, soft.cls,
-                                  q_over_full, in_u, caged, "not computed")
+    if not eq10:
+        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full, soft.cls,
+                                      q_over_full, in_u, caged, "not computed")
+    else:
+        soft_possible, soft_free = soft.cls != BLOCKED, soft.cls == FREE
+        over_s, under_s, n_reached = _label_soft(soft_possible, soft_free)
+        soft_ics_cells = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_free, soft_possible, over_s, err, q,
+                                      verdict, reasons)
+        _decide_grasp(verdict, reasons)
+        vol = grid.cell_volume
+        volumes = {"unit": "mm^2 deg",
+                   "q_component": {"lower": None if escapes else float(np.count_nonzero(in_u)) * vol,
+                                   "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
+                                   "reaches_q_dist": None if not (caged or escapes) else bool(escapes)},
+                   "soft_ics": {"lower": float(np.count_nonzero(soft_ics_cells)) * vol,
+                                "upper": float(np.count_nonzero(soft_possible) - n_reached) * vol}}
+        components = {"soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
+                      "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed}
+        result = GridCheck(d, grid, verdict, reasons, volumes, components, q, {"rigid": q_rigid, "soft": q_soft},
+                           time.perf_counter() - start, rigid_full, soft.cls, q_over_full, escape_start)
+        result.soft_over = over_s
     result.escape_start = escape_start
     result.q_component_under = in_u_full
     result.classified_cells = rigid.classified_cells + soft.classified_cells
