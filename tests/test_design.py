@@ -78,3 +78,12 @@ def test_design_cli_errors(capsys, argv, needle):
 def test_escape_energy_margin_is_infinite_in_a_cage():
     v = verifier_for(load_scenario("cross-vertical"))
     assert math.isinf(v.escape_energy(65.0).energy_lower_mj)
+
+
+def test_a_robust_range_never_reaches_below_the_least_setting(capsys):
+    # Bodies on a string: the tip gap d_tip is a distance; the best setting is 0, its range starts there.
+    from verify.cli import main
+
+    assert main(["design", "cuboids"]) == 0
+    best = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("best:"))
+    assert "in [0, " in best and "[-" not in best

@@ -78,6 +78,8 @@ class DesignResult:
     paper: DesignPoint | None
     unavailable: dict
     seconds: float
+    #: The least meaningful setting, mm (0 for a distance): a robust range never reaches below it.
+    parameter_minimum: float = -math.inf
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify design --json``."""
@@ -236,7 +238,7 @@ def run_design(verifier, *, objective: str = "d-margin", settings: int = 7, swee
     if objective in unavailable:
         best = None
     return DesignResult(scenario.name, verifier.kind, scenario.parameter, objective, grasp_range, points, best,
-                        paper, unavailable, time.perf_counter() - start)
+                        paper, unavailable, time.perf_counter() - start, verifier.parameter_minimum)
 
 
 def _fmt(v, unit: str) -> str:
@@ -269,7 +271,8 @@ def design_text(result: DesignResult) -> str:
         b = result.best
         lines.append(f"best: {p} = {b.d:.4g} mm, {result.objective} >= "
                      f"{_fmt(b.margins[result.objective], OBJECTIVES[result.objective])}"
-                     + (f" (the grasp holds for every {p} in [{b.d - b.margins['d-margin']:.4g}, "
+                     + (f" (the grasp holds for every {p} in "
+                        f"[{max(b.d - b.margins['d-margin'], result.parameter_minimum):.4g}, "
                         f"{b.d + b.margins['d-margin']:.4g}] mm)" if b.margins.get("d-margin") else ""))
         if "pose-tolerance" in b.margins:
             lines.append(f"  pose tolerance: +-{b.margins['pose-tolerance']:.3g} mm in x and y, "
