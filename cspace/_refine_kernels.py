@@ -301,10 +301,8 @@ def _border_sources(S, L, nx, ny, nt, periodic, cls0, root, nc, nlab, ftouch, lv
         if cls0[c] == _B_MIXED and root[c] < 0 and _on_border(c, S, L, nx, ny, nt, periodic, nc, nlab, ftouch,
                                                                lvl, ta, tb, te):
             out.append(c)
-    for n in range(n_tree):
-        if tchild[n] < 0 and tcls[n] != _B_BLOCKED and _on_border(nc + nlab + n, S, L, nx, ny, nt, periodic, nc,
-                                                                   nlab, ftouch, lvl, ta, tb, te):
-            out.append(nc + nlab + n)
+    for v in _tree_border(S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te, tcls, tchild, n_tree):
+        out.append(v)
     res = np.empty(len(out), dtype=np.int64)
     for q in range(len(out)):
         res[q] = out[q]

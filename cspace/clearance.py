@@ -44,8 +44,8 @@ from cspace import _kernels
 from cspace.grid import GridSpec
 from cspace.shapes import validate_polygon
 
-__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "cell_bound", "clearance", "clearance_function",
-           "clearance_on_grid", "classify", "FLOAT_ALLOWANCE_MM"]
+__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "classifier_inputs", "cell_bound", "clearance",
+           "clearance_function", "clearance_on_grid", "classify", "FLOAT_ALLOWANCE_MM"]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
 
@@ -129,6 +129,21 @@ def clearance_on_grid(geom, centres, radii, grid: GridSpec) -> np.ndarray:
     return out
 
 
+def classifier_inputs(geom, centres, radii, polygonization_error: float):
+    """What the certified classifier needs of a part and its fingers (validated).
+
+    Returns ``(centres, radii, edges, part_radius, extra)``: finger centres and radii (mm), the part's
+    edge array, its largest distance from its reference point (mm), and the bound added to each cell's
+    (the polygonization error and the floating-point allowance, mm).
+    """
+    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
+        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
+    centres, radii = _fingers(centres, radii)
+    coords = shapely.get_coordinates(geom)
+    part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
+    return centres, radii, polygon_edges(geom), part_radius, polygonization_error + FLOAT_ALLOWANCE_MM
+
+
 def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0) -> np.ndarray:
     """Certified class of every cell: ``FREE``, ``MIXED`` or ``BLOCKED``, shape ``(nx, ny, ntheta)``, int8.
 
@@ -144,14 +159,8 @@ def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: floa
     polygonization_error : float
         Largest distance (mm) between ``geom`` and the curved shape it stands for.
     """
-    centres, radii = _fingers(centres, radii)
-    edges = polygon_edges(geom)
-    coords = shapely.get_coordinates(geom)
-    part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
-    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
-        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
+    centres, radii, edges, part_radius, extra = classifier_inputs(geom, centres, radii, polygonization_error)
     out = np.empty(grid.shape, dtype=np.int8)
     _kernels.classify_grid(grid.xs, grid.ys, np.radians(grid.thetas_deg), edges, part_radius, centres, radii,
-                           grid.cell_mm, math.radians(grid.cell_deg), polygonization_error + FLOAT_ALLOWANCE_MM,
-                           _BLOCK, out)
+                           grid.cell_mm, math.radians(grid.cell_deg), extra, _BLOCK, out)
     return out

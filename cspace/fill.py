@@ -17,10 +17,9 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-import shapely
 
 from cspace import _fill_kernels
-from cspace.clearance import _BLOCK, FLOAT_ALLOWANCE_MM, _fingers, polygon_edges
+from cspace.clearance import _BLOCK, classifier_inputs
 from cspace.grid import GridSpec
 
 __all__ = ["LazyClasses", "UNSEEN"]
@@ -54,14 +53,9 @@ class LazyClasses:
 
     def __init__(self, geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0,
                  classes: np.ndarray | None = None):
-        if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
-            raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
         self.grid = grid
-        self.centres, self.radii = _fingers(centres, radii)
-        self.edges = polygon_edges(geom)
-        coords = shapely.get_coordinates(geom)
-        self.part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
-        self.extra = polygonization_error + FLOAT_ALLOWANCE_MM
+        self.centres, self.radii, self.edges, self.part_radius, self.extra = classifier_inputs(
+            geom, centres, radii, polygonization_error)
         nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
         if classes is None:
             self.cls = np.full(grid.shape, UNSEEN, dtype=np.int8)
