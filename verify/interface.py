@@ -288,8 +288,8 @@ class Verifier(ABC):
         """
         d = self.validate_setting(d)
         if self.no_energy is not None:
-            raise ValueError(f"the OMPL escape search is not available for {self.kind}: it plans over the (x, y, theta) "
-                             "configurations of one rigid part")
+            raise ValueError(f"the OMPL escape search is not available for {self.kind}: it plans over the "
+                             "(x, y, theta) configurations of one rigid part")
         return self._ompl_escape(d, time_limit=time_limit, planner=planner, seed=seed)
 
     def _ompl_escape(self, d: float, **options):
