@@ -129,14 +129,26 @@ def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th
     return FREE if all_free else MIXED
 
 
+@njit(cache=True, inline="always")
+def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad,
+                 extra):
+    """Certified class of the box of cells ``[i0, i1) x [j0, j1) x [k0, k1)`` as a whole."""
+    half_x = 0.5 * (i1 - i0) * cell_mm
+    half_y = 0.5 * (j1 - j0) * cell_mm
+    return _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
+                         0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
+                         math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad, extra)
+
+
 @njit(cache=True)
 def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
                    block, out):
     """Certified classes of the cells of block ``(bi, bj, bt)`` (``block`` cells a side) into ``out``.
 
     The block is first tested as a whole (with its own, larger half-sizes): a class decided for the
-    block holds for each of its cells, since every cell lies inside it. Only an undecided block is
-    classified cell by cell. Both :func:`classify_grid` and the on-demand fills of
+    block holds for each of its cells, since every cell lies inside it. An undecided block is split
+    into 2 x 2 x 2-cell sub-blocks tested alike, and only the cells of an undecided sub-block are
+    classified one by one. Both :func:`classify_grid` and the on-demand fills of
     :mod:`cspace._fill_kernels` call this, so a cell gets the same class either way.
     """
     nx, ny, nt = out.shape
@@ -146,25 +158,31 @@ def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radi
     j1 = min(j0 + block, ny)
     k0 = bt * block
     k1 = min(k0 + block, nt)
-    half_x = 0.5 * (i1 - i0) * cell_mm
-    half_y = 0.5 * (j1 - j0) * cell_mm
-    cls = _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
-                        0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
-                        math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad,
-                        extra)
+    cls = _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm,
+                       cell_rad, extra)
     if cls != MIXED:
-        for i in range(i0, i1):
-            for j in range(j0, j1):
-                for k in range(k0, k1):
-                    out[i, j, k] = cls
+        out[i0:i1, j0:j1, k0:k1] = cls
         return
     cell_half_xy = 0.5 * math.sqrt(2.0) * cell_mm
     cell_half_theta = 0.5 * cell_rad
-    for k in range(k0, k1):
-        for i in range(i0, i1):
-            for j in range(j0, j1):
-                out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
-                                             radii, cell_half_xy, cell_half_theta, extra)
+    for si in range(i0, i1, 2):
+        si1 = min(si + 2, i1)
+        for sj in range(j0, j1, 2):
+            sj1 = min(sj + 2, j1)
+            for sk in range(k0, k1, 2):
+                sk1 = min(sk + 2, k1)
+                sub = MIXED
+                if (si1 - si) * (sj1 - sj) * (sk1 - sk) > 1:
+                    sub = _range_class(si, si1, sj, sj1, sk, sk1, xs, ys, thetas, edges, part_radius, centres,
+                                       radii, cell_mm, cell_rad, extra)
+                if sub != MIXED:
+                    out[si:si1, sj:sj1, sk:sk1] = sub
+                    continue
+                for i in range(si, si1):
+                    for j in range(sj, sj1):
+                        for k in range(sk, sk1):
+                            out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
+                                                         radii, cell_half_xy, cell_half_theta, extra)
 
 
 @njit(parallel=True, cache=True)

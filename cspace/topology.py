@@ -17,48 +17,134 @@ are merged across that seam with the same connectivity.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
-__all__ = ["Components", "label_periodic"]
+from cspace import _kernels, _label_kernels
 
-_FULL = np.ones((3, 3, 3), dtype=bool)
-_FACE = ndimage.generate_binary_structure(3, 1)
+__all__ = ["Components", "label_periodic", "label_classes", "label_pair", "POSSIBLY_FREE", "SURELY_FREE"]
+
+
+def _lut(*values: int) -> np.ndarray:
+    out = np.zeros(256, dtype=np.uint8)
+    for v in values:
+        out[np.uint8(np.int8(v))] = 1
+    return out
+
+
+#: ``lut`` of a boolean (or 0/1) mask: value 1 is a member.
+_MASK_LUT = _lut(1)
+#: ``lut`` of a class array (``cspace.clearance``'s FREE / MIXED / BLOCKED): cells that may be free.
+POSSIBLY_FREE = _lut(int(_kernels.FREE), int(_kernels.MIXED))
+#: ``lut`` of a class array: cells that are free throughout.
+SURELY_FREE = _lut(int(_kernels.FREE))
 
 
 @dataclass
 class Components:
-    """Labelled components of a cell set.
+    """Labelled components of a cell set, held as runs of cells along theta.
 
     Attributes
     ----------
-    labels : ndarray of int32, shape (nx, ny, ntheta)
-        0 outside the set, else the component number ``1 .. count``.
     count : int
         Number of components.
     touches_border : ndarray of bool, shape (count + 1,)
         Whether component ``n`` contains a cell on the x/y border of the window
         (the grid's ``Q_dist``); entry 0 is False.
+    shape : tuple of int
+        ``(nx, ny, ntheta)`` of the grid.
+
+    The per-cell ``labels`` (int32, 4 bytes a cell) are painted from the runs on first use only;
+    counts, sizes and the cells of chosen components come from the runs.
     """
 
-    labels: np.ndarray
     count: int
     touches_border: np.ndarray
+    shape: tuple
+    _line_ptr: np.ndarray = field(repr=False)
+    _start: np.ndarray = field(repr=False)
+    _stop: np.ndarray = field(repr=False)
+    _run_label: np.ndarray = field(repr=False)
+
+    @cached_property
+    def labels(self) -> np.ndarray:
+        """int32 array of the grid's shape: 0 outside the set, else the component number ``1 .. count``."""
+        out = np.zeros(int(np.prod(self.shape)), dtype=np.int32)
+        _label_kernels.paint(self._line_ptr, self._start, self._stop, self._run_label, self.shape[2], out)
+        return out.reshape(self.shape)
 
     @cached_property
     def sizes(self) -> np.ndarray:
         """Number of cells of each component, shape ``(count + 1,)``; entry 0 counts the cells outside."""
-        return np.bincount(self.labels.ravel(), minlength=self.count + 1)
+        out = _label_kernels.sizes(self._start, self._stop, self._run_label, self.count)
+        out[0] = int(np.prod(self.shape)) - int(out[1:].sum())
+        return out
 
     @property
     def n_enclosed(self) -> int:
         """Number of components that do not reach the border."""
         return int(np.count_nonzero(~self.touches_border[1:]))
+
+    @property
+    def n_runs(self) -> int:
+        """Runs of cells along theta that hold the components (what their memory grows with)."""
+        return int(self._start.shape[0])
+
+    def count_where(self, keep: np.ndarray, values: np.ndarray, lut: np.ndarray) -> np.ndarray:
+        """Per component with ``keep[n]``: its cells whose ``values`` (int8 array of the grid) are in ``lut``."""
+        return _label_kernels.count_in_runs(self._line_ptr, self._start, self._stop, self._run_label,
+                                            np.ascontiguousarray(keep, dtype=np.bool_), _flat(values, self.shape),
+                                            lut, self.shape[2])
+
+    def cells_where(self, keep: np.ndarray, values: np.ndarray, lut: np.ndarray, limit: int):
+        """Cells of the components with ``keep[n]`` whose ``values`` are in ``lut``: ``(rows, how many)``.
+
+        ``rows`` are ``(i, j, k)``, at most ``limit`` of them; the count may exceed ``limit``.
+        """
+        rows, n = _label_kernels.cells_in_runs(self._line_ptr, self._start, self._stop, self._run_label,
+                                               np.ascontiguousarray(keep, dtype=np.bool_),
+                                               _flat(values, self.shape), lut, self.shape[2], self.shape[1],
+                                               int(limit))
+        return rows, int(n)
+
+
+def _flat(values: np.ndarray, shape) -> np.ndarray:
+    if values.shape != tuple(shape):
+        raise ValueError(f"values must have the grid's shape {tuple(shape)}, got {values.shape}")
+    flat = np.ascontiguousarray(values).reshape(-1)
+    return flat.view(np.uint8) if flat.dtype in (np.bool_, np.int8) else flat.astype(np.uint8)
+
+
+def label_classes(values: np.ndarray, lut: np.ndarray, *, full: bool, periodic: bool = True) -> Components:
+    """Label the cells whose ``values`` are in ``lut`` (``lut[value & 0xFF] != 0``; 256 entries).
+
+    ``values`` is an int8 (a class array) or boolean array of shape ``(nx, ny, ntheta)``; no mask of
+    the set is built. ``full`` and ``periodic`` as for :func:`label_periodic`.
+    """
+    return label_pair(values, lut, lut, full=(full, full), periodic=periodic)[0]
+
+
+def label_pair(values: np.ndarray, lut_a: np.ndarray, lut_b: np.ndarray, *, full: tuple, periodic: bool = True):
+    """Label two sets of cells of ``values`` (see :func:`label_classes`) in one pass over the array.
+
+    ``full`` is the connectivity of each, e.g. ``(True, False)`` for a class array's possibly-free
+    cells (26 neighbours) and surely-free cells (6). Returns their two :class:`Components`.
+    """
+    if values.ndim != 3:
+        raise ValueError(f"expected an (nx, ny, ntheta) array, got shape {values.shape}")
+    luts = [np.ascontiguousarray(lut, dtype=np.uint8) for lut in (lut_a, lut_b)]
+    if any(lut.shape != (256,) for lut in luts):
+        raise ValueError("a lut must have 256 entries")
+    nx, ny, nt = (int(v) for v in values.shape)
+    found = _label_kernels.runs_pair(_flat(values, values.shape), luts[0], luts[1], nx, ny, nt)
+    out = []
+    for (line_ptr, start, stop), connected in zip((found[:3], found[3:]), full, strict=True):
+        run_label, count, border = _label_kernels.label_runs(line_ptr, start, stop, nx, ny, nt, bool(connected),
+                                                             periodic)
+        out.append(Components(int(count), border, (nx, ny, nt), line_ptr, start, stop, run_label))
+    return out[0], out[1]
 
 
 def label_periodic(mask: np.ndarray, *, full: bool, periodic: bool = True) -> Components:
@@ -73,39 +159,8 @@ def label_periodic(mask: np.ndarray, *, full: bool, periodic: bool = True) -> Co
     periodic : bool
         False for a grid over a theta sub-range: no seam, and its first and
         last theta slices count as border, like the x/y faces.
+
+    Components are numbered in the C order of their first cell, as :func:`scipy.ndimage.label`
+    numbers them (``tests/test_kernels.py`` checks the labels against it, seam merge included).
     """
-    labels = np.empty(mask.shape, dtype=np.int32)
-    count = ndimage.label(mask, structure=_FULL if full else _FACE, output=labels)
-    if periodic and count > 1 and mask.shape[2] > 1:
-        labels, count = _merge_seam(labels, count, full)
-    border = np.zeros(count + 1, dtype=bool)
-    faces = [labels[0], labels[-1], labels[:, 0], labels[:, -1]]
-    if not periodic:
-        faces += [labels[:, :, 0], labels[:, :, -1]]
-    for face in faces:
-        border[face.ravel()] = True
-    border[0] = False
-    return Components(labels, count, border)
-
-
-def _merge_seam(labels: np.ndarray, count: int, full: bool):
-    first, last = labels[:, :, 0], labels[:, :, -1]
-    nx, ny = first.shape
-    pairs = []
-    shifts = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1)] if full else [(0, 0)]
-    for di, dj in shifts:
-        # Cell (i, j) of the last slice touches cell (i + di, j + dj) of the first one.
-        a = last[max(0, -di):nx - max(0, di), max(0, -dj):ny - max(0, dj)]
-        b = first[max(0, di):nx + min(0, di), max(0, dj):ny + min(0, dj)]
-        both = (a > 0) & (b > 0)
-        if np.any(both):
-            pairs.append(np.column_stack([a[both], b[both]]))
-    if not pairs:
-        return labels, count
-    edges = np.vstack(pairs)  # duplicates are summed by the sparse matrix, which is harmless
-    graph = coo_matrix((np.ones(len(edges), dtype=np.int32), (edges[:, 0], edges[:, 1])),
-                       shape=(count + 1, count + 1))
-    n, root = connected_components(graph, directed=False)
-    # Components are numbered by their lowest node; node 0 ("outside the set") is isolated, so it
-    # keeps number 0 and the merged components are 1 .. n-1.
-    return root.astype(np.int32)[labels], n - 1
+    return label_classes(np.asarray(mask, dtype=np.bool_), _MASK_LUT, full=full, periodic=periodic)

@@ -90,7 +90,11 @@ def test_check_json_contract(capsys):
                                    "eq10_soft_ics_empty"}
     assert doc["verdict"]["q_obj_free"] == "proven" and doc["verdict"]["rigid_caging"] == "proven"
     assert {"q_component", "soft_ics"} <= set(doc["volumes"])
-    assert doc["components"]["rigid_possibly_free_enclosed"] >= 1
+    # The cage's volume is bounded both ways; the soft part's components count the whole grid's
+    # (it is classified and labelled everywhere for Eq. 10), the rigid part is filled from q_obj only.
+    q_vol = doc["volumes"]["q_component"]
+    assert 0 < q_vol["lower"] <= q_vol["upper"] and q_vol["reaches_q_dist"] is False
+    assert doc["components"]["soft_possibly_free"] >= 1 and "rigid_possibly_free" not in doc["components"]
     assert doc["seconds"] > 0
 
 

@@ -1,8 +1,9 @@
 """On-demand fills from q_obj against the whole grid: the same verdicts and the same component sizes.
 
-The on-demand check (``check_setting(..., eq10=False, on_demand=True)``) classifies only the cells its
-fills reach; the whole-grid check classifies and labels every cell. Both must agree exactly, on every
-built-in polygon scenario and on seeded random polygons held by two and three fingers.
+The on-demand check (``check_setting(..., on_demand=True)``) classifies only the rigid cells its fills
+reach (with ``eq10``, the soft part everywhere, labelled by runs); the whole-grid check classifies and
+labels every cell. Both must agree exactly, without and with Eq. 10 as printed, on every built-in
+polygon scenario and on seeded random polygons held by two and three fingers.
 """
 
 import math
@@ -17,18 +18,22 @@ from cspace.shapes import ObjectModel
 from verify.kinds.polygon_check import check_setting
 from verify.scenario import builtin_scenarios, load_scenario
 
-KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp")
+KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")
+SOFT_COMPONENTS = ("soft_possibly_free", "soft_possibly_free_enclosed", "soft_surely_free", "soft_surely_free_enclosed")
 
 
-def _pair(obj, hand, d, pose, res, ares):
-    whole = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=False)
-    lazy = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=False, on_demand=True)
+def _pair(obj, hand, d, pose, res, ares, eq10=False):
+    whole = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=eq10)
+    lazy = check_setting(obj, hand, d, pose, resolution=res, angle_resolution=ares, eq10=eq10, on_demand=True)
     return whole, lazy
 
 
 def _same(whole, lazy, where):
     assert {k: whole.verdict[k] for k in KEYS} == {k: lazy.verdict[k] for k in KEYS}, where
-    assert whole.volumes == lazy.volumes, where  # the sizes of q_obj's components (O and U) when caged
+    assert whole.reasons["eq10_soft_ics_empty"] == lazy.reasons["eq10_soft_ics_empty"], where  # the same witness
+    assert whole.volumes == lazy.volumes, where  # q_obj's components (O and U) when caged, C'_free_ICS's bounds
+    for key in SOFT_COMPONENTS:
+        assert whole.components.get(key) == lazy.components.get(key), (where, key)
     if whole.verdict["rigid_caging"] == "proven":
         assert np.array_equal(whole.q_component_over, lazy.q_component_over), where
         assert np.array_equal(whole.q_component_under, lazy.q_component_under), where
@@ -41,15 +46,16 @@ def _same(whole, lazy, where):
 POLYGON_SCENARIOS = [n for n in builtin_scenarios() if load_scenario(n).kind == "polygon"]
 
 
+@pytest.mark.parametrize("eq10", [False, True], ids=["cage", "eq10"])
 @pytest.mark.parametrize("name", POLYGON_SCENARIOS)
-def test_builtin_scenarios_agree(name):
+def test_builtin_scenarios_agree(name, eq10):
     s = load_scenario(name)
     obj, hand = s.object_model(), s.hand()
     sw = s.sweep
     settings = {s.paper_setting, sw["from"], sw["to"], 0.5 * (sw["from"] + sw["to"]),
                 sw["from"] + 0.3 * (sw["to"] - sw["from"])} - {None}
     for d in sorted(settings):
-        whole, lazy = _pair(obj, hand, d, s.pose, 1.0, 2.0)
+        whole, lazy = _pair(obj, hand, d, s.pose, 1.0, 2.0, eq10)
         _same(whole, lazy, (name, d))
 
 
@@ -59,9 +65,10 @@ def _random_polygon(rng, n, r_lo, r_hi):
     return Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
 
 
+@pytest.mark.parametrize("eq10", [False, True], ids=["cage", "eq10"])
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("fingers", [2, 3])
-def test_random_polygons_agree(seed, fingers):
+def test_random_polygons_agree(seed, fingers, eq10):
     rng = np.random.default_rng(1000 * fingers + seed)
     rigid = _random_polygon(rng, int(rng.integers(5, 11)), 6.0, 20.0)
     obj = ObjectModel(rigid, rigid, 0.0).with_soft(offset=float(rng.uniform(1.0, 4.0)))
@@ -69,7 +76,7 @@ def test_random_polygons_agree(seed, fingers):
     hand = two_finger_hand(r) if fingers == 2 else three_finger_hand(r)
     pose = (float(rng.uniform(-2, 2)), float(rng.uniform(-2, 2)), float(rng.uniform(0, 360)))
     for d in rng.uniform(10.0, 55.0, 4):
-        whole, lazy = _pair(obj, hand, float(d), pose, 1.0, 3.0)
+        whole, lazy = _pair(obj, hand, float(d), pose, 1.0, 3.0, eq10)
         _same(whole, lazy, (seed, fingers, float(d)))
 
 
@@ -107,3 +114,12 @@ def test_with_eq10_the_same_verdicts_volumes_and_soft_components(name, d):
     lazy = check_setting(obj, hand, d, s.pose, resolution=1.0, angle_resolution=1.0, on_demand=True)
     assert whole.verdict == lazy.verdict and whole.volumes == lazy.volumes
     assert lazy.components == {k: whole.components[k] for k in lazy.components} and lazy.components
+
+
+def test_eq10_pocket_found_alike_on_demand_and_on_the_whole_grid():
+    """The cross at 80 mm: the soft cross alone is caged (72 < d_mn < 94), so C'_free_ICS holds a pocket."""
+    s = load_scenario("cross")
+    whole, lazy = _pair(s.object_model(), s.hand(), 80.0, s.pose, 1.0, 1.0, eq10=True)
+    _same(whole, lazy, 80.0)
+    assert lazy.verdict["eq10_soft_ics_empty"] == "refuted" and lazy.verdict["rigid_caging"] == "refuted"
+    assert lazy.volumes["soft_ics"]["lower"] > 0

@@ -350,6 +350,52 @@ def test_label_periodic_diagonal_seam_neighbours_merge_only_with_full_connectivi
     assert ndimage.label(mask, structure=np.ones((3, 3, 3)))[1] == 3
 
 
+@pytest.mark.parametrize("full", [True, False], ids=["full", "face"])
+def test_label_periodic_without_seam_numbers_components_as_scipy_does(full):
+    """Theta not periodic: the very labels of scipy.ndimage.label, and the first and last slices are border."""
+    rng = np.random.default_rng(7)
+    structure = np.ones((3, 3, 3)) if full else ndimage.generate_binary_structure(3, 1)
+    for shape in ((9, 7, 11), (5, 8, 3), (6, 6, 1)):
+        mask = rng.random(shape) < 0.4
+        comps = label_periodic(mask, full=full, periodic=False)
+        ref, count = ndimage.label(mask, structure=structure)
+        assert comps.count == count
+        np.testing.assert_array_equal(comps.labels, ref)
+        border = np.zeros(count + 1, dtype=bool)
+        for face in (ref[0], ref[-1], ref[:, 0], ref[:, -1], ref[:, :, 0], ref[:, :, -1]):
+            border[np.unique(face)] = True
+        border[0] = False
+        np.testing.assert_array_equal(comps.touches_border, border)
+        np.testing.assert_array_equal(comps.sizes, np.bincount(ref.ravel(), minlength=count + 1))
+
+
+def test_label_classes_counts_and_lists_cells_of_chosen_components_without_a_mask():
+    from cspace.clearance import BLOCKED, FREE, MIXED
+    from cspace.topology import label_classes
+
+    rng = np.random.default_rng(3)
+    cls = rng.choice(np.array([FREE, MIXED, BLOCKED], dtype=np.int8), size=(8, 9, 10), p=[0.3, 0.2, 0.5])
+    possible = np.zeros(256, dtype=np.uint8)
+    possible[[FREE, MIXED]] = 1
+    free = np.zeros(256, dtype=np.uint8)
+    free[FREE] = 1
+    comps = label_classes(cls, possible, full=True)
+    ref = label_periodic(cls != BLOCKED, full=True)
+    np.testing.assert_array_equal(comps.labels, ref.labels)
+    keep = ~comps.touches_border
+    keep[0] = False
+    counts = comps.count_where(keep, cls, free)
+    for n in range(1, comps.count + 1):
+        expected = np.count_nonzero((comps.labels == n) & (cls == FREE)) if keep[n] else 0
+        assert counts[n] == expected
+    rows, total = comps.cells_where(keep, cls, free, limit=5)
+    assert total == counts.sum() and rows.shape == (min(5, total), 3)
+    for i, j, k in rows:
+        assert cls[i, j, k] == FREE and keep[comps.labels[i, j, k]]
+    with pytest.raises(ValueError, match="grid's shape"):
+        comps.count_where(keep, cls[:, :, :5], free)
+
+
 # ---------------------------------------------------------------------------------------------------
 # Rotational symmetry
 # ---------------------------------------------------------------------------------------------------

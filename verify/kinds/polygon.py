@@ -118,11 +118,11 @@ class PolygonVerifier(Verifier):
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
-        # A caller that names the verdicts it needs (a sweep) gets them from fills from q_obj that classify
-        # the rigid part only where they reach (the same verdicts as the whole grid;
-        # polygon_check._check_on_demand); ``keys=None`` (a check's whole report, with the rigid part's
-        # components) and uniform refinement, whose sub-window checks use the escape map, take the whole grid.
-        on_demand = self.adaptive and keys is not None
+        # The verdicts come from fills from q_obj that classify the rigid part only where they reach (the
+        # same verdicts as the whole grid; polygon_check._check_on_demand); Eq. 10 as printed, when asked
+        # for, classifies and labels the soft part everywhere. Uniform refinement (``adaptive=False``),
+        # whose sub-window checks use the whole grid's escape map, takes the whole grid.
+        on_demand = self.adaptive
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
                                on_demand=on_demand)

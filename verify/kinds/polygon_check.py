@@ -44,6 +44,8 @@ import math
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +62,7 @@ from cspace.grid import (
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from cspace.topology import Components, label_periodic
+from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_pair, label_periodic
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -69,6 +71,64 @@ __all__ = ["GridCheck", "check_setting", "check_scenario", "PROVEN", "REFUTED", 
 
 DEFAULT_RESOLUTION_MM = 0.5
 DEFAULT_ANGLE_RESOLUTION_DEG = 0.5
+
+
+@dataclass(frozen=True)
+class Embedded:
+    """An array over a window of a grid: the window starts at cell ``offset = (i, j)`` of the grid (all theta).
+
+    Either ``window`` holds the window's array, or (a boolean set) ``cells`` holds the rows ``(i, j, k)``
+    of its True cells in the window and ``window_shape`` the window's shape. Cells outside hold
+    ``outside``. :meth:`on` builds the grid-sized array, on demand only, so that a check holds no more
+    than its windows (or its cell lists). ``offset`` None: ``window`` is the whole array.
+    """
+
+    window_array: Any  # ndarray, or None with ``cells``
+    offset: tuple | None
+    outside: int | bool = 0
+    cells: Any = None  # ndarray of int64, shape (n, 3), or None
+    window_shape: Any = None  # tuple of int, with ``cells``
+
+    @classmethod
+    def of_cells(cls, cells: np.ndarray, window_shape, offset) -> Embedded:
+        """The boolean set of ``cells`` (rows ``(i, j, k)`` on a window of ``window_shape`` at ``offset``)."""
+        return cls(None, tuple(offset), False, np.asarray(cells, dtype=np.int64).reshape(-1, 3), tuple(window_shape))
+
+    @property
+    def window(self) -> np.ndarray:
+        """The window's array (built from ``cells`` when the set is held as a list)."""
+        if self.window_array is not None:
+            return self.window_array
+        out = np.zeros(self.window_shape, dtype=bool)
+        out[tuple(self.cells.T)] = True
+        return out
+
+    def count(self) -> int:
+        """True (nonzero) cells."""
+        return int(self.cells.shape[0]) if self.cells is not None else int(np.count_nonzero(self.window_array))
+
+    def columns(self) -> tuple[Any, Any]:
+        """The grid's ``(i, j)`` columns holding a True cell: rows of ``(i, j)``, and the theta cells occupied."""
+        i0, j0 = self.offset or (0, 0)
+        if self.cells is not None:
+            ij = self.cells[:, :2] + np.array([i0, j0])
+            occupied = np.zeros(self.window_shape[2], dtype=bool)
+            occupied[self.cells[:, 2]] = True
+            return ij, occupied
+        over = self.window_array
+        ii, jj = np.nonzero(over.any(axis=2))
+        return np.column_stack([ii + i0, jj + j0]), over.any(axis=(0, 1))
+
+    def on(self, shape) -> np.ndarray:
+        """The array of the grid's ``shape``."""
+        shape = tuple(shape)
+        window = self.window
+        if self.offset is None or (window.shape == shape and tuple(self.offset) == (0, 0)):
+            return window
+        out = np.full(shape, self.outside, dtype=window.dtype)
+        i0, j0 = self.offset
+        out[i0:i0 + window.shape[0], j0:j0 + window.shape[1]] = window
+        return out
 
 
 @dataclass
@@ -114,16 +174,31 @@ class GridCheck:
     q_obj: tuple
     q_clearance: dict
     seconds: float
-    rigid_class: np.ndarray = field(repr=False)
+    rigid: Embedded = field(repr=False)
     soft_class: np.ndarray = field(repr=False)
-    q_component_over: np.ndarray = field(repr=False)
+    q_over: Embedded = field(repr=False)
     escape_start: tuple | None = None
     q_dist_reach: tuple | None = field(default=None, repr=False)
     soft_over: Components | None = field(default=None, repr=False)  # C'_free's O labels, when Eq. 10 is decided
-    # Cells of q_obj's U components that a free segment joins to q_obj (surely free, joined to it), on ``grid``.
-    q_component_under: np.ndarray | None = field(default=None, repr=False)
+    # Cells of q_obj's U components that a free segment joins to q_obj (surely free, joined to it).
+    q_under: Embedded | None = field(default=None, repr=False)
     #: Cells classified (rigid and soft): the whole grid's cells, or fewer for an on-demand check.
     classified_cells: int | None = None
+
+    @cached_property
+    def rigid_class(self) -> np.ndarray:
+        """The rigid part's cell classes on ``grid`` (int8; surely free outside the rigid part's window)."""
+        return self.rigid.on(self.grid.shape)
+
+    @cached_property
+    def q_component_over(self) -> np.ndarray:
+        """Cells of q_obj's ``O`` component on ``grid`` (bool; empty when q_obj is not free)."""
+        return self.q_over.on(self.grid.shape)
+
+    @cached_property
+    def q_component_under(self) -> np.ndarray | None:
+        """Cells of q_obj's ``U`` components that a free segment joins to q_obj, on ``grid`` (bool), or None."""
+        return None if self.q_under is None else self.q_under.on(self.grid.shape)
 
     def q_component_window(self):
         """Bounding box of q_obj's possibly-free component: ``(x_lo, x_hi, y_lo, y_hi, theta_lo, theta_hi)``.
@@ -132,13 +207,13 @@ class GridCheck:
         component's angles (it may start below 0), or ``None, None`` when the
         component meets every theta cell.
         """
-        ii, jj = np.nonzero(self.q_component_over.any(axis=2))
-        if ii.size == 0:
+        if self.q_over.count() == 0:
             return None
+        ij, occupied = self.q_over.columns()
+        ii, jj = ij[:, 0], ij[:, 1]
         g = self.grid
         box = (g.x_lo + ii.min() * g.cell_mm, g.x_lo + (ii.max() + 1) * g.cell_mm,
                g.y_lo + jj.min() * g.cell_mm, g.y_lo + (jj.max() + 1) * g.cell_mm)
-        occupied = self.q_component_over.any(axis=(0, 1))
         if occupied.all() or not g.periodic:
             if occupied.all():
                 return box + (None, None)
@@ -231,20 +306,24 @@ def linked_cells(cls: np.ndarray, grid: GridSpec, q, q_free_margin: float, part_
 _POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling")
 
 
-def _label_soft(soft_possible: np.ndarray, soft_free: np.ndarray):
+def _label_soft(soft_cls: np.ndarray, periodic: bool):
     """Label C'_free's over- and under-approximation; count surely soft-free cells joined to Q_dist.
 
-    Those cells are not in C'_free_ICS; every other possibly soft-free cell may be.
+    Those cells are not in C'_free_ICS; every other possibly soft-free cell may be. The labels are runs
+    of cells along theta (:func:`cspace.topology.label_pair`): no mask and no label array is built.
     """
-    over_s = label_periodic(soft_possible, full=True)
-    under_s = label_periodic(soft_free, full=False)
+    over_s, under_s = label_pair(soft_cls, POSSIBLY_FREE, SURELY_FREE, full=(True, False), periodic=periodic)
     n_reached = int(np.sum(under_s.sizes[1:][under_s.touches_border[1:]]))
     return over_s, under_s, n_reached
 
 
 def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
     """Centre ``(x mm, y mm, theta deg)`` of the cell of ``mask`` nearest to ``q`` in x and y."""
-    idx = np.argwhere(mask)
+    return _nearest_of(np.argwhere(mask), grid, q)
+
+
+def _nearest_of(idx: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
+    """Centre ``(x mm, y mm, theta deg)`` of the cell among rows ``idx`` ``(i, j, k)`` nearest to ``q`` in x and y."""
     xs, ys = grid.xs[idx[:, 0]], grid.ys[idx[:, 1]]
     return grid.cell_centre(*idx[int(np.argmin(np.hypot(xs - q[0], ys - q[1])))])
 
@@ -254,12 +333,19 @@ MAX_POINT_WITNESSES = 50_000
 
 
 def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, cells: np.ndarray, err: float):
-    """A cell centre of ``cells`` (on ``grid``) that is exactly soft-free beyond ``err``, or None.
+    """A cell centre of ``cells`` (a mask on ``grid``) that is exactly soft-free beyond ``err``, or None.
 
     The centre is ``(x mm, y mm, theta deg)``; None also when there are more than MAX_POINT_WITNESSES cells.
     """
     idx = np.argwhere(cells)
-    if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:
+    if idx.shape[0] > MAX_POINT_WITNESSES:
+        return None
+    return _soft_free_point(obj, centres, soft_radii, grid, idx, err)
+
+
+def _soft_free_point(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx: np.ndarray, err: float):
+    """The cell centre among rows ``idx`` ``(i, j, k)`` whose exact soft clearance most exceeds ``err``, or None."""
+    if idx.shape[0] == 0:
         return None
     pts = np.column_stack([grid.x_lo + (idx[:, 0] + 0.5) * grid.cell_mm, grid.y_lo + (idx[:, 1] + 0.5) * grid.cell_mm,
                            grid.theta_lo_deg + idx[:, 2] * grid.cell_deg])
@@ -360,19 +446,17 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
         empty = np.zeros((0, 0, 0), dtype=np.int8)
         return GridCheck(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
-                           time.perf_counter() - start, empty, empty, empty.astype(bool), None)
+                         time.perf_counter() - start, Embedded(empty, None), empty, Embedded(empty.astype(bool), None))
 
     if on_demand and window is None:
         return _check_on_demand(obj, hand, d, q, grid, rgrid, (i0, j0), centres, err, q_rigid, q_soft, verdict,
                                 reasons, start, eq10)
     rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
-    soft_possible = soft_cls != BLOCKED
-    soft_free = soft_cls == FREE
 
     # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
     # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
-    soft_job = _POOL.submit(_label_soft, soft_possible, soft_free) if window is None and eq10 else None
+    soft_job = _POOL.submit(_label_soft, soft_cls, grid.periodic) if window is None and eq10 else None
     over = label_periodic(rigid_cls != BLOCKED, full=True, periodic=rgrid.periodic)
     comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
@@ -413,22 +497,18 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
 
     # Soft part: Eq. 10 as printed.
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
-    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
-    rigid_full[in_rigid] = rigid_cls
-    q_over_full = np.zeros(grid.shape, dtype=bool)
-    q_over_full[in_rigid] = q_over
-    in_u_full = np.zeros(grid.shape, dtype=bool)
-    in_u_full[i0 + ui0:i0 + ui1, j0 + uj0:j0 + uj1] = in_u
+    rigid_full = Embedded(rigid_cls, (i0, j0), FREE)
+    q_over_full = Embedded(q_over, (i0, j0), False)
+    in_u_full = Embedded(in_u, (i0 + ui0, j0 + uj0), False)
     if soft_job is None:
         result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full,
-                                      soft_cls, q_over_full, in_u, caged, "not decided on a sub-window"
+                                      soft_cls, q_over_full, in_u_full, caged, "not decided on a sub-window"
                                       if window is not None else "not computed")
         result.q_dist_reach = q_dist_reach
-        result.q_component_under = in_u_full
+        result.q_under = in_u_full
         return result
     over_s, under_s, n_reached = soft_job.result()
-    soft_ics_cells = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_free, soft_possible, over_s, err, q,
-                                  verdict, reasons)
+    n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_cls, over_s, err, q, verdict, reasons)
 
     _decide_grasp(verdict, reasons)
 
@@ -441,8 +521,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
             "reaches_q_dist": None if not (caged or escapes) else bool(escapes),
         },
         "soft_ics": {
-            "lower": float(np.count_nonzero(soft_ics_cells)) * vol,
-            "upper": float(np.count_nonzero(soft_possible) - n_reached) * vol,
+            "lower": float(n_soft_ics) * vol,
+            "upper": float(over_s.sizes[1:].sum() - n_reached) * vol,
         },
     }
     components = {
@@ -457,13 +537,13 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                          rigid_full, soft_cls, q_over_full, escape_start)
     result.q_dist_reach = q_dist_reach
     result.soft_over = over_s
-    result.q_component_under = in_u_full
+    result.q_under = in_u_full
     return result
 
 
-def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_free, soft_possible, over_s: Components, err: float,
-                 q, verdict: dict, reasons: dict) -> np.ndarray:
-    """Eq. 10 as printed (``C'_free_ICS`` empty), in place, from the labelled soft part; returns its sure cells.
+def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_cls: np.ndarray, over_s: Components, err: float,
+                 q, verdict: dict, reasons: dict) -> int:
+    """Eq. 10 as printed (``C'_free_ICS`` empty), in place, from the labelled soft part; returns its sure cells' number.
 
     Refuted by a surely soft-free cell, or by a point witness (a cell centre whose exact soft clearance exceeds
     the polygonization error: it lies in C'_free, and its component of C'_free lies inside the enclosed
@@ -472,17 +552,19 @@ def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_free, soft_possi
     """
     enclosed = ~over_s.touches_border
     enclosed[0] = False
-    soft_ics_cells = (soft_free & enclosed[over_s.labels] if over_s.n_enclosed
-                      else np.zeros(grid.shape, dtype=bool))
+    n_sure = int(over_s.count_where(enclosed, soft_cls, SURELY_FREE).sum()) if over_s.n_enclosed else 0
     pocket_point = None
-    if not np.any(soft_ics_cells) and over_s.n_enclosed:
-        pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, soft_possible & enclosed[over_s.labels], err)
-    if np.any(soft_ics_cells):
+    if n_sure:
+        cells, _ = over_s.cells_where(enclosed, soft_cls, SURELY_FREE, limit=n_sure)
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
-                                          "its component cannot reach Q_dist"
-                                          % _nearest_cell(soft_ics_cells, grid, q))
-    elif pocket_point is not None:
+                                          "its component cannot reach Q_dist" % _nearest_of(cells, grid, q))
+        return n_sure
+    if over_s.n_enclosed:
+        cells, n = over_s.cells_where(enclosed, soft_cls, POSSIBLY_FREE, limit=MAX_POINT_WITNESSES + 1)
+        if n <= MAX_POINT_WITNESSES:
+            pocket_point = _soft_free_point(obj, centres, soft_radii, grid, cells, err)
+    if pocket_point is not None:
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
                                           "soft clearance exceeds the polygonization error, in a component of "
@@ -494,7 +576,7 @@ def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_free, soft_possi
         verdict["eq10_soft_ics_empty"] = UNKNOWN
         reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
                                           "cells, none with a surely soft-free cell: refine")
-    return soft_ics_cells
+    return 0
 
 
 def _decide_cage(verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, cage_cells: int, escapes: bool,
@@ -582,30 +664,35 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err) if eq10 else None
     soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, classes=soft_cls)
     none = np.zeros((0, 3), dtype=np.int64)
-    caged, q_over, over_cells = False, np.zeros(rgrid.shape, dtype=bool), none
+    # The fills' components are kept as cell lists (their size), not as arrays of the grid's.
+    caged, over_cells = False, none
     if q_free:
         qc = rgrid.cell_of(*q)
         if rigid.classes_of(np.array([qc]))[0] != BLOCKED:
-            caged, q_over, over_cells, _ = rigid.fill([qc], full=True)
+            caged, _, over_cells, _ = rigid.fill([qc], full=True)
             if not caged:  # cut short at the border: not the whole component
-                q_over, over_cells = np.zeros(rgrid.shape, dtype=bool), none
+                over_cells = none
     linked = _linked_cells(rigid.classes_of, rgrid, q, q_rigid - err, obj.radius) if q_free else []
-    in_u, u_cells, escapes, escape_start = np.zeros(rgrid.shape, dtype=bool), none, False, None
+    u_window, escapes, escape_start = none, False, None
     if linked:
-        closed_u, in_u, u_cells, source = rigid.fill(linked, full=False)
+        closed_u, mark, u_window, source = rigid.fill(linked, full=False)
+        del mark  # the fill's marks (the rigid window's size) are not kept
         escapes = not closed_u and not caged
         if escapes:  # the linked cell whose surely free cells reach Q_dist starts the escape path
             escape_start = (i0 + source[0], j0 + source[1], source[2])
-            in_u, u_cells = np.zeros(rgrid.shape, dtype=bool), none  # cut short at the border
+            u_window = none  # cut short at the border
+    q_over = Embedded.of_cells(over_cells, rgrid.shape, (i0, j0))
+    in_u = Embedded.of_cells(u_window, rgrid.shape, (i0, j0))
 
     def soft_classes(cells):
         """The soft classes of rigid-window cells (rows i, j, k), and those cells on the soft grid."""
         cells = cells + np.array([i0, j0, 0])
         return cells, soft.classes_of(cells)
 
-    _decide_cage(verdict, reasons, q_refuted=False, caged=caged, cage_cells=int(over_cells.shape[0]),
+    q_refuted = verdict["q_obj_free"] == REFUTED
+    _decide_cage(verdict, reasons, q_refuted=q_refuted, caged=caged, cage_cells=int(over_cells.shape[0]),
                  escapes=escapes, window=None)
-    u_cells, u_soft = soft_classes(u_cells)
+    u_cells, u_soft = soft_classes(u_window)
 
     def cell_witness():
         if not np.any(u_soft == FREE):
@@ -619,39 +706,31 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
         mask[tuple(u_cells[u_soft != BLOCKED].T)] = True
         return _soft_free_centre(obj, centres, hand.soft_radii, grid, mask, err)
 
-    _decide_soft(verdict, reasons, q_refuted=False,
+    _decide_soft(verdict, reasons, q_refuted=q_refuted,
                  cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED), escapes=escapes,
                  cell_witness=cell_witness, q_soft=q_soft if q_free else None, err=err, point_witness=point_witness)
-    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
-    rigid_full = np.full(grid.shape, FREE, dtype=np.int8)
-    rigid_full[in_rigid] = rigid.cls
-    q_over_full = np.zeros(grid.shape, dtype=bool)
-    q_over_full[in_rigid] = q_over
-    in_u_full = np.zeros(grid.shape, dtype=bool)
-    in_u_full[in_rigid] = in_u
+    rigid_full = Embedded(rigid.cls, (i0, j0), FREE)
     if not eq10:
         result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full, soft.cls,
-                                      q_over_full, in_u, caged, "not computed")
+                                      q_over, in_u, caged, "not computed")
     else:
-        soft_possible, soft_free = soft.cls != BLOCKED, soft.cls == FREE
-        over_s, under_s, n_reached = _label_soft(soft_possible, soft_free)
-        soft_ics_cells = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_free, soft_possible, over_s, err, q,
-                                      verdict, reasons)
+        over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
+        n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
         _decide_grasp(verdict, reasons)
         vol = grid.cell_volume
         volumes = {"unit": "mm^2 deg",
-                   "q_component": {"lower": None if escapes else float(np.count_nonzero(in_u)) * vol,
-                                   "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
+                   "q_component": {"lower": None if escapes else float(in_u.count()) * vol,
+                                   "upper": float(q_over.count()) * vol if caged else None,
                                    "reaches_q_dist": None if not (caged or escapes) else bool(escapes)},
-                   "soft_ics": {"lower": float(np.count_nonzero(soft_ics_cells)) * vol,
-                                "upper": float(np.count_nonzero(soft_possible) - n_reached) * vol}}
+                   "soft_ics": {"lower": float(n_soft_ics) * vol,
+                                "upper": float(over_s.sizes[1:].sum() - n_reached) * vol}}
         components = {"soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
                       "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed}
         result = GridCheck(d, grid, verdict, reasons, volumes, components, q, {"rigid": q_rigid, "soft": q_soft},
-                           time.perf_counter() - start, rigid_full, soft.cls, q_over_full, escape_start)
+                           time.perf_counter() - start, rigid_full, soft.cls, q_over, escape_start)
         result.soft_over = over_s
     result.escape_start = escape_start
-    result.q_component_under = in_u_full
+    result.q_under = in_u
     result.classified_cells = rigid.classified_cells + soft.classified_cells
     return result
 
@@ -684,20 +763,20 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
 
 
-def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_cls, soft_cls, q_over,
-                         in_u, caged, why: str) -> GridCheck:
+def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid: Embedded, soft_cls,
+                         q_over: Embedded, in_u: Embedded, caged, why: str) -> GridCheck:
     """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
     verdict["eq10_soft_ics_empty"] = UNKNOWN
     reasons["eq10_soft_ics_empty"] = why
     _decide_grasp(verdict, reasons)
     vol = grid.cell_volume
     volumes = {"unit": "mm^2 deg",
-               "q_component": {"lower": float(np.count_nonzero(in_u)) * vol if caged else None,
-                               "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
+               "q_component": {"lower": float(in_u.count()) * vol if caged else None,
+                               "upper": float(q_over.count()) * vol if caged else None,
                                "reaches_q_dist": None},
                "soft_ics": {"lower": None, "upper": None}}
     return GridCheck(d, grid, verdict, reasons, volumes, {}, q, {"rigid": q_rigid, "soft": q_soft},
-                       time.perf_counter() - start, rigid_cls, soft_cls, q_over, None)
+                     time.perf_counter() - start, rigid, soft_cls, q_over, None)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,
