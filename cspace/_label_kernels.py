@@ -245,3 +245,29 @@ def cells_in_runs(line_ptr, start, stop, run_label, keep, values, lut, nt, ny, l
                             out[n, 2] = k
                         n += 1
     return out[:min(n, limit)], n
+
+
+@njit(cache=True)
+def label_at(line_ptr, start, stop, run_label, cells, ny):
+    """The component of each cell of ``cells`` (rows ``(i, j, k)``), 0 where the cell is not in the set."""
+    out = np.zeros(cells.shape[0], dtype=np.int32)
+    for n in range(cells.shape[0]):
+        line = cells[n, 0] * ny + cells[n, 1]
+        k = cells[n, 2]
+        for r in range(line_ptr[line], line_ptr[line + 1]):
+            if start[r] <= k < stop[r]:
+                out[n] = run_label[r]
+                break
+    return out
+
+
+@njit(cache=True)
+def mask_of(line_ptr, start, stop, run_label, keep, nt, out):
+    """Set ``out`` (flattened bool, all False) True at the cells of the components with ``keep[label]``."""
+    n_lines = line_ptr.shape[0] - 1
+    for line in range(n_lines):
+        base = line * nt
+        for r in range(line_ptr[line], line_ptr[line + 1]):
+            if keep[run_label[r]]:
+                for k in range(start[r], stop[r]):
+                    out[base + k] = True

@@ -22,13 +22,15 @@ __all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_g
            "ON_DEMAND_BYTES_PER_CELL",
            "DEFAULT_MEMORY_BUDGET_GB"]
 
-#: Bytes the verifier holds per cell: two int8 class arrays, four int32 label
-#: arrays, and the labelling's temporaries.
-BYTES_PER_CELL = 32
-#: Bytes an on-demand check (:mod:`cspace.fill`) holds per cell of the grid: the classes of both parts
-#: (int8), the fills' marks and the result's masks; measured 6.1 for the cross at 0.5 mm / 0.5 degree
-#: (``benchmarks/bench_cost.py``), rounded up.
-ON_DEMAND_BYTES_PER_CELL = 8
+#: Bytes a whole-grid check holds per cell at its peak: the int8 classes of both parts, a boolean mask
+#: of q_obj's components (components are held as runs of cells along theta, not as label arrays:
+#: :mod:`cspace.topology`); measured 3.2-4.0 (peak traced by ``tracemalloc``) on the cross, the T, U and
+#: triangle at 0.25 mm / 0.5 degree (``benchmarks/bench_cost.py``).
+BYTES_PER_CELL = 4
+#: Bytes an on-demand check (:mod:`cspace.fill`) holds per cell of the grid: the soft part's classes
+#: (int8; every cell with Eq. 10, else on demand), the rigid part's and one fill's marks over the rigid
+#: window; measured 2.7-3.0 with Eq. 10 on the same shapes.
+ON_DEMAND_BYTES_PER_CELL = 3
 DEFAULT_MEMORY_BUDGET_GB = 4.0
 
 

@@ -92,6 +92,25 @@ class Components:
         """Runs of cells along theta that hold the components (what their memory grows with)."""
         return int(self._start.shape[0])
 
+    def label_at(self, cells) -> np.ndarray:
+        """The component number of each cell (rows ``(i, j, k)``); 0 where the cell is outside the set."""
+        cells = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 3)
+        return _label_kernels.label_at(self._line_ptr, self._start, self._stop, self._run_label, cells, self.shape[1])
+
+    def mask(self, keep) -> np.ndarray:
+        """Boolean array of the grid's shape: the cells of the components ``n`` with ``keep[n]``."""
+        out = np.zeros(int(np.prod(self.shape)), dtype=np.bool_)
+        _label_kernels.mask_of(self._line_ptr, self._start, self._stop, self._run_label,
+                               np.ascontiguousarray(keep, dtype=np.bool_), self.shape[2], out)
+        return out.reshape(self.shape)
+
+    def keep(self, numbers) -> np.ndarray:
+        """``keep`` array (shape ``(count + 1,)``) selecting the components ``numbers``."""
+        out = np.zeros(self.count + 1, dtype=np.bool_)
+        out[np.asarray(list(numbers), dtype=np.int64)] = True
+        out[0] = False
+        return out
+
     def count_where(self, keep: np.ndarray, values: np.ndarray, lut: np.ndarray) -> np.ndarray:
         """Per component with ``keep[n]``: its cells whose ``values`` (int8 array of the grid) are in ``lut``."""
         return _label_kernels.count_in_runs(self._line_ptr, self._start, self._stop, self._run_label,

@@ -87,21 +87,27 @@ def test_on_demand_classifies_a_small_part_of_the_grid():
     assert lazy.classified_cells < 0.1 * (2 * lazy.grid.n_cells)
 
 
-def test_check_fast_leaves_out_eq10_and_fits_finer_grids(capsys):
+def test_check_at_a_quarter_millimetre_fits_the_default_budget_and_fast_leaves_out_eq10(capsys):
     import json
 
     from verify.cli import main
 
-    # 0.25 mm x 0.5 deg: 133 million cells a part, refused for a whole-grid check at the default 4 GB
-    # (32 bytes a cell), run by fills from q_obj (8 bytes a cell).
-    assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5"]) == 2
-    assert "memory budget" in capsys.readouterr().err
+    # 0.25 mm x 0.5 deg: 133 million cells a part (refused at the default 4 GB when a check held 32 bytes
+    # a cell); now the rigid part comes from fills and the soft part's components are runs: 3 bytes a cell.
+    assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["grid"]["shape"][0] * doc["grid"]["shape"][1] * doc["grid"]["shape"][2] > 130e6
+    assert doc["verdict"]["grasp"] == "proven"  # the paper's setting, inside the certified range [42.145, 66.047]
+    assert doc["verdict"]["eq10_soft_ics_empty"] == "empty at this resolution"
     assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5", "--fast",
                  "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert doc["verdict"]["grasp"] == "proven"  # the paper's setting, inside the certified range [42.145, 66.047]
+    assert doc["verdict"]["grasp"] == "proven"
     assert doc["verdict"]["eq10_soft_ics_empty"] == "unknown"
     assert doc["reasons"]["eq10_soft_ics_empty"] == "not computed"
+    # Still refused before anything is allocated when the grid is too large (4 billion cells).
+    assert main(["check", "cross", "--d", "65", "--resolution", "0.1", "--angle-resolution", "0.1"]) == 2
+    assert "memory budget" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("name, d", [("cross", 60.0), ("cross", 80.0), ("cross", 92.0), ("disc-3f", 33.45),

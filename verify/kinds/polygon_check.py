@@ -62,7 +62,7 @@ from cspace.grid import (
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_pair, label_periodic
+from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_classes, label_pair
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -178,6 +178,8 @@ class GridCheck:
     soft_class: np.ndarray = field(repr=False)
     q_over: Embedded = field(repr=False)
     escape_start: tuple | None = None
+    # (grid, Components) of the surely free cells (face-connected) of a whole-window check that found no
+    # cage: those of components touching the border are joined to Q_dist (an escape map for a finer check).
     q_dist_reach: tuple | None = field(default=None, repr=False)
     soft_over: Components | None = field(default=None, repr=False)  # C'_free's O labels, when Eq. 10 is decided
     # Cells of q_obj's U components that a free segment joins to q_obj (surely free, joined to it).
@@ -292,8 +294,9 @@ def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free
                    part_radius: float) -> dict:
     """``U`` components that a straight free segment joins to ``q`` (:func:`_linked_cells`): label -> one such cell."""
     labels: dict[int, tuple[int, int, int]] = {}
-    for c in _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius):
-        labels.setdefault(int(comps.labels[c]), c)
+    cells = _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius)
+    for c, n in zip(cells, comps.label_at(cells) if cells else [], strict=True):
+        labels.setdefault(int(n), c)
     labels.pop(0, None)
     return labels
 
@@ -390,7 +393,8 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         settle a cage near its critical setting on a fine grid.
     escape_map : tuple, optional
         ``(grid, reach)`` from a coarser whole-window check at the same ``d``
-        (its ``q_dist_reach``): cells surely free and joined to Q_dist. On a
+        (its ``q_dist_reach``): the surely free cells' components, those touching
+        the border joined to Q_dist. On a
         sub-window, a chain of fine surely free cells from q_obj into one of
         those cells proves an escape.
     eq10 : bool
@@ -398,11 +402,13 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         False it is reported ``unknown`` and, when q_obj is not free, nothing
         is labelled at all: for sweeps that bracket the other verdicts.
     on_demand : bool
-        With ``eq10=False`` on the whole window: classify cells only where the
-        fills from q_obj reach them (:func:`_check_on_demand`); the verdicts, the
+        On the whole window: classify rigid cells only where the fills from
+        q_obj reach them (:func:`_check_on_demand`; with ``eq10`` the soft part
+        is still classified and labelled everywhere); the verdicts, the
         component sizes and the volumes are those of the whole grid, and the
-        result's class arrays hold ``cspace.fill.UNSEEN`` (-1) where nothing
-        reached. Not for refinement, which needs every class.
+        result's rigid classes hold ``cspace.fill.UNSEEN`` (-1) where nothing
+        reached. The JSON's ``components`` then count the soft part's only. Not
+        for refinement, which needs every class.
 
     Returns
     -------
@@ -423,11 +429,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # A symmetry is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
     err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
     if window is None:
-        lazy = on_demand and not eq10  # fills from q_obj hold a few bytes a cell, the whole grid many
         grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], pose_theta_deg=q[2], cell_mm=resolution,
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,
                          memory_budget_gb=memory_budget_gb,
-                         bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if lazy else BYTES_PER_CELL)
+                         bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if on_demand else BYTES_PER_CELL)
         rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
     else:
         grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
@@ -457,10 +462,12 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
     # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
     soft_job = _POOL.submit(_label_soft, soft_cls, grid.periodic) if window is None and eq10 else None
-    over = label_periodic(rigid_cls != BLOCKED, full=True, periodic=rgrid.periodic)
-    comp = int(over.labels[rgrid.cell_of(*q)]) if q_free else 0
+    # Labels are runs of cells (cspace.topology): a cell's label and a component's mask are read from
+    # them, so no label array is built.
+    over = label_classes(rigid_cls, POSSIBLY_FREE, full=True, periodic=rgrid.periodic)
+    comp = int(over.label_at([rgrid.cell_of(*q)])[0]) if q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
-    q_over = over.labels == comp if comp else np.zeros(rgrid.shape, dtype=bool)
+    q_over = over.mask(over.keep([comp])) if comp else np.zeros(rgrid.shape, dtype=bool)
     # Under-approximation U (face connectivity). When the cage is proven, q_obj's U component lies
     # inside q_obj's O component, so labelling the O component's bounding box gives it exactly.
     if caged:
@@ -470,19 +477,19 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     else:
         ui0, ui1, uj0, uj1 = 0, rgrid.nx, 0, rgrid.ny
     ugrid = rgrid.window(ui0, ui1, uj0, uj1)
-    under = label_periodic(rigid_cls[ui0:ui1, uj0:uj1] == FREE, full=False, periodic=rgrid.periodic)
+    under = label_classes(rigid_cls[ui0:ui1, uj0:uj1], SURELY_FREE, full=False, periodic=rgrid.periodic)
     linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
         if q_free else {}
     escapes = any(under.touches_border[n] for n in linked) and not caged and window is None
     escape_start = next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items()
                          if under.touches_border[n]), None) if escapes else None
-    in_u = np.isin(under.labels, list(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
+    in_u = under.mask(under.keep(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
     soft_in_rigid = soft_cls[in_rigid]
     if window is not None and escape_map is not None and not caged and linked:
         escapes = _reaches_coarse_escape(in_u, ugrid, *escape_map)
     # Where no cage was proven on the whole window: the surely free cells joined to Q_dist, which a
     # finer check on a sub-window may reach (see ``escape_map``).
-    q_dist_reach = (ugrid, under.touches_border[under.labels]) if window is None and not caged else None
+    q_dist_reach = (ugrid, under) if window is None and not caged else None
 
     _decide_cage(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED, caged=caged,
                  cage_cells=int(np.count_nonzero(q_over)), escapes=escapes, window=window)
@@ -735,10 +742,11 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     return result
 
 
-def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, reach: np.ndarray) -> bool:
-    """Whether some cell of ``cells`` (on ``grid``) lies inside a coarse cell marked in ``reach``.
+def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, reach: Components) -> bool:
+    """Whether some cell of ``cells`` (on ``grid``) lies inside a coarse cell joined to Q_dist.
 
-    Such a fine cell is surely free, joined to q_obj by fine surely free cells,
+    ``reach`` are the coarse grid's surely free cells, face-connected; those of a component that touches
+    the border are joined to Q_dist. Such a fine cell is surely free, joined to q_obj by fine surely free cells,
     and inside a coarse cell that is surely free throughout and joined to
     Q_dist by coarse surely free cells: together, an escape path.
     """
@@ -760,7 +768,8 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
         (ci < coarse.nx) & (cj < coarse.ny)
     if not np.any(inside):
         return False
-    return bool(np.any(reach[ci[inside], cj[inside], ck[inside] % coarse.ntheta]))
+    rows = np.column_stack([ci[inside], cj[inside], ck[inside] % coarse.ntheta])
+    return bool(np.any(reach.touches_border[reach.label_at(rows)]))
 
 
 def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid: Embedded, soft_cls,
