@@ -53,13 +53,20 @@ def blocks(text: str) -> list[tuple[str, str]]:
 
 
 def run(command: str) -> str:
-    """What ``command`` (``caging-verify ARGS``) prints on standard output, run from the repository root."""
+    """What ``command`` prints on standard output, run from the repository root.
+
+    ``command`` is ``caging-verify ARGS`` or ``python benchmarks/SCRIPT.py ARGS`` (a benchmark's
+    report of its committed results, e.g. ``bench_targets.py --table``).
+    """
     args = shlex.split(command)
-    if not args or args[0] != "caging-verify":
-        raise ValueError(f"a marked command must start with 'caging-verify', got {command!r}")
+    if len(args) >= 2 and args[0] == "python" and args[1].startswith("benchmarks/"):
+        argv = [sys.executable, *args[1:]]
+    elif args and args[0] == "caging-verify":
+        argv = [sys.executable, "-m", "verify", *args[1:]]
+    else:
+        raise ValueError(f"a marked command must start with 'caging-verify' or 'python benchmarks/', got {command!r}")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    proc = subprocess.run([sys.executable, "-m", "verify", *args[1:]], cwd=ROOT, env=env,
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True, check=False)
     if proc.returncode != 0:
         raise RuntimeError(f"{command} exited {proc.returncode}:\n{proc.stderr}")
     return proc.stdout
@@ -71,9 +78,12 @@ def normalize(output: str) -> str:
 
 
 def fence(output: str, command: str) -> str:
-    """The fenced block that shows ``output`` (JSON highlighted as such)."""
+    """The fenced block that shows ``output`` (JSON highlighted as such); a ``--table`` is shown as Markdown."""
+    output = output if output.endswith(chr(10)) else output + chr(10)
+    if "--table" in shlex.split(command):
+        return output
     lang = "json" if "--json" in shlex.split(command) else ""
-    return f"```{lang}\n{output if output.endswith(chr(10)) else output + chr(10)}```\n"
+    return f"```{lang}\n{output}```\n"
 
 
 def update(path: Path) -> int:

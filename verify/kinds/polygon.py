@@ -128,7 +128,7 @@ class PolygonVerifier(Verifier):
                                on_demand=on_demand)
         if not on_demand:  # a whole grid, kept for refinement at the same setting
             self._native = (round(float(d), 9), eq10, native)
-        if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
+        if native.verdict["rigid_caging"] == PROVEN and native.q_over.count():
             self._cage_window = native.q_component_window()
         return self._result(native)
 
