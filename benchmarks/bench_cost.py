@@ -1,11 +1,16 @@
-"""Cost that grows with the cage: the cross's cage verdicts by on-demand fills against the whole grid.
+"""Cost against resolution: the cross's check on the whole grid, as ``check`` runs it, and its cage verdicts alone.
 
-For each resolution (mm and degrees alike), the paper's cross at d_mn = 60 mm (caged) and 80 mm (an
-escape): seconds of the whole-grid check without Eq. 10 (every cell classified and labelled), of the
-on-demand check (cells classified only where the fills from q_obj reach them), the cells each
-classified, peak traced memory, and that both give the same verdicts; then the process times of
-``caging-verify conditions cross`` and ``check cross --d 60`` (warm numba cache). Writes
-``benchmarks/results/cost.json`` and the figure ``docs/figures/cost_against_resolution.png``.
+For each resolution (mm and degrees alike; 0.25 mm with 0.5 degree cells, the issue's finest), the paper's
+cross at d_mn = 60 mm (caged) and 80 mm (an escape, with an Eq. 10 pocket): seconds, cells classified and
+peak traced memory of three checks that give the same verdicts:
+
+- ``whole grid``: every cell of both parts classified, components labelled (Eq. 10 as printed);
+- ``check``: what ``caging-verify check`` runs: the rigid part by fills from q_obj, the soft part
+  classified everywhere and labelled by runs (Eq. 10 as printed);
+- ``cage only``: fills from q_obj for both parts, no Eq. 10 (the sweep's rows and bisection).
+
+Then the process times of ``caging-verify conditions cross`` and ``check cross --d 60`` (warm numba
+cache). Writes ``benchmarks/results/cost.json`` and the figure ``docs/figures/cost_against_resolution.png``.
 Not a test: run ``python benchmarks/bench_cost.py`` on a quiet machine.
 """
 
@@ -26,8 +31,12 @@ from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 FIGURE = ROOT / "docs" / "figures" / "cost_against_resolution.png"
-RESOLUTIONS = (2.0, 1.0, 0.5)
+#: (mm, degrees)
+RESOLUTIONS = ((2.0, 2.0), (1.0, 1.0), (0.5, 0.5), (0.25, 0.5))
 SETTINGS = (60.0, 80.0)
+#: name -> (eq10, on_demand)
+MODES = {"whole grid": (True, False), "check": (True, True), "cage only": (False, True)}
+KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp")
 
 
 def _process_seconds(argv, repeat=3) -> float:
@@ -40,33 +49,37 @@ def main() -> dict:
     """Run the benchmark, write its results and figure, and return the results."""
     s = load_scenario("cross")
     obj, hand = s.object_model(), s.hand()
-    check_setting(obj, hand, 60.0, s.pose, resolution=2.0, angle_resolution=2.0, eq10=False, on_demand=True)
+    for eq10, on_demand in MODES.values():  # JIT warm-up
+        check_setting(obj, hand, 60.0, s.pose, resolution=2.0, angle_resolution=2.0, eq10=eq10, on_demand=on_demand)
     rows = []
-    for res in RESOLUTIONS:
+    for res, ares in RESOLUTIONS:
         for d in SETTINGS:
-            def run(on_demand, d=d, res=res):
-                return check_setting(obj, hand, d, s.pose, resolution=res, angle_resolution=res, eq10=False,
-                                     on_demand=on_demand)
-            t_whole, whole = best_of(lambda: run(False), 2)
-            t_lazy, lazy = best_of(lambda: run(True), 3)
-            keys = ("rigid_caging", "soft_deformation", "grasp")
-            assert {k: whole.verdict[k] for k in keys} == {k: lazy.verdict[k] for k in keys}
-            cells = whole.grid.n_cells
-            rows.append({
-                "resolution": res, "d_mn": d, "cells_per_part": cells, "verdict": str(lazy.verdict["grasp"]),
-                "rigid_caging": str(lazy.verdict["rigid_caging"]),
-                "whole_grid_seconds": round(t_whole, 3), "on_demand_seconds": round(t_lazy, 4),
-                "on_demand_classified_cells": lazy.classified_cells,
-                "classified_fraction": round(lazy.classified_cells / (2 * cells), 5),
-                "whole_grid_peak_mb": round(peak_traced_bytes(lambda: run(False)) / 1e6, 1),
-                "on_demand_peak_mb": round(peak_traced_bytes(lambda: run(True)) / 1e6, 1),
-            })
-            print(rows[-1], flush=True)
-    doc = {"note": "2 cores; in-process seconds after JIT warm-up (best of 2-3); peak = tracemalloc",
+            row: dict = {"resolution_mm": res, "resolution_deg": ares, "d_mn": d}
+            verdicts = {}
+            for mode, (eq10, on_demand) in MODES.items():
+                def run(eq10=eq10, on_demand=on_demand, d=d, res=res, ares=ares):
+                    return check_setting(obj, hand, d, s.pose, resolution=res, angle_resolution=ares, eq10=eq10,
+                                         on_demand=on_demand, memory_budget_gb=8.0)
+                seconds, result = best_of(run, 2 if res < 0.5 else 3)
+                verdicts[mode] = {k: str(result.verdict[k]) for k in KEYS}
+                if eq10:
+                    verdicts[mode]["eq10_soft_ics_empty"] = str(result.verdict["eq10_soft_ics_empty"])
+                cells = result.grid.n_cells
+                classified = result.classified_cells if result.classified_cells is not None else 2 * cells
+                peak = peak_traced_bytes(run)
+                row[mode] = {"seconds": round(seconds, 4), "classified_cells": int(classified),
+                             "peak_mb": round(peak / 1e6, 1), "bytes_per_cell": round(peak / cells, 2)}
+            assert verdicts["whole grid"] == verdicts["check"], verdicts
+            assert {k: verdicts["check"][k] for k in KEYS} == verdicts["cage only"], verdicts
+            row["cells_per_part"] = cells
+            row["verdict"] = verdicts["check"]
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    doc = {"note": "2 cores; in-process seconds after JIT warm-up (best of 2-3); peak = tracemalloc (numpy arrays)",
            "rows": rows,
            "process_seconds": {"conditions cross": round(_process_seconds(["conditions", "cross"]), 3),
                                "check cross --d 60 (0.5 mm, 0.5 deg, with Eq. 10)":
-                                   round(_process_seconds(["check", "cross", "--d", "60"], 2), 3)}}
+                                   round(_process_seconds(["check", "cross", "--d", "60"], 3), 3)}}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "cost.json").write_text(json.dumps(doc, indent=2) + "\n")
     _figure(rows)
@@ -80,28 +93,24 @@ def _figure(rows) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    colours = {"whole grid": "#888888", "check": "#2f6db3", "cage only": "#e08a1e"}
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
     for d, marker in zip(SETTINGS, ("o", "s"), strict=True):
         sub = [r for r in rows if r["d_mn"] == d]
         cells = [r["cells_per_part"] for r in sub]
-        what = "caged" if sub[0]["rigid_caging"] == "proven" else "escape"
-        axes[0].loglog(cells, [r["whole_grid_seconds"] for r in sub], marker + "-", color="#888888",
-                       label=f"whole grid, {d:g} mm ({what})")
-        axes[0].loglog(cells, [r["on_demand_seconds"] for r in sub], marker + "-", color="#2f6db3",
-                       label=f"on demand, {d:g} mm ({what})")
-        axes[1].loglog(cells, [2 * c for c in cells], marker + "-", color="#888888", label=f"whole grid, {d:g} mm")
-        axes[1].loglog(cells, [r["on_demand_classified_cells"] for r in sub], marker + "-", color="#2f6db3",
-                       label=f"on demand, {d:g} mm")
-        axes[2].loglog(cells, [r["whole_grid_peak_mb"] for r in sub], marker + "-", color="#888888",
-                       label=f"whole grid, {d:g} mm")
-        axes[2].loglog(cells, [r["on_demand_peak_mb"] for r in sub], marker + "-", color="#2f6db3",
-                       label=f"on demand, {d:g} mm")
-    for ax, title in zip(axes, ("seconds (cage verdicts)", "cells classified", "peak memory, MB"), strict=True):
-        ax.set_xlabel("grid cells per part (resolutions 2, 1, 0.5 mm = deg)")
+        what = "caged" if sub[0]["verdict"]["rigid_caging"] == "proven" else "escape"
+        for mode, colour in colours.items():
+            label = f"{mode}, {d:g} mm ({what})"
+            axes[0].loglog(cells, [r[mode]["seconds"] for r in sub], marker + "-", color=colour, label=label)
+            axes[1].loglog(cells, [r[mode]["classified_cells"] for r in sub], marker + "-", color=colour, label=label)
+            axes[2].loglog(cells, [r[mode]["peak_mb"] for r in sub], marker + "-", color=colour, label=label)
+    for ax, title in zip(axes, ("seconds", "cells classified (both parts)", "peak memory, MB"), strict=True):
+        ax.set_xlabel("grid cells per part (2, 1, 0.5 mm = deg; 0.25 mm x 0.5 deg)")
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.suptitle("The paper's cross: cage verdicts by fills from q_obj against the whole grid", fontsize=11)
+    axes[0].legend(fontsize=6.5)
+    fig.suptitle("The paper's cross: the whole grid, the check as `caging-verify check` runs it, the cage "
+                 "verdicts alone", fontsize=10.5)
     fig.tight_layout()
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
