@@ -101,7 +101,7 @@ class LazyClasses:
         g = self.grid
         sources = np.ascontiguousarray(sources, dtype=np.int64).reshape(-1, 3)
         mark = np.zeros(g.shape, dtype=np.uint8)
-        cap = max(1024, sources.shape[0])
+        cap = max(1 << 17, sources.shape[0])  # cells the queue holds (16 bytes each); most cages fit at once
         while True:
             n = min(cap, g.n_cells)
             queue, origin = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
