@@ -111,8 +111,13 @@ def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th
     A finger farther than ``part_radius + radius + b_f`` cannot come within
     ``b_f``, so its distance is not computed.
     """
-    c = math.cos(th)
-    s = math.sin(th)
+    return _classify_box_cs(x, y, math.cos(th), math.sin(th), edges, part_radius, centres, radii, half_xy,
+                            half_theta, extra)
+
+
+@njit(cache=True, inline="always")
+def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, half_xy, half_theta, extra):
+    """:func:`_classify_box` with ``c, s`` = cos(theta), sin(theta) of the box's centre angle given."""
     all_free = True
     for f in range(centres.shape[0]):
         ux = centres[f, 0] - x
@@ -178,11 +183,13 @@ def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radi
                 if sub != MIXED:
                     out[si:si1, sj:sj1, sk:sk1] = sub
                     continue
-                for i in range(si, si1):
-                    for j in range(sj, sj1):
-                        for k in range(sk, sk1):
-                            out[i, j, k] = _classify_box(xs[i], ys[j], thetas[k], edges, part_radius, centres,
-                                                         radii, cell_half_xy, cell_half_theta, extra)
+                for k in range(sk, sk1):
+                    c = math.cos(thetas[k])
+                    s = math.sin(thetas[k])
+                    for i in range(si, si1):
+                        for j in range(sj, sj1):
+                            out[i, j, k] = _classify_box_cs(xs[i], ys[j], c, s, edges, part_radius, centres,
+                                                            radii, cell_half_xy, cell_half_theta, extra)
 
 
 @njit(parallel=True, cache=True)
