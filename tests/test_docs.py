@@ -44,7 +44,7 @@ SHOWN = [(path.relative_to(ROOT).as_posix(), command, shown)
 
 
 def test_outputs_are_marked():
-    """README.md and docs/ show outputs; every marked block is fenced and names a caging-verify command."""
+    """README.md and docs/ show outputs; every marked block names a caging-verify command or a benchmark's report."""
     files = {f for f, _, _ in SHOWN}
     assert {"README.md", "docs/method.md"} <= files
     for path in GENERATE.markdown_files():
