@@ -93,16 +93,42 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
                 return False, 0.0
             if dist - rho < score:
                 score = dist - rho
-    for w in range(dirs.shape[0]):
-        wx = dirs[w, 0]
-        wy = dirs[w, 1]
-        m = -1e300
+    # Rule 5: the 16 fixed directions, then per finger the outward normals of the centre's links (the
+    # direction where the centre's hull comes closest to the disc); a direction the Lipschitz bound
+    # cannot decide, where the centre itself misses the disc, gets the first-order bound.
+    for w in range(dirs.shape[0] + 2 * n * cen.shape[0]):
+        if w < dirs.shape[0]:
+            wx = dirs[w, 0]
+            wy = dirs[w, 1]
+        else:
+            q = w - dirs.shape[0]
+            i = q % n
+            i2 = (i + 1) % n
+            lx = v[i2, 0] - v[i, 0]
+            ly = v[i2, 1] - v[i, 1]
+            ll = math.sqrt(lx * lx + ly * ly)
+            if ll == 0.0:
+                continue
+            sg = 1.0 if (q // n) % 2 == 0 else -1.0
+            wx = sg * ly / ll
+            wy = -sg * lx / ll
+        mx = -1e300
+        m0 = -1e300
         for k in range(n):
-            val = v[k, 0] * wx + v[k, 1] * wy + e[k]
-            if val > m:
-                m = val
+            c0 = v[k, 0] * wx + v[k, 1] * wy
+            val = c0 + e[k]
+            if val > mx:
+                mx = val
+            if c0 > m0:
+                m0 = c0
         for f in range(cen.shape[0]):
-            if m + _MARGIN < cen[f, 0] * wx + cen[f, 1] * wy + rho:
+            if w >= dirs.shape[0] and f != (w - dirs.shape[0]) // (2 * n):
+                continue
+            target = cen[f, 0] * wx + cen[f, 1] * wy + rho
+            if mx + _MARGIN < target:
+                return False, 0.0
+            if m0 < target and _support_upper(v, wx, wy, n, W, a, half[0], half[1], cosv, sinv, snv,
+                                              cmv) + _MARGIN < target:
                 return False, 0.0
     # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
     for f in range(cen.shape[0]):
@@ -115,12 +141,43 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
             for i in range(n):
                 i2 = (i + 1) % n
                 E = max(e[i], e[i2])
+                if ordered and f == cen.shape[0] - 1:
+                    # Rule 6' (orientation reduction): winding about c_+ positive, so some link
+                    # crosses the ray counterclockwise: cross(w, u_i) >= 0 must be possible.
+                    if i < m:
+                        up = rays[w, 0] * sinv[i] - rays[w, 1] * cosv[i] + half[2 + i]
+                    else:  # the last link's direction is -S when the loop closes; |S - S^0| <= csum
+                        up = -(rays[w, 0] * sy - rays[w, 1] * sx) + csum
+                    if up < -_CLOSURE_MARGIN:
+                        continue
                 if _segseg(ax, ay, bx, by, v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) <= E + _MARGIN:
                     crossed = True
                     break
             if not crossed:
                 return False, 0.0
     return True, score
+
+
+@njit(cache=True)
+def _support_upper(v, wx, wy, n, W, a, hx, hy, cosv, sinv, snv, cmv):
+    """Upper bound (mm) over the box of ``max_k p_k . w``, first order with exact remainder.
+
+    ``p_k . w - p_k^0 . w = dc . w + a sum_j W[k, j] (u(phi_j) - u(phi_j^0)) . w``, each term bounded by
+    the identity of :func:`cspace.nbar._frame_ranges`; ``v`` holds the centre's joints.
+    """
+    best = -1e300
+    base = abs(wx) * hx + abs(wy) * hy
+    for k in range(n):
+        acc = v[k, 0] * wx + v[k, 1] * wy + base
+        for j in range(n - 1):
+            c = a * W[k, j]
+            if c == 0.0:
+                continue
+            acc += abs(c * (-sinv[j] * wx + cosv[j] * wy)) * snv[j]
+            acc += max(0.0, c * (cosv[j] * wx + sinv[j] * wy) * cmv[j])
+        if acc > best:
+            best = acc
+    return best
 
 
 @njit(cache=True)
@@ -190,7 +247,7 @@ def _split_dim(lo, hi, n, a, absW):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit, ordered):
     """Depth-first search over the stack; status 0 empty, 1 witness, 2 chunk spent, 3 stack full."""
     pops = 0

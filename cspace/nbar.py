@@ -56,13 +56,26 @@ For any configuration in it:
    nonzero, and no edge within ``rho`` of the centre) lies in the convex hull of the
    joints: every point of the open disc has the same nonzero winding number. So
    for every unit vector ``w``, ``max_k p_k . w >= c_f . w + rho``; a box where
-   ``max_k (p_k^0 . w + e_k) < c_f . w + rho`` for one of 16 fixed directions
-   contains no surrounding configuration.
+   ``max_k (p_k^0 . w + e_k) < c_f . w + rho`` for some direction ``w`` fixed for the box
+   contains no surrounding configuration. The directions tried are 16 fixed ones and,
+   for each finger, the two unit normals of every link of the box centre's polygon
+   (chosen from the centre, so fixed over the box). Where the centre itself has
+   ``max_k p_k^0 . w < c_f . w + rho``, the tighter first-order bound is tried too:
+   ``p_k . w - p_k^0 . w = dc . w + a sum_j W[k, j] (u(phi_j) - u(phi_j^0)) . w``, each
+   term bounded above by the exact identity of rule 3 (``|dc . w| <= h_x |w_x| + h_y |w_y|``).
 6. A polygon whose winding number about ``c_f`` is nonzero crosses every ray from
    ``c_f``; a link within ``E_i`` of its centre position can meet the ray's segment
    from ``c_f + rho w`` to ``c_f + (n a / 2 + 1) w`` (beyond it no joint reaches, rule 7)
    only if the centre link is within ``E_i`` of that segment. A box where no link
    can meet one of 8 fixed rays from a finger contains no surrounding configuration.
+   With the orientation reduction below, the winding number about ``c_+ = (d/2, 0)`` is
+   positive, and is the sum of the signed crossings of any ray from ``c_+``: some link
+   crosses it counterclockwise, ``w x u_i > 0`` (a ray through a joint: a slightly turned
+   ray crosses positively a link that meets the ray in the limit, with ``w x u_i >= 0``).
+   So for ``c_+`` a link counts as meeting the ray only if also ``w x u_i >= 0`` is possible
+   in the box: ``w x u(phi_i) <= w x u(phi_i^0) + h_i`` (Lipschitz 1 in ``phi_i``) for
+   ``i < n - 1``, and for the last link ``u_{n-1} = -S`` in a closed configuration, with
+   ``w x (-S) <= -(w x S^0) + sum_j chord_j``.
 7. Every joint of a closed curve of length ``L = n a`` surrounding a disc of
    radius ``rho`` around ``c_f`` that it does not enter lies within
    ``L/2 - rho`` of ``c_f`` (the ray from ``c_f`` away from the joint meets the
@@ -74,8 +87,11 @@ configurations onto itself, so a representative in the reduced domain exists for
 each): relabel the links cyclically so that link 0 has the smallest direction
 angle in ``[0, 2 pi)`` (then ``phi_0 < pi``: directions summing to zero do not all
 lie in ``[pi, 2 pi)``, and ``phi_j >= phi_0``), and reflect in the y and x axes
-(the fingers are symmetric; the centroid's signs flip), so ``cx >= 0``, ``cy >= 0``.
-Relabelling does not move the centroid.
+(the fingers are symmetric; the centroid's signs flip), so ``cx >= 0``, ``cy >= 0``;
+and reverse the order of the links (each direction turns by ``pi``; the joints, hence the
+centroid, stay), so that the winding number about ``c_+`` is positive (a reflection
+negates it, so the reversal comes after the reflections; the cyclic relabelling, last,
+changes neither). Relabelling and reversal do not move the centroid.
 
 A box that none of 3-6 removes is split in the dimension with the largest
 share of the bounds. A refutation (no box left) is a proof that no closed,
