@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,10 +47,19 @@ from cspace.nbar import (
     winding_number,
 )
 
-__all__ = ["SearchResult", "search", "search_domain", "perimeter_bound"]
+__all__ = ["SearchResult", "SearchState", "search", "search_domain", "perimeter_bound"]
 
 _STACK = 4096
 N_RAYS = 8
+
+
+@dataclass(frozen=True)
+class SearchState:
+    """The undecided boxes of a search that ran out of budget (mm, radians), and the boxes examined."""
+
+    lo: np.ndarray = field(repr=False)
+    hi: np.ndarray = field(repr=False)
+    boxes: int
 
 
 @dataclass(frozen=True)
@@ -69,6 +79,8 @@ class SearchResult:
         Joint positions (n x 2, mm) of the witness configuration.
     witness_clearance : float or None
         Its clearance (mm): smallest centre-to-link distance minus ``rho``.
+    state : SearchState or None
+        For ``"budget"`` after boxes were examined: the undecided boxes, to resume the search.
     """
 
     status: str
@@ -77,6 +89,7 @@ class SearchResult:
     seconds: float
     witness: np.ndarray | None = field(default=None, repr=False)
     witness_clearance: float | None = None
+    state: SearchState | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """JSON form (mm); the witness as a list of joints."""
@@ -115,7 +128,8 @@ def search_domain(p: LoopParameters, d: float, rho: float, *, symmetry: bool = T
 
 
 def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_000,
-           time_limit: float = 30.0, use_perimeter_bound: bool = True, symmetry: bool = True) -> SearchResult:
+           time_limit: float = 30.0, use_perimeter_bound: bool = True, symmetry: bool = True,
+           workers: int = 2, resume: SearchState | None = None) -> SearchResult:
     """Decide whether a surrounding, clearing, closed configuration exists (see the module docstring).
 
     Parameters
@@ -126,13 +140,20 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
     rho : float
         Finger radius plus the links' half thickness, mm (``> 0``).
     max_boxes : int
-        Box budget; then the answer is ``"budget"``.
+        Box budget (counted from the first box, also when resuming); then the answer is ``"budget"``.
     time_limit : float
-        Seconds; checked between chunks of boxes.
+        Seconds of this call; checked between chunks of boxes.
     use_perimeter_bound : bool
         Refute at once when ``n a < 2 d + 2 pi rho`` (a proof); off, the boxes must do it.
     symmetry : bool
         Use the symmetry reductions of :mod:`cspace.nbar` (off: the whole domain, for tests).
+    workers : int
+        Depth-first searches run side by side in threads (each on its share of the boxes, shares
+        rebalanced between chunks of a fixed number of boxes): the outcome does not depend on timing,
+        only on ``workers``, except where the time limit stops the search.
+    resume : SearchState, optional
+        The boxes a ``"budget"`` answer left undecided (:attr:`SearchResult.state`), for the same
+        ``p``, ``d``, ``rho`` and ``symmetry``: the search goes on with them instead of starting over.
     """
     if not (math.isfinite(d) and d >= 0):
         raise ValueError(f"d_mn must be finite and >= 0 mm, got {d!r}")
@@ -140,6 +161,8 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
         raise ValueError(f"rho = r + t must be finite and > 0 mm, got {rho!r}")
     if max_boxes < 1:
         raise ValueError(f"max_boxes must be >= 1, got {max_boxes!r}")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     start = time.perf_counter()
     if use_perimeter_bound and p.perimeter < 2 * d + 2 * math.pi * rho:
         return SearchResult("empty", f"perimeter n a = {p.perimeter:.4f} mm < 2 d + 2 pi rho = "
@@ -158,38 +181,82 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
     rang = np.arange(N_RAYS) * (2 * math.pi / N_RAYS)
     rays = np.stack([np.cos(rang), np.sin(rang)], axis=1)
     ray_len = p.perimeter / 2 + 1.0  # beyond every joint's reach (rule 7)
-    stack_lo = np.empty((_STACK, n + 1))
-    stack_hi = np.empty((_STACK, n + 1))
-    wit = np.zeros((n, 2))
-    lo, hi = dom
-    work = np.empty((9, 2 * n + 2))
-    alive, _ = _eval_box(lo, hi, n, p.a, W, absW, cen, rho, dirs, rays, ray_len, work, symmetry)
-    boxes = 1
-    if not alive:
-        return SearchResult("empty", "the whole domain is removed by the bounds", boxes,
-                            time.perf_counter() - start)
-    stack_lo[0] = lo
-    stack_hi[0] = hi
-    top = 1
+    args = (n, p.a, W, absW, cen, rho, dirs, rays, ray_len)
+    stacks = [(np.empty((_STACK, n + 1)), np.empty((_STACK, n + 1))) for _ in range(workers)]
+    wits = [np.zeros((n, 2)) for _ in range(workers)]
+    tops = [0] * workers
+    if resume is None:
+        lo, hi = dom
+        work = np.empty((9, 2 * n + 2))
+        alive, _ = _eval_box(lo, hi, *args, work, symmetry)
+        boxes = 1
+        if not alive:
+            return SearchResult("empty", "the whole domain is removed by the bounds", boxes,
+                                time.perf_counter() - start)
+        stacks[0][0][0] = lo
+        stacks[0][1][0] = hi
+        tops[0] = 1
+    else:
+        boxes = resume.boxes
+        for i in range(len(resume.lo)):  # round-robin: every worker gets large and small boxes
+            w = i % workers
+            if tops[w] >= _STACK:
+                raise ValueError("the resumed state holds more boxes than the workers' stacks")
+            stacks[w][0][tops[w]] = resume.lo[i]
+            stacks[w][1][tops[w]] = resume.hi[i]
+            tops[w] += 1
     chunk = 20_000
-    while True:
-        status, top, pops, clear = _run(stack_lo, stack_hi, top, min(chunk, max_boxes - boxes), n, p.a, W,
-                                        absW,
-                                        cen, rho, dirs, rays, ray_len, wit, symmetry)
-        boxes += pops
-        elapsed = time.perf_counter() - start
-        if status == 1:
-            v = wit.copy()
-            return _checked_witness(p, v, cen, rho, boxes, elapsed)
-        if status == 0:
-            return SearchResult("empty", f"all {boxes} boxes removed by certified bounds (closure, a link "
-                                "surely overlapping a disc, a disc outside the joints' hull, or a ray from a "
-                                "finger no link can cross)", boxes, elapsed)
-        if status == 3:
-            return SearchResult("budget", f"box stack of {_STACK} full after {boxes} boxes", boxes, elapsed)
-        if boxes >= max_boxes or elapsed > time_limit:
-            return SearchResult("budget", f"budget spent ({boxes} boxes, {elapsed:.1f} s) with {top} boxes "
-                                "undecided", boxes, elapsed)
+    pool = ThreadPoolExecutor(max_workers=workers) if workers > 1 else None
+    try:
+        while True:
+            _rebalance(stacks, tops)
+            budget = max(1, min(chunk, (max_boxes - boxes) // max(1, sum(t > 0 for t in tops))))
+
+            def one(w, budget=budget):
+                return _run(stacks[w][0], stacks[w][1], tops[w], budget, *args, wits[w], symmetry)
+
+            busy = [w for w in range(workers) if tops[w] > 0]
+            outs = list(pool.map(one, busy)) if pool is not None and len(busy) > 1 else [one(w) for w in busy]
+            for w, (_, top, pops, _) in zip(busy, outs, strict=True):
+                tops[w] = top
+                boxes += pops
+            elapsed = time.perf_counter() - start
+            for w, (status, _, _, _) in zip(busy, outs, strict=True):  # the lowest worker's witness
+                if status == 1:
+                    return _checked_witness(p, wits[w].copy(), cen, rho, boxes, elapsed)
+            if any(o[0] == 3 for o in outs):
+                return SearchResult("budget", f"box stack of {_STACK} full after {boxes} boxes", boxes, elapsed)
+            if sum(tops) == 0:
+                return SearchResult("empty", f"all {boxes} boxes removed by certified bounds (closure, a link "
+                                    "surely overlapping a disc, a disc outside the joints' hull, or a ray from a "
+                                    "finger no link can cross)", boxes, elapsed)
+            if boxes >= max_boxes or elapsed > time_limit:
+                state = SearchState(np.concatenate([stacks[w][0][:tops[w]] for w in range(workers)]),
+                                    np.concatenate([stacks[w][1][:tops[w]] for w in range(workers)]), boxes)
+                return SearchResult("budget", f"budget spent ({boxes} boxes, {elapsed:.1f} s) with {sum(tops)} "
+                                    "boxes undecided", boxes, elapsed, state=state)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+
+
+def _rebalance(stacks, tops) -> None:
+    """Give every idle worker every other box of the fullest stack, bottom first (large boxes), in place."""
+    for w in range(len(tops)):
+        if tops[w] > 0:
+            continue
+        src = max(range(len(tops)), key=lambda k: (tops[k], -k))
+        if tops[src] < 2:
+            return
+        lo, hi = stacks[src]
+        give = np.arange(0, tops[src], 2)
+        keep = np.arange(1, tops[src], 2)
+        stacks[w][0][:len(give)] = lo[give]
+        stacks[w][1][:len(give)] = hi[give]
+        tops[w] = len(give)
+        lo[:len(keep)] = lo[keep]
+        hi[:len(keep)] = hi[keep]
+        tops[src] = len(keep)
 
 
 #: Relative tolerance on a witness's link lengths (times max(1, a) mm): closing the loop by a circle
