@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 from verify.interface import Verifier
-from verify.kinds.n_bar_setting import check_loop, describe_setting, loop_setting, perimeter_bound
+from verify.kinds.n_bar_setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 
 __all__ = ["NBarVerifier", "SEARCH_SECONDS"]
@@ -59,13 +59,23 @@ class NBarVerifier(Verifier):
         setting = loop_setting(scenario)
         assert setting is not None  # this verifier is registered for the loop shapes only
         self.setting = setting
+        #: Decided searches, witnesses and undecided boxes, reused at other openings (a sweep's bisection).
+        self.memory = LoopMemory()
 
     def _seconds(self, budget: Budget, factor: float = 1.0) -> float:
         return factor * (SEARCH_SECONDS if math.isinf(budget.seconds) else budget.seconds)
 
+    @staticmethod
+    def _discs(keys) -> tuple:
+        """The searches that decide ``keys`` (None: all verdicts)."""
+        if keys is None or "grasp" in keys:
+            return ("rigid", "soft")
+        return tuple(w for w, k in (("rigid", "rigid_caging"), ("soft", "soft_deformation")) if k in keys)
+
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
-        """Certified verdicts at ``d_mn = d`` (mm)."""
-        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes))
+        """Certified verdicts at ``d_mn = d`` (mm): the searches of ``keys`` only (the others "not computed")."""
+        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes,
+                                       discs=self._discs(keys), memory=self.memory))
 
     def _result(self, res) -> CheckResult:
         witnesses = {}
@@ -83,11 +93,30 @@ class NBarVerifier(Verifier):
                            legacy_keys=("method", "rigid_search", "soft_search"))
 
     def _settle(self, d: float, key: str, budget: Budget) -> Settled:
-        """Search again with four times the boxes and three times the seconds."""
+        """Search on (the check's undecided boxes) up to four times the boxes, three times the seconds."""
         res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
-                                      max_boxes=4 * budget.boxes))
+                                      max_boxes=4 * budget.boxes, discs=self._discs((key,)), memory=self.memory))
         v = res.verdict[key]
         return Settled(v, res.reasons[key], None, None, "box budget" if v == UNKNOWN else None, res.witnesses.get(key))
+
+    def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
+        """Two settings around the guessed change (mm): ``0.2 tolerance`` on the witness side, ``0.7`` beyond.
+
+        The guess is where locally optimized witness loops lose their clearance
+        (:meth:`LoopMemory.transition_guess`); the searches there decide, so the guess never enters a
+        verdict. No hints when the ends are not both decided by the memory.
+        """
+        discs = {"rigid_caging": ("rigid",), "soft_deformation": ("soft",), "grasp": ("rigid", "soft")}.get(key, ())
+        for which in discs:
+            guess = self.memory.transition_guess(self.setting, which, lo, hi)
+            if guess is None:
+                continue
+            lo_res = self.memory.decided[(round(lo, 9), which)]
+            toward = 1.0 if lo_res.status == "witness" else -1.0  # from the witness side to the refuted side
+            # rounded to 1 um, so that the brackets' ends read well; still only guesses
+            hints = (round(guess - toward * 0.2 * tolerance, 3), round(guess + toward * 0.7 * tolerance, 3))
+            return [h for h in hints if lo < h < hi]
+        return []
 
     def describe(self) -> str:
         """The loop, in mm."""

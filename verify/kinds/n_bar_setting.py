@@ -28,6 +28,7 @@ between the witness and the perimeter bound the strap's answer is ``unknown``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ from cspace.nbar import LoopParameters, finger_centres, is_simple, link_distance
 from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
 from verify.verdicts import conjunction
 
-__all__ = ["LOOP_SHAPES", "LoopSetting", "loop_setting", "decide", "check_loop", "describe_setting",
+__all__ = ["LOOP_SHAPES", "LoopSetting", "LoopMemory", "loop_setting", "decide", "check_loop", "describe_setting",
            "exact_witness_clearance", "perimeter_bound"]
 
 LOOP_SHAPES = ("n_bar", "strap")
@@ -120,8 +121,17 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
 
 
 def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20.0,
-           max_boxes: int = 50_000_000) -> SearchResult:
-    """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm)."""
+           max_boxes: int = 50_000_000, seeds=(), resume=None) -> SearchResult:
+    """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm).
+
+    In order: the explicit stadium loop; each of ``seeds`` (joints, mm: witnesses found at other
+    openings) as it is; the stadium loop and the seeds moved to a larger clearance by
+    :func:`cspace.nbar_witness.optimize_clearance`; then the branch-and-bound (continuing ``resume``,
+    the undecided boxes of an earlier search at the same ``d`` and ``rho``, when given). Every
+    candidate is evaluated exactly (:func:`exact_witness_clearance`) before it is claimed.
+    """
+    from cspace.nbar_witness import optimize_clearance
+
     start = time.perf_counter()
     loop = setting.loop
     v = stadium_loop(loop, d, rho)
@@ -139,11 +149,119 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
                                 "both discs (perimeter of their convex hull)", 0, time.perf_counter() - start)
         return SearchResult("budget", f"between the {loop.n}-link construction and the perimeter bound "
                             f"{bound:.4f} mm: undecided", 0, time.perf_counter() - start)
-    return search(loop, d, rho, time_limit=time_limit, max_boxes=max_boxes)
+    if resume is None and loop.perimeter >= 2 * d + 2 * math.pi * rho:
+        seeds = [(str(name), np.asarray(sd, dtype=float)) for name, sd in seeds]
+        for name, sd in seeds:
+            clear = exact_witness_clearance(loop, sd, d, rho)
+            if clear is not None:
+                return SearchResult("witness", f"the witness loop {name}, clearance {clear:.6f} mm at this "
+                                    "opening (evaluated exactly)", 0, time.perf_counter() - start, sd, clear)
+        starts = ([("the stadium loop", v)] if v is not None else []) + seeds
+        for name, sd in starts:
+            cand = optimize_clearance(loop, sd, d, rho)
+            clear = exact_witness_clearance(loop, cand, d, rho)
+            if clear is not None:
+                return SearchResult("witness", f"a closed simple loop around both fingers with clearance "
+                                    f"{clear:.6f} mm (evaluated exactly; found by local optimization from "
+                                    f"{name})", 0, time.perf_counter() - start, cand, clear)
+    res = search(loop, d, rho, time_limit=max(0.0, time_limit - (time.perf_counter() - start)),
+                 max_boxes=max_boxes, resume=resume)
+    return dataclasses.replace(res, seconds=time.perf_counter() - start)
 
 
 _VERDICT = {"witness": "proven", "empty": "refuted", "budget": "unknown"}
 _SOFT = {"witness": "refuted", "empty": "proven", "budget": "unknown"}
+#: The two searches of a check: which disc, and the verdict each decides.
+DISCS = {"rigid": "rigid_caging", "soft": "soft_deformation"}
+
+
+class LoopMemory:
+    """What the searches of one loop setting found, reused at later openings (mm).
+
+    Decided searches (a witness or a refutation is a proof whatever the budget) are kept by opening
+    and disc; witnesses seed the searches at other openings (each re-evaluated exactly there); the
+    undecided boxes of the latest searches that ran out of budget are kept to resume them.
+    """
+
+    #: Searches whose undecided boxes are kept.
+    MAX_PENDING = 8
+
+    def __init__(self):
+        self.decided: dict = {}
+        self.witnesses: dict = {"rigid": [], "soft": []}
+        self.pending: dict = {}
+
+    def seeds(self, which: str, d: float, count: int = 3):
+        """The ``count`` witnesses of disc ``which`` found nearest to ``d`` (mm), as ``(name, joints)``."""
+        near = sorted(self.witnesses[which], key=lambda w: (abs(w[0] - d), w[0]))[:count]
+        return [(f"found at d_mn = {dw:g} mm", v) for dw, v in near]
+
+    def decide(self, setting: LoopSetting, d: float, which: str, **limits) -> SearchResult:
+        """:func:`decide` for disc ``which`` (``"rigid"`` or ``"soft"``) at ``d`` (mm), reusing this memory."""
+        key = (round(d, 9), which)
+        if key in self.decided:
+            return self.decided[key]
+        rho = setting.rho_rigid if which == "rigid" else setting.rho_soft
+        pending = self.pending.pop(key, None)
+        res = decide(setting, d, rho, seeds=self.seeds(which, d), resume=pending, **limits)
+        if res.status == "budget":
+            if res.state is not None:
+                self.pending[key] = res.state
+                while len(self.pending) > self.MAX_PENDING:
+                    self.pending.pop(next(iter(self.pending)))
+            return res
+        self.decided[key] = res
+        if res.witness is not None and all(abs(dw - d) > 1e-9 for dw, _ in self.witnesses[which]):
+            self.witnesses[which].append((float(d), res.witness))
+        return res
+
+
+    def transition_guess(self, setting: LoopSetting, which: str, lo: float, hi: float, *, steps: int = 10):
+        """Where the loops' best clearance for disc ``which`` reaches 0 between ``lo`` and ``hi`` (mm), or None.
+
+        Needs a decided witness at one end and a refutation at the other. The clearance of the witness
+        moved to a locally largest clearance (:func:`cspace.nbar_witness.optimize_clearance`) is
+        followed by false position (Illinois) towards the refuted end. A guess, not a bound: the
+        optimum is local, so the change may lie beyond it.
+        """
+        from cspace.nbar_witness import optimize_clearance
+
+        found = [self.decided.get((round(e, 9), which)) for e in (lo, hi)]
+        ends = [r for r in found if r is not None]
+        if len(ends) != 2 or {r.status for r in ends} != {"witness", "empty"}:
+            return None
+        wi = 0 if ends[0].status == "witness" else 1
+        d_pos, d_neg = (lo, hi) if wi == 0 else (hi, lo)
+        rho = setting.rho_rigid if which == "rigid" else setting.rho_soft
+        cen_clear = lambda v, d: float(link_distances(v, finger_centres(d)).min() - rho)  # noqa: E731
+        v_pos = optimize_clearance(setting.loop, ends[wi].witness, d_pos, rho)
+        if v_pos is None:
+            return None
+        c_pos = cen_clear(v_pos, d_pos)
+        v_neg = optimize_clearance(setting.loop, v_pos, d_neg, rho)
+        if v_neg is None or c_pos <= 0:
+            return None
+        c_neg = cen_clear(v_neg, d_neg)
+        if c_neg >= 0:
+            return None
+        side = 0
+        for _ in range(steps):
+            d = (d_pos * c_neg - d_neg * c_pos) / (c_neg - c_pos)
+            v = optimize_clearance(setting.loop, v_pos, d, rho)
+            if v is None:
+                return None
+            c = cen_clear(v, d)
+            if c > 0:
+                d_pos, c_pos, v_pos = d, c, v
+                c_neg = c_neg / 2 if side == 1 else c_neg
+                side = 1
+            else:
+                d_neg, c_neg = d, c
+                c_pos = c_pos / 2 if side == -1 else c_pos
+                side = -1
+            if abs(d_neg - d_pos) < 1e-3:
+                break
+        return 0.5 * (d_pos + d_neg)
 
 
 @dataclass(frozen=True)
@@ -165,11 +283,20 @@ class LoopCheck:
 
 
 def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
-               max_boxes: int = 50_000_000) -> LoopCheck:
-    """The certified verdicts at opening ``d`` (mm); each search gets ``time_limit`` seconds."""
+               max_boxes: int = 50_000_000, discs=("rigid", "soft"), memory: LoopMemory | None = None) -> LoopCheck:
+    """The certified verdicts at opening ``d`` (mm); each search gets ``time_limit`` seconds.
+
+    ``discs``: the searches to run (a verdict whose search is not run is ``unknown``, "not computed";
+    the grasp needs both). ``memory``: reuse and record decided searches and witnesses (a fresh one
+    by default).
+    """
     start = time.perf_counter()
-    rig = decide(setting, d, setting.rho_rigid, time_limit=time_limit, max_boxes=max_boxes)
-    soft = decide(setting, d, setting.rho_soft, time_limit=time_limit, max_boxes=max_boxes)
+    memory = LoopMemory() if memory is None else memory
+    res = {}
+    for which in ("rigid", "soft"):
+        res[which] = (memory.decide(setting, d, which, time_limit=time_limit, max_boxes=max_boxes)
+                      if which in discs else SearchResult("budget", "not computed", 0, 0.0))
+    rig, soft = res["rigid"], res["soft"]
     verdict = {"rigid_caging": _VERDICT[rig.status], "soft_deformation": _SOFT[soft.status]}
     verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons = {"rigid_caging": f"rigid discs (rho = {setting.rho_rigid:g} mm): {rig.reason}",
