@@ -143,6 +143,15 @@ class Verifier(ABC):
         """Whether ``key`` is decided exactly (no grid): its brackets are bisected to 0.001 mm."""
         return False
 
+    def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
+        """Settings (mm) in ``(lo, hi)`` to check first when bisecting a change of ``key`` there.
+
+        A guess of where the change lies, from what the kind has computed; the bisection takes any
+        decided setting as a bracket end, so hints affect the number of checks only, never a verdict.
+        Default: none.
+        """
+        return []
+
     def closed_form(self):
         """The paper's closed-form ranges (:class:`conditions.interval.ConditionRanges`) or None.
 

@@ -366,6 +366,7 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
             return v, why, None if s is None else s.limited_by
 
         hints = [] if exact else [e for b in critical.values() if verifier.exact(b.key) for e in (b.lo, b.hi)]
+        hints += [] if exact else verifier.bracket_hints(key, d0, d1, tolerance)
         lo, hi, _, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
                                       deadline=math.inf if exact else deadline, hints=hints)
         if exact and limit == "resolution":  # an exact verdict is undecided only within the polygon's error of contact
