@@ -68,7 +68,7 @@ def _surrounds(v, cen) -> bool:
         all(winding_number(v, c) != 0 for c in cen)
 
 
-def optimize_clearance(p: LoopParameters, seed, d: float, rho: float, *, rounds: int = 4, step_mm: float = 4.0,
+def optimize_clearance(p: LoopParameters, seed, d: float, rho: float, *, rounds: int = 12, step_mm: float = 4.0,
                        step_deg: float = 8.0, max_iter: int = 40):
     """A closed loop near ``seed`` (joints, mm) of locally larger clearance at opening ``d`` (mm).
 

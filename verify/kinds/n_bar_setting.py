@@ -120,15 +120,20 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
     return None
 
 
+#: Openings (fractions of d) of the thin stadium loops that seed the witness optimization.
+STADIUM_SEED_FRACTIONS = (1.0, 0.8, 0.6, 0.4)
+
+
 def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20.0,
            max_boxes: int = 50_000_000, seeds=(), resume=None) -> SearchResult:
     """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm).
 
     In order: the explicit stadium loop; each of ``seeds`` (joints, mm: witnesses found at other
-    openings) as it is; the stadium loop and the seeds moved to a larger clearance by
-    :func:`cspace.nbar_witness.optimize_clearance`; then the branch-and-bound (continuing ``resume``,
-    the undecided boxes of an earlier search at the same ``d`` and ``rho``, when given). Every
-    candidate is evaluated exactly (:func:`exact_witness_clearance`) before it is claimed.
+    openings) as it is; the stadium loop, the seeds and (the first two that exist) the stadium loops
+    around points (``rho`` -> 0) at ``f d`` for ``f`` in :data:`STADIUM_SEED_FRACTIONS`, each moved to
+    a larger clearance by :func:`cspace.nbar_witness.optimize_clearance`; then the branch-and-bound
+    (continuing ``resume``, the undecided boxes of an earlier search at the same ``d`` and ``rho``,
+    when given). Every candidate is evaluated exactly (:func:`exact_witness_clearance`) before it is claimed.
     """
     from cspace.nbar_witness import optimize_clearance
 
@@ -157,6 +162,9 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
                 return SearchResult("witness", f"the witness loop {name}, clearance {clear:.6f} mm at this "
                                     "opening (evaluated exactly)", 0, time.perf_counter() - start, sd, clear)
         starts = ([("the stadium loop", v)] if v is not None else []) + seeds
+        thin = [(f"the stadium loop at d_mn = {f * d:g} mm around points", stadium_loop(loop, f * d, 1e-3 * rho))
+                for f in STADIUM_SEED_FRACTIONS]
+        starts += [(name, sd) for name, sd in thin if sd is not None][:2]
         for name, sd in starts:
             cand = optimize_clearance(loop, sd, d, rho)
             clear = exact_witness_clearance(loop, cand, d, rho)
