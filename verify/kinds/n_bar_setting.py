@@ -198,6 +198,8 @@ class LoopMemory:
         self.decided: dict = {}
         self.witnesses: dict = {"rigid": [], "soft": []}
         self.pending: dict = {}
+        #: (opening mm, disc) of every search that ran out of budget, in order.
+        self.undecided: list = []
 
     def seeds(self, which: str, d: float, count: int = 3):
         """The ``count`` witnesses of disc ``which`` found nearest to ``d`` (mm), as ``(name, joints)``."""
@@ -213,6 +215,7 @@ class LoopMemory:
         pending = self.pending.pop(key, None)
         res = decide(setting, d, rho, seeds=self.seeds(which, d), resume=pending, **limits)
         if res.status == "budget":
+            self.undecided.append(key)
             if res.state is not None:
                 self.pending[key] = res.state
                 while len(self.pending) > self.MAX_PENDING:
