@@ -247,6 +247,74 @@ def _split_dim(lo, hi, n, a, absW):
     return best
 
 
+@njit(cache=True)
+def _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, v, cosv, sinv):
+    """The dimension to halve: the largest first-order term of the link-disc pair most violated at the centre.
+
+    For that pair (link ``i``, finger ``f``), the terms of the distance's change along the unit vector
+    ``n`` from the link's closest point to ``c_f`` (:func:`cspace.nbar._dist_upper`): ``|n_x| h_x``,
+    ``|n_y| h_y`` and ``|c_j u'(phi_j) . n| h_j + |c_j| h_j^2 / 2``. When no pair is violated at the
+    centre, or the generic share (:func:`_split_dim`) is over three times larger, :func:`_split_dim`.
+    The choice changes the boxes examined, never what a box proves. ``v``, ``cosv``, ``sinv`` are scratch.
+    """
+    g = _split_dim(lo, hi, n, a, absW)
+    m = n - 1
+    for j in range(m):
+        c = 0.5 * (lo[2 + j] + hi[2 + j])
+        cosv[j] = math.cos(c)
+        sinv[j] = math.sin(c)
+    _vertices_cs(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), cosv, sinv, W, a, v)
+    best = 1e300
+    bi = 0
+    bf = 0
+    for i in range(n):
+        i2 = (i + 1) % n
+        for f in range(cen.shape[0]):
+            dd = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) - rho
+            if dd < best:
+                best = dd
+                bi = i
+                bf = f
+    if best > 0.0:
+        return g
+    i = bi
+    i2 = (i + 1) % n
+    dx = v[i2, 0] - v[i, 0]
+    dy = v[i2, 1] - v[i, 1]
+    ll = dx * dx + dy * dy
+    s = 0.0
+    if ll > 0.0:
+        s = min(1.0, max(0.0, ((cen[bf, 0] - v[i, 0]) * dx + (cen[bf, 1] - v[i, 1]) * dy) / ll))
+    nx = cen[bf, 0] - (v[i, 0] + s * dx)
+    ny = cen[bf, 1] - (v[i, 1] + s * dy)
+    dn = math.hypot(nx, ny)
+    if dn == 0.0:
+        return g
+    nx /= dn
+    ny /= dn
+    kbest = 0
+    sbest = abs(nx) * (hi[0] - lo[0]) * 0.5
+    sc = abs(ny) * (hi[1] - lo[1]) * 0.5
+    if sc > sbest:
+        sbest = sc
+        kbest = 1
+    for j in range(m):
+        c = a * ((1.0 - s) * W[i, j] + s * W[i2, j])
+        h = (hi[2 + j] - lo[2 + j]) * 0.5
+        sc = abs(c * (-sinv[j] * nx + cosv[j] * ny)) * h + 0.5 * abs(c) * h * h
+        if sc > sbest:
+            sbest = sc
+            kbest = 2 + j
+    gh = (hi[g] - lo[g]) * 0.5
+    if g >= 2:
+        mw = 0.0
+        for q in range(n):
+            if absW[q, g - 2] > mw:
+                mw = absW[q, g - 2]
+        gh *= a * mw
+    return g if gh > 3.0 * sbest else kbest
+
+
 @njit(cache=True, nogil=True)
 def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays, ray_len, wit, ordered):
     """Depth-first search over the stack; status 0 empty, 1 witness, 2 chunk spent, 3 stack full."""
@@ -261,6 +329,9 @@ def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays,
     work = np.empty((9, 2 * n + 2))
     wv = np.empty((n, 2))
     wphi = np.empty(n - 1)
+    sv = np.empty((n, 2))
+    scos = np.empty(n - 1)
+    ssin = np.empty(n - 1)
     while top > 0:
         if pops >= max_pops:
             return 2, top, pops, 0.0
@@ -275,7 +346,7 @@ def _run(stack_lo, stack_hi, top, max_pops, n, a, W, absW, cen, rho, dirs, rays,
         clear = _try_witness(mid, n, a, W, cen, rho, wit, wv, wphi)
         if clear > -1e299:
             return 1, top, pops, clear
-        k = _split_dim(lo, hi, n, a, absW)
+        k = _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, sv, scos, ssin)
         m = mid[k]
         hi_a[k] = m
         lo_b[k] = m

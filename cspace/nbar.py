@@ -94,7 +94,10 @@ negates it, so the reversal comes after the reflections; the cyclic relabelling,
 changes neither). Relabelling and reversal do not move the centroid.
 
 A box that none of 3-6 removes is split in the dimension with the largest
-share of the bounds. A refutation (no box left) is a proof that no closed,
+share of the bounds, or, when some link overlaps a disc at the box centre, in the
+dimension with the largest first-order term of that link's distance to that disc
+(unless the largest share is over three times larger); the choice of the split
+changes which boxes are examined, never what a removed box proves. A refutation (no box left) is a proof that no closed,
 surrounding, clearing configuration exists, links allowed to cross each other
 (a superset of the physical loops). A witness is a closed configuration
 computed exactly (the last direction by circle intersection) whose clearance,

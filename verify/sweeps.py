@@ -239,6 +239,8 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
     for mid in sorted(hints):
         if not lo < mid < hi or hi - lo <= tolerance:
             continue
+        if time.perf_counter() >= deadline:
+            break
         v, why, _ = decide(mid)
         evaluations += 1
         if v == v_lo:

@@ -23,10 +23,12 @@ from verify.interface import Verifier
 from verify.kinds.n_bar_setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 
-__all__ = ["NBarVerifier", "SEARCH_SECONDS"]
+__all__ = ["NBarVerifier", "SEARCH_SECONDS", "HINT_SCALE_MM"]
 
 #: Seconds of each branch-and-bound search of a check (a settle gets three times as long).
 SEARCH_SECONDS = 20.0
+#: Least bracket (mm) the hints of a bisection aim at (:meth:`NBarVerifier.bracket_hints`).
+HINT_SCALE_MM = 0.5
 
 
 def _witness(proves: str, search) -> Witness | None:
@@ -100,12 +102,15 @@ class NBarVerifier(Verifier):
         return Settled(v, res.reasons[key], None, None, "box budget" if v == UNKNOWN else None, res.witnesses.get(key))
 
     def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
-        """Two settings around the guessed change (mm): ``0.2 tolerance`` on the witness side, ``0.7`` beyond.
+        """Two settings around the guessed change (mm): ``0.2 T`` on the witness side, ``0.7 T`` beyond.
 
-        The guess is where locally optimized witness loops lose their clearance
-        (:meth:`LoopMemory.transition_guess`); the searches there decide, so the guess never enters a
-        verdict. No hints when the ends are not both decided by the memory.
+        ``T = max(tolerance, HINT_SCALE_MM)``: a refutation closer to the change costs more boxes than a
+        sweep's time allows on a small machine; bisection goes on from there. The guess is where
+        locally optimized witness loops lose their clearance (:meth:`LoopMemory.transition_guess`);
+        the searches there decide, so the guess never enters a verdict. No hints when the ends are not
+        both decided by the memory.
         """
+        tolerance = max(tolerance, HINT_SCALE_MM)
         discs = {"rigid_caging": ("rigid",), "soft_deformation": ("soft",), "grasp": ("rigid", "soft")}.get(key, ())
         for which in discs:
             guess = self.memory.transition_guess(self.setting, which, lo, hi)
