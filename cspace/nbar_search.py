@@ -205,7 +205,7 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
             stacks[w][0][tops[w]] = resume.lo[i]
             stacks[w][1][tops[w]] = resume.hi[i]
             tops[w] += 1
-    chunk = 20_000
+    chunk = 4_000
     pool = ThreadPoolExecutor(max_workers=workers) if workers > 1 else None
     try:
         while True:
