@@ -108,7 +108,8 @@ FIVE = loop_setting(load_scenario("five-bar"))
 @pytest.mark.parametrize("d, which, status", [(92.0, "rigid", "witness"), (93.5, "rigid", "empty"),
                                               (81.0, "soft", "witness"), (83.0, "soft", "empty")])
 def test_one_and_two_workers_agree_on_both_sides_of_the_five_bar_transitions(d, which, status):
-    # five-bar: cage lost in [92.617, 92.734] mm, soft deformation from [81.885, 81.973] mm (docs/kinds.md)
+    # five-bar: cage lost in [92.617, 92.650] mm, soft deformation from [81.885, 81.918] mm (the earlier and
+    # the present sweeps' brackets overlap there, docs/kinds.md)
     rho = FIVE.rho_rigid if which == "rigid" else FIVE.rho_soft
     one = search(FIVE.loop, d, rho, workers=1, time_limit=60)
     two = search(FIVE.loop, d, rho, workers=2, time_limit=60)
@@ -179,5 +180,5 @@ def test_bracket_hints_guess_the_five_bar_change():
         ver.check(d, Budget(seconds=30))
     lo, hi = ver.bracket_hints("rigid_caging", 90.0, 95.0, 0.5)
     assert hi - lo == pytest.approx(0.45)
-    assert 92.4 < lo < 92.7 < hi < 93.2  # the change lies in [92.617, 92.734] mm
+    assert 92.4 < lo < 92.65 < hi < 93.2  # the change lies in [92.617, 92.650] mm
     assert ver.bracket_hints("grasp", 90.0, 95.0, 0.5) == [lo, hi]
