@@ -9,8 +9,12 @@ Verdicts at an opening ``d_mn`` (mm), each with its witness loop checked exactly
 - ``grasp``: both.
 
 Existence and non-existence come from :mod:`cspace.nbar_search` (an explicit
-stadium loop, or the certified branch-and-bound), and for the strap from the
-perimeter theorem (see :mod:`verify.kinds.n_bar_setting`). The paper names these
+stadium loop, a loop found at another opening or moved to a larger clearance by
+:mod:`cspace.nbar_witness`, each evaluated exactly, or the certified
+branch-and-bound), and for the strap from the perimeter theorem (see
+:mod:`verify.kinds.n_bar_setting`). The verifier's :class:`LoopMemory` keeps the
+decided searches and witnesses of every opening it checked, so that a sweep's
+bisection reuses them; they also give its bracket hints. The paper names these
 loops without conditions; the strap's perimeter bound is our closed form
 (:mod:`conditions.strap`). Lengths are mm.
 """
