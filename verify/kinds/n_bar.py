@@ -9,8 +9,12 @@ Verdicts at an opening ``d_mn`` (mm), each with its witness loop checked exactly
 - ``grasp``: both.
 
 Existence and non-existence come from :mod:`cspace.nbar_search` (an explicit
-stadium loop, or the certified branch-and-bound), and for the strap from the
-perimeter theorem (see :mod:`verify.kinds.n_bar_setting`). The paper names these
+stadium loop, a loop found at another opening or moved to a larger clearance by
+:mod:`cspace.nbar_witness`, each evaluated exactly, or the certified
+branch-and-bound), and for the strap from the perimeter theorem (see
+:mod:`verify.kinds.n_bar_setting`). The verifier's :class:`LoopMemory` keeps the
+decided searches and witnesses of every opening it checked, so that a sweep's
+bisection reuses them; they also give its bracket hints. The paper names these
 loops without conditions; the strap's perimeter bound is our closed form
 (:mod:`conditions.strap`). Lengths are mm.
 """
@@ -20,13 +24,15 @@ from __future__ import annotations
 import math
 
 from verify.interface import Verifier
-from verify.kinds.n_bar_setting import check_loop, describe_setting, loop_setting, perimeter_bound
+from verify.kinds.n_bar_setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
 
-__all__ = ["NBarVerifier", "SEARCH_SECONDS"]
+__all__ = ["NBarVerifier", "SEARCH_SECONDS", "HINT_SCALE_MM"]
 
 #: Seconds of each branch-and-bound search of a check (a settle gets three times as long).
 SEARCH_SECONDS = 20.0
+#: Least bracket (mm) the hints of a bisection aim at (:meth:`NBarVerifier.bracket_hints`).
+HINT_SCALE_MM = 0.5
 
 
 def _witness(proves: str, search) -> Witness | None:
@@ -59,13 +65,23 @@ class NBarVerifier(Verifier):
         setting = loop_setting(scenario)
         assert setting is not None  # this verifier is registered for the loop shapes only
         self.setting = setting
+        #: Decided searches, witnesses and undecided boxes, reused at other openings (a sweep's bisection).
+        self.memory = LoopMemory()
 
     def _seconds(self, budget: Budget, factor: float = 1.0) -> float:
         return factor * (SEARCH_SECONDS if math.isinf(budget.seconds) else budget.seconds)
 
+    @staticmethod
+    def _discs(keys) -> tuple:
+        """The searches that decide ``keys`` (None: all verdicts)."""
+        if keys is None or "grasp" in keys:
+            return ("rigid", "soft")
+        return tuple(w for w, k in (("rigid", "rigid_caging"), ("soft", "soft_deformation")) if k in keys)
+
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
-        """Certified verdicts at ``d_mn = d`` (mm)."""
-        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes))
+        """Certified verdicts at ``d_mn = d`` (mm): the searches of ``keys`` only (the others "not computed")."""
+        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes,
+                                       discs=self._discs(keys), memory=self.memory))
 
     def _result(self, res) -> CheckResult:
         witnesses = {}
@@ -83,11 +99,33 @@ class NBarVerifier(Verifier):
                            legacy_keys=("method", "rigid_search", "soft_search"))
 
     def _settle(self, d: float, key: str, budget: Budget) -> Settled:
-        """Search again with four times the boxes and three times the seconds."""
+        """Search on (the check's undecided boxes) up to four times the boxes, three times the seconds."""
         res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
-                                      max_boxes=4 * budget.boxes))
+                                      max_boxes=4 * budget.boxes, discs=self._discs((key,)), memory=self.memory))
         v = res.verdict[key]
         return Settled(v, res.reasons[key], None, None, "box budget" if v == UNKNOWN else None, res.witnesses.get(key))
+
+    def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
+        """Two settings around the guessed change (mm): ``0.2 T`` on the witness side, ``0.7 T`` beyond.
+
+        ``T = max(tolerance, HINT_SCALE_MM)``: a refutation closer to the change costs more boxes than a
+        sweep's time allows on a small machine; bisection goes on from there. The guess is where
+        locally optimized witness loops lose their clearance (:meth:`LoopMemory.transition_guess`);
+        the searches there decide, so the guess never enters a verdict. No hints when the ends are not
+        both decided by the memory.
+        """
+        tolerance = max(tolerance, HINT_SCALE_MM)
+        discs = {"rigid_caging": ("rigid",), "soft_deformation": ("soft",), "grasp": ("rigid", "soft")}.get(key, ())
+        for which in discs:
+            guess = self.memory.transition_guess(self.setting, which, lo, hi)
+            if guess is None:
+                continue
+            lo_res = self.memory.decided[(round(lo, 9), which)]
+            toward = 1.0 if lo_res.status == "witness" else -1.0  # from the witness side to the refuted side
+            # rounded to 1 um, so that the brackets' ends read well; still only guesses
+            hints = (round(guess - toward * 0.2 * tolerance, 3), round(guess + toward * 0.7 * tolerance, 3))
+            return [h for h in hints if lo < h < hi]
+        return []
 
     def describe(self) -> str:
         """The loop, in mm."""
