@@ -130,8 +130,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--to", dest="stop", type=float, metavar="D1", help="last value, mm (default: scenario)")
     p.add_argument("--step", type=float, metavar="S", help="step, mm (default: scenario)")
     _cells(p, "of the sweep rows (default: the scenario's [sweep], else [grid])")
-    p.add_argument("--tolerance", type=float, default=0.1, metavar="MM",
-                   help="bisect each bracket down to this width, mm (default 0.1)")
+    p.add_argument("--tolerance", type=float, metavar="MM",
+                   help="bisect each bracket down to this width, mm (default: the scenario's [sweep] tolerance, "
+                        "else 0.1)")
     p.add_argument("--max-refine", type=int, default=2, metavar="N",
                    help="refinement depth (default 2): each kind halves its undecided cells or boxes up to its "
                         "default depth + N - 2 times (polygons: 6 halvings of a cell; with --no-adaptive, grids "
@@ -328,11 +329,12 @@ def _run_check(args) -> int:
 def _run_sweep(args) -> int:
     from verify.report import sweep_text
     from verify.scenario import check_output_path
-    from verify.sweeps import run_sweep, scenario_sweep_values
+    from verify.sweeps import DEFAULT_TOLERANCE_MM, run_sweep, scenario_sweep_values
 
     if args.plot:
         check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
-    _finite("--tolerance", args.tolerance, positive=True)
+    if args.tolerance is not None:
+        _finite("--tolerance", args.tolerance, positive=True)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
     if verifier.scenario.fixed_setting is not None:
@@ -340,7 +342,9 @@ def _run_sweep(args) -> int:
                          "`caging-verify check` (no --d), or sweep a finger radius ([hand] swept = \"r_rigid\")")
     gate = _gate_key(args, verifier)
     values = scenario_sweep_values(verifier.scenario, args.start, args.stop, args.step)
-    result = run_sweep(verifier, values, tolerance=args.tolerance, time_limit=args.time_limit,
+    tolerance = args.tolerance if args.tolerance is not None else verifier.scenario.sweep.get("tolerance",
+                                                                                             DEFAULT_TOLERANCE_MM)
+    result = run_sweep(verifier, values, tolerance=tolerance, time_limit=args.time_limit,
                        progress=False if args.json else None)
     if args.plot:
         verifier.plot_sweep(result, args.plot)

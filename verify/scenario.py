@@ -96,7 +96,8 @@ class Scenario:
         The ``[grid]`` table (``resolution`` mm, ``angle_resolution`` degrees, ...).
     sweep : dict
         The ``[sweep]`` table (``from``, ``to``, ``step``, mm; optional ``resolution``
-        mm and ``angle_resolution`` degrees for the sweep's rows, which bisection refines).
+        mm and ``angle_resolution`` degrees for the sweep's rows, which bisection refines, and
+        ``tolerance``, mm, the width brackets are bisected down to).
     gravity : dict or None
         The ``[gravity]`` table, normalized: ``down`` (unit vector, where things fall), ``mass_g``
         (g) and ``com`` (centre of mass in the object's frame, mm); None without gravity.

@@ -507,13 +507,15 @@ class GridTable(_Table):
 
 
 class SweepTable(_Table):
-    """The sweep's range ``from``, ``to``, ``step`` (mm) and the cells of its rows (mm, degrees)."""
+    """The sweep's range ``from``, ``to``, ``step`` (mm), the cells of its rows (mm, degrees), its tolerance (mm)."""
 
     start: Annotated[Coordinate | None, Field(alias="from")] = None
     stop: Annotated[Coordinate | None, Field(alias="to")] = None
     step: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
     resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
     angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
+    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False, description=(
+        "a number > 0 (mm): the width each bracket is bisected down to"))] | None = None
 
 
 # ------------------------------------------------------------------------------------- the file
