@@ -172,12 +172,13 @@ def _on_border(v, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
 
 @njit(cache=True)
 def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near, tcls, dist,
-           cur, n_cur, nxt, n_nxt):
+           cur, n_cur, nxt, n_nxt, touched, n_touched):
     """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search.
 
     MIXED leaves cost 1, onto the next layer ``nxt``; the others 0, onto ``cur``. Returns the new
-    ``(n_cur, n_nxt)``. Marks ``u`` in ``near`` when a neighbour is a FREE component on the border
-    (skipped when searching ``backward``).
+    ``(n_cur, n_nxt, n_touched)``. Marks ``u`` in ``near`` when a neighbour is a FREE component on the
+    border (skipped when searching ``backward``). A node whose ``dist`` leaves ``_INF`` is appended to
+    ``touched`` (each node once), so that the caller can reset ``dist`` where it changed only.
     """
     for q in range(nout):
         v = out[q]
@@ -189,6 +190,9 @@ def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, back
             near[u] = 1
         w = _cost(v, nc, nlab, tcls)
         if layer + w < dist[v]:
+            if dist[v] == _INF:
+                touched[n_touched] = v
+                n_touched += 1
             dist[v] = layer + w
             if w == 0:
                 cur[n_cur] = v
@@ -196,13 +200,13 @@ def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, back
             else:
                 nxt[n_nxt] = v
                 n_nxt += 1
-    return n_cur, n_nxt
+    return n_cur, n_nxt, n_touched
 
 
 @njit(cache=True)
 def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch, nc, nlab,
             p_ptr, p_fi, p_fj, p_fk, p_mc, lvl, ta, tb, te, tcls, tchild, slack, buf_a, buf_b, out, stack,
-            within, limit, backward, near):
+            within, limit, backward, near, touched, n_touched):
     """0-1 breadth-first search over the leaves from ``sources``.
 
     Fills ``dist``; returns the fewest MIXED leaves on a chain to the border (``_INF`` when none),
@@ -214,8 +218,13 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
     ``near`` the nodes next to a FREE component on the border. The second search (``backward``, from
     the border, which only aims the splitting) starts from those nodes instead of expanding the large
     FREE components on the border, and enters only nodes of the first one's cheapest chains.
+
+    Every node whose ``dist`` leaves ``_INF`` is appended once to ``touched``; ``n_touched[0]`` counts
+    them (``dist`` must be ``_INF`` wherever ``touched`` does not list it on entry). The caller resets
+    ``dist`` (and ``near``) at those nodes only, so that a round costs what it reaches, not the grid.
     """
     base_tree = nc + nlab
+    nt_ = n_touched[0]
     cur, nxt = buf_a, buf_b
     n_cur = 0
     n_nxt = 0
@@ -224,6 +233,9 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
             continue
         w = _cost(s, nc, nlab, tcls)
         if w < dist[s]:
+            if dist[s] == _INF:
+                touched[nt_] = s
+                nt_ += 1
             dist[s] = w
             if w == 0:
                 cur[n_cur] = s
@@ -265,10 +277,12 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                                         p_fk[p] * S, (p_fk[p] + 1) * S, L, lvl, ta, tb, te, tcls, tchild,
                                         base_tree, out, nout, stack)
                     if nout > out.shape[0]:
+                        n_touched[0] = nt_
                         return np.int64(-1)
                     if nout > out.shape[0] - 65536:  # flush: relax what is collected so far
-                        n_cur, n_nxt = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch,
-                                              backward, near, tcls, dist, cur, n_cur, nxt, n_nxt)
+                        n_cur, n_nxt, nt_ = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree,
+                                                   ftouch, backward, near, tcls, dist, cur, n_cur, nxt, n_nxt,
+                                                   touched, nt_)
                         nout = 0
             else:
                 n = u - base_tree
@@ -277,15 +291,17 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                                    (te[n] + 1) * s, S, L, nx, ny, nt, periodic, cls0, root, flab, nc, nlab,
                                    lvl, ta, tb, te, tcls, tchild, out, stack)
             if nout > out.shape[0]:
+                n_touched[0] = nt_
                 return np.int64(-1)  # more neighbours than the buffer holds: no verdict
-            n_cur, n_nxt = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near,
-                                  tcls, dist, cur, n_cur, nxt, n_nxt)
+            n_cur, n_nxt, nt_ = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward,
+                                       near, tcls, dist, cur, n_cur, nxt, n_nxt, touched, nt_)
         if n_nxt == 0 or (best != _INF and layer >= best + slack):
             break
         cur, nxt = nxt, cur
         n_cur = n_nxt
         n_nxt = 0
         layer += 1
+    n_touched[0] = nt_
     return best
 
 
@@ -324,21 +340,29 @@ def _tree_border(S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te, 
 
 
 @njit(cache=True)
-def _select(dq, db, m_slack, nc, nlab, n_tree, L, cls0, root, lvl, tcls, tchild):
-    """MIXED leaves that can still be split and lie on a chain of at most ``m_slack`` MIXED leaves."""
+def _select(dq, db, m_slack, nc, nlab, n_tree, L, cls0, root, lvl, tcls, tchild, reached, n_reached):
+    """MIXED leaves that can still be split and lie on a chain of at most ``m_slack`` MIXED leaves, ascending.
+
+    Only nodes with ``db < _INF`` qualify, and ``reached[:n_reached]`` lists every such node (the second
+    search's ``touched``), so only those are looked at.
+    """
     out = []
-    for c in range(nc):
-        if cls0[c] == _B_MIXED and root[c] < 0 and dq[c] < _INF and db[c] < _INF and dq[c] + db[c] - 1 <= m_slack:
-            out.append(c)
     base = nc + nlab
-    for n in range(n_tree):
-        v = base + n
-        if tchild[n] < 0 and tcls[n] == _B_MIXED and lvl[n] < L and dq[v] < _INF and db[v] < _INF \
-                and dq[v] + db[v] - 1 <= m_slack:
-            out.append(v)
+    for q in range(n_reached):
+        v = reached[q]
+        if dq[v] >= _INF or db[v] >= _INF or dq[v] + db[v] - 1 > m_slack:
+            continue
+        if v < nc:
+            if cls0[v] == _B_MIXED and root[v] < 0:
+                out.append(v)
+        elif v >= base:
+            n = v - base
+            if n < n_tree and tchild[n] < 0 and tcls[n] == _B_MIXED and lvl[n] < L:
+                out.append(v)
     res = np.empty(len(out), dtype=np.int64)
     for q in range(len(out)):
         res[q] = out[q]
+    res.sort()
     return res
 
 

@@ -257,19 +257,27 @@ class _Cegar:
                                         lvl, ta, tb, te, tcls, tchild, 0)
         size = 0
         limit = ""
+        # dq, db and near are reset only where the previous round's searches set them (their ``touched``
+        # lists), so that a round costs what the searches reach, not the grid's size.
+        n_q, n_b = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
         while True:
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
             if size != nc + nlab + lvl.size:
                 size = nc + nlab + lvl.size
-                dq, db = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-                near = np.empty(size, dtype=np.int8)
+                dq, db = np.full(size, _INF, dtype=np.int64), np.full(size, _INF, dtype=np.int64)
+                near = np.zeros(size, dtype=np.int8)
                 bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
-            dq.fill(_INF)
-            near.fill(0)
+                t_q, t_b = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+            else:
+                reset = t_q[:n_q[0]]
+                dq[reset] = _INF
+                near[reset] = 0
+                db[t_b[:n_b[0]]] = _INF
+            n_q[0] = n_b[0] = 0
             src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
             args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, self.ftouch, nc, nlab, *self.pairs,
                     lvl, ta, tb, te, tcls, tchild)
-            m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near)
+            m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near, t_q, n_q)
             if m < 0:
                 limit = "cell budget"
                 break
@@ -282,15 +290,16 @@ class _Cegar:
             if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
                 limit = "cell budget" if rounds >= budget.max_rounds else "time limit"
                 break
-            db.fill(_INF)
+            reached = t_q[:n_q[0]]
             border = np.concatenate([coarse_border[(coarse_border < nc)
                                                    & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                      _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
-                                                  tcls, tchild, self.n_tree), np.flatnonzero(near)])
-            if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near) < 0:
+                                                  tcls, tchild, self.n_tree), np.sort(reached[near[reached] != 0])])
+            if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near,
+                       t_b, n_b) < 0:
                 limit = "cell budget"
                 break
-            ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild)
+            ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild, t_b, n_b[0])
             if ids.size == 0:
                 slack += 1
                 if slack > budget.slack + 8:
