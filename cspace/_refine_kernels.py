@@ -530,3 +530,42 @@ def _reached_cells(dq, nc, nlab, n_tree, flab, tcell, tchild, tcls, out):
     for n in range(n_tree):
         if tchild[n] < 0 and tcls[n] != _B_BLOCKED and dq[base + n] < _INF:
             out[tcell[n]] = True
+
+
+@njit(cache=True)
+def _replay_ids(addr, level, nx, ny, nt, nc, nlab, L, cls0, root, lvl, ta, tb, te, tcls, tchild):
+    """Ids of the leaves at ``addr`` (rows level, a, b, e in this grid's coordinates) of ``level`` to split.
+
+    Only a MIXED leaf below ``L`` is returned (a grid cell: MIXED and not split; a tree node: a MIXED
+    leaf); an address outside the grid, or whose box is not a leaf here, is skipped.
+    """
+    out = []
+    base = nc + nlab
+    for q in range(addr.shape[0]):
+        if addr[q, 0] != level:
+            continue
+        a, b, e = addr[q, 1], addr[q, 2], addr[q, 3]
+        i, j, k = a >> level, b >> level, e >> level
+        if i < 0 or j < 0 or k < 0 or i >= nx or j >= ny or k >= nt:
+            continue
+        c = (i * ny + j) * nt + k
+        if level == 0:
+            if cls0[c] == _B_MIXED and root[c] < 0:
+                out.append(c)
+            continue
+        n = root[c]
+        if n < 0:
+            continue
+        found = True
+        for lv in range(1, level + 1):
+            if tchild[n] < 0:
+                found = False
+                break
+            sh = level - lv
+            n = tchild[n] + ((a >> sh) & 1) + 2 * ((b >> sh) & 1) + 4 * ((e >> sh) & 1)
+        if found and tchild[n] < 0 and tcls[n] == _B_MIXED and lvl[n] < L:
+            out.append(base + n)
+    res = np.empty(len(out), dtype=np.int64)
+    for q in range(len(out)):
+        res[q] = out[q]
+    return res

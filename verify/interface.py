@@ -121,6 +121,13 @@ class Verifier(ABC):
         """
         return self._check(self.validate_setting(d), budget or self.budget, keys=keys)
 
+    def decided_with(self, keys) -> frozenset | None:
+        """The verdicts that a check asked for ``keys`` decides as a check asked for them would (None: all).
+
+        A sweep reuses such a check for any of them. Default: ``keys`` themselves.
+        """
+        return None if keys is None else frozenset(keys)
+
     def settle(self, d: float, key: str, budget: Budget | None = None) -> Settled | None:
         """Refine verdict ``key`` at ``d`` (mm) where :meth:`check` left it undecided.
 

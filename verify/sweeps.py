@@ -188,7 +188,8 @@ class _Decider:
         self.checks += 1
         # Keep the verdicts, not the kind's arrays: a sweep holds many results.
         result = dataclasses.replace(self.verifier.check(d, self.budget, keys=keys), native=None)
-        self.results.setdefault(dk, []).append((wanted, result))
+        # The check may decide more than was asked (the kind says which): reuse it for those too.
+        self.results.setdefault(dk, []).append((self.verifier.decided_with(keys), result))
         return result
 
     def settle(self, d: float, key: str):

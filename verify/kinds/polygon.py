@@ -89,6 +89,10 @@ class PolygonVerifier(Verifier):
         self._native: tuple[float, bool, GridCheck] | None = None
         self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
         self._refined: dict = {}  # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
+        # d -> the latest on-demand checks with Eq. 10 (their soft part is the whole grid's), for refine_pockets
+        self._soft_whole: dict = {}
+        # d -> (rigid_caging, the boxes split) of each adaptive cage refinement: warm starts nearby
+        self._cage_splits: dict = {}
 
     @functools.cached_property
     def obj(self):
@@ -112,6 +116,14 @@ class PolygonVerifier(Verifier):
         """``q_obj_free`` is decided exactly at q_obj (Eq. 9), with no grid."""
         return key == "q_obj_free"
 
+    def decided_with(self, keys) -> frozenset | None:
+        """A check for any cage verdict decides all three (one fill from q_obj); one with Eq. 10, all."""
+        if keys is None or _EQ10 in keys:
+            return None if keys is None else frozenset(self.labels)
+        if set(keys) == {"q_obj_free"}:
+            return frozenset(keys)
+        return frozenset(keys) | frozenset(_CAGE_KEYS)
+
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
         from verify.kinds.polygon_check import check_setting
@@ -128,6 +140,8 @@ class PolygonVerifier(Verifier):
                                on_demand=on_demand)
         if not on_demand:  # a whole grid, kept for refinement at the same setting
             self._native = (round(float(d), 9), eq10, native)
+        elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
+            self._keep_soft_whole(d, native)
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
             self._cage_window = native.q_component_window()
         return self._result(native)
@@ -176,6 +190,38 @@ class PolygonVerifier(Verifier):
                                angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
                                eq10=eq10)
         self._native = (round(float(d), 9), eq10, native)
+        return native
+
+    #: On-demand checks with Eq. 10 kept for :meth:`_refine_pockets` (a sweep settles a row's Eq. 10
+    #: right after checking it, or, for a bracket's end, after the rows: then it is checked again).
+    _SOFT_WHOLE_KEPT = 4
+
+    def _keep_soft_whole(self, d: float, native) -> None:
+        kept = self._soft_whole
+        kept.pop(round(float(d), 9), None)
+        kept[round(float(d), 9)] = native
+        while len(kept) > self._SOFT_WHOLE_KEPT:
+            kept.pop(next(iter(kept)))
+
+    def _soft_base(self, d: float):
+        """A check at ``d`` (mm) whose soft part is classified and labelled on the whole window.
+
+        Eq. 10's refinement (:func:`verify.kinds.polygon_refine.refine_pockets`) needs only the soft
+        part's classes, its labels of possibly soft-free cells and the verdict of Eq. 10, all of the whole
+        window: an on-demand check with Eq. 10 (``_check_on_demand(eq10=True)``) computes them exactly as
+        the whole-grid check does (the same ``classify`` and labelling of the same grid) and leaves only
+        the rigid part on demand, which the refinement does not read. So the sweep's own check at ``d`` is
+        reused, or such a check is made; never a whole-grid check of both parts.
+        """
+        from verify.kinds.polygon_check import check_setting
+
+        kept = self._soft_whole.get(round(float(d), 9))
+        if kept is not None:
+            return kept
+        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
+                               eq10=True, on_demand=True)
+        self._keep_soft_whole(d, native)
         return native
 
     # ----------------------------------------------------------------- gravity
@@ -252,7 +298,7 @@ class PolygonVerifier(Verifier):
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
         """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
         from verify.kinds.polygon_refine import RefineBudget, refine_pockets
-        base = self._base(d, eq10=True)
+        base = self._soft_base(d)
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds)
         cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
@@ -270,7 +316,9 @@ class PolygonVerifier(Verifier):
         from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
         base = self._base(d, eq10=False)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        rc = refine_cage(self.obj, self.hand.at(d), base, rb)
+        rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
+        if rc.splits is not None and rc.rounds + rc.leaves:
+            self._cage_splits[round(float(d), 9)] = (rc.verdict["rigid_caging"], rc.splits)
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
         limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
@@ -289,6 +337,40 @@ class PolygonVerifier(Verifier):
             v = Verdict(verdict[k])
             out[k] = Settled(v, reasons[k], *cells, limited_by=None if v != UNKNOWN else limits[k])
         return out
+
+    #: Farthest setting (mm) whose cage refinement warm-starts another's.
+    WARM_START_MM = 2.0
+    #: Whether cage refinements start from the boxes that decided refinements nearby split.
+    warm_start = True
+
+    def _warm_start(self, d: float):
+        """The boxes that the nearest decided cage refinements on either side of ``d`` (mm) split.
+
+        A bisection midpoint lies between two bracket ends; where a refinement decided an end, the
+        boxes it split are where the cage's narrow passages (or the escape's) are, which move little
+        with ``d``. They are only where to split: :func:`verify.kinds.polygon_refine.refine_cage`
+        classifies every child afresh at ``d`` (so the verdict is as sound as without a warm start).
+        None when no decided refinement lies within :data:`WARM_START_MM`.
+        """
+        import numpy as np
+
+        from verify.kinds.polygon_refine import SplitCells
+
+        if not self.warm_start:
+            return None
+        dk = round(float(d), 9)
+        decided = [(e, s) for e, (v, s) in self._cage_splits.items()
+                   if v in (PROVEN, REFUTED) and e != dk and abs(e - dk) <= self.WARM_START_MM]
+        below = max((x for x in decided if x[0] < dk), default=None, key=lambda x: x[0])
+        above = min((x for x in decided if x[0] > dk), default=None, key=lambda x: x[0])
+        ends = [x[1] for x in (below, above) if x is not None]
+        if not ends:
+            return None
+        if len(ends) == 1:
+            return ends[0]
+        grid = ends[0].grid
+        parts = [a for a in (ends[0].addresses, ends[1].on(grid)) if a is not None]
+        return SplitCells(np.concatenate(parts), grid)
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids.

@@ -84,6 +84,7 @@ from cspace._refine_kernels import (
     _free_pairs,
     _leaf_at,
     _reached_cells,
+    _replay_ids,
     _search,
     _select,
     _soft_blocked_reached,
@@ -92,13 +93,14 @@ from cspace._refine_kernels import (
     _tree_border,
 )
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
-from cspace.grid import make_grid
+from cspace.grid import GridSpec, make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
 from cspace.topology import label_periodic
 from verify.kinds.polygon_check import GridCheck
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
-__all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "refine_soft", "DEFAULT_MAX_LEVEL"]
+__all__ = ["RefineBudget", "RefinedCage", "SplitCells", "refine_cage", "refine_pockets", "refine_soft",
+           "DEFAULT_MAX_LEVEL"]
 
 #: An edge array of no rows: a part with no edges is free everywhere (the pockets' missing rigid part).
 _NO_EDGES = np.zeros((0, 4))
@@ -153,6 +155,43 @@ class RefinedCage:
     #: When the cage is proven but soft deformation is not: the grid cells holding the leaves of q_obj's
     #: component (bool, the grid's shape), for :func:`refine_soft`.
     cage_cells: np.ndarray | None = None
+    #: The cells the CEGAR loop split, as a warm start for a nearby setting (:class:`SplitCells`).
+    splits: SplitCells | None = None
+
+
+@dataclass(frozen=True)
+class SplitCells:
+    """Which boxes a refinement split: rows ``(level, a, b, e)`` in split order, on ``grid``.
+
+    A box of level ``l`` is ``2^-l`` of a grid cell, at integer coordinates ``(a, b, e)`` of that level
+    (see :mod:`cspace._refine_kernels`). Only *where* to split is kept, never a class: a refinement
+    at another setting that starts by splitting the same boxes (:func:`refine_cage`'s ``warm``)
+    classifies every child afresh at its own setting.
+    """
+
+    addresses: np.ndarray
+    grid: GridSpec
+
+    def on(self, g) -> np.ndarray | None:
+        """The addresses on grid ``g``, or None when the two grids' cells are not aligned.
+
+        Aligned: the same cells and theta lattice, the window shifted by whole cells (a sweep's grids
+        all put a cell centre on q_obj).
+        """
+        f = self.grid
+        if (f.cell_mm != g.cell_mm or f.cell_deg != g.cell_deg or f.ntheta != g.ntheta or f.periodic != g.periodic
+                or abs(f.theta_lo_deg - g.theta_lo_deg) > 1e-9 * max(1.0, abs(g.theta_lo_deg))):
+            return None
+        shift = []
+        for lo_f, lo_g in ((f.x_lo, g.x_lo), (f.y_lo, g.y_lo)):
+            cells = (lo_f - lo_g) / g.cell_mm
+            if abs(cells - round(cells)) > 1e-6:
+                return None
+            shift.append(int(round(cells)))
+        out = self.addresses.copy()
+        out[:, 1] += np.int64(shift[0]) << out[:, 0]
+        out[:, 2] += np.int64(shift[1]) << out[:, 0]
+        return out
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -236,6 +275,70 @@ class _Cegar:
         self.n_tree = 0
         self.out = np.empty(1 << 20, dtype=np.int64)
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
+        self._work: tuple | None = None
+        self._coarse_border: np.ndarray | None = None
+
+    def _workspace(self):
+        """The searches' arrays, one entry per node, reset to "not reached".
+
+        Allocated once for every node up to the budget's leaves (and again only when the tree outgrows
+        them), and kept between rounds and runs: ``dq``, ``db`` and ``near`` are reset only where the
+        previous searches set them (their ``touched`` lists ``t_q``, ``t_b``), so that a round costs
+        what the searches reach, not the grid's size. So a :class:`_Search`'s ``dq`` is valid only until
+        the next :meth:`run`.
+        """
+        nodes = self.nc + self.nlab + self.n_tree
+        w = self._work
+        if w is None or w[0].size < nodes + 16:
+            size = self.nc + self.nlab + max(self.n_tree + 16, min(self.budget.max_leaves + 16, 1 << 20))
+            queues = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
+            w = (np.full(size, _INF, dtype=np.int64), np.full(size, _INF, dtype=np.int64),
+                 np.zeros(size, dtype=np.int8), queues,
+                 np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
+                 np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
+            self._work = w
+        else:
+            dq, db, near, _, t_q, t_b, n_q, n_b = w
+            reset = t_q[:n_q[0]]
+            dq[reset] = _INF
+            near[reset] = 0
+            db[t_b[:n_b[0]]] = _INF
+            n_q[0] = n_b[0] = 0
+        return w
+
+    def split_cells(self) -> SplitCells:
+        """The boxes split so far, in split order (a parent before its children)."""
+        lvl, ta, tb, te, _, tchild, _ = self.tree
+        n = np.flatnonzero(tchild[:self.n_tree] >= 0)
+        return SplitCells(np.column_stack([lvl[n], ta[n], tb[n], te[n]]).astype(np.int64), self.g)
+
+    def presplit(self, addresses: np.ndarray, max_leaves: int) -> int:
+        """Split the boxes ``addresses`` (rows level, a, b, e on this grid) that are MIXED leaves here.
+
+        Level by level, so that a box's parent is split before it; stops before ``max_leaves`` split
+        cells. Sound whatever the addresses: only MIXED leaves are split, and each child is classified
+        by the certified kernel at this setting (the module docstring's argument holds for any tree
+        so made). Returns the number of boxes split.
+        """
+        g = self.g
+        nx, ny, nt = g.shape
+        addresses = np.unique(np.asarray(addresses, dtype=np.int64).reshape(-1, 4), axis=0)  # never split twice
+        done = 0
+        for level in range(min(int(addresses[:, 0].max(initial=-1)), self.budget.max_level - 1) + 1):
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            ids = _replay_ids(addresses, level, nx, ny, nt, self.nc, self.nlab, self.budget.max_level, self.cls0,
+                              self.root, lvl, ta, tb, te, tcls, tchild)
+            need = self.n_tree + 9 * ids.size
+            if ids.size == 0 or need > max_leaves:
+                break
+            if need > lvl.size:
+                self.tree = _grow(self.tree, max(need, 2 * lvl.size))
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            self.n_tree = _split(ids, self.n_tree, self.nc, self.nlab, nx, ny, nt, self.root, lvl, ta, tb, te, tcls,
+                                 tchild, tcell, g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg),
+                                 math.radians(g.cell_deg), *self.kernel_args)
+            done += ids.size
+        return done
 
     def run(self, point, start: float) -> _Search:
         """From the configuration ``point`` (x mm, y mm, theta degrees): proven, refuted or unknown.
@@ -253,31 +356,18 @@ class _Cegar:
         q_cell = (i * ny + j) * nt + k
         rounds, slack, status = 0, budget.slack, UNKNOWN
         lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-        coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, self.ftouch,
-                                        lvl, ta, tb, te, tcls, tchild, 0)
-        size = 0
+        if self._coarse_border is None:  # the grid's border cells and components, once (split ones filtered below)
+            self._coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, np.full(nc, -1, dtype=np.int64),
+                                                  nc, nlab, self.ftouch, lvl, ta, tb, te, tcls, tchild, 0)
+        coarse_border = self._coarse_border
         limit = ""
-        # dq, db and near are reset only where the previous round's searches set them (their ``touched``
-        # lists), so that a round costs what the searches reach, not the grid's size.
-        n_q, n_b = np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64)
         while True:
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            if size != nc + nlab + lvl.size:
-                size = nc + nlab + lvl.size
-                dq, db = np.full(size, _INF, dtype=np.int64), np.full(size, _INF, dtype=np.int64)
-                near = np.zeros(size, dtype=np.int8)
-                bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
-                t_q, t_b = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-            else:
-                reset = t_q[:n_q[0]]
-                dq[reset] = _INF
-                near[reset] = 0
-                db[t_b[:n_b[0]]] = _INF
-            n_q[0] = n_b[0] = 0
+            dq, db, near, bufs, t_q, t_b, n_q, n_b = self._workspace()
             src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
             args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, self.ftouch, nc, nlab, *self.pairs,
                     lvl, ta, tb, te, tcls, tchild)
-            m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near, t_q, n_q)
+            m = _search(src, dq, *args, slack, bufs[0], bufs[1], self.out, self.stack, dq, _INF, False, near, t_q, n_q)
             if m < 0:
                 limit = "cell budget"
                 break
@@ -295,7 +385,7 @@ class _Cegar:
                                                    & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                      _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
                                                   tcls, tchild, self.n_tree), np.sort(reached[near[reached] != 0])])
-            if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near,
+            if _search(border, db, *args, m + slack, bufs[0], bufs[1], self.out, self.stack, dq, m + slack, True, near,
                        t_b, n_b) < 0:
                 limit = "cell budget"
                 break
@@ -325,13 +415,15 @@ class _Cegar:
                        limit if status == UNKNOWN else "")
 
 
-def _how(run: _Search, g) -> str:
+def _how(run: _Search, g, presplit: int = 0) -> str:
     f = 2.0 ** run.deepest
-    return (f"after {run.rounds} rounds of splitting mixed cells ({run.n_tree} split cells, down to "
+    warm = f", {presplit} boxes split first where a refinement nearby had split" if presplit else ""
+    return (f"after {run.rounds} rounds of splitting mixed cells ({run.n_tree} split cells{warm}, down to "
             f"{g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)")
 
 
-def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> RefinedCage:
+def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
+                warm: SplitCells | None = None) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
     Parameters
@@ -344,6 +436,13 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         A whole-window check (not a sub-window one) at hand parameter ``result.d`` (mm), with its
         cell classes.
     budget : RefineBudget
+    warm : SplitCells, optional
+        Boxes to split before the first round (those a refinement at a nearby setting split: its
+        ``splits``). Only where to split is reused: each box is split only if it is a MIXED leaf at
+        this setting, and its children are classified at this setting, so the verdicts are as sound
+        as without it (the module docstring's argument holds for any tree of split MIXED leaves);
+        it saves the rounds that would find those boxes again. At most half the budget's leaves go to
+        it.
 
     Returns
     -------
@@ -360,8 +459,11 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     extra = _error_bound(obj, hand, result)
     edges, part_radius = _part(obj.rigid)
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
-    run = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget).run(result.q_obj, start)
-    status, how = run.status, _how(run, g)
+    cegar = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget)
+    addresses = None if warm is None else warm.on(g)
+    presplit = cegar.presplit(addresses, budget.max_leaves // 2) if addresses is not None and addresses.size else 0
+    run = cegar.run(result.q_obj, start)
+    status, how = run.status, _how(run, g, presplit)
     cage_cells: np.ndarray | None = None
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
@@ -390,7 +492,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         verdict["grasp"] = REFUTED
     f = 2.0 ** run.deepest
     return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
-                       time.perf_counter() - start, run.limited_by, cage_cells)
+                       time.perf_counter() - start, run.limited_by, cage_cells, cegar.split_cells())
 
 
 def _new_tree(cap):
@@ -419,7 +521,9 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
     obj, hand
         As checked in ``result`` (mm).
     result : GridCheck
-        A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``.
+        A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``, whose soft
+        part is classified on the whole window (an on-demand check with Eq. 10 will do: only its
+        rigid classes are partial, and they are not read here).
     budget : RefineBudget
         For splitting enclosed components.
     cage_budget : RefineBudget, optional
@@ -441,6 +545,8 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
         return verdict, why
     start = time.perf_counter()
     extra = _error_bound(obj, hand, result)
+    if result.soft_class.shape != result.grid.shape or result.soft_class.min() < 0:
+        raise ValueError("refine_pockets needs the soft part's classes on the whole window")
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
     if verdict == UNKNOWN:
@@ -484,8 +590,16 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
     f = 2.0 ** budget.max_level
     open_pockets = 0
     per_pocket = max(1, budget.max_leaves // max(1, len(enclosed)))
+    # Every enclosed component's cells from one pass over the labels (not one pass per component).
+    is_enclosed = np.zeros(over.count + 1, dtype=bool)
+    is_enclosed[enclosed] = True
+    flat = np.flatnonzero(is_enclosed[over.labels])
+    labels = over.labels.ravel()[flat]
+    order = np.argsort(labels, kind="stable")
+    flat, labels = flat[order], labels[order]
+    first = np.searchsorted(labels, np.arange(over.count + 2))
     for n in sorted(enclosed, key=lambda n: over.sizes[n]):
-        cells = np.argwhere(over.labels == n).astype(np.int64)
+        cells = np.column_stack(np.unravel_index(flat[first[n]:first[n + 1]], g.shape)).astype(np.int64)
         if np.any(result.soft_class[tuple(cells.T)] == FREE):   # decided by the grid already
             return verdict, why
         # The pocket's cells split for the soft part alone (no rigid part: every child is rigid-free).
