@@ -54,6 +54,31 @@ _EQ10 = "eq10_soft_ics_empty"
 _AXES = ("x_mm", "y_mm", "theta_deg")
 
 
+def _grid_pocket(native, obj, hand):
+    """A candidate pocket (mm, mm, degrees) for nearby settings: a cell centre of an enclosed component, or None.
+
+    Of (up to 4096 evenly chosen) possibly soft-free cells in components of ``native`` that do not reach
+    the border, the centre farthest from the soft fingers: the deepest in its pocket, so the likeliest
+    to stay in one at a nearby setting. Only a candidate: that setting checks it afresh.
+    """
+    import numpy as np
+
+    from cspace.clearance import BLOCKED, clearance
+
+    over = native.soft_over
+    enclosed = ~over.touches_border
+    enclosed[0] = False
+    if not over.n_enclosed:
+        return None
+    cells = np.argwhere((native.soft_class != BLOCKED) & enclosed[over.labels])
+    if cells.shape[0] == 0:
+        return None
+    cells = cells[::max(1, cells.shape[0] // 4096)]
+    pts = np.array([native.grid.cell_centre(*c) for c in cells])
+    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts)
+    return tuple(float(v) for v in pts[int(np.argmax(c))])
+
+
 class PolygonVerifier(Verifier):
     """Certified verdicts of a rigid polygon with a soft part among disc fingers (mm, degrees).
 
@@ -93,6 +118,8 @@ class PolygonVerifier(Verifier):
         self._soft_whole: dict = {}
         # d -> (rigid_caging, the boxes split) of each adaptive cage refinement: warm starts nearby
         self._cage_splits: dict = {}
+        # d -> a configuration (mm, mm, degrees) of C'_free_ICS found there: candidates nearby
+        self._pockets: dict = {}
 
     @functools.cached_property
     def obj(self):
@@ -135,6 +162,10 @@ class PolygonVerifier(Verifier):
         # polygon_check._check_on_demand); ``keys=None`` (a check's whole report, with the rigid part's
         # components) and uniform refinement, whose sub-window checks use the escape map, take the whole grid.
         on_demand = self.adaptive and keys is not None
+        if on_demand and eq10:
+            nearby = self._pocket_nearby(d, budget)
+            if nearby is not None:
+                return self._result(nearby)
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
                                on_demand=on_demand)
@@ -142,6 +173,8 @@ class PolygonVerifier(Verifier):
             self._native = (round(float(d), 9), eq10, native)
         elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
             self._keep_soft_whole(d, native)
+        if eq10 and native.verdict[_EQ10] == REFUTED and native.soft_over is not None:
+            self._keep_pocket(d, _grid_pocket(native, self.obj, self.hand.at(d)))
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
             self._cage_window = native.q_component_window()
         return self._result(native)
@@ -191,6 +224,83 @@ class PolygonVerifier(Verifier):
                                eq10=eq10)
         self._native = (round(float(d), 9), eq10, native)
         return native
+
+    #: Farthest setting (mm) whose pocket of C'_free_ICS is tried at another.
+    POCKET_NEARBY_MM = 2.0
+    #: Most pockets found nearby tried at one setting.
+    POCKET_TRIES = 2
+
+    def _keep_pocket(self, d: float, point) -> None:
+        if point is not None:
+            self._pockets[round(float(d), 9)] = tuple(float(v) for v in point)
+
+    def _pocket_nearby(self, d: float, budget: Budget):
+        """Eq. 10 refuted at ``d`` (mm) by a configuration of C'_free_ICS found at a nearby setting, or None.
+
+        The check that a sweep asks for its verdicts with Eq. 10 (an on-demand check), when a pocket
+        found within :data:`POCKET_NEARBY_MM` is still one: for such a configuration ``p`` (mm, mm,
+        degrees) the exact soft clearance at ``d`` exceeds the polygonization error (so ``p`` lies in
+        C'_free at ``d``), and the fill of possibly soft-free cells from ``p``'s cell (full connectivity,
+        theta periodic: :meth:`cspace.fill.LazyClasses.fill`) closes without meeting the window's border.
+        Every configuration of ``p``'s component of C'_free lies in a cell that is not surely blocked,
+        and a path between configurations passes through touching cells, so that component lies in
+        the cells the fill reached; none touches the border, so it does not reach Q_dist: ``p`` is in
+        C'_free_ICS (the argument of the whole grid's point witness,
+        :func:`verify.kinds.polygon_check._decide_eq10`). Only the candidate is reused, never a class:
+        the clearance and the classes are computed at ``d``. The cage verdicts come from the on-demand
+        check without Eq. 10. None (the caller labels the whole grid) when no candidate holds.
+        """
+        import numpy as np
+
+        from cspace.clearance import BLOCKED, clearance
+        from cspace.fill import LazyClasses
+        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+        from verify.kinds.polygon_check import _decide_free, check_setting
+
+        if not self.reuse_nearby:
+            return None
+        dk = round(float(d), 9)
+        near = sorted((abs(e - dk), p) for e, p in self._pockets.items() if 0 < abs(e - dk) <= self.POCKET_NEARBY_MM)
+        if not near:
+            return None
+        hand, obj = self.hand.at(d), self.obj
+        centres = hand.centres(d)
+        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
+                                          else 0.0)
+        native = soft = None
+        for _, p in near[:self.POCKET_TRIES]:
+            # The candidate and points around it (a pocket moves and shrinks with d): the most soft-free one.
+            h = np.array([self.resolution, self.resolution, self.angle_resolution])
+            steps = np.array(np.meshgrid(*[[-1.0, 0.0, 1.0]] * 3, indexing="ij")).reshape(3, -1).T
+            pts = np.concatenate([np.asarray(p)[None, :] + steps * (h / f) for f in (4.0, 32.0, 256.0)])
+            c = clearance(obj.soft, centres, hand.soft_radii, pts)
+            best = int(np.argmax(c))
+            if _decide_free(float(c[best]), err) != PROVEN:
+                continue
+            p = tuple(float(v) for v in pts[best])
+            if native is None:
+                native = check_setting(obj, hand, d, self.scenario.pose, resolution=self.resolution,
+                                       angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
+                                       eq10=False, on_demand=True)
+                if native.soft_class.shape != native.grid.shape:
+                    return None  # q_obj is not free: nothing was classified; label the whole grid
+                soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
+            try:
+                cell = np.array([native.grid.cell_of(*p)], dtype=np.int64)
+            except ValueError:
+                continue
+            if soft.classes_of(cell)[0] == BLOCKED:
+                continue
+            closed, _, cells, _ = soft.fill(cell, full=True)
+            if closed:
+                native.verdict[_EQ10] = REFUTED
+                native.reasons[_EQ10] = (
+                    "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): exactly soft-free beyond the polygonization "
+                    "error, in a component of %d possibly soft-free cells that cannot reach Q_dist (a pocket "
+                    "found at a nearby setting)" % (*p, cells.shape[0]))
+                self._keep_pocket(d, p)
+                return native
+        return None
 
     #: On-demand checks with Eq. 10 kept for :meth:`_refine_pockets` (a sweep settles a row's Eq. 10
     #: right after checking it, or, for a bracket's end, after the rows: then it is checked again).
@@ -302,7 +412,10 @@ class PolygonVerifier(Verifier):
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds)
         cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage)
+        found: list = []
+        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found)
+        if v == REFUTED and found:
+            self._keep_pocket(d, found[0])
         f = 2.0 ** pockets.max_level
         return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
                        None if v in (PROVEN, REFUTED) else "cell budget")
@@ -340,8 +453,10 @@ class PolygonVerifier(Verifier):
 
     #: Farthest setting (mm) whose cage refinement warm-starts another's.
     WARM_START_MM = 2.0
-    #: Whether cage refinements start from the boxes that decided refinements nearby split.
-    warm_start = True
+    #: Whether work done at nearby settings is reused: cage refinements start from the boxes that
+    #: decided refinements nearby split (:meth:`_warm_start`), and Eq. 10 is first tried on the pockets
+    #: found nearby (:meth:`_pocket_nearby`). Either only aims the work; verdicts stay as sound.
+    reuse_nearby = True
 
     def _warm_start(self, d: float):
         """The boxes that the nearest decided cage refinements on either side of ``d`` (mm) split.
@@ -356,7 +471,7 @@ class PolygonVerifier(Verifier):
 
         from verify.kinds.polygon_refine import SplitCells
 
-        if not self.warm_start:
+        if not self.reuse_nearby:
             return None
         dk = round(float(d), 9)
         decided = [(e, s) for e, (v, s) in self._cage_splits.items()

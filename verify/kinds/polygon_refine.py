@@ -509,7 +509,7 @@ def _grow(tree, cap):
 
 
 def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
-                   cage_budget: RefineBudget | None = None) -> tuple[str, str]:
+                   cage_budget: RefineBudget | None = None, witness: list | None = None) -> tuple[str, str]:
     """Settle ``eq10_soft_ics_empty``.
 
     Split enclosed components of possibly soft-free cells that are all MIXED, and (with ``cage_budget``)
@@ -531,6 +531,9 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
         soft-free cell in a component of surely soft-free cells that does not touch the border
         (at most :data:`MAX_SOFT_CANDIDATES` of them, largest first): when it proves that cell's
         possibly soft-free component closed, the cell is in ``C'_free_ICS``.
+    witness : list, optional
+        When the verdict is ``refuted``, the witness configuration ``(x mm, y mm, theta deg)`` is
+        appended to it.
 
     Returns
     -------
@@ -549,12 +552,13 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
         raise ValueError("refine_pockets needs the soft part's classes on the whole window")
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
+    out = [] if witness is None else witness
     if verdict == UNKNOWN:
-        verdict, why = _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start)
+        verdict, why = _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start, out)
     if verdict != REFUTED and cage_budget is not None:
-        witness = _closed_soft_component(result, cage_budget, edges, part_radius, centres, radii, extra)
-        if witness is not None:
-            return REFUTED, witness
+        found = _closed_soft_component(result, cage_budget, edges, part_radius, centres, radii, extra, out)
+        if found is not None:
+            return REFUTED, found
     return verdict, why
 
 
@@ -562,7 +566,7 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
 MAX_SOFT_CANDIDATES = 3
 
 
-def _closed_soft_component(result, budget, edges, part_radius, centres, radii, extra) -> str | None:
+def _closed_soft_component(result, budget, edges, part_radius, centres, radii, extra, witness) -> str | None:
     """A witness of C'_free_ICS found by proving a surely soft-free cell's component closed, or None."""
     g = result.grid
     free = label_periodic(result.soft_class == FREE, full=True, periodic=g.periodic)
@@ -576,12 +580,13 @@ def _closed_soft_component(result, budget, edges, part_radius, centres, radii, e
         point = g.cell_centre(*cell)
         run = cegar.run(point, start)
         if run.status == PROVEN:
+            witness.append(tuple(float(v) for v in point))
             return ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
                     "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run, g)))
     return None
 
 
-def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start):
+def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start, witness):
     """Split every enclosed component of possibly soft-free cells (all MIXED): a witness, or all blocked."""
     g = result.grid
     verdict, why = result.verdict["eq10_soft_ics_empty"], result.reasons["eq10_soft_ics_empty"]
@@ -608,6 +613,7 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
                                        math.radians(g.cell_deg), _NO_EDGES, 0.0, centres, radii, edges, part_radius,
                                        centres, radii, extra)
         if status == 1:
+            witness.append((float(x), float(y), math.degrees(th)))
             return REFUTED, ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell (or its "
                              "exactly soft-free centre) in a component of possibly soft-free cells that cannot reach "
                              "Q_dist" % (x, y, math.degrees(th)))
