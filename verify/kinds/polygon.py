@@ -285,6 +285,7 @@ class PolygonVerifier(Verifier):
                 if native.soft_class.shape != native.grid.shape:
                     return None  # q_obj is not free: nothing was classified; label the whole grid
                 soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
+            assert soft is not None
             try:
                 cell = np.array([native.grid.cell_of(*p)], dtype=np.int64)
             except ValueError:
