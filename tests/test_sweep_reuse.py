@@ -125,3 +125,25 @@ def test_sweeps_with_and_without_reuse_agree(name, values, cells, tolerance, mon
         b = without.critical[key]
         assert (a.v_lo, a.v_hi) == (b.v_lo, b.v_hi), key
         assert _nested_or_overlapping(a, b), (key, a.lo, a.hi, b.lo, b.hi)
+
+
+@pytest.mark.parametrize("name, ds", [("cross", (66.0, 66.25)), ("disc-3f", (29.0, 31.2))])
+def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name, ds):
+    """The refinement's start without labelling the whole grid: the same classes read, the same outcome."""
+    from verify.kinds.polygon_refine import refine_soft
+
+    v = verifier_for(load_scenario(name), for_sweep=True)
+    b = v.budget
+    rb = RefineBudget(max_level=b.levels, max_leaves=b.cells, seconds=b.seconds)
+    for d in ds:
+        whole, light = v._base(d, eq10=False), v._cage_base(d)
+        assert np.array_equal(whole.rigid_class, light.rigid_class)
+        seen = light.soft_class >= 0
+        assert np.array_equal(whole.soft_class[seen], light.soft_class[seen])
+        assert whole.verdict == light.verdict
+        a, c = refine_cage(v.obj, v.hand.at(d), whole, rb), refine_cage(v.obj, v.hand.at(d), light, rb)
+        assert (a.verdict, a.rounds, a.leaves) == (c.verdict, c.rounds, c.leaves)
+        if a.verdict["rigid_caging"] == PROVEN:
+            cage = None if whole.verdict["rigid_caging"] == PROVEN else a.cage_cells
+            assert refine_soft(v.obj, v.hand.at(d), whole, rb, cage) == refine_soft(v.obj, v.hand.at(d), light, rb,
+                                                                                    cage)

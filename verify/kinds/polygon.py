@@ -120,6 +120,7 @@ class PolygonVerifier(Verifier):
         self._cage_splits: dict = {}
         # d -> a configuration (mm, mm, degrees) of C'_free_ICS found there: candidates nearby
         self._pockets: dict = {}
+        self._on_demand: tuple | None = None  # (d, result) of the latest on-demand check without Eq. 10
 
     @functools.cached_property
     def obj(self):
@@ -173,6 +174,8 @@ class PolygonVerifier(Verifier):
             self._native = (round(float(d), 9), eq10, native)
         elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
             self._keep_soft_whole(d, native)
+        else:  # its cage verdicts, fills and soft classes: what a cage refinement at d starts from
+            self._on_demand = (round(float(d), 9), native)
         if eq10 and native.verdict[_EQ10] == REFUTED and native.soft_over is not None:
             self._keep_pocket(d, _grid_pocket(native, self.obj, self.hand.at(d)))
         if native.verdict["rigid_caging"] == PROVEN and native.q_component_over.size:
@@ -421,6 +424,45 @@ class PolygonVerifier(Verifier):
         return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
                        None if v in (PROVEN, REFUTED) else "cell budget")
 
+    def _cage_base(self, d: float):
+        """What a cage refinement at ``d`` (mm) starts from, without labelling the whole grid.
+
+        The on-demand check at ``d`` (the sweep's own, kept, or made) has the verdicts, q_obj's fills
+        (the possibly-free component when closed, the surely free cells joined to q_obj) and the
+        soft classes it read, all equal to the whole grid's (``polygon_check._check_on_demand``); the
+        refinement also needs every rigid class, so the rigid part is classified on its window exactly
+        as the whole-grid check does (:func:`cspace.clearance.classify` on :func:`cspace.grid.sub_window`,
+        surely free outside it). The soft classes still unseen are classified by the refinement where it
+        reads them. Without adaptive refinement, the whole-grid check (:meth:`_base`).
+        """
+        import numpy as np
+
+        from cspace.clearance import FREE, classify
+        from cspace.grid import sub_window
+        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+        from verify.kinds.polygon_check import check_setting
+
+        if not self.adaptive:
+            return self._base(d, eq10=False)
+        kept = self._on_demand
+        if kept is not None and kept[0] == round(float(d), 9):
+            native = kept[1]
+        else:
+            native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
+                                   angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
+                                   eq10=False, on_demand=True)
+        if native.rigid_class.size == 0:
+            return native  # q_obj is not free: nothing to refine
+        obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
+        centres = hand.centres(d)
+        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
+                                          else 0.0)
+        rgrid, (i0, j0) = sub_window(native.grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+        rigid = np.full(native.grid.shape, FREE, dtype=np.int8)
+        rigid[i0:i0 + rgrid.nx, j0:j0 + rgrid.ny] = classify(obj.rigid, centres, hand.rigid_radii, rgrid,
+                                                             polygonization_error=err)
+        return dataclasses.replace(native, rigid_class=rigid)
+
     def _refine_cage(self, d: float, budget: Budget) -> dict:
         """The cage keys settled together.
 
@@ -428,7 +470,7 @@ class PolygonVerifier(Verifier):
         deformation open, the cage's possibly soft-free cells split.
         """
         from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
-        base = self._base(d, eq10=False)
+        base = self._cage_base(d)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
         rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
         if rc.splits is not None and rc.rounds + rc.leaves:

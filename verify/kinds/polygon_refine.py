@@ -208,7 +208,7 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
     concluded) or a result of another object or hand.
     """
     order = rotational_symmetry(obj.rigid, obj.soft)
-    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+    err = _grid_error(obj)
     g = result.grid
     whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2],
                       pose_theta_deg=result.q_obj[2], cell_mm=g.cell_mm,
@@ -217,6 +217,32 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
         raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
                          f"Q_dist); got a check on the grid {g.to_dict()}")
     return err + FLOAT_ALLOWANCE_MM
+
+
+def _grid_error(obj) -> float:
+    """The polygonization error (mm) the check's cells allow for, with the symmetry's tolerance."""
+    order = rotational_symmetry(obj.rigid, obj.soft)
+    return obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+
+
+def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarray:
+    """``result.soft_class`` with every cell of ``mask`` classified (an on-demand check leaves some UNSEEN).
+
+    The cells are classified by :class:`cspace.fill.LazyClasses` on the same grid with the same error
+    bound: the same blocks and the same certified test as the whole grid's
+    :func:`cspace.clearance.classify`, so each class is the one a whole-grid check would hold.
+    """
+    from cspace.fill import UNSEEN, LazyClasses
+
+    soft = result.soft_class
+    cells = np.argwhere(mask & (soft == UNSEEN))
+    if cells.shape[0] == 0:
+        return soft
+    soft = soft.copy()
+    lazy = LazyClasses(obj.soft, hand.centres(result.d), hand.soft_radii, result.grid,
+                       polygonization_error=_grid_error(obj))
+    soft[tuple(cells.T)] = lazy.classes_of(cells)
+    return soft
 
 
 def _part(geom):
@@ -434,7 +460,9 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         The hand (mm).
     result : GridCheck
         A whole-window check (not a sub-window one) at hand parameter ``result.d`` (mm), with its
-        cell classes.
+        rigid part's cell classes on the whole window. Its soft classes may be ``cspace.fill.UNSEEN``
+        where an on-demand check did not reach: the cells read (those holding the cage) are then
+        classified here, as the whole grid would classify them.
     budget : RefineBudget
     warm : SplitCells, optional
         Boxes to split before the first round (those a refinement at a nearby setting split: its
@@ -468,17 +496,19 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
         why["rigid_caging"] = "q_obj's possibly-free component of refined cells does not reach Q_dist " + how
-        soft0 = np.ascontiguousarray(result.soft_class.ravel())
-        cls0 = result.rigid_class.ravel()
-        # Which FREE components are surely soft-blocked throughout.
-        bad = np.bincount(run.flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=run.nlab + 1)
         tcls, tchild, tcell = run.tree[4], run.tree[5], run.tree[6]
+        # The grid cells holding the cage's leaves: all the soft classes read below (the FREE components
+        # reached lie in them whole), classified here if the check left them unseen.
+        reached = np.zeros(run.nc, dtype=np.bool_)
+        _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, reached)
+        soft0 = np.ascontiguousarray(_soft_classes_at(obj, hand, result, reached.reshape(g.shape)).ravel())
+        cls0 = result.rigid_class.ravel()
+        # Which FREE components are surely soft-blocked throughout (those not reached are not read).
+        bad = np.bincount(run.flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=run.nlab + 1)
         if _soft_blocked_reached(run.dq, run.nc, run.nlab, run.n_tree, soft0, bad == 0, tcell, tchild, tcls):
             verdict["soft_deformation"] = PROVEN
             why["soft_deformation"] = "every refined cell of q_obj's possibly-free component is surely soft-blocked"
         else:  # the grid cells holding the cage, for refine_soft
-            reached = np.zeros(run.nc, dtype=np.bool_)
-            _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, reached)
             cage_cells = reached.reshape(g.shape)
     elif status == REFUTED:
         why["rigid_caging"] = "a chain of surely free refined cells joins q_obj to Q_dist: an escape path " + how
@@ -663,7 +693,8 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     s_edges, s_radius = _part(obj.soft)
     r_centres, r_radii = _fingers(hand.centres(result.d), hand.rigid_radii)
     s_centres, s_radii = _fingers(hand.centres(result.d), hand.soft_radii)
-    mask = (result.q_component_over if cage is None else cage) & (result.soft_class != BLOCKED)
+    held = result.q_component_over if cage is None else cage
+    mask = held & (_soft_classes_at(obj, hand, result, held) != BLOCKED)
     cells = np.argwhere(mask).astype(np.int64)
     linked = np.ascontiguousarray(result.q_component_under[tuple(cells.T)])
     # Cells joined to q_obj first: a witness is more likely there.
