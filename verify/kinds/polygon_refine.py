@@ -73,6 +73,7 @@ Units: mm and degrees at every interface.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -256,6 +257,10 @@ def _fingers(centres, radii):
             np.ascontiguousarray(np.asarray(radii, dtype=np.float64).reshape(-1)))
 
 
+#: The CEGAR searches' per-node arrays, kept between refinements (one set per thread): see ``_Cegar._workspace``.
+_WORKSPACE = threading.local()
+
+
 @dataclass
 class _Search:
     """What one CEGAR run leaves: its verdict and the leaves its last search from the source reached."""
@@ -301,20 +306,20 @@ class _Cegar:
         self.n_tree = 0
         self.out = np.empty(1 << 20, dtype=np.int64)
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
-        self._work: tuple | None = None
         self._coarse_border: np.ndarray | None = None
 
     def _workspace(self):
         """The searches' arrays, one entry per node, reset to "not reached".
 
-        Allocated once for every node up to the budget's leaves (and again only when the tree outgrows
-        them), and kept between rounds and runs: ``dq``, ``db`` and ``near`` are reset only where the
-        previous searches set them (their ``touched`` lists ``t_q``, ``t_b``), so that a round costs
-        what the searches reach, not the grid's size. So a :class:`_Search`'s ``dq`` is valid only until
-        the next :meth:`run`.
+        Allocated for every node up to the budget's leaves (again only when a tree outgrows them) and
+        kept between rounds, runs and refinements (one set per thread): ``dq``, ``db`` and ``near`` are
+        reset only where the previous searches set them (their ``touched`` lists ``t_q``, ``t_b``), so
+        that a round costs what the searches reach, not the grid's size, and a refinement allocates no
+        grid-sized arrays afresh. So a :class:`_Search`'s ``dq`` is valid only until the next
+        :meth:`run` of any refinement on the same thread.
         """
         nodes = self.nc + self.nlab + self.n_tree
-        w = self._work
+        w = getattr(_WORKSPACE, "arrays", None)
         if w is None or w[0].size < nodes + 16:
             size = self.nc + self.nlab + max(self.n_tree + 16, min(self.budget.max_leaves + 16, 1 << 20))
             queues = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
@@ -322,7 +327,7 @@ class _Cegar:
                  np.zeros(size, dtype=np.int8), queues,
                  np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
                  np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
-            self._work = w
+            _WORKSPACE.arrays = w
         else:
             dq, db, near, _, t_q, t_b, n_q, n_b = w
             reset = t_q[:n_q[0]]
