@@ -302,11 +302,25 @@ class _Cegar:
         p_fi, p_fj, p_fk, p_mc = (np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc))
         self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64), p_fi, p_fj, p_fk, p_mc)
         self.tree = _new_tree(1 << 16)
-        self.root = np.full(self.nc, -1, dtype=np.int64)
+        # Each grid cell's tree node (-1: not split); a released refinement's array, reset, if there is one.
+        kept = getattr(_WORKSPACE, "root", None)
+        _WORKSPACE.root = None
+        self._root_base = kept if kept is not None and kept.size >= self.nc else np.full(self.nc, -1, dtype=np.int64)
+        self.root = self._root_base[:self.nc]
         self.n_tree = 0
         self.out = np.empty(1 << 20, dtype=np.int64)
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
-        self._coarse_border: np.ndarray | None = None
+        lvl, ta, tb, te, tcls, tchild, _ = self.tree
+        # The grid's border cells and components (nothing is split yet; split ones are filtered out later).
+        self._coarse_border = _border_sources(np.int64(1) << budget.max_level, budget.max_level, nx, ny, nt,
+                                              g.periodic, self.cls0, self.root, self.nc, self.nlab, self.ftouch, lvl,
+                                              ta, tb, te, tcls, tchild, 0)
+
+    def release(self) -> None:
+        """Hand the cells' node array back, reset, to the next refinement on this thread (then unusable)."""
+        lvl, tcell = self.tree[0], self.tree[6]
+        self.root[tcell[:self.n_tree][lvl[:self.n_tree] == 0]] = -1
+        _WORKSPACE.root = self._root_base
 
     def _workspace(self):
         """The searches' arrays, one entry per node, reset to "not reached".
@@ -387,9 +401,6 @@ class _Cegar:
         q_cell = (i * ny + j) * nt + k
         rounds, slack, status = 0, budget.slack, UNKNOWN
         lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-        if self._coarse_border is None:  # the grid's border cells and components, once (split ones filtered below)
-            self._coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, np.full(nc, -1, dtype=np.int64),
-                                                  nc, nlab, self.ftouch, lvl, ta, tb, te, tcls, tchild, 0)
         coarse_border = self._coarse_border
         limit = ""
         while True:
@@ -526,8 +537,10 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
         verdict["grasp"] = REFUTED
     f = 2.0 ** run.deepest
+    splits = cegar.split_cells()
+    cegar.release()
     return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
-                       time.perf_counter() - start, run.limited_by, cage_cells, cegar.split_cells())
+                       time.perf_counter() - start, run.limited_by, cage_cells, splits)
 
 
 def _new_tree(cap):
@@ -615,9 +628,11 @@ def _closed_soft_component(result, budget, edges, part_radius, centres, radii, e
         point = g.cell_centre(*cell)
         run = cegar.run(point, start)
         if run.status == PROVEN:
+            cegar.release()
             witness.append(tuple(float(v) for v in point))
             return ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
                     "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run, g)))
+    cegar.release()
     return None
 
 
