@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 RESULTS = ROOT / "benchmarks" / "results"
 GOAL_WIDTH_MM = 0.1
-GOAL_SECONDS = 30.0
+GOAL_SECONDS = 10.0  # issue 10, item 3: every bracket <= 0.1 mm in <= 10 s on a 2-core machine
 
 
 def _cli(*args):
@@ -78,7 +78,13 @@ def bench_sweep(uniform: bool = True) -> dict:
 
 def main():
     RESULTS.mkdir(parents=True, exist_ok=True)
-    out = bench_sweep(uniform="--no-uniform" not in sys.argv[1:])
+    uniform = "--no-uniform" not in sys.argv[1:]
+    out = bench_sweep(uniform=uniform)
+    previous = RESULTS / "bench_sweep_cross.json"
+    if not uniform and previous.exists():  # keep the slow uniform baseline of an earlier run, saying so
+        old = json.loads(previous.read_text()).get("uniform_refinement")
+        if old is not None:
+            out["uniform_refinement"] = {**old, "note": old.get("note", "measured in an earlier run")}
     (RESULTS / "bench_sweep_cross.json").write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out, indent=2))
 

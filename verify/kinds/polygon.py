@@ -285,8 +285,10 @@ class PolygonVerifier(Verifier):
                 native = check_setting(obj, hand, d, self.scenario.pose, resolution=self.resolution,
                                        angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
                                        eq10=False, on_demand=True)
-                if native.soft_class.shape != native.grid.shape:
-                    return None  # q_obj is not free: nothing was classified; label the whole grid
+                if native.soft_class.shape != native.grid.shape or not native.grid.periodic:
+                    # q_obj is not free (nothing was classified), or theta has ends (which the fill does not
+                    # count as the border): label the whole grid
+                    return None
                 soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
             assert soft is not None
             try:
