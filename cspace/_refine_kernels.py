@@ -97,8 +97,13 @@ def _neighbours(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, periodic, cls0, 
 
 
 @njit(cache=True)
-def _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, fill, lab, fi, fj, fk, mc):
-    """Count the (FREE cell, MIXED neighbour) pairs; with ``fill``, also write them into the arrays."""
+def _scan_free_pairs(cls0, flab, ftouch, nx, ny, nt, periodic, fill, lab, fi, fj, fk, mc):
+    """Count the (FREE cell, MIXED neighbour) pairs; with ``fill``, also write them into the arrays.
+
+    FREE cells of components on the border (``ftouch``) are left out: the searches never expand such
+    a component (a chain from q_obj ends at its first border node, and the search from the border
+    neither starts from nor enters one), so their neighbours are never read.
+    """
     m = 0
     for i in range(nx):
         for j in range(ny):
@@ -119,7 +124,7 @@ def _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, fill, lab, fi, fj, fk, mc
                             else:
                                 e = kk
                             f = (a * ny + b) * nt + e
-                            if cls0[f] != _B_FREE:
+                            if cls0[f] != _B_FREE or ftouch[flab[f]]:
                                 continue
                             if fill:
                                 lab[m] = flab[f]
@@ -132,16 +137,19 @@ def _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, fill, lab, fi, fj, fk, mc
 
 
 @njit(cache=True)
-def _free_pairs(cls0, flab, nx, ny, nt, periodic):
-    """Every (FREE cell, MIXED neighbour) pair of the grid: label, free cell (i, j, unwrapped k), mixed cell."""
+def _free_pairs(cls0, flab, ftouch, nx, ny, nt, periodic):
+    """Every (FREE cell, MIXED neighbour) pair of the grid: label, free cell (i, j, unwrapped k), mixed cell.
+
+    Only FREE components that do not touch the border (see :func:`_scan_free_pairs`).
+    """
     none = np.empty(0, dtype=np.int64)
-    n = _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, False, none, none, none, none, none)
+    n = _scan_free_pairs(cls0, flab, ftouch, nx, ny, nt, periodic, False, none, none, none, none, none)
     lab = np.empty(n, dtype=np.int64)
     fi = np.empty(n, dtype=np.int64)
     fj = np.empty(n, dtype=np.int64)
     fk = np.empty(n, dtype=np.int64)
     mc = np.empty(n, dtype=np.int64)
-    _scan_free_pairs(cls0, flab, nx, ny, nt, periodic, True, lab, fi, fj, fk, mc)
+    _scan_free_pairs(cls0, flab, ftouch, nx, ny, nt, periodic, True, lab, fi, fj, fk, mc)
     return lab, fi, fj, fk, mc
 
 

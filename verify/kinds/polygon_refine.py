@@ -297,7 +297,7 @@ class _Cegar:
         self.nlab = self.free.count
         self.ftouch = self.free.touches_border.copy()
         self.nc = self.cls0.size
-        p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, nx, ny, nt, g.periodic)
+        p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, self.ftouch, nx, ny, nt, g.periodic)
         order = np.argsort(p_lab, kind="stable")
         p_fi, p_fj, p_fk, p_mc = (np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc))
         self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64), p_fi, p_fj, p_fk, p_mc)
