@@ -54,6 +54,33 @@ _EQ10 = "eq10_soft_ics_empty"
 _AXES = ("x_mm", "y_mm", "theta_deg")
 
 
+def _grid_pocket(native, obj, hand):
+    """A candidate pocket (mm, mm, degrees) for nearby settings: a cell centre of an enclosed component, or None.
+
+    Of (up to 4096 evenly chosen) possibly soft-free cells in components of ``native`` that do not reach
+    the border, the centre farthest from the soft fingers: the deepest in its pocket, so the likeliest
+    to stay in one at a nearby setting. Only a candidate: that setting checks it afresh.
+    """
+    import numpy as np
+
+    from cspace.clearance import clearance
+    from cspace.topology import POSSIBLY_FREE
+
+    over = native.soft_over
+    enclosed = ~over.touches_border
+    enclosed[0] = False
+    if not over.n_enclosed:
+        return None
+    # The enclosed components' cells from their runs (no label array); at most 2^20 of them are listed.
+    cells, _ = over.cells_where(enclosed, native.soft_class, POSSIBLY_FREE, limit=1 << 20)
+    if cells.shape[0] == 0:
+        return None
+    cells = cells[::max(1, cells.shape[0] // 4096)]
+    pts = np.array([native.grid.cell_centre(*c) for c in cells])
+    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts)
+    return tuple(float(v) for v in pts[int(np.argmax(c))])
+
+
 class PolygonVerifier(Verifier):
     """Certified verdicts of a rigid polygon with a soft part among disc fingers (mm, degrees).
 
@@ -89,6 +116,13 @@ class PolygonVerifier(Verifier):
         self._native: tuple[float, bool, GridCheck] | None = None
         self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
         self._refined: dict = {}  # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
+        # d -> the latest on-demand checks with Eq. 10 (their soft part is the whole grid's), for refine_pockets
+        self._soft_whole: dict = {}
+        # d -> (rigid_caging, the boxes split) of each adaptive cage refinement: warm starts nearby
+        self._cage_splits: dict = {}
+        # d -> a configuration (mm, mm, degrees) of C'_free_ICS found there: candidates nearby
+        self._pockets: dict = {}
+        self._on_demand: tuple | None = None  # (d, result) of the latest on-demand check without Eq. 10
 
     @functools.cached_property
     def obj(self):
@@ -112,6 +146,14 @@ class PolygonVerifier(Verifier):
         """``q_obj_free`` is decided exactly at q_obj (Eq. 9), with no grid."""
         return key == "q_obj_free"
 
+    def decided_with(self, keys) -> frozenset | None:
+        """A check for any cage verdict decides all three (one fill from q_obj); one with Eq. 10, all."""
+        if keys is None or _EQ10 in keys:
+            return None if keys is None else frozenset(self.labels)
+        if set(keys) == {"q_obj_free"}:
+            return frozenset(keys)
+        return frozenset(keys) | frozenset(_CAGE_KEYS)
+
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
         from verify.kinds.polygon_check import check_setting
@@ -121,13 +163,24 @@ class PolygonVerifier(Verifier):
         # The verdicts come from fills from q_obj that classify the rigid part only where they reach (the
         # same verdicts as the whole grid; polygon_check._check_on_demand); Eq. 10 as printed, when asked
         # for, classifies and labels the soft part everywhere. Uniform refinement (``adaptive=False``),
-        # whose sub-window checks use the whole grid's escape map, takes the whole grid.
+        # whose sub-window checks use the whole grid's escape map, takes the whole grid. A sweep (which
+        # names the verdicts it needs) first tries the pockets of Eq. 10 found nearby (re-verified here).
         on_demand = self.adaptive
+        if on_demand and eq10 and keys is not None:
+            nearby = self._pocket_nearby(d, budget)
+            if nearby is not None:
+                return self._result(nearby)
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
                                on_demand=on_demand)
         if not on_demand:  # a whole grid, kept for refinement at the same setting
             self._native = (round(float(d), 9), eq10, native)
+        elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
+            self._keep_soft_whole(d, native)
+        else:  # its cage verdicts, fills and soft classes: what a cage refinement at d starts from
+            self._on_demand = (round(float(d), 9), native)
+        if eq10 and native.verdict[_EQ10] == REFUTED and native.soft_over is not None:
+            self._keep_pocket(d, _grid_pocket(native, self.obj, self.hand.at(d)))
         if native.verdict["rigid_caging"] == PROVEN and native.q_over.count():
             self._cage_window = native.q_component_window()
         return self._result(native)
@@ -176,6 +229,118 @@ class PolygonVerifier(Verifier):
                                angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
                                eq10=eq10)
         self._native = (round(float(d), 9), eq10, native)
+        return native
+
+    #: Farthest setting (mm) whose pocket of C'_free_ICS is tried at another.
+    POCKET_NEARBY_MM = 2.0
+    #: Most pockets found nearby tried at one setting.
+    POCKET_TRIES = 2
+
+    def _keep_pocket(self, d: float, point) -> None:
+        if point is not None:
+            self._pockets[round(float(d), 9)] = tuple(float(v) for v in point)
+
+    def _pocket_nearby(self, d: float, budget: Budget):
+        """Eq. 10 refuted at ``d`` (mm) by a configuration of C'_free_ICS found at a nearby setting, or None.
+
+        The check that a sweep asks for its verdicts with Eq. 10 (an on-demand check), when a pocket
+        found within :data:`POCKET_NEARBY_MM` is still one: for such a configuration ``p`` (mm, mm,
+        degrees) the exact soft clearance at ``d`` exceeds the polygonization error (so ``p`` lies in
+        C'_free at ``d``), and the fill of possibly soft-free cells from ``p``'s cell (full connectivity,
+        theta periodic: :meth:`cspace.fill.LazyClasses.fill`) closes without meeting the window's border.
+        Every configuration of ``p``'s component of C'_free lies in a cell that is not surely blocked,
+        and a path between configurations passes through touching cells, so that component lies in
+        the cells the fill reached; none touches the border, so it does not reach Q_dist: ``p`` is in
+        C'_free_ICS (the argument of the whole grid's point witness,
+        :func:`verify.kinds.polygon_check._decide_eq10`). Only the candidate is reused, never a class:
+        the clearance and the classes are computed at ``d``. The cage verdicts come from the on-demand
+        check without Eq. 10. None (the caller labels the whole grid) when no candidate holds.
+        """
+        import numpy as np
+
+        from cspace.clearance import BLOCKED, clearance
+        from cspace.fill import LazyClasses
+        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+        from verify.kinds.polygon_check import _decide_free, check_setting
+
+        if not self.reuse_nearby:
+            return None
+        dk = round(float(d), 9)
+        near = sorted((abs(e - dk), p) for e, p in self._pockets.items() if 0 < abs(e - dk) <= self.POCKET_NEARBY_MM)
+        if not near:
+            return None
+        hand, obj = self.hand.at(d), self.obj
+        centres = hand.centres(d)
+        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
+                                          else 0.0)
+        native = soft = None
+        for _, p in near[:self.POCKET_TRIES]:
+            # The candidate and points around it (a pocket moves and shrinks with d): the most soft-free one.
+            h = np.array([self.resolution, self.resolution, self.angle_resolution])
+            steps = np.array(np.meshgrid(*[[-1.0, 0.0, 1.0]] * 3, indexing="ij")).reshape(3, -1).T
+            pts = np.concatenate([np.asarray(p)[None, :] + steps * (h / f) for f in (4.0, 32.0, 256.0)])
+            c = clearance(obj.soft, centres, hand.soft_radii, pts)
+            best = int(np.argmax(c))
+            if _decide_free(float(c[best]), err) != PROVEN:
+                continue
+            p = tuple(float(v) for v in pts[best])
+            if native is None:
+                native = check_setting(obj, hand, d, self.scenario.pose, resolution=self.resolution,
+                                       angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
+                                       eq10=False, on_demand=True)
+                if native.soft_class.shape != native.grid.shape or not native.grid.periodic:
+                    # q_obj is not free (nothing was classified), or theta has ends (which the fill does not
+                    # count as the border): label the whole grid
+                    return None
+                soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
+            assert soft is not None
+            try:
+                cell = np.array([native.grid.cell_of(*p)], dtype=np.int64)
+            except ValueError:
+                continue
+            if soft.classes_of(cell)[0] == BLOCKED:
+                continue
+            closed, _, cells, _ = soft.fill(cell, full=True)
+            if closed:
+                native.verdict[_EQ10] = REFUTED
+                native.reasons[_EQ10] = (
+                    "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): exactly soft-free beyond the polygonization "
+                    "error, in a component of %d possibly soft-free cells that cannot reach Q_dist (a pocket "
+                    "found at a nearby setting)" % (*p, cells.shape[0]))
+                self._keep_pocket(d, p)
+                return native
+        return None
+
+    #: On-demand checks with Eq. 10 kept for :meth:`_refine_pockets` (a sweep settles a row's Eq. 10
+    #: right after checking it, or, for a bracket's end, after the rows: then it is checked again).
+    _SOFT_WHOLE_KEPT = 4
+
+    def _keep_soft_whole(self, d: float, native) -> None:
+        kept = self._soft_whole
+        kept.pop(round(float(d), 9), None)
+        kept[round(float(d), 9)] = native
+        while len(kept) > self._SOFT_WHOLE_KEPT:
+            kept.pop(next(iter(kept)))
+
+    def _soft_base(self, d: float):
+        """A check at ``d`` (mm) whose soft part is classified and labelled on the whole window.
+
+        Eq. 10's refinement (:func:`verify.kinds.polygon_refine.refine_pockets`) needs only the soft
+        part's classes, its labels of possibly soft-free cells and the verdict of Eq. 10, all of the whole
+        window: an on-demand check with Eq. 10 (``_check_on_demand(eq10=True)``) computes them exactly as
+        the whole-grid check does (the same ``classify`` and labelling of the same grid) and leaves only
+        the rigid part on demand, which the refinement does not read. So the sweep's own check at ``d`` is
+        reused, or such a check is made; never a whole-grid check of both parts.
+        """
+        from verify.kinds.polygon_check import check_setting
+
+        kept = self._soft_whole.get(round(float(d), 9))
+        if kept is not None:
+            return kept
+        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
+                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
+                               eq10=True, on_demand=True)
+        self._keep_soft_whole(d, native)
         return native
 
     # ----------------------------------------------------------------- gravity
@@ -252,14 +417,52 @@ class PolygonVerifier(Verifier):
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
         """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
         from verify.kinds.polygon_refine import RefineBudget, refine_pockets
-        base = self._base(d, eq10=True)
+        base = self._soft_base(d)
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds)
         cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage)
+        found: list = []
+        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found)
+        if v == REFUTED and found:
+            self._keep_pocket(d, found[0])
         f = 2.0 ** pockets.max_level
         return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
                        None if v in (PROVEN, REFUTED) else "cell budget")
+
+    def _cage_base(self, d: float):
+        """What a cage refinement at ``d`` (mm) starts from, without labelling the whole grid.
+
+        The on-demand check at ``d`` (the sweep's own, kept, or made) has the verdicts, q_obj's fills
+        (the possibly-free component when closed, the surely free cells joined to q_obj) and the
+        soft classes it read, all equal to the whole grid's (``polygon_check._check_on_demand``); the
+        refinement also needs every rigid class, so the rigid part is classified on its window exactly
+        as the whole-grid check does (:func:`cspace.clearance.classify` on :func:`cspace.grid.sub_window`,
+        surely free outside it). The soft classes still unseen are classified by the refinement where it
+        reads them. Without adaptive refinement, the whole-grid check (:meth:`_base`).
+        """
+        from cspace.clearance import FREE, classify
+        from cspace.grid import sub_window
+        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+        from verify.kinds.polygon_check import Embedded, check_setting
+
+        if not self.adaptive:
+            return self._base(d, eq10=False)
+        kept = self._on_demand
+        if kept is not None and kept[0] == round(float(d), 9):
+            native = kept[1]
+        else:
+            native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
+                                   angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
+                                   eq10=False, on_demand=True)
+        if native.rigid_class.size == 0:
+            return native  # q_obj is not free: nothing to refine
+        obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
+        centres = hand.centres(d)
+        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
+                                          else 0.0)
+        rgrid, (i0, j0) = sub_window(native.grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+        rigid = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
+        return dataclasses.replace(native, rigid=Embedded(rigid, (i0, j0), FREE))
 
     def _refine_cage(self, d: float, budget: Budget) -> dict:
         """The cage keys settled together.
@@ -268,9 +471,11 @@ class PolygonVerifier(Verifier):
         deformation open, the cage's possibly soft-free cells split.
         """
         from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
-        base = self._base(d, eq10=False)
+        base = self._cage_base(d)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
-        rc = refine_cage(self.obj, self.hand.at(d), base, rb)
+        rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
+        if rc.splits is not None and rc.rounds + rc.leaves:
+            self._cage_splits[round(float(d), 9)] = (rc.verdict["rigid_caging"], rc.splits)
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
         limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
@@ -289,6 +494,42 @@ class PolygonVerifier(Verifier):
             v = Verdict(verdict[k])
             out[k] = Settled(v, reasons[k], *cells, limited_by=None if v != UNKNOWN else limits[k])
         return out
+
+    #: Farthest setting (mm) whose cage refinement warm-starts another's.
+    WARM_START_MM = 2.0
+    #: Whether work done at nearby settings is reused: cage refinements start from the boxes that
+    #: decided refinements nearby split (:meth:`_warm_start`), and Eq. 10 is first tried on the pockets
+    #: found nearby (:meth:`_pocket_nearby`). Either only aims the work; verdicts stay as sound.
+    reuse_nearby = True
+
+    def _warm_start(self, d: float):
+        """The boxes that the nearest decided cage refinements on either side of ``d`` (mm) split.
+
+        A bisection midpoint lies between two bracket ends; where a refinement decided an end, the
+        boxes it split are where the cage's narrow passages (or the escape's) are, which move little
+        with ``d``. They are only where to split: :func:`verify.kinds.polygon_refine.refine_cage`
+        classifies every child afresh at ``d`` (so the verdict is as sound as without a warm start).
+        None when no decided refinement lies within :data:`WARM_START_MM`.
+        """
+        import numpy as np
+
+        from verify.kinds.polygon_refine import SplitCells
+
+        if not self.reuse_nearby:
+            return None
+        dk = round(float(d), 9)
+        decided = [(e, s) for e, (v, s) in self._cage_splits.items()
+                   if v in (PROVEN, REFUTED) and e != dk and abs(e - dk) <= self.WARM_START_MM]
+        below = max((x for x in decided if x[0] < dk), default=None, key=lambda x: x[0])
+        above = min((x for x in decided if x[0] > dk), default=None, key=lambda x: x[0])
+        ends = [x[1] for x in (below, above) if x is not None]
+        if not ends:
+            return None
+        if len(ends) == 1:
+            return ends[0]
+        grid = ends[0].grid
+        parts = [a for a in (ends[0].addresses, ends[1].on(grid)) if a is not None]
+        return SplitCells(np.concatenate(parts), grid)
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids.

@@ -73,6 +73,7 @@ Units: mm and degrees at every interface.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -84,6 +85,7 @@ from cspace._refine_kernels import (
     _free_pairs,
     _leaf_at,
     _reached_cells,
+    _replay_ids,
     _search,
     _select,
     _soft_blocked_reached,
@@ -92,13 +94,14 @@ from cspace._refine_kernels import (
     _tree_border,
 )
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
-from cspace.grid import make_grid
+from cspace.grid import GridSpec, make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-from cspace.topology import label_periodic
+from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
 from verify.kinds.polygon_check import GridCheck
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
-__all__ = ["RefineBudget", "RefinedCage", "refine_cage", "refine_pockets", "refine_soft", "DEFAULT_MAX_LEVEL"]
+__all__ = ["RefineBudget", "RefinedCage", "SplitCells", "refine_cage", "refine_pockets", "refine_soft",
+           "DEFAULT_MAX_LEVEL"]
 
 #: An edge array of no rows: a part with no edges is free everywhere (the pockets' missing rigid part).
 _NO_EDGES = np.zeros((0, 4))
@@ -153,6 +156,43 @@ class RefinedCage:
     #: When the cage is proven but soft deformation is not: the grid cells holding the leaves of q_obj's
     #: component (bool, the grid's shape), for :func:`refine_soft`.
     cage_cells: np.ndarray | None = None
+    #: The cells the CEGAR loop split, as a warm start for a nearby setting (:class:`SplitCells`).
+    splits: SplitCells | None = None
+
+
+@dataclass(frozen=True)
+class SplitCells:
+    """Which boxes a refinement split: rows ``(level, a, b, e)`` in split order, on ``grid``.
+
+    A box of level ``l`` is ``2^-l`` of a grid cell, at integer coordinates ``(a, b, e)`` of that level
+    (see :mod:`cspace._refine_kernels`). Only *where* to split is kept, never a class: a refinement
+    at another setting that starts by splitting the same boxes (:func:`refine_cage`'s ``warm``)
+    classifies every child afresh at its own setting.
+    """
+
+    addresses: np.ndarray
+    grid: GridSpec
+
+    def on(self, g) -> np.ndarray | None:
+        """The addresses on grid ``g``, or None when the two grids' cells are not aligned.
+
+        Aligned: the same cells and theta lattice, the window shifted by whole cells (a sweep's grids
+        all put a cell centre on q_obj).
+        """
+        f = self.grid
+        if (f.cell_mm != g.cell_mm or f.cell_deg != g.cell_deg or f.ntheta != g.ntheta or f.periodic != g.periodic
+                or abs(f.theta_lo_deg - g.theta_lo_deg) > 1e-9 * max(1.0, abs(g.theta_lo_deg))):
+            return None
+        shift = []
+        for lo_f, lo_g in ((f.x_lo, g.x_lo), (f.y_lo, g.y_lo)):
+            cells = (lo_f - lo_g) / g.cell_mm
+            if abs(cells - round(cells)) > 1e-6:
+                return None
+            shift.append(int(round(cells)))
+        out = self.addresses.copy()
+        out[:, 1] += np.int64(shift[0]) << out[:, 0]
+        out[:, 2] += np.int64(shift[1]) << out[:, 0]
+        return out
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -169,7 +209,7 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
     concluded) or a result of another object or hand.
     """
     order = rotational_symmetry(obj.rigid, obj.soft)
-    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+    err = _grid_error(obj)
     g = result.grid
     whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2],
                       pose_theta_deg=result.q_obj[2], cell_mm=g.cell_mm,
@@ -178,6 +218,32 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
         raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
                          f"Q_dist); got a check on the grid {g.to_dict()}")
     return err + FLOAT_ALLOWANCE_MM
+
+
+def _grid_error(obj) -> float:
+    """The polygonization error (mm) the check's cells allow for, with the symmetry's tolerance."""
+    order = rotational_symmetry(obj.rigid, obj.soft)
+    return obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+
+
+def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarray:
+    """``result.soft_class`` with every cell of ``mask`` classified (an on-demand check leaves some UNSEEN).
+
+    The cells are classified by :class:`cspace.fill.LazyClasses` on the same grid with the same error
+    bound: the same blocks and the same certified test as the whole grid's
+    :func:`cspace.clearance.classify`, so each class is the one a whole-grid check would hold.
+    """
+    from cspace.fill import UNSEEN, LazyClasses
+
+    soft = result.soft_class
+    cells = np.argwhere(mask & (soft == UNSEEN))
+    if cells.shape[0] == 0:
+        return soft
+    soft = soft.copy()
+    lazy = LazyClasses(obj.soft, hand.centres(result.d), hand.soft_radii, result.grid,
+                       polygonization_error=_grid_error(obj))
+    soft[tuple(cells.T)] = lazy.classes_of(cells)
+    return soft
 
 
 def _part(geom):
@@ -189,6 +255,10 @@ def _part(geom):
 def _fingers(centres, radii):
     return (np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2)),
             np.ascontiguousarray(np.asarray(radii, dtype=np.float64).reshape(-1)))
+
+
+#: The CEGAR searches' per-node arrays, kept between refinements (one set per thread): see ``_Cegar._workspace``.
+_WORKSPACE = threading.local()
 
 
 @dataclass
@@ -227,15 +297,93 @@ class _Cegar:
         self.nlab = self.free.count
         self.ftouch = self.free.touches_border.copy()
         self.nc = self.cls0.size
-        p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, nx, ny, nt, g.periodic)
+        p_lab, p_fi, p_fj, p_fk, p_mc = _free_pairs(self.cls0, self.flab, self.ftouch, nx, ny, nt, g.periodic)
         order = np.argsort(p_lab, kind="stable")
         p_fi, p_fj, p_fk, p_mc = (np.ascontiguousarray(a[order]) for a in (p_fi, p_fj, p_fk, p_mc))
         self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64), p_fi, p_fj, p_fk, p_mc)
         self.tree = _new_tree(1 << 16)
-        self.root = np.full(self.nc, -1, dtype=np.int64)
+        # Each grid cell's tree node (-1: not split); a released refinement's array, reset, if there is one.
+        kept = getattr(_WORKSPACE, "root", None)
+        _WORKSPACE.root = None
+        self._root_base = kept if kept is not None and kept.size >= self.nc else np.full(self.nc, -1, dtype=np.int64)
+        self.root = self._root_base[:self.nc]
         self.n_tree = 0
         self.out = np.empty(1 << 20, dtype=np.int64)
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
+        lvl, ta, tb, te, tcls, tchild, _ = self.tree
+        # The grid's border cells and components (nothing is split yet; split ones are filtered out later).
+        self._coarse_border = _border_sources(np.int64(1) << budget.max_level, budget.max_level, nx, ny, nt,
+                                              g.periodic, self.cls0, self.root, self.nc, self.nlab, self.ftouch, lvl,
+                                              ta, tb, te, tcls, tchild, 0)
+
+    def release(self) -> None:
+        """Hand the cells' node array back, reset, to the next refinement on this thread (then unusable)."""
+        lvl, tcell = self.tree[0], self.tree[6]
+        self.root[tcell[:self.n_tree][lvl[:self.n_tree] == 0]] = -1
+        _WORKSPACE.root = self._root_base
+
+    def _workspace(self):
+        """The searches' arrays, one entry per node, reset to "not reached".
+
+        Allocated for every node up to the budget's leaves (again only when a tree outgrows them) and
+        kept between rounds, runs and refinements (one set per thread): ``dq``, ``db`` and ``near`` are
+        reset only where the previous searches set them (their ``touched`` lists ``t_q``, ``t_b``), so
+        that a round costs what the searches reach, not the grid's size, and a refinement allocates no
+        grid-sized arrays afresh. So a :class:`_Search`'s ``dq`` is valid only until the next
+        :meth:`run` of any refinement on the same thread.
+        """
+        nodes = self.nc + self.nlab + self.n_tree
+        w = getattr(_WORKSPACE, "arrays", None)
+        if w is None or w[0].size < nodes + 16:
+            size = self.nc + self.nlab + max(self.n_tree + 16, min(self.budget.max_leaves + 16, 1 << 20))
+            queues = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
+            w = (np.full(size, _INF, dtype=np.int64), np.full(size, _INF, dtype=np.int64),
+                 np.zeros(size, dtype=np.int8), queues,
+                 np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
+                 np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
+            _WORKSPACE.arrays = w
+        else:
+            dq, db, near, _, t_q, t_b, n_q, n_b = w
+            reset = t_q[:n_q[0]]
+            dq[reset] = _INF
+            near[reset] = 0
+            db[t_b[:n_b[0]]] = _INF
+            n_q[0] = n_b[0] = 0
+        return w
+
+    def split_cells(self) -> SplitCells:
+        """The boxes split so far, in split order (a parent before its children)."""
+        lvl, ta, tb, te, _, tchild, _ = self.tree
+        n = np.flatnonzero(tchild[:self.n_tree] >= 0)
+        return SplitCells(np.column_stack([lvl[n], ta[n], tb[n], te[n]]).astype(np.int64), self.g)
+
+    def presplit(self, addresses: np.ndarray, max_leaves: int) -> int:
+        """Split the boxes ``addresses`` (rows level, a, b, e on this grid) that are MIXED leaves here.
+
+        Level by level, so that a box's parent is split before it; stops before ``max_leaves`` split
+        cells. Sound whatever the addresses: only MIXED leaves are split, and each child is classified
+        by the certified kernel at this setting (the module docstring's argument holds for any tree
+        so made). Returns the number of boxes split.
+        """
+        g = self.g
+        nx, ny, nt = g.shape
+        addresses = np.unique(np.asarray(addresses, dtype=np.int64).reshape(-1, 4), axis=0)  # never split twice
+        done = 0
+        for level in range(min(int(addresses[:, 0].max(initial=-1)), self.budget.max_level - 1) + 1):
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            ids = _replay_ids(addresses, level, nx, ny, nt, self.nc, self.nlab, self.budget.max_level, self.cls0,
+                              self.root, lvl, ta, tb, te, tcls, tchild)
+            need = self.n_tree + 9 * ids.size
+            if ids.size == 0 or need > max_leaves:
+                break
+            if need > lvl.size:
+                self.tree = _grow(self.tree, max(need, 2 * lvl.size))
+            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+            self.n_tree = _split(ids, self.n_tree, self.nc, self.nlab, nx, ny, nt, self.root, lvl, ta, tb, te, tcls,
+                                 tchild, tcell, g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg),
+                                 math.radians(g.cell_deg), *self.kernel_args)
+            done += ids.size
+        return done
 
     def run(self, point, start: float) -> _Search:
         """From the configuration ``point`` (x mm, y mm, theta degrees): proven, refuted or unknown.
@@ -253,23 +401,15 @@ class _Cegar:
         q_cell = (i * ny + j) * nt + k
         rounds, slack, status = 0, budget.slack, UNKNOWN
         lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-        coarse_border = _border_sources(S, L, nx, ny, nt, g.periodic, cls0, root, nc, nlab, self.ftouch,
-                                        lvl, ta, tb, te, tcls, tchild, 0)
-        size = 0
+        coarse_border = self._coarse_border
         limit = ""
         while True:
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            if size != nc + nlab + lvl.size:
-                size = nc + nlab + lvl.size
-                dq, db = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-                near = np.empty(size, dtype=np.int8)
-                bufs = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
-            dq.fill(_INF)
-            near.fill(0)
+            dq, db, near, bufs, t_q, t_b, n_q, n_b = self._workspace()
             src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
             args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, self.ftouch, nc, nlab, *self.pairs,
                     lvl, ta, tb, te, tcls, tchild)
-            m = _search(src, dq, *args, slack, *bufs, self.out, self.stack, dq, _INF, False, near)
+            m = _search(src, dq, *args, slack, bufs[0], bufs[1], self.out, self.stack, dq, _INF, False, near, t_q, n_q)
             if m < 0:
                 limit = "cell budget"
                 break
@@ -282,15 +422,16 @@ class _Cegar:
             if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
                 limit = "cell budget" if rounds >= budget.max_rounds else "time limit"
                 break
-            db.fill(_INF)
+            reached = t_q[:n_q[0]]
             border = np.concatenate([coarse_border[(coarse_border < nc)
                                                    & (root[np.minimum(coarse_border, nc - 1)] < 0)],
                                      _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
-                                                  tcls, tchild, self.n_tree), np.flatnonzero(near)])
-            if _search(border, db, *args, m + slack, *bufs, self.out, self.stack, dq, m + slack, True, near) < 0:
+                                                  tcls, tchild, self.n_tree), np.sort(reached[near[reached] != 0])])
+            if _search(border, db, *args, m + slack, bufs[0], bufs[1], self.out, self.stack, dq, m + slack, True, near,
+                       t_b, n_b) < 0:
                 limit = "cell budget"
                 break
-            ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild)
+            ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild, t_b, n_b[0])
             if ids.size == 0:
                 slack += 1
                 if slack > budget.slack + 8:
@@ -316,13 +457,15 @@ class _Cegar:
                        limit if status == UNKNOWN else "")
 
 
-def _how(run: _Search, g) -> str:
+def _how(run: _Search, g, presplit: int = 0) -> str:
     f = 2.0 ** run.deepest
-    return (f"after {run.rounds} rounds of splitting mixed cells ({run.n_tree} split cells, down to "
+    warm = f", {presplit} boxes split first where a refinement nearby had split" if presplit else ""
+    return (f"after {run.rounds} rounds of splitting mixed cells ({run.n_tree} split cells{warm}, down to "
             f"{g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)")
 
 
-def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget()) -> RefinedCage:
+def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
+                warm: SplitCells | None = None) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
     Parameters
@@ -333,8 +476,17 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
         The hand (mm).
     result : GridCheck
         A whole-window check (not a sub-window one) at hand parameter ``result.d`` (mm), with its
-        cell classes.
+        rigid part's cell classes on the whole window. Its soft classes may be ``cspace.fill.UNSEEN``
+        where an on-demand check did not reach: the cells read (those holding the cage) are then
+        classified here, as the whole grid would classify them.
     budget : RefineBudget
+    warm : SplitCells, optional
+        Boxes to split before the first round (those a refinement at a nearby setting split: its
+        ``splits``). Only where to split is reused: each box is split only if it is a MIXED leaf at
+        this setting, and its children are classified at this setting, so the verdicts are as sound
+        as without it (the module docstring's argument holds for any tree of split MIXED leaves);
+        it saves the rounds that would find those boxes again. At most half the budget's leaves go to
+        it.
 
     Returns
     -------
@@ -351,23 +503,28 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     extra = _error_bound(obj, hand, result)
     edges, part_radius = _part(obj.rigid)
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
-    run = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget).run(result.q_obj, start)
-    status, how = run.status, _how(run, g)
+    cegar = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget)
+    addresses = None if warm is None else warm.on(g)
+    presplit = cegar.presplit(addresses, budget.max_leaves // 2) if addresses is not None and addresses.size else 0
+    run = cegar.run(result.q_obj, start)
+    status, how = run.status, _how(run, g, presplit)
     cage_cells: np.ndarray | None = None
     verdict = {"rigid_caging": status, "soft_deformation": v["soft_deformation"], "grasp": v["grasp"]}
     if status == PROVEN:
         why["rigid_caging"] = "q_obj's possibly-free component of refined cells does not reach Q_dist " + how
-        soft0 = np.ascontiguousarray(result.soft_class.ravel())
-        cls0 = result.rigid_class.ravel()
-        # Which FREE components are surely soft-blocked throughout.
-        bad = np.bincount(run.flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=run.nlab + 1)
         tcls, tchild, tcell = run.tree[4], run.tree[5], run.tree[6]
+        # The grid cells holding the cage's leaves: all the soft classes read below (the FREE components
+        # reached lie in them whole), classified here if the check left them unseen.
+        reached = np.zeros(run.nc, dtype=np.bool_)
+        _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, reached)
+        soft0 = np.ascontiguousarray(_soft_classes_at(obj, hand, result, reached.reshape(g.shape)).ravel())
+        cls0 = result.rigid_class.ravel()
+        # Which FREE components are surely soft-blocked throughout (those not reached are not read).
+        bad = np.bincount(run.flab[(cls0 == FREE) & (soft0 != BLOCKED)], minlength=run.nlab + 1)
         if _soft_blocked_reached(run.dq, run.nc, run.nlab, run.n_tree, soft0, bad == 0, tcell, tchild, tcls):
             verdict["soft_deformation"] = PROVEN
             why["soft_deformation"] = "every refined cell of q_obj's possibly-free component is surely soft-blocked"
         else:  # the grid cells holding the cage, for refine_soft
-            reached = np.zeros(run.nc, dtype=np.bool_)
-            _reached_cells(run.dq, run.nc, run.nlab, run.n_tree, run.flab, tcell, tchild, tcls, reached)
             cage_cells = reached.reshape(g.shape)
     elif status == REFUTED:
         why["rigid_caging"] = "a chain of surely free refined cells joins q_obj to Q_dist: an escape path " + how
@@ -380,8 +537,10 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     elif REFUTED in (verdict["rigid_caging"], verdict["soft_deformation"]):
         verdict["grasp"] = REFUTED
     f = 2.0 ** run.deepest
+    splits = cegar.split_cells()
+    cegar.release()
     return RefinedCage(verdict, why, run.rounds, run.leaves, g.cell_mm / f, g.cell_deg / f,
-                       time.perf_counter() - start, run.limited_by, cage_cells)
+                       time.perf_counter() - start, run.limited_by, cage_cells, splits)
 
 
 def _new_tree(cap):
@@ -398,7 +557,7 @@ def _grow(tree, cap):
 
 
 def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudget(),
-                   cage_budget: RefineBudget | None = None) -> tuple[str, str]:
+                   cage_budget: RefineBudget | None = None, witness: list | None = None) -> tuple[str, str]:
     """Settle ``eq10_soft_ics_empty``.
 
     Split enclosed components of possibly soft-free cells that are all MIXED, and (with ``cage_budget``)
@@ -410,7 +569,9 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
     obj, hand
         As checked in ``result`` (mm).
     result : GridCheck
-        A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``.
+        A whole-window check with Eq. 10 decided ``unknown`` or ``empty at this resolution``, whose soft
+        part is classified on the whole window (an on-demand check with Eq. 10 will do: only its
+        rigid classes are partial, and they are not read here).
     budget : RefineBudget
         For splitting enclosed components.
     cage_budget : RefineBudget, optional
@@ -418,6 +579,9 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
         soft-free cell in a component of surely soft-free cells that does not touch the border
         (at most :data:`MAX_SOFT_CANDIDATES` of them, largest first): when it proves that cell's
         possibly soft-free component closed, the cell is in ``C'_free_ICS``.
+    witness : list, optional
+        When the verdict is ``refuted``, the witness configuration ``(x mm, y mm, theta deg)`` is
+        appended to it.
 
     Returns
     -------
@@ -432,14 +596,17 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
         return verdict, why
     start = time.perf_counter()
     extra = _error_bound(obj, hand, result)
+    if result.soft_class.shape != result.grid.shape or result.soft_class.min() < 0:
+        raise ValueError("refine_pockets needs the soft part's classes on the whole window")
     edges, part_radius = _part(obj.soft)
     centres, radii = _fingers(hand.centres(result.d), hand.soft_radii)
+    out = [] if witness is None else witness
     if verdict == UNKNOWN:
-        verdict, why = _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start)
+        verdict, why = _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start, out)
     if verdict != REFUTED and cage_budget is not None:
-        witness = _closed_soft_component(result, cage_budget, edges, part_radius, centres, radii, extra)
-        if witness is not None:
-            return REFUTED, witness
+        found = _closed_soft_component(result, cage_budget, edges, part_radius, centres, radii, extra, out)
+        if found is not None:
+            return REFUTED, found
     return verdict, why
 
 
@@ -447,7 +614,7 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = RefineBu
 MAX_SOFT_CANDIDATES = 3
 
 
-def _closed_soft_component(result, budget, edges, part_radius, centres, radii, extra) -> str | None:
+def _closed_soft_component(result, budget, edges, part_radius, centres, radii, extra, witness) -> str | None:
     """A witness of C'_free_ICS found by proving a surely soft-free cell's component closed, or None."""
     g = result.grid
     free = label_periodic(result.soft_class == FREE, full=True, periodic=g.periodic)
@@ -457,16 +624,19 @@ def _closed_soft_component(result, budget, edges, part_radius, centres, radii, e
     cegar = _Cegar(result.soft_class, g, edges, part_radius, centres, radii, extra, budget, free)
     start = time.perf_counter()
     for n in sorted(inner, key=lambda n: -free.sizes[n])[:MAX_SOFT_CANDIDATES]:
-        cell = tuple(np.argwhere(free.labels == n)[0])
+        cell = tuple(free.cells_where(free.keep([n]), result.soft_class, SURELY_FREE, limit=1)[0][0])
         point = g.cell_centre(*cell)
         run = cegar.run(point, start)
         if run.status == PROVEN:
+            cegar.release()
+            witness.append(tuple(float(v) for v in point))
             return ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
                     "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run, g)))
+    cegar.release()
     return None
 
 
-def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start):
+def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, start, witness):
     """Split every enclosed component of possibly soft-free cells (all MIXED): a witness, or all blocked."""
     g = result.grid
     verdict, why = result.verdict["eq10_soft_ics_empty"], result.reasons["eq10_soft_ics_empty"]
@@ -475,8 +645,16 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
     f = 2.0 ** budget.max_level
     open_pockets = 0
     per_pocket = max(1, budget.max_leaves // max(1, len(enclosed)))
+    # Every enclosed component's cells from one pass over its runs (no label array), grouped by component.
+    is_enclosed = over.keep(enclosed)
+    total = int(over.count_where(is_enclosed, result.soft_class, POSSIBLY_FREE).sum()) if enclosed else 0
+    rows, _ = over.cells_where(is_enclosed, result.soft_class, POSSIBLY_FREE, limit=total)
+    labels = over.label_at(rows)
+    order = np.argsort(labels, kind="stable")
+    rows, labels = rows[order], labels[order]
+    first = np.searchsorted(labels, np.arange(over.count + 2))
     for n in sorted(enclosed, key=lambda n: over.sizes[n]):
-        cells = np.argwhere(over.labels == n).astype(np.int64)
+        cells = np.ascontiguousarray(rows[first[n]:first[n + 1]], dtype=np.int64)
         if np.any(result.soft_class[tuple(cells.T)] == FREE):   # decided by the grid already
             return verdict, why
         # The pocket's cells split for the soft part alone (no rigid part: every child is rigid-free).
@@ -485,6 +663,7 @@ def _split_pockets(result, budget, edges, part_radius, centres, radii, extra, st
                                        math.radians(g.cell_deg), _NO_EDGES, 0.0, centres, radii, edges, part_radius,
                                        centres, radii, extra)
         if status == 1:
+            witness.append((float(x), float(y), math.degrees(th)))
             return REFUTED, ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell (or its "
                              "exactly soft-free centre) in a component of possibly soft-free cells that cannot reach "
                              "Q_dist" % (x, y, math.degrees(th)))
@@ -534,7 +713,8 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     s_edges, s_radius = _part(obj.soft)
     r_centres, r_radii = _fingers(hand.centres(result.d), hand.rigid_radii)
     s_centres, s_radii = _fingers(hand.centres(result.d), hand.soft_radii)
-    mask = (result.q_component_over if cage is None else cage) & (result.soft_class != BLOCKED)
+    held = result.q_component_over if cage is None else cage
+    mask = held & (_soft_classes_at(obj, hand, result, held) != BLOCKED)
     cells = np.argwhere(mask).astype(np.int64)
     linked = np.ascontiguousarray(result.q_component_under[tuple(cells.T)])
     # Cells joined to q_obj first: a witness is more likely there.
