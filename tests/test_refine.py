@@ -193,3 +193,22 @@ def test_soft_deformation_is_settled_inside_a_cage_that_only_refinement_closes()
     soft = v.settle(30.9, "soft_deformation")
     assert soft.verdict == PROVEN and "rigid- or soft-blocked" in soft.reason
     assert v.settle(30.9, "grasp").verdict == PROVEN
+
+
+def test_refinement_that_would_exceed_the_memory_budget_is_not_run_and_says_so():
+    """The CEGAR loop holds about CEGAR_BYTES_PER_CELL a cell: above the budget the verdict stays unknown."""
+    from cspace.grid import GridTooLargeError
+    from verify.kinds.polygon_check import check_setting
+    from verify.kinds.polygon_refine import CEGAR_BYTES_PER_CELL, RefineBudget, refine_cage
+    from verify.scenario import load_scenario
+
+    s = load_scenario("cross")
+    obj, hand = s.object_model(), s.hand()
+    r = check_setting(obj, hand, 66.08, s.pose, resolution=2.0, angle_resolution=2.0, eq10=False)
+    assert r.verdict["rigid_caging"] == "unknown"  # near the cage's opening (66.05-66.14 mm)
+    tight = r.grid.n_cells * CEGAR_BYTES_PER_CELL / 1e9 / 2
+    rc = refine_cage(obj, hand, r, RefineBudget(memory_gb=tight))
+    assert rc.verdict["rigid_caging"] == "unknown" and rc.limited_by == "memory budget"
+    assert "memory budget" in rc.reasons["rigid_caging"] and rc.leaves == 0
+    assert refine_cage(obj, hand, r, RefineBudget(memory_gb=4 * tight)).limited_by != "memory budget"
+    assert issubclass(GridTooLargeError, MemoryError)

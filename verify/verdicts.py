@@ -40,7 +40,8 @@ EMPTY_AT_RESOLUTION, NOT_APPLICABLE = Verdict.EMPTY_AT_RESOLUTION, Verdict.NOT_A
 COMMON_KEYS = ("rigid_caging", "soft_deformation", "grasp")
 
 #: Why a bracket stayed wider than the tolerance (the value of :attr:`Bracket.limited_by`).
-LIMITS = ("cell budget", "time limit", "resolution", "box budget", "polygonization error", "floating point")
+LIMITS = ("cell budget", "time limit", "resolution", "box budget", "polygonization error", "floating point",
+          "memory budget")
 
 
 def conjunction(*verdicts: str) -> Verdict:

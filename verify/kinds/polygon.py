@@ -419,8 +419,9 @@ class PolygonVerifier(Verifier):
         from verify.kinds.polygon_refine import RefineBudget, refine_pockets
         base = self._soft_base(d)
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
-                               seconds=budget.seconds)
-        cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
+                               seconds=budget.seconds, memory_gb=budget.memory_gb)
+        cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
+                            memory_gb=budget.memory_gb)
         found: list = []
         v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found)
         if v == REFUTED and found:
@@ -472,7 +473,8 @@ class PolygonVerifier(Verifier):
         """
         from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
         base = self._cage_base(d)
-        rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds)
+        rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
+                          memory_gb=budget.memory_gb)
         rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
         if rc.splits is not None and rc.rounds + rc.leaves:
             self._cage_splits[round(float(d), 9)] = (rc.verdict["rigid_caging"], rc.splits)

@@ -94,7 +94,7 @@ from cspace._refine_kernels import (
     _tree_border,
 )
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
-from cspace.grid import GridSpec, make_grid
+from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, GridTooLargeError, make_grid
 from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
 from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
 from verify.kinds.polygon_check import GridCheck
@@ -126,6 +126,9 @@ class RefineBudget:
         Most rounds of search and splitting.
     slack : int
         Split the MIXED cells of every chain with at most this many more MIXED cells than the cheapest.
+    memory_gb : float
+        The CEGAR loop is not run on a grid whose arrays (:data:`CEGAR_BYTES_PER_CELL` a cell) would take
+        more GB; the verdict then stays ``unknown``, limited by the memory budget.
     """
 
     max_level: int = DEFAULT_MAX_LEVEL
@@ -133,6 +136,7 @@ class RefineBudget:
     seconds: float = 60.0
     max_rounds: int = 400
     slack: int = 0
+    memory_gb: float = DEFAULT_MEMORY_BUDGET_GB
 
     def __post_init__(self):
         if not (isinstance(self.max_level, int) and 1 <= self.max_level <= 12):
@@ -152,7 +156,7 @@ class RefinedCage:
     finest_cell_mm: float
     finest_cell_deg: float
     seconds: float
-    limited_by: str = ""  # when rigid_caging stays unknown: "cell budget", "time limit" or "resolution"
+    limited_by: str = ""  # when rigid_caging stays unknown: "cell budget", "time limit", "resolution", "memory budget"
     #: When the cage is proven but soft deformation is not: the grid cells holding the leaves of q_obj's
     #: component (bool, the grid's shape), for :func:`refine_soft`.
     cage_cells: np.ndarray | None = None
@@ -278,6 +282,11 @@ class _Search:
     limited_by: str = ""  # when unknown: "cell budget", "time limit" or "resolution"
 
 
+#: Bytes the CEGAR loop holds per cell of its grid: the FREE components' labels (int64) and the cells'
+#: tree roots (int64), its search arrays per node (distances, queues, marks), the classes' copy.
+CEGAR_BYTES_PER_CELL = 72
+
+
 class _Cegar:
     """The CEGAR loop of the module docstring for one part against its fingers.
 
@@ -290,6 +299,11 @@ class _Cegar:
         self.g, self.budget = g, budget
         self.kernel_args = (edges, part_radius, centres, radii, extra)
         nx, ny, nt = g.shape
+        need = g.n_cells * CEGAR_BYTES_PER_CELL
+        if need > budget.memory_gb * 1e9:
+            raise GridTooLargeError(f"refining the mixed cells of a {nx} x {ny} x {nt} grid needs about "
+                                    f"{need / 1e9:.1f} GB ({CEGAR_BYTES_PER_CELL} bytes a cell), more than the "
+                                    f"memory budget of {budget.memory_gb:g} GB")
         self.cls0 = np.ascontiguousarray(cls3.ravel())
         # The FREE cells' components (full connectivity), unless given.
         self.free = free or label_periodic(cls3 == FREE, full=True, periodic=g.periodic)
@@ -503,7 +517,11 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = RefineBudge
     extra = _error_bound(obj, hand, result)
     edges, part_radius = _part(obj.rigid)
     centres, radii = _fingers(hand.centres(result.d), hand.rigid_radii)
-    cegar = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget)
+    try:
+        cegar = _Cegar(result.rigid_class, g, edges, part_radius, centres, radii, extra, budget)
+    except GridTooLargeError as e:
+        why["rigid_caging"] = f"undecided at this resolution; not refined: {e}"
+        return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0, "memory budget")
     addresses = None if warm is None else warm.on(g)
     presplit = cegar.presplit(addresses, budget.max_leaves // 2) if addresses is not None and addresses.size else 0
     run = cegar.run(result.q_obj, start)
@@ -621,7 +639,10 @@ def _closed_soft_component(result, budget, edges, part_radius, centres, radii, e
     inner = [n for n in range(1, free.count + 1) if not free.touches_border[n]]
     if not inner:
         return None
-    cegar = _Cegar(result.soft_class, g, edges, part_radius, centres, radii, extra, budget, free)
+    try:
+        cegar = _Cegar(result.soft_class, g, edges, part_radius, centres, radii, extra, budget, free)
+    except GridTooLargeError:
+        return None  # a pocket behind mixed cells is only looked for: nothing is claimed without it
     start = time.perf_counter()
     for n in sorted(inner, key=lambda n: -free.sizes[n])[:MAX_SOFT_CANDIDATES]:
         cell = tuple(free.cells_where(free.keep([n]), result.soft_class, SURELY_FREE, limit=1)[0][0])
