@@ -125,11 +125,17 @@ def critical_alpha(a: float, t: float, r: float) -> float:
     """
     a, t, r = _check(a, t, r)
     k = (r + t) / a
-    # Eq. 46 multiplied by cos(alpha): continuous and increasing on [0, pi/2],
-    # -k at 0 and 1 at pi/2, so brentq brackets the root without a pole.
-    from scipy.optimize import brentq  # imported here: the other closed forms need no scipy
-
-    return brentq(lambda al: math.sin(al) ** 3 - k * math.cos(al), 0.0, math.pi / 2, xtol=1e-15)
+    # Eq. 46 multiplied by cos(alpha): continuous and increasing on [0, pi/2], -k at 0 and 1 at pi/2, so
+    # bisection brackets its one root without a pole (to the last bit: no scipy needed at start-up).
+    lo, hi = 0.0, math.pi / 2
+    while True:
+        mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            return mid
+        if math.sin(mid) ** 3 - k * math.cos(mid) < 0:
+            lo = mid
+        else:
+            hi = mid
 
 
 def critical_half_distance(a: float, t: float, r: float) -> float:

@@ -211,13 +211,32 @@ def tip_gap_minimum(p: CuboidStringParameters) -> tuple[float, float, int]:
     best_theta, best = grid[i], values[i]
     left, right = grid[max(i - 1, 0)], grid[min(i + 1, _GRID - 1)]
     if right > left:
-        from scipy.optimize import minimize_scalar  # imported here: the other closed forms need no scipy
-
-        res = minimize_scalar(lambda th: tip_gap_d1(th, p), bounds=(left, right),
-                              method="bounded", options={"xatol": 1e-12})
-        if math.isfinite(res.fun) and res.fun < best:
-            best_theta, best = float(res.x), float(res.fun)
+        theta, value = _golden_minimum(lambda th: tip_gap_d1(th, p), left, right, 1e-12)
+        if math.isfinite(value) and value < best:
+            best_theta, best = theta, value
     return best, best_theta, case
+
+
+def _golden_minimum(f, lo: float, hi: float, xtol: float) -> tuple[float, float]:
+    """``(x, f(x))`` of a minimum of ``f`` on ``[lo, hi]`` by golden-section search, to ``xtol``.
+
+    Pure Python (the closed forms load no scipy). ``f`` is unimodal on the bracket around the grid's
+    best point that the caller gives, so the search converges to its minimum there.
+    """
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo, hi
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = f(c), f(d)
+    while b - a > xtol:
+        if fc <= fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = f(d)
+    return (c, fc) if fc <= fd else (d, fd)
 
 
 def tip_gap_bound(p: CuboidStringParameters) -> float:

@@ -86,8 +86,6 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
-from cspace import _jaw_kernels
-
 __all__ = ["JawWindow", "CrossSection", "PassageResult", "containment_margin", "find_passage",
            "window_polygon", "section_polygon", "FLOAT_ALLOWANCE_MM", "PASSES", "NEVER", "UNKNOWN"]
 
@@ -211,6 +209,7 @@ class CrossSection:
 
 
 def _kernel_args(section: CrossSection, window: JawWindow):
+    from cspace import _jaw_kernels  # numba: imported where a passage is searched
     kind = _jaw_kernels.DISC if section.kind == "disc" else _jaw_kernels.POLYGON
     v = section.vertices()
     return (kind, np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]), 0.5 * section.width,
@@ -241,6 +240,7 @@ def containment_margin(section: CrossSection, window: JawWindow, poses) -> np.nd
     q[:, 2] = np.radians(q[:, 2])
     out = np.empty(len(q))
     kind, vx, vy, radius, L, wh, g = _kernel_args(section, window)
+    from cspace import _jaw_kernels  # numba: imported where a passage is searched
     _jaw_kernels.margins(kind, q, vx, vy, radius, L, wh, g, out)
     return out
 
@@ -392,6 +392,7 @@ def find_passage(section: CrossSection, window: JawWindow, *, resolution: float 
     witness = np.zeros(3)
     stats = np.zeros(3, dtype=np.int64)
     t0 = time.perf_counter()
+    from cspace import _jaw_kernels  # numba: imported where a passage is searched
     code = _jaw_kernels.search(kind, vx, vy, radius, R, L, wh, g, lo, half, counts, int(max_depth),
                                FLOAT_ALLOWANCE_MM, witness, stats)
     seconds = time.perf_counter() - t0

@@ -109,3 +109,29 @@ def test_check_human_readable_and_errors(capsys):
     assert re.search(r"caging-based grasp +proven", capsys.readouterr().out)
     assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2   # loops change shape
     assert "a loop changes shape" in capsys.readouterr().err
+
+
+def test_conditions_loads_neither_numba_nor_scipy():
+    """Start-up: the closed forms are pure Python; the cross's reads the scenario file alone (no numpy).
+
+    The n-bar kind (strap) still loads numba: its loop geometry (cspace/nbar.py) is compiled code.
+    """
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
+            "seen = {}\n"
+            "for name in ('cross', 'four-bar', 'cuboids', 'cylinders'):\n"
+            "    with contextlib.redirect_stdout(io.StringIO()):\n"
+            "        assert main(['conditions', name]) == 0\n"
+            "    seen[name] = sorted(m for m in ('numba', 'scipy', 'numpy', 'shapely') if m in sys.modules)\n"
+            "print(seen)\n")
+    env = dict(os.environ, PYTHONPATH=str(root))
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
+                         check=True).stdout
+    seen = eval(out)  # noqa: S307 (our own output)
+    assert seen["cross"] == []
+    assert all("numba" not in mods and "scipy" not in mods for mods in seen.values()), seen

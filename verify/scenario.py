@@ -18,11 +18,8 @@ import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from cspace import shapes
-from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
-from cspace.shapes import ObjectModel
 from verify.schema import (
     CLOSED_FORMS,
     FILE_SHAPES,
@@ -32,6 +29,13 @@ from verify.schema import (
     ScenarioError,
     validate_scenario,
 )
+
+if TYPE_CHECKING:
+    from cspace.hands import Hand
+    from cspace.shapes import ObjectModel
+
+# cspace (numpy, shapely) is imported where a shape or a hand is built, so that reading a scenario for its
+# closed form (``caging-verify conditions``) loads neither.
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data",
            "builtin_scenarios", "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
@@ -148,6 +152,8 @@ class Scenario:
         ScenarioError
             The object is not a rigid polygon, or its geometry is invalid (naming the file and table).
         """
+        from cspace.shapes import ObjectModel
+
         rigid, error = _build_shape(self.object_spec, self._where("object"), self._folder())
         try:
             model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"))
@@ -179,6 +185,8 @@ class Scenario:
         ScenarioError
             For a parallel gripper (no disc-finger model), naming the file and table.
         """
+        from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
+
         spec = self.hand_spec
         where = self._where("hand")
         kind = spec.get("type")
@@ -446,6 +454,8 @@ class Scenario:
 
 def _wkt(geom, what: str) -> str:
     """Full-precision WKT of a validated polygon (mm)."""
+    from cspace import shapes
+
     try:
         return shapes.validate_polygon(geom, f"the {what} part").wkt
     except (ValueError, AttributeError) as exc:
@@ -482,6 +492,8 @@ def _toml(data: dict) -> str:
 
 def _moving(hand: Hand, swept: str | None, setting: float | None, parameter: str) -> Hand:
     """``hand`` with a swept radius at the fixed ``setting`` (mm), or fixed at ``setting``, or as it is."""
+    from cspace.hands import Finger, Hand
+
     if swept is not None:
         return Hand(hand.fingers, parameter=parameter, swept=swept, setting=0.0 if setting is None else setting)
     if setting is not None:
@@ -504,6 +516,8 @@ def _only(spec: dict, allowed: set, where: str):
 
 def _build_shape(spec: dict, where: str, folder: Path | None = None):
     """Build a polygon and its polygonization error (mm) from a shape table (files relative to ``folder``)."""
+    from cspace import shapes
+
     spec = dict(spec)
     if "wkt" in spec:
         _only(spec, {"wkt", "shape", "polygonization_error_mm"}, where)

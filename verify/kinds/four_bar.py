@@ -11,9 +11,19 @@ exactly. The closed form that applies: Eq. 25 (with the erratum of Eq. 24, see
 
 from __future__ import annotations
 
+import functools
+
 from verify.interface import Verifier
-from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS, LoopCheckResult, check_loop, loop_from_scenario
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+
+# The check and its numba kernels (verify.kinds.four_bar_check) are imported where a check runs, so that
+# the closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
+
+
+def _default_levels() -> int:
+    """Levels of a check's refinement (``four_bar_check.DEFAULT_REFINE_LEVELS``)."""
+    from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS
+    return DEFAULT_REFINE_LEVELS
 
 __all__ = ["FourBarVerifier"]
 
@@ -48,9 +58,14 @@ class FourBarVerifier(Verifier):
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
                  budget: Budget | None = None, adaptive: bool = True):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
-        self.loop = loop_from_scenario(scenario)
         self.hand = scenario.hand()
-        self._cache: dict[tuple[float, int, bool], LoopCheckResult] = {}
+        self._cache: dict = {}  # (d, levels, label) -> four_bar_check.LoopCheckResult
+
+    @functools.cached_property
+    def loop(self):
+        """The four-bar loop (:class:`cspace.loops.FourBarLoop`, mm), built on first use."""
+        from verify.kinds.four_bar_check import loop_from_scenario
+        return loop_from_scenario(self.scenario)
 
     no_robustness = None
     no_pose_tolerance = ("the loop has no distinguished pose: its verdicts are about every configuration that "
@@ -82,6 +97,7 @@ class FourBarVerifier(Verifier):
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)
         if key not in self._cache:
+            from verify.kinds.four_bar_check import check_loop
             r = check_loop(self.loop, self.hand, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
                            memory_budget_gb=memory_gb, refine=levels, label=label)
             r.code = None if not label else r.code
@@ -90,7 +106,7 @@ class FourBarVerifier(Verifier):
 
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d_mn = d`` (mm)."""
-        r = self._run(d, DEFAULT_REFINE_LEVELS, budget.memory_gb, label=keys is None)
+        r = self._run(d, _default_levels(), budget.memory_gb, label=keys is None)
         return self._result(r)
 
     def _result(self, r) -> CheckResult:
@@ -119,7 +135,7 @@ class FourBarVerifier(Verifier):
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Split the undecided cells more times (up to ``settle_levels`` + ``budget.levels`` - 6 levels)."""
         levels = self.settle_levels + budget.levels - 6
-        if levels <= DEFAULT_REFINE_LEVELS:
+        if levels <= _default_levels():
             return None
         res = self._result(self._run(d, levels, budget.memory_gb, label=False))
         v = res.verdict[key]
@@ -144,6 +160,6 @@ class FourBarVerifier(Verifier):
         """Draw the check's witness configuration around the fingers at ``d`` (mm)."""
         from verify.plots_four_bar import plot_loop_checks
 
-        r = self._run(d, DEFAULT_REFINE_LEVELS, self.budget.memory_gb, label=True)
+        r = self._run(d, _default_levels(), self.budget.memory_gb, label=True)
         path = plot_loop_checks([r], self.loop, self.hand, out)
         return f"witness configuration written to {path}"
