@@ -105,12 +105,12 @@ def _figure(rows) -> None:
             axes[1].loglog(cells, [r[mode]["classified_cells"] for r in sub], marker + "-", color=colour, label=label)
             axes[2].loglog(cells, [r[mode]["peak_mb"] for r in sub], marker + "-", color=colour, label=label)
     for ax, title in zip(axes, ("seconds", "cells classified (both parts)", "peak memory, MB"), strict=True):
-        ax.set_xlabel("grid cells per part (2, 1, 0.5 mm = deg; 0.25 mm x 0.5 deg)")
+        ax.set_xlabel("grid cells per part")
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=6.5)
-    fig.suptitle("The paper's cross: the whole grid, the check as `caging-verify check` runs it, the cage "
-                 "verdicts alone", fontsize=10.5)
+    fig.suptitle("The paper's cross (cells of 2, 1, 0.5 mm = deg and 0.25 mm x 0.5 deg): the whole grid, the check "
+                 "as `caging-verify check` runs it, the cage verdicts alone", fontsize=10)
     fig.tight_layout()
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)

@@ -121,13 +121,13 @@ def measure() -> dict:
     m: dict = {}
     m["check_cross_60_in_process_s"], result = _best(lambda: v.check(60.0))
     assert result.verdict["grasp"] == "proven"
-    m["check_cross_60_process_s"] = _process_seconds(["check", "cross", "--d", "60"])
+    m["check_cross_60_process_s"] = _process_seconds(["check", "cross", "--d", "60"], 8)
     fine = verifier_for(scenario, resolution=0.25, angle_resolution=0.5)
     m["check_cross_65_quarter_mm_s"], result = _best(lambda: fine.check(65.0), 2)
     assert result.verdict["grasp"] == "proven"
     quarter = ["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5"]
-    m["check_cross_65_quarter_mm_process_s"] = _process_seconds(quarter, 2)
-    m["conditions_cross_process_s"] = _process_seconds(["conditions", "cross"], 5)
+    m["check_cross_65_quarter_mm_process_s"] = _process_seconds(quarter, 4)
+    m["conditions_cross_process_s"] = _process_seconds(["conditions", "cross"], 12)
 
     native = result.native
     cells = native.grid.n_cells
