@@ -198,6 +198,7 @@ def test_file_over_one_megabyte_is_refused(tmp_path):
      "FILE [grid]: memory_budget_gb: must be a finite number > 0"),
     ("cross", "step = 2.0", "step = -2.0", "FILE [sweep]: step: must be a finite number > 0 (mm)"),
     ("cross", "from = 40.0", "from = nan", "FILE [sweep]: from: must be a finite number (mm)"),
+    ("cross", "step = 2.0", "step = 2.0\ntolerance = 0", "FILE [sweep]: tolerance: must be a finite number > 0 (mm)"),
     ("c-ring", "origin = [0.0, 0.0]", "origin = [0.0, inf]", "FILE [hand]: finger[0].origin: must be an array of two"),
     ("disc-3f", "r_rigid = 7.0", "r_rigid = 7.0\nfirst_angle = nan", "FILE [hand]: first_angle: must be a finite"),
 ])
@@ -205,6 +206,22 @@ def test_meaningless_values_are_refused(tmp_path, scenario, old, new, expected):
     text = _builtin_text(scenario)
     assert old in text
     assert _error(tmp_path, text.replace(old, new, 1)).startswith(expected)
+
+
+def test_sweep_tolerance_is_the_default_of_sweep_tolerance(tmp_path, capsys):
+    import json
+
+    from verify.cli import main
+
+    assert load_scenario("six-bar").sweep["tolerance"] == 0.5
+    text = _builtin_text("disc-3f").replace("[sweep]", "[sweep]\ntolerance = 0.75", 1)
+    path = _write(tmp_path, text)
+    args = ["sweep", str(path), "--from", "26", "--to", "30", "--step", "4", "--resolution", "2",
+            "--angle-resolution", "10", "--json"]
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["tolerance_mm"] == 0.75
+    assert main([*args, "--tolerance", "0.5"]) == 0
+    assert json.loads(capsys.readouterr().out)["tolerance_mm"] == 0.5
 
 
 # --- rule 6: closed forms apply to the hand and pose they were derived for -------------------------

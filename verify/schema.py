@@ -514,8 +514,7 @@ class SweepTable(_Table):
     step: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
     resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
     angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
-    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False, description=(
-        "a number > 0 (mm): the width each bracket is bisected down to"))] | None = None
+    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
 
 
 # ------------------------------------------------------------------------------------- the file
