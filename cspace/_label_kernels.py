@@ -67,6 +67,8 @@ def runs_pair(values, lut_a, lut_b, nx, ny, nt):
         rb = ptr_b[line]
         prev_a = 0
         prev_b = 0
+        # The two sets' bookkeeping is written out, not called: a call per cell with array arguments pays
+        # numba's reference counting (measured 20-30 times slower for the whole pass).
         for k in range(nt):
             v = values[base + k]
             ma = lut_a[v]
