@@ -229,16 +229,6 @@ def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
     return -1e300
 
 
-@njit(cache=True, inline="always")
-def _column_max(absW, n, col):
-    """Largest of ``absW[0:n, col]`` (0 when none is positive)."""
-    m = 0.0
-    for i in range(n):
-        if absW[i, col] > m:
-            m = absW[i, col]
-    return m
-
-
 @njit(cache=True)
 def _split_dim(lo, hi, n, a, absW):
     best = 0
@@ -246,7 +236,11 @@ def _split_dim(lo, hi, n, a, absW):
     for k in range(n + 1):
         h = (hi[k] - lo[k]) * 0.5
         if k >= 2:
-            h *= a * _column_max(absW, n, k - 2)
+            m = 0.0
+            for i in range(n):
+                if absW[i, k - 2] > m:
+                    m = absW[i, k - 2]
+            h *= a * m
         if h > best_score:
             best_score = h
             best = k
@@ -313,7 +307,11 @@ def _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, v, cosv, sinv):
             kbest = 2 + j
     gh = (hi[g] - lo[g]) * 0.5
     if g >= 2:
-        gh *= a * _column_max(absW, n, g - 2)
+        mw = 0.0
+        for q in range(n):
+            if absW[q, g - 2] > mw:
+                mw = absW[q, g - 2]
+        gh *= a * mw
     return g if gh > 3.0 * sbest else kbest
 
 
