@@ -21,20 +21,12 @@ from numba import njit
 
 
 @njit(cache=True)
-def runs(values, lut, nx, ny, nt):
-    """Runs of member cells: ``(line_ptr, start, stop)``.
+def runs_pair(values, lut_a, lut_b, nx, ny, nt):
+    """Runs of member cells of two sets at once: ``(line_ptr, start, stop)`` of ``lut_a``'s, then of ``lut_b``'s.
 
     ``values`` is the flattened (C order) array of shape ``(nx, ny, nt)``; line ``l = i * ny + j``
-    holds runs ``line_ptr[l] .. line_ptr[l + 1] - 1`` with theta ranges ``[start, stop)``.
-    """
-    return runs_pair(values, lut, lut, nx, ny, nt)[:3]
-
-
-@njit(cache=True)
-def runs_pair(values, lut_a, lut_b, nx, ny, nt):
-    """The runs of two sets at once: ``(line_ptr, start, stop)`` of ``lut_a``'s, then of ``lut_b``'s.
-
-    See :func:`runs`. Two passes over ``values``: one counts each line's runs, one records them.
+    holds runs ``line_ptr[l] .. line_ptr[l + 1] - 1`` with theta ranges ``[start, stop)``. Two passes
+    over ``values``: one counts each line's runs, one records them.
     """
     n_lines = nx * ny
     ptr_a = np.zeros(n_lines + 1, dtype=np.int64)

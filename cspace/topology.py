@@ -142,7 +142,7 @@ def label_classes(values: np.ndarray, lut: np.ndarray, *, full: bool, periodic: 
     ``values`` is an int8 (a class array) or boolean array of shape ``(nx, ny, ntheta)``; no mask of
     the set is built. ``full`` and ``periodic`` as for :func:`label_periodic`.
     """
-    return label_pair(values, lut, lut, full=(full, full), periodic=periodic)[0]
+    return _label(values, (lut,), (full,), periodic)[0]
 
 
 def label_pair(values: np.ndarray, lut_a: np.ndarray, lut_b: np.ndarray, *, full: tuple, periodic: bool = True):
@@ -151,19 +151,30 @@ def label_pair(values: np.ndarray, lut_a: np.ndarray, lut_b: np.ndarray, *, full
     ``full`` is the connectivity of each, e.g. ``(True, False)`` for a class array's possibly-free
     cells (26 neighbours) and surely-free cells (6). Returns their two :class:`Components`.
     """
+    a, b = _label(values, (lut_a, lut_b), full, periodic)
+    return a, b
+
+
+#: ``lut`` of no cell: the second set of a single set's pass (its runs cost nothing to record).
+_NO_CELL = np.zeros(256, dtype=np.uint8)
+
+
+def _label(values: np.ndarray, luts: tuple, full: tuple, periodic: bool) -> list:
+    """The :class:`Components` of one or two sets (``luts``, ``full`` alike), from one pass over ``values``."""
     if values.ndim != 3:
         raise ValueError(f"expected an (nx, ny, ntheta) array, got shape {values.shape}")
-    luts = [np.ascontiguousarray(lut, dtype=np.uint8) for lut in (lut_a, lut_b)]
+    luts = tuple(np.ascontiguousarray(lut, dtype=np.uint8) for lut in luts)
     if any(lut.shape != (256,) for lut in luts):
         raise ValueError("a lut must have 256 entries")
     nx, ny, nt = (int(v) for v in values.shape)
-    found = _label_kernels.runs_pair(_flat(values, values.shape), luts[0], luts[1], nx, ny, nt)
+    found = _label_kernels.runs_pair(_flat(values, values.shape), luts[0], luts[1] if len(luts) > 1 else _NO_CELL,
+                                     nx, ny, nt)
     out = []
-    for (line_ptr, start, stop), connected in zip((found[:3], found[3:]), full, strict=True):
+    for (line_ptr, start, stop), connected in zip((found[:3], found[3:]), full, strict=False):
         run_label, count, border = _label_kernels.label_runs(line_ptr, start, stop, nx, ny, nt, bool(connected),
                                                              periodic)
         out.append(Components(int(count), border, (nx, ny, nt), line_ptr, start, stop, run_label))
-    return out[0], out[1]
+    return out
 
 
 def label_periodic(mask: np.ndarray, *, full: bool, periodic: bool = True) -> Components:
