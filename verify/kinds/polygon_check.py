@@ -320,12 +320,7 @@ def _label_soft(soft_cls: np.ndarray, periodic: bool):
     return over_s, under_s, n_reached
 
 
-def _nearest_cell(mask: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
-    """Centre ``(x mm, y mm, theta deg)`` of the cell of ``mask`` nearest to ``q`` in x and y."""
-    return _nearest_of(np.argwhere(mask), grid, q)
-
-
-def _nearest_of(idx: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
+def _nearest_cell(idx: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float]:
     """Centre ``(x mm, y mm, theta deg)`` of the cell among rows ``idx`` ``(i, j, k)`` nearest to ``q`` in x and y."""
     xs, ys = grid.xs[idx[:, 0]], grid.ys[idx[:, 1]]
     return grid.cell_centre(*idx[int(np.argmin(np.hypot(xs - q[0], ys - q[1])))])
@@ -335,20 +330,12 @@ def _nearest_of(idx: np.ndarray, grid: GridSpec, q) -> tuple[float, float, float
 MAX_POINT_WITNESSES = 50_000
 
 
-def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, cells: np.ndarray, err: float):
-    """A cell centre of ``cells`` (a mask on ``grid``) that is exactly soft-free beyond ``err``, or None.
+def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx: np.ndarray, err: float):
+    """The cell centre among rows ``idx`` ``(i, j, k)`` whose exact soft clearance most exceeds ``err``, or None.
 
-    The centre is ``(x mm, y mm, theta deg)``; None also when there are more than MAX_POINT_WITNESSES cells.
+    The centre is ``(x mm, y mm, theta deg)``; None also when there are more than MAX_POINT_WITNESSES rows.
     """
-    idx = np.argwhere(cells)
-    if idx.shape[0] > MAX_POINT_WITNESSES:
-        return None
-    return _soft_free_point(obj, centres, soft_radii, grid, idx, err)
-
-
-def _soft_free_point(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx: np.ndarray, err: float):
-    """The cell centre among rows ``idx`` ``(i, j, k)`` whose exact soft clearance most exceeds ``err``, or None."""
-    if idx.shape[0] == 0:
+    if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:
         return None
     pts = np.column_stack([grid.x_lo + (idx[:, 0] + 0.5) * grid.cell_mm, grid.y_lo + (idx[:, 1] + 0.5) * grid.cell_mm,
                            grid.theta_lo_deg + idx[:, 2] * grid.cell_deg])
@@ -496,11 +483,11 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     soft_u = soft_in_rigid[ui0:ui1, uj0:uj1]
     _decide_soft(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED,
                  cage_soft_blocked=caged and not np.any(q_over & (soft_in_rigid != BLOCKED)), escapes=escapes,
-                 cell_witness=lambda: _nearest_cell(witness, ugrid, q) if np.any(witness := in_u & (soft_u == FREE))
-                 else None,
+                 cell_witness=lambda: _nearest_cell(witness, ugrid, q)
+                 if (witness := np.argwhere(in_u & (soft_u == FREE))).size else None,
                  q_soft=q_soft if q_free else None, err=err,
                  point_witness=lambda: _soft_free_centre(obj, centres, hand.soft_radii, ugrid,
-                                                         in_u & (soft_u != BLOCKED), err))
+                                                         np.argwhere(in_u & (soft_u != BLOCKED)), err))
 
     # Soft part: Eq. 10 as printed.
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
@@ -519,24 +506,10 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
 
     _decide_grasp(verdict, reasons)
 
-    vol = grid.cell_volume
-    volumes = {
-        "unit": "mm^2 deg",
-        "q_component": {
-            "lower": None if escapes else float(np.count_nonzero(in_u)) * vol,
-            "upper": float(np.count_nonzero(q_over)) * vol if caged else None,
-            "reaches_q_dist": None if not (caged or escapes) else bool(escapes),
-        },
-        "soft_ics": {
-            "lower": float(n_soft_ics) * vol,
-            "upper": float(over_s.sizes[1:].sum() - n_reached) * vol,
-        },
-    }
-    components = {
-        "rigid_possibly_free": over.count, "rigid_possibly_free_enclosed": over.n_enclosed,
-        "soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
-        "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed,
-    }
+    volumes, soft_components = _eq10_summary(grid, caged, escapes, in_u_full.count(), q_over_full.count(), over_s,
+                                             under_s, n_reached, n_soft_ics)
+    components = {"rigid_possibly_free": over.count, "rigid_possibly_free_enclosed": over.n_enclosed,
+                  **soft_components}
     if not caged:  # labelled over the whole window only when the cage is not proven
         components.update(rigid_surely_free=under.count, rigid_surely_free_enclosed=under.n_enclosed)
     result = GridCheck(d, grid, verdict, reasons, volumes, components, q,
@@ -546,6 +519,25 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     result.soft_over = over_s
     result.q_under = in_u_full
     return result
+
+
+def _eq10_summary(grid: GridSpec, caged: bool, escapes: bool, n_under: int, n_over: int, over_s: Components,
+                  under_s: Components, n_reached: int, n_soft_ics: int) -> tuple[dict, dict]:
+    """The ``volumes`` (mm^2 x degrees) and the soft part's ``components`` of a check that decided Eq. 10.
+
+    ``n_under`` / ``n_over``: cells of q_obj's U and O components; ``n_reached``: surely soft-free cells
+    joined to Q_dist; ``n_soft_ics``: the surely soft-free cells of C'_free_ICS.
+    """
+    vol = grid.cell_volume
+    volumes = {"unit": "mm^2 deg",
+               "q_component": {"lower": None if escapes else float(n_under) * vol,
+                               "upper": float(n_over) * vol if caged else None,
+                               "reaches_q_dist": None if not (caged or escapes) else bool(escapes)},
+               "soft_ics": {"lower": float(n_soft_ics) * vol,
+                            "upper": float(over_s.sizes[1:].sum() - n_reached) * vol}}
+    components = {"soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
+                  "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed}
+    return volumes, components
 
 
 def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_cls: np.ndarray, over_s: Components, err: float,
@@ -565,12 +557,11 @@ def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_cls: np.ndarray,
         cells, _ = over_s.cells_where(enclosed, soft_cls, SURELY_FREE, limit=n_sure)
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
-                                          "its component cannot reach Q_dist" % _nearest_of(cells, grid, q))
+                                          "its component cannot reach Q_dist" % _nearest_cell(cells, grid, q))
         return n_sure
-    if over_s.n_enclosed:
-        cells, n = over_s.cells_where(enclosed, soft_cls, POSSIBLY_FREE, limit=MAX_POINT_WITNESSES + 1)
-        if n <= MAX_POINT_WITNESSES:
-            pocket_point = _soft_free_point(obj, centres, soft_radii, grid, cells, err)
+    if over_s.n_enclosed:  # at most one row more than MAX_POINT_WITNESSES: then no point is looked for
+        cells, _ = over_s.cells_where(enclosed, soft_cls, POSSIBLY_FREE, limit=MAX_POINT_WITNESSES + 1)
+        pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, cells, err)
     if pocket_point is not None:
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
@@ -701,17 +692,12 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
                  escapes=escapes, window=None)
     u_cells, u_soft = soft_classes(u_window)
 
-    def cell_witness():
-        if not np.any(u_soft == FREE):
-            return None
-        witness = np.zeros(grid.shape, dtype=bool)
-        witness[tuple(u_cells[u_soft == FREE].T)] = True
-        return _nearest_cell(witness, grid, q)
+    def cell_witness():  # from the fill's rows: no array of the grid's size
+        free = u_cells[u_soft == FREE]
+        return _nearest_cell(free, grid, q) if free.shape[0] else None
 
     def point_witness():
-        mask = np.zeros(grid.shape, dtype=bool)
-        mask[tuple(u_cells[u_soft != BLOCKED].T)] = True
-        return _soft_free_centre(obj, centres, hand.soft_radii, grid, mask, err)
+        return _soft_free_centre(obj, centres, hand.soft_radii, grid, u_cells[u_soft != BLOCKED], err)
 
     _decide_soft(verdict, reasons, q_refuted=q_refuted,
                  cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED), escapes=escapes,
@@ -724,15 +710,8 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
         over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
         n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
         _decide_grasp(verdict, reasons)
-        vol = grid.cell_volume
-        volumes = {"unit": "mm^2 deg",
-                   "q_component": {"lower": None if escapes else float(in_u.count()) * vol,
-                                   "upper": float(q_over.count()) * vol if caged else None,
-                                   "reaches_q_dist": None if not (caged or escapes) else bool(escapes)},
-                   "soft_ics": {"lower": float(n_soft_ics) * vol,
-                                "upper": float(over_s.sizes[1:].sum() - n_reached) * vol}}
-        components = {"soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
-                      "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed}
+        volumes, components = _eq10_summary(grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s,
+                                            n_reached, n_soft_ics)
         result = GridCheck(d, grid, verdict, reasons, volumes, components, q, {"rigid": q_rigid, "soft": q_soft},
                            time.perf_counter() - start, rigid_full, soft.cls, q_over, escape_start)
         result.soft_over = over_s
