@@ -373,35 +373,31 @@ _SETTING = Annotated[float | None, Field(allow_inf_nan=False, description=(
     "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"))]
 
 
-class TwoFingerHand(_Table):
+class _DiscFingers(_Table):
+    """Fields of the hands of identical disc fingers: radii (mm), a swept radius, a fixed setting (mm)."""
+
+    r_rigid: Length
+    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+    swept: _SWEPT = None
+    setting: _SETTING = None
+
+    @model_validator(mode="after")
+    def _soft_contains_rigid(self):
+        _check_soft_radius(self.r_rigid, self.r_soft)
+        return self
+
+
+class TwoFingerHand(_DiscFingers):
     """Two disc fingers at ``(+-d/2, 0)``: rigid radius ``r_rigid``, soft radius ``r_soft`` (mm)."""
 
     type: Literal["two-finger"]
-    r_rigid: Length
-    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
-    swept: _SWEPT = None
-    setting: _SETTING = None
-
-    @model_validator(mode="after")
-    def _soft_contains_rigid(self):
-        _check_soft_radius(self.r_rigid, self.r_soft)
-        return self
 
 
-class ThreeFingerHand(_Table):
+class ThreeFingerHand(_DiscFingers):
     """Three disc fingers at distance ``r_d``, 120 degrees apart from ``first_angle`` (degrees); radii mm."""
 
     type: Literal["three-finger"]
-    r_rigid: Length
-    r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
     first_angle: Angle = 90.0
-    swept: _SWEPT = None
-    setting: _SETTING = None
-
-    @model_validator(mode="after")
-    def _soft_contains_rigid(self):
-        _check_soft_radius(self.r_rigid, self.r_soft)
-        return self
 
 
 class FingerSpec(_Table):
