@@ -260,8 +260,7 @@ class PolygonVerifier(Verifier):
 
         from cspace.clearance import BLOCKED, clearance
         from cspace.fill import LazyClasses
-        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-        from verify.kinds.polygon_check import _decide_free, check_setting
+        from verify.kinds.polygon_check import _decide_free, check_setting, grid_error
 
         if not self.reuse_nearby:
             return None
@@ -271,8 +270,7 @@ class PolygonVerifier(Verifier):
             return None
         hand, obj = self.hand.at(d), self.obj
         centres = hand.centres(d)
-        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
-                                          else 0.0)
+        err = grid_error(obj)
         native = soft = None
         for _, p in near[:self.POCKET_TRIES]:
             # The candidate and points around it (a pocket moves and shrinks with d): the most soft-free one.
@@ -443,8 +441,7 @@ class PolygonVerifier(Verifier):
         """
         from cspace.clearance import FREE, classify
         from cspace.grid import sub_window
-        from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
-        from verify.kinds.polygon_check import Embedded, check_setting
+        from verify.kinds.polygon_check import Embedded, check_setting, grid_error
 
         if not self.adaptive:
             return self._base(d, eq10=False)
@@ -459,8 +456,7 @@ class PolygonVerifier(Verifier):
             return native  # q_obj is not free: nothing to refine
         obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
         centres = hand.centres(d)
-        err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if rotational_symmetry(obj.rigid, obj.soft) > 1
-                                          else 0.0)
+        err = grid_error(obj)
         rgrid, (i0, j0) = sub_window(native.grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
         rigid = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
         return dataclasses.replace(native, rigid=Embedded(rigid, (i0, j0), FREE))

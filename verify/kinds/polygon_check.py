@@ -245,6 +245,17 @@ class GridCheck:
                 "q_obj_clearance_mm": self.q_clearance, "seconds": self.seconds}
 
 
+def grid_error(obj: ObjectModel, order: int | None = None) -> float:
+    """The error (mm) a check's cells allow for: the polygonization error, plus the symmetry's tolerance.
+
+    A k-fold symmetry (``order`` k > 1; found by :func:`cspace.symmetry.rotational_symmetry` when not
+    given) is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
+    """
+    if order is None:
+        order = rotational_symmetry(obj.rigid, obj.soft)
+    return obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+
+
 def _decide_free(value: float, error: float) -> str:
     """Free (contact allowed) beyond the polygonization error and floating-point rounding."""
     if value >= error + FLOAT_ALLOWANCE_MM:
@@ -413,8 +424,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     period = 360.0 / order
     # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
     # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
-    # A symmetry is accepted within SYMMETRY_TOLERANCE_MM: configurations a period apart differ by that much.
-    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+    err = grid_error(obj, order)
     if window is None:
         grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], pose_theta_deg=q[2], cell_mm=resolution,
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,

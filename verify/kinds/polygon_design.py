@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from cspace.clearance import FREE
-from cspace.symmetry import SYMMETRY_TOLERANCE_MM
+from verify.kinds.polygon_check import grid_error
 
 __all__ = ["pose_box"]
 
@@ -57,8 +57,7 @@ def pose_box(result, obj, q) -> dict:
         return {"xy_mm": 0.0, "theta_deg": 0.0, "by": None, "reason": f"the grasp is {result.verdict['grasp']}"}
     R = obj.radius
     grid = native.grid
-    order = max(1, round(360.0 / grid.period_deg))
-    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0) + 1e-6
+    err = grid_error(obj, max(1, round(360.0 / grid.period_deg))) + 1e-6
     ball = max(0.0, (native.q_clearance["rigid"] - err) / (1.0 + math.sqrt(2.0)))
     lo, hi = 0.0, 0.5 * grid.cell_mm * max(grid.nx, grid.ny)
     if _box_free(native.rigid_class, grid, q, 1e-9, math.degrees(1e-9 / R)):

@@ -30,9 +30,8 @@ import numpy as np
 
 from cspace.clearance import BLOCKED, FREE, clearance
 from cspace.energy import com_height, height_bounds, minimax_path
-from cspace.symmetry import SYMMETRY_TOLERANCE_MM
 from verify.energy import EscapeEnergy
-from verify.kinds.polygon_check import linked_cells
+from verify.kinds.polygon_check import grid_error, linked_cells
 from verify.verdicts import Witness
 
 __all__ = ["escape_energy"]
@@ -92,8 +91,7 @@ def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") ->
     why_lo = ("the least, over chains of possibly free cells (26-connected) from q_obj to Q_dist, of the "
               "highest least-height of a cell")
     # Upper bound: surely free cells at their largest height, face connectivity, from the cells linked to q_obj.
-    order = max(1, round(360.0 / grid.period_deg))
-    err = obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
+    err = grid_error(obj, max(1, round(360.0 / grid.period_deg)))
     seeds = linked_cells(cls, grid, q, native.q_clearance["rigid"] - err, obj.radius)
     if not seeds:
         return result(h_lo, inf, why_lo, "no surely free cell is joined to q_obj by a free segment: refine")

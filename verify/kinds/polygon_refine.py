@@ -95,9 +95,9 @@ from cspace._refine_kernels import (
 )
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, GridTooLargeError, make_grid
-from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+from cspace.symmetry import rotational_symmetry
 from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
-from verify.kinds.polygon_check import GridCheck
+from verify.kinds.polygon_check import GridCheck, grid_error
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
 __all__ = ["RefineBudget", "RefinedCage", "SplitCells", "refine_cage", "refine_pockets", "refine_soft",
@@ -213,7 +213,7 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
     concluded) or a result of another object or hand.
     """
     order = rotational_symmetry(obj.rigid, obj.soft)
-    err = _grid_error(obj)
+    err = grid_error(obj, order)
     g = result.grid
     whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2],
                       pose_theta_deg=result.q_obj[2], cell_mm=g.cell_mm,
@@ -222,12 +222,6 @@ def _error_bound(obj, hand, result: GridCheck) -> float:
         raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
                          f"Q_dist); got a check on the grid {g.to_dict()}")
     return err + FLOAT_ALLOWANCE_MM
-
-
-def _grid_error(obj) -> float:
-    """The polygonization error (mm) the check's cells allow for, with the symmetry's tolerance."""
-    order = rotational_symmetry(obj.rigid, obj.soft)
-    return obj.polygonization_error + (SYMMETRY_TOLERANCE_MM if order > 1 else 0.0)
 
 
 def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarray:
@@ -245,7 +239,7 @@ def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarr
         return soft
     soft = soft.copy()
     lazy = LazyClasses(obj.soft, hand.centres(result.d), hand.soft_radii, result.grid,
-                       polygonization_error=_grid_error(obj))
+                       polygonization_error=grid_error(obj))
     soft[tuple(cells.T)] = lazy.classes_of(cells)
     return soft
 
