@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 
 from cspace.clearance import classify  # noqa: E402
-from verify.kinds.polygon_check import check_scenario  # noqa: E402
+from verify.kinds.polygon.check import check_scenario  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"

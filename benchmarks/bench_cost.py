@@ -1,6 +1,6 @@
 """Cost against resolution: the cross's check on the whole grid, as ``check`` runs it, and its cage verdicts alone.
 
-For each resolution (mm and degrees alike; 0.25 mm with 0.5 degree cells, the issue's finest), the paper's
+For each resolution (mm and degrees alike; down to 0.25 mm with 0.5 degree cells), the paper's
 cross at d_mn = 60 mm (caged) and 80 mm (an escape, with an Eq. 10 pocket): seconds, cells classified and
 peak traced memory of three checks that give the same verdicts:
 
@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from _timing import best_of, peak_traced_bytes  # noqa: E402
 
-from verify.kinds.polygon_check import check_setting  # noqa: E402
+from verify.kinds.polygon.check import check_setting  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 
 from cspace.loops import classify_loop  # noqa: E402
-from verify.kinds.four_bar_check import check_loop_scenario, loop_from_scenario  # noqa: E402
+from verify.kinds.four_bar.check import check_loop_scenario, loop_from_scenario  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"

@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from cspace.nbar_search import search  # noqa: E402
-from verify.kinds.n_bar_setting import check_loop, decide, loop_setting  # noqa: E402
+from verify.kinds.n_bar.setting import check_loop, decide, loop_setting  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"

@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from _timing import best_of  # noqa: E402  (benchmarks/_timing.py)
 
-from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model  # noqa: E402
+from verify.kinds.string_bodies.check import check_string_bodies, string_bodies_model  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 from verify.sweeps import run_sweep  # noqa: E402
 

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 RESULTS = ROOT / "benchmarks" / "results"
 GOAL_WIDTH_MM = 0.1
-GOAL_SECONDS = 10.0  # issue 10, item 3: every bracket <= 0.1 mm in <= 10 s on a 2-core machine
+GOAL_SECONDS = 10.0  # the goal: every bracket <= 0.1 mm in <= 10 s on a 2-core machine
 
 
 def _cli(*args):

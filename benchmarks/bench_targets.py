@@ -2,7 +2,7 @@
 
 Measures on this machine (warm numba cache, after JIT warm-up), each against the previous results
 file (``benchmarks/results/targets.json`` as it was before this run; on the first run the figures
-measured when the cost issue was filed, ``targets_baseline.json``) and against its target:
+measured before the speed work, ``targets_baseline.json``) and against its target:
 
 - ``check cross --d 60`` at 0.5 mm / 0.5 degree with Eq. 10, in-process and as a whole process;
 - ``check cross --d 65`` at 0.25 mm / 0.5 degree (133 million cells a part), in-process and as a process,

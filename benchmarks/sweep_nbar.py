@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from verify.interface import verifier_for  # noqa: E402
-from verify.kinds.n_bar_setting import check_loop, loop_setting  # noqa: E402
+from verify.kinds.n_bar.setting import check_loop, loop_setting  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 from verify.sweeps import run_sweep, scenario_sweep_values  # noqa: E402
 

@@ -1,6 +1,6 @@
 """Cross-shaped object covered with a soft part, two-fingered rigid hand (Eqs. 11-22).
 
-Geometry (Fig. 6 of the paper, decoded in ``shared/PAPER-NOTES.md``): the rigid
+Geometry (Fig. 6 of the paper, as decoded here): the rigid
 cross is the union of a horizontal bar of length ``W1`` and y-thickness ``t2``
 and a vertical bar of length ``W2`` and x-thickness ``t1``, both centred at the
 object's origin; the soft cross is the same with ``W3``/``t4`` (horizontal) and

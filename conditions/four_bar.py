@@ -1,6 +1,6 @@
 """Four-bar closed loop, two disc fingers with soft layers (Eqs. 23-25, Appendix A).
 
-Geometry (Fig. 11 of the paper, decoded in ``shared/PAPER-NOTES.md``): a rhombus
+Geometry (Fig. 11 of the paper, as decoded here): a rhombus
 of four rigid links, length ``a`` between joint centres and thickness ``2t``,
 surrounds two disc fingers at ``(+-b, 0)``; ``d_mn = 2b``. Each finger has a
 rigid core of radius ``r_rigid`` inside a soft layer of radius ``r_soft``.

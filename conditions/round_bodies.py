@@ -48,8 +48,7 @@ from conditions.string_bodies import (
 )
 
 __all__ = ["SphereStringParameters", "CylinderStringParameters", "disc_bound", "disc_bound_case",
-           "sphere_string_conditions", "cylinder_string_conditions", "round_body_parameters",
-           "round_body_conditions", "closed_form_body_bound"]
+           "sphere_string_conditions", "cylinder_string_conditions", "round_body_conditions", "closed_form_body_bound"]
 
 
 @dataclass(frozen=True)
@@ -198,32 +197,6 @@ def cylinder_string_conditions(p: CylinderStringParameters) -> ConditionRanges:
     notes += [f"{name}: d_tip < {v:.4f} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
               for name, v in terms[1:]]
     return _ranges(terms, p.r_string, p.soft_offset, notes)
-
-
-def round_body_parameters(scenario) -> SphereStringParameters | CylinderStringParameters:
-    """The closed-form parameter set of a ``cylinders`` or ``spheres`` scenario (mm).
-
-    Parameters
-    ----------
-    scenario : verify.scenario.Scenario
-        A scenario whose ``object_spec`` (``shape``, ``D``, ``length``, ``r_string``) and
-        ``hand_spec`` (``L``, ``T``, optional ``soft_offset``, default 0, and ``r_rigid``,
-        default 7) were validated by ``verify.schema``; lengths mm.
-
-    Raises
-    ------
-    ValueError
-        The object is neither cylinders nor spheres, or a length is out of range.
-    """
-    o, h = scenario.object_spec, scenario.hand_spec
-    common = dict(r_string=o["r_string"], L=h["L"], T=h["T"], soft_offset=h.get("soft_offset", 0.0),
-                  r_rigid=h.get("r_rigid", 7.0))
-    if o.get("shape") == "cylinders":
-        return CylinderStringParameters(D=o["D"], length=o["length"], **common)
-    if o.get("shape") == "spheres":
-        return SphereStringParameters(D=o["D"], **common)
-    raise ValueError(f"{getattr(scenario, 'source', 'scenario')} [object]: the round-body closed forms need "
-                     f"shape = \"cylinders\" or \"spheres\", got {o.get('shape')!r}")
 
 
 def round_body_conditions(params: SphereStringParameters | CylinderStringParameters) -> ConditionRanges:

@@ -1,6 +1,6 @@
 """Two cuboids connected by a string, parallel gripper with soft parts (Eqs. 26-40, Appendix B).
 
-Geometry (Figs. 15-17 of the paper, decoded in ``shared/PAPER-NOTES.md``): each
+Geometry (Figs. 15-17 of the paper, as decoded here): each
 cuboid has sides ``a <= b <= c``; the string has radius ``r_string``. The jaws
 have tip length ``T`` and side length ``L``; ``d_tip`` is the jaw tip distance
 (the swept hand parameter) and ``d_soft`` the gap between the soft parts. The

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cspace.errors import CagingError
+
 __all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL",
            "ON_DEMAND_BYTES_PER_CELL",
            "DEFAULT_MEMORY_BUDGET_GB"]
@@ -34,7 +36,7 @@ ON_DEMAND_BYTES_PER_CELL = 3
 DEFAULT_MEMORY_BUDGET_GB = 4.0
 
 
-class GridTooLargeError(MemoryError, ValueError):
+class GridTooLargeError(CagingError, MemoryError, ValueError):
     """A grid that would take more memory than the budget allows."""
 
 
@@ -273,7 +275,7 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
     with one spanning the period, theta is whole and periodic; otherwise the grid
     covers the theta cells (of the whole period's spacing) that meet the range
     and is not periodic. Its border is not ``Q_dist``: it is for labelling a
-    component that is expected to lie inside (see ``verify.kinds.polygon_check.check_setting``).
+    component that is expected to lie inside (see ``verify.kinds.polygon.check.check_setting``).
     """
     theta_range = None
     if len(window) == 6:

@@ -20,7 +20,7 @@ the convex hull of a polygon that surrounds them without entering them, so
 the strap's closed form (conditions/strap.py); it is necessary, not sufficient,
 for a loop with finitely many links.
 
-The verdicts (issue 5): rigid-part caging at ``d`` is *proven* by a witness with
+The verdicts: rigid-part caging at ``d`` is *proven* by a witness with
 ``rho = r_rigid + t`` (a surrounding configuration cannot reach Q_dist without a
 link crossing a finger, so it is caged by topology) and *refuted* by ``"empty"``;
 soft-part deformation is *proven* by ``"empty"`` with ``rho = r_soft + t`` and

@@ -40,6 +40,8 @@ import shapely
 import shapely.affinity
 from shapely.geometry import MultiPolygon, Polygon
 
+from cspace.errors import CagingError
+
 __all__ = ["OutlineError", "from_png", "from_dxf", "from_csv", "approximation_error", "MAX_FILE_BYTES",
            "MAX_PIXELS", "MAX_POINTS", "resolve"]
 
@@ -51,7 +53,7 @@ MAX_PIXELS = 4096 * 4096
 MAX_POINTS = 200_000
 
 
-class OutlineError(ValueError):
+class OutlineError(CagingError, ValueError):
     """An outline file that cannot be used; the one-line message names the file."""
 
 

@@ -24,6 +24,7 @@ import shapely.affinity
 from shapely.geometry import LineString, MultiPolygon, Polygon, box
 
 from conditions.interval import check_length
+from cspace.errors import CagingError
 
 __all__ = [
     "ObjectModel",
@@ -45,7 +46,7 @@ __all__ = [
 ]
 
 
-class GeometryError(ValueError):
+class GeometryError(CagingError, ValueError):
     """An object or soft part that cannot be used: invalid, empty, or not nested."""
 
 

@@ -23,8 +23,8 @@ def _cli(*args: str) -> None:
 
 def _four_bar_witnesses(path: Path) -> None:
     from verify.interface import verifier_for
-    from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS
-    from verify.plots_four_bar import plot_loop_checks
+    from verify.kinds.four_bar.check import DEFAULT_REFINE_LEVELS
+    from verify.kinds.four_bar.plots import plot_loop_checks
     from verify.scenario import load_scenario
 
     v = verifier_for(load_scenario("four-bar"))
@@ -48,7 +48,7 @@ def _study(path: Path) -> None:
 
 
 def _jaw_window(path: Path) -> None:
-    from verify.plots_string_bodies import window_figure
+    from verify.kinds.string_bodies.plots import window_figure
     window_figure(str(path))
 
 

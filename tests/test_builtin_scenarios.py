@@ -20,7 +20,7 @@ import math
 import numpy as np
 import pytest
 
-from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN, check_scenario
+from verify.kinds.polygon.check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.scenario import builtin_scenarios, load_scenario
 
 NEW = ["H", "U", "disc-3f", "triangle-3f", "T-3f", "c-ring"]

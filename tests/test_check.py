@@ -11,7 +11,7 @@ from cspace import shapes
 from cspace.grid import GridTooLargeError
 from cspace.hands import Finger, Hand, two_finger_hand
 from cspace.shapes import ObjectModel
-from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_scenario, check_setting
+from verify.kinds.polygon.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_scenario, check_setting
 from verify.scenario import load_scenario
 
 VERDICTS = {PROVEN, REFUTED, UNKNOWN}

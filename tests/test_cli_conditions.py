@@ -104,7 +104,7 @@ def test_check_human_readable_and_errors(capsys):
     assert re.search(r"rigid-part caging \(Eqs. 7-9\) +refuted", out) and "escape path" in out
     assert main(["check", "cross", "--d", "65", "--resolution", "0.01"]) == 2
     assert "memory budget" in capsys.readouterr().err
-    # the jaw-window passage check (verify.kinds.string_bodies_check)
+    # the jaw-window passage check (verify.kinds.string_bodies.check)
     assert main(["check", "cuboids", "--d", "4"]) == 0
     assert re.search(r"caging-based grasp +proven", capsys.readouterr().out)
     assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2   # loops change shape

@@ -15,7 +15,7 @@ from shapely.geometry import Polygon
 from cspace.fill import UNSEEN
 from cspace.hands import three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
-from verify.kinds.polygon_check import check_setting
+from verify.kinds.polygon.check import check_setting
 from verify.scenario import builtin_scenarios, load_scenario
 
 KEYS = ("q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty")

@@ -27,8 +27,8 @@ from cspace.loops import (
     vertices,
 )
 from verify.cli import main
-from verify.kinds.four_bar_check import check_loop, check_loop_scenario
-from verify.kinds.polygon_check import PROVEN, REFUTED
+from verify.kinds.four_bar.check import check_loop, check_loop_scenario
+from verify.kinds.polygon.check import PROVEN, REFUTED
 from verify.scenario import ScenarioError, load_scenario
 from verify.sweeps import run_sweep
 
@@ -361,13 +361,13 @@ def test_fingers_too_far_apart_for_any_window():
 
 def test_plot_loop_witnesses(tmp_path, capsys):
     # The figure of witnesses: one panel per check; the CLI draws the check at D.
-    from verify.plots_four_bar import plot_loop_checks
+    from verify.kinds.four_bar.plots import plot_loop_checks
 
     scenario = load_scenario("four-bar")
     result = check_loop_scenario(scenario, 88.8, resolution=2.0, angle_resolution=2.0)
     out = plot_loop_checks([result], LOOP, HAND, tmp_path / "w.png")
     assert out.exists() and out.stat().st_size > 10_000
-    with pytest.raises(ValueError, match=".png or .svg"):
+    with pytest.raises(ValueError, match=r"must end in .png, .svg or .pdf"):
         plot_loop_checks([result], LOOP, HAND, tmp_path / "w.jpg")
     with pytest.raises(ValueError, match="at least one"):
         plot_loop_checks([], LOOP, HAND, tmp_path / "w.png")

@@ -5,7 +5,7 @@ from shapely.geometry import box
 
 from cspace.shapes import ObjectModel
 from verify.cli import main
-from verify.kinds.polygon_check import PROVEN, REFUTED, UNKNOWN, check_scenario
+from verify.kinds.polygon.check import PROVEN, REFUTED, UNKNOWN, check_scenario
 from verify.scenario import ScenarioError, load_scenario
 
 _SQUARE = """name = "sq"

@@ -11,8 +11,8 @@ value that Eq. 23 gives exactly for the rhombus (see docs/kinds.md, the four-bar
 import pytest
 
 from conditions.four_bar import four_bar_conditions
-from verify.kinds.four_bar_check import check_loop_scenario
-from verify.kinds.n_bar_setting import check_loop, loop_setting
+from verify.kinds.four_bar.check import check_loop_scenario
+from verify.kinds.n_bar.setting import check_loop, loop_setting
 from verify.scenario import load_scenario
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 

@@ -24,7 +24,7 @@ from cspace.nbar import (
 from cspace.nbar_search import search
 from verify.cli import main
 from verify.kinds.n_bar import NBarVerifier
-from verify.kinds.n_bar_setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
+from verify.kinds.n_bar.setting import LoopSetting, check_loop, decide, exact_witness_clearance, loop_setting
 from verify.scenario import ScenarioError, load_scenario
 from verify.sweeps import run_sweep
 

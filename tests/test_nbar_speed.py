@@ -1,4 +1,4 @@
-"""Issue 10, item 5: the faster n-bar decisions give the same answers (mm).
+"""The faster n-bar decisions give the same answers (mm).
 
 The orientation reduction and the first-order hull bound never remove a box around a valid loop; two
 workers, resumed searches, seeded and optimized witnesses and the memory of a verifier give the
@@ -24,7 +24,7 @@ from cspace.nbar import (
 from cspace.nbar_search import N_RAYS, search
 from cspace.nbar_witness import closed_vertices, optimize_clearance, seed_parameters
 from verify.kinds.n_bar import NBarVerifier
-from verify.kinds.n_bar_setting import LoopMemory, check_loop, decide, exact_witness_clearance, loop_setting
+from verify.kinds.n_bar.setting import LoopMemory, check_loop, decide, exact_witness_clearance, loop_setting
 from verify.scenario import load_scenario
 from verify.verdicts import Budget
 

@@ -15,8 +15,8 @@ from cspace.hands import Finger, Hand  # noqa: E402
 from cspace.paths import escape_path  # noqa: E402
 from cspace.shapes import ObjectModel  # noqa: E402
 from verify.interface import verifier_for  # noqa: E402
-from verify.kinds.polygon_check import check_setting  # noqa: E402
-from verify.ompl_escape import recheck_path, search_escape, state_validity  # noqa: E402
+from verify.kinds.polygon.check import check_setting  # noqa: E402
+from verify.kinds.polygon.ompl import recheck_path, search_escape, state_validity  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
 BUILTIN = [("cross", 65.0), ("cross", 80.0), ("H", 31.0), ("disc-3f", 28.0), ("disc-3f", 32.0),

@@ -129,7 +129,7 @@ _SCRIPT = textwrap.dedent("""
     import cspace
     assert cspace.__file__.startswith(READONLY[0]), cspace.__file__
     import cspace._kernels, cspace._jaw_kernels, cspace._loop_kernels, cspace.nbar  # every kernel module
-    import cspace.nbar_search, cspace.paths, cspace._refine_kernels, verify.kinds.polygon_refine, verify.cli
+    import cspace.nbar_search, cspace.paths, cspace._refine_kernels, verify.kinds.polygon.refine, verify.cli
     from types import SimpleNamespace
     from cspace.clearance import FREE
     from cspace.paths import escape_path

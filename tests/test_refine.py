@@ -13,8 +13,8 @@ from shapely.geometry import Point, box
 from cspace.clearance import clearance
 from cspace.hands import Finger, Hand
 from cspace.shapes import ObjectModel
-from verify.kinds.polygon_check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
-from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_pockets
+from verify.kinds.polygon.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
+from verify.kinds.polygon.refine import RefineBudget, refine_cage, refine_pockets
 from verify.scenario import load_scenario
 from verify.sweeps import run_sweep
 from verify.verdicts import Budget
@@ -198,8 +198,8 @@ def test_soft_deformation_is_settled_inside_a_cage_that_only_refinement_closes()
 def test_refinement_that_would_exceed_the_memory_budget_is_not_run_and_says_so():
     """The CEGAR loop holds about CEGAR_BYTES_PER_CELL a cell: above the budget the verdict stays unknown."""
     from cspace.grid import GridTooLargeError
-    from verify.kinds.polygon_check import check_setting
-    from verify.kinds.polygon_refine import CEGAR_BYTES_PER_CELL, RefineBudget, refine_cage
+    from verify.kinds.polygon.check import check_setting
+    from verify.kinds.polygon.refine import CEGAR_BYTES_PER_CELL, RefineBudget, refine_cage
     from verify.scenario import load_scenario
 
     s = load_scenario("cross")

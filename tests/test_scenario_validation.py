@@ -368,7 +368,8 @@ def test_scenario_parsing_imports_no_verifier():
     env = dict(os.environ, PYTHONPATH=str(_REPO))
     out = subprocess.run([sys.executable, "-c", code], cwd=_REPO, env=env, capture_output=True, text=True,
                          check=True).stdout
-    assert eval(out) == ["verify.scenario", "verify.schema"]  # noqa: S307 (our own output)
+    # the scenario, its schema, the closed forms' registry and the kinds' registry: no kind, no verifier
+    assert eval(out) == ["verify.closed_forms", "verify.kinds", "verify.scenario", "verify.schema"]  # noqa: S307
 
 
 @pytest.mark.parametrize("name, kind", [
@@ -380,13 +381,16 @@ def test_kind(name, kind):
     assert load_scenario(name).kind == kind
 
 
-def test_round_body_functions_live_in_conditions():
+def test_closed_forms_read_scenarios_in_one_place():
+    # conditions/ holds the formulas on parameter sets; the registry builds them from a scenario.
     from conditions import round_bodies
-    from verify.kinds import string_bodies_check
+    from verify.closed_forms import CLOSED_FORM_REGISTRY
+    from verify.schema import CLOSED_FORMS
 
-    for name in ("round_body_parameters", "round_body_conditions", "closed_form_body_bound"):
-        assert not hasattr(string_bodies_check, name)  # one home: conditions.round_bodies
-    p = round_bodies.round_body_parameters(load_scenario("spheres"))
+    assert set(CLOSED_FORM_REGISTRY) == set(CLOSED_FORMS)
+    assert not hasattr(round_bodies, "round_body_parameters")
+    p = load_scenario("spheres").closed_form_parameters()
+    assert isinstance(p, round_bodies.SphereStringParameters)
     assert math.isclose(round_bodies.round_body_conditions(p).grasp.upper, 6.0)
 
 

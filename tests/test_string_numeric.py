@@ -1,4 +1,4 @@
-"""Bodies on a string, verified numerically: jaw window (cspace.jaws), its verdicts (verify.kinds.string_bodies_check).
+"""Bodies on a string, verified numerically: jaw window (cspace.jaws), its verdicts (verify.kinds.string_bodies.check).
 
 Lengths in mm, angles in degrees. The window W(d) is the box |x| <= T + d/2,
 0 <= y <= L with the tip gap |x| <= d/2 open below it (cspace/jaws.py).
@@ -37,7 +37,7 @@ from cspace.jaws import (
     window_polygon,
 )
 from verify.cli import main
-from verify.kinds.string_bodies_check import check_string_bodies, string_bodies_model
+from verify.kinds.string_bodies.check import check_string_bodies, string_bodies_model
 from verify.scenario import ScenarioError, load_scenario
 from verify.sweeps import run_sweep
 

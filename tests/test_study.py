@@ -15,7 +15,7 @@ pq = pytest.importorskip("pyarrow.parquet")
 
 from verify.cli import main  # noqa: E402
 from verify.study import VOLATILE_COLUMNS, load_study, run_study, study_points  # noqa: E402
-from verify.study_schema import StudyError  # noqa: E402
+from verify.study.schema import StudyError  # noqa: E402
 
 TINY = """\
 name = "tiny"

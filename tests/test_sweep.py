@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from verify.cli import main
-from verify.kinds.polygon_check import PROVEN, REFUTED
+from verify.kinds.polygon.check import PROVEN, REFUTED
 from verify.scenario import load_scenario
 from verify.sweeps import run_sweep, sweep_values
 

@@ -14,8 +14,8 @@ import pytest
 from cspace.clearance import BLOCKED, clearance
 from verify.interface import verifier_for
 from verify.kinds.polygon import PolygonVerifier
-from verify.kinds.polygon_check import check_setting
-from verify.kinds.polygon_refine import RefineBudget, SplitCells, refine_cage
+from verify.kinds.polygon.check import check_setting
+from verify.kinds.polygon.refine import RefineBudget, SplitCells, refine_cage
 from verify.scenario import load_scenario
 from verify.sweeps import run_sweep
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED
@@ -130,7 +130,7 @@ def test_sweeps_with_and_without_reuse_agree(name, values, cells, tolerance, mon
 @pytest.mark.parametrize("name, ds", [("cross", (66.0, 66.25)), ("disc-3f", (29.0, 31.2))])
 def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name, ds):
     """The refinement's start without labelling the whole grid: the same classes read, the same outcome."""
-    from verify.kinds.polygon_refine import refine_soft
+    from verify.kinds.polygon.refine import refine_soft
 
     v = verifier_for(load_scenario(name), for_sweep=True)
     b = v.budget

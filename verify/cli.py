@@ -40,6 +40,8 @@ import math
 import os
 import sys
 
+from cspace.errors import CagingError
+
 __all__ = ["main", "build_parser"]
 
 _EPILOG = """\
@@ -50,7 +52,6 @@ the conditions, Eqs. 11-22 the cross, Eqs. 23-25 and 44-49 the four-bar loop,
 Eqs. 26-40 the cuboids on a string.
 """
 
-_FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def _scenario_help() -> str:
@@ -327,12 +328,12 @@ def _run_check(args) -> int:
 
 
 def _run_sweep(args) -> int:
+    from verify.figures import check_figure_path
     from verify.report import sweep_text
-    from verify.scenario import check_output_path
     from verify.sweeps import DEFAULT_TOLERANCE_MM, run_sweep, scenario_sweep_values
 
     if args.plot:
-        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+        check_figure_path(args.plot, "--plot")
     if args.tolerance is not None:
         _finite("--tolerance", args.tolerance, positive=True)
     _finite("--time-limit", args.time_limit, positive=True)
@@ -361,9 +362,10 @@ def _run_sweep(args) -> int:
 
 
 def _run_plot(args) -> int:
+    from verify.figures import check_figure_path
     from verify.scenario import check_output_path
 
-    check_output_path(args.out, "--out", suffixes=_FIGURE_SUFFIXES)
+    check_figure_path(args.out, "--out")
     if args.gif:
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
     _finite("--theta", args.theta)
@@ -396,10 +398,10 @@ def _run_energy(args) -> int:
 
 def _run_design(args) -> int:
     from verify.design import design_text, plot_design, run_design
-    from verify.scenario import check_output_path
+    from verify.figures import check_figure_path
 
     if args.plot:
-        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+        check_figure_path(args.plot, "--plot")
     _finite("--time-limit", args.time_limit, positive=True)
     if args.settings < 2:
         raise ValueError(f"--settings must be >= 2, got {args.settings}")
@@ -419,23 +421,15 @@ def _run_design(args) -> int:
 
 
 def _run_escape(args) -> int:
-    from verify.ompl_escape import ompl_available
-    from verify.scenario import check_output_path
+    from verify.figures import check_figure_path
 
     if args.plot:
-        check_output_path(args.plot, "--plot", suffixes=_FIGURE_SUFFIXES)
+        check_figure_path(args.plot, "--plot")
     _finite("--d", args.d)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args)
-    if not ompl_available():
-        raise ValueError("OMPL is not installed: pip install .[ompl]")
-    result = verifier.ompl_escape(args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed)
-    if args.plot and result.path is not None:
-        from verify.kinds.polygon_check import check_setting
-        from verify.plots import plot_escape
-        native = check_setting(verifier.obj, verifier.hand, args.d, verifier.scenario.pose,
-                               resolution=verifier.resolution, angle_resolution=verifier.angle_resolution)
-        plot_escape(native, verifier.obj, verifier.hand, result.path, args.plot, None)
+    result = verifier.ompl_escape(args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed,
+                                  plot=args.plot or None)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
@@ -487,7 +481,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("caging-verify: interrupted", file=sys.stderr)
         return 130
-    except (ValueError, MemoryError) as exc:  # ScenarioError and GridTooLargeError are ValueErrors
+    except (CagingError, ValueError, MemoryError) as exc:  # every error of ours derives from CagingError
         print(f"caging-verify: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader (e.g. `| head`) stopped early: not an error of ours

@@ -136,8 +136,9 @@ def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict) -> Des
     result = verifier.check(d)
     point = DesignPoint(float(d), str(result.verdict["grasp"]))
     grasp = result.verdict["grasp"] == PROVEN
+    caps = verifier.capabilities
     if "finger-margin" in objectives or "d-margin" in objectives:
-        if verifier.no_robustness is None:
+        if caps.robust_grasp:
             if grasp:
                 radii = verifier.scenario.hand()
                 cap = 0.9 * float(min(radii.rigid_radii))
@@ -157,21 +158,21 @@ def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict) -> Des
             point.margins["d-margin"] = min((abs(e - d) for e in ends), default=0.0)
             point.notes["d-margin"] = ("to the proven end of the grasp's bracket (the grasp "
                                        f"{verifier.monotone['grasp']})")
-            unavailable.setdefault("finger-margin", verifier.no_robustness)
+            unavailable.setdefault("finger-margin", caps.robust_grasp.reason)
         else:
             for k in ("finger-margin", "d-margin"):
-                unavailable.setdefault(k, verifier.no_robustness)
+                unavailable.setdefault(k, caps.robust_grasp.reason)
     if "pose-tolerance" in objectives:
-        if verifier.no_pose_tolerance is None:
+        if caps.pose_tolerance:
             tol = verifier.pose_tolerance(result)
             point.margins["pose-tolerance"] = tol["xy_mm"]
             point.details["pose_tolerance_theta_deg"] = tol["theta_deg"]
             point.notes["pose-tolerance"] = tol["reason"]
         else:
-            unavailable.setdefault("pose-tolerance", verifier.no_pose_tolerance)
+            unavailable.setdefault("pose-tolerance", caps.pose_tolerance.reason)
     if "escape-energy" in objectives:
-        if verifier.no_energy is not None:
-            unavailable.setdefault("escape-energy", verifier.no_energy)
+        if not caps.escape_energy:
+            unavailable.setdefault("escape-energy", caps.escape_energy.reason)
         elif verifier.scenario.gravity is None:
             unavailable.setdefault("escape-energy", "the scenario has no [gravity] table")
         else:
@@ -293,10 +294,9 @@ def design_text(result: DesignResult) -> str:
 
 def plot_design(result: DesignResult, out: str) -> None:
     """Draw every available margin against the hand parameter into ``out`` (one panel per margin)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from verify.figures import pyplot, save
 
+    plt = pyplot()
     names = [k for k in OBJECTIVES if k not in result.unavailable]
     rows = sorted(result.points + ([result.paper] if result.paper and result.paper not in result.points else []),
                   key=lambda q: q.d)
@@ -315,5 +315,4 @@ def plot_design(result: DesignResult, out: str) -> None:
     axes[0, 0].set_title(f"{result.scenario}: certified margins (lower bounds)")
     axes[-1, 0].set_xlabel(f"{result.parameter} (mm)")
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    save(fig, out, dpi=120, tight=False)

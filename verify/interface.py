@@ -1,10 +1,11 @@
-"""The one contract every object kind fills in, and the registry that maps a scenario to its verifier.
+"""The one contract every object kind fills in, with the optional capabilities it declares.
 
 A :class:`Verifier` is built from a scenario (:mod:`verify.scenario`) and
 answers the same questions for every kind of object:
 
 - :meth:`Verifier.check`: certified verdicts at one hand setting ``d`` (mm),
-  as one :class:`~verify.verdicts.CheckResult`;
+  as one :class:`~verify.verdicts.CheckResult` whose ``grasp`` the base derives
+  from ``rigid_caging`` and ``soft_deformation`` (a kind never computes it);
 - :meth:`Verifier.settle`: refine one undecided verdict at ``d`` within a
   :class:`~verify.verdicts.Budget`;
 - :meth:`Verifier.closed_form`: the paper's closed form, when it applies to
@@ -12,30 +13,102 @@ answers the same questions for every kind of object:
 - :attr:`Verifier.monotone`: which verdicts are monotone in ``d``; the sweep
   relies on monotonicity only where it is declared.
 
-The sweep (:mod:`verify.sweeps`), the report (:mod:`verify.report`) and the
-command line use nothing else. Kinds register themselves by name
-(:data:`KINDS`); the modules are imported only when a scenario needs them.
+Beyond these, a kind declares in :attr:`Verifier.capabilities` which optional
+questions it answers (a figure of one setting, the escape energy under gravity,
+the finger and d margins, the pose tolerance, an OMPL escape search); each is
+either available or carries the reason it is not, and the base refuses the
+question with that reason (:class:`CapabilityError`). A new kind fills in
+``kind``, ``method``, ``labels``, ``capabilities``, ``_check`` and, where it
+refines, ``_settle``; the hooks of the capabilities it declares available.
+
+The sweep (:mod:`verify.sweeps`), the report (:mod:`verify.report`), the design
+command, the study and the command line use nothing else; the kinds are found
+through the registry (:mod:`verify.kinds`).
 """
 
 from __future__ import annotations
 
-import dataclasses
-import importlib
 import math
 from abc import ABC, abstractmethod
+from dataclasses import dataclass, fields
 from typing import ClassVar
 
-from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Settled
+from cspace.errors import CagingError
+from verify.kinds import verifier_class
+from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Label, Settled, conjunction
 
-__all__ = ["Verifier", "KINDS", "verifier_for", "verifier_class"]
+__all__ = ["Verifier", "Capability", "Capabilities", "CapabilityError", "AVAILABLE", "unavailable", "verifier_for",
+           "verifier_class", "grasp_reason"]
 
-#: Object kind -> ``"module:class"`` of its verifier (imported on first use).
-KINDS = {
-    "polygon": "verify.kinds.polygon:PolygonVerifier",
-    "four_bar": "verify.kinds.four_bar:FourBarVerifier",
-    "n_bar": "verify.kinds.n_bar:NBarVerifier",
-    "string_bodies": "verify.kinds.string_bodies:StringBodiesVerifier",
-}
+
+class CapabilityError(CagingError, ValueError):
+    """A question this kind of object does not answer (the message says why)."""
+
+
+@dataclass(frozen=True)
+class Capability:
+    """One optional capability of a kind: available (``reason`` None) or the reason it is not.
+
+    >>> bool(AVAILABLE), bool(unavailable("a loop has no pose")), unavailable("a loop has no pose").reason
+    (True, False, 'a loop has no pose')
+    """
+
+    reason: str | None = None
+
+    @property
+    def available(self) -> bool:
+        """Whether the kind answers this question."""
+        return self.reason is None
+
+    def __bool__(self) -> bool:
+        return self.available
+
+
+#: A capability the kind has.
+AVAILABLE = Capability()
+
+
+def unavailable(reason: str) -> Capability:
+    """A capability the kind lacks, with the one-line ``reason`` printed when it is asked for."""
+    return Capability(reason)
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What a kind answers beyond :meth:`Verifier.check` and :meth:`Verifier.settle`.
+
+    Each field is a :class:`Capability`: available, or the reason it is not.
+
+    Attributes
+    ----------
+    plot : Capability
+        A figure of one setting (:meth:`Verifier.plot`: a slice, an escape, witnesses).
+    escape_energy : Capability
+        Certified bounds on the escape energy under gravity (:meth:`Verifier.escape_energy`).
+    robust_grasp : Capability
+        The grasp proven for every change of the fingers within a distance
+        (:meth:`Verifier.robust_grasp`: the finger and d margins of ``design``).
+    pose_tolerance : Capability
+        The box of initial poses around q_obj caged with it (:meth:`Verifier.pose_tolerance`).
+    ompl_escape : Capability
+        An independent escape search with OMPL (:meth:`Verifier.ompl_escape`).
+    """
+
+    plot: Capability = unavailable("this kind has no figure of one setting; `check` and `sweep` report witnesses")
+    escape_energy: Capability = unavailable("the escape energy is computed over (x, y, theta) cells of one rigid part")
+    robust_grasp: Capability = unavailable("no argument that the grasp at d holds when the fingers change")
+    pose_tolerance: Capability = unavailable("the object has no distinguished pose q_obj")
+    ompl_escape: Capability = unavailable("the OMPL search plans over the (x, y, theta) configurations of one "
+                                          "rigid part")
+
+    def available(self) -> tuple[str, ...]:
+        """The names of the available capabilities."""
+        return tuple(f.name for f in fields(self) if getattr(self, f.name))
+
+
+#: Capability -> the hook a kind declaring it available overrides.
+_HOOKS = {"plot": "_plot", "escape_energy": "_escape_energy", "robust_grasp": "_robust_grasp",
+          "pose_tolerance": "_pose_tolerance", "ompl_escape": "_ompl_escape"}
 
 
 class Verifier(ABC):
@@ -54,22 +127,35 @@ class Verifier(ABC):
         Default limits of checks and refinements.
     """
 
-    #: The scenario kind this verifier serves.
+    #: The scenario kind this verifier serves (its name in :data:`verify.kinds.KINDS`).
     kind: ClassVar[str]
     #: What the verifier is, in a few words (printed in reports).
     method: ClassVar[str]
-    #: Human labels of the verdict keys, in the order they are printed; the keys of every result
-    #: (a kind may set them per scenario, e.g. one per cross-section).
-    labels: dict[str, str]
+    #: The verdict keys with their labels (:class:`~verify.verdicts.Label`: text and short column name),
+    #: in the order they are printed; the keys of every result (a kind may set them per scenario).
+    labels: dict[str, Label]
+    #: The optional questions this kind answers, each available or the reason it is not.
+    capabilities: ClassVar[Capabilities] = Capabilities()
     #: Verdicts monotone in d: key -> ``"holds below"`` (proven up to a threshold) or ``"holds above"``.
     monotone: dict[str, str] = {}
     #: Verdicts that need every cell of the grid (``check --fast`` leaves them out).
     whole_grid_keys: ClassVar[tuple[str, ...]] = ()
-    #: Why ``plot`` has no figure for this kind (None: it has one).
-    no_plot: ClassVar[str | None] = None
+    #: Verdicts a design study brackets (``[study] brackets`` names them as ``<key>_lower`` / ``_upper``).
+    study_brackets: ClassVar[tuple[str, ...]] = ("rigid_caging_lower", "rigid_caging_upper", "soft_deformation_lower",
+                                                 "soft_deformation_upper", "grasp_lower", "grasp_upper")
+    #: Whether the kind takes ``adaptive=False`` (settle on finer uniform grids instead of splitting cells).
+    takes_adaptive: ClassVar[bool] = False
     #: Default cell sizes, mm and degrees.
     default_resolution: ClassVar[float] = 0.5
     default_angle_resolution: ClassVar[float] = 0.5
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        # A capability declared available has its hook; one declared unavailable keeps the base's.
+        for name, hook in _HOOKS.items():
+            has = getattr(cls, hook) is not getattr(Verifier, hook)
+            if getattr(cls.capabilities, name).available and not has:
+                raise TypeError(f"{cls.__name__} declares {name} available but does not define {hook}")
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
                  budget: Budget | None = None):
@@ -85,6 +171,11 @@ class Verifier(ABC):
         memory = _first(grid.get("memory_budget_gb"), None)
         self.budget = budget or (Budget(memory_gb=memory) if memory is not None else Budget())
 
+    def rebuilt(self, scenario) -> Verifier:
+        """A verifier of the same kind, cell sizes and budget on another ``scenario`` (a changed hand, say)."""
+        return type(self)(scenario, resolution=self.resolution, angle_resolution=self.angle_resolution,
+                          budget=self.budget)
+
     # ----------------------------------------------------------------- the contract
     @property
     def verdict_keys(self) -> tuple[str, ...]:
@@ -96,12 +187,8 @@ class Verifier(ABC):
 
     @property
     def parameter_minimum(self) -> float:
-        """The least meaningful hand parameter, mm: 0 for a distance (an opening, a radius, a tip gap).
-
-        Only a hand of explicit fingers (``type = "fingers"``) moves them along
-        directions where a negative parameter means something.
-        """
-        return -math.inf if self.scenario.hand_spec.get("type") == "fingers" else 0.0
+        """The least meaningful hand parameter, mm (the scenario's hand says: 0 for a distance)."""
+        return self.scenario.parameter_minimum
 
     def validate_setting(self, d) -> float:
         """``d`` as a float (mm), or a ValueError naming the parameter and its allowed range."""
@@ -118,8 +205,14 @@ class Verifier(ABC):
 
         ``keys``: the verdicts the caller needs (default all); a kind may skip
         the work of the others and report them ``unknown`` ("not computed").
+        The grasp is derived here, from the two conditions the kind decided.
         """
-        return self._check(self.validate_setting(d), budget or self.budget, keys=keys)
+        result = self._check(self.validate_setting(d), budget or self.budget, keys=keys)
+        grasp = conjunction(result.verdict["rigid_caging"], result.verdict["soft_deformation"])
+        if result.verdict.get("grasp") != grasp or not result.reasons.get("grasp"):
+            result.reasons["grasp"] = grasp_reason(result.verdict, result.reasons)
+        result.verdict["grasp"] = grasp
+        return result
 
     def decided_with(self, keys) -> frozenset | None:
         """The verdicts that a check asked for ``keys`` decides as a check asked for them would (None: all).
@@ -159,6 +252,7 @@ class Verifier(ABC):
         """
         return []
 
+    # ----------------------------------------------------------------- closed forms
     def closed_form(self):
         """The paper's closed-form ranges (:class:`conditions.interval.ConditionRanges`) or None.
 
@@ -202,61 +296,37 @@ class Verifier(ABC):
         """What is known in closed form where the paper gives none (e.g. necessary bounds), or None."""
         return None
 
-    # ----------------------------------------------------------------- beyond the paper
-    #: Why this kind has no escape energy under gravity (None: it has one).
-    no_energy: ClassVar[str | None] = "the escape energy is computed over (x, y, theta) cells of one rigid part"
+    def study_values(self) -> dict:
+        """Kind-specific values a design study writes beside its brackets (JSON-ready; default none)."""
+        return {}
+
+    # ----------------------------------------------------------------- capabilities
+    def _require(self, name: str, question: str) -> None:
+        """Raise :class:`CapabilityError` ("``question`` not available ...: reason") unless ``name`` is available."""
+        capability = getattr(self.capabilities, name)
+        if not capability.available:
+            raise CapabilityError(f"{question} not available for {self.scenario.name!r} ({self.kind}): "
+                                  f"{capability.reason}")
 
     def escape_energy(self, d: float, budget: Budget | None = None):
         """Certified bounds on the escape energy under the scenario's ``[gravity]`` at ``d`` (mm).
 
-        Returns a :class:`verify.energy.EscapeEnergy`. Raises a ValueError when the scenario
-        has no ``[gravity]`` table or the kind has no escape energy (:attr:`no_energy` says why).
+        Returns a :class:`verify.energy.EscapeEnergy`. Raises a :class:`CapabilityError` when the kind
+        has no escape energy, a ValueError when the scenario has no ``[gravity]`` table.
         """
         d = self.validate_setting(d)
-        if self.no_energy is not None:
-            raise ValueError(f"the escape energy is not available for {self.scenario.name!r} "
-                             f"({self.kind}): {self.no_energy}")
+        self._require("escape_energy", "the escape energy is")
         if self.scenario.gravity is None:
             raise ValueError(f"{self.scenario.source}: scenario {self.scenario.name!r} has no [gravity] table "
                              "(direction or angle, mass in g, com in mm)")
         return self._escape_energy(d, budget or self.budget)
 
-    def _escape_energy(self, d: float, budget: Budget):
-        raise NotImplementedError
-
-    #: Why this kind has no certified robustness to a change of the fingers (None: :meth:`robust_grasp` works).
-    no_robustness: ClassVar[str | None] = "no argument that the grasp at d holds when the fingers change"
-    #: Why this kind has no pose tolerance (None: :meth:`pose_tolerance` works).
-    no_pose_tolerance: ClassVar[str | None] = "the object has no distinguished pose q_obj"
-
     def with_finger_change(self, delta: float) -> Verifier:
-        """The same verifier on the same scenario with every finger's radii (rigid and soft) changed by ``delta`` mm.
+        """The same verifier with every finger's radii (rigid and soft) changed by ``delta`` mm.
 
         Raises a ValueError when the hand has no disc fingers, or a rigid radius would not stay > 0.
         """
-        spec = dict(self.scenario.hand_spec)
-        if spec.get("swept") is not None:
-            raise ValueError(f"the hand of {self.scenario.name!r} sweeps a finger radius: a change of the fingers "
-                             "is a change of the swept parameter itself")
-
-        def change(f: dict) -> dict:
-            f = dict(f)
-            if f["r_rigid"] + delta <= 0:
-                raise ValueError(f"fingers of radius {f['r_rigid']:g} mm cannot shrink by {-delta:g} mm")
-            f["r_rigid"] = f["r_rigid"] + delta
-            if f.get("r_soft") is not None:
-                f["r_soft"] = f["r_soft"] + delta
-            return f
-        kind = spec.get("type")
-        if kind in ("two-finger", "three-finger"):
-            spec = change(spec)
-        elif kind == "fingers":
-            spec["finger"] = [change(f) for f in spec["finger"]]
-        else:
-            raise ValueError(f"the hand of {self.scenario.name!r} ({kind}) has no disc fingers to grow or shrink")
-        scenario = dataclasses.replace(self.scenario, hand_spec=spec)
-        return type(self)(scenario, resolution=self.resolution, angle_resolution=self.angle_resolution,
-                          budget=self.budget)
+        return self.rebuilt(self.scenario.with_finger_change(delta))
 
     @property
     def finger_speed(self) -> float:
@@ -269,58 +339,63 @@ class Verifier(ABC):
         "Every change": each finger's radii grown or shrunk by up to ``delta``, or its centre
         moved by up to ``delta`` in any direction (a hand position error; with
         :attr:`finger_speed` this covers every setting within ``delta / finger_speed`` of ``d``).
-        Returns ``(proven, reason)``; a ValueError when the kind has no such argument
-        (:attr:`no_robustness`).
+        Returns ``(proven, reason)``; a :class:`CapabilityError` when the kind has no such argument.
         """
         d = self.validate_setting(d)
-        if self.no_robustness is not None:
-            raise ValueError(f"finger and d margins are not available for {self.kind}: {self.no_robustness}")
+        self._require("robust_grasp", "finger and d margins are")
         if not (math.isfinite(delta) and delta >= 0):
             raise ValueError(f"delta must be a finite number >= 0 (mm), got {delta!r}")
         return self._robust_grasp(d, float(delta), budget or self.budget)
-
-    def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
-        raise NotImplementedError
 
     def pose_tolerance(self, result: CheckResult) -> dict:
         """The largest box of initial poses around q_obj inside q_obj's cage, from a check's cells.
 
         Returns ``{"xy_mm": a, "theta_deg": b, "reason": ...}``: every pose within ``a`` mm in x and
         in y and ``b`` degrees in theta of q_obj is caged with q_obj (0 when the grasp is not proven).
-        A ValueError when the kind has none (:attr:`no_pose_tolerance`).
+        A :class:`CapabilityError` when the kind has none.
         """
-        if self.no_pose_tolerance is not None:
-            raise ValueError(f"the pose tolerance is not available for {self.kind}: {self.no_pose_tolerance}")
+        self._require("pose_tolerance", "the pose tolerance is")
         return self._pose_tolerance(result)
 
-    def _pose_tolerance(self, result: CheckResult) -> dict:
-        raise NotImplementedError
+    def ompl_escape(self, d: float, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed=None,
+                    plot: str | None = None):
+        """An independent escape search with OMPL at ``d`` (mm) and ``time_limit`` s.
 
-    def ompl_escape(self, d: float, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed=None):
-        """An independent escape search with OMPL at ``d`` (mm); a :class:`verify.ompl_escape.OmplEscape`.
-
-        Needs the optional extra ``[ompl]``; a ValueError for a kind without one (:attr:`no_energy`:
-        the search is over the same (x, y, theta) configurations of one rigid part).
+        Needs the optional extra ``[ompl]``; a :class:`CapabilityError` for a kind without one. With
+        ``plot`` (a figure path), an escape found is drawn there.
         """
         d = self.validate_setting(d)
-        if self.no_energy is not None:
-            raise ValueError(f"the OMPL escape search is not available for {self.kind}: it plans over the "
-                             "(x, y, theta) configurations of one rigid part")
-        return self._ompl_escape(d, time_limit=time_limit, planner=planner, seed=seed)
-
-    def _ompl_escape(self, d: float, **options):
-        raise NotImplementedError
+        self._require("ompl_escape", "the OMPL escape search is")
+        return self._ompl_escape(d, time_limit=time_limit, planner=planner, seed=seed, plot=plot)
 
     def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
         """Draw the check at ``d`` (mm) into ``out``; returns a sentence saying what was written."""
-        raise ValueError(f"`plot` is not available for {self.scenario.name!r}: {self.no_plot or self.method}; "
-                         "use `check` and `sweep`, which report witness configurations")
+        self._require("plot", "`plot` is")
+        return self._plot(self.validate_setting(d), out, kind=kind, **options)
 
     def plot_sweep(self, sweep, out: str) -> None:
         """Draw a sweep (:class:`verify.sweeps.SweepResult`) as a band chart into ``out``."""
-        from verify.plots import plot_sweep
+        from verify.figures import plot_sweep
+
         plot_sweep(sweep, out)
 
+    # The hooks of the capabilities: a kind that declares one available overrides its hook.
+    def _escape_energy(self, d: float, budget: Budget):
+        raise CapabilityError(self.capabilities.escape_energy.reason)
+
+    def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
+        raise CapabilityError(self.capabilities.robust_grasp.reason)
+
+    def _pose_tolerance(self, result: CheckResult) -> dict:
+        raise CapabilityError(self.capabilities.pose_tolerance.reason)
+
+    def _ompl_escape(self, d: float, **options):
+        raise CapabilityError(self.capabilities.ompl_escape.reason)
+
+    def _plot(self, d: float, out: str, *, kind: str, **options) -> str:
+        raise CapabilityError(self.capabilities.plot.reason)
+
+    # ----------------------------------------------------------------- text
     def describe(self) -> str:
         """One line saying what is verified (the object and hand, in mm)."""
         return self.scenario.description
@@ -330,17 +405,22 @@ class Verifier(ABC):
         return []
 
 
+def grasp_reason(verdict: dict, reasons: dict) -> str:
+    """Why the grasp (both conditions) has its verdict: the condition that decides it, with its reason.
+
+    >>> grasp_reason({"rigid_caging": "proven", "soft_deformation": "refuted"}, {"soft_deformation": "a pocket"})
+    'soft-part deformation refuted: a pocket'
+    """
+    names = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation"}
+    for value in ("refuted", "unknown"):
+        failing = [k for k in names if verdict[k] == value]
+        if failing:
+            return "; ".join(f"{names[k]} {value}: {reasons.get(k, '')}".rstrip(": ") for k in failing)
+    return "rigid-part caging and soft-part deformation together"
+
+
 def _first(*values):
     return next((v for v in values if v is not None), None)
-
-
-def verifier_class(kind: str) -> type[Verifier]:
-    """The verifier class registered for ``kind`` (imported on first use)."""
-    target = KINDS.get(kind)
-    if target is None:
-        raise ValueError(f"no verifier for object kind {kind!r}; known: {', '.join(KINDS)}")
-    module, _, name = target.partition(":")
-    return getattr(importlib.import_module(module), name)
 
 
 def verifier_for(scenario, *, for_sweep: bool = False, **options) -> Verifier:
@@ -353,4 +433,9 @@ def verifier_for(scenario, *, for_sweep: bool = False, **options) -> Verifier:
         for key in ("resolution", "angle_resolution"):
             if options.get(key) is None:
                 options[key] = scenario.sweep.get(key)
-    return verifier_class(scenario.kind)(scenario, **options)
+    cls = verifier_class(scenario.kind)
+    if not cls.takes_adaptive and "adaptive" in options:
+        if not options.pop("adaptive"):
+            raise ValueError(f"uniform refinement (--no-adaptive) is for polygon objects; {scenario.name!r} is "
+                             f"{scenario.kind}")
+    return cls(scenario, **options)

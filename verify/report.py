@@ -16,17 +16,6 @@ from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 __all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines"]
 
 _SHORT = {PROVEN: "yes", REFUTED: "no", UNKNOWN: "?", EMPTY_AT_RESOLUTION: "empty?"}
-_COLUMN = {"q_obj_free": "free", "rigid_caging": "cage", "soft_deformation": "soft", "grasp": "grasp",
-           "eq10_soft_ics_empty": "eq10", "body_held": "body", "string_caged": "string"}
-
-
-def _column(key: str, keys) -> str:
-    if key in _COLUMN:
-        return _COLUMN[key]
-    sections = [k for k in keys if k.startswith("body_held[")]
-    return f"b{sections.index(key) + 1}" if key in sections else key[:6]
-
-
 def _digits(tolerance: float) -> int:
     return max(1, min(6, math.ceil(-math.log10(tolerance)) + 2))
 
@@ -67,7 +56,7 @@ def sweep_text(sweep) -> str:
     keys = list(sweep.labels)
     name = sweep.parameter
     lines = [f"scenario {sweep.scenario}: sweep of {name} (mm), {len(sweep.rows)} settings, {sweep.seconds:.1f} s"]
-    cols = [_column(k, keys) for k in keys]
+    cols = [getattr(sweep.labels[k], "column", k[:6]) for k in keys]
     lines.append(f"  {name:>8}  {'closed form: cage soft grasp':<30}  numeric: {' '.join(cols)}")
     for r in sweep.rows:
         cf = r.closed_form

@@ -43,8 +43,6 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 #: Largest scenario file read, bytes (1 MB).
 MAX_SCENARIO_BYTES = 1_000_000
-#: Tolerance of the pose a closed form was derived for, degrees and mm.
-_POSE_TOLERANCE = 1e-6
 
 
 def first_given(*values):
@@ -135,14 +133,9 @@ class Scenario:
             ``"strap"`` (branch-and-bound over loop configurations); otherwise ``"polygon"`` (one
             rigid polygon in x mm, y mm, theta degrees).
         """
-        if self.hand_spec.get("type") == "parallel-gripper":
-            return "string_bodies"
-        shape = self.object_spec.get("shape")
-        if shape == "four_bar":
-            return "four_bar"
-        if shape in ("n_bar", "strap"):
-            return "n_bar"
-        return "polygon"
+        from verify.kinds import kind_of
+
+        return kind_of(self.hand_spec.get("type"), self.object_spec.get("shape"))
 
     def object_model(self) -> ObjectModel:
         """The object's rigid and soft parts as an :class:`~cspace.shapes.ObjectModel` (mm).
@@ -238,54 +231,66 @@ class Scenario:
             return 0.0
         return None
 
+    @property
+    def parameter_minimum(self) -> float:
+        """The least meaningful hand parameter, mm: 0 for a distance (an opening, a radius, a tip gap).
+
+        Only a hand of explicit fingers (``type = "fingers"``) moves them along directions where a
+        negative parameter means something.
+        """
+        return -math.inf if self.hand_spec.get("type") == "fingers" else 0.0
+
+    def with_finger_change(self, delta: float) -> Scenario:
+        """The same scenario with every finger's radii (rigid and soft) changed by ``delta`` mm.
+
+        Raises
+        ------
+        ValueError
+            The hand has no disc fingers, sweeps a finger radius, or a rigid radius would not stay > 0.
+        """
+        import dataclasses
+
+        spec = dict(self.hand_spec)
+        if spec.get("swept") is not None:
+            raise ValueError(f"the hand of {self.name!r} sweeps a finger radius: a change of the fingers "
+                             "is a change of the swept parameter itself")
+
+        def change(f: dict) -> dict:
+            f = dict(f)
+            if f["r_rigid"] + delta <= 0:
+                raise ValueError(f"fingers of radius {f['r_rigid']:g} mm cannot shrink by {-delta:g} mm")
+            f["r_rigid"] = f["r_rigid"] + delta
+            if f.get("r_soft") is not None:
+                f["r_soft"] = f["r_soft"] + delta
+            return f
+
+        kind = spec.get("type")
+        if kind in ("two-finger", "three-finger"):
+            spec = change(spec)
+        elif kind == "fingers":
+            spec["finger"] = [change(f) for f in spec["finger"]]
+        else:
+            raise ValueError(f"the hand of {self.name!r} ({kind}) has no disc fingers to grow or shrink")
+        return dataclasses.replace(self, hand_spec=spec)
+
     # ------------------------------------------------------------ closed forms
     def closed_form_applicability(self) -> str | None:
         """Whether the named closed form applies to this scenario's hand and pose.
 
         The object kind is checked when the file is loaded (a ``closed_form`` naming another
-        object is an error); the hand and pose are checked here: the cross's closed form
-        (Eqs. 11-22) was derived for the two-fingered rigid hand with a soft cross and the object
-        at ``x = y = 0`` turned so that the fingers sit in opposite concave corners (theta = 45
-        degrees modulo 90 when ``t1 = t2``; in general ``+-atan2(t2/2 + r, t1/2 + r)`` modulo
-        180 degrees, the direction of the finger centre of Eq. 20); the four-bar's (Eqs. 23-25)
-        and the strap's for a two-finger hand with ``r_rigid`` and ``r_soft``; those of the
-        bodies on a string for a parallel gripper.
+        object is an error); the hand and pose are checked by the closed form's entry of
+        :data:`verify.closed_forms.CLOSED_FORM_REGISTRY`.
 
         Returns
         -------
         str or None
             None when the closed form applies (or none is named), else a one-line reason.
         """
-        cf, h, o = self.closed_form, self.hand_spec, self.object_spec
-        if cf is None:
+        if self.closed_form is None:
             return None
-        kind = h.get("type")
-        if h.get("swept") is not None:
-            return (f"the {cf} closed form is written in the hand opening, not in a swept finger radius "
-                    f"({h['swept']})")
-        if cf in STRING_SHAPES:
-            if kind != "parallel-gripper":
-                return f"the {cf} closed form was derived for a parallel gripper, not a {kind} hand"
-            return None
-        if kind != "two-finger":
-            return f"the {cf} closed form was derived for a two-finger hand, not a {kind} hand"
-        if cf in ("four-bar", "strap"):
-            if h.get("r_soft") is None:
-                return f"the {cf} closed form needs fingers with a soft layer: give r_soft (mm) in [hand]"
-            return None
-        # cf == "cross"
-        if h.get("r_soft") is not None and h["r_soft"] != h["r_rigid"]:
-            return "the cross closed form was derived for rigid fingers (no r_soft > r_rigid)"
-        if self.soft_spec.get("shape") != "cross":
-            return "the cross closed form needs a soft cross ([soft] shape = \"cross\" with W3, W4, t3, t4)"
-        x, y, theta = self.pose
-        if abs(x) > _POSE_TOLERANCE or abs(y) > _POSE_TOLERANCE:
-            return f"the cross closed form was derived for the pose x = y = 0 mm, got x = {x:g}, y = {y:g} mm"
-        corner = math.degrees(math.atan2(o["t2"] / 2 + h["r_rigid"], o["t1"] / 2 + h["r_rigid"]))
-        if not any(_angle_distance(theta, s * corner, 180.0) <= _POSE_TOLERANCE for s in (1, -1)):
-            return (f"the cross closed form was derived for the fingers in opposite concave corners, theta = "
-                    f"+-{corner:g} degrees modulo 180 (45 modulo 90 when t1 = t2), got theta = {theta:g} degrees")
-        return None
+        from verify.closed_forms import closed_form_entry
+
+        return closed_form_entry(self.closed_form).applies(self)
 
     def closed_form_parameters(self):
         """The closed form's parameter set for this scenario (a frozen dataclass of :mod:`conditions`, mm).
@@ -294,37 +299,17 @@ class Scenario:
         ------
         ScenarioError
             The scenario names no closed form, or it does not apply to the hand or pose
-            (:meth:`closed_form_applicability`).
+            (:meth:`closed_form_applicability`), or a dimension is out of the closed form's range.
         """
-        o, h = self.object_spec, self.hand_spec
+        from verify.closed_forms import CLOSED_FORM_REGISTRY
+
+        if self.closed_form not in CLOSED_FORM_REGISTRY:
+            raise ScenarioError(f"{self.source}: scenario {self.name!r} has no closed form of the paper "
+                                f"(closed_form is one of {', '.join(CLOSED_FORMS)})")
         reason = self.closed_form_applicability()
         if reason is not None:
             raise ScenarioError(f"{self.source}: closed_form = {self.closed_form!r} does not apply: {reason}")
-        if self.closed_form == "cross":
-            from conditions.cross import CrossParameters
-            s = self.soft_spec
-            if s.get("shape") != "cross":
-                raise ScenarioError(f"{self._where('soft')}: the cross closed form needs a soft "
-                                    "cross (shape = \"cross\" with W3, W4, t3, t4)")
-            return CrossParameters(r=_req(h, "r_rigid", self._where("hand")),
-                                   W1=o["W1"], W2=o["W2"], t1=o["t1"], t2=o["t2"],
-                                   W3=s["W3"], W4=s["W4"], t3=s["t3"], t4=s["t4"])
-        if self.closed_form == "four-bar":
-            from conditions.four_bar import FourBarParameters
-            return FourBarParameters(a=o["a"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
-        if self.closed_form == "strap":
-            from conditions.strap import StrapParameters
-            return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
-        if self.closed_form in ("cylinders", "spheres"):  # bodies on a string: our closed forms
-            from conditions.round_bodies import round_body_parameters
-            return round_body_parameters(self)
-        if self.closed_form == "cuboids":
-            from conditions.string_bodies import CuboidStringParameters
-            return CuboidStringParameters(a=o["a"], b=o["b"], c=o["c"], r_string=o["r_string"],
-                                          L=h["L"], T=h["T"], soft_offset=h.get("soft_offset", 0.0),
-                                          r_rigid=h.get("r_rigid", 7.0))
-        raise ScenarioError(f"{self.source}: scenario {self.name!r} has no closed form of the paper "
-                            f"(closed_form is one of {', '.join(CLOSED_FORMS)})")
+        return CLOSED_FORM_REGISTRY[self.closed_form].parameters(self)
 
     def closed_form_ranges(self):
         """The closed-form ranges (:class:`~conditions.interval.ConditionRanges`) of this scenario, mm.
@@ -334,21 +319,19 @@ class Scenario:
         ScenarioError
             As :meth:`closed_form_parameters`.
         """
+        from verify.closed_forms import closed_form_entry
+
         params = self.closed_form_parameters()
-        if self.closed_form == "cross":
-            from conditions.cross import cross_conditions
-            return cross_conditions(params)
-        if self.closed_form == "four-bar":
-            from conditions.four_bar import four_bar_conditions
-            return four_bar_conditions(params)
-        if self.closed_form == "strap":
-            from conditions.strap import strap_conditions
-            return strap_conditions(params)
-        if self.closed_form in ("cylinders", "spheres"):
-            from conditions.round_bodies import round_body_conditions
-            return round_body_conditions(params)
-        from conditions.string_bodies import cuboid_string_conditions
-        return cuboid_string_conditions(params)
+        return closed_form_entry(self.closed_form).conditions(params)
+
+    def closed_form_study_columns(self) -> dict:
+        """Extra columns of a design study's rows that the closed form gives (empty for most)."""
+        from verify.closed_forms import closed_form_entry
+
+        if self.closed_form is None:
+            return {}
+        entry = closed_form_entry(self.closed_form)
+        return {} if entry.study_columns is None else entry.study_columns(self.closed_form_parameters())
 
     # ------------------------------------------------------------ from Python, to TOML
     @classmethod
@@ -558,12 +541,6 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None):
     except ValueError as exc:
         raise ScenarioError(f"{where}: {exc}") from None
     return out if isinstance(out, tuple) else (out, 0.0)
-
-
-def _angle_distance(a: float, b: float, period: float) -> float:
-    """Distance between two angles modulo ``period`` (degrees)."""
-    d = (a - b) % period
-    return min(d, period - d)
 
 
 def _is_file_argument(text: str) -> bool:

@@ -25,6 +25,8 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 
+from cspace.errors import CagingError
+
 __all__ = [
     "MAX_SEGMENTS",
     "MAX_QUAD_SEGS",
@@ -78,7 +80,7 @@ HAND_TYPES = ("two-finger", "three-finger", "fingers", "parallel-gripper")
 _CONFIG = ConfigDict(strict=True, extra="forbid", frozen=True)
 
 
-class ScenarioError(ValueError):
+class ScenarioError(CagingError, ValueError):
     """A scenario file that cannot be used; the one-line message names the file, the table and the key."""
 
 # ------------------------------------------------------------------------------------ value types

@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 __all__ = ["Verdict", "PROVEN", "REFUTED", "UNKNOWN", "EMPTY_AT_RESOLUTION", "NOT_APPLICABLE", "conjunction",
-           "decide_grasp", "Budget", "Witness", "CheckResult", "Bracket", "Settled", "LIMITS", "COMMON_KEYS"]
+           "decide_grasp", "Budget", "Witness", "CheckResult", "Bracket", "Settled", "Limit", "LIMITS", "COMMON_KEYS",
+           "Label"]
 
 
 class Verdict(StrEnum):
@@ -39,9 +40,45 @@ EMPTY_AT_RESOLUTION, NOT_APPLICABLE = Verdict.EMPTY_AT_RESOLUTION, Verdict.NOT_A
 #: Verdict keys that every kind reports, in this order: the grasp and its two conditions.
 COMMON_KEYS = ("rigid_caging", "soft_deformation", "grasp")
 
-#: Why a bracket stayed wider than the tolerance (the value of :attr:`Bracket.limited_by`).
-LIMITS = ("cell budget", "time limit", "resolution", "box budget", "polygonization error", "floating point",
-          "memory budget")
+
+
+class Limit(StrEnum):
+    """What stopped a refinement, or kept a bracket wider than the tolerance (:attr:`Bracket.limited_by`).
+
+    Its value is the string written in text and JSON output.
+    """
+
+    CELL_BUDGET = "cell budget"
+    TIME_LIMIT = "time limit"
+    RESOLUTION = "resolution"
+    BOX_BUDGET = "box budget"
+    POLYGONIZATION_ERROR = "polygonization error"
+    FLOATING_POINT = "floating point"
+    MEMORY_BUDGET = "memory budget"
+
+
+#: The values of :class:`Limit`, in its order.
+LIMITS = tuple(str(m) for m in Limit)
+
+
+class Label(str):
+    """A verdict's label: its text (this string) and ``column``, its short name in tables.
+
+    >>> label = Label("rigid-part caging (Eqs. 7-9)", "cage")
+    >>> label, label.column
+    ('rigid-part caging (Eqs. 7-9)', 'cage')
+    """
+
+    column: str
+
+    def __new__(cls, text: str, column: str):
+        """The label ``text`` whose table column is ``column``."""
+        label = super().__new__(cls, text)
+        label.column = column
+        return label
+
+    def __reduce__(self):
+        return (Label, (str(self), self.column))
 
 
 def conjunction(*verdicts: str) -> Verdict:

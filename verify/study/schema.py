@@ -306,7 +306,7 @@ def validate_study(data: dict, source: str) -> StudyModel:
     ...                 "check": {"dd": 1.0}}, "s.toml")
     Traceback (most recent call last):
     ...
-    verify.study_schema.StudyError: s.toml [check]: unknown key 'dd'; did you mean 'd'? (and 1 more error)
+    verify.study.schema.StudyError: s.toml [check]: unknown key 'dd'; did you mean 'd'? (and 1 more error)
     """
     try:
         return StudyModel.model_validate(data)

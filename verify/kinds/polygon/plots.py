@@ -1,40 +1,24 @@
-"""Figures: a theta slice of configuration space, the sweep as a band chart, and an escape.
+"""The polygon kind's figures: a theta slice of configuration space, and an escape as a filmstrip.
 
-All figures are matplotlib (Agg backend), written as PNG or SVG by the file
-name's suffix; lengths in mm, angles in degrees.
+Written by :func:`verify.figures.save` (its suffixes); the sweep's band chart is
+:func:`verify.figures.plot_sweep`. Lengths in mm, angles in degrees.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from verify.figures import pyplot, save
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+plt = pyplot()
 import numpy as np  # noqa: E402
 import shapely.affinity  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
 
 from cspace.clearance import BLOCKED, FREE, MIXED  # noqa: E402
-from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED  # noqa: E402
 
-__all__ = ["plot_slice", "plot_sweep", "plot_escape", "draw_object"]
-
-_VERDICT_COLOURS = {PROVEN: "#2e9e44", REFUTED: "#d0433a", EMPTY_AT_RESOLUTION: "#c7e9c0", "unknown": "#bdbdbd"}
-
-
-def _save(fig, path):
-    path = Path(path)
-    if path.suffix.lower() not in (".png", ".svg"):
-        plt.close(fig)
-        raise ValueError(f"figure file must end in .png or .svg, got {path.name!r}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return path
-
+__all__ = ["plot_slice", "plot_escape", "draw_object"]
 
 def _placed(geom, x, y, theta_deg):
     return shapely.affinity.translate(shapely.affinity.rotate(geom, theta_deg, origin=(0, 0)), x, y)
@@ -110,96 +94,7 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     bx.set_title(f"object at q_obj; cage {v['rigid_caging']}, soft {v['soft_deformation']}, "
                  f"grasp {v['grasp']}", fontsize=9)
     fig.suptitle(title or f"d = {result.d:g} mm, cells {grid.cell_mm:g} mm x {grid.cell_deg:g} deg")
-    return _save(fig, path)
-
-
-_UNDECIDED = "#f2c94c"  # the span where a change lies (a bracket's inside, or between differing rows)
-_HATCH = {"unknown": "xx", EMPTY_AT_RESOLUTION: "..", "undecided": "////"}
-
-
-def _verdict_spans(ds, values, brackets):
-    """Spans ``(a, b, verdict)`` (mm) of one lane: a verdict only where it is known, a change as ``"undecided"``.
-
-    The evidence is the rows' verdicts and the brackets' ends, in order of the setting: between two
-    neighbouring points with one verdict the lane has it; between points that differ (or where one is
-    unknown and the other decided) the change lies somewhere there, drawn as undecided.
-    """
-    points = sorted([(float(d), str(v)) for d, v in zip(ds, values, strict=True)]
-                    + [(b.lo, str(b.v_lo)) for b in brackets] + [(b.hi, str(b.v_hi)) for b in brackets])
-    if len(points) == 1:
-        return [(points[0][0], points[0][0], points[0][1])]
-    spans = []
-    for (a, v), (b, w) in zip(points[:-1], points[1:], strict=True):
-        if b - a <= 0:
-            continue
-        spans.append((a, b, v if v == w else "undecided"))
-    return spans
-
-
-def plot_sweep(sweep, path, *, title: str = ""):
-    """The sweep as a band chart: each verdict where it is certified, each change at its bracket (mm).
-
-    One lane per numeric verdict (and per closed-form condition, drawn as its exact interval): green
-    proven, red refuted, grey hatched unknown, pale green dotted "empty at this resolution" (no proof);
-    amber hatched where a verdict changes and the sweep could not say where (inside a certified
-    bracket, or between two rows that differ). Nothing is drawn beyond the first and last settings.
-    """
-    rows = sweep.rows
-    ds = np.array([r.d for r in rows])
-    ranges = sweep.closed_form_ranges
-    lanes = []  # (label, spans, is_closed_form)
-    if ranges is not None:
-        for key, label in (("rigid_caging", "closed form: rigid caging"),
-                           ("soft_deformation", "closed form: soft deformation"), ("grasp", "closed form: grasp")):
-            interval = getattr(ranges, key)
-            a = ds[0] if interval.lower is None else max(ds[0], interval.lower)
-            b = ds[-1] if interval.upper is None else min(ds[-1], interval.upper)
-            lanes.append((label, [(a, b, "holds")] if b > a else [], True))
-    for key, label in sweep.labels.items():
-        brackets = [b for b in sweep.critical.values() if b.key == key]
-        lanes.append((f"numeric: {label}", _verdict_spans(ds, [r.numeric[key] for r in rows], brackets), False))
-    fig, ax = plt.subplots(figsize=(11, 0.45 * len(lanes) + 2.0))
-    width = max(ds[-1] - ds[0], 1e-9)
-    for n, (_, spans, closed) in enumerate(lanes):
-        y = len(lanes) - 1 - n
-        if closed:
-            ax.barh(y, ds[-1] - ds[0], left=ds[0], height=0.7, color="white", ec="#2f6db3", lw=0.8)
-        for a, b, v in spans:
-            w = max(b - a, width * 0.002)  # a single row (or a hair-thin span) stays visible
-            colour = "#2f6db3" if v == "holds" else _UNDECIDED if v == "undecided" else _VERDICT_COLOURS[v]
-            ax.barh(y, w, left=a - (w - (b - a)) / 2, height=0.7, color=colour, lw=0, hatch=_HATCH.get(v),
-                    ec="#555555" if v in _HATCH else None)
-    for b in sweep.critical.values():  # the brackets' ends, so a hair-thin bracket is still seen
-        lane = next(i for i, (label, _, c) in enumerate(lanes) if not c and label == f"numeric: {sweep.labels[b.key]}")
-        y = len(lanes) - 1 - lane
-        ax.plot([b.lo, b.hi], [y, y], ls="", marker="|", color="black", ms=13, mew=1.2)
-    ax.set_xlim(ds[0] - 0.01 * width, ds[-1] + 0.01 * width)
-    ax.set_yticks(range(len(lanes)))
-    ax.set_yticklabels([label for label, _, _ in reversed(lanes)], fontsize=8)
-    ax.set_xlabel(f"{sweep.parameter} (mm)")
-    handles = [Patch(color=_VERDICT_COLOURS[PROVEN], label="proven"),
-               Patch(color=_VERDICT_COLOURS[REFUTED], label="refuted"),
-               Patch(fc=_VERDICT_COLOURS["unknown"], ec="#555555", hatch="xx", label="unknown (resolution)"),
-               Patch(fc=_UNDECIDED, ec="#555555", hatch="////", label="verdict changes somewhere here"),
-               plt.Line2D([], [], ls="", marker="|", color="black", ms=10, label="certified bracket ends")]
-    if any(v == EMPTY_AT_RESOLUTION for r in rows for v in r.numeric.values()):
-        handles.insert(3, Patch(fc=_VERDICT_COLOURS[EMPTY_AT_RESOLUTION], ec="#555555", hatch="..",
-                                label="empty at this resolution (no proof)"))
-    if ranges is not None:
-        handles = [Patch(color="#2f6db3", label="closed form holds"),
-                   Patch(fc="white", ec="#2f6db3", label="closed form silent")] + handles
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16 - 0.9 / (len(lanes) + 4)),
-              ncol=4, fontsize=7, frameon=False)
-    if title:
-        pass
-    elif ranges is not None:
-        title = f"{sweep.scenario}: the paper's closed-form ranges against certified verdicts"
-    elif sweep.closed_form_note:
-        title = f"{sweep.scenario}: certified verdicts (closed form not applicable: {sweep.closed_form_note})"
-    else:
-        title = f"{sweep.scenario}: certified verdicts over {sweep.parameter}"
-    ax.set_title(title, fontsize=9 if len(title) > 90 else 11)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, frames: int = 8):
@@ -231,7 +126,7 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     fig.suptitle(f"escape at d = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
                  f"(dark) along a chain of surely free cells to Q_dist (red: its reference point's path)",
                  fontsize=9)
-    out = _save(fig, png_path)
+    out = save(fig, png_path)
     if gif_path is not None:
         from matplotlib.animation import FuncAnimation, PillowWriter
         fig, ax = plt.subplots(figsize=(4, 4))

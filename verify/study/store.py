@@ -26,7 +26,7 @@ import json
 import os
 from pathlib import Path
 
-from verify.study_schema import StudyError
+from verify.study.schema import StudyError
 
 __all__ = ["StudyStore", "require_pyarrow", "INSTALL_HINT"]
 

@@ -2,7 +2,7 @@
 
 A loop with joints changes shape: its configuration space has the joint angle
 ``phi`` besides ``(x, y, theta)``. Rigid-part caging holds by topology (the loop
-surrounds both fingers); the check (:func:`verify.kinds.four_bar_check.check_loop`)
+surrounds both fingers); the check (:func:`verify.kinds.four_bar.check.check_loop`)
 classifies the surrounding configurations on a 4D grid and refines the
 undecided cells; each verdict comes with a witness configuration checked
 exactly. The closed form that applies: Eq. 25 (with the erratum of Eq. 24, see
@@ -13,16 +13,16 @@ from __future__ import annotations
 
 import functools
 
-from verify.interface import Verifier
-from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+from verify.interface import AVAILABLE, Capabilities, Verifier, unavailable
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
-# The check and its numba kernels (verify.kinds.four_bar_check) are imported where a check runs, so that
+# The check and its numba kernels (verify.kinds.four_bar.check) are imported where a check runs, so that
 # the closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
 
 
 def _default_levels() -> int:
     """Levels of a check's refinement (``four_bar_check.DEFAULT_REFINE_LEVELS``)."""
-    from verify.kinds.four_bar_check import DEFAULT_REFINE_LEVELS
+    from verify.kinds.four_bar.check import DEFAULT_REFINE_LEVELS
     return DEFAULT_REFINE_LEVELS
 
 __all__ = ["FourBarVerifier"]
@@ -48,15 +48,19 @@ class FourBarVerifier(Verifier):
 
     kind = "four_bar"
     method = "certified cells of (x, y, theta, phi) where the loop surrounds both fingers"
-    labels = {"rigid_caging": "rigid-part caging (topology)", "soft_deformation": "soft-part deformation",
-              "grasp": "caging-based grasp"}
+    labels = {"rigid_caging": Label("rigid-part caging (topology)", "cage"),
+              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp")}
+    capabilities = Capabilities(
+        plot=AVAILABLE, robust_grasp=AVAILABLE,
+        pose_tolerance=unavailable("the loop has no distinguished pose: its verdicts are about every configuration "
+                                   "that surrounds both fingers"))
     default_resolution = 1.0
     default_angle_resolution = 1.0
     #: Levels a settle may reach beyond the check's, with the default budget (6 levels).
     settle_levels = 8
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None, adaptive: bool = True):
+                 budget: Budget | None = None):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.hand = scenario.hand()
         self._cache: dict = {}  # (d, levels, label) -> four_bar_check.LoopCheckResult
@@ -64,12 +68,8 @@ class FourBarVerifier(Verifier):
     @functools.cached_property
     def loop(self):
         """The four-bar loop (:class:`cspace.loops.FourBarLoop`, mm), built on first use."""
-        from verify.kinds.four_bar_check import loop_from_scenario
+        from verify.kinds.four_bar.check import loop_from_scenario
         return loop_from_scenario(self.scenario)
-
-    no_robustness = None
-    no_pose_tolerance = ("the loop has no distinguished pose: its verdicts are about every configuration that "
-                         "surrounds both fingers")
 
     def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
         """The grasp at ``d`` (mm) for every change of the fingers within ``delta`` mm.
@@ -97,7 +97,7 @@ class FourBarVerifier(Verifier):
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)
         if key not in self._cache:
-            from verify.kinds.four_bar_check import check_loop
+            from verify.kinds.four_bar.check import check_loop
             r = check_loop(self.loop, self.hand, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
                            memory_budget_gb=memory_gb, refine=levels, label=label)
             r.code = None if not label else r.code
@@ -140,7 +140,7 @@ class FourBarVerifier(Verifier):
         res = self._result(self._run(d, levels, budget.memory_gb, label=False))
         v = res.verdict[key]
         return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
-                       "cell budget" if v == UNKNOWN else None, res.witnesses.get(key))
+                       Limit.CELL_BUDGET if v == UNKNOWN else None, res.witnesses.get(key))
 
     def summary_lines(self, result: CheckResult) -> list[str]:
         """The grid and the cell counts behind a check (text report)."""
@@ -156,9 +156,9 @@ class FourBarVerifier(Verifier):
                          f"{result.details['components']['count']}")
         return lines
 
-    def plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
+    def _plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:
         """Draw the check's witness configuration around the fingers at ``d`` (mm)."""
-        from verify.plots_four_bar import plot_loop_checks
+        from verify.kinds.four_bar.plots import plot_loop_checks
 
         r = self._run(d, _default_levels(), self.budget.memory_gb, label=True)
         path = plot_loop_checks([r], self.loop, self.hand, out)

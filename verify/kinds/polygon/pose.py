@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from cspace.clearance import FREE
-from verify.kinds.polygon_check import grid_error
+from verify.kinds.polygon.check import grid_error
 
 __all__ = ["pose_box"]
 

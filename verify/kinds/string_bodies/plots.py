@@ -7,13 +7,11 @@ for a parallel-gripper scenario.
 
 from __future__ import annotations
 
-import matplotlib
+from cspace.jaws import CrossSection, JawWindow, containment_margin, find_passage, section_polygon
+from verify.figures import pyplot, save
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+plt = pyplot()
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
-
-from cspace.jaws import CrossSection, JawWindow, containment_margin, find_passage, section_polygon  # noqa: E402
 
 __all__ = ["draw_window", "window_figure", "plot_string_sweep"]
 
@@ -79,9 +77,7 @@ def window_figure(out: str) -> str:
     fig.suptitle("Jaw window W(d_tip) = box (2T + d_tip) x L  U  tip gap d_tip open below (shaded); "
                  "jaws grey", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
-    return out
+    return str(save(fig, out, tight=False))
 
 
 def plot_string_sweep(result, out: str) -> str:
@@ -113,6 +109,4 @@ def plot_string_sweep(result, out: str) -> str:
     ax.set_xlabel("d_tip (mm): proven held (green), bracket (grey), closed form's end (blue)")
     ax.set_title(f"{result.scenario}: thresholds of d_tip", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return str(save(fig, out, dpi=120, tight=False))

@@ -12,7 +12,7 @@ No chain at all: q_obj is caged (Eqs. 7-9) and the escape energy is infinite.
 
 Upper bound (a witness). A chain of surely free cells (FREE), consecutive
 cells sharing a face, from a cell that a free straight segment joins to q_obj
-(:func:`verify.kinds.polygon_check.linked_cells`) to the border is a free path
+(:func:`verify.kinds.polygon.check.linked_cells`) to the border is a free path
 (the polyline through the cell centres); on it the centre of mass is no higher
 than the largest height over its cells (the first segment: over the box
 spanning q_obj's cell and the first cell). The least such chain gives
@@ -31,7 +31,7 @@ import numpy as np
 from cspace.clearance import BLOCKED, FREE, clearance
 from cspace.energy import com_height, height_bounds, minimax_path
 from verify.energy import EscapeEnergy
-from verify.kinds.polygon_check import grid_error, linked_cells
+from verify.kinds.polygon.check import grid_error, linked_cells
 from verify.verdicts import Witness
 
 __all__ = ["escape_energy"]

@@ -1,6 +1,6 @@
 """Figures of the four-bar loop: its witness configurations around the fingers.
 
-A loop check (:func:`verify.kinds.four_bar_check.check_loop`) proves rigid caging with a
+A loop check (:func:`verify.kinds.four_bar.check.check_loop`) proves rigid caging with a
 configuration ``(x mm, y mm, theta deg, phi deg)`` where the loop surrounds both
 fingers clear of their rigid discs, and refutes soft deformation with one that
 also clears the soft layers. :func:`plot_loop_checks` draws those witnesses,
@@ -64,17 +64,13 @@ def plot_loop_checks(results, loop: FourBarLoop, hand: Hand, out, *, title: str 
     witness (the loop surrounds both fingers clear of the rigid discs), else
     the fingers alone with the reason the cage is refuted.
     """
-    import matplotlib
+    from verify.figures import figure_suffix, pyplot, save
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     results = list(results)
     if not results:
         raise ValueError("plot_loop_checks needs at least one check")
-    out = Path(out)
-    if out.suffix.lower() not in (".png", ".svg"):
-        raise ValueError(f"figure file must end in .png or .svg, got {out.name!r}")
+    out = figure_suffix(out)
     fig, axes = plt.subplots(1, len(results), figsize=(3.6 * len(results), 3.9), squeeze=False)
     reach = 2.0 * loop.a + loop.t
     for ax, r in zip(axes[0], results, strict=True):
@@ -100,7 +96,4 @@ def plot_loop_checks(results, loop: FourBarLoop, hand: Hand, out, *, title: str 
     fig.suptitle(title or f"four-bar loop (a = {loop.a:g} mm, t = {loop.t:g} mm): links blue, rigid fingers "
                  "grey, soft layers orange (mm)", fontsize=9)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=130)
-    plt.close(fig)
-    return out
+    return save(fig, out, tight=False)

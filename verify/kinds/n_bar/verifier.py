@@ -12,7 +12,7 @@ Existence and non-existence come from :mod:`cspace.nbar_search` (an explicit
 stadium loop, a loop found at another opening or moved to a larger clearance by
 :mod:`cspace.nbar_witness`, each evaluated exactly, or the certified
 branch-and-bound), and for the strap from the perimeter theorem (see
-:mod:`verify.kinds.n_bar_setting`). The verifier's :class:`LoopMemory` keeps the
+:mod:`verify.kinds.n_bar.setting`). The verifier's :class:`LoopMemory` keeps the
 decided searches and witnesses of every opening it checked, so that a sweep's
 bisection reuses them; they also give its bracket hints. The paper names these
 loops without conditions; the strap's perimeter bound is our closed form
@@ -23,9 +23,9 @@ from __future__ import annotations
 
 import math
 
-from verify.interface import Verifier
-from verify.kinds.n_bar_setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
-from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+from verify.interface import Capabilities, Verifier, unavailable
+from verify.kinds.n_bar.setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["NBarVerifier", "SEARCH_SECONDS", "HINT_SCALE_MM"]
 
@@ -53,14 +53,15 @@ class NBarVerifier(Verifier):
 
     kind = "n_bar"
     method = "branch-and-bound over loop configurations"
-    labels = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation",
-              "grasp": "caging-based grasp"}
+    labels = {"rigid_caging": Label("rigid-part caging", "cage"),
+              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp")}
     default_resolution = 1.0
     default_angle_resolution = 1.0
-    no_plot = "a loop changes shape, so it has no (x, y, theta) slice to draw"
+    capabilities = Capabilities(plot=unavailable("a loop changes shape, so it has no (x, y, theta) slice to draw; "
+                                                 "`check` and `sweep` report witness configurations"))
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None, adaptive: bool = True):
+                 budget: Budget | None = None):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         setting = loop_setting(scenario)
         assert setting is not None  # this verifier is registered for the loop shapes only
@@ -103,7 +104,8 @@ class NBarVerifier(Verifier):
         res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
                                       max_boxes=4 * budget.boxes, discs=self._discs((key,)), memory=self.memory))
         v = res.verdict[key]
-        return Settled(v, res.reasons[key], None, None, "box budget" if v == UNKNOWN else None, res.witnesses.get(key))
+        return Settled(v, res.reasons[key], None, None, Limit.BOX_BUDGET if v == UNKNOWN else None,
+                       res.witnesses.get(key))
 
     def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
         """Two settings around the guessed change (mm): ``0.2 T`` on the witness side, ``0.7 T`` beyond.

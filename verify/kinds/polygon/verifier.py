@@ -3,11 +3,11 @@
 The object's rigid and soft parts are polygons (any shape: the paper's cross,
 an H, a U, a T, a triangle, a disc, WKT of the user's own); the hand is a set of
 disc fingers whose centres move with the swept parameter ``d`` (mm). A check
-(:func:`verify.kinds.polygon_check.check_setting`) classifies the cells of a
+(:func:`verify.kinds.polygon.check.check_setting`) classifies the cells of a
 discretized (x, y, theta) configuration space as surely free, surely blocked
 or mixed and labels their components (theta periodic); undecided verdicts are
 settled by adaptive refinement of the mixed cells that decide them
-(:mod:`verify.kinds.polygon_refine`), or, with ``adaptive=False``, by finer
+(:mod:`verify.kinds.polygon.refine`), or, with ``adaptive=False``, by finer
 uniform grids. Lengths are mm, angles degrees.
 
 Verdicts: ``q_obj_free`` (Eq. 9, exact at q_obj), ``rigid_caging`` (Eqs. 7-9),
@@ -24,7 +24,7 @@ import functools
 import time
 from typing import TYPE_CHECKING
 
-from verify.interface import Verifier
+from verify.interface import AVAILABLE, Capabilities, Verifier
 from verify.verdicts import (
     EMPTY_AT_RESOLUTION,
     PROVEN,
@@ -32,6 +32,8 @@ from verify.verdicts import (
     UNKNOWN,
     Budget,
     CheckResult,
+    Label,
+    Limit,
     Settled,
     Verdict,
     Witness,
@@ -39,7 +41,7 @@ from verify.verdicts import (
 )
 
 if TYPE_CHECKING:
-    from verify.kinds.polygon_check import GridCheck
+    from verify.kinds.polygon.check import GridCheck
 
 # The grid check, its refinement and their numba kernels are imported where a check runs, so that the
 # closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
@@ -101,9 +103,14 @@ class PolygonVerifier(Verifier):
 
     kind = "polygon"
     method = "certified cell classes on an (x, y, theta) grid"
-    labels = {"q_obj_free": "q_obj free (Eq. 9)", "rigid_caging": "rigid-part caging (Eqs. 7-9)",
-              "soft_deformation": "soft-part deformation", "grasp": "caging-based grasp",
-              "eq10_soft_ics_empty": "Eq. 10: C'_free_ICS empty"}
+    labels = {"q_obj_free": Label("q_obj free (Eq. 9)", "free"),
+              "rigid_caging": Label("rigid-part caging (Eqs. 7-9)", "cage"),
+              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp"),
+              "eq10_soft_ics_empty": Label("Eq. 10: C'_free_ICS empty", "eq10")}
+    capabilities = Capabilities(plot=AVAILABLE, escape_energy=AVAILABLE, robust_grasp=AVAILABLE,
+                                pose_tolerance=AVAILABLE, ompl_escape=AVAILABLE)
+    study_brackets = ("q_obj_free_lower", *Verifier.study_brackets)
+    takes_adaptive = True
     default_resolution = 0.5
     default_angle_resolution = 0.5
     whole_grid_keys = (_EQ10,)
@@ -156,7 +163,7 @@ class PolygonVerifier(Verifier):
 
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
-        from verify.kinds.polygon_check import check_setting
+        from verify.kinds.polygon.check import check_setting
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
@@ -187,7 +194,7 @@ class PolygonVerifier(Verifier):
 
     def _q_obj_only(self, d: float) -> CheckResult:
         from cspace.clearance import clearance
-        from verify.kinds.polygon_check import _decide_free
+        from verify.kinds.polygon.check import _decide_free
         start = time.perf_counter()
         q = self.scenario.pose
         c = float(clearance(self.obj.rigid, self.hand.at(d).centres(d), self.hand.at(d).rigid_radii, [q])[0])
@@ -220,7 +227,7 @@ class PolygonVerifier(Verifier):
 
     def _base(self, d: float, eq10: bool):
         """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
-        from verify.kinds.polygon_check import check_setting
+        from verify.kinds.polygon.check import check_setting
 
         kept = self._native
         if kept is not None and kept[0] == round(float(d), 9) and (kept[1] or not eq10):
@@ -252,7 +259,7 @@ class PolygonVerifier(Verifier):
         and a path between configurations passes through touching cells, so that component lies in
         the cells the fill reached; none touches the border, so it does not reach Q_dist: ``p`` is in
         C'_free_ICS (the argument of the whole grid's point witness,
-        :func:`verify.kinds.polygon_check._decide_eq10`). Only the candidate is reused, never a class:
+        :func:`verify.kinds.polygon.check._decide_eq10`). Only the candidate is reused, never a class:
         the clearance and the classes are computed at ``d``. The cage verdicts come from the on-demand
         check without Eq. 10. None (the caller labels the whole grid) when no candidate holds.
         """
@@ -260,7 +267,7 @@ class PolygonVerifier(Verifier):
 
         from cspace.clearance import BLOCKED, clearance
         from cspace.fill import LazyClasses
-        from verify.kinds.polygon_check import _decide_free, check_setting, grid_error
+        from verify.kinds.polygon.check import _decide_free, check_setting, grid_error
 
         if not self.reuse_nearby:
             return None
@@ -323,14 +330,14 @@ class PolygonVerifier(Verifier):
     def _soft_base(self, d: float):
         """A check at ``d`` (mm) whose soft part is classified and labelled on the whole window.
 
-        Eq. 10's refinement (:func:`verify.kinds.polygon_refine.refine_pockets`) needs only the soft
+        Eq. 10's refinement (:func:`verify.kinds.polygon.refine.refine_pockets`) needs only the soft
         part's classes, its labels of possibly soft-free cells and the verdict of Eq. 10, all of the whole
         window: an on-demand check with Eq. 10 (``_check_on_demand(eq10=True)``) computes them exactly as
         the whole-grid check does (the same ``classify`` and labelling of the same grid) and leaves only
         the rigid part on demand, which the refinement does not read. So the sweep's own check at ``d`` is
         reused, or such a check is made; never a whole-grid check of both parts.
         """
-        from verify.kinds.polygon_check import check_setting
+        from verify.kinds.polygon.check import check_setting
 
         kept = self._soft_whole.get(round(float(d), 9))
         if kept is not None:
@@ -342,26 +349,31 @@ class PolygonVerifier(Verifier):
         return native
 
     # ----------------------------------------------------------------- gravity
-    no_energy = None
-
     def _escape_energy(self, d: float, budget: Budget):
         """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes.
 
-        See :mod:`verify.kinds.polygon_energy`.
+        See :mod:`verify.kinds.polygon.energy`.
         """
-        from verify.kinds.polygon_energy import escape_energy
+        from verify.kinds.polygon.energy import escape_energy
         native = self._base(d, eq10=False)
         return escape_energy(self.obj, self.hand.at(d), native, self.scenario.pose, self.scenario.gravity,
                              scenario=self.scenario.name)
 
-    def _ompl_escape(self, d: float, **options):
-        from verify.ompl_escape import search_escape
-        return search_escape(self.obj, self.hand.at(d), d, self.scenario.pose, **options)
+    def _ompl_escape(self, d: float, *, plot: str | None = None, **options):
+        """OMPL's escape search at ``d`` (mm); an escape it finds is drawn into ``plot`` when given."""
+        from verify.kinds.polygon.ompl import search_escape
+
+        result = search_escape(self.obj, self.hand.at(d), d, self.scenario.pose, **options)
+        if plot is not None and result.path is not None:
+            from verify.kinds.polygon.check import check_setting
+            from verify.kinds.polygon.plots import plot_escape
+
+            native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
+                                   angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb)
+            plot_escape(native, self.obj, self.hand.at(d), result.path, plot, None)
+        return result
 
     # ----------------------------------------------------------------- robustness
-    no_robustness = None
-    no_pose_tolerance = None
-
     def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
         """The grasp at ``d`` (mm) for every change of the fingers within ``delta`` mm.
 
@@ -396,7 +408,7 @@ class PolygonVerifier(Verifier):
         Inside surely free cells (a free convex box holding q_obj is in q_obj's component), or inside
         q_obj's exact free ball (clearance changes by at most ``hypot(dx, dy) + R |dtheta|``).
         """
-        from verify.kinds.polygon_design import pose_box
+        from verify.kinds.polygon.pose import pose_box
         return pose_box(result, self.obj, self.scenario.pose)
 
     # ----------------------------------------------------------------- refinement
@@ -414,7 +426,7 @@ class PolygonVerifier(Verifier):
 
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
         """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
-        from verify.kinds.polygon_refine import RefineBudget, refine_pockets
+        from verify.kinds.polygon.refine import RefineBudget, refine_pockets
         base = self._soft_base(d)
         pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
                                seconds=budget.seconds, memory_gb=budget.memory_gb)
@@ -426,7 +438,7 @@ class PolygonVerifier(Verifier):
             self._keep_pocket(d, found[0])
         f = 2.0 ** pockets.max_level
         return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
-                       None if v in (PROVEN, REFUTED) else "cell budget")
+                       None if v in (PROVEN, REFUTED) else Limit.CELL_BUDGET)
 
     def _cage_base(self, d: float):
         """What a cage refinement at ``d`` (mm) starts from, without labelling the whole grid.
@@ -441,7 +453,7 @@ class PolygonVerifier(Verifier):
         """
         from cspace.clearance import FREE, classify
         from cspace.grid import sub_window
-        from verify.kinds.polygon_check import Embedded, check_setting, grid_error
+        from verify.kinds.polygon.check import Embedded, check_setting, grid_error
 
         if not self.adaptive:
             return self._base(d, eq10=False)
@@ -467,7 +479,7 @@ class PolygonVerifier(Verifier):
         The CEGAR loop where the cage is undecided; where the grid closed the cage but left soft
         deformation open, the cage's possibly soft-free cells split.
         """
-        from verify.kinds.polygon_refine import RefineBudget, refine_cage, refine_soft
+        from verify.kinds.polygon.refine import RefineBudget, refine_cage, refine_soft
         base = self._cage_base(d)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
                           memory_gb=budget.memory_gb)
@@ -475,7 +487,7 @@ class PolygonVerifier(Verifier):
         if rc.splits is not None and rc.rounds + rc.leaves:
             self._cage_splits[round(float(d), 9)] = (rc.verdict["rigid_caging"], rc.splits)
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
-        limits = {k: rc.limited_by or "cell budget" for k in _CAGE_KEYS}
+        limits = {k: rc.limited_by or Limit.CELL_BUDGET for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
         if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
             # The cage is closed (by the grid, or by the CEGAR loop, which says which cells hold it) but
@@ -484,7 +496,7 @@ class PolygonVerifier(Verifier):
                                         None if base.verdict["rigid_caging"] == PROVEN else rc.cage_cells)
             verdict["soft_deformation"], reasons["soft_deformation"] = v, why
             verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
-            limits["soft_deformation"] = limits["grasp"] = limit or "cell budget"
+            limits["soft_deformation"] = limits["grasp"] = limit or Limit.CELL_BUDGET
             f = 2.0 ** rb.max_level
             cells = (base.grid.cell_mm / f, base.grid.cell_deg / f)
         out = {}
@@ -505,13 +517,13 @@ class PolygonVerifier(Verifier):
 
         A bisection midpoint lies between two bracket ends; where a refinement decided an end, the
         boxes it split are where the cage's narrow passages (or the escape's) are, which move little
-        with ``d``. They are only where to split: :func:`verify.kinds.polygon_refine.refine_cage`
+        with ``d``. They are only where to split: :func:`verify.kinds.polygon.refine.refine_cage`
         classifies every child afresh at ``d`` (so the verdict is as sound as without a warm start).
         None when no decided refinement lies within :data:`WARM_START_MM`.
         """
         import numpy as np
 
-        from verify.kinds.polygon_refine import SplitCells
+        from verify.kinds.polygon.refine import SplitCells
 
         if not self.reuse_nearby:
             return None
@@ -563,10 +575,10 @@ class PolygonVerifier(Verifier):
             if r.verdict[key] not in (UNKNOWN, EMPTY_AT_RESOLUTION):
                 return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
         return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", finest[0], finest[1],
-                       "resolution")
+                       Limit.RESOLUTION)
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
-        from verify.kinds.polygon_check import check_setting
+        from verify.kinds.polygon.check import check_setting
         f = 2.0 ** level
         try:
             escape_map = None
@@ -609,12 +621,12 @@ class PolygonVerifier(Verifier):
         return {"rigid_caging": ranges.rigid_caging, _EQ10: ranges.soft_deformation, "grasp": ranges.grasp}
 
     # ----------------------------------------------------------------- figures
-    def plot(self, d: float, out: str, *, kind: str = "slice", theta: float | None = None, gif: str | None = None,
-             **options) -> str:
+    def _plot(self, d: float, out: str, *, kind: str = "slice", theta: float | None = None, gif: str | None = None,
+              **options) -> str:
         """Draw the check at ``d`` (mm): a theta slice (``kind="slice"``, theta in degrees) or an escape."""
         from cspace.paths import escape_path
-        from verify.kinds.polygon_check import check_setting
-        from verify.plots import plot_escape, plot_slice
+        from verify.kinds.polygon.check import check_setting
+        from verify.kinds.polygon.plots import plot_escape, plot_slice
 
         if kind not in ("slice", "escape"):
             raise ValueError(f"plot kind must be 'slice' or 'escape', got {kind!r}")

@@ -1,6 +1,6 @@
-"""Adaptive refinement of mixed cells where a uniform grid cannot decide (issue 4, item 2).
+"""Adaptive refinement of mixed cells where a uniform grid cannot decide.
 
-A check on a uniform grid (:func:`verify.kinds.polygon_check.check_setting`) leaves a verdict
+A check on a uniform grid (:func:`verify.kinds.polygon.check.check_setting`) leaves a verdict
 ``unknown`` when mixed cells (neither surely free nor surely blocked) decide
 it: a narrow passage of q_obj's cage, or a small pocket of ``C'_free``. This
 module refines only those cells, octree-like: a MIXED cell is split into
@@ -97,7 +97,7 @@ from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, polygon_edges
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, GridTooLargeError, make_grid
 from cspace.symmetry import rotational_symmetry
 from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
-from verify.kinds.polygon_check import GridCheck, grid_error
+from verify.kinds.polygon.check import GridCheck, grid_error
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
 __all__ = ["RefineBudget", "RefinedCage", "SplitCells", "refine_cage", "refine_pockets", "refine_soft",
@@ -205,7 +205,7 @@ class SplitCells:
 
 
 def _error_bound(obj, hand, result: GridCheck) -> float:
-    """The cells' extra bound (mm) as :func:`verify.kinds.polygon_check.check_setting` uses it.
+    """The cells' extra bound (mm) as :func:`verify.kinds.polygon.check.check_setting` uses it.
 
     Checks first that ``result`` is a whole-window check of ``obj`` in ``hand``: its border must be Q_dist.
 

@@ -22,9 +22,9 @@ import math
 
 from conditions.interval import Interval
 from conditions.round_bodies import closed_form_body_bound
-from verify.interface import Verifier
-from verify.kinds.string_bodies_check import DEFAULT_DEPTH, check_string_bodies, passage_reason, string_bodies_model
-from verify.verdicts import UNKNOWN, Budget, CheckResult, Settled, Verdict, Witness
+from verify.interface import Capabilities, Verifier, unavailable
+from verify.kinds.string_bodies.check import DEFAULT_DEPTH, check_string_bodies, passage_reason, string_bodies_model
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["StringBodiesVerifier"]
 
@@ -43,16 +43,21 @@ class StringBodiesVerifier(Verifier):
     method = "certified boxes of poses of each cross-section in the jaw window"
     default_resolution = 1.0
     default_angle_resolution = 2.0
-    no_plot = "bodies on a string pass the jaw window, not an (x, y, theta) plane (`sweep --plot` draws thresholds)"
+    capabilities = Capabilities(plot=unavailable("bodies on a string pass the jaw window, not an (x, y, theta) plane "
+                                                 "(`sweep --plot` draws thresholds); `check` and `sweep` report "
+                                                 "witness configurations"))
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None, adaptive: bool = True):
+                 budget: Budget | None = None):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.model = string_bodies_model(scenario)
-        sections = {f"body_held[{s.name}]": f"  {s.name} held" for s in self.model.sections}
-        self.labels = {**sections, "body_held": "body held (Eqs. 27-36)", "string_caged": "string caged (Eq. 26)",
-                       "rigid_caging": "rigid-part caging (Eq. 37)",
-                       "soft_deformation": "soft-part deformation (Eq. 38)", "grasp": "caging-based grasp"}
+        sections = {f"body_held[{s.name}]": Label(f"  {s.name} held", f"b{n + 1}")
+                    for n, s in enumerate(self.model.sections)}
+        self.labels = {**sections, "body_held": Label("body held (Eqs. 27-36)", "body"),
+                       "string_caged": Label("string caged (Eq. 26)", "string"),
+                       "rigid_caging": Label("rigid-part caging (Eq. 37)", "cage"),
+                       "soft_deformation": Label("soft-part deformation (Eq. 38)", "soft"),
+                       "grasp": Label("caging-based grasp", "grasp")}
         self.monotone = {k: "holds below" for k in self.labels}
 
     def _check(self, d: float, budget: Budget, *, keys=None, depth: int = DEFAULT_DEPTH) -> CheckResult:
@@ -80,11 +85,11 @@ class StringBodiesVerifier(Verifier):
         """Halve undecided boxes more times (``12 + budget.levels - 2``)."""
         depth = DEFAULT_DEPTH + budget.levels - 2
         if depth <= DEFAULT_DEPTH:
-            return Settled(UNKNOWN, "no deeper boxes in the budget", limited_by="cell budget")
+            return Settled(UNKNOWN, "no deeper boxes in the budget", limited_by=Limit.CELL_BUDGET)
         res = self._check(d, budget, depth=depth)
         v = res.verdict[key]
         return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
-                       "cell budget" if v == UNKNOWN else None, res.witnesses.get(key))
+                       Limit.CELL_BUDGET if v == UNKNOWN else None, res.witnesses.get(key))
 
     def describe(self) -> str:
         """The bodies and the jaw window (mm)."""
@@ -108,7 +113,7 @@ class StringBodiesVerifier(Verifier):
 
     def plot_sweep(self, sweep, out: str) -> None:
         """Draw the thresholds of a sweep (mm) into ``out``."""
-        from verify.plots_string_bodies import plot_string_sweep
+        from verify.kinds.string_bodies.plots import plot_string_sweep
         plot_string_sweep(sweep, out)
 
 

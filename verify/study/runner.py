@@ -1,6 +1,6 @@
 """Design studies: a scenario over a grid of object and hand variants, on dask.distributed, resumable.
 
-A study file (:mod:`verify.study_schema`; format in ``docs/studies.md``) names a
+A study file (:mod:`verify.study.schema`; format in ``docs/studies.md``) names a
 base scenario and parameter axes; every combination of the axes' values is a
 *point*, a scenario with some keys set (lengths mm, angles degrees), validated
 by :mod:`verify.schema` before anything is computed. Each point computes
@@ -10,7 +10,7 @@ closed form's ends and how much they give away) or one check.
 :func:`run_study` runs the points not yet saved on a dask.distributed cluster
 (a local one over all cores by default, or an existing scheduler), retries a
 point whose worker dies, warms the numba caches once per worker, and saves one
-row per point as it finishes (:class:`verify.study_store.StudyStore`), so an
+row per point as it finishes (:class:`verify.study.store.StudyStore`), so an
 interrupted study resumes where it stopped. A row depends only on its point,
 never on the number of workers or the order of completion (the columns
 ``seconds``, ``worker`` and ``peak_rss_mb`` excepted), as long as no bracket
@@ -31,16 +31,14 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from cspace.errors import CagingError
 from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_data, scenario_from_data
-from verify.study_schema import StudyError, StudyModel, evaluate, validate_study
-from verify.study_store import INSTALL_HINT, StudyStore, require_pyarrow
+from verify.study.schema import StudyError, StudyModel, evaluate, validate_study
+from verify.study.store import INSTALL_HINT, StudyStore, require_pyarrow
 
 __all__ = ["Study", "Point", "StudyInterrupted", "StudyReport", "load_study", "study_points", "compute_point",
-           "run_study", "row_schema", "BRACKETS", "VOLATILE_COLUMNS", "product_version"]
+           "run_study", "row_schema", "study_brackets", "VOLATILE_COLUMNS", "product_version"]
 
-#: Brackets saved in columns ``<name>_lo``, ``<name>_hi``, ``<name>_limited_by`` (all are in ``critical``).
-BRACKETS = ("q_obj_free_lower", "rigid_caging_lower", "rigid_caging_upper", "soft_deformation_lower",
-            "soft_deformation_upper", "grasp_lower", "grasp_upper")
 #: Columns that depend on the machine and the run, not only on the point.
 VOLATILE_COLUMNS = ("seconds", "worker", "peak_rss_mb")
 _VERDICTS = ("rigid_caging", "soft_deformation", "grasp")
@@ -109,7 +107,7 @@ class Point:
     scenario: object = field(default=None, compare=False, repr=False)
 
 
-class StudyInterrupted(KeyboardInterrupt):
+class StudyInterrupted(CagingError, KeyboardInterrupt):
     """Ctrl-C during a study: ``saved`` of ``total`` points are in ``out``."""
 
     def __init__(self, saved: int, total: int, out: str):
@@ -253,7 +251,7 @@ def _verifier(model: StudyModel, scenario):
     levels = 6 + (model.sweep_spec.max_refine if model.compute == "sweep" else 2) - 2
     budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", 4.0), levels=levels)
     return verifier_for(scenario, for_sweep=model.compute == "sweep", resolution=spec.resolution,
-                        angle_resolution=spec.angle_resolution, budget=budget, adaptive=True)
+                        angle_resolution=spec.angle_resolution, budget=budget)
 
 
 def compute_point(payload: dict) -> dict:
@@ -302,12 +300,7 @@ def _closed_form_columns(verifier, scenario) -> dict:
         iv = getattr(ranges, k)
         row.update({f"cf_{k}_lower": iv.lower, f"cf_{k}_upper": iv.upper, f"cf_{k}_lower_binding": iv.lower_binding,
                     f"cf_{k}_upper_binding": iv.upper_binding, f"cf_{k}_empty": bool(iv.is_empty)})
-    if scenario.closed_form == "cross":  # which case branch of Eqs. 11-17 the measurements select
-        from conditions.cross import closed_region_bound, closed_region_case, soft_deformation_case
-        p = scenario.closed_form_parameters()
-        _, _, terms = closed_region_bound(p)
-        row.update(cf_closed_region_case=closed_region_case(p), cf_soft_case=soft_deformation_case(p),
-                   cf_terms=json.dumps({k: round(v, 6) for k, v in terms.items()}))
+    row.update(scenario.closed_form_study_columns())
     return row
 
 
@@ -337,7 +330,7 @@ def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
     row = {"n_rows": len(result.rows), "n_checks": sum(b.checks for b in result.critical.values()),
            "critical": json.dumps({k: b.to_dict() for k, b in result.critical.items()}, default=str),
            "findings": json.dumps(result.findings), "n_findings": len(result.findings)}
-    for name in BRACKETS:
+    for name in verifier.study_brackets:
         b = result.critical.get(name)
         row.update({f"{name}_lo": None if b is None else b.lo, f"{name}_hi": None if b is None else b.hi,
                     f"{name}_limited_by": None if b is None else b.limited_by})
@@ -378,6 +371,14 @@ def _check_row(model: StudyModel, verifier, values: dict) -> dict:
     return row
 
 
+def study_brackets(study: Study) -> tuple[str, ...]:
+    """The brackets a study's rows hold, in columns ``<name>_lo``, ``_hi``, ``_limited_by``: its kind's."""
+    from verify.kinds import kind_of, verifier_class
+
+    hand, obj = study.base.get("hand") or {}, study.base.get("object") or {}
+    return verifier_class(kind_of(hand.get("type"), obj.get("shape"))).study_brackets
+
+
 def row_schema(study: Study):
     """The pyarrow schema of the study's rows: point, parameters, results, run (lengths mm)."""
     pa, _ = require_pyarrow()
@@ -388,7 +389,7 @@ def row_schema(study: Study):
     if study.model.compute == "sweep":
         cols += [("n_rows", pa.int64()), ("n_checks", pa.int64()), ("critical", s), ("findings", s),
                  ("n_findings", pa.int64()), ("grasp_proven", b)]
-        for name in BRACKETS:
+        for name in study_brackets(study):
             cols += [(f"{name}_lo", f64), (f"{name}_hi", f64), (f"{name}_limited_by", s)]
         cols += [("cf_applies", b), ("cf_note", s)]
         for k in _VERDICTS:
@@ -474,7 +475,7 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     ----------
     study : Study
     out : path-like
-        The results directory (:mod:`verify.study_store`).
+        The results directory (:mod:`verify.study.store`).
     scheduler : str, optional
         Address of a running dask scheduler (``tcp://host:8786``); default a local cluster.
     workers : int, optional
