@@ -4,8 +4,8 @@ import importlib.util
 from pathlib import Path
 
 import pytest
-from verify.figures import _verdict_spans
 
+from verify.figures import _verdict_spans
 from verify.verdicts import Bracket
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -66,7 +66,8 @@ from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_classe
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
-__all__ = ["GridCheck", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
+__all__ = ["GridCheck", "Setting", "check_setting", "check_whole_grid", "check_window", "check_on_demand",
+           "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
            "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]
 
 DEFAULT_RESOLUTION_MM = 0.5
@@ -317,9 +318,6 @@ def linked_cells(cls: np.ndarray, grid: GridSpec, q, q_free_margin: float, part_
     return _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius)
 
 
-_POOL = ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling")
-
-
 def _label_soft(soft_cls: np.ndarray, periodic: bool):
     """Label C'_free's over- and under-approximation; count surely soft-free cells joined to Q_dist.
 
@@ -401,7 +399,7 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         is labelled at all: for sweeps that bracket the other verdicts.
     on_demand : bool
         On the whole window: classify rigid cells only where the fills from
-        q_obj reach them (:func:`_check_on_demand`; with ``eq10`` the soft part
+        q_obj reach them (:func:`check_on_demand`; with ``eq10`` the soft part
         is still classified and labelled everywhere); the verdicts, the
         component sizes and the volumes are those of the whole grid, and the
         result's rigid classes hold ``cspace.fill.UNSEEN`` (-1) where nothing
@@ -419,6 +417,69 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     q = tuple(float(v) for v in pose)
     if len(q) != 3 or not all(math.isfinite(v) for v in q):
         raise ValueError(f"pose must be three finite numbers (x mm, y mm, theta degrees), got {pose!r}")
+    s = _prepare(obj, hand, d, q, start, resolution=resolution, angle_resolution=angle_resolution,
+                 memory_budget_gb=memory_budget_gb, window=window, on_demand=on_demand)
+    if s.verdict["q_obj_free"] == REFUTED and not eq10:
+        return _q_obj_blocked(s)
+    if window is not None:
+        return check_window(s, window, escape_map)
+    if on_demand:
+        return check_on_demand(s, eq10)
+    return check_whole_grid(s, eq10)
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One hand setting prepared for a check: the grids, the fingers, q_obj's exact clearances (mm, degrees).
+
+    Attributes
+    ----------
+    obj, hand, d, q
+        The object, the hand, the hand parameter (mm) and ``q_obj`` (mm, mm, degrees).
+    centres : ndarray, shape (n, 2)
+        The finger centres at ``d``, mm.
+    err : float
+        The error the cells allow for (:func:`grid_error`), mm.
+    grid, rgrid : GridSpec
+        The soft part's grid (the whole window) and the rigid part's (a sub-window of it).
+    offset : tuple of int
+        ``(i0, j0)``: where ``rgrid`` starts in ``grid``.
+    q_rigid, q_soft : float
+        The exact clearances at q_obj, mm.
+    verdict, reasons : dict
+        ``q_obj_free`` decided (Eq. 9); the mode fills in the others.
+    start : float
+        ``time.perf_counter()`` when the check began.
+    """
+
+    obj: ObjectModel
+    hand: Hand
+    d: float
+    q: tuple
+    centres: np.ndarray
+    err: float
+    grid: GridSpec
+    rgrid: GridSpec
+    offset: tuple[int, int]
+    q_rigid: float
+    q_soft: float
+    verdict: dict
+    reasons: dict
+    start: float
+
+    @property
+    def q_free(self) -> bool:
+        """Whether q_obj is proven free (Eq. 9)."""
+        return self.verdict["q_obj_free"] == PROVEN
+
+    @property
+    def clearances(self) -> dict:
+        """The exact clearances at q_obj, mm, as a result reports them."""
+        return {"rigid": self.q_rigid, "soft": self.q_soft}
+
+
+def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_budget_gb, window, on_demand) -> Setting:
+    """The grids of a check at ``d`` (mm) and q_obj's exact clearances, with ``q_obj_free`` decided (Eq. 9)."""
     centres = hand.centres(d)
     order = rotational_symmetry(obj.rigid, obj.soft)
     period = 360.0 / order
@@ -430,39 +491,58 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
                          cell_deg=angle_resolution, period_deg=period, extra_bound=err,
                          memory_budget_gb=memory_budget_gb,
                          bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if on_demand else BYTES_PER_CELL)
-        rgrid, (i0, j0) = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+        rgrid, offset = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
     else:
         grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
                            memory_budget_gb=memory_budget_gb, pose_theta=q[2])
-        rgrid, (i0, j0) = grid, (0, 0)
-    in_rigid = (slice(i0, i0 + rgrid.nx), slice(j0, j0 + rgrid.ny))
+        rgrid, offset = grid, (0, 0)
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
     q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
-    verdict, reasons = {}, {}
-    verdict["q_obj_free"] = _decide_free(q_rigid, err)
-    reasons["q_obj_free"] = f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"
-    q_free = verdict["q_obj_free"] == PROVEN
-    if verdict["q_obj_free"] == REFUTED and not eq10:
-        for key in ("rigid_caging", "soft_deformation", "grasp"):
-            verdict[key], reasons[key] = REFUTED, "q_obj overlaps a rigid finger (Eq. 9 fails)"
-        verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
-        empty = np.zeros((0, 0, 0), dtype=np.int8)
-        return GridCheck(d, grid, verdict, reasons, {}, {}, q, {"rigid": q_rigid, "soft": q_soft},
-                         time.perf_counter() - start, Embedded(empty, None), empty, Embedded(empty.astype(bool), None))
+    verdict = {"q_obj_free": _decide_free(q_rigid, err)}
+    reasons = {"q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"}
+    return Setting(obj, hand, d, q, centres, err, grid, rgrid, (int(offset[0]), int(offset[1])), q_rigid, q_soft,
+                   verdict, reasons, start)
 
-    if on_demand and window is None:
-        return _check_on_demand(obj, hand, d, q, grid, rgrid, (i0, j0), centres, err, q_rigid, q_soft, verdict,
-                                reasons, start, eq10)
-    rigid_cls = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
-    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err)
 
-    # Rigid part: over-approximation O (full connectivity) and q_obj's component in it.
-    # The soft part's labelling (Eq. 10) does not depend on the rigid part's: run it beside it.
-    soft_job = _POOL.submit(_label_soft, soft_cls, grid.periodic) if window is None and eq10 else None
+def _q_obj_blocked(s: Setting) -> GridCheck:
+    """The result when q_obj overlaps a rigid finger and Eq. 10 is not asked for: nothing is classified."""
+    verdict, reasons = dict(s.verdict), dict(s.reasons)
+    for key in ("rigid_caging", "soft_deformation", "grasp"):
+        verdict[key], reasons[key] = REFUTED, "q_obj overlaps a rigid finger (Eq. 9 fails)"
+    verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
+    empty = np.zeros((0, 0, 0), dtype=np.int8)
+    return GridCheck(s.d, s.grid, verdict, reasons, {}, {}, s.q, s.clearances, time.perf_counter() - s.start,
+                     Embedded(empty, None), empty, Embedded(empty.astype(bool), None))
+
+
+@dataclass(frozen=True)
+class _RigidPart:
+    """What the rigid part's labelling on a grid decides: q_obj's cage or escape, and the cells behind it."""
+
+    caged: bool
+    escapes: bool
+    escape_start: tuple | None
+    over: Components | None
+    under: Components | None
+    q_over: Embedded
+    in_u: Embedded
+    q_dist_reach: tuple | None
+
+
+def _rigid_part(s: Setting, rigid_cls: np.ndarray, soft_cls: np.ndarray, *, window, escape_map,
+                verdict: dict, reasons: dict) -> _RigidPart:
+    """Label the rigid part's classes and decide rigid caging and soft deformation (Eqs. 7-10) into ``verdict``.
+
+    ``O`` (possibly free, full connectivity) gives q_obj's cage; ``U`` (surely free, face connectivity)
+    the surely free cells joined to q_obj, an escape and the soft witnesses. On a sub-window
+    (``window``) an escape needs ``escape_map`` (see :func:`check_setting`).
+    """
+    obj, rgrid, q, err = s.obj, s.rgrid, s.q, s.err
+    i0, j0 = s.offset
     # Labels are runs of cells (cspace.topology): a cell's label and a component's mask are read from
     # them, so no label array is built.
     over = label_classes(rigid_cls, POSSIBLY_FREE, full=True, periodic=rgrid.periodic)
-    comp = int(over.label_at([rgrid.cell_of(*q)])[0]) if q_free else 0
+    comp = int(over.label_at([rgrid.cell_of(*q)])[0]) if s.q_free else 0
     caged = bool(comp) and not over.touches_border[comp]
     q_over = over.mask(over.keep([comp])) if comp else np.zeros(rgrid.shape, dtype=bool)
     # Under-approximation U (face connectivity). When the cage is proven, q_obj's U component lies
@@ -475,60 +555,80 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
         ui0, ui1, uj0, uj1 = 0, rgrid.nx, 0, rgrid.ny
     ugrid = rgrid.window(ui0, ui1, uj0, uj1)
     under = label_classes(rigid_cls[ui0:ui1, uj0:uj1], SURELY_FREE, full=False, periodic=rgrid.periodic)
-    linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, q_rigid - err, obj.radius) \
-        if q_free else {}
+    linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, s.q_rigid - err, obj.radius) \
+        if s.q_free else {}
     escapes = any(under.touches_border[n] for n in linked) and not caged and window is None
     escape_start = next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items()
                          if under.touches_border[n]), None) if escapes else None
     in_u = under.mask(under.keep(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
-    soft_in_rigid = soft_cls[in_rigid]
+    soft_in_rigid = soft_cls[i0:i0 + rgrid.nx, j0:j0 + rgrid.ny]
     if window is not None and escape_map is not None and not caged and linked:
         escapes = _reaches_coarse_escape(in_u, ugrid, *escape_map)
     # Where no cage was proven on the whole window: the surely free cells joined to Q_dist, which a
     # finer check on a sub-window may reach (see ``escape_map``).
     q_dist_reach = (ugrid, under) if window is None and not caged else None
 
-    _decide_cage(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED, caged=caged,
-                 cage_cells=int(np.count_nonzero(q_over)), escapes=escapes, window=window)
+    q_refuted = verdict["q_obj_free"] == REFUTED
+    _decide_cage(verdict, reasons, q_refuted=q_refuted, caged=caged, cage_cells=int(np.count_nonzero(q_over)),
+                 escapes=escapes, window=window)
     soft_u = soft_in_rigid[ui0:ui1, uj0:uj1]
-    _decide_soft(verdict, reasons, q_refuted=verdict["q_obj_free"] == REFUTED,
+    _decide_soft(verdict, reasons, q_refuted=q_refuted,
                  cage_soft_blocked=caged and not np.any(q_over & (soft_in_rigid != BLOCKED)), escapes=escapes,
                  cell_witness=lambda: _nearest_cell(witness, ugrid, q)
                  if (witness := np.argwhere(in_u & (soft_u == FREE))).size else None,
-                 q_soft=q_soft if q_free else None, err=err,
-                 point_witness=lambda: _soft_free_centre(obj, centres, hand.soft_radii, ugrid,
+                 q_soft=s.q_soft if s.q_free else None, err=err,
+                 point_witness=lambda: _soft_free_centre(obj, s.centres, s.hand.soft_radii, ugrid,
                                                          np.argwhere(in_u & (soft_u != BLOCKED)), err))
-
-    # Soft part: Eq. 10 as printed.
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
-    rigid_full = Embedded(rigid_cls, (i0, j0), FREE)
-    q_over_full = Embedded(q_over, (i0, j0), False)
-    in_u_full = Embedded(in_u, (i0 + ui0, j0 + uj0), False)
-    if soft_job is None:
-        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full,
-                                      soft_cls, q_over_full, in_u_full, caged, "not decided on a sub-window"
-                                      if window is not None else "not computed")
-        result.q_dist_reach = q_dist_reach
-        result.q_under = in_u_full
-        return result
-    over_s, under_s, n_reached = soft_job.result()
-    n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft_cls, over_s, err, q, verdict, reasons)
+    return _RigidPart(caged, escapes, escape_start, over, under, Embedded(q_over, (i0, j0), False),
+                      Embedded(in_u, (i0 + ui0, j0 + uj0), False), q_dist_reach)
 
+
+def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
+    """Every verdict from both parts classified and labelled on the whole window (Eqs. 1-10).
+
+    With ``eq10``, the soft part's labelling (Eq. 10 as printed) runs in a second thread beside the
+    rigid part's, on which it does not depend.
+    """
+    verdict, reasons = dict(s.verdict), dict(s.reasons)
+    rigid_cls = classify(s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err)
+    soft_cls = classify(s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err)
+    rigid_full = Embedded(rigid_cls, s.offset, FREE)
+    if not eq10:
+        r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
+        return _result_without_eq10(s, verdict, reasons, rigid_full, soft_cls, r, "not computed")
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling") as pool:
+        soft_job = pool.submit(_label_soft, soft_cls, s.grid.periodic)
+        r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
+        over_s, under_s, n_reached = soft_job.result()
+    n_soft_ics = _decide_eq10(s.obj, s.centres, s.hand.soft_radii, s.grid, soft_cls, over_s, s.err, s.q, verdict,
+                              reasons)
+    assert r.over is not None and r.under is not None  # labelled by _rigid_part
     _decide_grasp(verdict, reasons)
-
-    volumes, soft_components = _eq10_summary(grid, caged, escapes, in_u_full.count(), q_over_full.count(), over_s,
+    volumes, soft_components = _eq10_summary(s.grid, r.caged, r.escapes, r.in_u.count(), r.q_over.count(), over_s,
                                              under_s, n_reached, n_soft_ics)
-    components = {"rigid_possibly_free": over.count, "rigid_possibly_free_enclosed": over.n_enclosed,
+    components = {"rigid_possibly_free": r.over.count, "rigid_possibly_free_enclosed": r.over.n_enclosed,
                   **soft_components}
-    if not caged:  # labelled over the whole window only when the cage is not proven
-        components.update(rigid_surely_free=under.count, rigid_surely_free_enclosed=under.n_enclosed)
-    result = GridCheck(d, grid, verdict, reasons, volumes, components, q,
-                         {"rigid": q_rigid, "soft": q_soft}, time.perf_counter() - start,
-                         rigid_full, soft_cls, q_over_full, escape_start)
-    result.q_dist_reach = q_dist_reach
-    result.soft_over = over_s
-    result.q_under = in_u_full
-    return result
+    if not r.caged:  # labelled over the whole window only when the cage is not proven
+        components.update(rigid_surely_free=r.under.count, rigid_surely_free_enclosed=r.under.n_enclosed)
+    return GridCheck(s.d, s.grid, verdict, reasons, volumes, components, s.q, s.clearances,
+                     time.perf_counter() - s.start, rigid_full, soft_cls, r.q_over, r.escape_start,
+                     q_dist_reach=r.q_dist_reach, soft_over=over_s, q_under=r.in_u)
+
+
+def check_window(s: Setting, window, escape_map) -> GridCheck:
+    """The cage verdicts from both parts labelled on a sub-window only (Eq. 10 is left undecided).
+
+    A component that does not reach the window's border is closed in the whole space; an escape
+    needs ``escape_map`` (see :func:`check_setting`). The local refinement of a cage near its
+    critical setting on a fine grid.
+    """
+    verdict, reasons = dict(s.verdict), dict(s.reasons)
+    rigid_cls = classify(s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err)
+    soft_cls = classify(s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err)
+    r = _rigid_part(s, rigid_cls, soft_cls, window=window, escape_map=escape_map, verdict=verdict, reasons=reasons)
+    return _result_without_eq10(s, verdict, reasons, Embedded(rigid_cls, s.offset, FREE), soft_cls, r,
+                                "not decided on a sub-window")
 
 
 def _eq10_summary(grid: GridSpec, caged: bool, escapes: bool, n_under: int, n_over: int, over_s: Components,
@@ -649,8 +749,7 @@ def _decide_soft(verdict: dict, reasons: dict, *, q_refuted: bool, cage_soft_blo
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
 
 
-def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid, q_soft, verdict, reasons,
-                     start, eq10: bool = False) -> GridCheck:
+def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
     """The verdicts about q_obj's cage (Eqs. 7-9 and what the grasp needs of Eq. 10) from fills that stop early.
 
     Why it equals the whole-grid check: cell classes are computed by the same blocks and the same certified
@@ -666,21 +765,22 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
     """
     from cspace.fill import LazyClasses
 
-    i0, j0 = offset
-    q_free = verdict["q_obj_free"] == PROVEN
+    obj, hand, grid, rgrid, q, err, centres = s.obj, s.hand, s.grid, s.rgrid, s.q, s.err, s.centres
+    verdict, reasons = dict(s.verdict), dict(s.reasons)
+    i0, j0 = s.offset
     rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
     soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err) if eq10 else None
     soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, classes=soft_cls)
     none = np.zeros((0, 3), dtype=np.int64)
     # The fills' components are kept as cell lists (their size), not as arrays of the grid's.
     caged, over_cells = False, none
-    if q_free:
+    if s.q_free:
         qc = rgrid.cell_of(*q)
         if rigid.classes_of(np.array([qc]))[0] != BLOCKED:
             caged, _, over_cells, _ = rigid.fill([qc], full=True)
             if not caged:  # cut short at the border: not the whole component
                 over_cells = none
-    linked = _linked_cells(rigid.classes_of, rgrid, q, q_rigid - err, obj.radius) if q_free else []
+    linked = _linked_cells(rigid.classes_of, rgrid, q, s.q_rigid - err, obj.radius) if s.q_free else []
     u_window, escapes, escape_start = none, False, None
     if linked:
         closed_u, mark, u_window, source = rigid.fill(linked, full=False)
@@ -711,24 +811,22 @@ def _check_on_demand(obj, hand, d, q, grid, rgrid, offset, centres, err, q_rigid
 
     _decide_soft(verdict, reasons, q_refuted=q_refuted,
                  cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED), escapes=escapes,
-                 cell_witness=cell_witness, q_soft=q_soft if q_free else None, err=err, point_witness=point_witness)
+                 cell_witness=cell_witness, q_soft=s.q_soft if s.q_free else None, err=err,
+                 point_witness=point_witness)
     rigid_full = Embedded(rigid.cls, (i0, j0), FREE)
+    classified = rigid.classified_cells + soft.classified_cells
     if not eq10:
-        result = _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid_full, soft.cls,
-                                      q_over, in_u, caged, "not computed")
-    else:
-        over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
-        n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
-        _decide_grasp(verdict, reasons)
-        volumes, components = _eq10_summary(grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s,
-                                            n_reached, n_soft_ics)
-        result = GridCheck(d, grid, verdict, reasons, volumes, components, q, {"rigid": q_rigid, "soft": q_soft},
-                           time.perf_counter() - start, rigid_full, soft.cls, q_over, escape_start)
-        result.soft_over = over_s
-    result.escape_start = escape_start
-    result.q_under = in_u
-    result.classified_cells = rigid.classified_cells + soft.classified_cells
-    return result
+        part = _RigidPart(caged, escapes, escape_start, None, None, q_over, in_u, None)
+        return _result_without_eq10(s, verdict, reasons, rigid_full, soft.cls, part, "not computed",
+                                    escape_start=escape_start, classified_cells=classified)
+    over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
+    n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
+    _decide_grasp(verdict, reasons)
+    volumes, components = _eq10_summary(grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s,
+                                        n_reached, n_soft_ics)
+    return GridCheck(s.d, grid, verdict, reasons, volumes, components, q, s.clearances,
+                     time.perf_counter() - s.start, rigid_full, soft.cls, q_over, escape_start, soft_over=over_s,
+                     q_under=in_u, classified_cells=classified)
 
 
 def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, reach: Components) -> bool:
@@ -761,20 +859,22 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     return bool(np.any(reach.touches_border[reach.label_at(rows)]))
 
 
-def _result_without_eq10(d, grid, verdict, reasons, q, q_rigid, q_soft, start, rigid: Embedded, soft_cls,
-                         q_over: Embedded, in_u: Embedded, caged, why: str) -> GridCheck:
-    """The result of a check that leaves Eq. 10 undecided (on a sub-window, or not asked for)."""
+def _result_without_eq10(s: Setting, verdict: dict, reasons: dict, rigid: Embedded, soft_cls, part: _RigidPart,
+                         why: str, *, escape_start=None, classified_cells: int | None = None) -> GridCheck:
+    """The result of a check that leaves Eq. 10 undecided (``why``: on a sub-window, or not asked for)."""
     verdict["eq10_soft_ics_empty"] = UNKNOWN
     reasons["eq10_soft_ics_empty"] = why
     _decide_grasp(verdict, reasons)
-    vol = grid.cell_volume
+    vol = s.grid.cell_volume
+    caged = part.caged
     volumes = {"unit": "mm^2 deg",
-               "q_component": {"lower": float(in_u.count()) * vol if caged else None,
-                               "upper": float(q_over.count()) * vol if caged else None,
+               "q_component": {"lower": float(part.in_u.count()) * vol if caged else None,
+                               "upper": float(part.q_over.count()) * vol if caged else None,
                                "reaches_q_dist": None},
                "soft_ics": {"lower": None, "upper": None}}
-    return GridCheck(d, grid, verdict, reasons, volumes, {}, q, {"rigid": q_rigid, "soft": q_soft},
-                     time.perf_counter() - start, rigid, soft_cls, q_over, None)
+    return GridCheck(s.d, s.grid, verdict, reasons, volumes, {}, s.q, s.clearances, time.perf_counter() - s.start,
+                     rigid, soft_cls, part.q_over, escape_start, q_dist_reach=part.q_dist_reach, q_under=part.in_u,
+                     classified_cells=classified_cells)
 
 
 def check_scenario(scenario, d: float, *, resolution: float | None = None,

@@ -168,7 +168,7 @@ class PolygonVerifier(Verifier):
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
         # The verdicts come from fills from q_obj that classify the rigid part only where they reach (the
-        # same verdicts as the whole grid; polygon_check._check_on_demand); Eq. 10 as printed, when asked
+        # same verdicts as the whole grid; check.check_on_demand); Eq. 10 as printed, when asked
         # for, classifies and labels the soft part everywhere. Uniform refinement (``adaptive=False``),
         # whose sub-window checks use the whole grid's escape map, takes the whole grid. A sweep (which
         # names the verdicts it needs) first tries the pockets of Eq. 10 found nearby (re-verified here).
@@ -332,7 +332,7 @@ class PolygonVerifier(Verifier):
 
         Eq. 10's refinement (:func:`verify.kinds.polygon.refine.refine_pockets`) needs only the soft
         part's classes, its labels of possibly soft-free cells and the verdict of Eq. 10, all of the whole
-        window: an on-demand check with Eq. 10 (``_check_on_demand(eq10=True)``) computes them exactly as
+        window: an on-demand check with Eq. 10 (``check_on_demand(eq10=True)``) computes them exactly as
         the whole-grid check does (the same ``classify`` and labelling of the same grid) and leaves only
         the rigid part on demand, which the refinement does not read. So the sweep's own check at ``d`` is
         reused, or such a check is made; never a whole-grid check of both parts.
@@ -445,7 +445,7 @@ class PolygonVerifier(Verifier):
 
         The on-demand check at ``d`` (the sweep's own, kept, or made) has the verdicts, q_obj's fills
         (the possibly-free component when closed, the surely free cells joined to q_obj) and the
-        soft classes it read, all equal to the whole grid's (``polygon_check._check_on_demand``); the
+        soft classes it read, all equal to the whole grid's (``check.check_on_demand``); the
         refinement also needs every rigid class, so the rigid part is classified on its window exactly
         as the whole-grid check does (:func:`cspace.clearance.classify` on :func:`cspace.grid.sub_window`,
         surely free outside it). The soft classes still unseen are classified by the refinement where it
