@@ -35,7 +35,7 @@ def _fresh(cross):
 def test_a_pocket_found_nearby_is_verified_afresh_against_the_whole_grid(cross):
     v = _fresh(cross)
     v.check(74.0, keys=v.verdict_keys)  # a row: the whole soft grid, whose pocket seeds the nearby settings
-    assert v._pockets, "the row at 74 mm holds a pocket of C'_free_ICS"
+    assert v.memory.latest("pockets") is not None, "the row at 74 mm holds a pocket of C'_free_ICS"
     used = 0
     for d in (73.0, 72.5, 72.25, 75.0):
         fast = v._pocket_nearby(d, v.budget)
@@ -49,7 +49,7 @@ def test_a_pocket_found_nearby_is_verified_afresh_against_the_whole_grid(cross):
         for key in ("q_obj_free", "rigid_caging", "soft_deformation", "grasp"):
             assert fast.verdict[key] == whole.verdict[key], (d, key)
         # The witness: exactly soft-free at d, in a component the whole grid's labels call enclosed.
-        p = v._pockets[round(d, 9)]
+        p = v.memory.get("pockets", d)
         hand = v.hand.at(d)
         assert clearance(v.obj.soft, hand.centres(d), hand.soft_radii, [p])[0] > v.obj.polygonization_error
         cell = whole.grid.cell_of(*p)
@@ -62,7 +62,7 @@ def test_a_pocket_found_nearby_is_verified_afresh_against_the_whole_grid(cross):
 
 def test_no_pocket_nearby_where_eq10_holds(cross):
     v = _fresh(cross)
-    v._pockets[70.0] = (0.0, 0.0, 46.0)  # a candidate where no pocket exists (Eq. 10 holds below 72 mm)
+    v.memory.put("pockets", 70.0, (0.0, 0.0, 46.0))  # a candidate where no pocket exists (Eq. 10 holds below 72 mm)
     assert v._pocket_nearby(69.0, v.budget) is None
     assert v._pocket_nearby(71.0, v.budget) is None
 
@@ -147,3 +147,40 @@ def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name,
             cage = None if whole.verdict["rigid_caging"] == PROVEN else a.cage_cells
             assert refine_soft(v.obj, v.hand.at(d), whole, rb, cage) == refine_soft(v.obj, v.hand.at(d), light, rb,
                                                                                     cage)
+
+
+def test_the_memory_keeps_each_store_s_most_recent_entries_under_one_key():
+    from verify.kinds.polygon.reuse import SettingMemory, setting_key
+
+    m = SettingMemory()
+    # One key: two floats that print alike are one setting; 1 nm apart are two.
+    m.put("pockets", 65.0, "a")
+    m.put("pockets", 65.0 + 1e-12, "b")
+    assert m.get("pockets", 65.0) == "b" and setting_key(65.0) != setting_key(65.0 + 1e-9)
+    # One eviction rule: a store keeps its CAPACITY most recently stored entries.
+    for n in range(m.CAPACITY["soft_whole"] + 2):
+        m.put("soft_whole", 60.0 + n, n)
+    kept = [n for n in range(m.CAPACITY["soft_whole"] + 2) if m.get("soft_whole", 60.0 + n) is not None]
+    assert kept == list(range(2, m.CAPACITY["soft_whole"] + 2))
+    m.put("soft_whole", 62.0, "again")  # storing again makes it the most recent
+    m.put("soft_whole", 70.0, "new")
+    assert m.get("soft_whole", 62.0) == "again" and m.get("soft_whole", 63.0) is None
+    # Nearby: other settings within the distance, nearest first, the setting itself left out.
+    m.put("pockets", 66.0, "c")
+    m.put("pockets", 67.5, "d")
+    assert [v for _, _, v in m.nearby("pockets", 66.0, 2.0)] == ["b", "d"]
+    assert m.nearby("pockets", 70.0, 2.0) == []
+
+
+def test_a_pocket_reused_leaves_the_nearby_check_unchanged(cross):
+    # Results are never changed after they are made: the refuted Eq. 10 is a new result.
+    v = _fresh(cross)
+    v.check(74.0, keys=v.verdict_keys)
+    base = check_setting(v.obj, v.hand.at(73.0), 73.0, v.scenario.pose, resolution=v.resolution,
+                         angle_resolution=v.angle_resolution, eq10=False, on_demand=True)
+    from verify.kinds.polygon.reuse import pocket_nearby
+
+    found = pocket_nearby(v.memory, 73.0, v.obj, v.hand.at(73.0), lambda: base, v.resolution, v.angle_resolution)
+    assert found is not None
+    result, _ = found
+    assert result.verdict[EQ10] == REFUTED and base.verdict[EQ10] != REFUTED and result is not base

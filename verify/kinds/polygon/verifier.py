@@ -25,6 +25,7 @@ import time
 from typing import TYPE_CHECKING
 
 from verify.interface import AVAILABLE, Capabilities, Verifier
+from verify.kinds.polygon.reuse import SettingMemory, grid_pocket, pocket_nearby, warm_start
 from verify.verdicts import (
     EMPTY_AT_RESOLUTION,
     PROVEN,
@@ -41,7 +42,7 @@ from verify.verdicts import (
 )
 
 if TYPE_CHECKING:
-    from verify.kinds.polygon.check import GridCheck
+    pass
 
 # The grid check, its refinement and their numba kernels are imported where a check runs, so that the
 # closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
@@ -54,33 +55,6 @@ REFINEMENT_MAX_CELLS = 40_000_000
 _CAGE_KEYS = ("rigid_caging", "soft_deformation", "grasp")
 _EQ10 = "eq10_soft_ics_empty"
 _AXES = ("x_mm", "y_mm", "theta_deg")
-
-
-def _grid_pocket(native, obj, hand):
-    """A candidate pocket (mm, mm, degrees) for nearby settings: a cell centre of an enclosed component, or None.
-
-    Of (up to 4096 evenly chosen) possibly soft-free cells in components of ``native`` that do not reach
-    the border, the centre farthest from the soft fingers: the deepest in its pocket, so the likeliest
-    to stay in one at a nearby setting. Only a candidate: that setting checks it afresh.
-    """
-    import numpy as np
-
-    from cspace.clearance import clearance
-    from cspace.topology import POSSIBLY_FREE
-
-    over = native.soft_over
-    enclosed = ~over.touches_border
-    enclosed[0] = False
-    if not over.n_enclosed:
-        return None
-    # The enclosed components' cells from their runs (no label array); at most 2^20 of them are listed.
-    cells, _ = over.cells_where(enclosed, native.soft_class, POSSIBLY_FREE, limit=1 << 20)
-    if cells.shape[0] == 0:
-        return None
-    cells = cells[::max(1, cells.shape[0] // 4096)]
-    pts = np.array([native.grid.cell_centre(*c) for c in cells])
-    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts)
-    return tuple(float(v) for v in pts[int(np.argmax(c))])
 
 
 class PolygonVerifier(Verifier):
@@ -119,17 +93,8 @@ class PolygonVerifier(Verifier):
                  budget: Budget | None = None, adaptive: bool = True):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.adaptive = adaptive
-        # (d, eq10, result) of the latest whole-window check, with its cell classes
-        self._native: tuple[float, bool, GridCheck] | None = None
-        self._cage_window = None  # the latest proven cage's bounding box (a hint for uniform refinement)
-        self._refined: dict = {}  # (d, "cage" | "eq10", budget) -> refinement outcome: the cage keys share one
-        # d -> the latest on-demand checks with Eq. 10 (their soft part is the whole grid's), for refine_pockets
-        self._soft_whole: dict = {}
-        # d -> (rigid_caging, the boxes split) of each adaptive cage refinement: warm starts nearby
-        self._cage_splits: dict = {}
-        # d -> a configuration (mm, mm, degrees) of C'_free_ICS found there: candidates nearby
-        self._pockets: dict = {}
-        self._on_demand: tuple | None = None  # (d, result) of the latest on-demand check without Eq. 10
+        #: What is kept between settings (one key type, one eviction rule): :mod:`verify.kinds.polygon.reuse`.
+        self.memory = SettingMemory()
 
     @functools.cached_property
     def obj(self):
@@ -181,15 +146,15 @@ class PolygonVerifier(Verifier):
                                angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
                                on_demand=on_demand)
         if not on_demand:  # a whole grid, kept for refinement at the same setting
-            self._native = (round(float(d), 9), eq10, native)
+            self.memory.put("whole", d, (eq10, native))
         elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
-            self._keep_soft_whole(d, native)
+            self.memory.put("soft_whole", d, native)
         else:  # its cage verdicts, fills and soft classes: what a cage refinement at d starts from
-            self._on_demand = (round(float(d), 9), native)
+            self.memory.put("on_demand", d, native)
         if eq10 and native.verdict[_EQ10] == REFUTED and native.soft_over is not None:
-            self._keep_pocket(d, _grid_pocket(native, self.obj, self.hand.at(d)))
+            self._keep_pocket(d, grid_pocket(native, self.obj, self.hand.at(d)))
         if native.verdict["rigid_caging"] == PROVEN and native.q_over.count():
-            self._cage_window = native.q_component_window()
+            self.memory.put("cage_window", d, native.q_component_window())
         return self._result(native)
 
     def _q_obj_only(self, d: float) -> CheckResult:
@@ -229,103 +194,42 @@ class PolygonVerifier(Verifier):
         """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
         from verify.kinds.polygon.check import check_setting
 
-        kept = self._native
-        if kept is not None and kept[0] == round(float(d), 9) and (kept[1] or not eq10):
-            return kept[2]
+        kept = self.memory.get("whole", d)
+        if kept is not None and (kept[0] or not eq10):
+            return kept[1]
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
                                eq10=eq10)
-        self._native = (round(float(d), 9), eq10, native)
+        self.memory.put("whole", d, (eq10, native))
         return native
-
-    #: Farthest setting (mm) whose pocket of C'_free_ICS is tried at another.
-    POCKET_NEARBY_MM = 2.0
-    #: Most pockets found nearby tried at one setting.
-    POCKET_TRIES = 2
 
     def _keep_pocket(self, d: float, point) -> None:
         if point is not None:
-            self._pockets[round(float(d), 9)] = tuple(float(v) for v in point)
+            self.memory.put("pockets", d, tuple(float(v) for v in point))
 
     def _pocket_nearby(self, d: float, budget: Budget):
-        """Eq. 10 refuted at ``d`` (mm) by a configuration of C'_free_ICS found at a nearby setting, or None.
+        """The on-demand check at ``d`` (mm) with Eq. 10 refuted by a pocket found nearby, or None.
 
-        The check that a sweep asks for its verdicts with Eq. 10 (an on-demand check), when a pocket
-        found within :data:`POCKET_NEARBY_MM` is still one: for such a configuration ``p`` (mm, mm,
-        degrees) the exact soft clearance at ``d`` exceeds the polygonization error (so ``p`` lies in
-        C'_free at ``d``), and the fill of possibly soft-free cells from ``p``'s cell (full connectivity,
-        theta periodic: :meth:`cspace.fill.LazyClasses.fill`) closes without meeting the window's border.
-        Every configuration of ``p``'s component of C'_free lies in a cell that is not surely blocked,
-        and a path between configurations passes through touching cells, so that component lies in
-        the cells the fill reached; none touches the border, so it does not reach Q_dist: ``p`` is in
-        C'_free_ICS (the argument of the whole grid's point witness,
-        :func:`verify.kinds.polygon.check._decide_eq10`). Only the candidate is reused, never a class:
-        the clearance and the classes are computed at ``d``. The cage verdicts come from the on-demand
-        check without Eq. 10. None (the caller labels the whole grid) when no candidate holds.
+        See :func:`verify.kinds.polygon.reuse.pocket_nearby` (and why it is sound); None when reuse is
+        off or no candidate holds (the caller labels the whole grid).
         """
-        import numpy as np
-
-        from cspace.clearance import BLOCKED, clearance
-        from cspace.fill import LazyClasses
-        from verify.kinds.polygon.check import _decide_free, check_setting, grid_error
+        from verify.kinds.polygon.check import check_setting
 
         if not self.reuse_nearby:
             return None
-        dk = round(float(d), 9)
-        near = sorted((abs(e - dk), p) for e, p in self._pockets.items() if 0 < abs(e - dk) <= self.POCKET_NEARBY_MM)
-        if not near:
+        hand = self.hand.at(d)
+
+        def on_demand_check():
+            return check_setting(self.obj, hand, d, self.scenario.pose, resolution=self.resolution,
+                                 angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
+                                 eq10=False, on_demand=True)
+
+        found = pocket_nearby(self.memory, d, self.obj, hand, on_demand_check, self.resolution, self.angle_resolution)
+        if found is None:
             return None
-        hand, obj = self.hand.at(d), self.obj
-        centres = hand.centres(d)
-        err = grid_error(obj)
-        native = soft = None
-        for _, p in near[:self.POCKET_TRIES]:
-            # The candidate and points around it (a pocket moves and shrinks with d): the most soft-free one.
-            h = np.array([self.resolution, self.resolution, self.angle_resolution])
-            steps = np.array(np.meshgrid(*[[-1.0, 0.0, 1.0]] * 3, indexing="ij")).reshape(3, -1).T
-            pts = np.concatenate([np.asarray(p)[None, :] + steps * (h / f) for f in (4.0, 32.0, 256.0)])
-            c = clearance(obj.soft, centres, hand.soft_radii, pts)
-            best = int(np.argmax(c))
-            if _decide_free(float(c[best]), err) != PROVEN:
-                continue
-            p = tuple(float(v) for v in pts[best])
-            if native is None:
-                native = check_setting(obj, hand, d, self.scenario.pose, resolution=self.resolution,
-                                       angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
-                                       eq10=False, on_demand=True)
-                if native.soft_class.shape != native.grid.shape or not native.grid.periodic:
-                    # q_obj is not free (nothing was classified), or theta has ends (which the fill does not
-                    # count as the border): label the whole grid
-                    return None
-                soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
-            assert soft is not None
-            try:
-                cell = np.array([native.grid.cell_of(*p)], dtype=np.int64)
-            except ValueError:
-                continue
-            if soft.classes_of(cell)[0] == BLOCKED:
-                continue
-            closed, _, cells, _ = soft.fill(cell, full=True)
-            if closed:
-                native.verdict[_EQ10] = REFUTED
-                native.reasons[_EQ10] = (
-                    "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): exactly soft-free beyond the polygonization "
-                    "error, in a component of %d possibly soft-free cells that cannot reach Q_dist (a pocket "
-                    "found at a nearby setting)" % (*p, cells.shape[0]))
-                self._keep_pocket(d, p)
-                return native
-        return None
-
-    #: On-demand checks with Eq. 10 kept for :meth:`_refine_pockets` (a sweep settles a row's Eq. 10
-    #: right after checking it, or, for a bracket's end, after the rows: then it is checked again).
-    _SOFT_WHOLE_KEPT = 4
-
-    def _keep_soft_whole(self, d: float, native) -> None:
-        kept = self._soft_whole
-        kept.pop(round(float(d), 9), None)
-        kept[round(float(d), 9)] = native
-        while len(kept) > self._SOFT_WHOLE_KEPT:
-            kept.pop(next(iter(kept)))
+        native, point = found
+        self._keep_pocket(d, point)
+        return native
 
     def _soft_base(self, d: float):
         """A check at ``d`` (mm) whose soft part is classified and labelled on the whole window.
@@ -339,13 +243,13 @@ class PolygonVerifier(Verifier):
         """
         from verify.kinds.polygon.check import check_setting
 
-        kept = self._soft_whole.get(round(float(d), 9))
+        kept = self.memory.get("soft_whole", d)
         if kept is not None:
             return kept
         native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
                                eq10=True, on_demand=True)
-        self._keep_soft_whole(d, native)
+        self.memory.put("soft_whole", d, native)
         return native
 
     # ----------------------------------------------------------------- gravity
@@ -418,10 +322,11 @@ class PolygonVerifier(Verifier):
             return None
         if not self.adaptive:
             return self._settle_uniform(d, key, budget)
-        memo = (round(float(d), 9), "eq10" if key == _EQ10 else "cage", budget)
-        if memo not in self._refined:
-            self._refined[memo] = self._refine_pockets(d, budget) if key == _EQ10 else self._refine_cage(d, budget)
-        outcome = self._refined[memo]
+        what = "eq10" if key == _EQ10 else "cage"
+        outcome = self.memory.get("refined", d, what, budget)
+        if outcome is None:
+            outcome = self._refine_pockets(d, budget) if key == _EQ10 else self._refine_cage(d, budget)
+            self.memory.put("refined", d, outcome, what, budget)
         return outcome if key == _EQ10 else outcome[key]
 
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
@@ -457,10 +362,8 @@ class PolygonVerifier(Verifier):
 
         if not self.adaptive:
             return self._base(d, eq10=False)
-        kept = self._on_demand
-        if kept is not None and kept[0] == round(float(d), 9):
-            native = kept[1]
-        else:
+        native = self.memory.get("on_demand", d)
+        if native is None:
             native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
                                    angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
                                    eq10=False, on_demand=True)
@@ -485,7 +388,7 @@ class PolygonVerifier(Verifier):
                           memory_gb=budget.memory_gb)
         rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
         if rc.splits is not None and rc.rounds + rc.leaves:
-            self._cage_splits[round(float(d), 9)] = (rc.verdict["rigid_caging"], rc.splits)
+            self.memory.put("cage_splits", d, (rc.verdict["rigid_caging"], rc.splits))
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
         limits = {k: rc.limited_by or Limit.CELL_BUDGET for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
@@ -505,41 +408,14 @@ class PolygonVerifier(Verifier):
             out[k] = Settled(v, reasons[k], *cells, limited_by=None if v != UNKNOWN else limits[k])
         return out
 
-    #: Farthest setting (mm) whose cage refinement warm-starts another's.
-    WARM_START_MM = 2.0
     #: Whether work done at nearby settings is reused: cage refinements start from the boxes that
-    #: decided refinements nearby split (:meth:`_warm_start`), and Eq. 10 is first tried on the pockets
-    #: found nearby (:meth:`_pocket_nearby`). Either only aims the work; verdicts stay as sound.
+    #: decided refinements nearby split, and Eq. 10 is first tried on the pockets found nearby
+    #: (:mod:`verify.kinds.polygon.reuse`). Either only aims the work; verdicts stay as sound.
     reuse_nearby = True
 
     def _warm_start(self, d: float):
-        """The boxes that the nearest decided cage refinements on either side of ``d`` (mm) split.
-
-        A bisection midpoint lies between two bracket ends; where a refinement decided an end, the
-        boxes it split are where the cage's narrow passages (or the escape's) are, which move little
-        with ``d``. They are only where to split: :func:`verify.kinds.polygon.refine.refine_cage`
-        classifies every child afresh at ``d`` (so the verdict is as sound as without a warm start).
-        None when no decided refinement lies within :data:`WARM_START_MM`.
-        """
-        import numpy as np
-
-        from verify.kinds.polygon.refine import SplitCells
-
-        if not self.reuse_nearby:
-            return None
-        dk = round(float(d), 9)
-        decided = [(e, s) for e, (v, s) in self._cage_splits.items()
-                   if v in (PROVEN, REFUTED) and e != dk and abs(e - dk) <= self.WARM_START_MM]
-        below = max((x for x in decided if x[0] < dk), default=None, key=lambda x: x[0])
-        above = min((x for x in decided if x[0] > dk), default=None, key=lambda x: x[0])
-        ends = [x[1] for x in (below, above) if x is not None]
-        if not ends:
-            return None
-        if len(ends) == 1:
-            return ends[0]
-        grid = ends[0].grid
-        parts = [a for a in (ends[0].addresses, ends[1].on(grid)) if a is not None]
-        return SplitCells(np.concatenate(parts), grid)
+        """The boxes decided cage refinements near ``d`` (mm) split (:func:`~verify.kinds.polygon.reuse.warm_start`)."""
+        return warm_start(self.memory, d) if self.reuse_nearby else None
 
     def _settle_uniform(self, d: float, key: str, budget: Budget) -> Settled:
         """Re-check at ``d`` on finer grids.
@@ -553,10 +429,11 @@ class PolygonVerifier(Verifier):
                                     memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
-        if key in _CAGE_KEYS and self._cage_window is not None:
-            x0, x1, y0, y1, t0, t1 = self._cage_window
+        cage_window = self.memory.latest("cage_window")
+        if key in _CAGE_KEYS and cage_window is not None:
+            x0, x1, y0, y1, t0, t1 = cage_window
             margin = 0.1 * max(x1 - x0, y1 - y0) + self.resolution
-            window = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
+            window: tuple = (x0 - margin, x1 + margin, y0 - margin, y1 + margin)
             if t0 is not None:
                 t_margin = 0.1 * (t1 - t0) + 2 * self.angle_resolution
                 window += (t0 - t_margin, t1 + t_margin)
@@ -582,8 +459,9 @@ class PolygonVerifier(Verifier):
         f = 2.0 ** level
         try:
             escape_map = None
-            if window is not None and self._native is not None and self._native[0] == round(float(d), 9):
-                escape_map = self._native[2].q_dist_reach
+            whole = self.memory.get("whole", d)
+            if window is not None and whole is not None:
+                escape_map = whole[1].q_dist_reach
             return check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution / f,
                                  angle_resolution=self.angle_resolution / f, memory_budget_gb=budget.memory_gb,
                                  window=window, eq10=eq10 and window is None, escape_map=escape_map)
