@@ -23,7 +23,6 @@ from typing import TYPE_CHECKING, Any
 from verify.schema import (
     CLOSED_FORMS,
     FILE_SHAPES,
-    HAND_TYPES,
     LOOP_SHAPES,
     STRING_SHAPES,
     ScenarioError,
@@ -118,6 +117,8 @@ class Scenario:
     grid: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)
     gravity: dict | None = None
+    #: The validated ``[hand]`` table (:mod:`verify.schema`), which builds the hand itself.
+    hand_table: Any = field(default=None, compare=False, repr=False)
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -171,48 +172,23 @@ class Scenario:
             raise ScenarioError(f"{self._where('soft')}: {exc}") from None
 
     def hand(self) -> Hand:
-        """The hand as a :class:`~cspace.hands.Hand` of disc fingers (mm).
+        """The hand as a :class:`~cspace.hands.Hand` of disc fingers (mm), built by its ``[hand]`` table.
 
         Raises
         ------
         ScenarioError
             For a parallel gripper (no disc-finger model), naming the file and table.
         """
-        from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
-
-        spec = self.hand_spec
         where = self._where("hand")
-        kind = spec.get("type")
-        moving = {"swept", "setting"}
+        if self.hand_spec.get("type") == "parallel-gripper":
+            raise ScenarioError(f"{where}: a parallel gripper has no disc-finger model in the "
+                                "(x, y, theta) verifier; only its closed form is available")
         try:
-            if kind == "two-finger":
-                _only(spec, {"type", "r_rigid", "r_soft"} | moving, where)
-                hand = two_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"))
-            elif kind == "three-finger":
-                _only(spec, {"type", "r_rigid", "r_soft", "first_angle"} | moving, where)
-                hand = three_finger_hand(_req(spec, "r_rigid", where), spec.get("r_soft"),
-                                         first_angle_deg=float(spec.get("first_angle", 90.0)))
-            elif kind == "fingers":
-                _only(spec, {"type", "finger", "parameter"} | moving, where)
-                fingers = []
-                for i, f in enumerate(_req(spec, "finger", where)):
-                    fw = f"{where}.finger[{i}]"
-                    _only(f, {"origin", "direction", "r_rigid", "r_soft"}, fw)
-                    fingers.append(Finger(tuple(_req(f, "origin", fw)), tuple(f.get("direction", (0.0, 0.0))),
-                                          _req(f, "r_rigid", fw), f.get("r_soft")))
-                hand = Hand(tuple(fingers), parameter=spec.get("parameter", self.parameter))
-            else:
-                hand = None
-            if hand is not None:
-                return _moving(hand, spec.get("swept"), spec.get("setting"), self.parameter)
+            return self.hand_table.build(self.parameter)
         except ValueError as exc:
             if isinstance(exc, ScenarioError):
                 raise
             raise ScenarioError(f"{where}: {exc}") from None
-        if kind == "parallel-gripper":
-            raise ScenarioError(f"{where}: a parallel gripper has no disc-finger model in the "
-                                "(x, y, theta) verifier; only its closed form is available")
-        raise ScenarioError(f"{where}: type must be one of {', '.join(HAND_TYPES)}, got {kind!r}")
 
     @property
     def fixed_setting(self) -> float | None:
@@ -221,15 +197,7 @@ class Scenario:
         A hand is fixed when it sweeps no radius and either names a ``setting`` or has fingers that do
         not move (a ``fingers`` hand whose directions are all zero; its setting is then 0).
         """
-        h = self.hand_spec
-        if h.get("type") not in ("two-finger", "three-finger", "fingers") or h.get("swept") is not None:
-            return None
-        if h.get("setting") is not None:
-            return float(h["setting"])
-        if h.get("type") == "fingers" and all(tuple(f.get("direction", (0.0, 0.0))) == (0.0, 0.0)
-                                              for f in h.get("finger", ())):
-            return 0.0
-        return None
+        return self.hand_table.fixed_setting
 
     @property
     def parameter_minimum(self) -> float:
@@ -238,7 +206,7 @@ class Scenario:
         Only a hand of explicit fingers (``type = "fingers"``) moves them along directions where a
         negative parameter means something.
         """
-        return -math.inf if self.hand_spec.get("type") == "fingers" else 0.0
+        return self.hand_table.parameter_minimum
 
     def with_finger_change(self, delta: float) -> Scenario:
         """The same scenario with every finger's radii (rigid and soft) changed by ``delta`` mm.
@@ -250,28 +218,11 @@ class Scenario:
         """
         import dataclasses
 
-        spec = dict(self.hand_spec)
-        if spec.get("swept") is not None:
-            raise ValueError(f"the hand of {self.name!r} sweeps a finger radius: a change of the fingers "
-                             "is a change of the swept parameter itself")
-
-        def change(f: dict) -> dict:
-            f = dict(f)
-            if f["r_rigid"] + delta <= 0:
-                raise ValueError(f"fingers of radius {f['r_rigid']:g} mm cannot shrink by {-delta:g} mm")
-            f["r_rigid"] = f["r_rigid"] + delta
-            if f.get("r_soft") is not None:
-                f["r_soft"] = f["r_soft"] + delta
-            return f
-
-        kind = spec.get("type")
-        if kind in ("two-finger", "three-finger"):
-            spec = change(spec)
-        elif kind == "fingers":
-            spec["finger"] = [change(f) for f in spec["finger"]]
-        else:
-            raise ValueError(f"the hand of {self.name!r} ({kind}) has no disc fingers to grow or shrink")
-        return dataclasses.replace(self, hand_spec=spec)
+        try:
+            table = self.hand_table.with_finger_change(delta)
+        except ValueError as exc:
+            raise ValueError(f"the hand of {self.name!r}: {exc}") from None
+        return dataclasses.replace(self, hand_spec=table.model_dump(exclude_unset=True), hand_table=table)
 
     # ------------------------------------------------------------ closed forms
     def closed_form_applicability(self) -> str | None:
@@ -473,24 +424,6 @@ def _toml(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _moving(hand: Hand, swept: str | None, setting: float | None, parameter: str) -> Hand:
-    """``hand`` with a swept radius at the fixed ``setting`` (mm), or fixed at ``setting``, or as it is."""
-    from cspace.hands import Finger, Hand
-
-    if swept is not None:
-        return Hand(hand.fingers, parameter=parameter, swept=swept, setting=0.0 if setting is None else setting)
-    if setting is not None:
-        return Hand(tuple(Finger(f.centre(setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
-                    parameter=parameter)
-    return hand
-
-
-def _req(spec: dict, key: str, where: str):
-    if key not in spec:
-        raise ScenarioError(f"{where}: missing key {key!r}")
-    return spec[key]
-
-
 def _only(spec: dict, allowed: set, where: str):
     unknown = set(spec) - allowed
     if unknown:
@@ -670,6 +603,7 @@ def _from_model(model, default_name: str, source: str) -> Scenario:
         object_spec=model.object.model_dump(exclude_unset=True),
         soft_spec={} if soft is None else soft.model_dump(exclude_unset=True),
         hand_spec=model.hand.model_dump(exclude_unset=True),
+        hand_table=model.hand,
         pose=(model.pose.x, model.pose.y, model.pose.theta),
         grid=model.grid.model_dump(exclude_unset=True),
         sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),

@@ -18,6 +18,7 @@ This module imports no verifier: only pydantic and the standard library.
 from __future__ import annotations
 
 import difflib
+import math
 import reprlib
 import typing
 from collections.abc import Mapping
@@ -375,18 +376,91 @@ _SETTING = Annotated[float | None, Field(allow_inf_nan=False, description=(
     "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"))]
 
 
-class _DiscFingers(_Table):
+class _HandTableBase(_Table):
+    """What every hand table answers: the hand it builds, whether it is fixed, how its fingers change (mm)."""
+
+    def build(self, parameter: str):
+        """The hand (:class:`cspace.hands.Hand` of disc fingers, mm) whose swept parameter is named ``parameter``.
+
+        Raises a ValueError for a hand that has no disc-finger model.
+        """
+        raise ValueError(f"a {getattr(self, 'type', 'hand')} hand has no disc-finger model")
+
+    @property
+    def fixed_setting(self) -> float | None:
+        """The setting (mm) of a fixed hand, whose verdicts need no ``--d``; None when the hand moves."""
+        return None
+
+    @property
+    def parameter_minimum(self) -> float:
+        """The least meaningful hand parameter, mm: 0 for a distance (an opening, a radius, a tip gap)."""
+        return 0.0
+
+    def with_finger_change(self, delta: float):
+        """The same table with every finger's radii (rigid and soft) changed by ``delta`` mm."""
+        raise ValueError(f"a {getattr(self, 'type', 'hand')} hand has no disc fingers to grow or shrink")
+
+
+def _changed_radii(table, delta: float) -> dict:
+    """The radii of a finger table changed by ``delta`` mm (a ValueError when a rigid radius would not stay > 0)."""
+    if table.r_rigid + delta <= 0:
+        raise ValueError(f"fingers of radius {table.r_rigid:g} mm cannot shrink by {-delta:g} mm")
+    update = {"r_rigid": table.r_rigid + delta}
+    if table.r_soft is not None:
+        update["r_soft"] = table.r_soft + delta
+    return update
+
+
+class _MovingHand(_HandTableBase):
+    """A hand of disc fingers that may sweep a finger radius or be fixed at a setting (mm)."""
+
+    swept: _SWEPT = None
+    setting: _SETTING = None
+
+    def _fingers(self, parameter: str):
+        raise NotImplementedError
+
+    def build(self, parameter: str):
+        """The hand of disc fingers (mm), with its swept radius or fixed setting applied."""
+        from cspace.hands import Finger, Hand
+
+        hand = self._fingers(parameter)
+        if self.swept is not None:
+            return Hand(hand.fingers, parameter=parameter, swept=self.swept,
+                        setting=0.0 if self.setting is None else self.setting)
+        if self.setting is not None:
+            return Hand(tuple(Finger(f.centre(self.setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
+                        parameter=parameter)
+        return hand
+
+    @property
+    def fixed_setting(self) -> float | None:
+        """The ``setting`` of a hand that sweeps no radius (mm), else None."""
+        if self.swept is not None or self.setting is None:
+            return None
+        return float(self.setting)
+
+    def _check_changeable(self) -> None:
+        if self.swept is not None:
+            raise ValueError("the hand sweeps a finger radius: a change of the fingers is a change of the swept "
+                             "parameter itself")
+
+
+class _DiscFingers(_MovingHand):
     """Fields of the hands of identical disc fingers: radii (mm), a swept radius, a fixed setting (mm)."""
 
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
-    swept: _SWEPT = None
-    setting: _SETTING = None
 
     @model_validator(mode="after")
     def _soft_contains_rigid(self):
         _check_soft_radius(self.r_rigid, self.r_soft)
         return self
+
+    def with_finger_change(self, delta: float):
+        """The same hand with both radii of every finger changed by ``delta`` mm."""
+        self._check_changeable()
+        return self.model_copy(update=_changed_radii(self, delta))
 
 
 class TwoFingerHand(_DiscFingers):
@@ -394,12 +468,22 @@ class TwoFingerHand(_DiscFingers):
 
     type: Literal["two-finger"]
 
+    def _fingers(self, parameter: str):
+        from cspace.hands import two_finger_hand
+
+        return two_finger_hand(self.r_rigid, self.r_soft)
+
 
 class ThreeFingerHand(_DiscFingers):
     """Three disc fingers at distance ``r_d``, 120 degrees apart from ``first_angle`` (degrees); radii mm."""
 
     type: Literal["three-finger"]
     first_angle: Angle = 90.0
+
+    def _fingers(self, parameter: str):
+        from cspace.hands import three_finger_hand
+
+        return three_finger_hand(self.r_rigid, self.r_soft, first_angle_deg=float(self.first_angle))
 
 
 class FingerSpec(_Table):
@@ -417,7 +501,7 @@ class FingerSpec(_Table):
         return self
 
 
-class FingersHand(_Table):
+class FingersHand(_MovingHand):
     """Explicit disc fingers (at most :data:`MAX_FINGERS`), and the name of the swept parameter."""
 
     type: Literal["fingers"]
@@ -425,11 +509,33 @@ class FingersHand(_Table):
         f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
         "r_rigid = r, r_soft = s })"))]
     parameter: Text | None = None
-    swept: _SWEPT = None
-    setting: _SETTING = None
+
+    def _fingers(self, parameter: str):
+        from cspace.hands import Finger, Hand
+
+        fingers = tuple(Finger((f.origin[0], f.origin[1]), (f.direction[0], f.direction[1]), f.r_rigid, f.r_soft)
+                        for f in self.finger)
+        return Hand(fingers, parameter=self.parameter or parameter)
+
+    @property
+    def fixed_setting(self) -> float | None:
+        """The ``setting`` (mm), or 0 when no finger moves (every direction zero); None when the hand moves."""
+        if self.swept is None and self.setting is None and all(tuple(f.direction) == (0.0, 0.0) for f in self.finger):
+            return 0.0
+        return super().fixed_setting
+
+    @property
+    def parameter_minimum(self) -> float:
+        """No least parameter: explicit fingers move along directions where a negative parameter means something."""
+        return -math.inf
+
+    def with_finger_change(self, delta: float):
+        """The same hand with both radii of every finger changed by ``delta`` mm."""
+        self._check_changeable()
+        return self.model_copy(update={"finger": [f.model_copy(update=_changed_radii(f, delta)) for f in self.finger]})
 
 
-class ParallelGripper(_Table):
+class ParallelGripper(_HandTableBase):
     """Parallel gripper (Fig. 15): jaw side ``L``, tip ``T``, link radius ``r_rigid``, ``soft_offset`` (mm)."""
 
     type: Literal["parallel-gripper"]
