@@ -1,4 +1,4 @@
-"""The four-bar loop verified numerically over (x, y, theta, phi) (cspace/loops.py, verify/kinds/four_bar.py)."""
+"""The four-bar loop verified numerically over (x, y, theta, phi) (cspace/loops.py, verify/kinds/four_bar/)."""
 
 import json
 import math

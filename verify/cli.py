@@ -41,6 +41,7 @@ import os
 import sys
 
 from cspace.errors import CagingError
+from verify.verdicts import Verdict
 
 __all__ = ["main", "build_parser"]
 
@@ -320,7 +321,7 @@ def _run_check(args) -> int:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
         print(check_text(verifier, result))
-    if gate is not None and result.verdict[gate] != "proven":
+    if gate is not None and result.verdict[gate] != Verdict.PROVEN:
         print(f"caging-verify: {gate} is {result.verdict[gate]} at {result.parameter} = {result.d:g} mm, not proven "
               "(--fail-unless-proven)", file=sys.stderr)
         return 1
@@ -355,7 +356,7 @@ def _run_sweep(args) -> int:
         print(sweep_text(result))
         if args.plot:
             print(f"band chart written to {args.plot}")
-    if gate is not None and not any(r.numeric[gate] == "proven" for r in result.rows):
+    if gate is not None and not any(r.numeric[gate] == Verdict.PROVEN for r in result.rows):
         print(f"caging-verify: {gate} is proven at no setting of the sweep (--fail-unless-proven)", file=sys.stderr)
         return 1
     return 0

@@ -457,8 +457,8 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None):
     if kind is None:
         raise ScenarioError(f"{where}: give 'shape' (one of {', '.join(shapes.SHAPES)}) or 'wkt'")
     if kind in LOOP_SHAPES + STRING_SHAPES:
-        # four_bar: verify/kinds/four_bar.py; n_bar, strap: verify/kinds/n_bar.py;
-        # bodies on a string: verify/kinds/string_bodies.py
+        # four_bar: verify/kinds/four_bar/; n_bar, strap: verify/kinds/n_bar/;
+        # bodies on a string: verify/kinds/string_bodies/
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
         raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget, CheckResult
+from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget, CheckResult, Limit
 
 __all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_sweep_values", "DEFAULT_TOLERANCE_MM"]
 
@@ -250,7 +250,7 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
             hi, witness = mid, why
     while hi - lo > tolerance:
         if time.perf_counter() >= deadline:
-            limit = "time limit"
+            limit = Limit.TIME_LIMIT
             break
         if band_lo is None or band_hi is None:  # the band's ends are set and cleared together
             mid = 0.5 * (lo + hi)
@@ -259,7 +259,7 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         else:
             mid = 0.5 * (band_hi + hi)
         if min(mid - lo, hi - mid) < 1e-9:
-            limit = limit or "floating point"
+            limit = limit or Limit.FLOATING_POINT
             break
         v, why, why_not = decide(mid)
         evaluations += 1
@@ -268,7 +268,7 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         elif v == v_hi:
             hi, witness = mid, why
         else:
-            limit = why_not or "resolution"
+            limit = why_not or Limit.RESOLUTION
             band_lo = mid if band_lo is None else min(band_lo, mid)
             band_hi = mid if band_hi is None else max(band_hi, mid)
         # Keep the band inside the bracket; drop it once it is left behind.
@@ -279,7 +279,7 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
         if (band_lo is not None and band_hi is not None
                 and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4):
             break
-    return lo, hi, witness, evaluations, (None if hi - lo <= tolerance else limit or "resolution")
+    return lo, hi, witness, evaluations, (None if hi - lo <= tolerance else limit or Limit.RESOLUTION)
 
 
 def _unique_name(critical: dict, name: str) -> str:
@@ -372,8 +372,8 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
         hints += [] if exact else verifier.bracket_hints(key, d0, d1, tolerance)
         lo, hi, _, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
                                       deadline=math.inf if exact else deadline, hints=hints)
-        if exact and limit == "resolution":  # an exact verdict is undecided only within the polygon's error of contact
-            limit = "polygonization error"
+        if exact and limit == Limit.RESOLUTION:  # an exact verdict is undecided only within the error of contact
+            limit = Limit.POLYGONIZATION_ERROR
         (v_lo, why_lo), (v_hi, why_hi) = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
         kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
         why = why_lo if v_lo == REFUTED else why_hi  # what decided the end where the statement fails
@@ -387,10 +387,14 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
     intervals = verifier.closed_form_intervals()
     closed, numeric_range, by_verdict, findings = _compare(ranges, intervals, rows, critical)
     bounds = by_verdict.get("grasp", {})
-    return SweepResult(scenario.name, verifier.kind, scenario.parameter, rows, critical, closed, numeric_range,
-                       {end: v["at_least"] for end, v in bounds.items()}, bounds, by_verdict, findings,
-                       time.perf_counter() - start, ranges, verifier.closed_form_note(), dict(verifier.monotone),
-                       dict(verifier.labels), tolerance, {k: iv.to_dict() for k, iv in intervals.items()})
+    return SweepResult(scenario=scenario.name, kind=verifier.kind, parameter=scenario.parameter, rows=rows,
+                       critical=critical, closed_form_range=closed, numeric_range=numeric_range,
+                       conservativeness_mm={end: v["at_least"] for end, v in bounds.items()},
+                       conservativeness_bounds_mm=bounds, conservativeness_by_verdict_mm=by_verdict,
+                       findings=findings, seconds=time.perf_counter() - start, closed_form_ranges=ranges,
+                       closed_form_note=verifier.closed_form_note(), monotone=dict(verifier.monotone),
+                       labels=dict(verifier.labels), tolerance=tolerance,
+                       closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()})
 
 
 def _end_verdict(decider: _Decider, d: float, key: str, default):

@@ -265,7 +265,7 @@ class Settled:
     reason: str
     cell_mm: float | None = None
     cell_deg: float | None = None
-    limited_by: str | None = None
+    limited_by: Limit | None = None
     witness: Witness | None = None
 
 
@@ -313,7 +313,7 @@ class Bracket:
     finest_cell_deg: float | None = None
     checks: int = 0
     witness: str = ""
-    limited_by: str | None = None
+    limited_by: Limit | None = None
     monotone: bool = False
     end_witnesses: dict = field(default_factory=dict)
 

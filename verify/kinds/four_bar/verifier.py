@@ -14,14 +14,14 @@ from __future__ import annotations
 import functools
 
 from verify.interface import AVAILABLE, Capabilities, Verifier, unavailable
-from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
+from verify.verdicts import PROVEN, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 # The check and its numba kernels (verify.kinds.four_bar.check) are imported where a check runs, so that
 # the closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
 
 
 def _default_levels() -> int:
-    """Levels of a check's refinement (``four_bar_check.DEFAULT_REFINE_LEVELS``)."""
+    """Levels of a check's refinement (``check.DEFAULT_REFINE_LEVELS``)."""
     from verify.kinds.four_bar.check import DEFAULT_REFINE_LEVELS
     return DEFAULT_REFINE_LEVELS
 
@@ -63,7 +63,7 @@ class FourBarVerifier(Verifier):
                  budget: Budget | None = None):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.hand = scenario.hand()
-        self._cache: dict = {}  # (d, levels, label) -> four_bar_check.LoopCheckResult
+        self._cache: dict = {}  # (d, levels, label) -> check.LoopCheckResult
 
     @functools.cached_property
     def loop(self):
@@ -82,16 +82,16 @@ class FourBarVerifier(Verifier):
         """
         if delta == 0:
             r = self.check(d, budget)
-            return r.verdict["grasp"] == "proven", f"grasp {r.verdict['grasp']}"
+            return r.verdict["grasp"] == PROVEN, f"grasp {r.verdict['grasp']}"
         try:
             grown, shrunk = self.with_finger_change(delta), self.with_finger_change(-delta)
         except ValueError as exc:
             return False, str(exc)
         rigid = grown.check(d, budget).verdict["rigid_caging"]
-        if rigid != "proven":
+        if rigid != PROVEN:
             return False, f"rigid-part caging {rigid} with fingers {delta:.4g} mm thicker"
         soft = shrunk.check(d, budget).verdict["soft_deformation"]
-        return soft == "proven", (f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
+        return soft == PROVEN, (f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
                                   f"deformation {soft} with them {delta:.4g} mm thinner")
 
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):

@@ -37,7 +37,7 @@ import numpy as np
 
 from cspace.nbar import LoopParameters, finger_centres, is_simple, link_distances, stadium_loop, winding_number
 from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
-from verify.verdicts import conjunction
+from verify.verdicts import PROVEN, REFUTED, conjunction
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "LoopMemory", "loop_setting", "decide", "check_loop", "describe_setting",
            "exact_witness_clearance", "perimeter_bound"]
@@ -312,8 +312,8 @@ def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
     verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons = {"rigid_caging": f"rigid discs (rho = {setting.rho_rigid:g} mm): {rig.reason}",
                "soft_deformation": f"soft discs (rho = {setting.rho_soft:g} mm): {soft.reason}",
-               "grasp": "both proven" if verdict["grasp"] == "proven" else
-               ("one refuted" if verdict["grasp"] == "refuted" else "one undecided")}
+               "grasp": "both proven" if verdict["grasp"] == PROVEN else
+               ("one refuted" if verdict["grasp"] == REFUTED else "one undecided")}
     return LoopCheck(d, verdict, reasons, rig, soft, time.perf_counter() - start)
 
 

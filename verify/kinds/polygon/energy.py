@@ -32,7 +32,7 @@ from cspace.clearance import BLOCKED, FREE, clearance
 from cspace.energy import com_height, height_bounds, minimax_path
 from verify.energy import EscapeEnergy
 from verify.kinds.polygon.check import grid_error, linked_cells
-from verify.verdicts import Witness
+from verify.verdicts import PROVEN, Witness
 
 __all__ = ["escape_energy"]
 
@@ -74,7 +74,7 @@ def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") ->
         return EscapeEnergy(scenario, native.d, lo, hi, mass, tuple(down), tuple(com), h_q, resolution,
                             {"lower": why_lo, "upper": why_hi}, witness, time.perf_counter() - start)
 
-    if native.verdict["q_obj_free"] != "proven" or native.rigid_class.size == 0:
+    if native.verdict["q_obj_free"] != PROVEN or native.rigid_class.size == 0:
         raise ValueError(f"no escape energy at d = {native.d:g} mm: q_obj is not proven free "
                          f"({native.reasons['q_obj_free']})")
     if not grid.periodic:

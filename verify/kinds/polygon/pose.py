@@ -19,6 +19,7 @@ import numpy as np
 
 from cspace.clearance import FREE
 from verify.kinds.polygon.check import grid_error
+from verify.verdicts import PROVEN
 
 __all__ = ["pose_box"]
 
@@ -53,7 +54,7 @@ def pose_box(result, obj, q) -> dict:
         and ``reason``; 0 when the grasp is not proven.
     """
     native = result.native
-    if str(result.verdict["grasp"]) != "proven" or native is None:
+    if result.verdict["grasp"] != PROVEN or native is None:
         return {"xy_mm": 0.0, "theta_deg": 0.0, "by": None, "reason": f"the grasp is {result.verdict['grasp']}"}
     R = obj.radius
     grid = native.grid

@@ -390,7 +390,7 @@ class PolygonVerifier(Verifier):
         if rc.splits is not None and rc.rounds + rc.leaves:
             self.memory.put("cage_splits", d, (rc.verdict["rigid_caging"], rc.splits))
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
-        limits = {k: rc.limited_by or Limit.CELL_BUDGET for k in _CAGE_KEYS}
+        limits = {k: Limit(rc.limited_by) if rc.limited_by else Limit.CELL_BUDGET for k in _CAGE_KEYS}
         cells = (rc.finest_cell_mm, rc.finest_cell_deg)
         if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
             # The cage is closed (by the grid, or by the CEGAR loop, which says which cells hold it) but
@@ -399,7 +399,7 @@ class PolygonVerifier(Verifier):
                                         None if base.verdict["rigid_caging"] == PROVEN else rc.cage_cells)
             verdict["soft_deformation"], reasons["soft_deformation"] = v, why
             verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
-            limits["soft_deformation"] = limits["grasp"] = limit or Limit.CELL_BUDGET
+            limits["soft_deformation"] = limits["grasp"] = Limit(limit) if limit else Limit.CELL_BUDGET
             f = 2.0 ** rb.max_level
             cells = (base.grid.cell_mm / f, base.grid.cell_deg / f)
         out = {}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from cspace.jaws import CrossSection, JawWindow, containment_margin, find_passage, section_polygon
 from verify.figures import pyplot, save
+from verify.verdicts import PROVEN
 
 plt = pyplot()
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
@@ -98,7 +99,7 @@ def plot_string_sweep(result, out: str) -> str:
             ax.barh(i, t.hi - t.lo, left=t.lo, color="#bbbbbb")
             labels.append(key)
         else:
-            held = all(r.numeric[key] == "proven" for r in result.rows)
+            held = all(r.numeric[key] == PROVEN for r in result.rows)
             ax.barh(i, last, color="#2a9d2a" if held else "#d0433a", alpha=0.6)
             labels.append(f"{key} ({'held' if held else 'not held'} at every row)")
         cf = result.closed_form_by_verdict.get(key)
