@@ -166,4 +166,4 @@ def test_a_bracket_quotes_the_reason_of_the_end_where_the_statement_fails():
     # A lower end: refuted below 5, proven above; its witness must be the refutation's reason.
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d >= 5.0)
     b = run_sweep(toy, [4.0, 6.0], tolerance=0.1, progress=False).critical["grasp_lower"]
-    assert b.v_lo == REFUTED and b.lo < 5.0 <= b.hi and b.witness == "the formula says refuted"
+    assert b.v_lo == REFUTED and b.lo < 5.0 <= b.hi and b.witness.endswith("refuted: the formula says refuted")

@@ -29,6 +29,7 @@ through the registry (:mod:`verify.kinds`).
 from __future__ import annotations
 
 import math
+import numbers
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
 from typing import ClassVar
@@ -191,14 +192,27 @@ class Verifier(ABC):
         return self.scenario.parameter_minimum
 
     def validate_setting(self, d) -> float:
-        """``d`` as a float (mm), or a ValueError naming the parameter and its allowed range."""
+        """``d`` as a float (mm), or a ValueError naming the parameter and its allowed range.
+
+        A number of any real type is taken (numpy scalars too), not a bool. A fixed hand (``[hand]
+        setting``, or fingers that do not move) is verified at its own setting only: another ``d`` is
+        refused, so that the setting printed is always the setting verified.
+        """
         name = self.scenario.parameter
-        if isinstance(d, bool) or not isinstance(d, (int, float)) or not math.isfinite(d):
+        if isinstance(d, bool) or type(d).__name__ == "bool_" or not isinstance(d, numbers.Real) \
+                or not math.isfinite(d):
             raise ValueError(f"the hand parameter {name} must be a finite number (mm), got {d!r}")
+        d = float(d)
         if d < self.parameter_minimum:
             raise ValueError(f"the hand parameter {name} is a distance: it must be >= {self.parameter_minimum:g} mm, "
                              f"got {d:g} mm")
-        return float(d)
+        fixed = self.scenario.fixed_setting
+        if fixed is not None and d != fixed:
+            raise ValueError(f"{self.scenario.source}: the hand of {self.scenario.name!r} is fixed at {name} = "
+                             f"{fixed:g} mm ([hand] setting, or fingers that do not move), so {name} = {d:g} mm "
+                             "cannot be verified: give no setting (it is the hand's own), or remove `setting` from "
+                             "[hand] to move the fingers")
+        return d
 
     def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
         """Certified verdicts at hand parameter ``d`` (mm) within ``budget``.
@@ -208,10 +222,8 @@ class Verifier(ABC):
         The grasp is derived here, from the two conditions the kind decided.
         """
         result = self._check(self.validate_setting(d), budget or self.budget, keys=keys)
-        grasp = conjunction(result.verdict["rigid_caging"], result.verdict["soft_deformation"])
-        if result.verdict.get("grasp") != grasp or not result.reasons.get("grasp"):
-            result.reasons["grasp"] = grasp_reason(result.verdict, result.reasons)
-        result.verdict["grasp"] = grasp
+        result.verdict["grasp"] = conjunction(result.verdict["rigid_caging"], result.verdict["soft_deformation"])
+        result.reasons["grasp"] = grasp_reason(result.verdict, result.reasons)
         return result
 
     def decided_with(self, keys) -> frozenset | None:
@@ -414,9 +426,12 @@ def grasp_reason(verdict: dict, reasons: dict) -> str:
     names = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation"}
     for value in ("refuted", "unknown"):
         failing = [k for k in names if verdict[k] == value]
+        if len(failing) == 2 and reasons.get(failing[0]) == reasons.get(failing[1]):
+            failing = failing[:1]
+            names = {failing[0]: "rigid-part caging and soft-part deformation"}
         if failing:
             return "; ".join(f"{names[k]} {value}: {reasons.get(k, '')}".rstrip(": ") for k in failing)
-    return "rigid-part caging and soft-part deformation together"
+    return "rigid-part caging and soft-part deformation both proven"
 
 
 def _first(*values):

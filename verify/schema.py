@@ -417,6 +417,14 @@ class _MovingHand(_HandTableBase):
     swept: _SWEPT = None
     setting: _SETTING = None
 
+    @model_validator(mode="after")
+    def _a_radius_sweep_has_a_setting(self):
+        if self.swept is not None and self.setting is None:
+            raise ValueError(f"setting: a sweep of the finger radius (swept = {self.swept!r}) needs the hand "
+                             "setting it is swept at (setting = the opening or distance, mm); without it every "
+                             "finger would sit at the centre")
+        return self
+
     def _fingers(self, parameter: str):
         raise NotImplementedError
 
