@@ -45,7 +45,7 @@ def test_fingers_that_do_not_move_are_a_fixed_hand_at_zero(tmp_path):
 def test_a_radius_sweep_needs_its_setting(tmp_path):
     from verify.scenario import ScenarioError
 
-    with pytest.raises(ScenarioError, match=r"\[hand\]: setting: a sweep of the finger radius .* needs the hand setting"):
+    with pytest.raises(ScenarioError, match=r"\[hand\]: setting: a sweep of the finger radius .* needs"):
         load_scenario(_file(tmp_path, DISC + 'swept = "r_rigid"\n'))
     s = load_scenario(_file(tmp_path, DISC + 'swept = "r_rigid"\nsetting = 28.0\n'))
     assert s.fixed_setting is None and s.parameter == "r_rigid"

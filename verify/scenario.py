@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 # cspace (numpy, shapely) is imported where a shape or a hand is built, so that reading a scenario for its
 # closed form (``caging-verify conditions``) loads neither.
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data",
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data", "scenario_folder",
            "builtin_scenarios", "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
@@ -119,6 +119,8 @@ class Scenario:
     gravity: dict | None = None
     #: The validated ``[hand]`` table (:mod:`verify.schema`), which builds the hand itself.
     hand_table: Any = field(default=None, compare=False, repr=False)
+    #: The folder that file names in the scenario (outlines) are relative to; None: the source file's.
+    folder: str | None = field(default=None, compare=False)
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -381,9 +383,13 @@ class Scenario:
         return f"{self.source} [{table}]"
 
     def _folder(self) -> Path:
-        """The folder that file names in the scenario are relative to (the file's; else the working one)."""
-        p = Path(self.source)
-        return p.parent if p.is_file() else Path(".")
+        """The folder that file names in the scenario are relative to: :attr:`folder`, else the source file's.
+
+        A scenario that comes from no file (the Python API, a document) uses the working folder.
+        """
+        if self.folder is not None:
+            return Path(self.folder)
+        return scenario_folder(self.source)
 
 
 def _wkt(geom, what: str) -> str:
@@ -558,7 +564,18 @@ def read_scenario_data(name_or_path: str | Path) -> tuple[dict, str, str]:
     return data, source, path.stem
 
 
-def scenario_from_data(data: dict, source: str, default_name: str = "scenario") -> Scenario:
+def scenario_folder(source: str) -> Path:
+    """The folder that file names in the scenario read from ``source`` are relative to (the working one for none).
+
+    >>> str(scenario_folder("no such file.toml"))
+    '.'
+    """
+    p = Path(source)
+    return p.parent if p.is_file() else Path(".")
+
+
+def scenario_from_data(data: dict, source: str, default_name: str = "scenario", *,
+                       folder: str | os.PathLike | None = None) -> Scenario:
     """Validate a parsed scenario document (:mod:`verify.schema`) and build its :class:`Scenario`.
 
     Parameters
@@ -569,6 +586,9 @@ def scenario_from_data(data: dict, source: str, default_name: str = "scenario") 
         Where it came from, for messages.
     default_name : str
         The name when ``data`` gives none.
+    folder : path, optional
+        The folder file names in ``data`` are relative to (default: ``source``'s folder when it is a
+        file, else the working folder). A design study's points give their base scenario's.
 
     Returns
     -------
@@ -583,10 +603,10 @@ def scenario_from_data(data: dict, source: str, default_name: str = "scenario") 
         model = validate_scenario(data, source)
     except RecursionError:
         raise ScenarioError(f"{source}: values nested too deeply") from None
-    return _from_model(model, default_name, source)
+    return _from_model(model, default_name, source, None if folder is None else os.fspath(folder))
 
 
-def _from_model(model, default_name: str, source: str) -> Scenario:
+def _from_model(model, default_name: str, source: str, folder: str | None = None) -> Scenario:
     """The :class:`Scenario` of a validated :class:`~verify.schema.ScenarioModel`."""
     soft = model.soft
     parameter = model.parameter
@@ -608,6 +628,7 @@ def _from_model(model, default_name: str, source: str) -> Scenario:
         grid=model.grid.model_dump(exclude_unset=True),
         sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
         gravity=_gravity(model.gravity),
+        folder=folder,
     )
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cspace.errors import CagingError
-from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_data, scenario_from_data
+from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_data, scenario_folder, scenario_from_data
 from verify.study.schema import StudyError, StudyModel, evaluate, validate_study
 from verify.study.store import INSTALL_HINT, StudyStore, require_pyarrow
 
@@ -69,8 +69,11 @@ class Study:
         The base scenario's TOML document.
     base_source, base_name : str
     fingerprint : str
-        sha256 of the study, the base document and the product version.
+        sha256 of the study, the base document, the content of every file it names (outlines) and the
+        product version: a changed outline file is a new study.
     version : str
+    base_folder : str
+        The folder file names in the base document are relative to (the base scenario's).
     """
 
     model: StudyModel
@@ -80,6 +83,7 @@ class Study:
     base_name: str
     fingerprint: str
     version: str
+    base_folder: str = "."
 
     @property
     def name(self) -> str:
@@ -165,11 +169,35 @@ def load_study(path) -> Study:
     base_path = Path(source).parent / model.scenario
     name = str(base_path) if (os.sep in model.scenario or base_path.is_file()) else model.scenario
     base, base_source, base_name = read_scenario_data(name)
+    folder = str(scenario_folder(base_source))
     version = product_version()
     identity = {"study": model.model_dump(mode="json", by_alias=True), "scenario": base, "version": version,
-                "row_format": ROW_FORMAT}
+                "row_format": ROW_FORMAT, "files": _named_files(base, folder, base_source)}
     digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=str).encode()).hexdigest()
-    return Study(model, source, base, base_source, base_name, digest, version)
+    return Study(model, source, base, base_source, base_name, digest, version, folder)
+
+
+def _named_files(doc: dict, folder: str, source: str) -> dict:
+    """``table.file`` -> sha256 of the content of each file the scenario document names (its outlines).
+
+    Resolved as the scenario resolves them (relative to ``folder``, the base scenario's); a file that
+    cannot be read is a :class:`StudyError` before anything is computed.
+    """
+    from cspace.outlines import resolve
+
+    out = {}
+    for table in ("object", "soft"):
+        spec = doc.get(table)
+        name = spec.get("file") if isinstance(spec, dict) else None
+        if not isinstance(name, str):
+            continue
+        path = resolve(name, folder)
+        try:
+            out[f"{table}.file"] = hashlib.sha256(path.read_bytes()).hexdigest()
+        except OSError as exc:
+            raise StudyError(f"{source} [{table}]: file {name!r} ({path}) cannot be read: "
+                             f"{exc.strerror or exc}") from None
+    return out
 
 
 def study_points(study: Study) -> list[Point]:
@@ -190,7 +218,7 @@ def study_points(study: Study) -> list[Point]:
         source = f"{study.source} point {index} ({label})"
         error, scenario = None, None
         try:
-            scenario = scenario_from_data(doc, source, study.base_name)
+            scenario = scenario_from_data(doc, source, study.base_name, folder=study.base_folder)
             if scenario.closed_form and scenario.closed_form_applicability() is None:
                 scenario.closed_form_ranges()  # bad dimensions for the closed form: an error now
             _sweep_values(study.model, scenario)
@@ -241,6 +269,7 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
 def _payload(study: Study, point: Point) -> dict:
     return {"index": point.index, "key": point.key, "values": point.values, "settings": point.settings,
             "document": point.document, "source": point.source, "name": study.base_name,
+            "folder": study.base_folder,
             "model": study.model.model_dump(mode="json", by_alias=True)}
 
 
@@ -268,7 +297,8 @@ def compute_point(payload: dict) -> dict:
     row.update(payload["values"])
     row.update(payload["settings"])
     try:
-        scenario = scenario_from_data(payload["document"], payload["source"], payload["name"])
+        scenario = scenario_from_data(payload["document"], payload["source"], payload["name"],
+                                      folder=payload.get("folder"))
         verifier = _verifier(model, scenario)
         if model.compute == "sweep":
             row.update(_sweep_row(model, verifier, scenario))
@@ -418,7 +448,7 @@ def _invalid_row(point: Point) -> dict:
 def _warm(payload: dict) -> None:
     """Compile or load the numba kernels of a point's kind: one coarse check (run once per worker)."""
     model = StudyModel.model_validate(payload["model"])
-    scenario = scenario_from_data(payload["document"], payload["source"], payload["name"])
+    scenario = scenario_from_data(payload["document"], payload["source"], payload["name"], folder=payload.get("folder"))
     spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
     res = 4 * (spec.resolution or scenario.sweep.get("resolution") or scenario.grid.get("resolution") or 1.0)
     ares = 4 * (spec.angle_resolution or scenario.sweep.get("angle_resolution")
