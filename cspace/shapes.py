@@ -92,12 +92,15 @@ class ObjectModel:
         approximates; 0 for shapes that are polygons.
     name : str
         Shape name, for reports.
+    notes : tuple of str
+        What was assumed in building it (a drawing's units, specks dropped from a mask), for reports.
     """
 
     rigid: Polygon | MultiPolygon
     soft: Polygon | MultiPolygon
     polygonization_error: float = 0.0
     name: str = "object"
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self):
         validate_polygon(self.rigid, f"{self.name} rigid part")
@@ -146,7 +149,7 @@ class ObjectModel:
             offset = check_length("offset", offset, allow_zero=True)
             soft = self.rigid.buffer(offset, quad_segs=quad_segs) if offset > 0 else self.rigid
             error = max(error, _arc_error(offset, quad_segs))
-        return ObjectModel(self.rigid, soft, error, self.name)
+        return ObjectModel(self.rigid, soft, error, self.name, self.notes)
 
 
 def _max_radius(geom) -> float:

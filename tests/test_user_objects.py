@@ -54,7 +54,7 @@ def test_approximation_error_is_exact_on_a_square_wave():
 
 def test_dxf_outlines(tmp_path):
     ezdxf = pytest.importorskip("ezdxf")
-    doc = ezdxf.new()
+    doc = ezdxf.new(units=4)  # mm
     msp = doc.modelspace()
     msp.add_lwpolyline([(-20, -10, 0), (20, -10, 1), (20, 10, 0), (-20, 10, 1)], format="xyb", close=True)
     msp.add_circle((0, 0), 4)
@@ -64,7 +64,7 @@ def test_dxf_outlines(tmp_path):
         .difference(Point(0, 0).buffer(4, 512))
     assert len(geom.interiors) == 1 and 0 < err <= 0.01
     assert shapely.hausdorff_distance(geom.exterior, exact.exterior, densify=0.001) <= err + 1e-6
-    doc = ezdxf.new()
+    doc = ezdxf.new(units=4)  # mm
     msp = doc.modelspace()
     msp.add_line((0, 0), (10, 0))
     msp.add_arc((10, 5), 5, -90, 90)

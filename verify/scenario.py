@@ -150,9 +150,10 @@ class Scenario:
         """
         from cspace.shapes import ObjectModel
 
-        rigid, error = _build_shape(self.object_spec, self._where("object"), self._folder())
+        notes: list[str] = []
+        rigid, error = _build_shape(self.object_spec, self._where("object"), self._folder(), notes)
         try:
-            model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"))
+            model = ObjectModel(rigid, rigid, error, name=self.object_spec.get("shape", "object"), notes=tuple(notes))
         except ValueError as exc:
             raise ScenarioError(f"{self._where('object')}: {exc}") from None
         spec = dict(self.soft_spec)
@@ -167,9 +168,9 @@ class Scenario:
             # The paper names the soft cross's measurements W3, W4, t3, t4.
             renames = {"W3": "W1", "W4": "W2", "t3": "t1", "t4": "t2"}
             spec = {renames.get(k, k): v for k, v in spec.items()}
-        soft, soft_error = _build_shape(spec, self._where("soft"), self._folder())
+        soft, soft_error = _build_shape(spec, self._where("soft"), self._folder(), notes)
         try:
-            return ObjectModel(rigid, soft, max(error, soft_error), name=model.name)
+            return ObjectModel(rigid, soft, max(error, soft_error), name=model.name, notes=tuple(notes))
         except ValueError as exc:
             raise ScenarioError(f"{self._where('soft')}: {exc}") from None
 
@@ -436,8 +437,11 @@ def _only(spec: dict, allowed: set, where: str):
         raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
 
 
-def _build_shape(spec: dict, where: str, folder: Path | None = None):
-    """Build a polygon and its polygonization error (mm) from a shape table (files relative to ``folder``)."""
+def _build_shape(spec: dict, where: str, folder: Path | None = None, notes: list | None = None):
+    """Build a polygon and its polygonization error (mm) from a shape table (files relative to ``folder``).
+
+    What an outline reader assumed or dropped is appended to ``notes``.
+    """
     from cspace import shapes
 
     spec = dict(spec)
@@ -456,7 +460,9 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None):
         reader = readers[kind]
         try:
             if kind == "png":
-                return reader(path, spec.pop("mm_per_pixel"), **spec)
+                return reader(path, spec.pop("mm_per_pixel"), notes=notes, **spec)
+            if kind == "dxf":
+                return reader(path, notes=notes, **spec)
             return reader(path, **spec)
         except ValueError as exc:
             raise ScenarioError(f"{where}: {' '.join(str(exc).split())}") from None

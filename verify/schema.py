@@ -212,16 +212,20 @@ _FILE = Annotated[str, Field(min_length=1, max_length=4096, description=(
 
 
 class PngShape(_Table):
-    """A PNG mask traced with scikit-image: ``file``, scale ``mm_per_pixel`` (mm), ``threshold`` in [0, 1]."""
+    """A PNG mask traced with scikit-image: ``file``, ``mm_per_pixel`` (mm), ``threshold``, ``parts``, ``invert``."""
 
     shape: Literal["png"]
     file: _FILE
     mm_per_pixel: Length
-    threshold: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False,
-                                      description="a number in [0, 1] (object pixels are above it)")] = 0.5
+    threshold: Annotated[float | None, Field(ge=0, le=1, allow_inf_nan=False, description=(
+        "a number in [0, 1] (object pixels are above it); needed for an image that is not two-valued"))] = None
     invert: Annotated[bool, Field(description="true or false (true: the object is the dark pixels)")] = False
     tolerance_px: Annotated[float, Field(ge=0, le=100, allow_inf_nan=False, description=(
         "a number from 0 to 100 (pixels): the polygon approximation's tolerance"))] = 0.5
+    parts: Annotated[Literal["one", "all"], Field(description=(
+        '"one" (the mask holds one part) or "all" (every part is the one rigid object)'))] = "one"
+    min_area_mm2: Annotated[float, Field(ge=0, allow_inf_nan=False, description=(
+        "a number >= 0 (mm^2): parts smaller than this are dropped (specks)"))] = 0.0
 
 
 class DxfShape(_Table):
@@ -229,7 +233,8 @@ class DxfShape(_Table):
 
     shape: Literal["dxf"]
     file: _FILE
-    mm_per_unit: Length = 1.0
+    mm_per_unit: Annotated[Length | None, Field(description=(
+        "a finite number > 0 (mm per drawing unit); default: the drawing's $INSUNITS"))] = None
     layer: Text | None = None
     arc_error_mm: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, description=(
         "a number > 0 and <= 10 (mm): the largest sagitta of an arc's polygon"))] = 0.01
