@@ -416,6 +416,13 @@ class Verifier(ABC):
         """Kind-specific lines of the text report of a check (the grid, volumes, boxes...)."""
         return []
 
+    def object_lines(self) -> list[str]:
+        """What every command says of the object before its verdicts: its size against the cells, notes, warnings.
+
+        Default none; a kind whose object has a size in the cells' terms says it (lines of text, mm).
+        """
+        return []
+
 
 def grasp_reason(verdict: dict, reasons: dict) -> str:
     """Why the grasp (both conditions) has its verdict: the condition that decides it, with its reason.

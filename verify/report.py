@@ -35,6 +35,7 @@ def check_text(verifier, result) -> str:
     """The text of ``caging-verify check``: the setting, the kind's summary, one line per verdict."""
     s = verifier.scenario
     lines = [f"scenario {s.name}: {s.parameter} = {result.d:g} mm; {verifier.describe()}"]
+    lines += [f"  {line}" for line in verifier.object_lines()]
     lines += [f"  {line}" for line in verifier.summary_lines(result)]
     lines.append(f"  ({verifier.method}, {result.seconds:.2f} s)")
     width = max(len(label) for label in verifier.labels.values()) + 2
@@ -56,6 +57,7 @@ def sweep_text(sweep) -> str:
     keys = list(sweep.labels)
     name = sweep.parameter
     lines = [f"scenario {sweep.scenario}: sweep of {name} (mm), {len(sweep.rows)} settings, {sweep.seconds:.1f} s"]
+    lines += [f"  {line}" for line in sweep.object_lines]
     cols = [getattr(sweep.labels[k], "column", k[:6]) for k in keys]
     lines.append(f"  {name:>8}  {'closed form: cage soft grasp':<30}  numeric: {' '.join(cols)}")
     for r in sweep.rows:

@@ -103,6 +103,8 @@ class SweepResult:
     labels: dict = field(default_factory=dict)
     tolerance: float = DEFAULT_TOLERANCE_MM
     closed_form_by_verdict: dict = field(default_factory=dict)
+    #: What the verifier says of the object (size against the cells, notes, warnings), lines of text.
+    object_lines: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
@@ -118,6 +120,7 @@ class SweepResult:
                 "conservativeness_by_verdict_mm": self.conservativeness_by_verdict_mm,
                 "closed_form_by_verdict": self.closed_form_by_verdict,
                 "monotone": self.monotone, "thresholds": thresholds, "findings": self.findings,
+                "object": list(self.object_lines),
                 "seconds": round(self.seconds, 2)}
 
     def to_json(self) -> str:
@@ -394,7 +397,8 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
                        findings=findings, seconds=time.perf_counter() - start, closed_form_ranges=ranges,
                        closed_form_note=verifier.closed_form_note(), monotone=dict(verifier.monotone),
                        labels=dict(verifier.labels), tolerance=tolerance,
-                       closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()})
+                       closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()},
+                       object_lines=verifier.object_lines())
 
 
 def _end_verdict(decider: _Decider, d: float, key: str, default):

@@ -468,6 +468,44 @@ class PolygonVerifier(Verifier):
         except (MemoryError, ValueError):
             return None
 
+    #: Fewest cells across the object's smaller side before a warning; an extent (mm) below which lengths
+    #: look like metres.
+    FEW_CELLS, METRES_MM = 4, 1.0
+
+    def object_lines(self) -> list[str]:
+        """The object's extent and area (mm) against the cells, what building it assumed, and warnings.
+
+        The reference point is the centre of the rigid part's bounding box for outlines read from files
+        (PNG, DXF, CSV), else the shape's own origin. Warns when the object is smaller than
+        :data:`FEW_CELLS` cells across, or smaller than :data:`METRES_MM` in both directions (lengths
+        that look like metres), or much smaller than the fingers.
+        """
+        rigid = self.obj.rigid
+        x0, y0, x1, y1 = rigid.bounds
+        w, h = x1 - x0, y1 - y0
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        where = "the reference point at its bounding box's centre" if max(abs(cx), abs(cy)) < 1e-9 else \
+            f"its bounding box's centre at ({cx:.4g}, {cy:.4g}) mm from the reference point"
+        import shapely
+
+        # Its thickness: the diameter of the largest disc inside it (an arm of a cross, a ring's wall).
+        thick = 2.0 * shapely.maximum_inscribed_circle(rigid, tolerance=max(w, h) * 1e-4).length
+        lines = [f"object: {w:.4g} x {h:.4g} mm, {rigid.area:.4g} mm^2, {thick:.3g} mm thick ({where}); "
+                 f"{thick / self.resolution:.3g} cells of {self.resolution:g} mm across its thickness"]
+        lines += [f"note: {n}" for n in self.obj.notes]
+        if max(w, h) < self.METRES_MM:
+            lines.append(f"warning: the object is {w:.3g} x {h:.3g} mm: are its lengths in metres? Every length "
+                         "is in mm")
+        radii = [f.r_rigid for f in self.hand.fingers] if self.scenario.hand_spec.get("type") != "parallel-gripper" \
+            else []
+        if radii and max(w, h) < 0.05 * min(radii):
+            lines.append(f"warning: the object ({max(w, h):.3g} mm) is far smaller than the fingers "
+                         f"({min(radii):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?")
+        if thick < self.FEW_CELLS * self.resolution:
+            lines.append(f"warning: the object is {thick / self.resolution:.2g} cells thick: verdicts may stay "
+                         f"unknown at {self.resolution:g} mm cells; give --resolution {thick / 10:.2g} or less")
+        return lines
+
     def summary_lines(self, result: CheckResult) -> list[str]:
         """q_obj, the grid and the volume bounds (text report)."""
         q, g = result.details["q_obj"], result.details["grid"]
