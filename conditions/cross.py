@@ -190,33 +190,57 @@ def closed_region_bound(p: CrossParameters) -> tuple[float, str, dict]:
     return min(passage, reach + r), eq, terms
 
 
-def no_interference_bound(p: CrossParameters) -> tuple[float, str]:
-    """Smallest ``d_mn`` (mm, inclusive) with both fingers in opposite concave corners, Eq. 20.
+def _distance_to_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance (mm) from the point ``(x, y)`` to the segment from ``(ax, ay)`` to ``(bx, by)``."""
+    dx, dy = bx - ax, by - ay
+    t = max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)))
+    return math.hypot(x - ax - t * dx, y - ay - t * dy)
 
-    Case (i) is the paper's Eq. 20, ``2 sqrt((r + t1/2)^2 + (r + t2/2)^2)``: each
-    finger tangent to both sides of a corner, centre at ``(t1/2 + r, t2/2 + r)``.
-    In cases (ii) and (iii) a finger of radius ``r`` does not fit between the
-    sides, so the same construction is used with the finger centre of the
-    critical state of Eq. 12 (tangent to the long side, resting on the short
-    arm's tip) or Eq. 13 (resting on both tips); the printed Eq. 20 would put
-    the fingers into the rigid arms there.
+
+def no_interference_bound(p: CrossParameters) -> tuple[float, str]:
+    """Smallest ``d_mn`` (mm, inclusive) at which both fingers are free in opposite concave corners, Eq. 20.
+
+    The pose the closed form was derived for puts each finger centre on the ray from the object's
+    origin through ``(t1/2 + r, t2/2 + r)`` (45 degrees when ``t1 = t2``), at distance ``d_mn / 2``.
+    On that ray a finger is free exactly when it clears both sides of the concave corner: the side
+    of the vertical bar, ``x = t1/2`` for ``t2/2 <= y <= W2/2``, and that of the horizontal bar,
+    ``y = t2/2`` for ``t1/2 <= x <= W1/2`` (the rest of the cross is farther). The distance to each
+    grows along the ray, so the bound is where the nearer one equals ``r``:
+
+    - where both sides reach the tangent points (case (i), and case (ii): the short side's tangent
+      point lies past its tip, and the finger rests on the long side alone) this is the paper's
+      Eq. 20 as printed, ``2 sqrt((r + t1/2)^2 + (r + t2/2)^2)``, exactly;
+    - in case (iii), both tangent points past the tips, the finger comes closer before it touches a
+      tip: the bound is where it does, found by bisection to machine precision (Eq. 20 as printed
+      would be conservative there).
 
     Returns
     -------
     bound : float
         Twice the distance of the finger centre from the object's origin, mm.
     binding : str
-        ``"Eq. 20"`` or ``"Eq. 20 (finger centre of Eq. 12)"`` / ``"... Eq. 13)"``.
+        ``"Eq. 20"``, or ``"Eq. 20 at the arm tips"`` in case (iii).
     """
-    r, t1, t2 = p.r, p.t1, p.t2
-    case = closed_region_case(p)
-    if case == "i":
-        return 2 * math.hypot(r + t1 / 2, r + t2 / 2), "Eq. 20"
-    if case == "ii":
-        b = math.sqrt(r * r - (r - p.h) ** 2)
-        return 2 * math.hypot(r + t1 / 2, b + t2 / 2), "Eq. 20 (finger centre of Eq. 12)"
-    a, b = _vertex_contact_offsets(p.h, p.k, r)
-    return 2 * math.hypot(a + t1 / 2, b + t2 / 2), "Eq. 20 (finger centre of Eq. 13)"
+    r, t1, t2, W1, W2 = p.r, p.t1, p.t2, p.W1, p.W2
+    printed = 2 * math.hypot(r + t1 / 2, r + t2 / 2)
+    if closed_region_case(p) in ("i", "ii"):
+        return printed, "Eq. 20"
+    n = math.hypot(r + t1 / 2, r + t2 / 2)
+    ux, uy = (r + t1 / 2) / n, (r + t2 / 2) / n
+
+    def clearance(s: float) -> float:
+        x, y = s * ux, s * uy
+        return min(_distance_to_segment(x, y, t1 / 2, t2 / 2, t1 / 2, W2 / 2),
+                   _distance_to_segment(x, y, t1 / 2, t2 / 2, W1 / 2, t2 / 2)) - r
+
+    lo = max(t1 / 2 / ux, t2 / 2 / uy)  # where the ray enters the concave corner: touching a side
+    hi = n  # the printed Eq. 20's centre: clear of both sides' segments by at least r
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        lo, hi = (lo, mid) if clearance(mid) >= 0 else (mid, hi)
+    return 2 * hi, "Eq. 20 at the arm tips"
 
 
 def soft_deformation_case(p: CrossParameters) -> str:

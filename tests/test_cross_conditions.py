@@ -48,11 +48,13 @@ def test_closed_region_case_ii_by_hand():
     assert terms["b"] == pytest.approx(math.sqrt(48))
     assert terms["Y"] == pytest.approx(30.19212, abs=1e-5)
     assert upper == pytest.approx(37.19212, abs=1e-5)
-    # Lower end: the finger centre of Eq. 12's critical state is (t1/2 + r, t2/2 + b) = (13, 11.92820);
-    # 2 * sqrt(13^2 + 11.92820^2) = 2 * sqrt(311.28203) = 35.28637.
+    # Lower end, at the pose (the finger centre on the ray through (t1/2 + r, t2/2 + r) = (13, 12)): there
+    # the finger is r = 7 from the long side x = 6 (which reaches y = 20 > 12) and sqrt(1 + 49) > 7 from the
+    # short arm's tip (12, 5), so it rests on the long side alone: Eq. 20 as printed is exact,
+    # 2 * sqrt(13^2 + 12^2) = 2 * sqrt(313) = 35.38361 (the tip's critical state, 35.28637, is another pose's).
     lower, binding = no_interference_bound(p)
-    assert binding == "Eq. 20 (finger centre of Eq. 12)"
-    assert lower == pytest.approx(35.28637, abs=1e-5)
+    assert binding == "Eq. 20"
+    assert lower == pytest.approx(2 * math.sqrt(313), abs=1e-9)
 
 
 def test_closed_region_case_iii_by_hand():
@@ -74,6 +76,43 @@ def test_closed_region_case_iii_by_hand():
     # The disc through both arm tips: (a - h)^2 + b^2 = r^2 and a^2 + (b - k)^2 = r^2.
     assert (terms["a"] - 5) ** 2 + terms["b"] ** 2 == pytest.approx(49)
     assert terms["a"] ** 2 + (terms["b"] - 6) ** 2 == pytest.approx(49)
+    # Lower end at the pose (45 degrees): the centre (u, u) clears the sides x = 5 (y <= 11) and y = 5
+    # (x <= 10) past both tips; the vertical arm's tip (5, 11) binds first: (u - 5)^2 + (u - 11)^2 = 49,
+    # u = (32 + sqrt(248)) / 4 = 11.93700, where the tip (10, 5) is sqrt(1.937^2 + 6.937^2) = 7.20 > 7 away.
+    lower, binding = no_interference_bound(p)
+    assert binding == "Eq. 20 at the arm tips"
+    assert lower == pytest.approx(2 * math.sqrt(2) * (32 + math.sqrt(248)) / 4, abs=1e-9)
+    assert lower < 2 * math.sqrt(2) * 12  # Eq. 20 as printed is conservative here
+
+
+@pytest.mark.parametrize("t", [8.0, 12.0, 16.0])
+@pytest.mark.parametrize("h", [5.0, 6.0, 6.5])
+def test_eq20_is_exact_at_the_cross_family_s_case_ii_points(t, h):
+    # The design study's case-(ii) points (r = 7, t1 = t2 = t, W1 = t + 2h, W2 = 79.2): the finger at
+    # 45 degrees rests on the vertical bar's long side, so the lower end is 2 sqrt(2) (7 + t/2) mm:
+    # 31.1127, 36.7696, 42.4264 mm for t = 8, 12, 16 (checked with shapely's distance).
+    p = CrossParameters(r=7, W1=t + 2 * h, W2=79.2, t1=t, t2=t, W3=t + 2 * h + 20, W4=99.2, t3=t + 20, t4=t + 30)
+    assert closed_region_case(p) == "ii"
+    lower, _ = no_interference_bound(p)
+    assert lower == pytest.approx({8.0: 31.1127, 12.0: 36.7696, 16.0: 42.4264}[t], abs=1e-4)
+    assert lower == pytest.approx(2 * math.sqrt(2) * (7 + t / 2), abs=1e-12)
+
+
+@pytest.mark.parametrize("t, h", [(68.0, 1.0), (68.0, 3.0), (68.0, 6.5), (60.0, 2.0), (40.0, 10.0), (24.0, 5.0)])
+def test_eq20_is_where_the_finger_first_touches_the_cross_on_the_pose_s_ray(t, h):
+    # A property, by shapely: on the ray of the pose, the finger is free at the bound and not just below it.
+    shapely = pytest.importorskip("shapely")
+    from shapely.geometry import Point, box
+
+    p = CrossParameters(r=7, W1=t + 2 * h, W2=79.2, t1=t, t2=t, W3=t + 2 * h + 20, W4=99.2, t3=t + 20, t4=t + 30)
+    lower, _ = no_interference_bound(p)
+    cross = shapely.union(box(-p.W1 / 2, -p.t2 / 2, p.W1 / 2, p.t2 / 2), box(-p.t1 / 2, -p.W2 / 2, p.t1 / 2, p.W2 / 2))
+    phi = math.atan2(p.t2 / 2 + p.r, p.t1 / 2 + p.r)
+
+    def clearance(d):
+        return cross.distance(Point(d / 2 * math.cos(phi), d / 2 * math.sin(phi))) - p.r
+
+    assert abs(clearance(lower)) < 1e-9 and clearance(lower - 1e-6) < 0 < clearance(lower + 1e-6)
 
 
 RIGID_I = dict(W1=26, W2=26, t1=10, t2=10)  # h = k = 8 >= r = 7: closed-region case (i)
