@@ -110,6 +110,20 @@ class Interval:
         return "".join(parts)
 
 
+def _within(iv: Interval, minimum: float) -> Interval:
+    """``iv``, or an explicitly empty interval when no value ``>= minimum`` satisfies it.
+
+    >>> _within(Interval.below(-10.3, "Eq. 26"), 0.0).is_empty, _within(Interval.below(4.0, "Eq. 26"), 0.0).lower
+    (True, None)
+    """
+    if iv.upper is None or iv.is_empty:
+        return iv
+    if iv.upper > minimum or (iv.upper == minimum and iv.upper_inclusive):
+        return iv
+    return Interval(lower=minimum, lower_inclusive=True, upper=iv.upper, upper_inclusive=False,
+                    lower_binding=iv.lower_binding or "a distance is >= 0", upper_binding=iv.upper_binding)
+
+
 def _tighter(a, b, *, tighter_is_larger):
     (va, ia, ba), (vb, ib, bb) = a, b
     if va is None:
@@ -144,6 +158,12 @@ class ConditionRanges:
     rigid_caging: Interval
     soft_deformation: Interval
     notes: tuple[str, ...] = ()
+    #: The least value the parameter takes (a distance: 0 mm): a range wholly below it is empty.
+    minimum: float = 0.0
+
+    def __post_init__(self):
+        for name in ("rigid_caging", "soft_deformation"):
+            object.__setattr__(self, name, _within(getattr(self, name), self.minimum))
 
     @property
     def grasp(self) -> Interval:

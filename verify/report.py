@@ -13,7 +13,8 @@ import math
 
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
-__all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines"]
+__all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines",
+           "closed_form_findings"]
 
 _SHORT = {PROVEN: "yes", REFUTED: "no", UNKNOWN: "?", EMPTY_AT_RESOLUTION: "empty?"}
 def _digits(tolerance: float) -> int:
@@ -48,7 +49,24 @@ def check_text(verifier, result) -> str:
         else:
             lines.append(f"  closed form ({cf['grasp_range']}): "
                          f"{'holds' if cf['grasp'] else 'does not hold'} at {result.d:g} mm")
+            lines += [f"  {line}" for line in closed_form_findings(verifier, result)]
     return "\n".join(lines)
+
+
+def closed_form_findings(verifier, result) -> list[str]:
+    """``FINDING:`` lines where the closed form claims a verdict at ``result.d`` that the check refuted.
+
+    A closed form is a sufficient condition: where it holds, its verdict must hold. Each verdict it
+    speaks of (:meth:`verify.interface.Verifier.closed_form_intervals`) is compared with the check's.
+    """
+    out = []
+    for key, interval in verifier.closed_form_intervals().items():
+        if interval.contains(result.d) and result.verdict.get(key) == REFUTED:
+            label = verifier.labels.get(key, key)
+            out.append(f"FINDING: the closed form holds at {result.parameter} = {result.d:g} mm "
+                       f"({interval.describe(result.parameter, digits=4)}) but {label} is refuted there: "
+                       f"{result.reasons.get(key, '')}")
+    return out
 
 
 # ------------------------------------------------------------------------------------------ sweep
