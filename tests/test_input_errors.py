@@ -37,8 +37,9 @@ def test_soft_offset_needs_whole_positive_quad_segs(tmp_path, quad_segs):
 
 
 @pytest.mark.parametrize("extra, match", [
-    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution: must be a finite number > 0"),
-    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step: must be a finite number > 0"),
+    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution: must be a number from 0.001 to 1000 \(mm\)"),
+    ('[grid]\nangle_resolution = 1e-320', r"\[grid\]: angle_resolution: must be a number from 0.001 to 90"),
+    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step: must be a number from 1e-06 to 1e\+06 \(mm\)"),
     ('[pose]\nx = "abc"', r"\[pose\]: x: must be a finite number"),
 ])
 def test_table_values_must_be_numbers(tmp_path, extra, match):
@@ -50,9 +51,9 @@ def test_table_values_must_be_numbers(tmp_path, extra, match):
 
 def test_huge_settings_and_zero_cells_are_errors(capsys):
     assert main(["check", "cross", "--d", "1e308"]) == 2
-    assert "far too large" in capsys.readouterr().err
+    assert "--d must be a number from -1e+06 to 1e+06 mm, got 1e+308" in capsys.readouterr().err
     assert main(["check", "disc-3f", "--d", "1e200"]) == 2
-    assert "far too large" in capsys.readouterr().err
+    assert "--d must be a number from -1e+06 to 1e+06 mm" in capsys.readouterr().err
     cross = load_scenario("cross")
     for kw, match in [({"resolution": 0.0}, "resolution"), ({"angle_resolution": 0.0}, "angle resolution"),
                       ({"memory_budget_gb": 0.0}, "memory budget")]:

@@ -51,7 +51,23 @@ Equations are those of Kim, Maeda and Komiyama, "Caging-based grasping of
 deformable objects for geometry-based robotic manipulation": Eqs. 1-10 define
 the conditions, Eqs. 11-22 the cross, Eqs. 23-25 and 44-49 the four-bar loop,
 Eqs. 26-40 the cuboids on a string.
+Exit status: 0 done; 1 the verdict of --fail-unless-proven is not proven;
+2 a bad input (one line naming it); 3 an internal error (a bug: please report
+it; CAGING_VERIFY_TRACEBACK=1 prints the traceback); 130 interrupted (Ctrl-C).
 """
+
+#: Exit statuses (documented in the epilog of every command).
+EXIT_DONE, EXIT_NOT_PROVEN, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+#: The range of every numeric option, checked before any computing: option dest -> (least, most, unit).
+#: Cells and tolerances are bounded so that a grid's size, a bisection and a timer stay finite.
+OPTION_RANGES = {
+    "resolution": (1e-3, 1e3, "mm"), "angle_resolution": (1e-3, 90.0, "degrees"),
+    "memory_budget": (1e-3, 1024.0, "GB"), "tolerance": (1e-6, 1e3, "mm"), "step": (1e-6, 1e6, "mm"),
+    "time_limit": (1e-3, 86_400.0, "s"), "settings": (2, 1000, ""), "max_refine": (0, 8, ""),
+    "seed": (0, 2**31 - 1, ""), "d": (-1e6, 1e6, "mm"), "start": (-1e6, 1e6, "mm"), "stop": (-1e6, 1e6, "mm"),
+    "theta": (-1e6, 1e6, "degrees"),
+}
 
 
 
@@ -234,7 +250,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.set_defaults(run=_run_study)
+    for action in [a for sp in sub.choices.values() for a in sp._actions]:
+        if action.dest in OPTION_RANGES and action.help:
+            lo, hi, unit = OPTION_RANGES[action.dest]
+            action.help += f" [{lo:g} to {hi:g}{' ' + unit if unit else ''}]"
     return parser
+
+
+def check_option_ranges(args) -> None:
+    """Refuse a numeric option outside its range (:data:`OPTION_RANGES`), named as the user wrote it."""
+    for dest, (lo, hi, unit) in OPTION_RANGES.items():
+        value = getattr(args, dest, None)
+        if value is None or isinstance(value, bool):
+            continue
+        flag = {"start": "--from", "stop": "--to"}.get(dest, "--" + dest.replace("_", "-"))
+        if not math.isfinite(value) or not lo <= value <= hi:
+            raise ValueError(f"{flag} must be a number from {lo:g} to {hi:g}{' ' + unit if unit else ''}, got "
+                             f"{value!r}")
+    workers = getattr(args, "workers", None)
+    if workers is not None and not 1 <= workers <= (os.cpu_count() or 1):
+        raise ValueError(f"--workers must be from 1 to this machine's {os.cpu_count() or 1} cores, got {workers} "
+                         "(use --scheduler for a larger cluster)")
 
 
 def _gate(p, when: str) -> None:
@@ -272,8 +308,6 @@ def _verifier(args, *, for_sweep: bool = False):
     if memory is None:
         memory = scenario.grid.get("memory_budget_gb", 4.0)
     levels = 6 + getattr(args, "max_refine", 2) - 2
-    if levels < 0 or getattr(args, "max_refine", 0) < 0:
-        raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
     budget = Budget(memory_gb=memory, levels=levels)
     return verifier_for(scenario, for_sweep=for_sweep, resolution=args.resolution,
                         angle_resolution=args.angle_resolution, budget=budget,
@@ -404,8 +438,6 @@ def _run_design(args) -> int:
     if args.plot:
         check_figure_path(args.plot, "--plot")
     _finite("--time-limit", args.time_limit, positive=True)
-    if args.settings < 2:
-        raise ValueError(f"--settings must be >= 2, got {args.settings}")
     verifier = _verifier(args)
     if args.objective == "escape-energy" and verifier.scenario.gravity is None:
         raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
@@ -445,8 +477,6 @@ def _run_study(args) -> int:
 
     from verify.study import StudyInterrupted, load_study, run_study
 
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("give --workers (a local cluster) or --scheduler (an existing one), not both")
     study = load_study(args.study)
@@ -473,22 +503,32 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code.
 
     Exit codes: 0 done, 1 the verdict of ``--fail-unless-proven`` is not proven,
-    2 a bad input (one line on stderr naming it), 130 interrupted (Ctrl-C).
+    2 a bad input (one line on stderr naming it), 3 an internal error, 130 interrupted (Ctrl-C).
     """
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        check_option_ranges(args)
         return args.run(args)
     except KeyboardInterrupt:
         print("caging-verify: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except (CagingError, ValueError, MemoryError) as exc:  # every error of ours derives from CagingError
-        print(f"caging-verify: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"caging-verify: error: {' '.join(str(exc).split()) or type(exc).__name__}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except BrokenPipeError:  # the reader (e.g. `| head`) stopped early: not an error of ours
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except Exception as exc:  # a bug (or Ctrl-C that landed inside a compiled kernel)
+        if isinstance(exc, SystemError) and isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            print("caging-verify: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        if os.environ.get("CAGING_VERIFY_TRACEBACK"):
+            raise
+        print(f"caging-verify: internal error: {type(exc).__name__}: {' '.join(str(exc).split())} (a bug: please "
+              "report it with the command; CAGING_VERIFY_TRACEBACK=1 prints the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -610,17 +610,20 @@ class GravityTable(_Table):
         return self
 
 
-_CELL = "a finite number > 0 (mm)"
-_ACELL = "a finite number > 0 (degrees)"
+_CELL = "a number from 0.001 to 1000 (mm)"
+_ACELL = "a number from 0.001 to 90 (degrees)"
+#: A cell size (mm) and an angle cell (degrees): bounded so that a grid's size stays finite.
+_Cell = Annotated[float, Field(ge=1e-3, le=1e3, allow_inf_nan=False, description=_CELL)]
+_AngleCell = Annotated[float, Field(ge=1e-3, le=90.0, allow_inf_nan=False, description=_ACELL)]
 
 
 class GridTable(_Table):
     """Cell sizes of a check: ``resolution`` (mm), ``angle_resolution`` (degrees); ``memory_budget_gb``."""
 
-    resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
-    angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
-    memory_budget_gb: Annotated[float, Field(gt=0, allow_inf_nan=False,
-                                             description="a finite number > 0 (GB)")] | None = None
+    resolution: _Cell | None = None
+    angle_resolution: _AngleCell | None = None
+    memory_budget_gb: Annotated[float, Field(ge=1e-3, le=1024, allow_inf_nan=False,
+                                             description="a number from 0.001 to 1024 (GB)")] | None = None
 
 
 class SweepTable(_Table):
@@ -628,10 +631,12 @@ class SweepTable(_Table):
 
     start: Annotated[Coordinate | None, Field(alias="from")] = None
     stop: Annotated[Coordinate | None, Field(alias="to")] = None
-    step: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
-    resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
-    angle_resolution: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_ACELL)] | None = None
-    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False, description=_CELL)] | None = None
+    step: Annotated[float, Field(ge=1e-6, le=1e6, allow_inf_nan=False,
+                                 description="a number from 1e-06 to 1e+06 (mm)")] | None = None
+    resolution: _Cell | None = None
+    angle_resolution: _AngleCell | None = None
+    tolerance: Annotated[float, Field(ge=1e-6, le=1e3, allow_inf_nan=False,
+                                      description="a number from 1e-06 to 1000 (mm)")] | None = None
 
 
 # ------------------------------------------------------------------------------------- the file
