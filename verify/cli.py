@@ -492,6 +492,8 @@ def _run_study(args) -> int:
         print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
         return 0
     status = ", ".join(f"{n} {s}" for s, n in report.by_status.items())
+    for note in report.notes:
+        print(f"note: {note}")
     print(f"study {report.name}: {report.points} points ({status}) in {report.results}")
     print(f"this run: {report.computed} computed, {report.already_saved} already saved, {report.seconds:.1f} s"
           + (f", {report.points_per_minute:.2f} points/min on {report.workers} workers ({report.scheduler})"

@@ -133,6 +133,8 @@ class StudyReport:
     seconds: float
     workers: int
     scheduler: str
+    #: What the run found and set right (damaged point files recomputed), one sentence each.
+    notes: list = field(default_factory=list)
 
     @property
     def points_per_minute(self) -> float:
@@ -144,7 +146,7 @@ class StudyReport:
         return {"study": self.name, "out": self.out, "results": self.results, "points": self.points,
                 "already_saved": self.already_saved, "computed": self.computed, "by_status": self.by_status,
                 "seconds": round(self.seconds, 2), "workers": self.workers, "scheduler": self.scheduler,
-                "points_per_minute": round(self.points_per_minute, 3)}
+                "points_per_minute": round(self.points_per_minute, 3), "notes": list(self.notes)}
 
 
 # ------------------------------------------------------------------------------------ loading
@@ -208,16 +210,16 @@ def study_points(study: Study) -> list[Point]:
         values = dict(zip(axes, combo, strict=True))
         names = {k: v for k, v in values.items() if "." not in k}
         settings = {k: v for k, v in values.items() if "." in k}
-        settings.update({k: round(evaluate(e, names), 10) for k, e in study.model.set.items()})
-        doc = copy.deepcopy(study.base)
-        for k, v in settings.items():
-            table, _, key = k.partition(".")
-            doc.setdefault(table, {})[key] = v
         label = ", ".join(f"{k} = {v:g}" for k, v in values.items())
         key = hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()[:16]
         source = f"{study.source} point {index} ({label})"
-        error, scenario = None, None
+        error, scenario, doc = None, None, copy.deepcopy(study.base)
         try:
+            for k, e in study.model.set.items():
+                settings[k] = round(evaluate(e, names, where=f"[set] {k}"), 10)
+            for k, v in settings.items():
+                table, _, name = k.partition(".")
+                doc.setdefault(table, {})[name] = v
             scenario = scenario_from_data(doc, source, study.base_name, folder=study.base_folder)
             if scenario.closed_form and scenario.closed_form_applicability() is None:
                 scenario.closed_form_ranges()  # bad dimensions for the closed form: an error now
@@ -409,16 +411,24 @@ def study_brackets(study: Study) -> tuple[str, ...]:
     return verifier_class(kind_of(hand.get("type"), obj.get("shape"))).study_brackets
 
 
+def _parameter_names(study: Study) -> list[str]:
+    """The columns of a point's parameters: its axes, then the ``[set]`` keys that are not axes."""
+    return list(study.model.axis_values()) + [k for k in study.model.set if k not in study.model.axes]
+
+
 def row_schema(study: Study):
     """The pyarrow schema of the study's rows: point, parameters, results, run (lengths mm)."""
     pa, _ = require_pyarrow()
-    f64, s, b = pa.float64(), pa.string(), pa.bool_()
-    cols = [("index", pa.int64()), ("key", s), ("status", s), ("message", s)]
-    names = list(study.model.axis_values()) + [k for k in study.model.set if k not in study.model.axes]
-    cols += [(n, f64) for n in names]
+    return pa.schema(_columns(study, pa.float64(), pa.string(), pa.bool_(), pa.int64()))
+
+
+def _columns(study: Study, f64, s, b, i64) -> list[tuple[str, object]]:
+    """The columns of a row, ``(name, type)`` with the given types (pyarrow's, or names for checking)."""
+    cols = [("index", i64), ("key", s), ("status", s), ("message", s)]
+    cols += [(n, f64) for n in _parameter_names(study)]
     if study.model.compute == "sweep":
-        cols += [("n_rows", pa.int64()), ("n_checks", pa.int64()), ("critical", s), ("findings", s),
-                 ("n_findings", pa.int64()), ("grasp_proven", b)]
+        cols += [("n_rows", i64), ("n_checks", i64), ("critical", s), ("findings", s),
+                 ("n_findings", i64), ("grasp_proven", b)]
         for name in study_brackets(study):
             cols += [(f"{name}_lo", f64), (f"{name}_hi", f64), (f"{name}_limited_by", s)]
         cols += [("cf_applies", b), ("cf_note", s)]
@@ -434,7 +444,36 @@ def row_schema(study: Study):
         cols += [("d", f64), ("verdicts", s)] + [(f"verdict_{k}", s) for k in _VERDICTS]
         cols += [("cf_applies", b), ("cf_note", s)] + [(f"cf_{k}", b) for k in _VERDICTS]
     cols += [("seconds", f64), ("worker", s), ("peak_rss_mb", f64)]
-    return pa.schema(cols)
+    return cols
+
+
+def _check_study_wide(study: Study, points: list[Point]) -> None:
+    """Refuse, before any computing, the mistakes that are the study's, not a point's (:class:`StudyError`).
+
+    Axis and ``[set]`` names that are result columns; ``brackets`` that name no verdict of the base
+    scenario's kind; and a study none of whose points is valid (a typo in ``[set]``, a ``[sweep]`` too
+    long): the first point's error is quoted.
+    """
+    from collections import Counter
+
+    names = _parameter_names(study)
+    columns = Counter(c for c, _ in _columns(study, "f", "s", "b", "i"))
+    result_columns = {c for c in columns if c not in names}
+    clash = [n for n in names if columns[n] > 1]  # a parameter's column is also a result's
+    if clash:
+        raise StudyError(f"{study.source}: {', '.join(map(repr, clash))}: the name of a result column; rename the "
+                         f"axis or [set] key (result columns include {', '.join(sorted(result_columns)[:8])}, ...)")
+    valid = [p for p in points if p.error is None]
+    if points and not valid:
+        raise StudyError(f"{study.source}: no point of the study is valid; the first: {points[0].error}")
+    if study.model.compute == "sweep" and study.model.sweep_spec.brackets and valid:
+        from verify.interface import verifier_for
+
+        labels = verifier_for(valid[0].scenario).labels
+        unknown = [k for k in study.model.sweep_spec.brackets if k not in labels]
+        if unknown:
+            raise StudyError(f"{study.source} [sweep]: brackets: {', '.join(map(repr, unknown))} is no verdict of "
+                             f"this scenario; one of {', '.join(labels)}")
 
 
 def _invalid_row(point: Point) -> dict:
@@ -468,6 +507,7 @@ def _client(scheduler: str | None, workers: int | None):
     except ImportError:
         raise StudyError(f"studies run on dask.distributed: {INSTALL_HINT}") from None
     if scheduler is not None:
+        probe_scheduler(scheduler)
         try:
             client = Client(scheduler, timeout="20s")
         except (OSError, TimeoutError) as exc:
@@ -478,6 +518,42 @@ def _client(scheduler: str | None, workers: int | None):
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, scheduler_port=0, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     return Client(cluster), cluster
+
+
+#: Seconds a scheduler's address has to accept a connection and to speak first.
+PROBE_SECONDS = 5.0
+
+
+def probe_scheduler(address: str, timeout: float = PROBE_SECONDS) -> None:
+    """A :class:`StudyError` within ``timeout`` s unless ``address`` (``tcp://host:port``) looks like a Dask scheduler.
+
+    A Dask scheduler sends its handshake as soon as a connection is accepted; a server of another
+    protocol (HTTP waits for a request) sends nothing, and dask's own client would then hang or
+    misread the first bytes. Addresses of other schemes (``tls://``, ``inproc://``) are left to dask.
+    """
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    if parts.scheme != "tcp":
+        return
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host, port = None, None
+    if not host or not port:
+        raise StudyError(f"--scheduler {address!r}: give tcp://HOST:PORT")
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as sock:
+            sock.settimeout(timeout)
+            first = sock.recv(8)
+    except TimeoutError:
+        raise StudyError(f"--scheduler {address!r}: the server said nothing within {timeout:g} s: not a Dask "
+                         "scheduler (a web server?); give the scheduler's address (e.g. tcp://host:8786)") from None
+    except OSError as exc:
+        raise StudyError(f"--scheduler {address!r}: cannot connect ({exc.strerror or exc})") from None
+    if not first:
+        raise StudyError(f"--scheduler {address!r}: the server closed the connection: not a Dask scheduler")
 
 
 def _register_warmup(client, payload: dict) -> None:
@@ -529,6 +605,7 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise StudyError(f"--workers must be an integer >= 1, got {workers!r}")
     points = study_points(study)
+    _check_study_wide(study, points)
     store = StudyStore(out, study.manifest(len(points)), row_schema(study))
     done = store.done()
     already = sum(p.key in done for p in points)
@@ -551,10 +628,11 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
         _close(client, cluster)
     results = store.consolidate()
     table = store.table()
+    store.close()
     statuses = table.column("status").to_pylist()
     by_status = {s: statuses.count(s) for s in sorted(set(statuses))}
     return StudyReport(study.name, str(out), str(results), len(points), already, len(todo), by_status,
-                       time.perf_counter() - start, n_workers, where)
+                       time.perf_counter() - start, n_workers, where, store.notes)
 
 
 def _spread(index: int, n: int) -> int:

@@ -213,7 +213,7 @@ def _check_expression(text: str, names: set, where: str) -> None:
             raise ValueError(f"{where}: {text!r}: constants must be numbers")
 
 
-def evaluate(text: str | float, values: dict[str, float]) -> float:
+def evaluate(text: str | float, values: dict[str, float], *, where: str = "expression") -> float:
     """The value of a number or an arithmetic expression of the axes (validated by the schema).
 
     Parameters
@@ -222,18 +222,45 @@ def evaluate(text: str | float, values: dict[str, float]) -> float:
         A number, or an expression such as ``"t + 2*h"`` (mm or degrees).
     values : dict of str to float
         The point's axis values.
+    where : str, keyword-only
+        What the expression is, for messages (``"[set] object.W1"``).
 
     Returns
     -------
     float
 
+    Raises
+    ------
+    ValueError
+        The expression divides by zero, leaves a function's domain, overflows or is not finite at
+        these values (the message names the expression and the values).
+
     Examples
     --------
     >>> evaluate("t + 2*h", {"t": 10.0, "h": 3.5})
     17.0
+    >>> evaluate("1 / (t - 10)", {"t": 10.0}, where="[set] object.W1")
+    Traceback (most recent call last):
+    ...
+    ValueError: [set] object.W1 = '1 / (t - 10)' at t = 10: float division by zero
     """
     if not isinstance(text, str):
         return float(text)
+    try:
+        value = _evaluate(text, values)
+    except TypeError:  # a complex number: a negative base to a fractional power
+        at = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+        raise ValueError(f"{where} = {text!r} at {at}: not a real number") from None
+    except (ArithmeticError, ValueError) as exc:
+        at = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+        raise ValueError(f"{where} = {text!r} at {at}: {exc}") from None
+    if not math.isfinite(value):
+        at = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+        raise ValueError(f"{where} = {text!r} at {at}: not a finite number ({value})")
+    return value
+
+
+def _evaluate(text: str, values: dict[str, float]) -> float:
 
     def ev(node):
         if isinstance(node, ast.Expression):

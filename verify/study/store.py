@@ -62,7 +62,47 @@ class StudyStore:
         self.schema = schema
         self.pa, self.pq = require_pyarrow()
         self.points = self.out / "points"
+        #: What the store found and set right (a damaged point file removed, to be computed again).
+        self.notes: list[str] = []
+        self._lock_fd: int | None = None
         self._open()
+        self._lock()
+        self._drop_damaged()
+
+    def _lock(self) -> None:
+        """Hold ``OUT/.lock`` for this run: a second run on the same ``--out`` is refused, not interleaved."""
+        import fcntl
+
+        fd = os.open(self.out / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise StudyError(f"--out {str(self.out)!r}: another study run is using it; wait for it to finish, "
+                             "or give another --out") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._lock_fd = fd
+
+    def close(self) -> None:
+        """Release the directory's lock (the store stays readable)."""
+        if self._lock_fd is not None:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def __del__(self):
+        self.close()
+
+    def _drop_damaged(self) -> None:
+        """Remove point files that are empty or cannot be read (a crash mid-write): their points are redone."""
+        for path in sorted(self.points.glob("*.parquet")):
+            try:
+                ok = path.stat().st_size > 0 and self.pq.read_metadata(path).num_rows == 1
+            except Exception:  # noqa: BLE001 (any reader failure is a damaged file)
+                ok = False
+            if not ok:
+                path.unlink()
+                self.notes.append(f"{path.name}: empty or damaged, removed; its point is computed again")
 
     def _open(self) -> None:
         if self.out.exists() and not self.out.is_dir():
