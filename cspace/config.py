@@ -90,12 +90,16 @@ def cache_dir_for(package_dir: str) -> str | None:
 def configure_numba_cache(package_dir: str = PACKAGE_DIR, environ=os.environ) -> str | None:
     """Set ``environ["NUMBA_CACHE_DIR"]`` to :func:`cache_dir_for` ``(package_dir)`` unless the user set it.
 
-    An empty ``NUMBA_CACHE_DIR`` counts as unset (numba ignores it too). Returns the folder set, or None.
+    An empty ``NUMBA_CACHE_DIR`` counts as unset (numba ignores it too), and so does one that cannot be
+    written (numba would fail on the first kernel): ours replaces it. Returns the folder set, or None.
     """
-    if environ.get("NUMBA_CACHE_DIR"):
+    given = environ.get("NUMBA_CACHE_DIR")
+    if given and _writable_dir(given):
         return None
     path = cache_dir_for(package_dir)
     if path is None:
+        if given:  # an unwritable folder of the user's: numba's in-tree cache works, so let it use that
+            del environ["NUMBA_CACHE_DIR"]
         return None
     environ["NUMBA_CACHE_DIR"] = path
     numba_config = sys.modules.get("numba.core.config")

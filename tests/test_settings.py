@@ -62,3 +62,30 @@ def test_a_setting_that_is_not_a_finite_number_is_refused(d):
     v = verifier_for(load_scenario("cross"))
     with pytest.raises(ValueError, match="must be a finite number"):
         v.validate_setting(d)
+
+
+@pytest.mark.parametrize("soft, needle", [(True, "got True"), ("2 mm", "got str"), ([1.0], "got list")])
+def test_the_api_refuses_what_is_not_geometry_or_a_number(soft, needle):
+    from shapely.geometry import box
+
+    import verify
+    from cspace.hands import two_finger_hand
+
+    with pytest.raises(verify.ScenarioError, match=needle):
+        verify.check(box(-10, -10, 10, 10), soft, two_finger_hand(5.0), d=30.0)
+    with pytest.raises(verify.ScenarioError, match="hand must be a cspace.hands.Hand"):
+        verify.check(box(-10, -10, 10, 10), None, "two fingers", d=30.0)
+    with pytest.raises(verify.ScenarioError, match="rigid part must be a shapely Polygon"):
+        verify.check([(0, 0), (1, 0), (1, 1)], None, two_finger_hand(5.0), d=30.0)
+
+
+def test_an_unwritable_numba_cache_folder_of_the_user_s_is_replaced(tmp_path):
+    from cspace.config import configure_numba_cache
+
+    (tmp_path / "a-file").write_text("not a folder")  # no one, not even root, makes a folder inside a file
+    bad = str(tmp_path / "a-file" / "cache")
+    env = {"NUMBA_CACHE_DIR": bad}
+    configure_numba_cache(str(tmp_path), environ=env)  # tmp_path is writable: numba's in-tree cache works
+    assert "NUMBA_CACHE_DIR" not in env
+    good = {"NUMBA_CACHE_DIR": str(tmp_path / "mine")}
+    assert configure_numba_cache(str(tmp_path), environ=good) is None and good["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")

@@ -12,6 +12,7 @@ Parsing a scenario imports no verifier module: the closed forms come from
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import stat
 import tomllib
@@ -321,10 +322,15 @@ class Scenario:
         Scenario
             Its ``source`` is ``"<python>"``; :meth:`to_toml` writes it as a file.
         """
+        from cspace.hands import Finger as _Finger
         from cspace.hands import Hand as _Hand
 
         if hand is None:
             raise ScenarioError("give the hand: a cspace.hands.Hand or a list of cspace.hands.Finger")
+        if not isinstance(hand, _Hand) and (isinstance(hand, (str, bytes)) or not all(
+                isinstance(f, _Finger) for f in (hand if isinstance(hand, (list, tuple)) else [hand]))):
+            raise ScenarioError(f"hand must be a cspace.hands.Hand or a list of cspace.hands.Finger, got "
+                                f"{type(hand).__name__}")
         h = hand if isinstance(hand, _Hand) else _Hand(tuple(hand), parameter=parameter or "d")
         fingers = []
         for f in h.fingers:
@@ -342,7 +348,10 @@ class Scenario:
                 "object": obj, "hand": hand_spec,
                 "pose": dict(zip(("x", "y", "theta"), (float(v) for v in pose), strict=True))}
         if soft is not None:
-            data["soft"] = {"offset": float(soft)} if isinstance(soft, (int, float)) else {"wkt": _wkt(soft, "soft")}
+            if isinstance(soft, bool) or type(soft).__name__ == "bool_":
+                raise ScenarioError(f"soft must be the whole object (a polygon, mm) or a soft layer's thickness "
+                                    f"(a number, mm), got {soft!r}")
+            data["soft"] = {"offset": float(soft)} if isinstance(soft, numbers.Real) else {"wkt": _wkt(soft, "soft")}
         grid = {k: float(v) for k, v in (("resolution", resolution), ("angle_resolution", angle_resolution))
                 if v is not None}
         if grid:
@@ -395,8 +404,13 @@ class Scenario:
 
 def _wkt(geom, what: str) -> str:
     """Full-precision WKT of a validated polygon (mm)."""
+    import shapely.geometry
+
     from cspace import shapes
 
+    if not isinstance(geom, (shapely.geometry.Polygon, shapely.geometry.MultiPolygon)):
+        raise ScenarioError(f"the {what} part must be a shapely Polygon or MultiPolygon (mm), got "
+                            f"{type(geom).__name__}")
     try:
         return shapes.validate_polygon(geom, f"the {what} part").wkt
     except (ValueError, AttributeError) as exc:
