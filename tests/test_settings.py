@@ -88,4 +88,5 @@ def test_an_unwritable_numba_cache_folder_of_the_user_s_is_replaced(tmp_path):
     configure_numba_cache(str(tmp_path), environ=env)  # tmp_path is writable: numba's in-tree cache works
     assert "NUMBA_CACHE_DIR" not in env
     good = {"NUMBA_CACHE_DIR": str(tmp_path / "mine")}
-    assert configure_numba_cache(str(tmp_path), environ=good) is None and good["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")
+    assert configure_numba_cache(str(tmp_path), environ=good) is None
+    assert good["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")
