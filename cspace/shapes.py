@@ -317,6 +317,8 @@ def from_wkt(text: str, name: str = "WKT polygon"):
         geom = shapely.from_wkt(text)
     except shapely.errors.ShapelyError as exc:
         raise GeometryError(f"{name}: cannot parse WKT: {exc}") from None
+    if shapely.has_z(geom):
+        raise GeometryError(f"{name}: the WKT has z coordinates (POLYGON Z): give the 2D outline in x, y (mm)")
     return validate_polygon(geom, name)
 
 

@@ -38,7 +38,8 @@ def _one_line_error(capsys, *needles):
     (["study", "benchmarks/studies/cross_family.toml", "--workers", "100000000"], ["--workers must be from 1"]),
     (["plot", "cross", "--d", "65", "--out", "."], ["--out", "suffix"]),
     (["plot", "cross", "--d", "65", "--out", "benchmarks"], ["--out", "suffix"]),
-    (["plot", "cross", "--d", "65", "--out", "x.png", "--gif", "no/such/dir/x.gif"], ["--gif", "does not exist"]),
+    (["plot", "cross", "--d", "65", "--kind", "escape", "--out", "x.png", "--gif", "no/such/dir/x.gif"],
+     ["--gif", "does not exist"]),
 ])
 def test_bad_options_are_refused_before_computing(capsys, no_computing, argv, needles):
     assert main(argv) == 2

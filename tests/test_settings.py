@@ -90,3 +90,15 @@ def test_an_unwritable_numba_cache_folder_of_the_user_s_is_replaced(tmp_path):
     good = {"NUMBA_CACHE_DIR": str(tmp_path / "mine")}
     assert configure_numba_cache(str(tmp_path), environ=good) is None
     assert good["NUMBA_CACHE_DIR"] == str(tmp_path / "mine")
+
+
+def test_wkt_with_z_and_outputs_that_cannot_be_are_refused(tmp_path, capsys):
+    from cspace.shapes import GeometryError, from_wkt
+
+    with pytest.raises(GeometryError, match="z coordinates"):
+        from_wkt("POLYGON Z ((0 0 1, 10 0 1, 10 10 1, 0 0 1))")
+    (tmp_path / "dangling.toml").symlink_to(tmp_path / "nowhere.toml")
+    assert main(["init", str(tmp_path / "dangling.toml")]) == 2
+    assert "symbolic link to nothing" in capsys.readouterr().err
+    assert main(["plot", "cross", "--d", "65", "--out", str(tmp_path / "s.png"), "--gif", str(tmp_path / "a.gif")]) == 2
+    assert "--gif draws an escape's animation" in capsys.readouterr().err

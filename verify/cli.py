@@ -382,13 +382,11 @@ def _run_sweep(args) -> int:
                                                                                              DEFAULT_TOLERANCE_MM)
     result = run_sweep(verifier, values, tolerance=tolerance, time_limit=args.time_limit,
                        progress=False if args.json else None)
+    # The answer is printed first: a figure that cannot be written then costs only the figure.
+    print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else sweep_text(result), flush=True)
     if args.plot:
         verifier.plot_sweep(result, args.plot)
-    if args.json:
-        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
-    else:
-        print(sweep_text(result))
-        if args.plot:
+        if not args.json:
             print(f"band chart written to {args.plot}")
     if gate is not None and not any(r.numeric[gate] == Verdict.PROVEN for r in result.rows):
         print(f"caging-verify: {gate} is proven at no setting of the sweep (--fail-unless-proven)", file=sys.stderr)
@@ -402,6 +400,8 @@ def _run_plot(args) -> int:
 
     check_figure_path(args.out, "--out")
     if args.gif:
+        if args.kind != "escape":
+            raise ValueError("--gif draws an escape's animation: give it with --kind escape")
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
     _finite("--theta", args.theta)
     verifier = _verifier(args)
@@ -415,7 +415,7 @@ def _run_init(args) -> int:
     from verify.scenario import ScenarioError, check_output_path
 
     check_output_path(args.file, "scenario file", suffixes=(".toml",))
-    if os.path.exists(args.file) and not args.force:
+    if os.path.lexists(args.file) and not args.force:
         raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
     template = Path(__file__).parent / "templates" / "scenario.toml"
     Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
@@ -442,13 +442,10 @@ def _run_design(args) -> int:
     if args.objective == "escape-energy" and verifier.scenario.gravity is None:
         raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
     result = run_design(verifier, objective=args.objective, settings=args.settings, time_limit=args.time_limit)
+    print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else design_text(result), flush=True)
     if args.plot:
         plot_design(result, args.plot)
-    if args.json:
-        print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
-    else:
-        print(design_text(result))
-        if args.plot:
+        if not args.json:
             print(f"margins written to {args.plot}")
     return 0
 
@@ -522,6 +519,10 @@ def main(argv: list[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except OSError as exc:  # the output could not be written (a full disk, a vanished folder)
+        print(f"caging-verify: error: cannot write: {exc.strerror or exc}"
+              + (f" ({exc.filename})" if exc.filename else ""), file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as exc:  # a bug (or Ctrl-C that landed inside a compiled kernel)
         if isinstance(exc, SystemError) and isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
             print("caging-verify: interrupted", file=sys.stderr)

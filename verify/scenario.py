@@ -714,6 +714,9 @@ def check_output_path(path: str | os.PathLike, what: str, suffixes: tuple[str, .
                             f"use one of {', '.join(suffixes)}")
     if p.is_dir():
         raise ScenarioError(f"{what} {str(p)!r}: is a directory; give a file name")
+    if p.is_symlink() and not p.exists():
+        raise ScenarioError(f"{what} {str(p)!r}: is a symbolic link to nothing ({os.readlink(p)!r}); remove it or "
+                            "give another file name")
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ScenarioError(f"{what} {str(p)!r}: directory {str(parent)!r} does not exist")
