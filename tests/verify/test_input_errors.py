@@ -63,8 +63,7 @@ def test_huge_settings_and_zero_cells_are_errors(capsys):
 def test_threshold_not_claimed_at_zero_when_unknown_there():
     # A verdict held below 0.05 mm, refuted from 0.0605 mm, and undecided at 0 even after settling: no
     # bracket may rest on d = 0, and the one found still bounds the threshold from both sides.
-    from toy_verifier import ToyVerifier
-
+    from tests.helpers.toy_verifier import ToyVerifier
     from verify.sweeps import run_sweep
 
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d < 0.05, undecided=lambda d: d == 0.0)

@@ -1,21 +1,19 @@
 """Committed figures are those docs/figures.py makes; band charts draw brackets; every shown output is current."""
 
 import importlib.util
-from pathlib import Path
 
 import pytest
+
+from tests.helpers import REPO
 from verify.figures import _verdict_spans
-
 from verify.verdicts import Bracket
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_committed_figures_are_the_script_list():
-    spec = importlib.util.spec_from_file_location("docs_figures", ROOT / "docs" / "figures.py")
+    spec = importlib.util.spec_from_file_location("docs_figures", REPO / "docs" / "figures.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    committed = sorted(p.name for p in (ROOT / "docs" / "figures").iterdir() if p.is_file())
+    committed = sorted(p.name for p in (REPO / "docs" / "figures").iterdir() if p.is_file())
     assert committed == sorted(module.FIGURES)
 
 
@@ -32,14 +30,14 @@ def test_band_spans_follow_the_brackets():
 
 
 def _generate():
-    spec = importlib.util.spec_from_file_location("docs_generate", ROOT / "docs" / "generate.py")
+    spec = importlib.util.spec_from_file_location("docs_generate", REPO / "docs" / "generate.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
 GENERATE = _generate()
-SHOWN = [(path.relative_to(ROOT).as_posix(), command, shown)
+SHOWN = [(path.relative_to(REPO).as_posix(), command, shown)
          for path in GENERATE.markdown_files() for command, shown in GENERATE.blocks(path.read_text())]
 
 
@@ -74,20 +72,20 @@ def test_shown_output_is_current(command, shown):
 
 def test_readme_example_is_the_example_file():
     """The README's scenario example is docs/examples/h-plate.toml (its header comments aside)."""
-    readme = (ROOT / "README.md").read_text()
-    example = (ROOT / "docs" / "examples" / "h-plate.toml").read_text()
+    readme = (REPO / "README.md").read_text()
+    example = (REPO / "docs" / "examples" / "h-plate.toml").read_text()
     body = example[example.index('name = "h-plate"'):]
     assert f"```toml\n{body}```" in readme
 
 
 def test_rendered_notebooks_are_current():
     """Every notebook has a rendering in docs/notebooks/ (``make docs``), and no rendering is orphaned."""
-    notebooks = {p.stem for p in (ROOT / "benchmarks").glob("*.ipynb")}
-    rendered = {p.stem for p in (ROOT / "docs" / "notebooks").glob("*.md")}
+    notebooks = {p.stem for p in (REPO / "benchmarks").glob("*.ipynb")}
+    rendered = {p.stem for p in (REPO / "docs" / "notebooks").glob("*.md")}
     assert rendered == notebooks
     for stem in notebooks:
         import nbformat
-        nb = nbformat.read(ROOT / "benchmarks" / f"{stem}.ipynb", as_version=4)
-        text = (ROOT / "docs" / "notebooks" / f"{stem}.md").read_text()
+        nb = nbformat.read(REPO / "benchmarks" / f"{stem}.ipynb", as_version=4)
+        text = (REPO / "docs" / "notebooks" / f"{stem}.md").read_text()
         for cell in nb.cells:
             assert cell.source in text, f"docs/notebooks/{stem}.md predates a change to its notebook: run `make docs`"

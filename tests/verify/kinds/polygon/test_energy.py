@@ -14,12 +14,13 @@ import pytest
 
 from cspace.energy import com_height, energy_mj, height_bounds, minimax_path
 from cspace.grid import GridSpec
-from tests.naive import naive_minimax
+from tests.helpers import DATA
+from tests.helpers.naive import naive_minimax
 from verify.cli import main
 from verify.interface import verifier_for
 from verify.scenario import ScenarioError, load_scenario
 
-DISC = "tests/data/disc-on-two-fingers.toml"
+DISC = str(DATA / "disc-on-two-fingers.toml")
 R, r = 20.0, 7.0  # the disc's and the fingers' radii in that file, mm
 
 

@@ -2,14 +2,13 @@
 
 import re
 import tomllib
-from pathlib import Path
 
 import pytest
 
+from tests.helpers import REPO
 from verify.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
-PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())
 FAST = ["--resolution", "2", "--angle-resolution", "5"]
 
 
@@ -24,11 +23,11 @@ def test_version(capsys):
 
 def test_license_matches_pyproject():
     assert PYPROJECT["project"]["license"]["text"] == "MIT"
-    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
+    assert (REPO / "LICENSE").read_text().startswith("MIT License")
 
 
 def test_citation_cites_paper_and_tool():
-    text = (ROOT / "CITATION.cff").read_text()
+    text = (REPO / "CITATION.cff").read_text()
     assert "cff-version: 1.2.0" in text and "type: software" in text
     assert "Caging-based grasping of deformable objects for geometry-based robotic manipulation" in text
     assert "10.1186/s40648-019-0131-4" in text
@@ -37,7 +36,7 @@ def test_citation_cites_paper_and_tool():
 
 
 def test_make_demo_installs_only_the_package():
-    make = (ROOT / "Makefile").read_text()
+    make = (REPO / "Makefile").read_text()
     demo_stamp = re.search(r"^\$\(VENV\)/\.installed-demo:.*\n\t(.*)\n", make, re.M).group(1)
     assert "-e ." in demo_stamp and "[test]" not in demo_stamp
     assert re.search(r"^demo: \$\(VENV\)/\.installed-demo", make, re.M)
@@ -53,7 +52,7 @@ def test_every_dependency_is_imported(requirement):
     name = re.split(r"[<>=!~\[ ]", requirement)[0]
     module = _IMPORT_NAMES.get(name, name)
     pattern = re.compile(rf"^\s*(import|from) {re.escape(module)}\b", re.M)
-    sources = [p for d in ("cspace", "conditions", "verify") for p in (ROOT / d).rglob("*.py")]
+    sources = [p for d in ("cspace", "conditions", "verify") for p in (REPO / d).rglob("*.py")]
     assert any(pattern.search(p.read_text()) for p in sources), f"{name} is declared but no module imports it"
 
 

@@ -9,14 +9,14 @@ two minutes.
 import json
 import os
 import sys
-from pathlib import Path
 
 import nbformat
 import pytest
 from nbclient import NotebookClient
 
-ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "benchmarks").glob("*.ipynb"))
+from tests.helpers import REPO
+
+NOTEBOOKS = sorted((REPO / "benchmarks").glob("*.ipynb"))
 KERNEL_NAME = "caging-verifier-tests"
 CELL_TIMEOUT_S = 300
 

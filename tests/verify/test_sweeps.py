@@ -161,7 +161,7 @@ def test_cross_soft_pocket_end_is_one_sided_and_below_the_hand_value():
 
 
 def test_a_bracket_quotes_the_reason_of_the_end_where_the_statement_fails():
-    from toy_verifier import ToyVerifier
+    from tests.helpers.toy_verifier import ToyVerifier
 
     # A lower end: refuted below 5, proven above; its witness must be the refutation's reason.
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d >= 5.0)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import REPO
 from verify.cli import main
 from verify.scenario import (
     MAX_SCENARIO_BYTES,
@@ -17,8 +18,6 @@ from verify.scenario import (
     check_output_path,
     load_scenario,
 )
-
-_REPO = Path(__file__).resolve().parents[1]
 
 
 def _builtin_text(name: str) -> str:
@@ -365,8 +364,8 @@ def test_scenario_parsing_imports_no_verifier():
             "for n in builtin_scenarios():\n    s = load_scenario(n)\n    s.kind\n"
             "    s.closed_form_applicability()\n    s.closed_form and s.closed_form_ranges()\n"
             "print(sorted(m for m in sys.modules if m.startswith('verify.')))\n")
-    env = dict(os.environ, PYTHONPATH=str(_REPO))
-    out = subprocess.run([sys.executable, "-c", code], cwd=_REPO, env=env, capture_output=True, text=True,
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True,
                          check=True).stdout
     # the scenario, its schema, the closed forms' registry and the kinds' registry: no kind, no verifier
     assert eval(out) == ["verify.closed_forms", "verify.kinds", "verify.scenario", "verify.schema"]  # noqa: S307

@@ -119,9 +119,8 @@ def test_conditions_loads_neither_numba_nor_scipy():
     import os
     import subprocess
     import sys
-    from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    from tests.helpers import REPO as root
     code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
             "seen = {}\n"
             "for name in ('cross', 'four-bar', 'cuboids', 'cylinders'):\n"

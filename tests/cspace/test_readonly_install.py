@@ -24,8 +24,8 @@ from pathlib import Path
 import pytest
 
 from cspace import config
+from tests.helpers import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("cspace", "conditions", "verify")
 
 
@@ -145,7 +145,7 @@ def readonly_site(tmp_path):
     """Copies of the packages, read-only (for root the permission bits are ignored: see the docstring)."""
     site = tmp_path / "site"
     for name in PACKAGES:
-        shutil.copytree(ROOT / name, site / name, ignore=shutil.ignore_patterns("__pycache__"))
+        shutil.copytree(REPO / name, site / name, ignore=shutil.ignore_patterns("__pycache__"))
     paths = sorted(site.rglob("*"), reverse=True) + [site]
     for p in paths:
         p.chmod(0o555 if p.is_dir() else 0o444)

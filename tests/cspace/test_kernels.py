@@ -1,7 +1,7 @@
 """The numba clearance kernels, certified cell classes, periodic labelling, symmetry and grid window.
 
 Everything is checked against the slow shapely / breadth-first references of
-``tests/naive.py`` or against closed forms (a disc's clearance). Lengths mm,
+``tests/helpers/naive.py`` or against closed forms (a disc's clearance). Lengths mm,
 angles degrees.
 """
 
@@ -13,7 +13,6 @@ import re
 import numpy as np
 import pytest
 import shapely.affinity
-from naive import naive_clearance, naive_clearance_grid, naive_components
 from scipy import ndimage
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 
@@ -33,6 +32,7 @@ from cspace.hands import three_finger_hand, two_finger_hand
 from cspace.shapes import GeometryError, ObjectModel
 from cspace.symmetry import rotational_symmetry
 from cspace.topology import label_periodic
+from tests.helpers.naive import naive_clearance, naive_clearance_grid, naive_components
 
 CROSS = shapes.cross(79.2, 79.2, 15.8, 15.8)
 SOFT_CROSS = shapes.cross(99.7, 100.4, 35.6, 38.2)

@@ -13,6 +13,7 @@ pytest.importorskip("distributed")
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
+from tests.helpers import REPO  # noqa: E402
 from verify.cli import main  # noqa: E402
 from verify.study import VOLATILE_COLUMNS, load_study, run_study, study_points  # noqa: E402
 from verify.study.schema import StudyError  # noqa: E402
@@ -131,7 +132,7 @@ def test_ctrl_c_saves_rows_and_says_how_to_resume(tmp_path):
     # A shell may start this process with SIGINT ignored (a background job): restore Python's handler.
     code = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
             "from verify.cli import main; sys.exit(main(sys.argv[1:]))")
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    env = dict(os.environ, PYTHONPATH=str(REPO))
     proc = subprocess.Popen([sys.executable, "-c", code, "study", str(path), "--out", str(out), "--workers", "1"],
                             stderr=subprocess.PIPE, text=True, env=env)
     deadline = time.monotonic() + 240

@@ -1,0 +1,1 @@
+"""Tests of cspace/: geometry and the numba kernels."""

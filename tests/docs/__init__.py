@@ -1,0 +1,1 @@
+"""Tests of README.md and docs/: shown outputs, figures, notebooks, the layout."""

@@ -1,0 +1,1 @@
+"""Tests of what a user expects of the package: version, licence, citation, make targets."""

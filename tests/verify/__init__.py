@@ -1,0 +1,1 @@
+"""Tests of verify/: verdicts, sweeps, scenarios, design, the API."""

@@ -1,0 +1,1 @@
+"""Tests of verify/kinds/: each object kind's verifier, and kinds against each other."""

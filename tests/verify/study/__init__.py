@@ -1,0 +1,1 @@
+"""Tests of verify/study/: design studies on dask.distributed."""
