@@ -122,3 +122,11 @@ def test_hands():
         Finger((0, 0), (1, 0), -1.0)
     with pytest.raises(ValueError, match="at least one finger"):
         Hand(())
+
+
+def test_rounded_rectangle():
+    geom, err = shapes.rectangle(30, 20, corner_radius=5, quad_segs=16)
+    assert err == pytest.approx(5 * (1 - math.cos(math.pi / 64)))
+    assert 600 - (4 - math.pi) * 25 - 0.5 < geom.area < 600 - (4 - math.pi) * 25
+    with pytest.raises(ValueError, match="half the smaller side"):
+        shapes.rectangle(30, 20, corner_radius=11)

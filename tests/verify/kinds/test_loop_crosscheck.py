@@ -1,8 +1,8 @@
 """Cross-validation of the two loop verifiers on the paper's four-bar (Eq. 25).
 
-The 4D grid verifier (``four-bar``: cells over x, y, theta, phi; verify/kinds/four_bar.py) and the
+The 4D grid verifier (``four-bar``: cells over x, y, theta, phi; verify/kinds/four_bar/) and the
 branch-and-bound over loop configurations (``four-bar-nbar``: joint centroid and link directions;
-verify/kinds/n_bar.py) decide the same questions for the same loop (a = 79.9, t = 3.7 mm) and hand
+verify/kinds/n_bar/) decide the same questions for the same loop (a = 79.9, t = 3.7 mm) and hand
 (r_rigid = 7, r_soft = 10.5 mm) by different methods. Their proofs must never contradict each other,
 and away from Eq. 25's ends (81.926 and 95.628 mm, which both verifiers bracket) both must decide the
 value that Eq. 23 gives exactly for the rhombus (see docs/kinds.md, the four-bar loop).

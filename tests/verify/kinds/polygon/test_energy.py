@@ -1,7 +1,7 @@
-"""Escape energy under gravity.
+"""Escape energy under gravity (verify/kinds/polygon/energy.py).
 
-The minimax kernel against a naive reference, exact cell height bounds, and certified bounds that
-enclose hand-derived escape heights and tighten with resolution.
+Certified bounds that enclose hand-derived escape heights and tighten with resolution, the [gravity]
+table, the CLI. The kernels themselves (minimax paths, cell height bounds): tests/cspace/test_energy.py.
 """
 
 import dataclasses
@@ -9,13 +9,9 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-from cspace.energy import com_height, energy_mj, height_bounds, minimax_path
-from cspace.grid import GridSpec
 from tests.helpers import DATA
-from tests.helpers.naive import naive_minimax
 from verify.cli import main
 from verify.interface import verifier_for
 from verify.scenario import ScenarioError, load_scenario
@@ -25,67 +21,9 @@ R, r = 20.0, 7.0  # the disc's and the fingers' radii in that file, mm
 
 
 # ------------------------------------------------------------------------------------- the kernel
-@pytest.mark.parametrize("seed", range(6))
-@pytest.mark.parametrize("full", [True, False])
-def test_minimax_matches_naive(seed, full):
-    rng = np.random.default_rng(seed)
-    shape = (7, 6, 5)
-    allowed = rng.random(shape) < 0.7
-    costs = (rng.integers(0, 5, shape[0]).astype(float), rng.integers(0, 5, shape[1]).astype(float),
-             rng.integers(0, 3, shape[2]).astype(float))
-    start = (3, 3, int(rng.integers(0, 5)))
-    allowed[start] = True
-    total = costs[0][:, None, None] + costs[1][None, :, None] + costs[2][None, None, :]
-    value, chain = minimax_path(allowed, costs, [start], full=full, want_path=True)
-    assert value == naive_minimax(allowed, total, start, full)
-    if math.isfinite(value):  # the chain attains the value, uses allowed cells, steps to neighbours
-        assert tuple(chain[0]) == start and chain[-1][0] in (0, 6) or chain[-1][1] in (0, 5)
-        assert max(total[tuple(c)] for c in chain) == value and all(allowed[tuple(c)] for c in chain)
-        steps = np.abs(np.diff(chain, axis=0))
-        steps[:, 2] = np.minimum(steps[:, 2], shape[2] - steps[:, 2])
-        assert steps.max() <= 1 and (full or steps.sum(axis=1).max() == 1)
-    else:
-        assert chain is None
-
-
-def test_minimax_rejects_bad_input():
-    with pytest.raises(ValueError, match="seed cells must lie inside"):
-        minimax_path(np.ones((3, 3, 1), bool), (np.zeros(3), np.zeros(3), np.zeros(1)), [(3, 0, 0)], full=True)
-    with pytest.raises(ValueError, match="costs must have shapes"):
-        minimax_path(np.ones((3, 3, 1), bool), (np.zeros(2), np.zeros(3), np.zeros(1)), [(1, 1, 0)], full=True)
 
 
 # ------------------------------------------------------------------------------ cell height bounds
-@pytest.mark.parametrize("seed, period", [(0, 360.0), (1, 90.0), (2, 120.0), (3, 360.0)])
-def test_height_bounds_enclose_samples_and_are_tight(seed, period):
-    rng = np.random.default_rng(seed)
-    nt = 12
-    grid = GridSpec(-3.0, 2.0, 0.7, 4, 3, period / nt, nt, period)
-    angle = rng.uniform(0, 2 * math.pi)
-    down, com = (math.cos(angle), math.sin(angle)), tuple(rng.uniform(-5, 5, 2))
-    lo, hi = height_bounds(grid, down, com)
-    order = round(360 / period)
-    for _ in range(20):
-        i, j, k = rng.integers(0, grid.nx), rng.integers(0, grid.ny), rng.integers(0, nt)
-        # Random points inside the cell, and its x-y corners (where the linear term's extremes are) at
-        # dense angles of every image of its theta interval.
-        inside = np.column_stack([grid.x_lo + (i + rng.random(400)) * grid.cell_mm,
-                                  grid.y_lo + (j + rng.random(400)) * grid.cell_mm,
-                                  grid.thetas_deg[k] + (rng.random(400) - 0.5) * grid.cell_deg])
-        ts = (grid.thetas_deg[k] + np.linspace(-0.5, 0.5, 201) * grid.cell_deg)[None, :] + \
-            period * np.arange(order)[:, None]
-        corners = np.array([(grid.x_lo + (i + a) * grid.cell_mm, grid.y_lo + (j + b) * grid.cell_mm, t)
-                            for a in (0, 1) for b in (0, 1) for t in ts.ravel()])
-        h = com_height(np.vstack([inside, corners]), down, com)
-        cell_lo, cell_hi = lo[0][i] + lo[1][j] + lo[2][k], hi[0][i] + hi[1][j] + hi[2][k]
-        assert cell_lo <= h.min() and h.max() <= cell_hi
-        # Tight: the bounds are attained at corners or at the cosine's extremes (sampled densely enough).
-        assert h.min() - cell_lo < 1e-3 and cell_hi - h.max() < 1e-3
-
-
-def test_energy_units():
-    assert energy_mj(1000.0, 1000.0) == pytest.approx(9.80665 * 1000)  # 1 kg up 1 m: 9.80665 J
-    assert math.isinf(energy_mj(50.0, math.inf))
 
 
 # ----------------------------------------------------------------- the disc on two fingers, by hand

@@ -1,4 +1,4 @@
-"""Adaptive refinement of mixed cells (verify/refine.py).
+"""Adaptive refinement of mixed cells (verify/kinds/polygon/refine.py).
 
 Refined verdicts against answers known by hand, against uniform grids where those decide, and the
 sweep's brackets with and without it.
