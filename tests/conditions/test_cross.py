@@ -14,8 +14,9 @@ from conditions.cross import (
     soft_deformation_bound,
     soft_deformation_case,
 )
+from tests.helpers.shapes import CROSS_PARAMETERS
 
-PAPER = dict(r=7, W1=79.2, W2=79.2, t1=15.8, t2=15.8, W3=99.7, W4=100.4, t3=35.6, t4=38.2)
+PAPER = CROSS_PARAMETERS  # r = 7, W1 = W2 = 79.2, t1 = t2 = 15.8, W3 = 99.7, W4 = 100.4, t3 = 35.6, t4 = 38.2
 
 
 def test_paper_numbers_eqs_18_to_22():

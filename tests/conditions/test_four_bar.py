@@ -13,9 +13,10 @@ from conditions.four_bar import (
     four_bar_conditions,
     half_distance,
 )
+from tests.helpers.shapes import FOUR_BAR
 
 # The paper's experiment (Eq. 25): a = 79.9, t = 3.7, r_rigid = 7, r_soft = 10.5 mm.
-PAPER = FourBarParameters(a=79.9, t=3.7, r_rigid=7.0, r_soft=10.5)
+PAPER = FourBarParameters(**FOUR_BAR)
 
 # (a, t, r) sets over a in [20, 200] mm and r + t from 1 mm to 0.6 a.
 SETS = [

@@ -19,8 +19,9 @@ from conditions.string_bodies import (
     tip_gap_minimum,
     tip_gap_range,
 )
+from tests.helpers.shapes import CUBOIDS
 
-PAPER_KW = dict(a=25.1, b=45.1, c=55.2, r_string=2.5, L=30.7, T=20.0, soft_offset=4.8)
+PAPER_KW = CUBOIDS  # a = 25.1, b = 45.1, c = 55.2, r_string = 2.5, L = 30.7, T = 20.0, soft_offset = 4.8
 PAPER = CuboidStringParameters(**PAPER_KW)
 
 

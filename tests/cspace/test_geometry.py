@@ -10,15 +10,17 @@ from conditions.cross import CrossParameters, no_interference_bound
 from cspace import shapes
 from cspace.hands import Finger, Hand, three_finger_hand, two_finger_hand
 from cspace.shapes import GeometryError, ObjectModel
+from tests.helpers.shapes import CROSS_RIGID, CROSS_SOFT, FOUR_BAR
 
-W1, W2, t1, t2 = 79.2, 79.2, 15.8, 15.8
+W1, W2, t1, t2 = CROSS_RIGID.values()
+W3, W4, t3, t4 = CROSS_SOFT.values()
 
 
 def test_cross_area_and_soft_containment():
     rigid = shapes.cross(W1, W2, t1, t2)
-    soft = shapes.cross(99.7, 100.4, 35.6, 38.2)
+    soft = shapes.cross(W3, W4, t3, t4)
     assert rigid.area == pytest.approx(W1 * t2 + W2 * t1 - t1 * t2)
-    assert soft.area == pytest.approx(99.7 * 38.2 + 100.4 * 35.6 - 35.6 * 38.2)
+    assert soft.area == pytest.approx(W3 * t4 + W4 * t3 - t3 * t4)
     assert soft.contains(rigid)
     model = ObjectModel(rigid, soft, name="cross")
     assert model.radius == pytest.approx(math.hypot(W1 / 2, t2 / 2))
@@ -45,7 +47,7 @@ def test_concave_corner_of_the_c_obstacle_matches_eq_20(dims):
 
 
 def test_four_bar_loop_inner_boundary_and_joints():
-    a, t, alpha = 79.9, 3.7, 30.0
+    a, t, alpha = FOUR_BAR["a"], FOUR_BAR["t"], 30.0
     loop = shapes.four_bar_loop(a, t, alpha)
     assert len(loop.interiors) == 1 and loop.is_valid
     s, c = math.sin(math.radians(alpha)), math.cos(math.radians(alpha))

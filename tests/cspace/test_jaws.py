@@ -31,9 +31,10 @@ from cspace.jaws import (
     section_polygon,
     window_polygon,
 )
+from tests.helpers.shapes import CUBOIDS
 
-PAPER_L, PAPER_T = 30.7, 20.0
-FACE = CrossSection.rectangle("a x b face", 25.1, 45.1)
+PAPER_L, PAPER_T = CUBOIDS["L"], CUBOIDS["T"]  # 30.7, 20.0
+FACE = CrossSection.rectangle("a x b face", CUBOIDS["a"], CUBOIDS["b"])  # 25.1 x 45.1
 
 
 # --- the paper's cuboids (Eqs. 26-40) --------------------------------------------------------

@@ -33,14 +33,15 @@ from cspace.shapes import GeometryError, ObjectModel
 from cspace.symmetry import rotational_symmetry
 from cspace.topology import label_periodic
 from tests.helpers.naive import naive_clearance, naive_clearance_grid, naive_components
+from tests.helpers.shapes import disc_model, four_bar_polygon, paper_cross, paper_soft_cross
 
-CROSS = shapes.cross(79.2, 79.2, 15.8, 15.8)
-SOFT_CROSS = shapes.cross(99.7, 100.4, 35.6, 38.2)
+CROSS = paper_cross()
+SOFT_CROSS = paper_soft_cross()
 
 GEOMETRIES = {
     "cross": CROSS,
     # A polygon with a hole whose reference point lies in the hole.
-    "four_bar_loop": shapes.four_bar_loop(79.9, 3.7, 30.0),
+    "four_bar_loop": four_bar_polygon(30.0),
     # A polygon with an off-centre hole.
     "annulus": Point(0, 0).buffer(30.0, quad_segs=8).difference(Point(6, -3).buffer(14.0, quad_segs=8)),
     "two_boxes": MultiPolygon([box(-40, -10, -12, 12), box(8, -20, 30, 5)]),
@@ -181,7 +182,7 @@ CLASS_CASES = {
                                                _grid_around([(0, 0)], 64.0, 4.0, 24, 90.0)),
     "soft_cross_two_fingers": lambda: _polygon_case(SOFT_CROSS, two_finger_hand(7.0).centres(65.0),
                                                     [9.0, 9.0], _grid_around([(0, 0)], 75.0, 5.0, 18, 180.0)),
-    "four_bar_inside": lambda: _polygon_case(shapes.four_bar_loop(79.9, 3.7, 30.0),
+    "four_bar_inside": lambda: _polygon_case(four_bar_polygon(30.0),
                                              two_finger_hand(7.0).centres(90.0), [7.0, 10.5],
                                              _grid_around([(0, 0)], 95.0, 3.0, 60)),
     "triangle_three_fingers": lambda: _polygon_case(shapely.affinity.translate(shapes.triangle(60.0), 3, -2),
@@ -251,7 +252,7 @@ def test_polygon_edges_counts_holes():
     square_with_hole = box(0, 0, 10, 10).difference(box(3, 3, 6, 6))
     edges = polygon_edges(square_with_hole)
     assert edges.shape == (8, 4) and edges.dtype == np.float64 and edges.flags.c_contiguous
-    loop = shapes.four_bar_loop(79.9, 3.7, 30.0)
+    loop = four_bar_polygon(30.0)
     n = len(loop.exterior.coords) - 1 + sum(len(r.coords) - 1 for r in loop.interiors)
     assert polygon_edges(loop).shape == (n, 4)
     # Every edge starts where the previous one of its ring ends.
@@ -408,7 +409,7 @@ def test_label_classes_counts_and_lists_cells_of_chosen_components_without_a_mas
     ((CROSS, SOFT_CROSS), 2),
     ((shapes.disc(30.0, segments=64)[0],), 64),
     ((shapely.affinity.translate(shapes.rectangle(30.0, 20.0), 5.0, 0.0),), 1),   # off its centre
-    ((shapes.four_bar_loop(79.9, 3.7, 30.0),), 2),
+    ((four_bar_polygon(30.0),), 2),
 ], ids=["cross", "rectangle", "triangle", "L", "rigid+soft cross", "disc64", "off-centre", "four-bar"])
 def test_rotational_symmetry(geoms, order):
     assert rotational_symmetry(*geoms) == order
@@ -427,18 +428,14 @@ def _border_classes(cls):
     return np.concatenate([cls[0].ravel(), cls[-1].ravel(), cls[:, 0].ravel(), cls[:, -1].ravel()])
 
 
-def _model_disc():
-    poly, err = shapes.disc(25.0, segments=64)
-    return ObjectModel(poly, poly, err, "disc").with_soft(offset=4.0)
-
-
 GRID_SETUPS = {
     "paper_cross": (lambda: ObjectModel(CROSS, SOFT_CROSS, name="cross"), two_finger_hand(7.0), 65.0,
                     (0.0, 0.0), 2.0, 6.0),
-    "four_bar": (lambda: ObjectModel(shapes.four_bar_loop(79.9, 3.7, 30.0),
-                                     shapes.four_bar_loop(79.9, 3.7, 30.0), name="loop"),
+    "four_bar": (lambda: ObjectModel(four_bar_polygon(30.0),
+                                     four_bar_polygon(30.0), name="loop"),
                  two_finger_hand(7.0, 10.5), 90.0, (0.0, 0.0), 3.0, 10.0),
-    "disc_three_fingers_off_pose": (_model_disc, three_finger_hand(5.0, 8.0), 40.0, (30.0, 12.0), 2.5, 12.0),
+    "disc_three_fingers_off_pose": (lambda: disc_model(25.0, 64, soft_offset=4.0), three_finger_hand(5.0, 8.0),
+                                    40.0, (30.0, 12.0), 2.5, 12.0),
 }
 
 

@@ -10,16 +10,15 @@ import math
 import numpy as np
 import pytest
 
+from tests.helpers.shapes import DISC_3F_CAGED_BELOW, DISC_3F_FREE_AT, DISC_3F_SOFT_FITS_AT
 from verify.cli import main
 from verify.kinds.polygon.check import PROVEN, REFUTED
 from verify.scenario import load_scenario
 from verify.sweeps import run_sweep, sweep_values
 
-# disc-3f: rigid disc R = 20 mm with a 2 mm soft layer, three rigid fingers r = 7 mm at r_d.
-R, SOFT, r = 20.0, 2.0, 7.0
-FREE_AT = R + r                                 # q_obj free iff r_d >= 27
-SOFT_BELOW = R + SOFT + r                       # soft layer squeezed iff r_d < 29
-CAGED_BELOW = (2 * R + 2 * r) / math.sqrt(3)    # gap sqrt(3) r_d - 2r < 2R iff r_d < 31.18
+# disc-3f: rigid disc R = 20 mm with a 2 mm soft layer, three rigid fingers r = 7 mm at r_d (tests/helpers/shapes.py):
+# q_obj free iff r_d >= 27; soft layer squeezed iff r_d < 29; gap sqrt(3) r_d - 2r < 2R iff r_d < 31.18.
+FREE_AT, SOFT_BELOW, CAGED_BELOW = DISC_3F_FREE_AT, DISC_3F_SOFT_FITS_AT, DISC_3F_CAGED_BELOW
 
 
 def sc_error():

@@ -4,27 +4,17 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import Point, box
 
 from conditions.cross import no_interference_bound
 from cspace import shapes
 from cspace.grid import GridTooLargeError
-from cspace.hands import Finger, Hand, two_finger_hand
+from cspace.hands import two_finger_hand
 from cspace.shapes import ObjectModel
+from tests.helpers.shapes import c_ring_model, disc_model, one_finger
 from verify.kinds.polygon.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_scenario, check_setting
 from verify.scenario import load_scenario
 
 VERDICTS = {PROVEN, REFUTED, UNKNOWN}
-
-
-def c_ring(gap, outer=20.0, inner=14.0):
-    """Annulus (radii in mm) with a straight slot of width ``gap`` cut along +x."""
-    ring = Point(0, 0).buffer(outer, quad_segs=32).difference(Point(0, 0).buffer(inner, quad_segs=32))
-    return ring.difference(box(0, -gap / 2, outer + 5, gap / 2))
-
-
-def one_finger(r):
-    return Hand((Finger((0.0, 0.0), (0.0, 0.0), r),))
 
 
 @pytest.mark.parametrize("r, expected", [
@@ -32,9 +22,8 @@ def one_finger(r):
     (4.0, REFUTED),  # 2r = 8 < g = 10: it slides out through the slot (4 cells below)
 ])
 def test_c_ring_is_caged_iff_the_finger_is_wider_than_the_slot(r, expected):
-    ring = c_ring(10.0)
-    # The polygonized circles are inscribed: the true ring's arcs lie within this of the polygon.
-    obj = ObjectModel(ring, ring, polygonization_error=20.0 * (1 - math.cos(math.pi / 128)), name="c-ring")
+    # The polygonized circles are inscribed: the true ring's arcs lie within the model's error of the polygon.
+    obj = c_ring_model(10.0)
     result = check_setting(obj, one_finger(r), 0.0, (0, 0, 0), resolution=0.5, angle_resolution=2.0)
     assert result.verdict["q_obj_free"] == PROVEN
     assert result.verdict["rigid_caging"] == expected
@@ -46,8 +35,7 @@ def test_c_ring_is_caged_iff_the_finger_is_wider_than_the_slot(r, expected):
 
 
 def test_disc_between_two_fingers_is_never_caged():
-    poly, err = shapes.disc(10.0, segments=64)
-    obj = ObjectModel(poly, poly, err, name="disc")
+    obj = disc_model(10.0)
     for d in (34.0, 40.0, 60.0):  # (at d = 30 they touch it, and q_obj_free is honestly unknown)
         result = check_setting(obj, two_finger_hand(5.0), d, (0, 0, 0), resolution=0.5, angle_resolution=5.0)
         assert result.verdict["q_obj_free"] == PROVEN

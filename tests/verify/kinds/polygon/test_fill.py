@@ -6,15 +6,14 @@ labels every cell. Both must agree exactly, without and with Eq. 10 as printed, 
 polygon scenario and on seeded random polygons held by two and three fingers.
 """
 
-import math
 
 import numpy as np
 import pytest
-from shapely.geometry import Polygon
 
 from cspace.fill import UNSEEN
 from cspace.hands import three_finger_hand, two_finger_hand
 from cspace.shapes import ObjectModel
+from tests.helpers.shapes import random_polygon
 from verify.kinds.polygon.check import check_setting
 from verify.scenario import builtin_scenarios, load_scenario
 
@@ -59,18 +58,12 @@ def test_builtin_scenarios_agree(name, eq10):
         _same(whole, lazy, (name, d))
 
 
-def _random_polygon(rng, n, r_lo, r_hi):
-    angles = np.sort(rng.uniform(0, 2 * math.pi, n))
-    radii = rng.uniform(r_lo, r_hi, n)
-    return Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
-
-
 @pytest.mark.parametrize("eq10", [False, True], ids=["cage", "eq10"])
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("fingers", [2, 3])
 def test_random_polygons_agree(seed, fingers, eq10):
     rng = np.random.default_rng(1000 * fingers + seed)
-    rigid = _random_polygon(rng, int(rng.integers(5, 11)), 6.0, 20.0)
+    rigid = random_polygon(rng, vertices=(5, 11), radius=(6.0, 20.0))  # then the hand and the pose from rng
     obj = ObjectModel(rigid, rigid, 0.0).with_soft(offset=float(rng.uniform(1.0, 4.0)))
     r = float(rng.uniform(3.0, 8.0))
     hand = two_finger_hand(r) if fingers == 2 else three_finger_hand(r)

@@ -9,11 +9,10 @@ import pytest
 
 pytest.importorskip("ompl")
 
-from shapely.geometry import Polygon  # noqa: E402
-
 from cspace.hands import Finger, Hand  # noqa: E402
 from cspace.paths import escape_path  # noqa: E402
 from cspace.shapes import ObjectModel  # noqa: E402
+from tests.helpers.shapes import random_polygon  # noqa: E402
 from verify.interface import verifier_for  # noqa: E402
 from verify.kinds.polygon.check import check_setting  # noqa: E402
 from verify.kinds.polygon.ompl import recheck_path, search_escape, state_validity  # noqa: E402
@@ -45,18 +44,11 @@ def test_builtin_scenarios(name, d):
     _agree(v.obj, v.hand, d, s.pose)
 
 
-def _random_polygon(rng):
-    n = int(rng.integers(5, 9))
-    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
-    radii = rng.uniform(8.0, 20.0, n)
-    return Polygon(np.column_stack([radii * np.cos(angles), radii * np.sin(angles)]))
-
-
 @pytest.mark.parametrize("fingers", [2, 3])
 @pytest.mark.parametrize("seed", range(3))
 def test_seeded_random_polygons(fingers, seed):
     rng = np.random.default_rng(100 * fingers + seed)
-    poly = _random_polygon(rng)
+    poly = random_polygon(rng, vertices=(5, 9), radius=(8.0, 20.0))  # then the fingers from rng
     obj = ObjectModel(poly, poly, 0.0, name="random")
     dirs = [(np.cos(a), np.sin(a)) for a in np.linspace(0, 2 * np.pi, fingers, endpoint=False) + rng.uniform(0, 1)]
     hand = Hand(tuple(Finger((0.0, 0.0), tuple(u), 4.0) for u in dirs), parameter="r")

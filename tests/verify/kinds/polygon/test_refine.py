@@ -8,11 +8,14 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import Point, box
 
 from cspace.clearance import clearance
-from cspace.hands import Finger, Hand
-from cspace.shapes import ObjectModel
+from tests.helpers.shapes import DISC_3F_CAGED_BELOW as CAGED_BELOW
+from tests.helpers.shapes import DISC_3F_FREE_AT as FREE_AT
+from tests.helpers.shapes import DISC_3F_SOFT_CAGED_BELOW as SOFT_CAGED_BELOW
+from tests.helpers.shapes import DISC_3F_SOFT_FITS_AT as SOFT_FITS_AT
+from tests.helpers.shapes import DISC_3F_r as r
+from tests.helpers.shapes import c_ring_model, one_finger
 from verify.kinds.polygon.check import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, check_setting
 from verify.kinds.polygon.refine import RefineBudget, refine_cage, refine_pockets
 from verify.scenario import load_scenario
@@ -23,12 +26,7 @@ from verify.verdicts import Budget
 # apart. The rigid disc is free iff r_d >= R + r = 27; it is caged iff the gap between two fingers,
 # sqrt(3) r_d - 2 r, is below 2 R: r_d < (2 R + 2 r) / sqrt(3) = 31.18. The soft disc fits among the
 # fingers iff r_d - r >= 22, i.e. C'_free has configurations near the centre iff r_d >= 29, and they are
-# caged (a pocket: C'_free_ICS not empty) while sqrt(3) r_d - 2 r < 44, i.e. r_d < 33.49.
-R, r = 20.0, 7.0
-FREE_AT = R + r
-CAGED_BELOW = (2 * R + 2 * r) / math.sqrt(3)
-SOFT_FITS_AT = 22.0 + r
-SOFT_CAGED_BELOW = (2 * 22.0 + 2 * r) / math.sqrt(3)
+# caged (a pocket: C'_free_ICS not empty) while sqrt(3) r_d - 2 r < 44, i.e. r_d < 33.49 (tests/helpers/shapes.py).
 COARSE = dict(resolution=1.0, angle_resolution=2.0)
 BUDGET = RefineBudget(max_level=5, max_leaves=300_000)
 
@@ -39,20 +37,12 @@ def disc():
     return sc, sc.object_model(), sc.hand()
 
 
-def c_ring(gap, outer=20.0, inner=14.0):
-    """Annulus (radii in mm) with a straight slot of width ``gap`` cut along +x (as in test_check)."""
-    ring = Point(0, 0).buffer(outer, quad_segs=32).difference(Point(0, 0).buffer(inner, quad_segs=32))
-    return ring.difference(box(0, -gap / 2, outer + 5, gap / 2))
-
-
 @pytest.mark.parametrize("radius, expected", [
     (5.3, PROVEN),   # 2 r = 10.6 > g = 10: the finger cannot pass the slot, by 0.3 mm each side
     (4.7, REFUTED),  # 2 r = 9.4 < g = 10: it slides out through the slot
 ])
 def test_c_ring_near_the_slot_width_is_decided_by_refinement(radius, expected):
-    ring = c_ring(10.0)
-    obj = ObjectModel(ring, ring, polygonization_error=20.0 * (1 - math.cos(math.pi / 128)), name="c-ring")
-    hand = Hand((Finger((0.0, 0.0), (0.0, 0.0), radius),))
+    obj, hand = c_ring_model(10.0), one_finger(radius)
     coarse = check_setting(obj, hand, 0.0, (0, 0, 0), resolution=1.0, angle_resolution=4.0, eq10=False)
     assert coarse.verdict["rigid_caging"] == UNKNOWN   # 1 mm cells cannot tell 0.3 mm apart
     refined = refine_cage(obj, hand, coarse, BUDGET)
