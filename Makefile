@@ -22,8 +22,8 @@ demo: $(VENV)/.installed-demo  ## the main job on the built-in cross example
 	$(BIN)/caging-verify conditions cross
 	$(BIN)/caging-verify check cross --d 65
 
-test: $(VENV)/.installed-test  ## the whole test suite
-	$(BIN)/python -m pytest
+test: $(VENV)/.installed-test  ## the whole test suite, with line coverage of cspace, conditions, verify
+	$(BIN)/python -m pytest --cov --cov-report=term
 
 lint: $(VENV)/.installed-test  ## ruff and mypy (configured in pyproject.toml)
 	$(BIN)/ruff check . && $(BIN)/mypy
