@@ -23,8 +23,11 @@ KINDS = [
      ["--from", "94", "--to", "97", "--step", "3", "--resolution", "2", "--angle-resolution", "2",
       "--tolerance", "1"]),
     ("n_bar", "strap", ["--d", "120"], ["--from", "120", "--to", "130", "--step", "10", "--tolerance", "1"]),
-    ("string_bodies", "spheres", ["--d", "4"], ["--from", "5", "--to", "7", "--step", "2", "--tolerance", "0.5"]),
+    ("string_bodies", "spheres", ["--d", "7"], ["--from", "5", "--to", "7", "--step", "2", "--tolerance", "0.5"]),
 ]
+# Each check setting has a witness to check the shape of: disc-3f at 28 mm the exact clearance at q_obj, the
+# four-bar at 88.8 mm a caged loop, the strap at 120 mm a caged strap, the spheres at 7 mm a sphere passing
+# the jaws (held below 6 mm).
 
 CHECK_KEYS = {"scenario", "kind", "parameter", "d", "unit", "angle_unit", "verdict", "reasons", "seconds",
               "resolution", "witnesses", "closed_form"}
@@ -58,6 +61,7 @@ def test_check_document(capsys, kind, name, check_args, sweep_args):
     keys = _verdicts(doc["verdict"])
     assert set(doc["reasons"]) == keys and all(isinstance(r, str) and r for r in doc["reasons"].values())
     assert isinstance(doc[kind], dict)  # the kind's extras, under its own name
+    assert doc["witnesses"], "no witness in the document: their shape goes unchecked"
     for w in doc["witnesses"].values():
         assert {"proves", "kind", "axes", "points"} <= set(w)
         assert all(len(p) == len(w["axes"]) and all(math.isfinite(v) for v in p) for p in w["points"])

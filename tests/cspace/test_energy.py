@@ -24,7 +24,7 @@ def test_minimax_matches_naive(seed, full):
     value, chain = minimax_path(allowed, costs, [start], full=full, want_path=True)
     assert value == naive_minimax(allowed, total, start, full)
     if math.isfinite(value):  # the chain attains the value, uses allowed cells, steps to neighbours
-        assert tuple(chain[0]) == start and chain[-1][0] in (0, 6) or chain[-1][1] in (0, 5)
+        assert tuple(chain[0]) == start and (chain[-1][0] in (0, 6) or chain[-1][1] in (0, 5))
         assert max(total[tuple(c)] for c in chain) == value and all(allowed[tuple(c)] for c in chain)
         steps = np.abs(np.diff(chain, axis=0))
         steps[:, 2] = np.minimum(steps[:, 2], shape[2] - steps[:, 2])

@@ -24,6 +24,7 @@ from conditions.string_bodies import (
 from cspace.jaws import (
     NEVER,
     PASSES,
+    UNKNOWN,
     CrossSection,
     JawWindow,
     containment_margin,
@@ -57,7 +58,7 @@ def test_paper_closed_form_sufficient_on_random_cuboids():
     # Eqs. 27, 28, 32, 36 (the body's part of Eq. 37) are sufficient in the window model: just
     # below their bound no pose fits. Seeded random measures.
     rng = random.Random(7)
-    tested = 0
+    tested = proven = 0
     while tested < 12:
         a, b = sorted((rng.uniform(5, 60), rng.uniform(5, 60)))
         L, T = rng.uniform(5, 60), rng.uniform(0.5, 25)
@@ -67,7 +68,9 @@ def test_paper_closed_form_sufficient_on_random_cuboids():
             continue
         tested += 1
         r = find_passage(CrossSection.rectangle("f", a, b), JawWindow(L, T, bound - 0.05), max_depth=10)
-        assert r.verdict != PASSES, (a, b, L, T, bound, r.witness)
+        assert r.verdict in (NEVER, UNKNOWN), (a, b, L, T, bound, r.witness)  # the truth is NEVER
+        proven += r.verdict == NEVER
+    assert proven > 0, "no case decided: nothing was checked"
 
 
 # --- cases known by hand -----------------------------------------------------------------------
@@ -120,14 +123,23 @@ def test_margin_sign_and_size_against_shapely(section):
     poses = np.column_stack([rng.uniform(-14, 14, 400), rng.uniform(-15, 22, 400), rng.uniform(0, 180, 400)])
     m = containment_margin(section, w, poses)
     poly_error = 0.5 * section.width * (1 - math.cos(math.pi / 256)) if section.kind == "disc" else 0.0
+    inside = outside = 0
     for pose, mi in zip(poses, m, strict=True):
         placed = section_polygon(section, pose, quad_segs=64)
         if mi > 1e-6 + poly_error:
+            inside += 1
             assert region.contains(placed)
             # positive margin is a lower bound of the distance to the jaws (W's boundary)
             assert mi <= region.exterior.distance(placed) + 1e-9 + poly_error
         elif mi < -1e-6:
+            outside += 1
             assert not region.buffer(-poly_error - 1e-9).contains(placed)
+    assert outside > 0
+    # The face's shorter side (25.1 mm) is wider than the box (2T + d = 19 mm) and the gap (7 mm): no pose of
+    # it lies in W, so no margin of it may be positive. The 8 x 3 mm rectangle and the 12 mm disc fit in the
+    # 19 x 20 mm box, and some sampled poses of theirs do: both branches above are exercised for them.
+    fits = min(section.width, section.height) < 2 * w.T + w.d_tip
+    assert (inside > 0) == fits, (section.name, inside, outside)
 
 
 def test_margin_is_lipschitz_in_the_pose():

@@ -383,16 +383,20 @@ def test_label_classes_counts_and_lists_cells_of_chosen_components_without_a_mas
     comps = label_classes(cls, possible, full=True)
     ref = label_periodic(cls != BLOCKED, full=True)
     np.testing.assert_array_equal(comps.labels, ref.labels)
-    keep = ~comps.touches_border
-    keep[0] = False
-    counts = comps.count_where(keep, cls, free)
-    for n in range(1, comps.count + 1):
-        expected = np.count_nonzero((comps.labels == n) & (cls == FREE)) if keep[n] else 0
-        assert counts[n] == expected
-    rows, total = comps.cells_where(keep, cls, free, limit=5)
-    assert total == counts.sum() and rows.shape == (min(5, total), 3)
-    for i, j, k in rows:
-        assert cls[i, j, k] == FREE and keep[comps.labels[i, j, k]]
+    totals = []
+    # The enclosed components (here none holds a FREE cell), and those touching the border (which do).
+    for keep in (~comps.touches_border, comps.touches_border.copy()):
+        keep[0] = False
+        counts = comps.count_where(keep, cls, free)
+        for n in range(1, comps.count + 1):
+            expected = np.count_nonzero((comps.labels == n) & (cls == FREE)) if keep[n] else 0
+            assert counts[n] == expected
+        rows, total = comps.cells_where(keep, cls, free, limit=5)
+        assert total == counts.sum() and rows.shape == (min(5, total), 3)
+        for i, j, k in rows:
+            assert cls[i, j, k] == FREE and keep[comps.labels[i, j, k]]
+        totals.append(total)
+    assert totals[1] > 0, totals  # cells were counted and listed
     with pytest.raises(ValueError, match="grid's shape"):
         comps.count_where(keep, cls[:, :, :5], free)
 

@@ -63,25 +63,31 @@ def test_clearance_against_shapely(n):
 @pytest.mark.parametrize("n", [4, 6])
 def test_box_bounds_hold_at_random_points(n):
     rng = np.random.default_rng(10 + n)
+    small_rng = np.random.default_rng(20 + n)  # samples in the small boxes (rng draws the boxes as before)
     p = LoopParameters(n, 50.0, 3.0)
     cen = finger_centres(70.0)
+    small = 0
     for _ in range(30):
         mid = np.concatenate([rng.uniform(-30, 30, 2), rng.uniform(0, 2 * math.pi, n - 1)])
         half = np.concatenate([rng.uniform(0, 5, 2), rng.uniform(0, 0.3, n - 1)])
-        lo, hi = mid - half, mid + half
-        d_lo, d_hi, s_lo, s_hi = box_bounds(p, lo, hi, cen)
-        a_hi, as_lo, as_hi = box_bounds_affine(p, lo, hi, cen)
-        for _ in range(50):
-            q = rng.uniform(lo, hi)
-            dist = link_distances(loop_vertices(p, q[:2], q[2:]), cen)
-            assert np.all(d_lo <= dist + 1e-9) and np.all(dist <= d_hi + 1e-9) and np.all(dist <= a_hi + 1e-9)
-            s = math.hypot(np.cos(q[2:]).sum(), np.sin(q[2:]).sum())
-            assert s_lo - 1e-12 <= s <= s_hi + 1e-12 and as_lo - 1e-12 <= s <= as_hi + 1e-12
-        # the affine bound is the tighter one on small boxes (first order with the normal's share)
-        if half.max() < 1.0:
-            assert np.mean(a_hi <= d_hi + 1e-9) > 0.5
-        # the bound is not vacuous: at the centre it is attained within the box's reach
-        assert np.all(d_hi - d_lo <= 2 * (math.hypot(*half[:2]) + p.a * half[2:].sum()) + 1e-9)
+        # The drawn box, and the same box shrunk to half-sizes below 1 (rarely drawn: half.max() < 1).
+        for box_half, box_rng in ((half, rng), (half * min(1.0, 0.9 / half.max()), small_rng)):
+            lo, hi = mid - box_half, mid + box_half
+            d_lo, d_hi, s_lo, s_hi = box_bounds(p, lo, hi, cen)
+            a_hi, as_lo, as_hi = box_bounds_affine(p, lo, hi, cen)
+            for _ in range(50):
+                q = box_rng.uniform(lo, hi)
+                dist = link_distances(loop_vertices(p, q[:2], q[2:]), cen)
+                assert np.all(d_lo <= dist + 1e-9) and np.all(dist <= d_hi + 1e-9) and np.all(dist <= a_hi + 1e-9)
+                s = math.hypot(np.cos(q[2:]).sum(), np.sin(q[2:]).sum())
+                assert s_lo - 1e-12 <= s <= s_hi + 1e-12 and as_lo - 1e-12 <= s <= as_hi + 1e-12
+            # the affine bound is the tighter one on small boxes (first order with the normal's share)
+            if box_half.max() < 1.0:
+                small += 1
+                assert np.mean(a_hi <= d_hi + 1e-9) > 0.5
+            # the bound is not vacuous: at the centre it is attained within the box's reach
+            assert np.all(d_hi - d_lo <= 2 * (math.hypot(*box_half[:2]) + p.a * box_half[2:].sum()) + 1e-9)
+    assert small >= 30  # every shrunk box at least
 
 
 def test_square_by_hand():

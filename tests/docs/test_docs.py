@@ -82,7 +82,7 @@ def test_rendered_notebooks_are_current():
     """Every notebook has a rendering in docs/notebooks/ (``make docs``), and no rendering is orphaned."""
     notebooks = {p.stem for p in (REPO / "benchmarks").glob("*.ipynb")}
     rendered = {p.stem for p in (REPO / "docs" / "notebooks").glob("*.md")}
-    assert rendered == notebooks
+    assert notebooks and rendered == notebooks  # (two empty globs would agree)
     for stem in notebooks:
         import nbformat
         nb = nbformat.read(REPO / "benchmarks" / f"{stem}.ipynb", as_version=4)

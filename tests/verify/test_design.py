@@ -46,11 +46,12 @@ def test_design_disc_3f_small_scan():
     best = result.best
     assert best is not None and best.grasp == "proven"
     assert best.margins["d-margin"] >= result.paper.margins["d-margin"]
-    # d-margin is certified: the grasp is proven at both ends of the interval it claims.
+    # d-margin is certified: the grasp is proven at both ends of the interval it claims. By hand the grasp
+    # holds for 27 <= r_d < 29 mm (tests/helpers/shapes.py), so the best setting has room on both sides.
     m = best.margins["d-margin"]
-    if m > 0:
-        for d in (best.d - m, best.d + m):
-            assert v.check(d).verdict["grasp"] == "proven"
+    assert m > 0, best.margins
+    for d in (best.d - m, best.d + m):
+        assert v.check(d).verdict["grasp"] == "proven"
     assert "escape-energy" in result.unavailable
     doc = result.to_dict()
     assert doc["objective"] == "d-margin" and json.dumps(doc, allow_nan=False)

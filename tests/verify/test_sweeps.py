@@ -12,7 +12,7 @@ import pytest
 
 from tests.helpers.shapes import DISC_3F_CAGED_BELOW, DISC_3F_FREE_AT, DISC_3F_SOFT_FITS_AT
 from verify.cli import main
-from verify.kinds.polygon.check import PROVEN, REFUTED
+from verify.kinds.polygon.check import PROVEN, REFUTED, UNKNOWN
 from verify.scenario import load_scenario
 from verify.sweeps import run_sweep, sweep_values
 
@@ -52,16 +52,18 @@ def test_brackets_contain_the_hand_derived_critical_settings(disc_sweeps):
 
 def test_brackets_of_two_resolutions_are_consistent(disc_sweeps):
     coarse, fine = disc_sweeps
-    for name, b in fine.critical.items():
-        if name in coarse.critical:
-            a = coarse.critical[name]
-            assert max(a.lo, b.lo) <= min(a.hi, b.hi), name   # both hold the true setting
+    shared = sorted(set(fine.critical) & set(coarse.critical))
+    assert "rigid_caging_upper" in shared, shared   # at least the cage's end is compared
+    for name in shared:
+        a, b = coarse.critical[name], fine.critical[name]
+        assert max(a.lo, b.lo) <= min(a.hi, b.hi), name   # both hold the true setting
     # The finer grid decides closer to the truth on the cage's upper end.
     assert fine.critical["rigid_caging_upper"].width <= coarse.critical["rigid_caging_upper"].width + 1e-9
 
 
 def test_rows_never_contradict_the_hand_formulas(disc_sweeps):
     for sweep in disc_sweeps:
+        seen = {"q_obj_free": set(), "rigid_caging": set()}
         for row in sweep.rows:
             n = row.numeric
             if n["q_obj_free"] == PROVEN:
@@ -72,6 +74,11 @@ def test_rows_never_contradict_the_hand_formulas(disc_sweeps):
                 assert FREE_AT - 0.02 <= row.d < CAGED_BELOW
             if n["rigid_caging"] == REFUTED and row.d >= FREE_AT + 0.02:
                 assert row.d > CAGED_BELOW
+            for key, verdicts in seen.items():
+                verdicts.add(n[key])
+        # The rows (26 to 33 mm) lie on both sides of both transitions (27 and 31.18 mm) by at least 0.8 mm:
+        # each verdict is decided both ways there, so every implication above was exercised.
+        assert all({PROVEN, REFUTED} <= verdicts for verdicts in seen.values()), seen
 
 
 def test_sweep_json_contract(capsys):
@@ -98,18 +105,20 @@ def test_sweep_bad_input(capsys):
 def test_cross_closed_form_is_never_contradicted():
     """Cross-validation against Eq. 21 and Eq. 22 (the closed form's claim is sufficiency).
 
-    Where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed, the verifier never
-    refutes it, and where it says the grasp holds, never refutes the grasp.
+    Where Eq. 21 says the rigid part is caged and Eq. 22 the soft part is squeezed, both hold (the truth
+    is "proven" there): the verifier proves them or leaves them unknown, never refutes; likewise the grasp.
     """
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)
     sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0,
                       progress=False)
+    proven = {"rigid_caging": 0, "soft_deformation": 0, "grasp": 0}
     for row in sweep.rows:
         assert row.closed_form["grasp"]
-        assert row.numeric["rigid_caging"] != REFUTED, row.d
-        assert row.numeric["soft_deformation"] != REFUTED, row.d
-        assert row.numeric["grasp"] != REFUTED, row.d
+        for key in proven:
+            assert row.numeric[key] in (PROVEN, UNKNOWN), (row.d, key, row.numeric[key])
+            proven[key] += row.numeric[key] == PROVEN
+    assert all(proven.values()), f"a verdict proven at no row: nothing was checked ({proven})"
     assert sweep.findings == []
 
 

@@ -82,13 +82,19 @@ def test_paper_cross_below_the_no_interference_bound_is_not_free():
 
 
 def test_closed_form_is_sufficient_for_the_cross():
-    """Where Eq. 21 says the rigid part is caged, the verifier never proves an escape."""
+    """Where Eq. 21 says the rigid part is caged, it is: the verifier proves the cage or leaves it unknown.
+
+    (Eq. 21 is sufficient, so the truth there is "caged"; 1 mm cells may leave a setting near its ends undecided.)
+    """
     sc = load_scenario("cross")
     rigid = sc.closed_form_ranges().rigid_caging
+    decided = 0
     for d in np.linspace(rigid.lower + 0.1, rigid.upper - 0.1, 5):
         result = check_scenario(sc, float(d), resolution=1.0, angle_resolution=1.0)
         assert result.verdict["q_obj_free"] == PROVEN
-        assert result.verdict["rigid_caging"] != REFUTED, d
+        assert result.verdict["rigid_caging"] in (PROVEN, UNKNOWN), d
+        decided += result.verdict["rigid_caging"] == PROVEN
+    assert decided > 0, "no setting decided: nothing was checked"
 
 
 def test_memory_budget_is_enforced():
@@ -145,7 +151,8 @@ def test_thick_soft_layer_with_an_open_cage_is_not_proven_soft():
     obj = ObjectModel(rigid, rigid, name="box").with_soft(offset=40.0)
     result = check_setting(obj, one_finger(5.0), 0.0, (14.0, 0.0, 0.0), resolution=0.5, angle_resolution=2.0)
     assert result.verdict["rigid_caging"] == REFUTED
-    assert result.verdict["soft_deformation"] != PROVEN
+    # Escaped, the object sits undeformed far from the one finger: soft deformation is false, and decided.
+    assert result.verdict["soft_deformation"] == REFUTED
 
 
 def test_theta_sub_window_is_sound():
@@ -201,3 +208,23 @@ def test_a_point_witness_refutes_soft_deformation(r_d):
                            eq10=False)
     assert result.q_clearance["soft"] == pytest.approx(r_d - limit, abs=1e-9)
     assert result.verdict["soft_deformation"] == REFUTED and "q_obj itself" in result.reasons["soft_deformation"]
+
+
+@pytest.mark.xfail(strict=True, reason="bug: a whole-grid check without Eq. 10 (eq10=False) drops the escape "
+                   "start it found (verify/kinds/polygon/check.py, _result_without_eq10 passes None)")
+def test_a_check_without_eq10_returns_the_escape_start_it_found():
+    """The cross at 80 mm escapes. Every check that refutes its cage names the escape's start cell.
+
+    Eq. 10 concerns the soft part only: leaving it out changes no rigid verdict, nor the escape found.
+    """
+    sc = load_scenario("cross")
+    obj, hand = sc.object_model(), sc.hand()
+    starts = {}
+    for eq10 in (True, False):
+        for on_demand in (False, True):
+            r = check_setting(obj, hand, 80.0, sc.pose, resolution=1.0, angle_resolution=2.0, eq10=eq10,
+                              on_demand=on_demand)
+            assert r.verdict["rigid_caging"] == REFUTED
+            starts[eq10, on_demand] = r.escape_start
+    assert starts[True, True] is not None and starts[False, True] == starts[True, True]  # on demand
+    assert starts[True, False] is not None and starts[False, False] == starts[True, False]  # the whole grid

@@ -56,26 +56,33 @@ def test_refined_disc_verdicts_never_contradict_the_hand_truth(disc, r_d):
     coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False)
     refined = refine_cage(obj, hand, coarse, BUDGET).verdict
     truly_caged = FREE_AT <= r_d < CAGED_BELOW
-    assert refined["rigid_caging"] != (REFUTED if truly_caged else PROVEN)
+    truly_grasped = FREE_AT <= r_d < SOFT_FITS_AT       # caged, and the soft layer squeezed throughout
+    # Decided at every one of these settings (the nearest is 0.08 mm from a transition), and rightly.
+    assert refined["rigid_caging"] == (PROVEN if truly_caged else REFUTED)
     if coarse.verdict["rigid_caging"] != UNKNOWN:       # decided by the grid: refinement keeps it
         assert refined["rigid_caging"] == coarse.verdict["rigid_caging"]
     if r_d in (31.1, 31.3):                              # 0.08 and 0.12 mm from the transition
         assert coarse.verdict["rigid_caging"] == UNKNOWN
-        assert refined["rigid_caging"] == (PROVEN if truly_caged else REFUTED)
-    if refined["grasp"] == PROVEN:                       # the soft layer squeezed too: r_d < 29
-        assert r_d < SOFT_FITS_AT
+    assert refined["grasp"] != (REFUTED if truly_grasped else PROVEN)
 
 
 def test_refined_verdicts_never_contradict_the_hand_truth_on_sampled_settings(disc):
     sc, obj, hand = disc
     rng = np.random.default_rng(1)
+    cages_decided = escapes = pockets_found = 0
     for r_d in rng.uniform(30.6, 34.2, 12):
         coarse = check_setting(obj, hand, float(r_d), sc.pose, **COARSE)
         cage = refine_cage(obj, hand, coarse, BUDGET).verdict["rigid_caging"]
         eq10, _ = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8), BUDGET)
         assert cage != (REFUTED if r_d < CAGED_BELOW else PROVEN), r_d
+        cages_decided += cage != UNKNOWN
         if r_d >= SOFT_CAGED_BELOW:   # the soft disc escapes: no pocket may be claimed
+            escapes += 1
             assert eq10 != REFUTED, r_d
+        else:                         # 29 <= r_d < 33.49: a pocket exists; finding it refutes Eq. 10
+            pockets_found += eq10 == REFUTED
+    # Something was decided: cages, samples where no pocket may be claimed, and pockets found.
+    assert cages_decided > 0 and escapes > 0 and pockets_found > 0, (cages_decided, escapes, pockets_found)
 
 
 @pytest.mark.parametrize("r_d", [30.0, 31.0, 31.5, 32.0])
@@ -83,9 +90,11 @@ def test_refined_agrees_with_a_finer_uniform_grid_where_that_decides(disc, r_d):
     sc, obj, hand = disc
     fine = check_setting(obj, hand, r_d, sc.pose, resolution=0.25, angle_resolution=0.5, eq10=False)
     refined = refine_cage(obj, hand, check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False), BUDGET)
-    for key in ("rigid_caging", "soft_deformation", "grasp"):
-        if fine.verdict[key] != UNKNOWN and refined.verdict[key] != UNKNOWN:
-            assert refined.verdict[key] == fine.verdict[key], key
+    compared = [key for key in ("rigid_caging", "soft_deformation", "grasp")
+                if fine.verdict[key] != UNKNOWN and refined.verdict[key] != UNKNOWN]
+    for key in compared:
+        assert refined.verdict[key] == fine.verdict[key], key
+    assert compared, "neither side decides any verdict here: nothing was compared"
 
 
 @pytest.mark.parametrize("r_d, expected", [

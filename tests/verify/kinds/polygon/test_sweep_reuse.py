@@ -120,7 +120,7 @@ def test_sweeps_with_and_without_reuse_agree(name, values, cells, tolerance, mon
     assert [r.numeric for r in with_.rows] == [r.numeric for r in without.rows] or all(
         all(a == b or {a, b} & {"unknown"} for a, b in zip(ra.numeric.values(), rb.numeric.values(), strict=True))
         for ra, rb in zip(with_.rows, without.rows, strict=True))
-    assert set(with_.critical) == set(without.critical)
+    assert set(with_.critical) == set(without.critical) and with_.critical  # (each sweep crosses changes)
     for key, a in with_.critical.items():
         b = without.critical[key]
         assert (a.v_lo, a.v_hi) == (b.v_lo, b.v_hi), key
@@ -135,6 +135,7 @@ def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name,
     v = verifier_for(load_scenario(name), for_sweep=True)
     b = v.budget
     rb = RefineBudget(max_level=b.levels, max_leaves=b.cells, seconds=b.seconds)
+    proven = 0
     for d in ds:
         whole, light = v._base(d, eq10=False), v._cage_base(d)
         assert np.array_equal(whole.rigid_class, light.rigid_class)
@@ -144,6 +145,8 @@ def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name,
         a, c = refine_cage(v.obj, v.hand.at(d), whole, rb), refine_cage(v.obj, v.hand.at(d), light, rb)
         assert (a.verdict, a.rounds, a.leaves) == (c.verdict, c.rounds, c.leaves)
         if a.verdict["rigid_caging"] == PROVEN:
+            proven += 1
             cage = None if whole.verdict["rigid_caging"] == PROVEN else a.cage_cells
             assert refine_soft(v.obj, v.hand.at(d), whole, rb, cage) == refine_soft(v.obj, v.hand.at(d), light, rb,
                                                                                     cage)
+    assert proven > 0, "no cage proven: the soft refinements were not compared"

@@ -53,10 +53,14 @@ def test_paper_cuboids_thresholds(cuboid_sweep):
 def test_paper_cuboids_closed_form_never_refuted(cuboid_sweep):
     # Eq. 39 (d_tip < 5.0) and Eq. 40 (d_tip < 9.8) are sufficient: where they hold, the verifier
     # must not refute, and here it proves them.
+    held = {"rigid_caging": 0, "soft_deformation": 0, "grasp": 0}
     for row in cuboid_sweep.rows:
-        for key in ("rigid_caging", "soft_deformation", "grasp"):
+        for key in held:
             if row.closed_form[key]:
+                held[key] += 1
                 assert row.numeric[key] == "proven", (row.d, key)
+    # The rows 0, 2, 4 and 4.9 mm lie below Eq. 39's 5.0 mm, and 6 mm also below Eq. 40's 9.8 mm.
+    assert held == {"rigid_caging": 4, "soft_deformation": 5, "grasp": 4}, held
     by_d = {row.d: row.numeric for row in cuboid_sweep.rows}
     assert by_d[4.0]["grasp"] == "proven"  # the paper's grasp
     assert by_d[6.0]["body_held"] == "refuted" and by_d[6.0]["string_caged"] == "refuted"
