@@ -2,7 +2,7 @@
 
 Measures, after JIT warm-up: the whole check (kernels, labelling, verdicts),
 the classification kernels alone and their throughput in cells per second,
-peak memory, the slow shapely reference (``tests/naive.py``) on a slice of the
+peak memory, the slow shapely reference (``tests/helpers/naive.py``) on a slice of the
 same grid extrapolated to the whole grid, and two CLI runs in fresh processes
 (the second must not compile again: numba's on-disk cache).
 
@@ -25,7 +25,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "helpers"))
 
 from _timing import best_of, peak_traced_bytes  # noqa: E402  (benchmarks/_timing.py)
 

@@ -11,7 +11,7 @@ measured before the speed work, ``targets_baseline.json``) and against its targe
 - peak memory per grid cell: traced by ``tracemalloc`` (numpy arrays) and the process's peak RSS above
   that of the same command on a small grid, both for the 0.25 mm check;
 - the classifier alone: cells per second and ns per cell, and a plain shapely per-cell check
-  (``tests/naive.py``) on cells sampled from the same grid, extrapolated: the ratio;
+  (``tests/helpers/naive.py``) on cells sampled from the same grid, extrapolated: the ratio;
 - the sweeps, read from their own benchmarks' results (``bench_sweep.py`` for the cross,
   ``bench_nbar.py --sweep`` for the six-bar): wall time and the widest bracket.
 
@@ -105,7 +105,7 @@ def _sweeps() -> dict:
 def measure() -> dict:
     """Every figure of :data:`ROWS` (seconds, bytes, ns), measured now."""
     sys.path.insert(0, str(ROOT))
-    sys.path.insert(0, str(ROOT / "tests"))
+    sys.path.insert(0, str(ROOT / "tests" / "helpers"))
     import tracemalloc
 
     import numpy as np

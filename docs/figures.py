@@ -3,7 +3,7 @@
 Each figure is made by the command a user would run (``caging-verify ...``) or, for the two that
 combine several checks, by the plotting function that the command uses. Run from the repository
 root: ``python docs/figures.py [NAME ...]`` (default all; a sweep takes minutes on two cores).
-tests/test_docs.py checks that docs/figures/ holds exactly the files named here.
+tests/docs/test_docs.py checks that docs/figures/ holds exactly the files named here.
 """
 
 from __future__ import annotations

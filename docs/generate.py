@@ -13,7 +13,7 @@ An output block in a Markdown file is written as::
 markers. ``python docs/generate.py --notebooks`` also executes ``benchmarks/*.ipynb`` and writes each
 one with its outputs to ``docs/notebooks/<name>.md`` (figures beside it as PNG), so that their tables
 and figures can be read without running them; the notebooks themselves are stored without outputs.
-tests/test_docs.py re-runs every marked command and fails when the shown output is not what the
+tests/docs/test_docs.py re-runs every marked command and fails when the shown output is not what the
 command prints now, timings aside (:func:`normalize`).
 """
 
