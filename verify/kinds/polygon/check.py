@@ -596,7 +596,8 @@ def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
     rigid_full = Embedded(rigid_cls, s.offset, FREE)
     if not eq10:
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
-        return _result_without_eq10(s, verdict, reasons, rigid_full, soft_cls, r, "not computed")
+        return _result_without_eq10(s, verdict, reasons, rigid_full, soft_cls, r, "not computed",
+                                    escape_start=r.escape_start)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling") as pool:
         soft_job = pool.submit(_label_soft, soft_cls, s.grid.periodic)
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
