@@ -174,7 +174,10 @@ def load_study(path) -> Study:
     folder = str(scenario_folder(base_source))
     version = product_version()
     identity = {"study": model.model_dump(mode="json", by_alias=True), "scenario": base, "version": version,
-                "row_format": ROW_FORMAT, "files": _named_files(base, folder, base_source)}
+                "row_format": ROW_FORMAT}
+    files = _named_files(base, folder, base_source)
+    if files:  # the content of the outlines it names (a study of built-in shapes keeps its fingerprint)
+        identity["files"] = files
     digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=str).encode()).hexdigest()
     return Study(model, source, base, base_source, base_name, digest, version, folder)
 
