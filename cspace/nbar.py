@@ -121,15 +121,23 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from cspace._nbar_kernels import (
+    _angle_terms,
+    _closure_range,
+    _dist_upper,
+    _segdist,
+    _simple,
+    _walk,
+    _walk_gap,
+    _winding,
+)
 
 __all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
            "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres",
            "stadium_loop", "N_HULL_DIRECTIONS"]
 
 N_HULL_DIRECTIONS = 16
-_MARGIN = 1e-7          # mm, added to every Lipschitz bound for rounding
-_CLOSURE_MARGIN = 1e-12
 
 
 @dataclass(frozen=True)
@@ -256,96 +264,6 @@ def box_bounds(p: LoopParameters, lo, hi, centres):
     return dist - link_e, dist + link_e, s - chord.sum(), s + chord.sum()
 
 
-# ----------------------------------------------------------------------------- kernels
-@njit(cache=True)
-def _segdist(px, py, ax, ay, bx, by):
-    dx = bx - ax
-    dy = by - ay
-    ll = dx * dx + dy * dy
-    s = 0.0
-    if ll > 0.0:
-        s = ((px - ax) * dx + (py - ay) * dy) / ll
-        if s < 0.0:
-            s = 0.0
-        elif s > 1.0:
-            s = 1.0
-    qx = ax + s * dx - px
-    qy = ay + s * dy - py
-    return math.sqrt(qx * qx + qy * qy)
-
-
-@njit(cache=True)
-def _winding(v, px, py):
-    n = v.shape[0]
-    w = 0
-    for i in range(n):
-        ax, ay = v[i, 0], v[i, 1]
-        bx, by = v[(i + 1) % n, 0], v[(i + 1) % n, 1]
-        cross = (bx - ax) * (py - ay) - (px - ax) * (by - ay)
-        if cross == 0.0 and min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by):
-            return 0
-        if ay <= py:
-            if by > py and cross > 0.0:
-                w += 1
-        elif by <= py and cross < 0.0:
-            w -= 1
-    return w
-
-
-@njit(cache=True)
-def _orient(ax, ay, bx, by, cx, cy):
-    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-
-
-@njit(cache=True)
-def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
-    # Conservative: collinear or touching configurations count as meeting.
-    o1 = _orient(ax, ay, bx, by, cx, cy)
-    o2 = _orient(ax, ay, bx, by, dx, dy)
-    o3 = _orient(cx, cy, dx, dy, ax, ay)
-    o4 = _orient(cx, cy, dx, dy, bx, by)
-    return o1 * o2 <= 0.0 and o3 * o4 <= 0.0 and \
-        max(min(ax, bx), min(cx, dx)) <= min(max(ax, bx), max(cx, dx)) and \
-        max(min(ay, by), min(cy, dy)) <= min(max(ay, by), max(cy, dy))
-
-
-@njit(cache=True)
-def _simple(v):
-    n = v.shape[0]
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue
-            if _segments_meet(v[i, 0], v[i, 1], v[(i + 1) % n, 0], v[(i + 1) % n, 1],
-                              v[j, 0], v[j, 1], v[(j + 1) % n, 0], v[(j + 1) % n, 1]):
-                return False
-    return True
-
-
-@njit(cache=True)
-def _vertices(cx, cy, phis, W, a, out):
-    n = W.shape[0]
-    cosv = np.empty(n - 1)
-    sinv = np.empty(n - 1)
-    for j in range(n - 1):
-        cosv[j] = math.cos(phis[j])
-        sinv[j] = math.sin(phis[j])
-    _vertices_cs(cx, cy, cosv, sinv, W, a, out)
-
-
-@njit(cache=True)
-def _vertices_cs(cx, cy, cosv, sinv, W, a, out):
-    n = W.shape[0]
-    for k in range(n):
-        x = cx
-        y = cy
-        for j in range(n - 1):
-            x += a * W[k, j] * cosv[j]
-            y += a * W[k, j] * sinv[j]
-        out[k, 0] = x
-        out[k, 1] = y
-
-
 # ----------------------------------------------------------------------------- stadium construction
 def stadium_loop(p: LoopParameters, d: float, rho: float):
     """An explicit candidate loop: joints on a stadium around both centres, all links of length ``a``.
@@ -381,173 +299,9 @@ def stadium_loop(p: LoopParameters, d: float, rho: float):
     return out
 
 
-@njit(cache=True)
-def _stadium_point(s, d, R):
-    """Point at arc length s (mm) along the stadium, from the top point (0, R) clockwise."""
-    b = d / 2
-    P = 2 * d + 2 * math.pi * R
-    s = s % P
-    if s < b:
-        return s, R
-    s -= b
-    if s < math.pi * R:
-        ang = math.pi / 2 - s / R
-        return b + R * math.cos(ang), R * math.sin(ang)
-    s -= math.pi * R
-    if s < d:
-        return b - s, -R
-    s -= d
-    if s < math.pi * R:
-        ang = -math.pi / 2 - s / R
-        return -b + R * math.cos(ang), R * math.sin(ang)
-    s -= math.pi * R
-    return -b + s, R
-
-
-@njit(cache=True)
-def _next_s(s, a, d, R):
-    x0, y0 = _stadium_point(s, d, R)
-    lo = s
-    hi = s + a * 1.6  # arc <= (pi/2) chord on a convex curve
-    for _ in range(100):
-        mid = 0.5 * (lo + hi)
-        x, y = _stadium_point(mid, d, R)
-        if math.hypot(x - x0, y - y0) < a:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-@njit(cache=True)
-def _walk_gap(n, a, d, R):
-    """Arc length covered by n - 1 chords of length a plus the chord back, minus the perimeter."""
-    s = 0.0
-    for _ in range(n):
-        s = _next_s(s, a, d, R)
-    return s - (2 * d + 2 * math.pi * R)
-
-
-@njit(cache=True)
-def _walk(n, a, d, R, out):
-    s = 0.0
-    for k in range(n):
-        x, y = _stadium_point(s, d, R)
-        out[k, 0] = x
-        out[k, 1] = y
-        s = _next_s(s, a, d, R)
-
-
 # ----------------------------------------------------------------------------- affine bounds
-@njit(cache=True)
-def _angle_terms(mid, half, m, cosv, sinv, snv, cmv):
-    """cos, sin of the box centre's directions; ``sin(min(h, pi/2))``, ``cos(min(h, pi)) - 1``."""
-    for j in range(m):
-        h = half[2 + j]
-        cosv[j] = math.cos(mid[2 + j])
-        sinv[j] = math.sin(mid[2 + j])
-        snv[j] = math.sin(min(h, math.pi / 2))
-        cmv[j] = math.cos(min(h, math.pi)) - 1.0
-
-
-@njit(cache=True)
-def _frame_ranges(nx, ny, hx, hy, coef, translate, cosv, sinv, snv, cmv):
-    """Ranges of ``sum_j coef_j (u(phi_j) - u(phi_j^0)) (+ dc)`` along ``n`` and ``t = rot90(n)``.
-
-    Exact identity: ``u(phi0 + delta) - u(phi0) = u'(phi0) sin(delta) + u(phi0) (cos(delta) - 1)``,
-    with ``|sin delta| <= sin(min(h, pi/2))`` and ``cos(delta) - 1`` in ``[cos(min(h, pi)) - 1, 0]``
-    for ``|delta| <= h`` (:func:`_angle_terms`). Returns ``(lo_n, hi_n, lo_t, hi_t)``.
-    """
-    tx = -ny
-    ty = nx
-    lo_n = 0.0
-    hi_n = 0.0
-    lo_t = 0.0
-    hi_t = 0.0
-    if translate:
-        rn = abs(nx) * hx + abs(ny) * hy
-        rt = abs(tx) * hx + abs(ty) * hy
-        lo_n -= rn
-        hi_n += rn
-        lo_t -= rt
-        hi_t += rt
-    for j in range(coef.shape[0]):
-        k = coef[j]
-        if k == 0.0:
-            continue
-        sn = snv[j]
-        cm = cmv[j]
-        c = cosv[j]
-        s = sinv[j]
-        # u = (c, s), u' = (-s, c)
-        an = k * (-s * nx + c * ny)
-        bn = k * (c * nx + s * ny) * cm
-        at = k * (-s * tx + c * ty)
-        bt = k * (c * tx + s * ty) * cm
-        lo_n += -abs(an) * sn + min(0.0, bn)
-        hi_n += abs(an) * sn + max(0.0, bn)
-        lo_t += -abs(at) * sn + min(0.0, bt)
-        hi_t += abs(at) * sn + max(0.0, bt)
-    return lo_n, hi_n, lo_t, hi_t
-
-
-@njit(cache=True)
-def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, hx, hy, coef, cosv, sinv, snv, cmv):
-    """Upper bound (mm) over the box of the distance from ``c_f`` to link (i, i2).
-
-    The distance is at most that to the link's point at the parameter ``s`` closest at the
-    box centre; that point is ``c + a sum_j ((1-s) W[i, j] + s W[i2, j]) u(phi_j)``, bounded
-    term by term in the frame of ``c_f - x_s`` (:func:`_frame_ranges`). ``coef`` is scratch.
-    """
-    dx = bx - ax
-    dy = by - ay
-    ll = dx * dx + dy * dy
-    s = 0.0
-    if ll > 0.0:
-        s = ((cfx - ax) * dx + (cfy - ay) * dy) / ll
-        s = min(1.0, max(0.0, s))
-    x0 = ax + s * dx
-    y0 = ay + s * dy
-    D = math.hypot(cfx - x0, cfy - y0)
-    if D > 0.0:
-        nx = (cfx - x0) / D
-        ny = (cfy - y0) / D
-    else:
-        nx = 1.0
-        ny = 0.0
-    for j in range(coef.shape[0]):
-        coef[j] = a * ((1.0 - s) * W[i, j] + s * W[i2, j])
-    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, hx, hy, coef, True, cosv, sinv, snv, cmv)
-    along = max(abs(D - hi_n), abs(D - lo_n))
-    perp = max(abs(lo_t), abs(hi_t))
-    return math.sqrt(along * along + perp * perp)
-
-
-@njit(cache=True)
-def _closure_range(coef, cosv, sinv, snv, cmv):
-    """Bounds of ``|sum_j u(phi_j)|`` over the box (``coef`` scratch of length n - 1)."""
-    sx = 0.0
-    sy = 0.0
-    for j in range(coef.shape[0]):
-        sx += cosv[j]
-        sy += sinv[j]
-        coef[j] = 1.0
-    s0 = math.hypot(sx, sy)
-    if s0 > 0.0:
-        nx = sx / s0
-        ny = sy / s0
-    else:
-        nx = 1.0
-        ny = 0.0
-    lo_n, hi_n, lo_t, hi_t = _frame_ranges(nx, ny, 0.0, 0.0, coef, False, cosv, sinv, snv, cmv)
-    lower = max(0.0, s0 + lo_n)
-    along = max(abs(s0 + hi_n), abs(s0 + lo_n))
-    perp = max(abs(lo_t), abs(hi_t))
-    return lower, math.sqrt(along * along + perp * perp)
-
-
 def box_bounds_affine(p: LoopParameters, lo, hi, centres):
-    """Tighter certified bounds over a box (see :func:`_dist_upper`, :func:`_closure_range`).
+    """Tighter certified bounds over a box (kernels ``_dist_upper``, ``_closure_range`` of ``cspace._nbar_kernels``).
 
     Returns ``(dist_hi, s_lo, s_hi)``: an upper bound of each centre-to-link distance (mm,
     shape (len(centres), n)) and bounds of ``|sum_j u(phi_j)|``.
