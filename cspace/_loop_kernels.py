@@ -396,19 +396,6 @@ def _fill_relevant(code, starts, idx, codes):
                         n += 1
 
 
-def relevant_cells(code):
-    """Indices (int32, shape ``(n, 4)``) and codes (int8, ``(n,)``) of the cells with a nonzero code."""
-    counts = np.empty(code.shape[0], dtype=np.int64)
-    _count_relevant(code, counts)
-    starts = np.zeros(code.shape[0], dtype=np.int64)
-    starts[1:] = np.cumsum(counts)[:-1]
-    total = int(counts.sum())
-    idx = np.empty((total, 4), dtype=np.int32)
-    codes = np.empty(total, dtype=np.int8)
-    _fill_relevant(code, starts, idx, codes)
-    return idx, codes
-
-
 @njit(cache=True)
 def exact_one(x, y, th, ph, a, t, centres, r_rigid, r_soft):
     """:func:`_exact` for one configuration (mm, mm, rad, rad), without a parallel launch (local searches)."""

@@ -42,6 +42,7 @@ import shapely
 
 from cspace import _kernels
 from cspace.grid import GridSpec
+from cspace.hands import finger_arrays
 from cspace.shapes import validate_polygon
 
 __all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "classifier_inputs", "cell_bound", "clearance",
@@ -76,20 +77,9 @@ def cell_bound(grid: GridSpec, part_radius: float, polygonization_error: float =
     return half_diag + part_radius * math.radians(grid.cell_deg) / 2 + polygonization_error + FLOAT_ALLOWANCE_MM
 
 
-def _fingers(centres, radii):
-    centres = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
-    radii = np.ascontiguousarray(np.asarray(radii, dtype=np.float64).reshape(-1))
-    if centres.shape[0] != radii.shape[0] or centres.shape[0] == 0:
-        raise ValueError(f"need one radius per finger centre, got {centres.shape[0]} centres and "
-                         f"{radii.shape[0]} radii")
-    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii)) and np.all(radii >= 0)):
-        raise ValueError("finger centres (mm) must be finite and radii (mm) finite and >= 0")
-    return centres, radii
-
-
 def clearance(geom, centres, radii, configs) -> np.ndarray:
     """Exact clearance (mm) at configurations ``configs``, shape ``(n, 3)``: x mm, y mm, theta degrees."""
-    centres, radii = _fingers(centres, radii)
+    centres, radii = finger_arrays(centres, radii)
     q = np.array(configs, dtype=np.float64).reshape(-1, 3)
     q[:, 2] = np.radians(q[:, 2])
     out = np.empty(q.shape[0])
@@ -103,7 +93,7 @@ def clearance_function(geom, centres, radii):
     The polygon is validated and its edges built once; the returned function takes
     ``configs`` of shape ``(n, 3)`` (x mm, y mm, theta degrees) like :func:`clearance`.
     """
-    centres, radii = _fingers(centres, radii)
+    centres, radii = finger_arrays(centres, radii)
     edges = polygon_edges(geom)
 
     def measure(configs) -> np.ndarray:
@@ -122,7 +112,7 @@ def _trig(grid: GridSpec):
 
 def clearance_on_grid(geom, centres, radii, grid: GridSpec) -> np.ndarray:
     """Exact clearance (mm) at every cell centre of ``grid``, shape ``(nx, ny, ntheta)``, float64."""
-    centres, radii = _fingers(centres, radii)
+    centres, radii = finger_arrays(centres, radii)
     out = np.empty(grid.shape)
     c, s = _trig(grid)
     _kernels.clearance_grid(grid.xs, grid.ys, c, s, polygon_edges(geom), centres, radii, out)
@@ -138,7 +128,7 @@ def classifier_inputs(geom, centres, radii, polygonization_error: float):
     """
     if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
         raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
-    centres, radii = _fingers(centres, radii)
+    centres, radii = finger_arrays(centres, radii)
     coords = shapely.get_coordinates(geom)
     part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
     return centres, radii, polygon_edges(geom), part_radius, polygonization_error + FLOAT_ALLOWANCE_MM

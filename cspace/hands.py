@@ -27,7 +27,7 @@ from shapely.geometry import Point
 
 from conditions.interval import check_length
 
-__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand", "SWEPT_RADII"]
+__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand", "finger_arrays", "SWEPT_RADII"]
 
 #: Finger radii a hand may sweep.
 SWEPT_RADII = ("r_rigid", "r_soft")
@@ -163,6 +163,44 @@ class Hand:
         """The fingers with their soft layers ``A'_1 ... A'_n`` at ``d`` as shapely discs (mm)."""
         return [Point(c).buffer(f.r_soft, quad_segs=quad_segs)
                 for c, f in zip(self.centres(d), self.fingers, strict=True)]
+
+
+def finger_arrays(centres, *radii) -> tuple[np.ndarray, ...]:
+    """Finger centres and radii as the kernels take them: contiguous float64 arrays, checked.
+
+    Parameters
+    ----------
+    centres : array_like, shape (n, 2)
+        Finger centres, mm.
+    *radii : array_like, shape (n,)
+        One or more sets of finger radii, mm (e.g. the rigid radii, or the rigid and the soft radii).
+        With two sets, each finger's first radius must not exceed its second (``r_rigid <= r_soft``).
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(centres, *radii)``: centres of shape ``(n, 2)`` and each set of radii of shape ``(n,)``,
+        C-contiguous float64, mm.
+
+    Raises
+    ------
+    ValueError
+        When there is no finger, a set of radii does not have one radius per centre, a value is not
+        finite, a radius is negative, or (two sets) a first radius exceeds its second.
+    """
+    c = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
+    rs = tuple(np.ascontiguousarray(np.asarray(r, dtype=np.float64).reshape(-1)) for r in radii)
+    if c.shape[0] == 0 or any(r.shape[0] != c.shape[0] for r in rs):
+        raise ValueError(f"need one radius per finger centre in each set of radii, got {c.shape[0]} centres and "
+                         f"{' and '.join(str(r.shape[0]) for r in rs)} radii")
+    if not (np.all(np.isfinite(c)) and all(np.all(np.isfinite(r)) for r in rs)):
+        raise ValueError("finger centres and radii (mm) must be finite")
+    if any(np.any(r < 0) for r in rs):
+        raise ValueError(f"finger radii (mm) must be >= 0, got {[r.tolist() for r in rs]}")
+    if len(rs) == 2 and np.any(rs[1] < rs[0]):
+        raise ValueError(f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={rs[0].tolist()}, "
+                         f"r_soft={rs[1].tolist()}")
+    return (c, *rs)
 
 
 def two_finger_hand(r_rigid: float, r_soft: float | None = None) -> Hand:

@@ -97,6 +97,7 @@ from conditions.interval import check_length
 from cspace import _loop_kernels
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridTooLargeError
+from cspace.hands import finger_arrays
 
 __all__ = [
     "FourBarLoop",
@@ -105,6 +106,9 @@ __all__ = [
     "loop_window",
     "vertices",
     "loop_values",
+    "loop_value_function",
+    "best_cell_centres",
+    "relevant_cells",
     "classify_loop",
     "classify_loop_boxes",
     "box_bound",
@@ -170,27 +174,6 @@ def vertices(loop: FourBarLoop, config) -> np.ndarray:
     return body @ np.array([[c, s], [-s, c]]) + np.array([x, y])
 
 
-def _fingers(centres, r_rigid, r_soft=None):
-    centres = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
-    r_rigid = np.ascontiguousarray(np.asarray(r_rigid, dtype=np.float64).reshape(-1))
-    r_soft = (
-        r_rigid if r_soft is None else np.ascontiguousarray(np.asarray(r_soft, dtype=np.float64).reshape(-1))
-    )
-    if not (centres.shape[0] == r_rigid.shape[0] == r_soft.shape[0] > 0):
-        raise ValueError(
-            f"need one rigid and one soft radius per finger centre, got {centres.shape[0]} centres, "
-            f"{r_rigid.shape[0]} rigid and {r_soft.shape[0]} soft radii"
-        )
-    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(r_rigid)) and np.all(np.isfinite(r_soft))):
-        raise ValueError("finger centres and radii (mm) must be finite")
-    if np.any(r_rigid < 0) or np.any(r_soft < r_rigid):
-        raise ValueError(
-            f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={r_rigid.tolist()}, "
-            f"r_soft={r_soft.tolist()}"
-        )
-    return centres, r_rigid, r_soft
-
-
 def loop_values(loop: FourBarLoop, centres, r_rigid, r_soft, configs) -> np.ndarray:
     """Exact values at configurations ``configs``, shape ``(n, 4)``: x mm, y mm, theta deg, phi deg.
 
@@ -202,7 +185,7 @@ def loop_values(loop: FourBarLoop, centres, r_rigid, r_soft, configs) -> np.ndar
         column 1: the same with ``r_soft``; column 2: 1.0 when the loop
         surrounds every finger (winding number 1 about each centre), else 0.0.
     """
-    centres, r_rigid, r_soft = _fingers(centres, r_rigid, r_soft)
+    centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
     q = np.array(configs, dtype=np.float64).reshape(-1, 4)
     if not np.all(np.isfinite(q)):
         raise ValueError("configurations (x mm, y mm, theta deg, phi deg) must be finite")
@@ -210,6 +193,78 @@ def loop_values(loop: FourBarLoop, centres, r_rigid, r_soft, configs) -> np.ndar
     out = np.empty((q.shape[0], 3))
     _loop_kernels.exact_points(q, loop.a, loop.t, centres, r_rigid, r_soft, out)
     return out
+
+
+def loop_value_function(loop: FourBarLoop, centres, r_rigid, r_soft):
+    """A fast exact value of one configuration, for local searches (many calls, one configuration each).
+
+    The fingers are checked once (:func:`cspace.hands.finger_arrays`); the returned function takes
+    ``config = (x mm, y mm, theta deg, phi deg)`` and returns ``(rigid_mm, soft_mm, surrounds)`` as a
+    row of :func:`loop_values` would (``surrounds`` 1.0 or 0.0), without launching a parallel kernel.
+    """
+    centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
+    a, t = loop.a, loop.t
+
+    def value(config) -> tuple[float, float, float]:
+        return _loop_kernels.exact_one(config[0], config[1], math.radians(config[2]), math.radians(config[3]),
+                                       a, t, centres, r_rigid, r_soft)
+    return value
+
+
+def best_cell_centres(loop: FourBarLoop, centres, r_rigid, r_soft, grid: LoopGrid, code: np.ndarray):
+    """The relevant cell centres of largest exact rigid and of largest exact soft clearance, surrounding.
+
+    Parameters
+    ----------
+    loop : FourBarLoop
+    centres, r_rigid, r_soft : array_like
+        Finger centres (shape ``(n, 2)``) and radii (shape ``(n,)``), mm.
+    grid : LoopGrid
+    code : ndarray of int8, shape ``grid.shape``
+        The cells' codes (:func:`classify_loop`); only cells of nonzero code are read.
+
+    Returns
+    -------
+    ((rigid_mm, rigid_config), (soft_mm, soft_config))
+        For the rigid and the soft radii: the largest exact clearance (mm) at the centre of a relevant
+        cell where the loop surrounds every finger, and that centre ``(x mm, y mm, theta deg, phi deg)``
+        as an array; ``(-inf, None)`` when no such centre exists.
+    """
+    centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
+    best_val = np.empty((grid.nx, 2))
+    best_idx = np.empty((grid.nx, 2), dtype=np.int64)
+    _loop_kernels.best_centres(code, grid.xs, grid.ys, np.radians(grid.thetas_deg), np.radians(grid.phis_deg),
+                               loop.a, loop.t, centres, r_rigid, r_soft, best_val, best_idx)
+    out: list[tuple[float, np.ndarray | None]] = []
+    for col in (0, 1):
+        i = int(np.argmax(best_val[:, col]))
+        if best_idx[i, col] < 0:
+            out.append((-math.inf, None))
+            continue
+        j, k, m = np.unravel_index(best_idx[i, col], grid.shape[1:])
+        out.append((float(best_val[i, col]), np.array(grid.cell_centre(i, j, k, m))))
+    return out[0], out[1]
+
+
+def relevant_cells(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cells of nonzero code (:func:`classify_loop`): their indices and codes, in C order.
+
+    Returns
+    -------
+    idx : ndarray of int32, shape (n, 4)
+        Cell indices ``(i, j, k, m)`` along x, y, theta and phi.
+    codes : ndarray of int8, shape (n,)
+        Their codes.
+    """
+    counts = np.empty(code.shape[0], dtype=np.int64)
+    _loop_kernels._count_relevant(code, counts)
+    starts = np.zeros(code.shape[0], dtype=np.int64)
+    starts[1:] = np.cumsum(counts)[:-1]
+    total = int(counts.sum())
+    idx = np.empty((total, 4), dtype=np.int32)
+    codes = np.empty(total, dtype=np.int8)
+    _loop_kernels._fill_relevant(code, starts, idx, codes)
+    return idx, codes
 
 
 def box_bound(
@@ -243,7 +298,7 @@ def loop_window(loop: FourBarLoop, centres, r_rigid):
     The bounding box of the intersection of the discs of radius ``a - t - r_f``
     about the finger centres (module docstring), or ``None`` when it is empty.
     """
-    centres, r_rigid, _ = _fingers(centres, r_rigid)
+    centres, r_rigid = finger_arrays(centres, r_rigid)
     radii = loop.a - loop.t - r_rigid
     if np.any(radii <= 0):
         return None
@@ -411,7 +466,7 @@ def classify_loop(loop: FourBarLoop, centres, r_rigid, r_soft, grid: LoopGrid) -
     (:func:`rigid_class`, :func:`soft_class`, :func:`surround_class`); 0 means
     irrelevant: rigid-BLOCKED, or surely not surrounding every finger.
     """
-    centres, r_rigid, r_soft = _fingers(centres, r_rigid, r_soft)
+    centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
     out = np.empty(grid.shape, dtype=np.int8)
     _loop_kernels.classify_loop_grid(
         grid.xs,
@@ -448,7 +503,7 @@ def classify_loop_boxes(
 
     ``half_mm`` is the half-size in x and in y (mm); the angles' half-sizes are degrees.
     """
-    centres, r_rigid, r_soft = _fingers(centres, r_rigid, r_soft)
+    centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
     b = np.array(boxes, dtype=np.float64).reshape(-1, 4)
     b[:, 2:] = np.radians(b[:, 2:])
     out = np.empty(b.shape[0], dtype=np.int8)

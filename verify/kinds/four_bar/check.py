@@ -65,10 +65,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from cspace import _loop_kernels, loops
+from cspace import loops
 from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
 from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
-from cspace.hands import Hand
+from cspace.hands import Hand, finger_arrays
 from cspace.loop_topology import label_loop_cells
 from cspace.loops import FourBarLoop, LoopGrid
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN
@@ -151,6 +151,7 @@ class _Geometry:
 
     def __init__(self, loop: FourBarLoop, centres, r_rigid, r_soft):
         self.loop, self.centres, self.r_rigid, self.r_soft = loop, centres, r_rigid, r_soft
+        self.value_at = loops.loop_value_function(loop, centres, r_rigid, r_soft)
 
     def values(self, configs) -> np.ndarray:
         return loops.loop_values(self.loop, self.centres, self.r_rigid, self.r_soft, configs)
@@ -184,10 +185,10 @@ class _Geometry:
 
     def optimise(self, start, column: int, scale) -> np.ndarray | None:
         """Local search of the largest clearance (column 0 rigid, 1 soft) among surrounding configurations."""
-        args = (self.loop.a, self.loop.t, self.centres, self.r_rigid, self.r_soft)
+        value_at = self.value_at
 
         def cost(q):
-            v = _loop_kernels.exact_one(q[0], q[1], math.radians(q[2]), math.radians(q[3]), *args)
+            v = value_at(q)
             return -v[column] if v[2] else 1e6
 
         simplex = np.vstack([start] + [start + np.eye(4)[n] * scale[n] for n in range(4)])
@@ -233,31 +234,7 @@ def _refine(geo: _Geometry, boxes: np.ndarray, half: np.ndarray, column: int, *,
 
 def _best(geo: _Geometry, grid: LoopGrid, code: np.ndarray):
     """Best surrounding cell centres: ``{column: (value mm, config)}`` for rigid (0) and soft (1)."""
-    best_val = np.empty((grid.nx, 2))
-    best_idx = np.empty((grid.nx, 2), dtype=np.int64)
-    _loop_kernels.best_centres(
-        code,
-        grid.xs,
-        grid.ys,
-        np.radians(grid.thetas_deg),
-        np.radians(grid.phis_deg),
-        geo.loop.a,
-        geo.loop.t,
-        geo.centres,
-        geo.r_rigid,
-        geo.r_soft,
-        best_val,
-        best_idx,
-    )
-    out: dict[int, tuple[float, np.ndarray | None]] = {}
-    for col in (0, 1):
-        i = int(np.argmax(best_val[:, col]))
-        if best_idx[i, col] < 0:
-            out[col] = (-math.inf, None)
-            continue
-        j, k, m = np.unravel_index(best_idx[i, col], grid.shape[1:])
-        out[col] = (float(best_val[i, col]), np.array(grid.cell_centre(i, j, k, m)))
-    return out
+    return dict(enumerate(loops.best_cell_centres(geo.loop, geo.centres, geo.r_rigid, geo.r_soft, grid, code)))
 
 
 def _cell_boxes(grid: LoopGrid, idx: np.ndarray) -> np.ndarray:
@@ -315,7 +292,7 @@ def check_loop(
         raise ValueError(f"the hand parameter d must be finite (mm), got {d!r}")
     if not (isinstance(refine, int) and refine >= 0):
         raise ValueError(f"refine must be an integer >= 0 (levels), got {refine!r}")
-    geo = _Geometry(loop, *loops._fingers(hand.centres(d), hand.rigid_radii, hand.soft_radii))
+    geo = _Geometry(loop, *finger_arrays(hand.centres(d), hand.rigid_radii, hand.soft_radii))
     verdict: dict = {}
     reasons: dict = {}
     witnesses: dict[str, Any] = {"rigid_caging": None, "soft_free": None}
@@ -349,7 +326,7 @@ def check_loop(
         memory_budget_gb=memory_budget_gb,
     )
     code = loops.classify_loop(loop, geo.centres, geo.r_rigid, geo.r_soft, grid)
-    idx, codes = _loop_kernels.relevant_cells(code)
+    idx, codes = loops.relevant_cells(code)
     rigid, soft, surround = loops.rigid_class(codes), loops.soft_class(codes), loops.surround_class(codes)
     soft_open = soft != BLOCKED
     n_relevant, n_soft_open = len(codes), int(np.count_nonzero(soft_open))
