@@ -1,10 +1,9 @@
-"""Private numba kernels of :mod:`verify.kinds.polygon.refine`: leaves' adjacency, 0-1 searches, splitting, pockets.
+"""Private numba kernels of :mod:`cspace.refine`: leaves' adjacency, 0-1 searches, splitting, soft-free suspects.
 
-No input checks here: :func:`verify.kinds.polygon.refine.refine_cage` and
-:func:`verify.kinds.polygon.refine.refine_pockets` check their inputs, build the grid's classes, FREE
-components and the tree arrays, then call these. Every cell is classified by the certified kernel
-:func:`cspace._kernels._classify_box`; the soundness of the verdicts drawn from these searches is argued in
-:mod:`verify.kinds.polygon.refine`. Lengths are mm, angles radians inside the kernels.
+No input checks here: :class:`cspace.refine.CegarSearch` and :func:`cspace.refine.split_soft_cells` take
+the grid's classes, build the FREE components and the tree arrays, then call these. Every cell is
+classified by the certified kernel :func:`cspace._kernels._classify_box`; the soundness of what these
+searches find is argued in :mod:`cspace.refine`. Lengths are mm, angles radians inside the kernels.
 """
 
 import math
@@ -459,7 +458,7 @@ def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta
                 r_edges, r_radius, r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra):
     """Split the grid cells ``cells`` (rows i, j, k) that may be soft-free, depth first.
 
-    Used for a closed cage (:func:`verify.kinds.polygon.refine.refine_soft`) and, with no rigid part
+    Used for a closed cage (:func:`cspace.refine.split_soft_cells` with a rigid part) and, with no rigid part
     (``r_edges`` of no rows: every child is rigid-free) and every cell ``linked``, for an enclosed pocket
     of possibly soft-free cells (Eq. 10). A child is settled when it is rigid-BLOCKED (it holds no
     configuration of C_free) or soft-BLOCKED (none of C'_free). In a cell of ``linked`` (surely
