@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from cspace._geometry_kernels import segment_distance2
+
 FREE = np.int8(2)
 MIXED = np.int8(1)
 BLOCKED = np.int8(0)
@@ -28,23 +30,11 @@ def _signed_distance(px, py, edges):
         y0 = edges[e, 1]
         x1 = edges[e, 2]
         y1 = edges[e, 3]
-        dx = x1 - x0
-        dy = y1 - y0
-        ax = px - x0
-        ay = py - y0
-        length2 = dx * dx + dy * dy
-        t = (ax * dx + ay * dy) / length2 if length2 > 0.0 else 0.0
-        if t < 0.0:
-            t = 0.0
-        elif t > 1.0:
-            t = 1.0
-        qx = ax - t * dx
-        qy = ay - t * dy
-        d2 = qx * qx + qy * qy
+        d2 = segment_distance2(px, py, x0, y0, x1, y1)
         if d2 < best:
             best = d2
         if (y0 > py) != (y1 > py):
-            if px < x0 + (py - y0) * dx / dy:
+            if px < x0 + (py - y0) * (x1 - x0) / (y1 - y0):
                 inside = not inside
     d = math.sqrt(best)
     return -d if inside else d

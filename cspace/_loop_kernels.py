@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from cspace._geometry_kernels import segment_distance
+
 FREE = np.int8(2)
 MIXED = np.int8(1)
 BLOCKED = np.int8(0)
@@ -43,19 +45,7 @@ def _rhombus_distance(px, py, hx, hy):
     """
     qx = abs(px)
     qy = abs(py)
-    dx = -hx
-    dy = hy
-    ax = qx - hx
-    ay = qy
-    length2 = dx * dx + dy * dy
-    s = (ax * dx + ay * dy) / length2 if length2 > 0.0 else 0.0
-    if s < 0.0:
-        s = 0.0
-    elif s > 1.0:
-        s = 1.0
-    ex = ax - s * dx
-    ey = ay - s * dy
-    return math.sqrt(ex * ex + ey * ey), qx * hy + qy * hx < hx * hy
+    return segment_distance(qx, qy, hx, 0.0, 0.0, hy), qx * hy + qy * hx < hx * hy
 
 
 @njit(cache=True, inline="always")

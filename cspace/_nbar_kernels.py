@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
+from cspace._geometry_kernels import segment_distance, segment_parameter
+
 #: Slack (mm) of the removal rules: a box is removed only when a bound misses by more than this.
 _MARGIN = 1e-7
 #: Slack of the closure rules (|S| = 1, dimensionless).
@@ -24,24 +26,7 @@ _WITNESS_MARGIN = 1e-7
 
 
 # ----------------------------------------------------------------------------- geometry of the loop
-# (point-segment distance, winding number, simplicity, joints from directions): used by cspace.nbar
-
-
-@njit(cache=True)
-def _segdist(px, py, ax, ay, bx, by):
-    dx = bx - ax
-    dy = by - ay
-    ll = dx * dx + dy * dy
-    s = 0.0
-    if ll > 0.0:
-        s = ((px - ax) * dx + (py - ay) * dy) / ll
-        if s < 0.0:
-            s = 0.0
-        elif s > 1.0:
-            s = 1.0
-    qx = ax + s * dx - px
-    qy = ay + s * dy - py
-    return math.sqrt(qx * qx + qy * qy)
+# (winding number, simplicity, joints from directions; point-segment distance: cspace._geometry_kernels)
 
 
 @njit(cache=True)
@@ -235,11 +220,7 @@ def _dist_upper(cfx, cfy, ax, ay, bx, by, i, i2, W, a, hx, hy, coef, cosv, sinv,
     """
     dx = bx - ax
     dy = by - ay
-    ll = dx * dx + dy * dy
-    s = 0.0
-    if ll > 0.0:
-        s = ((cfx - ax) * dx + (cfy - ay) * dy) / ll
-        s = min(1.0, max(0.0, s))
+    s = segment_parameter(cfx, cfy, ax, ay, bx, by)
     x0 = ax + s * dx
     y0 = ay + s * dy
     D = math.hypot(cfx - x0, cfy - y0)
@@ -337,7 +318,7 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
         i2 = (i + 1) % n
         E = max(e[i], e[i2])
         for f in range(cen.shape[0]):
-            dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+            dist = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
             if dist + E + _MARGIN < rho:
                 return False, 0.0
             if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2,
@@ -437,8 +418,8 @@ def _segseg(ax, ay, bx, by, cx, cy, dx, dy):
     """Distance (mm) between segments ab and cd."""
     if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
-    return min(_segdist(ax, ay, cx, cy, dx, dy), _segdist(bx, by, cx, cy, dx, dy),
-               _segdist(cx, cy, ax, ay, bx, by), _segdist(dx, dy, ax, ay, bx, by))
+    return min(segment_distance(ax, ay, cx, cy, dx, dy), segment_distance(bx, by, cx, cy, dx, dy),
+               segment_distance(cx, cy, ax, ay, bx, by), segment_distance(dx, dy, ax, ay, bx, by))
 
 
 @njit(cache=True)
@@ -466,7 +447,7 @@ def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
         for i in range(n):
             i2 = (i + 1) % n
             for f in range(cen.shape[0]):
-                dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+                dist = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
                 if dist - rho < clear:
                     clear = dist - rho
         if clear < _WITNESS_MARGIN:
@@ -522,7 +503,7 @@ def _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, v, cosv, sinv):
     for i in range(n):
         i2 = (i + 1) % n
         for f in range(cen.shape[0]):
-            dd = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) - rho
+            dd = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) - rho
             if dd < best:
                 best = dd
                 bi = i
@@ -533,10 +514,7 @@ def _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, v, cosv, sinv):
     i2 = (i + 1) % n
     dx = v[i2, 0] - v[i, 0]
     dy = v[i2, 1] - v[i, 1]
-    ll = dx * dx + dy * dy
-    s = 0.0
-    if ll > 0.0:
-        s = min(1.0, max(0.0, ((cen[bf, 0] - v[i, 0]) * dx + (cen[bf, 1] - v[i, 1]) * dy) / ll))
+    s = segment_parameter(cen[bf, 0], cen[bf, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
     nx = cen[bf, 0] - (v[i, 0] + s * dx)
     ny = cen[bf, 1] - (v[i, 1] + s * dy)
     dn = math.hypot(nx, ny)

@@ -126,11 +126,11 @@ from cspace._nbar_kernels import (
     _angle_terms,
     _closure_range,
     _dist_upper,
-    _segdist,
     _simple,
     _walk,
     _walk_gap,
     _winding,
+    segment_distance,
 )
 
 __all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
@@ -216,7 +216,7 @@ def link_distances(vertices, centres) -> np.ndarray:
     for f in range(len(c)):
         for i in range(len(v)):
             q = v[(i + 1) % len(v)]
-            out[f, i] = _segdist(c[f, 0], c[f, 1], v[i, 0], v[i, 1], q[0], q[1])
+            out[f, i] = segment_distance(c[f, 0], c[f, 1], v[i, 0], v[i, 1], q[0], q[1])
     return out
 
 
