@@ -22,7 +22,8 @@ from functools import cached_property
 
 import numpy as np
 
-from cspace import _kernels, _label_kernels
+from cspace import _label_kernels
+from cspace.clearance import FREE, MIXED
 
 __all__ = ["Components", "label_periodic", "label_classes", "label_pair", "POSSIBLY_FREE", "SURELY_FREE"]
 
@@ -37,9 +38,9 @@ def _lut(*values: int) -> np.ndarray:
 #: ``lut`` of a boolean (or 0/1) mask: value 1 is a member.
 _MASK_LUT = _lut(1)
 #: ``lut`` of a class array (``cspace.clearance``'s FREE / MIXED / BLOCKED): cells that may be free.
-POSSIBLY_FREE = _lut(int(_kernels.FREE), int(_kernels.MIXED))
+POSSIBLY_FREE = _lut(FREE, MIXED)
 #: ``lut`` of a class array: cells that are free throughout.
-SURELY_FREE = _lut(int(_kernels.FREE))
+SURELY_FREE = _lut(FREE)
 
 
 @dataclass
