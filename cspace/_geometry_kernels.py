@@ -1,9 +1,10 @@
 """Private numba kernels of plane geometry shared by the other kernel modules: the point-segment distance.
 
 One implementation serves the polygon's signed distance (:mod:`cspace._kernels`), the four-bar's
-rhombus (:mod:`cspace._loop_kernels`) and the n-link loops (:mod:`cspace._nbar_kernels`), so that
-every kind measures a distance to a segment with the same floating-point operations. Only kernel
-modules import this one; it checks no input. Lengths are mm.
+rhombus (:mod:`cspace._loop_kernels`) and the n-link loops (:mod:`cspace._nbar_kernels`: the nearest
+parameter, from which they take the difference in their own operand order, so that their numbers
+stay bit for bit what they were). Only kernel modules import this one; it checks no input.
+Lengths are mm.
 
 numba caches each kernel with the kernels it calls compiled in, keyed on the caller's own source
 file: after changing a kernel here, clear ``cspace/__pycache__`` (or touch the kernel modules that

@@ -15,18 +15,29 @@ import math
 import numpy as np
 from numba import njit
 
-from cspace._geometry_kernels import segment_distance, segment_parameter
+from cspace._geometry_kernels import segment_parameter
+from cspace.tolerances import CLOSURE_MARGIN, CLOSURE_MIN_NORM, FLOAT_ALLOWANCE_MM, WITNESS_CLEARANCE_MM
 
-#: Slack (mm) of the removal rules: a box is removed only when a bound misses by more than this.
-_MARGIN = 1e-7
-#: Slack of the closure rules (|S| = 1, dimensionless).
-_CLOSURE_MARGIN = 1e-12
-#: Least clearance (mm) of a witness configuration.
-_WITNESS_MARGIN = 1e-7
+# The removal rules' slack (FLOAT_ALLOWANCE_MM, mm), the closure rules' (CLOSURE_MARGIN) and a witness's
+# least clearance (WITNESS_CLEARANCE_MM, mm) are cspace.tolerances'.
 
 
 # ----------------------------------------------------------------------------- geometry of the loop
 # (winding number, simplicity, joints from directions; point-segment distance: cspace._geometry_kernels)
+
+
+@njit(cache=True)
+def _segdist(px, py, ax, ay, bx, by):
+    """Distance (mm) from ``p`` to the segment ``ab``: ``|a + s (b - a) - p|`` at the nearest parameter ``s``.
+
+    The parameter is the shared :func:`cspace._geometry_kernels.segment_parameter`; the difference is
+    taken in this operand order (not :func:`~cspace._geometry_kernels.segment_distance2`'s), which rounds
+    differently in the last bit, so that the n-link loops' boxes and witnesses stay as they were.
+    """
+    s = segment_parameter(px, py, ax, ay, bx, by)
+    qx = ax + s * (bx - ax) - px
+    qy = ay + s * (by - ay) - py
+    return math.sqrt(qx * qx + qy * qy)
 
 
 @njit(cache=True)
@@ -298,11 +309,11 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
         sx += cosv[j]
         sy += sinv[j]
     s = math.sqrt(sx * sx + sy * sy)
-    if abs(s - 1.0) > csum + _CLOSURE_MARGIN:
+    if abs(s - 1.0) > csum + CLOSURE_MARGIN:
         return False, 0.0
     coef = work[4, n:2 * n - 1]
     s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
-    if s_hi < 1.0 - _CLOSURE_MARGIN or s_lo > 1.0 + _CLOSURE_MARGIN:
+    if s_hi < 1.0 - CLOSURE_MARGIN or s_lo > 1.0 + CLOSURE_MARGIN:
         return False, 0.0
     v = work[3, :2 * n].reshape((n, 2))
     _vertices_cs(mid[0], mid[1], cosv, sinv, W, a, v)
@@ -318,11 +329,11 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
         i2 = (i + 1) % n
         E = max(e[i], e[i2])
         for f in range(cen.shape[0]):
-            dist = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
-            if dist + E + _MARGIN < rho:
+            dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+            if dist + E + FLOAT_ALLOWANCE_MM < rho:
                 return False, 0.0
-            if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2,
-                                          W, a, half[0], half[1], coef, cosv, sinv, snv, cmv) + _MARGIN < rho:
+            if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2, W, a,
+                                          half[0], half[1], coef, cosv, sinv, snv, cmv) + FLOAT_ALLOWANCE_MM < rho:
                 return False, 0.0
             if dist - rho < score:
                 score = dist - rho
@@ -358,10 +369,10 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
             if w >= dirs.shape[0] and f != (w - dirs.shape[0]) // (2 * n):
                 continue
             target = cen[f, 0] * wx + cen[f, 1] * wy + rho
-            if mx + _MARGIN < target:
+            if mx + FLOAT_ALLOWANCE_MM < target:
                 return False, 0.0
             if m0 < target and _support_upper(v, wx, wy, n, W, a, half[0], half[1], cosv, sinv, snv,
-                                              cmv) + _MARGIN < target:
+                                              cmv) + FLOAT_ALLOWANCE_MM < target:
                 return False, 0.0
     # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
     for f in range(cen.shape[0]):
@@ -381,9 +392,9 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
                         up = rays[w, 0] * sinv[i] - rays[w, 1] * cosv[i] + half[2 + i]
                     else:  # the last link's direction is -S when the loop closes; |S - S^0| <= csum
                         up = -(rays[w, 0] * sy - rays[w, 1] * sx) + csum
-                    if up < -_CLOSURE_MARGIN:
+                    if up < -CLOSURE_MARGIN:
                         continue
-                if _segseg(ax, ay, bx, by, v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) <= E + _MARGIN:
+                if _segseg(ax, ay, bx, by, v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) <= E + FLOAT_ALLOWANCE_MM:
                     crossed = True
                     break
             if not crossed:
@@ -418,8 +429,8 @@ def _segseg(ax, ay, bx, by, cx, cy, dx, dy):
     """Distance (mm) between segments ab and cd."""
     if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
-    return min(segment_distance(ax, ay, cx, cy, dx, dy), segment_distance(bx, by, cx, cy, dx, dy),
-               segment_distance(cx, cy, ax, ay, bx, by), segment_distance(dx, dy, ax, ay, bx, by))
+    return min(_segdist(ax, ay, cx, cy, dx, dy), _segdist(bx, by, cx, cy, dx, dy),
+               _segdist(cx, cy, ax, ay, bx, by), _segdist(dx, dy, ax, ay, bx, by))
 
 
 @njit(cache=True)
@@ -436,7 +447,7 @@ def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
         sx += math.cos(phis[j])
         sy += math.sin(phis[j])
     s = math.sqrt(sx * sx + sy * sy)
-    if s > 2.0 or s < 1e-12:
+    if s > 2.0 or s < CLOSURE_MIN_NORM:
         return -1e300
     gamma = math.atan2(sy, sx)
     beta = math.acos(-s / 2.0)
@@ -447,10 +458,10 @@ def _try_witness(mid, n, a, W, cen, rho, out, v, phis):
         for i in range(n):
             i2 = (i + 1) % n
             for f in range(cen.shape[0]):
-                dist = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
+                dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
                 if dist - rho < clear:
                     clear = dist - rho
-        if clear < _WITNESS_MARGIN:
+        if clear < WITNESS_CLEARANCE_MM:
             continue
         ok = True
         for f in range(cen.shape[0]):
@@ -503,7 +514,7 @@ def _split_dim_smear(lo, hi, n, a, W, absW, cen, rho, v, cosv, sinv):
     for i in range(n):
         i2 = (i + 1) % n
         for f in range(cen.shape[0]):
-            dd = segment_distance(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) - rho
+            dd = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1]) - rho
             if dd < best:
                 best = dd
                 bi = i

@@ -44,17 +44,15 @@ from cspace import _kernels
 from cspace.grid import GridSpec
 from cspace.hands import finger_arrays
 from cspace.shapes import validate_polygon
+from cspace.tolerances import FLOAT_ALLOWANCE_MM
 
 __all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "classifier_inputs", "cell_bound", "clearance",
-           "clearance_function", "clearance_on_grid", "classify", "FLOAT_ALLOWANCE_MM"]
+           "clearance_function", "clearance_on_grid", "classify"]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
 
 #: Cells per axis of the blocks that the classifier tries to decide whole before visiting cells.
 _BLOCK = 4
-
-#: Added to every bound to cover floating-point rounding of the kernels (mm).
-FLOAT_ALLOWANCE_MM = 1e-7
 
 
 def polygon_edges(geom) -> np.ndarray:

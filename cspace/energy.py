@@ -30,14 +30,12 @@ import numpy as np
 
 from cspace._energy_kernels import _minimax
 from cspace.grid import GridSpec
+from cspace.tolerances import HEIGHT_ALLOWANCE_MM
 
-__all__ = ["STANDARD_GRAVITY", "HEIGHT_ALLOWANCE_MM", "com_height", "height_bounds", "minimax_path",
-           "energy_mj"]
+__all__ = ["STANDARD_GRAVITY", "com_height", "height_bounds", "minimax_path", "energy_mj"]
 
 #: Standard gravity g0, m/s^2.
 STANDARD_GRAVITY = 9.80665
-#: Allowance for floating-point rounding of the cell bounds, mm (lower bounds are lowered, upper raised by it).
-HEIGHT_ALLOWANCE_MM = 1e-9
 
 
 def energy_mj(mass_g: float, height_mm: float) -> float:
@@ -112,7 +110,7 @@ def height_bounds(grid: GridSpec, down, com) -> tuple[tuple[np.ndarray, ...], tu
     (lo_x, lo_y, lo_t), (hi_x, hi_y, hi_t) : tuples of ndarray
         Shapes ``(nx,)``, ``(ny,)``, ``(ntheta,)``: the least height over cell ``(i, j, k)``
         is ``lo_x[i] + lo_y[j] + lo_t[k]``, the largest ``hi_x[i] + hi_y[j] + hi_t[k]``, each
-        widened by :data:`HEIGHT_ALLOWANCE_MM`.
+        widened by :data:`cspace.tolerances.HEIGHT_ALLOWANCE_MM`.
     """
     ux, uy = _unit(down)
     x0 = grid.x_lo + np.arange(grid.nx) * grid.cell_mm

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from cspace.errors import CagingError
+from cspace.tolerances import CELL_COUNT_SLACK, DEFAULT_MEMORY_BUDGET_GB, THETA_ALIGNMENT
 
 __all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL",
-           "ON_DEMAND_BYTES_PER_CELL",
-           "DEFAULT_MEMORY_BUDGET_GB"]
+           "ON_DEMAND_BYTES_PER_CELL"]
 
 #: Bytes a whole-grid check holds per cell at its peak: the int8 classes of both parts, a boolean mask
 #: of q_obj's components (components are held as runs of cells along theta, not as label arrays:
@@ -33,7 +33,6 @@ BYTES_PER_CELL = 4
 #: (int8; every cell with Eq. 10, else on demand), the rigid part's and one fill's marks over the rigid
 #: window; measured 2.7-3.0 with Eq. 10 on the same shapes.
 ON_DEMAND_BYTES_PER_CELL = 3
-DEFAULT_MEMORY_BUDGET_GB = 4.0
 
 
 class GridTooLargeError(CagingError, MemoryError, ValueError):
@@ -199,7 +198,7 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
         raise ValueError(f"angle resolution must be finite and > 0 degrees, got {cell_deg!r}")
     if not (math.isfinite(memory_budget_gb) and memory_budget_gb > 0):
         raise ValueError(f"memory budget must be finite and > 0 GB, got {memory_budget_gb!r}")
-    ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
+    ntheta = max(1, math.ceil(period_deg / cell_deg - CELL_COUNT_SLACK))
     dtheta = period_deg / ntheta
     lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound)
     # Python floats overflow to inf without a warning; 1e15 cells a side is far beyond any budget.
@@ -217,7 +216,7 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     if not math.isfinite(pose_theta_deg):
         raise ValueError(f"the pose angle must be finite (degrees), got {pose_theta_deg!r}")
     theta_lo = float(pose_theta_deg % dtheta)
-    if dtheta - theta_lo < 1e-9 * dtheta:  # pose_theta_deg is a multiple of the cell: no shift
+    if dtheta - theta_lo < THETA_ALIGNMENT * dtheta:  # pose_theta_deg is a multiple of the cell: no shift
         theta_lo = 0.0
     return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg),
                     theta_lo)
@@ -286,7 +285,7 @@ def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg:
         raise ValueError(f"window {window!r} (mm) must be finite and contain q_obj's position {pose_xy}")
     if not (math.isfinite(cell_mm) and cell_mm > 0 and math.isfinite(cell_deg) and cell_deg > 0):
         raise ValueError(f"cell sizes must be finite and > 0 (mm, degrees), got {cell_mm!r}, {cell_deg!r}")
-    ntheta = max(1, math.ceil(period_deg / cell_deg - 1e-9))
+    ntheta = max(1, math.ceil(period_deg / cell_deg - CELL_COUNT_SLACK))
     dtheta = period_deg / ntheta
     theta_lo, periodic = 0.0, True
     if theta_range is not None and theta_range[1] - theta_range[0] < period_deg - dtheta:

@@ -64,7 +64,7 @@ htheta`` over a box of poses with half-sizes ``hx, hy`` (mm), ``htheta`` (rad),
 ``R`` the shape's largest distance from its centre (a turn by ``delta`` moves a
 point at distance ``rho`` by ``2 rho sin(delta/2) <= R delta``). A box is
 FREE (every pose fits) when ``m`` at its centre exceeds that bound plus
-:data:`FLOAT_ALLOWANCE_MM`, BLOCKED (no pose fits) below minus it, and is
+:data:`cspace.tolerances.FLOAT_ALLOWANCE_MM`, BLOCKED (no pose fits) below minus it, and is
 split otherwise (branch and bound). "passes" is proven by a FREE box whose
 centre pose is checked again exactly (the margin in Python and, for a
 polygon, shapely's containment test); "never passes" is proven when every box
@@ -86,11 +86,10 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
-__all__ = ["JawWindow", "CrossSection", "PassageResult", "containment_margin", "find_passage",
-           "window_polygon", "section_polygon", "FLOAT_ALLOWANCE_MM", "PASSES", "NEVER", "UNKNOWN"]
+from cspace.tolerances import FLOAT_ALLOWANCE_MM
 
-#: Added to every bound to cover floating-point rounding (mm).
-FLOAT_ALLOWANCE_MM = 1e-7
+__all__ = ["JawWindow", "CrossSection", "PassageResult", "containment_margin", "find_passage",
+           "window_polygon", "section_polygon", "PASSES", "NEVER", "UNKNOWN"]
 
 PASSES = "passes"
 NEVER = "never passes"

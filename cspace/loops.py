@@ -95,9 +95,10 @@ import numpy as np
 
 from conditions.interval import check_length
 from cspace import _loop_kernels
-from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, MIXED
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridTooLargeError
+from cspace.clearance import BLOCKED, FREE, MIXED
+from cspace.grid import GridTooLargeError
 from cspace.hands import finger_arrays
+from cspace.tolerances import CELL_COUNT_SLACK, DEFAULT_MEMORY_BUDGET_GB, FLOAT_ALLOWANCE_MM, LOOP_WINDOW_SLACK
 
 __all__ = [
     "FourBarLoop",
@@ -316,7 +317,7 @@ def loop_window(loop: FourBarLoop, centres, r_rigid):
         n = np.array([-e[1], e[0]])
         candidates += [p + along * e + across * n, p + along * e - across * n]
     pts = np.array(candidates)
-    tol = 1e-9 * (1.0 + float(np.max(radii)))
+    tol = LOOP_WINDOW_SLACK * (1.0 + float(np.max(radii)))
     inside = np.all(
         np.hypot(pts[:, None, 0] - centres[None, :, 0], pts[:, None, 1] - centres[None, :, 1])
         <= radii[None, :] + tol,
@@ -441,10 +442,10 @@ def make_loop_grid(
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be finite and > 0 {unit}, got {v!r}")
     x0, x1, y0, y1 = window
-    nx = max(1, math.ceil((x1 - x0) / cell_mm - 1e-9))
-    ny = max(1, math.ceil((y1 - y0) / cell_mm - 1e-9))
-    nt = max(1, math.ceil(THETA_PERIOD_DEG / cell_deg - 1e-9))
-    npf = max(1, math.ceil(180.0 / cell_phi_deg - 1e-9))
+    nx = max(1, math.ceil((x1 - x0) / cell_mm - CELL_COUNT_SLACK))
+    ny = max(1, math.ceil((y1 - y0) / cell_mm - CELL_COUNT_SLACK))
+    nt = max(1, math.ceil(THETA_PERIOD_DEG / cell_deg - CELL_COUNT_SLACK))
+    npf = max(1, math.ceil(180.0 / cell_phi_deg - CELL_COUNT_SLACK))
     n = nx * ny * nt * npf
     need = n * LOOP_BYTES_PER_CELL
     if need > memory_budget_gb * 1e9:

@@ -126,12 +126,13 @@ from cspace._nbar_kernels import (
     _angle_terms,
     _closure_range,
     _dist_upper,
+    _segdist,
     _simple,
     _walk,
     _walk_gap,
     _winding,
-    segment_distance,
 )
+from cspace.tolerances import STADIUM_RADIUS_NUDGE
 
 __all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
            "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres",
@@ -216,7 +217,7 @@ def link_distances(vertices, centres) -> np.ndarray:
     for f in range(len(c)):
         for i in range(len(v)):
             q = v[(i + 1) % len(v)]
-            out[f, i] = segment_distance(c[f, 0], c[f, 1], v[i, 0], v[i, 1], q[0], q[1])
+            out[f, i] = _segdist(c[f, 0], c[f, 1], v[i, 0], v[i, 1], q[0], q[1])
     return out
 
 
@@ -277,7 +278,7 @@ def stadium_loop(p: LoopParameters, d: float, rho: float):
     loop. The caller must still evaluate the candidate exactly (clearance, lengths,
     winding, simplicity); this is a construction, not a proof.
     """
-    r_min = math.sqrt(rho * rho + p.a * p.a / 4) * (1 + 1e-12)
+    r_min = math.sqrt(rho * rho + p.a * p.a / 4) * (1 + STADIUM_RADIUS_NUDGE)
     g_min = _walk_gap(p.n, p.a, d, r_min)
     if g_min < 0:
         return None

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cspace._nbar_kernels import _WITNESS_MARGIN, _eval_box, _run
+from cspace._nbar_kernels import _eval_box, _run
 from cspace.nbar import (
     N_HULL_DIRECTIONS,
     LoopParameters,
@@ -46,6 +46,7 @@ from cspace.nbar import (
     weights,
     winding_number,
 )
+from cspace.tolerances import LENGTH_TOLERANCE, WITNESS_CLEARANCE_MM
 
 __all__ = ["SearchResult", "SearchState", "search", "search_domain", "perimeter_bound"]
 
@@ -259,16 +260,11 @@ def _rebalance(stacks, tops) -> None:
         tops[src] = len(keep)
 
 
-#: Relative tolerance on a witness's link lengths (times max(1, a) mm): closing the loop by a circle
-#: intersection rounds.
-LENGTH_TOLERANCE = 1e-9
-
-
 def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
     """Re-evaluate the kernel's witness in numpy (independently of the kernel) before claiming it."""
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    ok = (np.abs(lengths - p.a).max() <= LENGTH_TOLERANCE * max(1.0, p.a) and clearance >= _WITNESS_MARGIN
+    ok = (np.abs(lengths - p.a).max() <= LENGTH_TOLERANCE * max(1.0, p.a) and clearance >= WITNESS_CLEARANCE_MM
           and is_simple(v) and all(winding_number(v, c) != 0 for c in cen))
     if not ok:  # the kernel does not re-measure link lengths: rounding at a large scale can fail here
         return SearchResult("budget", "the search's candidate configuration failed the exact re-check "

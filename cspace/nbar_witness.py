@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from cspace.nbar import LoopParameters, finger_centres, is_simple, loop_vertices, winding_number
+from cspace.tolerances import CLOSURE_MIN_NORM
 
 __all__ = ["closed_vertices", "seed_parameters", "optimize_clearance"]
 
@@ -30,7 +31,7 @@ def closed_vertices(p: LoopParameters, x, sign: float):
     phis = np.asarray(x[2:], dtype=float)
     sx, sy = np.cos(phis).sum(), np.sin(phis).sum()
     s = math.hypot(sx, sy)
-    if not 1e-12 < s <= 2.0:
+    if not CLOSURE_MIN_NORM < s <= 2.0:
         return None
     gamma = math.atan2(sy, sx)
     beta = math.acos(-s / 2.0)

@@ -41,6 +41,7 @@ import shapely.affinity
 from shapely.geometry import MultiPolygon, Polygon
 
 from cspace.errors import CagingError
+from cspace.tolerances import OUTLINE_JOIN_TOLERANCE
 
 __all__ = ["OutlineError", "from_png", "from_dxf", "from_csv", "approximation_error", "MAX_FILE_BYTES",
            "MAX_PIXELS", "MAX_POINTS", "resolve"]
@@ -363,11 +364,11 @@ def from_dxf(path: str | os.PathLike, *, mm_per_unit: float = 1.0, layer: str | 
 
 
 def _chains(pieces: list[np.ndarray], name: str) -> list[np.ndarray]:
-    """Closed rings made of LINE and ARC pieces joined end to end (ends within 1e-6 of the drawing's size)."""
+    """Closed rings of LINE and ARC pieces joined end to end (ends within ``OUTLINE_JOIN_TOLERANCE`` of its size)."""
     if not pieces:
         return []
     size = max(float(np.ptp(np.vstack(pieces), axis=0).max()), 1.0)
-    eps = 1e-6 * size
+    eps = OUTLINE_JOIN_TOLERANCE * size
     left, rings = list(pieces), []
     while left:
         ring = [left.pop(0)]

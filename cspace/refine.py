@@ -74,17 +74,24 @@ from cspace._refine_kernels import (
     _tree_border,
 )
 from cspace.clearance import BLOCKED, FREE
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB, GridSpec, GridTooLargeError
+from cspace.grid import GridSpec, GridTooLargeError
+from cspace.tolerances import (
+    CELL_ALIGNMENT,
+    DEFAULT_MAX_LEAVES,
+    DEFAULT_MAX_LEVEL,
+    DEFAULT_MAX_ROUNDS,
+    DEFAULT_MEMORY_BUDGET_GB,
+    DEFAULT_REFINE_SECONDS,
+    DEFAULT_REFINE_SLACK,
+    THETA_ALIGNMENT,
+)
 from cspace.topology import label_periodic
 
 __all__ = ["RefineBudget", "SplitCells", "CegarSearch", "CegarOutcome", "Closure", "StopReason", "SoftSplit",
-           "SoftSplitStatus", "split_soft_cells", "CEGAR_BYTES_PER_CELL", "DEFAULT_MAX_LEVEL"]
+           "SoftSplitStatus", "split_soft_cells", "CEGAR_BYTES_PER_CELL"]
 
 #: An edge array of no rows: a part with no edges is free everywhere (no rigid part, :func:`split_soft_cells`).
 _NO_EDGES = np.zeros((0, 4))
-
-#: Default number of halvings of the grid's cells (1 mm -> 1/64 mm, 1 degree -> 1/64 degree).
-DEFAULT_MAX_LEVEL = 6
 
 #: Bytes the CEGAR search holds per cell of its grid: the FREE components' labels (int64) and the cells'
 #: tree roots (int64), its search arrays per node (distances, queues, marks), the classes' copy.
@@ -135,10 +142,10 @@ class RefineBudget:
     """
 
     max_level: int = DEFAULT_MAX_LEVEL
-    max_leaves: int = 4_000_000
-    seconds: float = 60.0
-    max_rounds: int = 400
-    slack: int = 0
+    max_leaves: int = DEFAULT_MAX_LEAVES
+    seconds: float = DEFAULT_REFINE_SECONDS
+    max_rounds: int = DEFAULT_MAX_ROUNDS
+    slack: int = DEFAULT_REFINE_SLACK
     memory_gb: float = DEFAULT_MEMORY_BUDGET_GB
 
     def __post_init__(self):
@@ -169,12 +176,12 @@ class SplitCells:
         """
         f = self.grid
         if (f.cell_mm != g.cell_mm or f.cell_deg != g.cell_deg or f.ntheta != g.ntheta or f.periodic != g.periodic
-                or abs(f.theta_lo_deg - g.theta_lo_deg) > 1e-9 * max(1.0, abs(g.theta_lo_deg))):
+                or abs(f.theta_lo_deg - g.theta_lo_deg) > THETA_ALIGNMENT * max(1.0, abs(g.theta_lo_deg))):
             return None
         shift = []
         for lo_f, lo_g in ((f.x_lo, g.x_lo), (f.y_lo, g.y_lo)):
             cells = (lo_f - lo_g) / g.cell_mm
-            if abs(cells - round(cells)) > 1e-6:
+            if abs(cells - round(cells)) > CELL_ALIGNMENT:
                 return None
             shift.append(int(round(cells)))
         out = self.addresses.copy()

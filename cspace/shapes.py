@@ -25,6 +25,7 @@ from shapely.geometry import LineString, MultiPolygon, Polygon, box
 
 from conditions.interval import check_length
 from cspace.errors import CagingError
+from cspace.tolerances import SOFT_COVER_TOLERANCE_MM
 
 __all__ = [
     "ObjectModel",
@@ -102,7 +103,7 @@ class ObjectModel:
     def __post_init__(self):
         validate_polygon(self.rigid, f"{self.name} rigid part")
         validate_polygon(self.soft, f"{self.name} soft part")
-        if not self.soft.buffer(1e-9).covers(self.rigid):
+        if not self.soft.buffer(SOFT_COVER_TOLERANCE_MM).covers(self.rigid):
             outside = self.rigid.difference(self.soft).area
             raise GeometryError(
                 f"the soft part of {self.name} must contain its rigid part; "

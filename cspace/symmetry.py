@@ -12,17 +12,15 @@ from __future__ import annotations
 import shapely
 import shapely.affinity
 
-__all__ = ["rotational_symmetry", "is_invariant", "SYMMETRY_TOLERANCE_MM"]
+from cspace.tolerances import SYMMETRY_TOLERANCE_MM
 
-#: Largest distance (mm) between a geometry and its turned copy for the two to count as the same.
-#: The verifier adds it to its error bounds when it uses a symmetry.
-SYMMETRY_TOLERANCE_MM = 1e-6
+__all__ = ["rotational_symmetry", "is_invariant"]
 
 
 def is_invariant(geom, angle_deg: float) -> bool:
     """Whether ``geom`` turned by ``angle_deg`` degrees about the origin coincides with itself.
 
-    Coinciding means lying within ``SYMMETRY_TOLERANCE_MM`` of each other both
+    Coinciding means lying within :data:`cspace.tolerances.SYMMETRY_TOLERANCE_MM` of each other both
     ways: a distance test, so a thin feature of no area that breaks the
     symmetry is not overlooked.
     """

@@ -22,8 +22,8 @@ def _cli(*args: str) -> None:
 
 
 def _four_bar_witnesses(path: Path) -> None:
+    from cspace.tolerances import DEFAULT_REFINE_LEVELS
     from verify.interface import verifier_for
-    from verify.kinds.four_bar.check import DEFAULT_REFINE_LEVELS
     from verify.kinds.four_bar.plots import plot_loop_checks
     from verify.scenario import load_scenario
 

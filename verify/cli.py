@@ -41,6 +41,7 @@ import os
 import sys
 
 from cspace.errors import CagingError
+from cspace.tolerances import DEFAULT_MEMORY_BUDGET_GB, DEFAULT_TOLERANCE_MM
 
 __all__ = ["main", "build_parser"]
 
@@ -76,7 +77,8 @@ def _cells(p, what: str) -> None:
                         "a string)")
     p.add_argument("--angle-resolution", type=float, metavar="DEG",
                    help="cell size in theta (and in the four-bar's joint angle phi), degrees (default: the scenario's)")
-    p.add_argument("--memory-budget", type=float, metavar="GB", help="refuse grids above this many GB (default 4)")
+    p.add_argument("--memory-budget", type=float, metavar="GB",
+                   help=f"refuse grids above this many GB (default {DEFAULT_MEMORY_BUDGET_GB:g})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -269,7 +271,7 @@ def _verifier(args, *, for_sweep: bool = False):
         _finite(f"--{name.replace('_', '-')}", getattr(args, name, None), positive=True)
     memory = getattr(args, "memory_budget", None)
     if memory is None:
-        memory = scenario.grid.get("memory_budget_gb", 4.0)
+        memory = scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB)
     levels = 6 + getattr(args, "max_refine", 2) - 2
     if levels < 0 or getattr(args, "max_refine", 0) < 0:
         raise ValueError(f"--max-refine must be >= 0, got {args.max_refine}")
@@ -330,7 +332,7 @@ def _run_check(args) -> int:
 def _run_sweep(args) -> int:
     from verify.figures import check_figure_path
     from verify.report import sweep_text
-    from verify.sweeps import DEFAULT_TOLERANCE_MM, run_sweep, scenario_sweep_values
+    from verify.sweeps import run_sweep, scenario_sweep_values
 
     if args.plot:
         check_figure_path(args.plot, "--plot")

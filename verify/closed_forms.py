@@ -20,10 +20,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["ClosedForm", "CLOSED_FORM_REGISTRY", "closed_form_entry", "POSE_TOLERANCE"]
+from cspace.tolerances import POSE_TOLERANCE
 
-#: Tolerance of the pose a closed form was derived for, degrees and mm.
-POSE_TOLERANCE = 1e-6
+__all__ = ["ClosedForm", "CLOSED_FORM_REGISTRY", "closed_form_entry", "POSE_TOLERANCE"]
 
 
 @dataclass(frozen=True)

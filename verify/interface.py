@@ -34,6 +34,7 @@ from dataclasses import dataclass, fields
 from typing import ClassVar
 
 from cspace.errors import CagingError
+from cspace.tolerances import DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.kinds import verifier_class
 from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Label, Settled, conjunction
 
@@ -146,8 +147,8 @@ class Verifier(ABC):
     #: Whether the kind takes ``adaptive=False`` (settle on finer uniform grids instead of splitting cells).
     takes_adaptive: ClassVar[bool] = False
     #: Default cell sizes, mm and degrees.
-    default_resolution: ClassVar[float] = 0.5
-    default_angle_resolution: ClassVar[float] = 0.5
+    default_resolution: ClassVar[float] = DEFAULT_RESOLUTION_MM
+    default_angle_resolution: ClassVar[float] = DEFAULT_ANGLE_RESOLUTION_DEG
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

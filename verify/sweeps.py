@@ -26,14 +26,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cspace.tolerances import DEFAULT_TOLERANCE_MM, EXACT_TOLERANCE_MM
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget, CheckResult
 
 __all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_sweep_values", "DEFAULT_TOLERANCE_MM"]
 
-#: Bisection stops when a bracket is at most this wide, mm.
-DEFAULT_TOLERANCE_MM = 0.1
-#: Tolerance of verdicts that a kind decides exactly (no grid), mm.
-EXACT_TOLERANCE_MM = 1e-3
 #: Longest sweep, values.
 MAX_SWEEP_VALUES = 10_000
 

@@ -17,6 +17,14 @@ import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from cspace.tolerances import (
+    DEFAULT_BUDGET_BOXES,
+    DEFAULT_BUDGET_CELLS,
+    DEFAULT_BUDGET_LEVELS,
+    DEFAULT_BUDGET_SECONDS,
+    DEFAULT_MEMORY_BUDGET_GB,
+)
+
 __all__ = ["Verdict", "PROVEN", "REFUTED", "UNKNOWN", "EMPTY_AT_RESOLUTION", "NOT_APPLICABLE", "conjunction",
            "decide_grasp", "Budget", "Witness", "CheckResult", "Bracket", "Settled", "Limit", "LIMITS", "COMMON_KEYS",
            "Label"]
@@ -124,11 +132,11 @@ class Budget:
         Boxes a branch-and-bound search may examine (loops of n links).
     """
 
-    memory_gb: float = 4.0
-    cells: int = 200_000
-    levels: int = 6
-    seconds: float = math.inf
-    boxes: int = 50_000_000
+    memory_gb: float = DEFAULT_MEMORY_BUDGET_GB
+    cells: int = DEFAULT_BUDGET_CELLS
+    levels: int = DEFAULT_BUDGET_LEVELS
+    seconds: float = DEFAULT_BUDGET_SECONDS
+    boxes: int = DEFAULT_BUDGET_BOXES
 
     def __post_init__(self):
         for name in ("memory_gb", "seconds"):

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from cspace.errors import CagingError
+from cspace.tolerances import DEFAULT_MEMORY_BUDGET_GB
 from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_data, scenario_from_data
 from verify.study.schema import StudyError, StudyModel, evaluate, validate_study
 from verify.study.store import INSTALL_HINT, StudyStore, require_pyarrow
@@ -249,7 +250,7 @@ def _verifier(model: StudyModel, scenario):
     from verify.verdicts import Budget
     spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
     levels = 6 + (model.sweep_spec.max_refine if model.compute == "sweep" else 2) - 2
-    budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", 4.0), levels=levels)
+    budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB), levels=levels)
     return verifier_for(scenario, for_sweep=model.compute == "sweep", resolution=spec.resolution,
                         angle_resolution=spec.angle_resolution, budget=budget)
 

@@ -66,11 +66,18 @@ import numpy as np
 from scipy.optimize import minimize
 
 from cspace import loops
-from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
+from cspace.clearance import BLOCKED, FREE
 from cspace.hands import Hand, finger_arrays
 from cspace.loop_topology import label_loop_cells
 from cspace.loops import FourBarLoop, LoopGrid
+from cspace.tolerances import (
+    DEFAULT_LOOP_ANGLE_RESOLUTION_DEG,
+    DEFAULT_LOOP_RESOLUTION_MM,
+    DEFAULT_MAX_BOXES,
+    DEFAULT_MEMORY_BUDGET_GB,
+    DEFAULT_REFINE_LEVELS,
+    WITNESS_CLEARANCE_MM,
+)
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -85,11 +92,6 @@ __all__ = [
     "DEFAULT_REFINE_LEVELS",
 ]
 
-DEFAULT_LOOP_RESOLUTION_MM = 1.0
-DEFAULT_LOOP_ANGLE_RESOLUTION_DEG = 1.0
-DEFAULT_REFINE_LEVELS = 3
-#: Largest number of boxes of one refinement level.
-DEFAULT_MAX_BOXES = 4_000_000
 #: Signs of the 16 children of a 4D box.
 _CHILDREN = np.array(np.meshgrid(*[(-1.0, 1.0)] * 4, indexing="ij")).reshape(4, -1).T
 
@@ -180,7 +182,7 @@ class _Geometry:
         w = self.witness(config)
         return (
             w["surrounds"]
-            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= FLOAT_ALLOWANCE_MM
+            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= WITNESS_CLEARANCE_MM
         )
 
     def optimise(self, start, column: int, scale) -> np.ndarray | None:
@@ -226,7 +228,7 @@ def _refine(geo: _Geometry, boxes: np.ndarray, half: np.ndarray, column: int, *,
         if len(boxes) == 0:
             return 0, None, total, half
         vals = geo.values(boxes)
-        ok = (vals[:, 2] > 0) & (vals[:, column] >= FLOAT_ALLOWANCE_MM)
+        ok = (vals[:, 2] > 0) & (vals[:, column] >= WITNESS_CLEARANCE_MM)
         if np.any(ok):
             return len(boxes), boxes[int(np.argmax(np.where(ok, vals[:, column], -np.inf)))], total, half
     return len(boxes), None, total, half
@@ -424,7 +426,7 @@ def _find_witness(geo: _Geometry, best, column: int, half: np.ndarray):
     polished = geo.optimise(config, column, half)  # the locally most caged (resp. soft-free) configuration
     if polished is not None:
         return polished
-    return config if value >= FLOAT_ALLOWANCE_MM and geo.is_witness(config, column) else None
+    return config if value >= WITNESS_CLEARANCE_MM and geo.is_witness(config, column) else None
 
 
 def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 
+from cspace.tolerances import DEFAULT_LOOP_ANGLE_RESOLUTION_DEG, DEFAULT_LOOP_RESOLUTION_MM
 from verify.interface import AVAILABLE, Capabilities, Verifier, unavailable
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
@@ -54,8 +55,8 @@ class FourBarVerifier(Verifier):
         plot=AVAILABLE, robust_grasp=AVAILABLE,
         pose_tolerance=unavailable("the loop has no distinguished pose: its verdicts are about every configuration "
                                    "that surrounds both fingers"))
-    default_resolution = 1.0
-    default_angle_resolution = 1.0
+    default_resolution = DEFAULT_LOOP_RESOLUTION_MM
+    default_angle_resolution = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG
     #: Levels a settle may reach beyond the check's, with the default budget (6 levels).
     settle_levels = 8
 

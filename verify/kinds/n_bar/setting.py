@@ -36,7 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.nbar import LoopParameters, finger_centres, is_simple, link_distances, stadium_loop, winding_number
-from cspace.nbar_search import LENGTH_TOLERANCE, SearchResult, perimeter_bound, search
+from cspace.nbar_search import SearchResult, perimeter_bound, search
+from cspace.tolerances import LENGTH_TOLERANCE, WITNESS_CLEARANCE_MM
 from verify.verdicts import conjunction
 
 __all__ = ["LOOP_SHAPES", "LoopSetting", "LoopMemory", "loop_setting", "decide", "check_loop", "describe_setting",
@@ -114,8 +115,8 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
     cen = finger_centres(d)
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    if (np.abs(lengths - loop.a).max() <= LENGTH_TOLERANCE * max(1.0, loop.a) and clearance >= 1e-7 and is_simple(v)
-            and all(winding_number(v, c) != 0 for c in cen)):
+    if (np.abs(lengths - loop.a).max() <= LENGTH_TOLERANCE * max(1.0, loop.a) and clearance >= WITNESS_CLEARANCE_MM
+            and is_simple(v) and all(winding_number(v, c) != 0 for c in cen)):
         return clearance
     return None
 

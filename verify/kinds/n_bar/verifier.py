@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import math
 
+from cspace.tolerances import SEARCH_SECONDS
 from verify.interface import Capabilities, Verifier, unavailable
 from verify.kinds.n_bar.setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["NBarVerifier", "SEARCH_SECONDS", "HINT_SCALE_MM"]
 
-#: Seconds of each branch-and-bound search of a check (a settle gets three times as long).
-SEARCH_SECONDS = 20.0
 #: Least bracket (mm) the hints of a bisection aim at (:meth:`NBarVerifier.bracket_hints`).
 HINT_SCALE_MM = 0.5
 

@@ -49,10 +49,9 @@ from typing import Any
 
 import numpy as np
 
-from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE, classify, clearance
+from cspace.clearance import BLOCKED, FREE, classify, clearance
 from cspace.grid import (
     BYTES_PER_CELL,
-    DEFAULT_MEMORY_BUDGET_GB,
     ON_DEMAND_BYTES_PER_CELL,
     GridSpec,
     make_grid,
@@ -61,16 +60,20 @@ from cspace.grid import (
 )
 from cspace.hands import Hand
 from cspace.shapes import ObjectModel
-from cspace.symmetry import SYMMETRY_TOLERANCE_MM, rotational_symmetry
+from cspace.symmetry import rotational_symmetry
+from cspace.tolerances import (
+    DEFAULT_ANGLE_RESOLUTION_DEG,
+    DEFAULT_MEMORY_BUDGET_GB,
+    DEFAULT_RESOLUTION_MM,
+    FLOAT_ALLOWANCE_MM,
+    SYMMETRY_TOLERANCE_MM,
+)
 from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_classes, label_pair
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
 __all__ = ["GridCheck", "check_setting", "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
            "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]
-
-DEFAULT_RESOLUTION_MM = 0.5
-DEFAULT_ANGLE_RESOLUTION_DEG = 0.5
 
 
 @dataclass(frozen=True)

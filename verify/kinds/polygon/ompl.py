@@ -23,8 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cspace.clearance import FLOAT_ALLOWANCE_MM, clearance_function
+from cspace.clearance import clearance_function
 from cspace.grid import make_grid
+from cspace.tolerances import FLOAT_ALLOWANCE_MM, OMPL_GOAL_TOLERANCE
 
 __all__ = ["PLANNERS", "OmplEscape", "ompl_available", "search_escape", "recheck_path", "state_validity"]
 
@@ -197,7 +198,7 @@ def search_escape(obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planne
     goal.setY(0.5 * (y0 + y1))
     goal.setYaw(0.0)
     pdef = ob.ProblemDefinition(si)
-    pdef.setStartAndGoalStates(start, goal, 1e-6)
+    pdef.setStartAndGoalStates(start, goal, OMPL_GOAL_TOLERANCE)
     p = getattr(og, planner)(si)
     p.setProblemDefinition(pdef)
     p.setup()

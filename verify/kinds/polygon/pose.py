@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from cspace.clearance import FREE
+from cspace.tolerances import CLEARANCE_SLACK_MM
 from verify.kinds.polygon.check import grid_error
 
 __all__ = ["pose_box"]
@@ -57,7 +58,7 @@ def pose_box(result, obj, q) -> dict:
         return {"xy_mm": 0.0, "theta_deg": 0.0, "by": None, "reason": f"the grasp is {result.verdict['grasp']}"}
     R = obj.radius
     grid = native.grid
-    err = grid_error(obj, max(1, round(360.0 / grid.period_deg))) + 1e-6
+    err = grid_error(obj, max(1, round(360.0 / grid.period_deg))) + CLEARANCE_SLACK_MM
     ball = max(0.0, (native.q_clearance["rigid"] - err) / (1.0 + math.sqrt(2.0)))
     lo, hi = 0.0, 0.5 * grid.cell_mm * max(grid.nx, grid.ny)
     if _box_free(native.rigid_class, grid, q, 1e-9, math.degrees(1e-9 / R)):

@@ -51,7 +51,6 @@ from cspace.clearance import BLOCKED, FREE, classifier_inputs
 from cspace.grid import GridTooLargeError, make_grid
 from cspace.refine import (
     CEGAR_BYTES_PER_CELL,
-    DEFAULT_MAX_LEVEL,
     CegarOutcome,
     CegarSearch,
     Closure,
@@ -61,6 +60,7 @@ from cspace.refine import (
     split_soft_cells,
 )
 from cspace.symmetry import rotational_symmetry
+from cspace.tolerances import DEFAULT_MAX_LEVEL
 from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
 from verify.kinds.polygon.check import GridCheck, grid_error
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Limit

@@ -24,6 +24,7 @@ import functools
 import time
 from typing import TYPE_CHECKING
 
+from cspace.tolerances import CLEARANCE_SLACK_MM, DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.interface import AVAILABLE, Capabilities, Verifier
 from verify.verdicts import (
     EMPTY_AT_RESOLUTION,
@@ -111,8 +112,8 @@ class PolygonVerifier(Verifier):
                                 pose_tolerance=AVAILABLE, ompl_escape=AVAILABLE)
     study_brackets = ("q_obj_free_lower", *Verifier.study_brackets)
     takes_adaptive = True
-    default_resolution = 0.5
-    default_angle_resolution = 0.5
+    default_resolution = DEFAULT_RESOLUTION_MM
+    default_angle_resolution = DEFAULT_ANGLE_RESOLUTION_DEG
     whole_grid_keys = (_EQ10,)
 
     def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
@@ -387,7 +388,7 @@ class PolygonVerifier(Verifier):
 
         q, hand = self.scenario.pose, self.hand.at(d)
         c = float(clearance(self.obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
-        err = self.obj.polygonization_error + 1e-6
+        err = self.obj.polygonization_error + CLEARANCE_SLACK_MM
         if c < delta + err:
             return False, f"q_obj's rigid clearance {c:.4f} mm does not exceed {delta:.4g} mm"
         if delta == 0:

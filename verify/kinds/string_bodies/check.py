@@ -39,6 +39,7 @@ import time
 from dataclasses import dataclass
 
 from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, PassageResult, find_passage
+from cspace.tolerances import DEFAULT_DEPTH, DEFAULT_STRING_ANGLE_RESOLUTION_DEG, DEFAULT_STRING_RESOLUTION_MM
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Verdict, conjunction
 
 __all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_string_bodies", "passage_reason",
@@ -46,9 +47,6 @@ __all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_st
 
 STRING_SHAPES = ("cuboids", "cylinders", "spheres")
 VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
-_DEFAULT_RES, _DEFAULT_ARES = 1.0, 2.0
-#: Halvings of an undecided box of poses in a check.
-DEFAULT_DEPTH = 12
 
 
 @dataclass(frozen=True)
@@ -168,8 +166,8 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
     d = float(d)
     if not math.isfinite(d) or d < 0:
         raise ValueError(f"d_tip must be finite and >= 0 mm, got {d}")
-    res = _DEFAULT_RES if resolution is None else resolution
-    ares = _DEFAULT_ARES if angle_resolution is None else angle_resolution
+    res = DEFAULT_STRING_RESOLUTION_MM if resolution is None else resolution
+    ares = DEFAULT_STRING_ANGLE_RESOLUTION_DEG if angle_resolution is None else angle_resolution
     depth = DEFAULT_DEPTH if max_depth is None else max_depth
     t0 = time.perf_counter()
     window = JawWindow(model.L, model.T, d)

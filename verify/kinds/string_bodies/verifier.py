@@ -22,8 +22,9 @@ import math
 
 from conditions.interval import Interval
 from conditions.round_bodies import closed_form_body_bound
+from cspace.tolerances import DEFAULT_DEPTH, DEFAULT_STRING_ANGLE_RESOLUTION_DEG, DEFAULT_STRING_RESOLUTION_MM
 from verify.interface import Capabilities, Verifier, unavailable
-from verify.kinds.string_bodies.check import DEFAULT_DEPTH, check_string_bodies, passage_reason, string_bodies_model
+from verify.kinds.string_bodies.check import check_string_bodies, passage_reason, string_bodies_model
 from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["StringBodiesVerifier"]
@@ -41,8 +42,8 @@ class StringBodiesVerifier(Verifier):
 
     kind = "string_bodies"
     method = "certified boxes of poses of each cross-section in the jaw window"
-    default_resolution = 1.0
-    default_angle_resolution = 2.0
+    default_resolution = DEFAULT_STRING_RESOLUTION_MM
+    default_angle_resolution = DEFAULT_STRING_ANGLE_RESOLUTION_DEG
     capabilities = Capabilities(plot=unavailable("bodies on a string pass the jaw window, not an (x, y, theta) plane "
                                                  "(`sweep --plot` draws thresholds); `check` and `sweep` report "
                                                  "witness configurations"))
