@@ -16,7 +16,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def segment_parameter(px, py, ax, ay, bx, by):
     """The parameter ``s`` in [0, 1] of the point of segment ``ab`` nearest to ``p`` (0 for a point segment).
 
@@ -33,7 +33,7 @@ def segment_parameter(px, py, ax, ay, bx, by):
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def segment_distance2(px, py, ax, ay, bx, by):
     """Squared distance (mm^2) from the point ``p`` to the segment ``ab``."""
     s = segment_parameter(px, py, ax, ay, bx, by)
@@ -42,7 +42,7 @@ def segment_distance2(px, py, ax, ay, bx, by):
     return qx * qx + qy * qy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def segment_distance(px, py, ax, ay, bx, by):
     """Distance (mm) from the point ``p`` to the segment ``ab``."""
     return math.sqrt(segment_distance2(px, py, ax, ay, bx, by))
