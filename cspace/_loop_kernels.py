@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from cspace._geometry_kernels import segment_distance
+
 FREE = np.int8(2)
 MIXED = np.int8(1)
 BLOCKED = np.int8(0)
@@ -43,19 +45,7 @@ def _rhombus_distance(px, py, hx, hy):
     """
     qx = abs(px)
     qy = abs(py)
-    dx = -hx
-    dy = hy
-    ax = qx - hx
-    ay = qy
-    length2 = dx * dx + dy * dy
-    s = (ax * dx + ay * dy) / length2 if length2 > 0.0 else 0.0
-    if s < 0.0:
-        s = 0.0
-    elif s > 1.0:
-        s = 1.0
-    ex = ax - s * dx
-    ey = ay - s * dy
-    return math.sqrt(ex * ex + ey * ey), qx * hy + qy * hx < hx * hy
+    return segment_distance(qx, qy, hx, 0.0, 0.0, hy), qx * hy + qy * hx < hx * hy
 
 
 @njit(cache=True, inline="always")
@@ -394,19 +384,6 @@ def _fill_relevant(code, starts, idx, codes):
                         idx[n, 3] = m
                         codes[n] = c
                         n += 1
-
-
-def relevant_cells(code):
-    """Indices (int32, shape ``(n, 4)``) and codes (int8, ``(n,)``) of the cells with a nonzero code."""
-    counts = np.empty(code.shape[0], dtype=np.int64)
-    _count_relevant(code, counts)
-    starts = np.zeros(code.shape[0], dtype=np.int64)
-    starts[1:] = np.cumsum(counts)[:-1]
-    total = int(counts.sum())
-    idx = np.empty((total, 4), dtype=np.int32)
-    codes = np.empty(total, dtype=np.int8)
-    _fill_relevant(code, starts, idx, codes)
-    return idx, codes
 
 
 @njit(cache=True)

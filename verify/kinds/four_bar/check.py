@@ -65,12 +65,19 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from cspace import _loop_kernels, loops
-from cspace.clearance import BLOCKED, FLOAT_ALLOWANCE_MM, FREE
-from cspace.grid import DEFAULT_MEMORY_BUDGET_GB
-from cspace.hands import Hand
+from cspace import loops
+from cspace.clearance import BLOCKED, FREE
+from cspace.hands import Hand, finger_arrays
 from cspace.loop_topology import label_loop_cells
 from cspace.loops import FourBarLoop, LoopGrid
+from cspace.tolerances import (
+    DEFAULT_LOOP_ANGLE_RESOLUTION_DEG,
+    DEFAULT_LOOP_RESOLUTION_MM,
+    DEFAULT_MAX_BOXES,
+    DEFAULT_MEMORY_BUDGET_GB,
+    DEFAULT_REFINE_LEVELS,
+    WITNESS_CLEARANCE_MM,
+)
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
@@ -85,11 +92,6 @@ __all__ = [
     "DEFAULT_REFINE_LEVELS",
 ]
 
-DEFAULT_LOOP_RESOLUTION_MM = 1.0
-DEFAULT_LOOP_ANGLE_RESOLUTION_DEG = 1.0
-DEFAULT_REFINE_LEVELS = 3
-#: Largest number of boxes of one refinement level.
-DEFAULT_MAX_BOXES = 4_000_000
 #: Signs of the 16 children of a 4D box.
 _CHILDREN = np.array(np.meshgrid(*[(-1.0, 1.0)] * 4, indexing="ij")).reshape(4, -1).T
 
@@ -151,6 +153,7 @@ class _Geometry:
 
     def __init__(self, loop: FourBarLoop, centres, r_rigid, r_soft):
         self.loop, self.centres, self.r_rigid, self.r_soft = loop, centres, r_rigid, r_soft
+        self.value_at = loops.loop_value_function(loop, centres, r_rigid, r_soft)
 
     def values(self, configs) -> np.ndarray:
         return loops.loop_values(self.loop, self.centres, self.r_rigid, self.r_soft, configs)
@@ -179,15 +182,15 @@ class _Geometry:
         w = self.witness(config)
         return (
             w["surrounds"]
-            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= FLOAT_ALLOWANCE_MM
+            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= WITNESS_CLEARANCE_MM
         )
 
     def optimise(self, start, column: int, scale) -> np.ndarray | None:
         """Local search of the largest clearance (column 0 rigid, 1 soft) among surrounding configurations."""
-        args = (self.loop.a, self.loop.t, self.centres, self.r_rigid, self.r_soft)
+        value_at = self.value_at
 
         def cost(q):
-            v = _loop_kernels.exact_one(q[0], q[1], math.radians(q[2]), math.radians(q[3]), *args)
+            v = value_at(q)
             return -v[column] if v[2] else 1e6
 
         simplex = np.vstack([start] + [start + np.eye(4)[n] * scale[n] for n in range(4)])
@@ -225,7 +228,7 @@ def _refine(geo: _Geometry, boxes: np.ndarray, half: np.ndarray, column: int, *,
         if len(boxes) == 0:
             return 0, None, total, half
         vals = geo.values(boxes)
-        ok = (vals[:, 2] > 0) & (vals[:, column] >= FLOAT_ALLOWANCE_MM)
+        ok = (vals[:, 2] > 0) & (vals[:, column] >= WITNESS_CLEARANCE_MM)
         if np.any(ok):
             return len(boxes), boxes[int(np.argmax(np.where(ok, vals[:, column], -np.inf)))], total, half
     return len(boxes), None, total, half
@@ -233,31 +236,7 @@ def _refine(geo: _Geometry, boxes: np.ndarray, half: np.ndarray, column: int, *,
 
 def _best(geo: _Geometry, grid: LoopGrid, code: np.ndarray):
     """Best surrounding cell centres: ``{column: (value mm, config)}`` for rigid (0) and soft (1)."""
-    best_val = np.empty((grid.nx, 2))
-    best_idx = np.empty((grid.nx, 2), dtype=np.int64)
-    _loop_kernels.best_centres(
-        code,
-        grid.xs,
-        grid.ys,
-        np.radians(grid.thetas_deg),
-        np.radians(grid.phis_deg),
-        geo.loop.a,
-        geo.loop.t,
-        geo.centres,
-        geo.r_rigid,
-        geo.r_soft,
-        best_val,
-        best_idx,
-    )
-    out: dict[int, tuple[float, np.ndarray | None]] = {}
-    for col in (0, 1):
-        i = int(np.argmax(best_val[:, col]))
-        if best_idx[i, col] < 0:
-            out[col] = (-math.inf, None)
-            continue
-        j, k, m = np.unravel_index(best_idx[i, col], grid.shape[1:])
-        out[col] = (float(best_val[i, col]), np.array(grid.cell_centre(i, j, k, m)))
-    return out
+    return dict(enumerate(loops.best_cell_centres(geo.loop, geo.centres, geo.r_rigid, geo.r_soft, grid, code)))
 
 
 def _cell_boxes(grid: LoopGrid, idx: np.ndarray) -> np.ndarray:
@@ -315,7 +294,7 @@ def check_loop(
         raise ValueError(f"the hand parameter d must be finite (mm), got {d!r}")
     if not (isinstance(refine, int) and refine >= 0):
         raise ValueError(f"refine must be an integer >= 0 (levels), got {refine!r}")
-    geo = _Geometry(loop, *loops._fingers(hand.centres(d), hand.rigid_radii, hand.soft_radii))
+    geo = _Geometry(loop, *finger_arrays(hand.centres(d), hand.rigid_radii, hand.soft_radii))
     verdict: dict = {}
     reasons: dict = {}
     witnesses: dict[str, Any] = {"rigid_caging": None, "soft_free": None}
@@ -349,7 +328,7 @@ def check_loop(
         memory_budget_gb=memory_budget_gb,
     )
     code = loops.classify_loop(loop, geo.centres, geo.r_rigid, geo.r_soft, grid)
-    idx, codes = _loop_kernels.relevant_cells(code)
+    idx, codes = loops.relevant_cells(code)
     rigid, soft, surround = loops.rigid_class(codes), loops.soft_class(codes), loops.surround_class(codes)
     soft_open = soft != BLOCKED
     n_relevant, n_soft_open = len(codes), int(np.count_nonzero(soft_open))
@@ -447,7 +426,7 @@ def _find_witness(geo: _Geometry, best, column: int, half: np.ndarray):
     polished = geo.optimise(config, column, half)  # the locally most caged (resp. soft-free) configuration
     if polished is not None:
         return polished
-    return config if value >= FLOAT_ALLOWANCE_MM and geo.is_witness(config, column) else None
+    return config if value >= WITNESS_CLEARANCE_MM and geo.is_witness(config, column) else None
 
 
 def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:
