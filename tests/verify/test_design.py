@@ -68,7 +68,7 @@ def test_loop_has_no_pose_tolerance():
 @pytest.mark.parametrize("argv, needle", [
     (["design", "cross", "--objective", "escape-energy"], "needs a [gravity] table"),
     (["design", "cross", "--plot", "x.bmp"], "suffix"),
-    (["design", "cross", "--settings", "1"], "--settings must be >= 2"),
+    (["design", "cross", "--settings", "1"], "--settings must be a number from 2 to 1000"),
 ])
 def test_design_cli_errors(capsys, argv, needle):
     assert main(argv) == 2

@@ -99,7 +99,7 @@ def test_sweep_bad_input(capsys):
     assert main(["sweep", "cross", "--from", "60", "--to", "50", "--step", "1"]) == 2
     assert "must not be below" in capsys.readouterr().err
     assert main(["sweep", "cross", "--from", "50", "--to", "60", "--step", "0"]) == 2
-    assert "step must be > 0" in capsys.readouterr().err
+    assert "--step must be a number from 1e-06 to 1e+06 mm, got 0.0" in capsys.readouterr().err
 
 
 def test_cross_closed_form_is_never_contradicted():
