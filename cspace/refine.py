@@ -52,7 +52,6 @@ Units: mm and degrees at every interface (radians inside the kernels, :mod:`cspa
 from __future__ import annotations
 
 import math
-import threading
 import time
 from dataclasses import dataclass
 from enum import StrEnum
@@ -87,8 +86,8 @@ from cspace.tolerances import (
 )
 from cspace.topology import label_periodic
 
-__all__ = ["RefineBudget", "SplitCells", "CegarSearch", "CegarOutcome", "Closure", "StopReason", "SoftSplit",
-           "SoftSplitStatus", "split_soft_cells", "CEGAR_BYTES_PER_CELL"]
+__all__ = ["RefineBudget", "SplitCells", "CegarSearch", "CegarWorkspace", "CegarOutcome", "Closure", "StopReason",
+           "SoftSplit", "SoftSplitStatus", "split_soft_cells", "CEGAR_BYTES_PER_CELL"]
 
 #: An edge array of no rows: a part with no edges is free everywhere (no rigid part, :func:`split_soft_cells`).
 _NO_EDGES = np.zeros((0, 4))
@@ -222,9 +221,18 @@ class CegarOutcome:
     finest_cell_deg: float
 
 
-#: The CEGAR searches' per-node arrays, kept between refinements (one set per thread): see
-#: ``CegarSearch._workspace``.
-_WORKSPACE = threading.local()
+class CegarWorkspace:
+    """The CEGAR searches' reusable arrays: the cells' node array and the per-node search arrays.
+
+    A search allocates them once and hands them on (:meth:`CegarSearch.release`), so that a sequence
+    of refinements (a sweep's) allocates no grid-sized arrays afresh. Whoever runs the searches owns
+    one workspace (a verifier keeps one in its memory of settings); searches that share a workspace
+    run one after another, never at once. Without one, each search makes its own.
+    """
+
+    def __init__(self):
+        self.root: np.ndarray | None = None
+        self.arrays: tuple | None = None
 
 
 class CegarSearch:
@@ -254,13 +262,14 @@ class CegarSearch:
     -----
     The split cells are kept between runs from different configurations (:meth:`run`): splitting is
     sound whatever aimed it. :meth:`reached_cells` and :meth:`reached_only_in_blocked` read the last
-    run's search arrays, which are kept per thread: they are valid until the next run of any search on
-    the same thread. Call :meth:`release` when done.
+    run's search arrays, which live in the ``workspace`` (:class:`CegarWorkspace`): they are valid until
+    the next run of any search sharing it. Call :meth:`release` when done.
     """
 
     def __init__(self, classes: np.ndarray, grid: GridSpec, part: tuple, budget: RefineBudget = RefineBudget(),
-                 free=None):
+                 free=None, workspace: CegarWorkspace | None = None):
         cls3, g = classes, grid
+        self.ws = workspace if workspace is not None else CegarWorkspace()
         centres, radii, edges, part_radius, extra = part
         self.g, self.budget = g, budget
         self._last: np.ndarray | None = None  # the last run's distances from its point, per node
@@ -284,8 +293,7 @@ class CegarSearch:
         self.pairs = (np.searchsorted(p_lab[order], np.arange(self.nlab + 2)).astype(np.int64), p_fi, p_fj, p_fk, p_mc)
         self.tree = _new_tree(1 << 16)
         # Each grid cell's tree node (-1: not split); a released refinement's array, reset, if there is one.
-        kept = getattr(_WORKSPACE, "root", None)
-        _WORKSPACE.root = None
+        kept, self.ws.root = self.ws.root, None
         self._root_base = kept if kept is not None and kept.size >= self.nc else np.full(self.nc, -1, dtype=np.int64)
         self.root = self._root_base[:self.nc]
         self.n_tree = 0
@@ -298,23 +306,24 @@ class CegarSearch:
                                               ta, tb, te, tcls, tchild, 0)
 
     def release(self) -> None:
-        """Hand the cells' node array back, reset, to the next refinement on this thread (then unusable)."""
+        """Hand the cells' node array back, reset, to the next search of its workspace (then unusable)."""
         lvl, tcell = self.tree[0], self.tree[6]
         self.root[tcell[:self.n_tree][lvl[:self.n_tree] == 0]] = -1
-        _WORKSPACE.root = self._root_base
+        self.ws.root = self._root_base
 
     def _workspace(self):
         """The searches' arrays, one entry per node, reset to "not reached".
 
         Allocated for every node up to the budget's leaves (again only when a tree outgrows them) and
-        kept between rounds, runs and refinements (one set per thread): ``dq``, ``db`` and ``near`` are
-        reset only where the previous searches set them (their ``touched`` lists ``t_q``, ``t_b``), so
-        that a round costs what the searches reach, not the grid's size, and a refinement allocates no
-        grid-sized arrays afresh. So the last run's arrays (read by :meth:`reached_cells`) are valid
-        only until the next :meth:`run` of any search on the same thread.
+        kept between rounds, runs and refinements (in the search's :class:`CegarWorkspace`): ``dq``,
+        ``db`` and ``near`` are reset only where the previous searches set them (their ``touched`` lists
+        ``t_q``, ``t_b``), so that a round costs what the searches reach, not the grid's size, and a
+        refinement allocates no grid-sized arrays afresh. So the last run's arrays (read by
+        :meth:`reached_cells`) are valid only until the next :meth:`run` of any search sharing the
+        workspace.
         """
         nodes = self.nc + self.nlab + self.n_tree
-        w = getattr(_WORKSPACE, "arrays", None)
+        w = self.ws.arrays
         if w is None or w[0].size < nodes + 16:
             size = self.nc + self.nlab + max(self.n_tree + 16, min(self.budget.max_leaves + 16, 1 << 20))
             queues = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
@@ -322,7 +331,7 @@ class CegarSearch:
                  np.zeros(size, dtype=np.int8), queues,
                  np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
                  np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
-            _WORKSPACE.arrays = w
+            self.ws.arrays = w
         else:
             dq, db, near, _, t_q, t_b, n_q, n_b = w
             reset = t_q[:n_q[0]]

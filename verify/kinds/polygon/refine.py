@@ -53,6 +53,7 @@ from cspace.refine import (
     CEGAR_BYTES_PER_CELL,
     CegarOutcome,
     CegarSearch,
+    CegarWorkspace,
     Closure,
     RefineBudget,
     SoftSplitStatus,
@@ -145,7 +146,7 @@ def _how(run: CegarOutcome, presplit: int = 0) -> str:
 
 
 def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET,
-                warm: SplitCells | None = None) -> RefinedCage:
+                warm: SplitCells | None = None, workspace: CegarWorkspace | None = None) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
     Parameters
@@ -182,7 +183,7 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BU
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0)
     part = classifier_inputs(obj.rigid, hand.centres(result.d), hand.rigid_radii, _cell_error(obj, hand, result))
     try:
-        search = CegarSearch(result.rigid_class, g, part, budget)
+        search = CegarSearch(result.rigid_class, g, part, budget, workspace=workspace)
     except GridTooLargeError as e:
         why["rigid_caging"] = f"undecided at this resolution; not refined: {e}"
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0, Limit.MEMORY_BUDGET)
@@ -220,7 +221,8 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BU
 
 
 def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET,
-                   cage_budget: RefineBudget | None = None, witness: list | None = None) -> tuple[str, str]:
+                   cage_budget: RefineBudget | None = None, witness: list | None = None,
+                   workspace: CegarWorkspace | None = None) -> tuple[str, str]:
     """Settle ``eq10_soft_ics_empty``.
 
     Split enclosed components of possibly soft-free cells that are all MIXED, and (with ``cage_budget``)
@@ -266,7 +268,7 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT
     if verdict == UNKNOWN:
         verdict, why = _split_pockets(result, budget, part, start, out)
     if verdict != REFUTED and cage_budget is not None:
-        found = _closed_soft_component(result, cage_budget, part, out)
+        found = _closed_soft_component(result, cage_budget, part, out, workspace)
         if found is not None:
             return REFUTED, found
     return verdict, why
@@ -276,7 +278,7 @@ def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT
 MAX_SOFT_CANDIDATES = 3
 
 
-def _closed_soft_component(result, budget, part, witness) -> str | None:
+def _closed_soft_component(result, budget, part, witness, workspace=None) -> str | None:
     """A witness of C'_free_ICS found by proving a surely soft-free cell's component closed, or None."""
     g = result.grid
     free = label_periodic(result.soft_class == FREE, full=True, periodic=g.periodic)
@@ -284,7 +286,7 @@ def _closed_soft_component(result, budget, part, witness) -> str | None:
     if not inner:
         return None
     try:
-        search = CegarSearch(result.soft_class, g, part, budget, free)
+        search = CegarSearch(result.soft_class, g, part, budget, free, workspace=workspace)
     except GridTooLargeError:
         return None  # a pocket behind mixed cells is only looked for: nothing is claimed without it
     start = time.perf_counter()

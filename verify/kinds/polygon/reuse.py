@@ -90,6 +90,17 @@ class SettingMemory:
 
     def __init__(self):
         self._stores: dict[str, OrderedDict] = {name: OrderedDict() for name in self.CAPACITY}
+        #: The refinements' reusable arrays (:class:`cspace.refine.CegarWorkspace`), made on first use.
+        self._workspace = None
+
+    @property
+    def workspace(self):
+        """The CEGAR searches' arrays, reused by every refinement of this verifier (one after another)."""
+        if self._workspace is None:
+            from cspace.refine import CegarWorkspace
+
+            self._workspace = CegarWorkspace()
+        return self._workspace
 
     def put(self, store: str, d: float, value: Any, *extra) -> None:
         """Keep ``value`` for setting ``d`` (mm) (and ``extra`` key parts) in ``store``, evicting the oldest."""

@@ -339,7 +339,8 @@ class PolygonVerifier(Verifier):
         cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
                             memory_gb=budget.memory_gb)
         found: list = []
-        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found)
+        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found,
+                                workspace=self.memory.workspace)
         if v == REFUTED and found:
             self._keep_pocket(d, found[0])
         f = 2.0 ** pockets.max_level
@@ -387,7 +388,7 @@ class PolygonVerifier(Verifier):
         base = self._cage_base(d)
         rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
                           memory_gb=budget.memory_gb)
-        rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d))
+        rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d), workspace=self.memory.workspace)
         if rc.splits is not None and rc.rounds + rc.leaves:
             self.memory.put("cage_splits", d, (rc.verdict["rigid_caging"], rc.splits))
         verdict, reasons = dict(rc.verdict), dict(rc.reasons)
