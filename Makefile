@@ -25,8 +25,8 @@ demo: $(VENV)/.installed-demo  ## the main job on the built-in cross example
 test: $(VENV)/.installed-test  ## the whole test suite, with line coverage of cspace, conditions, verify
 	$(BIN)/python -m pytest --cov --cov-report=term
 
-lint: $(VENV)/.installed-test  ## ruff and mypy (configured in pyproject.toml)
-	$(BIN)/ruff check . && $(BIN)/mypy
+lint: $(VENV)/.installed-test  ## ruff check, ruff format --check and mypy (configured in pyproject.toml)
+	$(BIN)/ruff check . && $(BIN)/ruff format --check . && $(BIN)/mypy
 
 figures: $(VENV)/.installed-demo  ## redraw docs/figures/
 	$(BIN)/python docs/figures.py

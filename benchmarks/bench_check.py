@@ -40,8 +40,7 @@ def bench_check(d=65.0, resolution=0.5, angle_resolution=0.5):
     """Time the whole check and its kernels; return a dict of measurements."""
     sc = load_scenario("cross")
     check_scenario(sc, d, resolution=2.0, angle_resolution=5.0)  # JIT warm-up
-    seconds, result = best_of(lambda: check_scenario(sc, d, resolution=resolution,
-                                                      angle_resolution=angle_resolution))
+    seconds, result = best_of(lambda: check_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
     grid = result.grid
     obj, hand = sc.object_model(), sc.hand()
     centres = hand.centres(d)
@@ -51,6 +50,7 @@ def bench_check(d=65.0, resolution=0.5, angle_resolution=0.5):
     peak = peak_traced_bytes(lambda: check_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution))
 
     from naive import naive_clearance  # the slow, plainly correct shapely reference
+
     rng = np.random.default_rng(0)
     n_sample = 2000
     cells = np.column_stack([rng.integers(0, n, n_sample) for n in grid.shape])
@@ -74,8 +74,13 @@ def bench_check(d=65.0, resolution=0.5, angle_resolution=0.5):
             cli_seconds.append(time.perf_counter() - t)
 
     return {
-        "scenario": "cross", "d_mn": d, "grid_shape": list(grid.shape), "cells": grid.n_cells,
-        "cell_mm": grid.cell_mm, "cell_deg": grid.cell_deg, "theta_period_deg": grid.period_deg,
+        "scenario": "cross",
+        "d_mn": d,
+        "grid_shape": list(grid.shape),
+        "cells": grid.n_cells,
+        "cell_mm": grid.cell_mm,
+        "cell_deg": grid.cell_deg,
+        "theta_period_deg": grid.period_deg,
         "verdict": result.verdict,
         "check_seconds": round(seconds, 3),
         "kernel_seconds": {"rigid": round(k_rigid, 3), "soft": round(k_soft, 3)},

@@ -57,9 +57,20 @@ def main() -> dict:
             row: dict = {"resolution_mm": res, "resolution_deg": ares, "d_mn": d}
             verdicts = {}
             for mode, (eq10, on_demand) in MODES.items():
+
                 def run(eq10=eq10, on_demand=on_demand, d=d, res=res, ares=ares):
-                    return check_setting(obj, hand, d, s.pose, resolution=res, angle_resolution=ares, eq10=eq10,
-                                         on_demand=on_demand, memory_budget_gb=8.0)
+                    return check_setting(
+                        obj,
+                        hand,
+                        d,
+                        s.pose,
+                        resolution=res,
+                        angle_resolution=ares,
+                        eq10=eq10,
+                        on_demand=on_demand,
+                        memory_budget_gb=8.0,
+                    )
+
                 seconds, result = best_of(run, 2 if res < 0.5 else 3)
                 verdicts[mode] = {k: str(result.verdict[k]) for k in KEYS}
                 if eq10:
@@ -67,19 +78,28 @@ def main() -> dict:
                 cells = result.grid.n_cells
                 classified = result.classified_cells if result.classified_cells is not None else 2 * cells
                 peak = peak_traced_bytes(run)
-                row[mode] = {"seconds": round(seconds, 4), "classified_cells": int(classified),
-                             "peak_mb": round(peak / 1e6, 1), "bytes_per_cell": round(peak / cells, 2)}
+                row[mode] = {
+                    "seconds": round(seconds, 4),
+                    "classified_cells": int(classified),
+                    "peak_mb": round(peak / 1e6, 1),
+                    "bytes_per_cell": round(peak / cells, 2),
+                }
             assert verdicts["whole grid"] == verdicts["check"], verdicts
             assert {k: verdicts["check"][k] for k in KEYS} == verdicts["cage only"], verdicts
             row["cells_per_part"] = cells
             row["verdict"] = verdicts["check"]
             rows.append(row)
             print(json.dumps(row), flush=True)
-    doc = {"note": "2 cores; in-process seconds after JIT warm-up (best of 2-3); peak = tracemalloc (numpy arrays)",
-           "rows": rows,
-           "process_seconds": {"conditions cross": round(_process_seconds(["conditions", "cross"]), 3),
-                               "check cross --d 60 (0.5 mm, 0.5 deg, with Eq. 10)":
-                                   round(_process_seconds(["check", "cross", "--d", "60"], 3), 3)}}
+    doc = {
+        "note": "2 cores; in-process seconds after JIT warm-up (best of 2-3); peak = tracemalloc (numpy arrays)",
+        "rows": rows,
+        "process_seconds": {
+            "conditions cross": round(_process_seconds(["conditions", "cross"]), 3),
+            "check cross --d 60 (0.5 mm, 0.5 deg, with Eq. 10)": round(
+                _process_seconds(["check", "cross", "--d", "60"], 3), 3
+            ),
+        },
+    }
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "cost.json").write_text(json.dumps(doc, indent=2) + "\n")
     _figure(rows)
@@ -109,8 +129,11 @@ def _figure(rows) -> None:
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=6.5)
-    fig.suptitle("The paper's cross (cells of 2, 1, 0.5 mm = deg and 0.25 mm x 0.5 deg): the whole grid, the check "
-                 "as `caging-verify check` runs it, the cage verdicts alone", fontsize=10)
+    fig.suptitle(
+        "The paper's cross (cells of 2, 1, 0.5 mm = deg and 0.25 mm x 0.5 deg): the whole grid, the check "
+        "as `caging-verify check` runs it, the cage verdicts alone",
+        fontsize=10,
+    )
     fig.tight_layout()
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)

@@ -44,9 +44,7 @@ def bench(d=88.8, resolution=1.0, angle_resolution=1.0):
     grid = result.grid
     hand = sc.hand()
     loop = loop_from_scenario(sc)
-    kernel, _ = best_of(
-        lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid)
-    )
+    kernel, _ = best_of(lambda: classify_loop(loop, hand.centres(d), hand.rigid_radii, hand.soft_radii, grid))
     peak = peak_traced_bytes(
         lambda: check_loop_scenario(sc, d, resolution=resolution, angle_resolution=angle_resolution)
     )

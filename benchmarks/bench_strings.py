@@ -40,21 +40,36 @@ def main() -> dict:
         check_string_bodies(model, held)  # warm-up (compiles or loads the numba cache)
         t_held, r_held = best_of(lambda model=model, held=held: check_string_bodies(model, held))
         t_pass, r_pass = best_of(lambda model=model, passing=passing: check_string_bodies(model, passing))
-        t_sweep, sweep = best_of(lambda scenario=scenario: run_sweep(scenario, tolerance=0.01, progress=False),
-                                 repeat=1)
+        t_sweep, sweep = best_of(
+            lambda scenario=scenario: run_sweep(scenario, tolerance=0.01, progress=False), repeat=1
+        )
         entry = {
             "scenario": name,
-            "check_held": {"d_tip_mm": held, "seconds": round(t_held, 4), "verdict": r_held.verdict["body_held"],
-                           "boxes": sum(s.boxes for s in r_held.sections)},
-            "check_passing": {"d_tip_mm": passing, "seconds": round(t_pass, 4),
-                              "verdict": r_pass.verdict["body_held"], "boxes": sum(s.boxes for s in r_pass.sections)},
-            "sweep": {"rows": len(sweep.rows), "seconds": round(t_sweep, 3),
-                      "checks": sum(b.checks for b in sweep.critical.values()),
-                      "thresholds_mm": {b.key: [b.lo, b.hi] for b in sweep.critical.values()}},
+            "check_held": {
+                "d_tip_mm": held,
+                "seconds": round(t_held, 4),
+                "verdict": r_held.verdict["body_held"],
+                "boxes": sum(s.boxes for s in r_held.sections),
+            },
+            "check_passing": {
+                "d_tip_mm": passing,
+                "seconds": round(t_pass, 4),
+                "verdict": r_pass.verdict["body_held"],
+                "boxes": sum(s.boxes for s in r_pass.sections),
+            },
+            "sweep": {
+                "rows": len(sweep.rows),
+                "seconds": round(t_sweep, 3),
+                "checks": sum(b.checks for b in sweep.critical.values()),
+                "thresholds_mm": {b.key: [b.lo, b.hi] for b in sweep.critical.values()},
+            },
         }
         doc["cases"].append(entry)
-        print(f"{name}: check held {t_held:.3f} s ({entry['check_held']['boxes']} boxes), passing {t_pass:.4f} s, "
-              f"sweep {t_sweep:.2f} s ({len(sweep.rows)} rows)", flush=True)
+        print(
+            f"{name}: check held {t_held:.3f} s ({entry['check_held']['boxes']} boxes), passing {t_pass:.4f} s, "
+            f"sweep {t_sweep:.2f} s ({len(sweep.rows)} rows)",
+            flush=True,
+        )
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "strings.json").write_text(json.dumps(doc, indent=2) + "\n")
     return doc

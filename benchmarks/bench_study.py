@@ -28,7 +28,7 @@ def _subset(t_values, h_values, directory: Path) -> Path:
     data = tomllib.loads(text)
     lines = [ln for ln in text.splitlines() if not ln.startswith(("t = ", "h = ", "name = "))]
     i = lines.index("[axes]                            # every combination: 16 x 13 = 208 points")
-    lines[i + 1:i + 1] = [f"t = {list(map(float, t_values))}", f"h = {list(map(float, h_values))}"]
+    lines[i + 1 : i + 1] = [f"t = {list(map(float, t_values))}", f"h = {list(map(float, h_values))}"]
     lines.insert(0, f'name = "{data["name"]}-bench"')
     path = directory / "bench.toml"
     path.write_text("\n".join(lines) + "\n")
@@ -51,10 +51,13 @@ def run(t_values, h_values) -> dict:
             peak = {}
             for r in rows:
                 peak[r["worker"]] = max(peak.get(r["worker"], 0.0), r["peak_rss_mb"] or 0.0)
-            out["runs"][workers] = {"points": report.computed, "wall_s": round(report.seconds, 1),
-                                    "points_per_minute": round(report.points_per_minute, 2),
-                                    "point_seconds_sum": round(sum(r["seconds"] for r in rows), 1),
-                                    "peak_rss_mb_per_worker": peak}
+            out["runs"][workers] = {
+                "points": report.computed,
+                "wall_s": round(report.seconds, 1),
+                "points_per_minute": round(report.points_per_minute, 2),
+                "point_seconds_sum": round(sum(r["seconds"] for r in rows), 1),
+                "peak_rss_mb_per_worker": peak,
+            }
     one, two = out["runs"][1], out["runs"][2]
     out["speedup"] = round(two["points_per_minute"] / one["points_per_minute"], 3)
     out["scaling_efficiency"] = round(out["speedup"] / 2, 3)

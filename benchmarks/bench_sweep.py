@@ -41,8 +41,16 @@ def _cli(*args):
 
 
 def _widths(critical: dict) -> dict:
-    return {name: {"lo": round(b["lo"], 4), "hi": round(b["hi"], 4), "width": round(b["width"], 4),
-                   "finest_cell_mm": b["finest_cell_mm"], "checks": b["checks"]} for name, b in critical.items()}
+    return {
+        name: {
+            "lo": round(b["lo"], 4),
+            "hi": round(b["hi"], 4),
+            "width": round(b["width"], 4),
+            "finest_cell_mm": b["finest_cell_mm"],
+            "checks": b["checks"],
+        }
+        for name, b in critical.items()
+    }
 
 
 def bench_sweep(uniform: bool = True) -> dict:
@@ -55,24 +63,36 @@ def bench_sweep(uniform: bool = True) -> dict:
     widths = [b["width"] for b in doc["critical"].values()]
     result = {
         "command": "caging-verify sweep cross --json",
-        "rows": len(doc["rows"]), "row_cell_mm": doc["rows"][0]["cell_mm"], "row_cell_deg": doc["rows"][0]["cell_deg"],
+        "rows": len(doc["rows"]),
+        "row_cell_mm": doc["rows"][0]["cell_mm"],
+        "row_cell_deg": doc["rows"][0]["cell_deg"],
         "row_seconds": round(sum(r["seconds"] for r in doc["rows"]), 2),
-        "wall_seconds": round(wall, 2), "cpu_seconds": round(cpu, 2),
-        "load_average_1min_before": round(load[0], 2), "cores": os.cpu_count(),
+        "wall_seconds": round(wall, 2),
+        "cpu_seconds": round(cpu, 2),
+        "load_average_1min_before": round(load[0], 2),
+        "cores": os.cpu_count(),
         "max_width_mm": round(max(widths), 4),
-        "goal": {"max_width_mm": GOAL_WIDTH_MM, "seconds": GOAL_SECONDS,
-                 "width_met": max(widths) <= GOAL_WIDTH_MM + 1e-12, "time_met": wall <= GOAL_SECONDS},
+        "goal": {
+            "max_width_mm": GOAL_WIDTH_MM,
+            "seconds": GOAL_SECONDS,
+            "width_met": max(widths) <= GOAL_WIDTH_MM + 1e-12,
+            "time_met": wall <= GOAL_SECONDS,
+        },
         "critical": _widths(doc["critical"]),
-        "conservativeness_bounds_mm": doc["conservativeness_bounds_mm"], "findings": doc["findings"],
+        "conservativeness_bounds_mm": doc["conservativeness_bounds_mm"],
+        "findings": doc["findings"],
     }
     if uniform:
         from verify.scenario import load_scenario
         from verify.sweeps import run_sweep
+
         t = time.perf_counter()
         old = run_sweep(load_scenario("cross"), adaptive=False, progress=False, time_limit=600.0).to_dict()
-        result["uniform_refinement"] = {"wall_seconds": round(time.perf_counter() - t, 2),
-                                        "max_width_mm": round(max(b["width"] for b in old["critical"].values()), 4),
-                                        "critical": _widths(old["critical"])}
+        result["uniform_refinement"] = {
+            "wall_seconds": round(time.perf_counter() - t, 2),
+            "max_width_mm": round(max(b["width"] for b in old["critical"].values()), 4),
+            "critical": _widths(old["critical"]),
+        }
     return result
 
 

@@ -70,8 +70,10 @@ def _process_seconds(argv, repeat=3) -> float:
 
 def _peak_rss_bytes(argv) -> int:
     """Peak resident memory (bytes) of one process running ``caging-verify argv``."""
-    code = ("import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, capture_output=True); "
-            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    code = (
+        "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, capture_output=True); "
+        "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+    )
     out = subprocess.run([sys.executable, "-c", code, _exe(), *argv], check=True, capture_output=True, text=True)
     return int(out.stdout.strip()) * 1024  # ru_maxrss is in KiB on Linux
 
@@ -145,8 +147,12 @@ def measure() -> dict:
     obj, hand = scenario.object_model(), scenario.hand()
     grid = v.check(60.0).native.grid
     centres = hand.centres(60.0)
-    seconds, _ = _best(lambda: (classify(obj.rigid, centres, hand.rigid_radii, grid),
-                                classify(obj.soft, centres, hand.soft_radii, grid)))
+    seconds, _ = _best(
+        lambda: (
+            classify(obj.rigid, centres, hand.rigid_radii, grid),
+            classify(obj.soft, centres, hand.soft_radii, grid),
+        )
+    )
     m["classifier_ns_per_cell"] = seconds / (2 * grid.n_cells) * 1e9
     m["classifier_cells_per_s"] = 2 * grid.n_cells / seconds
     from naive import naive_clearance  # the slow, plainly correct shapely reference
@@ -183,8 +189,11 @@ def table(doc: dict) -> str:
     lines = [f"| what | previous ({doc.get('previous_source', '-')}) | now | target | met |", "|---|---|---|---|---|"]
     for key, what, unit, target, sense in ROWS:
         value = now.get(key)
-        met = "-" if target is None or value is None else (
-            "yes" if (value <= target if sense == "<=" else value >= target) else "no")
+        met = (
+            "-"
+            if target is None or value is None
+            else ("yes" if (value <= target if sense == "<=" else value >= target) else "no")
+        )
         unit_text = "" if unit == "x" else f" {unit}"
         goal = "-" if target is None else f"{sense} {_fmt(target, unit)}{unit_text}"
         lines.append(f"| {what} | {_fmt(before.get(key), unit)} | {_fmt(value, unit)} | {goal} | {met} |")
@@ -201,9 +210,14 @@ def main(argv) -> int:
     else:
         old = json.loads(BASELINE.read_text())
         previous, source = old["measured"], old["source"]
-    doc = {"date": time.strftime("%Y-%m-%d"), "cores": os.cpu_count(),
-           "load_average_1min_before": round(os.getloadavg()[0], 2),
-           "measured": measure(), "previous": previous, "previous_source": source}
+    doc = {
+        "date": time.strftime("%Y-%m-%d"),
+        "cores": os.cpu_count(),
+        "load_average_1min_before": round(os.getloadavg()[0], 2),
+        "measured": measure(),
+        "previous": previous,
+        "previous_source": source,
+    }
     RESULTS.mkdir(parents=True, exist_ok=True)
     TARGETS.write_text(json.dumps(doc, indent=2) + "\n")
     print(table(doc), end="")

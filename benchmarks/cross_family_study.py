@@ -20,15 +20,23 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "cross_family" / "results.parquet"
 FIGURE = ROOT / "docs" / "figures" / "cross_family_study.png"
-COLOURS = {"exact": "#2e9e44", "conservative": "#2e6db3", "not sound": "#d0433a",
-           "empty closed form, grasp proven": "#f0a030", "empty closed form": "#cccccc",
-           "no bracket": "#999999", "no closed form": "#999999", "failed": "#000000"}
+COLOURS = {
+    "exact": "#2e9e44",
+    "conservative": "#2e6db3",
+    "not sound": "#d0433a",
+    "empty closed form, grasp proven": "#f0a030",
+    "empty closed form": "#cccccc",
+    "no bracket": "#999999",
+    "no closed form": "#999999",
+    "failed": "#000000",
+}
 MARKERS = {"i": "o", "ii": "s", "iii": "^"}
 
 
 def load(path=RESULTS) -> list[dict]:
     """The study's rows (one per point) as dicts."""
     import pyarrow.parquet as pq
+
     return pq.read_table(path).to_pylist()
 
 
@@ -55,21 +63,37 @@ def given_away(row: dict, key: str = "rigid_caging") -> tuple[float, float] | No
 def plot(rows: list[dict], out=FIGURE) -> None:
     """Draw the parameter plane of the study into ``out``."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), sharey=True)
-    for ax, key, title in ((axes[0], "rigid_caging", "upper end of rigid-part caging (Eqs. 11-13)"),
-                           (axes[1], "grasp", "upper end of the grasp (Eqs. 11-17)")):
+    for ax, key, title in (
+        (axes[0], "rigid_caging", "upper end of rigid-part caging (Eqs. 11-13)"),
+        (axes[1], "grasp", "upper end of the grasp (Eqs. 11-17)"),
+    ):
         for row in rows:
             v = verdict(row, key)
             case = row.get("cf_closed_region_case") or "i"
-            ax.scatter(row["h"], row["t"], s=150, c=COLOURS.get(v, "#999999"), marker=MARKERS.get(case, "o"),
-                       edgecolors="black", linewidths=0.4)
+            ax.scatter(
+                row["h"],
+                row["t"],
+                s=150,
+                c=COLOURS.get(v, "#999999"),
+                marker=MARKERS.get(case, "o"),
+                edgecolors="black",
+                linewidths=0.4,
+            )
             gap = given_away(row, key)
             if v in ("conservative", "not sound", "empty closed form, grasp proven") and gap is not None:
-                ax.annotate(f"{0.5 * (gap[0] + gap[1]):.1f}", (row["h"], row["t"]), fontsize=5.5,
-                            ha="center", va="center", color="white")
+                ax.annotate(
+                    f"{0.5 * (gap[0] + gap[1]):.1f}",
+                    (row["h"], row["t"]),
+                    fontsize=5.5,
+                    ha="center",
+                    va="center",
+                    color="white",
+                )
         ax.set_xlabel("overhang of the horizontal arm h = (W1 - t)/2 (mm); W2 = 79.2, r = 7")
         ax.set_title(title, fontsize=10)
         ax.axvline(7.0, color="grey", ls=":", lw=1)
@@ -81,8 +105,7 @@ def plot(rows: list[dict], out=FIGURE) -> None:
     for case, m in MARKERS.items():
         axes[1].scatter([], [], marker=m, c="white", edgecolors="black", label=f"closed region case ({case})")
     axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.suptitle("cross family: closed form against certified 0.1 mm brackets (numbers: mm given away)",
-                 fontsize=11)
+    fig.suptitle("cross family: closed form against certified 0.1 mm brackets (numbers: mm given away)", fontsize=11)
     fig.tight_layout()
     fig.savefig(out, dpi=120, bbox_inches="tight")
     plt.close(fig)
@@ -98,12 +121,17 @@ def findings_table(rows: list[dict]) -> str:
         terms = json.loads(row["cf_terms"] or "{}")
         binding = "min(W1,W2)+2r" if terms.get("min(W1,W2)+2r", 1e9) <= terms.get("X+r", 1e9) else "X+r"
         groups.setdefault((row["cf_closed_region_case"], binding, verdict(row)), []).append(row)
-    lines = ["| case (Eqs. 11-13) | binding term | rigid-caging upper end | points | gives away (mm) |",
-             "|---|---|---|---|---|"]
+    lines = [
+        "| case (Eqs. 11-13) | binding term | rigid-caging upper end | points | gives away (mm) |",
+        "|---|---|---|---|---|",
+    ]
     for (case, binding, v), members in sorted(groups.items()):
         gaps = [given_away(r) for r in members if given_away(r) is not None]
-        span = (f"{min(g[0] for g in gaps):.2f} .. {max(g[1] for g in gaps):.2f}"
-                if gaps and v in ("conservative", "not sound", "empty closed form, grasp proven") else "")
+        span = (
+            f"{min(g[0] for g in gaps):.2f} .. {max(g[1] for g in gaps):.2f}"
+            if gaps and v in ("conservative", "not sound", "empty closed form, grasp proven")
+            else ""
+        )
         lines.append(f"| {case} | {binding} | {v} | {len(members)} | {span} |")
     return "\n".join(lines)
 

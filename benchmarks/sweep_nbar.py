@@ -51,31 +51,69 @@ def main(argv=None) -> dict:
     rows = []
     for r in res.rows:
         c = verifier.check(r.d)  # every search of a row is in the memory: no new search
-        rows.append({"d": r.d, "unit": "mm", "verdict": {k: str(v) for k, v in r.numeric.items()},
-                     "reasons": dict(c.reasons), "rigid_search": c.details["rigid_search"],
-                     "soft_search": c.details["soft_search"], "seconds": round(r.seconds, 3)})
+        rows.append(
+            {
+                "d": r.d,
+                "unit": "mm",
+                "verdict": {k: str(v) for k, v in r.numeric.items()},
+                "reasons": dict(c.reasons),
+                "rigid_search": c.details["rigid_search"],
+                "soft_search": c.details["soft_search"],
+                "seconds": round(r.seconds, 3),
+            }
+        )
     disc = {"rigid_caging": "rigid", "soft_deformation": "soft"}
-    critical = [{"key": b.key, "lo": b.lo, "v_lo": b.v_lo, "hi": b.hi, "v_hi": b.v_hi,
-                 "width": b.width, "checks": b.checks, "note": b.limited_by or "",
-                 "unknown_at": [round(d, 4) for d, w in memory.undecided if w == disc[b.key] and b.lo < d < b.hi]}
-                for b in res.critical.values() if b.key in disc]
+    critical = [
+        {
+            "key": b.key,
+            "lo": b.lo,
+            "v_lo": b.v_lo,
+            "hi": b.hi,
+            "v_hi": b.v_hi,
+            "width": b.width,
+            "checks": b.checks,
+            "note": b.limited_by or "",
+            "unknown_at": [round(d, 4) for d, w in memory.undecided if w == disc[b.key] and b.lo < d < b.hi],
+        }
+        for b in res.critical.values()
+        if b.key in disc
+    ]
     known = verifier.known_conditions()
-    command = (f"caging-verify sweep {args.scenario}" + "".join(
-        f" --{k} {v:g}" for k, v in (("from", args.start), ("to", args.stop), ("step", args.step)) if v is not None)
-        + f" --tolerance {args.tolerance:g} --time-limit {args.time_limit:g}")
-    out = {"scenario": scenario.name, "parameter": scenario.parameter, "unit": "mm", "object": verifier.describe(),
-           "command": command, "rows": rows, "critical": critical, "closed_form_ends": {},
-           "perimeter_bound": {"rigid_caging_upper_necessary": known["rigid_caging"]["necessary"]["upper"],
-                               "soft_deformation_lower_sufficient": known["soft_deformation"]["sufficient"]["lower"]},
-           "findings": res.findings, "seconds": round(wall, 2),
-           "load_average_1_5_15_min": {"before": [round(x, 2) for x in load_before],
-                                       "after": [round(x, 2) for x in os.getloadavg()]},
-           "cpus": os.cpu_count()}
+    command = (
+        f"caging-verify sweep {args.scenario}"
+        + "".join(
+            f" --{k} {v:g}" for k, v in (("from", args.start), ("to", args.stop), ("step", args.step)) if v is not None
+        )
+        + f" --tolerance {args.tolerance:g} --time-limit {args.time_limit:g}"
+    )
+    out = {
+        "scenario": scenario.name,
+        "parameter": scenario.parameter,
+        "unit": "mm",
+        "object": verifier.describe(),
+        "command": command,
+        "rows": rows,
+        "critical": critical,
+        "closed_form_ends": {},
+        "perimeter_bound": {
+            "rigid_caging_upper_necessary": known["rigid_caging"]["necessary"]["upper"],
+            "soft_deformation_lower_sufficient": known["soft_deformation"]["sufficient"]["lower"],
+        },
+        "findings": res.findings,
+        "seconds": round(wall, 2),
+        "load_average_1_5_15_min": {
+            "before": [round(x, 2) for x in load_before],
+            "after": [round(x, 2) for x in os.getloadavg()],
+        },
+        "cpus": os.cpu_count(),
+    }
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / f"sweep_{scenario.name.replace('-', '_')}.json").write_text(json.dumps(out, indent=2) + "\n")
     for b in critical:
-        print(f"{b['key']:<18} [{b['lo']:.3f}, {b['hi']:.3f}] width {b['width']:.3f} mm, {b['checks']} checks"
-              f"{', undecided at ' + str(b['unknown_at']) if b['unknown_at'] else ''}")
+        print(
+            f"{b['key']:<18} [{b['lo']:.3f}, {b['hi']:.3f}] width {b['width']:.3f} mm, {b['checks']} checks"
+            f"{', undecided at ' + str(b['unknown_at']) if b['unknown_at'] else ''}"
+        )
     print(f"{command}: {wall:.1f} s (load average before {load_before[0]:.2f})")
     return out
 

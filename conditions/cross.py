@@ -87,8 +87,16 @@ class CrossParameters:
                 )
         if self.W1 - self.t1 > self.W2 - self.t2:
             # The paper's "without loss of generality" (W1 - t1 <= W2 - t2): a quarter turn.
-            swap = {"W1": self.W2, "W2": self.W1, "t1": self.t2, "t2": self.t1,
-                    "W3": self.W4, "W4": self.W3, "t3": self.t4, "t4": self.t3}
+            swap = {
+                "W1": self.W2,
+                "W2": self.W1,
+                "t1": self.t2,
+                "t2": self.t1,
+                "W3": self.W4,
+                "W4": self.W3,
+                "t3": self.t4,
+                "t4": self.t3,
+            }
             for name, value in swap.items():
                 object.__setattr__(self, name, value)
             object.__setattr__(self, "swapped", not self.swapped)
@@ -230,8 +238,13 @@ def no_interference_bound(p: CrossParameters) -> tuple[float, str]:
 
     def clearance(s: float) -> float:
         x, y = s * ux, s * uy
-        return min(_distance_to_segment(x, y, t1 / 2, t2 / 2, t1 / 2, W2 / 2),
-                   _distance_to_segment(x, y, t1 / 2, t2 / 2, W1 / 2, t2 / 2)) - r
+        return (
+            min(
+                _distance_to_segment(x, y, t1 / 2, t2 / 2, t1 / 2, W2 / 2),
+                _distance_to_segment(x, y, t1 / 2, t2 / 2, W1 / 2, t2 / 2),
+            )
+            - r
+        )
 
     lo = max(t1 / 2 / ux, t2 / 2 / uy)  # where the ray enters the concave corner: touching a side
     hi = n  # the printed Eq. 20's centre: clear of both sides' segments by at least r
@@ -315,8 +328,14 @@ def cross_conditions(p: CrossParameters) -> ConditionRanges:
     upper, upper_eq, upper_terms = closed_region_bound(p)
     lower, lower_eq = no_interference_bound(p)
     soft, soft_eq, soft_terms = soft_deformation_bound(p)
-    rigid = Interval(lower=lower, lower_inclusive=True, upper=upper, upper_inclusive=False,
-                     lower_binding=lower_eq, upper_binding=upper_eq)
+    rigid = Interval(
+        lower=lower,
+        lower_inclusive=True,
+        upper=upper,
+        upper_inclusive=False,
+        lower_binding=lower_eq,
+        upper_binding=upper_eq,
+    )
     notes = (
         f"closed-region formation case ({closed_region_case(p)}), {upper_eq}: "
         + ", ".join(f"{k} = {v:.4f} mm" for k, v in upper_terms.items()),

@@ -120,8 +120,14 @@ def _within(iv: Interval, minimum: float) -> Interval:
         return iv
     if iv.upper > minimum or (iv.upper == minimum and iv.upper_inclusive):
         return iv
-    return Interval(lower=minimum, lower_inclusive=True, upper=iv.upper, upper_inclusive=False,
-                    lower_binding=iv.lower_binding or "a distance is >= 0", upper_binding=iv.upper_binding)
+    return Interval(
+        lower=minimum,
+        lower_inclusive=True,
+        upper=iv.upper,
+        upper_inclusive=False,
+        lower_binding=iv.lower_binding or "a distance is >= 0",
+        upper_binding=iv.upper_binding,
+    )
 
 
 def _tighter(a, b, *, tighter_is_larger):

@@ -47,8 +47,16 @@ from conditions.string_bodies import (
     tip_gap_bound,
 )
 
-__all__ = ["SphereStringParameters", "CylinderStringParameters", "disc_bound", "disc_bound_case",
-           "sphere_string_conditions", "cylinder_string_conditions", "round_body_conditions", "closed_form_body_bound"]
+__all__ = [
+    "SphereStringParameters",
+    "CylinderStringParameters",
+    "disc_bound",
+    "disc_bound_case",
+    "sphere_string_conditions",
+    "cylinder_string_conditions",
+    "round_body_conditions",
+    "closed_form_body_bound",
+]
 
 
 @dataclass(frozen=True)
@@ -119,8 +127,16 @@ class CylinderStringParameters:
 
     def side(self) -> CuboidStringParameters:
         """The side rectangle ``D x length`` as the paper's cuboid parameters (``c`` = the larger side)."""
-        return CuboidStringParameters(a=self.D, b=self.length, c=max(self.D, self.length), r_string=self.r_string,
-                                      L=self.L, T=self.T, soft_offset=self.soft_offset, r_rigid=self.r_rigid)
+        return CuboidStringParameters(
+            a=self.D,
+            b=self.length,
+            c=max(self.D, self.length),
+            r_string=self.r_string,
+            L=self.L,
+            T=self.T,
+            soft_offset=self.soft_offset,
+            r_rigid=self.r_rigid,
+        )
 
 
 def disc_bound_case(D: float, L: float, T: float) -> tuple[float, str]:
@@ -163,11 +179,16 @@ def _ranges(body_terms, r_string, soft_offset, notes) -> ConditionRanges:
         if math.isfinite(value):
             rigid = rigid.intersect(Interval.below(value, name))
     soft_upper = 2 * r_string + soft_offset
-    notes = tuple(notes) + (f"Eq. 26: d_tip < {2 * r_string:.4f} mm",
-                            f"Eq. 38: d_tip < {soft_upper:.4f} mm (d_soft = d_tip - {soft_offset} mm)")
-    return ConditionRanges(parameter="d_tip", rigid_caging=rigid,
-                           soft_deformation=Interval.below(soft_upper, "Eq. 38 (d_soft = d_tip - offset)"),
-                           notes=notes)
+    notes = tuple(notes) + (
+        f"Eq. 26: d_tip < {2 * r_string:.4f} mm",
+        f"Eq. 38: d_tip < {soft_upper:.4f} mm (d_soft = d_tip - {soft_offset} mm)",
+    )
+    return ConditionRanges(
+        parameter="d_tip",
+        rigid_caging=rigid,
+        soft_deformation=Interval.below(soft_upper, "Eq. 38 (d_soft = d_tip - offset)"),
+        notes=notes,
+    )
 
 
 def sphere_string_conditions(p: SphereStringParameters) -> ConditionRanges:
@@ -177,8 +198,12 @@ def sphere_string_conditions(p: SphereStringParameters) -> ConditionRanges:
     ``soft_deformation``: Eq. 38.
     """
     bound, state = disc_bound_case(p.D, p.L, p.T)
-    return _ranges([(f"disc ({state})", bound)], p.r_string, p.soft_offset,
-                   [f"sphere disc D = {p.D} mm: held iff d_tip < {bound:.4f} mm ({state}; exact in the window model)"])
+    return _ranges(
+        [(f"disc ({state})", bound)],
+        p.r_string,
+        p.soft_offset,
+        [f"sphere disc D = {p.D} mm: held iff d_tip < {bound:.4f} mm ({state}; exact in the window model)"],
+    )
 
 
 def cylinder_string_conditions(p: CylinderStringParameters) -> ConditionRanges:
@@ -190,12 +215,18 @@ def cylinder_string_conditions(p: CylinderStringParameters) -> ConditionRanges:
     """
     bound, state = disc_bound_case(p.D, p.L, p.T)
     side = p.side()
-    terms = [(f"end disc ({state})", bound), ("side Eq. 27", longitudinal_bound(side)),
-             ("side Eq. 28", lateral_bound(side)), ("side Eq. 32", diagonal_bound(side)),
-             ("side Eq. 36", tip_gap_bound(side))]
+    terms = [
+        (f"end disc ({state})", bound),
+        ("side Eq. 27", longitudinal_bound(side)),
+        ("side Eq. 28", lateral_bound(side)),
+        ("side Eq. 32", diagonal_bound(side)),
+        ("side Eq. 36", tip_gap_bound(side)),
+    ]
     notes = [f"end disc D = {p.D} mm: held iff d_tip < {bound:.4f} mm ({state}; exact in the window model)"]
-    notes += [f"{name}: d_tip < {v:.4f} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
-              for name, v in terms[1:]]
+    notes += [
+        f"{name}: d_tip < {v:.4f} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
+        for name, v in terms[1:]
+    ]
     return _ranges(terms, p.r_string, p.soft_offset, notes)
 
 
@@ -218,9 +249,14 @@ def closed_form_body_bound(params) -> tuple[float, str]:
     params : CuboidStringParameters, SphereStringParameters or CylinderStringParameters
         The body and the gripper, mm.
     """
+
     def cuboid_terms(p, prefix=""):
-        return [(f"{prefix}Eq. 27", longitudinal_bound(p)), (f"{prefix}Eq. 28", lateral_bound(p)),
-                (f"{prefix}Eq. 32", diagonal_bound(p)), (f"{prefix}Eq. 36", tip_gap_bound(p))]
+        return [
+            (f"{prefix}Eq. 27", longitudinal_bound(p)),
+            (f"{prefix}Eq. 28", lateral_bound(p)),
+            (f"{prefix}Eq. 32", diagonal_bound(p)),
+            (f"{prefix}Eq. 36", tip_gap_bound(p)),
+        ]
 
     if isinstance(params, CuboidStringParameters):
         terms = cuboid_terms(params)

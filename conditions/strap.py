@@ -63,7 +63,8 @@ class StrapParameters:
         if self.l <= 2 * math.pi * (self.r_soft + self.t):
             raise ValueError(
                 f"l must exceed 2 pi (r_soft + t) = {2 * math.pi * (self.r_soft + self.t):.4f} mm for the strap "
-                f"to go around even one soft finger, got l={self.l} mm")
+                f"to go around even one soft finger, got l={self.l} mm"
+            )
 
 
 def hull_length(d: float, rho: float) -> float:
@@ -91,6 +92,8 @@ def strap_conditions(p: StrapParameters) -> ConditionRanges:
         parameter="d_mn",
         rigid_caging=Interval.below(d_rigid, "strap: l = 2 d + 2 pi (r_rigid + t)", inclusive=True),
         soft_deformation=Interval.above(d_soft, "strap: l = 2 d + 2 pi (r_soft + t)"),
-        notes=(f"rigid critical opening {d_rigid:.4f} mm, soft critical opening {d_soft:.4f} mm "
-               "(convex hull of the fingers inflated by t; our derivation, the paper gives no condition)",),
+        notes=(
+            f"rigid critical opening {d_rigid:.4f} mm, soft critical opening {d_soft:.4f} mm "
+            "(convex hull of the fingers inflated by t; our derivation, the paper gives no condition)",
+        ),
     )

@@ -10,8 +10,14 @@ from cspace.errors import CagingError
 
 __all__ = ["CagingError", "Finger", "Hand", "three_finger_hand", "two_finger_hand", "GeometryError", "ObjectModel"]
 
-_LAZY = {"Finger": "cspace.hands", "Hand": "cspace.hands", "three_finger_hand": "cspace.hands",
-         "two_finger_hand": "cspace.hands", "GeometryError": "cspace.shapes", "ObjectModel": "cspace.shapes"}
+_LAZY = {
+    "Finger": "cspace.hands",
+    "Hand": "cspace.hands",
+    "three_finger_hand": "cspace.hands",
+    "two_finger_hand": "cspace.hands",
+    "GeometryError": "cspace.shapes",
+    "ObjectModel": "cspace.shapes",
+}
 
 
 def __getattr__(name: str):

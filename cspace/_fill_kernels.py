@@ -16,13 +16,13 @@ UNSEEN = np.int8(-1)
 
 
 @njit(cache=True, inline="always")
-def _class(i, j, k, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
-           block):
+def _class(i, j, k, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block):
     """The class of cell ``(i, j, k)``, classifying its block first if needed."""
     if cls[i, j, k] == UNSEEN:
         bi, bj, bt = i // block, j // block, k // block
-        classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
-                       block, cls)
+        classify_block(
+            bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, cls
+        )
         done[bi, bj, bt] = True
     return cls[i, j, k]
 
@@ -49,8 +49,29 @@ def _push(i, j, k, source, slot, nx, ny, nt, queue, origin, nxt, first):
 
 
 @njit(cache=True)
-def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, queue, origin, xs, ys, thetas, edges,
-         part_radius, centres, radii, cell_mm, cell_rad, extra, block):
+def fill(
+    sources,
+    full,
+    free_only,
+    periodic,
+    stop_at_border,
+    cls,
+    done,
+    mark,
+    queue,
+    origin,
+    xs,
+    ys,
+    thetas,
+    edges,
+    part_radius,
+    centres,
+    radii,
+    cell_mm,
+    cell_rad,
+    extra,
+    block,
+):
     """Best-first fill from ``sources`` (rows i, j, k) marking the cells it reaches in ``mark`` (1).
 
     ``full``: 26 neighbours (over-approximations: cells not BLOCKED, ``free_only`` False), else 6 face
@@ -65,7 +86,7 @@ def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, qu
     """
     nx, ny, nt = cls.shape
     nb = (min(nx, ny) + 1) // 2 + 1
-    first = np.full(nb, -1, dtype=np.int64)   # bucket b: a linked list of queue slots through nxt
+    first = np.full(nb, -1, dtype=np.int64)  # bucket b: a linked list of queue slots through nxt
     nxt = np.empty(queue.shape[0], dtype=np.int64)
     tail = 0
     touched, touched_source = -1, -1
@@ -114,8 +135,24 @@ def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, qu
                         continue
                     if mark[ni, nj, nk]:
                         continue
-                    v = _class(ni, nj, nk, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm,
-                               cell_rad, extra, block)
+                    v = _class(
+                        ni,
+                        nj,
+                        nk,
+                        cls,
+                        done,
+                        xs,
+                        ys,
+                        thetas,
+                        edges,
+                        part_radius,
+                        centres,
+                        radii,
+                        cell_mm,
+                        cell_rad,
+                        extra,
+                        block,
+                    )
                     if v == BLOCKED or (free_only and v != FREE):
                         continue
                     mark[ni, nj, nk] = 1
@@ -127,9 +164,26 @@ def fill(sources, full, free_only, periodic, stop_at_border, cls, done, mark, qu
 
 
 @njit(cache=True)
-def classes_of(cells, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
-               block, out):
+def classes_of(
+    cells, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
+):
     """The classes of ``cells`` (rows i, j, k) into ``out``, classifying their blocks on demand."""
     for n in range(cells.shape[0]):
-        out[n] = _class(cells[n, 0], cells[n, 1], cells[n, 2], cls, done, xs, ys, thetas, edges, part_radius,
-                        centres, radii, cell_mm, cell_rad, extra, block)
+        out[n] = _class(
+            cells[n, 0],
+            cells[n, 1],
+            cells[n, 2],
+            cls,
+            done,
+            xs,
+            ys,
+            thetas,
+            edges,
+            part_radius,
+            centres,
+            radii,
+            cell_mm,
+            cell_rad,
+            extra,
+            block,
+        )

@@ -157,7 +157,7 @@ def search(kind, vx, vy, radius, rmax, L, wh, g, lo, half, counts, max_depth, ex
                     visited += 1
                     if depth > deepest:
                         deepest = depth
-                    scale = 0.5 ** depth
+                    scale = 0.5**depth
                     hx = half[0] * scale
                     hy = half[1] * scale
                     ht = half[2] * scale

@@ -101,8 +101,9 @@ def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th
     A finger farther than ``part_radius + radius + b_f`` cannot come within
     ``b_f``, so its distance is not computed.
     """
-    return _classify_box_cs(x, y, math.cos(th), math.sin(th), edges, part_radius, centres, radii, half_xy,
-                            half_theta, extra)
+    return _classify_box_cs(
+        x, y, math.cos(th), math.sin(th), edges, part_radius, centres, radii, half_xy, half_theta, extra
+    )
 
 
 @njit(cache=True, inline="always")
@@ -125,19 +126,28 @@ def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, half_xy, ha
 
 
 @njit(cache=True, inline="always")
-def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad,
-                 extra):
+def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra):
     """Certified class of the box of cells ``[i0, i1) x [j0, j1) x [k0, k1)`` as a whole."""
     half_x = 0.5 * (i1 - i0) * cell_mm
     half_y = 0.5 * (j1 - j0) * cell_mm
-    return _classify_box(0.5 * (xs[i0] + xs[i1 - 1]), 0.5 * (ys[j0] + ys[j1 - 1]),
-                         0.5 * (thetas[k0] + thetas[k1 - 1]), edges, part_radius, centres, radii,
-                         math.sqrt(half_x * half_x + half_y * half_y), 0.5 * (k1 - k0) * cell_rad, extra)
+    return _classify_box(
+        0.5 * (xs[i0] + xs[i1 - 1]),
+        0.5 * (ys[j0] + ys[j1 - 1]),
+        0.5 * (thetas[k0] + thetas[k1 - 1]),
+        edges,
+        part_radius,
+        centres,
+        radii,
+        math.sqrt(half_x * half_x + half_y * half_y),
+        0.5 * (k1 - k0) * cell_rad,
+        extra,
+    )
 
 
 @njit(cache=True)
-def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra,
-                   block, out):
+def classify_block(
+    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
+):
     """Certified classes of the cells of block ``(bi, bj, bt)`` (``block`` cells a side) into ``out``.
 
     The block is first tested as a whole (with its own, larger half-sizes): a class decided for the
@@ -153,8 +163,9 @@ def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radi
     j1 = min(j0 + block, ny)
     k0 = bt * block
     k1 = min(k0 + block, nt)
-    cls = _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm,
-                       cell_rad, extra)
+    cls = _range_class(
+        i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra
+    )
     if cls != MIXED:
         out[i0:i1, j0:j1, k0:k1] = cls
         return
@@ -168,8 +179,24 @@ def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radi
                 sk1 = min(sk + 2, k1)
                 sub = MIXED
                 if (si1 - si) * (sj1 - sj) * (sk1 - sk) > 1:
-                    sub = _range_class(si, si1, sj, sj1, sk, sk1, xs, ys, thetas, edges, part_radius, centres,
-                                       radii, cell_mm, cell_rad, extra)
+                    sub = _range_class(
+                        si,
+                        si1,
+                        sj,
+                        sj1,
+                        sk,
+                        sk1,
+                        xs,
+                        ys,
+                        thetas,
+                        edges,
+                        part_radius,
+                        centres,
+                        radii,
+                        cell_mm,
+                        cell_rad,
+                        extra,
+                    )
                 if sub != MIXED:
                     out[si:si1, sj:sj1, sk:sk1] = sub
                     continue
@@ -178,8 +205,19 @@ def classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radi
                     s = math.sin(thetas[k])
                     for i in range(si, si1):
                         for j in range(sj, sj1):
-                            out[i, j, k] = _classify_box_cs(xs[i], ys[j], c, s, edges, part_radius, centres,
-                                                            radii, cell_half_xy, cell_half_theta, extra)
+                            out[i, j, k] = _classify_box_cs(
+                                xs[i],
+                                ys[j],
+                                c,
+                                s,
+                                edges,
+                                part_radius,
+                                centres,
+                                radii,
+                                cell_half_xy,
+                                cell_half_theta,
+                                extra,
+                            )
 
 
 @njit(parallel=True, cache=True)
@@ -197,8 +235,9 @@ def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, c
     for bi in prange(nbx):
         for bj in range(nby):
             for bt in range(nbt):
-                classify_block(bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad,
-                               extra, block, out)
+                classify_block(
+                    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
+                )
 
 
 @njit(parallel=True, cache=True)
@@ -213,5 +252,6 @@ def clearance_points(configs, edges, centres, radii, out):
 def clearance_points_serial(configs, edges, centres, radii, out):
     """:func:`clearance_points` on one thread: for a few configurations at a time (no thread start-up)."""
     for n in range(configs.shape[0]):
-        out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(configs[n, 2]), math.sin(configs[n, 2]),
-                               edges, centres, radii)
+        out[n] = _clearance_at(
+            configs[n, 0], configs[n, 1], math.cos(configs[n, 2]), math.sin(configs[n, 2]), edges, centres, radii
+        )

@@ -238,7 +238,7 @@ def cells_in_runs(line_ptr, start, stop, run_label, keep, values, lut, nt, ny, l
                             out[n, 1] = line % ny
                             out[n, 2] = k
                         n += 1
-    return out[:min(n, limit)], n
+    return out[: min(n, limit)], n
 
 
 @njit(cache=True)

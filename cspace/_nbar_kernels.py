@@ -70,9 +70,12 @@ def _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
     o2 = _orient(ax, ay, bx, by, dx, dy)
     o3 = _orient(cx, cy, dx, dy, ax, ay)
     o4 = _orient(cx, cy, dx, dy, bx, by)
-    return o1 * o2 <= 0.0 and o3 * o4 <= 0.0 and \
-        max(min(ax, bx), min(cx, dx)) <= min(max(ax, bx), max(cx, dx)) and \
-        max(min(ay, by), min(cy, dy)) <= min(max(ay, by), max(cy, dy))
+    return (
+        o1 * o2 <= 0.0
+        and o3 * o4 <= 0.0
+        and max(min(ax, bx), min(cx, dx)) <= min(max(ax, bx), max(cx, dx))
+        and max(min(ay, by), min(cy, dy)) <= min(max(ay, by), max(cy, dy))
+    )
 
 
 @njit(cache=True)
@@ -82,8 +85,16 @@ def _simple(v):
         for j in range(i + 2, n):
             if i == 0 and j == n - 1:
                 continue
-            if _segments_meet(v[i, 0], v[i, 1], v[(i + 1) % n, 0], v[(i + 1) % n, 1],
-                              v[j, 0], v[j, 1], v[(j + 1) % n, 0], v[(j + 1) % n, 1]):
+            if _segments_meet(
+                v[i, 0],
+                v[i, 1],
+                v[(i + 1) % n, 0],
+                v[(i + 1) % n, 1],
+                v[j, 0],
+                v[j, 1],
+                v[(j + 1) % n, 0],
+                v[(j + 1) % n, 1],
+            ):
                 return False
     return True
 
@@ -285,8 +296,8 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
         for j in range(1, n - 1):
             if hi[2 + j] < lo[2]:
                 return False, 0.0
-    mid = work[0, :n + 1]
-    half = work[1, :n + 1]
+    mid = work[0, : n + 1]
+    half = work[1, : n + 1]
     for k in range(n + 1):
         mid[k] = (lo[k] + hi[k]) * 0.5
         half[k] = (hi[k] - lo[k]) * 0.5
@@ -311,11 +322,11 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
     s = math.sqrt(sx * sx + sy * sy)
     if abs(s - 1.0) > csum + CLOSURE_MARGIN:
         return False, 0.0
-    coef = work[4, n:2 * n - 1]
+    coef = work[4, n : 2 * n - 1]
     s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
     if s_hi < 1.0 - CLOSURE_MARGIN or s_lo > 1.0 + CLOSURE_MARGIN:
         return False, 0.0
-    v = work[3, :2 * n].reshape((n, 2))
+    v = work[3, : 2 * n].reshape((n, 2))
     _vertices_cs(mid[0], mid[1], cosv, sinv, W, a, v)
     hc = math.sqrt(half[0] * half[0] + half[1] * half[1])
     e = work[4, :n]
@@ -332,8 +343,30 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
             dist = _segdist(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1])
             if dist + E + FLOAT_ALLOWANCE_MM < rho:
                 return False, 0.0
-            if dist < rho and _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2, W, a,
-                                          half[0], half[1], coef, cosv, sinv, snv, cmv) + FLOAT_ALLOWANCE_MM < rho:
+            if (
+                dist < rho
+                and _dist_upper(
+                    cen[f, 0],
+                    cen[f, 1],
+                    v[i, 0],
+                    v[i, 1],
+                    v[i2, 0],
+                    v[i2, 1],
+                    i,
+                    i2,
+                    W,
+                    a,
+                    half[0],
+                    half[1],
+                    coef,
+                    cosv,
+                    sinv,
+                    snv,
+                    cmv,
+                )
+                + FLOAT_ALLOWANCE_MM
+                < rho
+            ):
                 return False, 0.0
             if dist - rho < score:
                 score = dist - rho
@@ -371,8 +404,11 @@ def _eval_box(lo, hi, n, a, W, absW, cen, rho, dirs, rays, ray_len, work, ordere
             target = cen[f, 0] * wx + cen[f, 1] * wy + rho
             if mx + FLOAT_ALLOWANCE_MM < target:
                 return False, 0.0
-            if m0 < target and _support_upper(v, wx, wy, n, W, a, half[0], half[1], cosv, sinv, snv,
-                                              cmv) + FLOAT_ALLOWANCE_MM < target:
+            if (
+                m0 < target
+                and _support_upper(v, wx, wy, n, W, a, half[0], half[1], cosv, sinv, snv, cmv) + FLOAT_ALLOWANCE_MM
+                < target
+            ):
                 return False, 0.0
     # Rule 6: a ray from a finger centre that no link can reach shows a winding number 0.
     for f in range(cen.shape[0]):
@@ -429,8 +465,12 @@ def _segseg(ax, ay, bx, by, cx, cy, dx, dy):
     """Distance (mm) between segments ab and cd."""
     if _segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
-    return min(_segdist(ax, ay, cx, cy, dx, dy), _segdist(bx, by, cx, cy, dx, dy),
-               _segdist(cx, cy, ax, ay, bx, by), _segdist(dx, dy, ax, ay, bx, by))
+    return min(
+        _segdist(ax, ay, cx, cy, dx, dy),
+        _segdist(bx, by, cx, cy, dx, dy),
+        _segdist(cx, cy, ax, ay, bx, by),
+        _segdist(dx, dy, ax, ay, bx, by),
+    )
 
 
 @njit(cache=True)

@@ -55,8 +55,33 @@ def _collect(node, qa0, qa1, qb0, qb1, qe0, qe1, L, lvl, ta, tb, te, tcls, tchil
 
 
 @njit(cache=True)
-def _neighbours(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, periodic, cls0, root, flab, nc, nlab,
-                lvl, ta, tb, te, tcls, tchild, out, stack):
+def _neighbours(
+    qa0,
+    qa1,
+    qb0,
+    qb1,
+    qe0,
+    qe1,
+    S,
+    L,
+    nx,
+    ny,
+    nt,
+    periodic,
+    cls0,
+    root,
+    flab,
+    nc,
+    nlab,
+    lvl,
+    ta,
+    tb,
+    te,
+    tcls,
+    tchild,
+    out,
+    stack,
+):
     """Ids of every non-BLOCKED leaf (or FREE component) whose closed box meets the query box."""
     nout = 0
     base_tree = nc + nlab
@@ -90,8 +115,26 @@ def _neighbours(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, periodic, cls0, 
                         out[nout] = v
                     nout += 1
                 else:
-                    nout = _collect(r, qa0, qa1, qb0, qb1, qe0 + shift, qe1 + shift, L, lvl, ta, tb, te, tcls,
-                                    tchild, base_tree, out, nout, stack)
+                    nout = _collect(
+                        r,
+                        qa0,
+                        qa1,
+                        qb0,
+                        qb1,
+                        qe0 + shift,
+                        qe1 + shift,
+                        L,
+                        lvl,
+                        ta,
+                        tb,
+                        te,
+                        tcls,
+                        tchild,
+                        base_tree,
+                        out,
+                        nout,
+                        stack,
+                    )
     return nout
 
 
@@ -178,8 +221,28 @@ def _on_border(v, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
 
 
 @njit(cache=True)
-def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward, near, tcls, dist,
-           cur, n_cur, nxt, n_nxt, touched, n_touched):
+def _relax(
+    out,
+    nout,
+    u,
+    layer,
+    within,
+    limit,
+    nc,
+    nlab,
+    base_tree,
+    ftouch,
+    backward,
+    near,
+    tcls,
+    dist,
+    cur,
+    n_cur,
+    nxt,
+    n_nxt,
+    touched,
+    n_touched,
+):
     """Relax the edges from ``u`` to the ``nout`` collected neighbours of the 0-1 search.
 
     MIXED leaves cost 1, onto the next layer ``nxt``; the others 0, onto ``cur``. Returns the new
@@ -211,9 +274,44 @@ def _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, back
 
 
 @njit(cache=True)
-def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch, nc, nlab,
-            p_ptr, p_fi, p_fj, p_fk, p_mc, lvl, ta, tb, te, tcls, tchild, slack, buf_a, buf_b, out, stack,
-            within, limit, backward, near, touched, n_touched):
+def _search(
+    sources,
+    dist,
+    S,
+    L,
+    nx,
+    ny,
+    nt,
+    periodic,
+    cls0,
+    root,
+    flab,
+    ftouch,
+    nc,
+    nlab,
+    p_ptr,
+    p_fi,
+    p_fj,
+    p_fk,
+    p_mc,
+    lvl,
+    ta,
+    tb,
+    te,
+    tcls,
+    tchild,
+    slack,
+    buf_a,
+    buf_b,
+    out,
+    stack,
+    within,
+    limit,
+    backward,
+    near,
+    touched,
+    n_touched,
+):
     """0-1 breadth-first search over the leaves from ``sources``.
 
     Fills ``dist``; returns the fewest MIXED leaves on a chain to the border (``_INF`` when none),
@@ -269,8 +367,33 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                 k = u % nt
                 j = (u // nt) % ny
                 i = u // (nt * ny)
-                nout = _neighbours(i * S, (i + 1) * S, j * S, (j + 1) * S, k * S, (k + 1) * S, S, L, nx, ny, nt,
-                                   periodic, cls0, root, flab, nc, nlab, lvl, ta, tb, te, tcls, tchild, out, stack)
+                nout = _neighbours(
+                    i * S,
+                    (i + 1) * S,
+                    j * S,
+                    (j + 1) * S,
+                    k * S,
+                    (k + 1) * S,
+                    S,
+                    L,
+                    nx,
+                    ny,
+                    nt,
+                    periodic,
+                    cls0,
+                    root,
+                    flab,
+                    nc,
+                    nlab,
+                    lvl,
+                    ta,
+                    tb,
+                    te,
+                    tcls,
+                    tchild,
+                    out,
+                    stack,
+                )
             elif u < base_tree:
                 lab = u - nc + 1
                 for p in range(p_ptr[lab], p_ptr[lab + 1]):
@@ -280,28 +403,108 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
                             out[nout] = c
                         nout += 1
                     else:
-                        nout = _collect(root[c], p_fi[p] * S, (p_fi[p] + 1) * S, p_fj[p] * S, (p_fj[p] + 1) * S,
-                                        p_fk[p] * S, (p_fk[p] + 1) * S, L, lvl, ta, tb, te, tcls, tchild,
-                                        base_tree, out, nout, stack)
+                        nout = _collect(
+                            root[c],
+                            p_fi[p] * S,
+                            (p_fi[p] + 1) * S,
+                            p_fj[p] * S,
+                            (p_fj[p] + 1) * S,
+                            p_fk[p] * S,
+                            (p_fk[p] + 1) * S,
+                            L,
+                            lvl,
+                            ta,
+                            tb,
+                            te,
+                            tcls,
+                            tchild,
+                            base_tree,
+                            out,
+                            nout,
+                            stack,
+                        )
                     if nout > out.shape[0]:
                         n_touched[0] = nt_
                         return np.int64(-1)
                     if nout > out.shape[0] - 65536:  # flush: relax what is collected so far
-                        n_cur, n_nxt, nt_ = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree,
-                                                   ftouch, backward, near, tcls, dist, cur, n_cur, nxt, n_nxt,
-                                                   touched, nt_)
+                        n_cur, n_nxt, nt_ = _relax(
+                            out,
+                            nout,
+                            u,
+                            layer,
+                            within,
+                            limit,
+                            nc,
+                            nlab,
+                            base_tree,
+                            ftouch,
+                            backward,
+                            near,
+                            tcls,
+                            dist,
+                            cur,
+                            n_cur,
+                            nxt,
+                            n_nxt,
+                            touched,
+                            nt_,
+                        )
                         nout = 0
             else:
                 n = u - base_tree
                 s = np.int64(1) << (L - lvl[n])
-                nout = _neighbours(ta[n] * s, (ta[n] + 1) * s, tb[n] * s, (tb[n] + 1) * s, te[n] * s,
-                                   (te[n] + 1) * s, S, L, nx, ny, nt, periodic, cls0, root, flab, nc, nlab,
-                                   lvl, ta, tb, te, tcls, tchild, out, stack)
+                nout = _neighbours(
+                    ta[n] * s,
+                    (ta[n] + 1) * s,
+                    tb[n] * s,
+                    (tb[n] + 1) * s,
+                    te[n] * s,
+                    (te[n] + 1) * s,
+                    S,
+                    L,
+                    nx,
+                    ny,
+                    nt,
+                    periodic,
+                    cls0,
+                    root,
+                    flab,
+                    nc,
+                    nlab,
+                    lvl,
+                    ta,
+                    tb,
+                    te,
+                    tcls,
+                    tchild,
+                    out,
+                    stack,
+                )
             if nout > out.shape[0]:
                 n_touched[0] = nt_
                 return np.int64(-1)  # more neighbours than the buffer holds: no verdict
-            n_cur, n_nxt, nt_ = _relax(out, nout, u, layer, within, limit, nc, nlab, base_tree, ftouch, backward,
-                                       near, tcls, dist, cur, n_cur, nxt, n_nxt, touched, nt_)
+            n_cur, n_nxt, nt_ = _relax(
+                out,
+                nout,
+                u,
+                layer,
+                within,
+                limit,
+                nc,
+                nlab,
+                base_tree,
+                ftouch,
+                backward,
+                near,
+                tcls,
+                dist,
+                cur,
+                n_cur,
+                nxt,
+                n_nxt,
+                touched,
+                nt_,
+            )
         if n_nxt == 0 or (best != _INF and layer >= best + slack):
             break
         cur, nxt = nxt, cur
@@ -313,16 +516,18 @@ def _search(sources, dist, S, L, nx, ny, nt, periodic, cls0, root, flab, ftouch,
 
 
 @njit(cache=True)
-def _border_sources(S, L, nx, ny, nt, periodic, cls0, root, nc, nlab, ftouch, lvl, ta, tb, te, tcls, tchild,
-                    n_tree):
+def _border_sources(S, L, nx, ny, nt, periodic, cls0, root, nc, nlab, ftouch, lvl, ta, tb, te, tcls, tchild, n_tree):
     """Ids of every leaf (or FREE component) that touches the window border."""
     out = []
     for lab in range(1, nlab + 1):
         if ftouch[lab]:
             out.append(nc + lab - 1)
     for c in range(nc):
-        if cls0[c] == _B_MIXED and root[c] < 0 and _on_border(c, S, L, nx, ny, nt, periodic, nc, nlab, ftouch,
-                                                               lvl, ta, tb, te):
+        if (
+            cls0[c] == _B_MIXED
+            and root[c] < 0
+            and _on_border(c, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
+        ):
             out.append(c)
     for v in _tree_border(S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te, tcls, tchild, n_tree):
         out.append(v)
@@ -337,8 +542,11 @@ def _tree_border(S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te, 
     """Ids of the non-BLOCKED tree leaves that touch the window border."""
     out = []
     for n in range(n_tree):
-        if tchild[n] < 0 and tcls[n] != _B_BLOCKED and _on_border(nc + nlab + n, S, L, nx, ny, nt, periodic, nc,
-                                                                   nlab, ftouch, lvl, ta, tb, te):
+        if (
+            tchild[n] < 0
+            and tcls[n] != _B_BLOCKED
+            and _on_border(nc + nlab + n, S, L, nx, ny, nt, periodic, nc, nlab, ftouch, lvl, ta, tb, te)
+        ):
             out.append(nc + nlab + n)
     res = np.empty(len(out), dtype=np.int64)
     for q in range(len(out)):
@@ -374,8 +582,33 @@ def _select(dq, db, m_slack, nc, nlab, n_tree, L, cls0, root, lvl, tcls, tchild,
 
 
 @njit(cache=True)
-def _split(ids, n_tree, nc, nlab, nx, ny, nt, root, lvl, ta, tb, te, tcls, tchild, tcell, x_lo, y_lo, cell_mm,
-           theta_lo, cell_rad, edges, part_radius, centres, radii, extra):
+def _split(
+    ids,
+    n_tree,
+    nc,
+    nlab,
+    nx,
+    ny,
+    nt,
+    root,
+    lvl,
+    ta,
+    tb,
+    te,
+    tcls,
+    tchild,
+    tcell,
+    x_lo,
+    y_lo,
+    cell_mm,
+    theta_lo,
+    cell_rad,
+    edges,
+    part_radius,
+    centres,
+    radii,
+    extra,
+):
     """Split each leaf of ``ids`` (a grid cell or a tree leaf) into 8 classified children; new tree size."""
     base = nc + nlab
     for v in ids:
@@ -454,8 +687,26 @@ def _soft_blocked_reached(dq, nc, nlab, n_tree, soft0, label_soft_ok, tcell, tch
 
 
 @njit(cache=True)
-def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta_lo, cell_rad,
-                r_edges, r_radius, r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra):
+def _soft_cells(
+    cells,
+    linked,
+    max_level,
+    max_leaves,
+    x_lo,
+    y_lo,
+    cell_mm,
+    theta_lo,
+    cell_rad,
+    r_edges,
+    r_radius,
+    r_centres,
+    r_radii,
+    s_edges,
+    s_radius,
+    s_centres,
+    s_radii,
+    extra,
+):
     """Split the grid cells ``cells`` (rows i, j, k) that may be soft-free, depth first.
 
     Used for a closed cage (:func:`cspace.refine.split_soft_cells` with a rigid part) and, with no rigid part
@@ -505,8 +756,10 @@ def _soft_cells(cells, linked, max_level, max_leaves, x_lo, y_lo, cell_mm, theta
             cs = _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, half_xy, half_th, extra)
             if cs == _B_BLOCKED:
                 continue
-            if lk and (cs == _B_FREE or _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii,
-                                                       0.0, 0.0, extra) == _B_FREE):
+            if lk and (
+                cs == _B_FREE
+                or _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, 0.0, 0.0, extra) == _B_FREE
+            ):
                 return 1, x, y, th
             if l1 < max_level:
                 sl[top] = l1

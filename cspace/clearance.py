@@ -46,8 +46,18 @@ from cspace.hands import finger_arrays
 from cspace.shapes import validate_polygon
 from cspace.tolerances import FLOAT_ALLOWANCE_MM
 
-__all__ = ["FREE", "MIXED", "BLOCKED", "polygon_edges", "classifier_inputs", "cell_bound", "clearance",
-           "clearance_function", "clearance_on_grid", "classify"]
+__all__ = [
+    "FREE",
+    "MIXED",
+    "BLOCKED",
+    "polygon_edges",
+    "classifier_inputs",
+    "cell_bound",
+    "clearance",
+    "clearance_function",
+    "clearance_on_grid",
+    "classify",
+]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
 
@@ -100,6 +110,7 @@ def clearance_function(geom, centres, radii):
         out = np.empty(q.shape[0])
         _kernels.clearance_points_serial(q, edges, centres, radii, out)
         return out
+
     return measure
 
 
@@ -149,6 +160,18 @@ def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: floa
     """
     centres, radii, edges, part_radius, extra = classifier_inputs(geom, centres, radii, polygonization_error)
     out = np.empty(grid.shape, dtype=np.int8)
-    _kernels.classify_grid(grid.xs, grid.ys, np.radians(grid.thetas_deg), edges, part_radius, centres, radii,
-                           grid.cell_mm, math.radians(grid.cell_deg), extra, _BLOCK, out)
+    _kernels.classify_grid(
+        grid.xs,
+        grid.ys,
+        np.radians(grid.thetas_deg),
+        edges,
+        part_radius,
+        centres,
+        radii,
+        grid.cell_mm,
+        math.radians(grid.cell_deg),
+        extra,
+        _BLOCK,
+        out,
+    )
     return out

@@ -55,8 +55,13 @@ def _private_temp_dir() -> str | None:
     try:
         os.makedirs(path, mode=0o700, exist_ok=True)
         st = os.lstat(path)
-        if (os.path.isdir(path) and not os.path.islink(path) and (uid is None or st.st_uid == uid)
-                and not st.st_mode & 0o022 and os.access(path, os.W_OK | os.X_OK)):
+        if (
+            os.path.isdir(path)
+            and not os.path.islink(path)
+            and (uid is None or st.st_uid == uid)
+            and not st.st_mode & 0o022
+            and os.access(path, os.W_OK | os.X_OK)
+        ):
             return path
         return tempfile.mkdtemp(prefix=f"{APP_NAME}-numba-")
     except OSError:

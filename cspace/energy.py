@@ -88,7 +88,7 @@ def _cos_range(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lo = np.minimum(np.cos(a), np.cos(b))
     hi = np.maximum(np.cos(a), np.cos(b))
     two_pi = 2.0 * math.pi
-    has_max = np.floor(b / two_pi) >= np.ceil(a / two_pi)                     # a multiple of 2 pi inside
+    has_max = np.floor(b / two_pi) >= np.ceil(a / two_pi)  # a multiple of 2 pi inside
     has_min = np.floor((b - math.pi) / two_pi) >= np.ceil((a - math.pi) / two_pi)  # pi + 2 pi k inside
     return np.where(has_min, -1.0, lo), np.where(has_max, 1.0, hi)
 
@@ -132,12 +132,15 @@ def height_bounds(grid: GridSpec, down, com) -> tuple[tuple[np.ndarray, ...], tu
             lo_t = np.minimum(lo_t, -radius * cmax)
             hi_t = np.maximum(hi_t, -radius * cmin)
     eps = HEIGHT_ALLOWANCE_MM / 3
-    return ((ex.min(axis=0) - eps, ey.min(axis=0) - eps, lo_t - eps),
-            (ex.max(axis=0) + eps, ey.max(axis=0) + eps, hi_t + eps))
+    return (
+        (ex.min(axis=0) - eps, ey.min(axis=0) - eps, lo_t - eps),
+        (ex.max(axis=0) + eps, ey.max(axis=0) + eps, hi_t + eps),
+    )
 
 
-def minimax_path(allowed: np.ndarray, costs, seeds, seed_costs=None, *, full: bool,
-                 want_path: bool = False) -> tuple[float, np.ndarray | None]:
+def minimax_path(
+    allowed: np.ndarray, costs, seeds, seed_costs=None, *, full: bool, want_path: bool = False
+) -> tuple[float, np.ndarray | None]:
     """Least bottleneck over chains of ``allowed`` cells from a seed to the x/y border of the grid.
 
     The bottleneck of a chain is its largest cell cost; theta (the last axis) is periodic.
@@ -177,8 +180,9 @@ def minimax_path(allowed: np.ndarray, costs, seeds, seed_costs=None, *, full: bo
         raise ValueError(f"allowed must have shape (nx, ny, ntheta), got shape {allowed.shape}")
     cx, cy, ct = (np.ascontiguousarray(c, dtype=np.float64) for c in costs)
     if (cx.shape, cy.shape, ct.shape) != tuple((n,) for n in allowed.shape):
-        raise ValueError(f"costs must have shapes {[(n,) for n in allowed.shape]}, got "
-                         f"{[cx.shape, cy.shape, ct.shape]}")
+        raise ValueError(
+            f"costs must have shapes {[(n,) for n in allowed.shape]}, got {[cx.shape, cy.shape, ct.shape]}"
+        )
     seeds = np.asarray(seeds, dtype=np.int64).reshape(-1, 3)
     if np.any(seeds < 0) or np.any(seeds >= np.array(allowed.shape)):
         raise ValueError(f"seed cells must lie inside the grid of shape {allowed.shape}, got {seeds.tolist()}")

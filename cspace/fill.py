@@ -51,27 +51,48 @@ class LazyClasses:
         The classes so far; ``UNSEEN`` (-1) where no fill has reached the cell's block.
     """
 
-    def __init__(self, geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0,
-                 classes: np.ndarray | None = None):
+    def __init__(
+        self,
+        geom,
+        centres,
+        radii,
+        grid: GridSpec,
+        *,
+        polygonization_error: float = 0.0,
+        classes: np.ndarray | None = None,
+    ):
         self.grid = grid
         self.centres, self.radii, self.edges, self.part_radius, self.extra = classifier_inputs(
-            geom, centres, radii, polygonization_error)
+            geom, centres, radii, polygonization_error
+        )
         nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
         if classes is None:
             self.cls = np.full(grid.shape, UNSEEN, dtype=np.int8)
             self.done = np.zeros(nb, dtype=np.bool_)
         else:
             if classes.shape != grid.shape or classes.dtype != np.int8:
-                raise ValueError(f"classes must be int8 of the grid's shape {grid.shape}, got {classes.dtype} "
-                                 f"{classes.shape}")
+                raise ValueError(
+                    f"classes must be int8 of the grid's shape {grid.shape}, got {classes.dtype} {classes.shape}"
+                )
             self.cls = classes
             self.done = np.ones(nb, dtype=np.bool_)
         self._thetas = np.radians(grid.thetas_deg)
 
     def _args(self):
         g = self.grid
-        return (g.xs, g.ys, self._thetas, self.edges, self.part_radius, self.centres, self.radii, g.cell_mm,
-                math.radians(g.cell_deg), self.extra, _BLOCK)
+        return (
+            g.xs,
+            g.ys,
+            self._thetas,
+            self.edges,
+            self.part_radius,
+            self.centres,
+            self.radii,
+            g.cell_mm,
+            math.radians(g.cell_deg),
+            self.extra,
+            _BLOCK,
+        )
 
     @property
     def classified_cells(self) -> int:
@@ -105,9 +126,19 @@ class LazyClasses:
         while True:
             n = min(cap, g.n_cells)
             queue, origin = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
-            status, count, touched, source = _fill_kernels.fill(sources, full, not full, g.periodic, stop_at_border,
-                                                                self.cls, self.done, mark, queue, origin,
-                                                                *self._args())
+            status, count, touched, source = _fill_kernels.fill(
+                sources,
+                full,
+                not full,
+                g.periodic,
+                stop_at_border,
+                self.cls,
+                self.done,
+                mark,
+                queue,
+                origin,
+                *self._args(),
+            )
             if status >= 0:
                 break
             mark[:] = 0  # the queue was too short: start again with a longer one (classes are kept)

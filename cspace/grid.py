@@ -21,8 +21,15 @@ import numpy as np
 from cspace.errors import CagingError
 from cspace.tolerances import CELL_COUNT_SLACK, DEFAULT_MEMORY_BUDGET_GB, THETA_ALIGNMENT
 
-__all__ = ["GridSpec", "GridTooLargeError", "make_grid", "sub_window", "window_grid", "BYTES_PER_CELL",
-           "ON_DEMAND_BYTES_PER_CELL"]
+__all__ = [
+    "GridSpec",
+    "GridTooLargeError",
+    "make_grid",
+    "sub_window",
+    "window_grid",
+    "BYTES_PER_CELL",
+    "ON_DEMAND_BYTES_PER_CELL",
+]
 
 #: Bytes a whole-grid check holds per cell at its peak: the int8 classes of both parts, a boolean mask
 #: of q_obj's components (components are held as runs of cells along theta, not as label arrays:
@@ -126,30 +133,56 @@ class GridSpec:
 
     def cell_centre(self, i: int, j: int, k: int) -> tuple[float, float, float]:
         """Centre of cell ``(i, j, k)`` as ``(x mm, y mm, theta deg)``."""
-        return (self.x_lo + (i + 0.5) * self.cell_mm, self.y_lo + (j + 0.5) * self.cell_mm,
-                self.theta_lo_deg + k * self.cell_deg)
+        return (
+            self.x_lo + (i + 0.5) * self.cell_mm,
+            self.y_lo + (j + 0.5) * self.cell_mm,
+            self.theta_lo_deg + k * self.cell_deg,
+        )
 
     def window(self, i0: int, i1: int, j0: int, j1: int) -> GridSpec:
         """The sub-grid of cells ``i0 <= i < i1``, ``j0 <= j < j1`` (all of this grid's theta cells)."""
         if not (0 <= i0 < i1 <= self.nx and 0 <= j0 < j1 <= self.ny):
             raise ValueError(f"window [{i0}:{i1}, {j0}:{j1}] is not inside a grid of shape {self.shape}")
-        return GridSpec(self.x_lo + i0 * self.cell_mm, self.y_lo + j0 * self.cell_mm, self.cell_mm,
-                        i1 - i0, j1 - j0, self.cell_deg, self.ntheta, self.period_deg, self.theta_lo_deg,
-                        self.periodic)
+        return GridSpec(
+            self.x_lo + i0 * self.cell_mm,
+            self.y_lo + j0 * self.cell_mm,
+            self.cell_mm,
+            i1 - i0,
+            j1 - j0,
+            self.cell_deg,
+            self.ntheta,
+            self.period_deg,
+            self.theta_lo_deg,
+            self.periodic,
+        )
 
     def to_dict(self) -> dict:
         """JSON form: shape, cell sizes, window and theta period."""
-        return {"shape": list(self.shape), "cell_mm": self.cell_mm, "cell_deg": self.cell_deg,
-                "theta_period_deg": self.period_deg, "theta_lo_deg": self.theta_lo_deg,
-                "theta_periodic": self.periodic,
-                "window_mm": [self.x_lo, self.y_lo, self.x_lo + self.nx * self.cell_mm,
-                              self.y_lo + self.ny * self.cell_mm]}
+        return {
+            "shape": list(self.shape),
+            "cell_mm": self.cell_mm,
+            "cell_deg": self.cell_deg,
+            "theta_period_deg": self.period_deg,
+            "theta_lo_deg": self.theta_lo_deg,
+            "theta_periodic": self.periodic,
+            "window_mm": [self.x_lo, self.y_lo, self.x_lo + self.nx * self.cell_mm, self.y_lo + self.ny * self.cell_mm],
+        }
 
 
-def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float, pose_xy: tuple[float, float],
-              *, cell_mm: float, cell_deg: float, period_deg: float = 360.0, extra_bound: float = 0.0,
-              memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta_deg: float = 0.0,
-              bytes_per_cell: int = BYTES_PER_CELL) -> GridSpec:
+def make_grid(
+    finger_centres: np.ndarray,
+    finger_radii: np.ndarray,
+    reach: float,
+    pose_xy: tuple[float, float],
+    *,
+    cell_mm: float,
+    cell_deg: float,
+    period_deg: float = 360.0,
+    extra_bound: float = 0.0,
+    memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
+    pose_theta_deg: float = 0.0,
+    bytes_per_cell: int = BYTES_PER_CELL,
+) -> GridSpec:
     """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
 
     Parameters
@@ -204,12 +237,16 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     # Python floats overflow to inf without a warning; 1e15 cells a side is far beyond any budget.
     counts = ((float(hi[0]) - float(lo[0])) / cell_mm, (float(hi[1]) - float(lo[1])) / cell_mm)
     if not all(math.isfinite(float(v)) for v in (*lo, *hi)) or not all(c < 1e15 for c in counts):
-        raise ValueError(f"the configuration window ({counts[0]:.3g} x {counts[1]:.3g} cells of {cell_mm:g} mm) "
-                         "is far too large: a hand parameter or pose (mm) is too large")
+        raise ValueError(
+            f"the configuration window ({counts[0]:.3g} x {counts[1]:.3g} cells of {cell_mm:g} mm) "
+            "is far too large: a hand parameter or pose (mm) is too large"
+        )
     # Align the grid so that a cell centre lies on q_obj's (x, y): the window only grows (its border stays
     # surely free), and a slot or passage centred on q_obj is sampled on its centre line.
-    lo = [float(p) - (math.ceil((float(p) - float(v)) / cell_mm - 0.5) + 0.5) * cell_mm
-          for p, v in zip(pose_xy, lo, strict=True)]
+    lo = [
+        float(p) - (math.ceil((float(p) - float(v)) / cell_mm - 0.5) + 0.5) * cell_mm
+        for p, v in zip(pose_xy, lo, strict=True)
+    ]
     nx = int(math.ceil((hi[0] - lo[0]) / cell_mm))
     ny = int(math.ceil((hi[1] - lo[1]) / cell_mm))
     _check_budget(nx, ny, ntheta, memory_budget_gb, bytes_per_cell)
@@ -218,8 +255,9 @@ def make_grid(finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float
     theta_lo = float(pose_theta_deg % dtheta)
     if dtheta - theta_lo < THETA_ALIGNMENT * dtheta:  # pose_theta_deg is a multiple of the cell: no shift
         theta_lo = 0.0
-    return GridSpec(float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg),
-                    theta_lo)
+    return GridSpec(
+        float(lo[0]), float(lo[1]), float(cell_mm), nx, ny, float(dtheta), ntheta, float(period_deg), theta_lo
+    )
 
 
 def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float, bytes_per_cell: int = BYTES_PER_CELL) -> None:
@@ -229,7 +267,8 @@ def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float, bytes_
         raise GridTooLargeError(
             f"grid of shape ({nx}, {ny}, {ntheta}) = {nx * ny * ntheta:,} cells would take about "
             f"{need:,} bytes ({need / 1e9:.3g} GB), over the memory budget of {memory_budget_gb:g} GB; use a coarser "
-            f"resolution or raise the budget")
+            f"resolution or raise the budget"
+        )
 
 
 def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg, extra_bound=0.0):
@@ -241,8 +280,14 @@ def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_d
     return lo, hi
 
 
-def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndarray, reach: float,
-               pose_xy: tuple[float, float], extra_bound: float = 0.0) -> tuple[GridSpec, tuple[int, int]]:
+def sub_window(
+    grid: GridSpec,
+    finger_centres: np.ndarray,
+    finger_radii: np.ndarray,
+    reach: float,
+    pose_xy: tuple[float, float],
+    extra_bound: float = 0.0,
+) -> tuple[GridSpec, tuple[int, int]]:
     """The smallest window of ``grid`` whose border cells are surely free for a part of ``reach`` (mm).
 
     Used to label a part that reaches less far than the one ``grid`` was made
@@ -257,8 +302,7 @@ def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndar
     offset : tuple of int
         ``(i0, j0)``: cell ``(i, j)`` of the window is cell ``(i0 + i, j0 + j)`` of ``grid``.
     """
-    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg,
-                            extra_bound)
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg, extra_bound)
     i0 = max(0, math.floor((lo[0] - grid.x_lo) / grid.cell_mm))
     j0 = max(0, math.floor((lo[1] - grid.y_lo) / grid.cell_mm))
     i1 = min(grid.nx, math.ceil((hi[0] - grid.x_lo) / grid.cell_mm))
@@ -266,8 +310,16 @@ def sub_window(grid: GridSpec, finger_centres: np.ndarray, finger_radii: np.ndar
     return grid.window(i0, i1, j0, j1), (i0, j0)
 
 
-def window_grid(window, pose_xy, *, cell_mm: float, cell_deg: float, period_deg: float = 360.0,
-                memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, pose_theta: float = 0.0) -> GridSpec:
+def window_grid(
+    window,
+    pose_xy,
+    *,
+    cell_mm: float,
+    cell_deg: float,
+    period_deg: float = 360.0,
+    memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
+    pose_theta: float = 0.0,
+) -> GridSpec:
     """A grid over a given window ``(x_lo, x_hi, y_lo, y_hi[, theta_lo, theta_hi])`` (mm, degrees).
 
     The window contains ``pose_xy`` (and ``pose_theta``). Without a theta range, or

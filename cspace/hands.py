@@ -58,8 +58,10 @@ class Finger:
         object.__setattr__(self, "r_rigid", check_length("r_rigid", self.r_rigid))
         r_soft = self.r_rigid if self.r_soft is None else check_length("r_soft", self.r_soft)
         if r_soft < self.r_rigid:
-            raise ValueError(f"r_soft must be >= r_rigid (the soft layer surrounds the rigid disc), "
-                             f"got r_soft={r_soft}, r_rigid={self.r_rigid} mm")
+            raise ValueError(
+                f"r_soft must be >= r_rigid (the soft layer surrounds the rigid disc), "
+                f"got r_soft={r_soft}, r_rigid={self.r_rigid} mm"
+            )
         object.__setattr__(self, "r_soft", r_soft)
         for name in ("origin", "direction"):
             value = tuple(float(v) for v in getattr(self, name))
@@ -156,13 +158,15 @@ class Hand:
 
     def rigid_geometry(self, d: float, *, quad_segs: int = 32):
         """The rigid fingers ``A_1 ... A_n`` at ``d`` as shapely discs (mm), for drawing and checks."""
-        return [Point(c).buffer(f.r_rigid, quad_segs=quad_segs)
-                for c, f in zip(self.centres(d), self.fingers, strict=True)]
+        return [
+            Point(c).buffer(f.r_rigid, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers, strict=True)
+        ]
 
     def soft_geometry(self, d: float, *, quad_segs: int = 32):
         """The fingers with their soft layers ``A'_1 ... A'_n`` at ``d`` as shapely discs (mm)."""
-        return [Point(c).buffer(f.r_soft, quad_segs=quad_segs)
-                for c, f in zip(self.centres(d), self.fingers, strict=True)]
+        return [
+            Point(c).buffer(f.r_soft, quad_segs=quad_segs) for c, f in zip(self.centres(d), self.fingers, strict=True)
+        ]
 
 
 def finger_arrays(centres, *radii) -> tuple[np.ndarray, ...]:
@@ -191,22 +195,28 @@ def finger_arrays(centres, *radii) -> tuple[np.ndarray, ...]:
     c = np.ascontiguousarray(np.asarray(centres, dtype=np.float64).reshape(-1, 2))
     rs = tuple(np.ascontiguousarray(np.asarray(r, dtype=np.float64).reshape(-1)) for r in radii)
     if c.shape[0] == 0 or any(r.shape[0] != c.shape[0] for r in rs):
-        raise ValueError(f"need one radius per finger centre in each set of radii, got {c.shape[0]} centres and "
-                         f"{' and '.join(str(r.shape[0]) for r in rs)} radii")
+        raise ValueError(
+            f"need one radius per finger centre in each set of radii, got {c.shape[0]} centres and "
+            f"{' and '.join(str(r.shape[0]) for r in rs)} radii"
+        )
     if not (np.all(np.isfinite(c)) and all(np.all(np.isfinite(r)) for r in rs)):
         raise ValueError("finger centres and radii (mm) must be finite")
     if any(np.any(r < 0) for r in rs):
         raise ValueError(f"finger radii (mm) must be >= 0, got {[r.tolist() for r in rs]}")
     if len(rs) == 2 and np.any(rs[1] < rs[0]):
-        raise ValueError(f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={rs[0].tolist()}, "
-                         f"r_soft={rs[1].tolist()}")
+        raise ValueError(
+            f"finger radii (mm) must satisfy 0 <= r_rigid <= r_soft, got r_rigid={rs[0].tolist()}, "
+            f"r_soft={rs[1].tolist()}"
+        )
     return (c, *rs)
 
 
 def two_finger_hand(r_rigid: float, r_soft: float | None = None) -> Hand:
     """The paper's two-fingered hand: fingers at ``(+-d_mn/2, 0)`` (Figs. 6a, 11a), mm."""
-    return Hand((Finger((0.0, 0.0), (-0.5, 0.0), r_rigid, r_soft),
-                 Finger((0.0, 0.0), (0.5, 0.0), r_rigid, r_soft)), parameter="d_mn")
+    return Hand(
+        (Finger((0.0, 0.0), (-0.5, 0.0), r_rigid, r_soft), Finger((0.0, 0.0), (0.5, 0.0), r_rigid, r_soft)),
+        parameter="d_mn",
+    )
 
 
 def three_finger_hand(r_rigid: float, r_soft: float | None = None, *, first_angle_deg: float = 90.0) -> Hand:

@@ -88,8 +88,18 @@ from shapely.geometry import Polygon, box
 
 from cspace.tolerances import FLOAT_ALLOWANCE_MM
 
-__all__ = ["JawWindow", "CrossSection", "PassageResult", "containment_margin", "find_passage",
-           "window_polygon", "section_polygon", "PASSES", "NEVER", "UNKNOWN"]
+__all__ = [
+    "JawWindow",
+    "CrossSection",
+    "PassageResult",
+    "containment_margin",
+    "find_passage",
+    "window_polygon",
+    "section_polygon",
+    "PASSES",
+    "NEVER",
+    "UNKNOWN",
+]
 
 PASSES = "passes"
 NEVER = "never passes"
@@ -209,10 +219,18 @@ class CrossSection:
 
 def _kernel_args(section: CrossSection, window: JawWindow):
     from cspace import _jaw_kernels  # numba: imported where a passage is searched
+
     kind = _jaw_kernels.DISC if section.kind == "disc" else _jaw_kernels.POLYGON
     v = section.vertices()
-    return (kind, np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1]), 0.5 * section.width,
-            window.L, window.half_width, window.half_gap)
+    return (
+        kind,
+        np.ascontiguousarray(v[:, 0]),
+        np.ascontiguousarray(v[:, 1]),
+        0.5 * section.width,
+        window.L,
+        window.half_width,
+        window.half_gap,
+    )
 
 
 def containment_margin(section: CrossSection, window: JawWindow, poses) -> np.ndarray:
@@ -240,6 +258,7 @@ def containment_margin(section: CrossSection, window: JawWindow, poses) -> np.nd
     out = np.empty(len(q))
     kind, vx, vy, radius, L, wh, g = _kernel_args(section, window)
     from cspace import _jaw_kernels  # numba: imported where a passage is searched
+
     _jaw_kernels.margins(kind, q, vx, vy, radius, L, wh, g, out)
     return out
 
@@ -269,6 +288,7 @@ def _exact_margin(section: CrossSection, window: JawWindow, pose) -> float:
     L, wh, g = window.L, window.half_width, window.half_gap
     if section.kind == "disc":
         R = 0.5 * section.width
+
         # distance from the centre to each closed obstacle, minus R (exact for a disc)
         def quadrant(px):  # obstacle {X >= g, Y <= 0}, the centre at (px, y)
             if px >= g and y <= 0:
@@ -276,9 +296,15 @@ def _exact_margin(section: CrossSection, window: JawWindow, pose) -> float:
             if px < g and y > 0:
                 return math.hypot(g - px, y) - R
             return (g - px if px < g else y) - R
+
         return min(L - y - R, wh - x - R, x + wh - R, quadrant(x), quadrant(-x))
-    pts = [(x + math.cos(math.radians(th)) * px - math.sin(math.radians(th)) * py,
-            y + math.sin(math.radians(th)) * px + math.cos(math.radians(th)) * py) for px, py in section.vertices()]
+    pts = [
+        (
+            x + math.cos(math.radians(th)) * px - math.sin(math.radians(th)) * py,
+            y + math.sin(math.radians(th)) * px + math.cos(math.radians(th)) * py,
+        )
+        for px, py in section.vertices()
+    ]
     best = min(L - max(p[1] for p in pts), wh - max(p[0] for p in pts), min(p[0] for p in pts) + wh)
     for sign in (1.0, -1.0):  # right tip, then the left tip mirrored
         q = [(sign * px, py) for px, py in pts]
@@ -327,18 +353,32 @@ class PassageResult:
 
     def to_dict(self) -> dict:
         """The JSON form (mm, degrees)."""
-        return {"section": self.section.name, "kind": self.section.kind,
-                "size_mm": [self.section.width, self.section.height], "verdict": self.verdict,
-                "witness": None if self.witness is None else
-                {"x_mm": self.witness[0], "y_mm": self.witness[1], "theta_deg": self.witness[2]},
-                "witness_margin_mm": self.witness_margin_mm, "boxes": self.boxes,
-                "unknown_boxes": self.unknown_boxes, "finest_mm": self.finest_mm, "finest_deg": self.finest_deg,
-                "seconds": self.seconds}
+        return {
+            "section": self.section.name,
+            "kind": self.section.kind,
+            "size_mm": [self.section.width, self.section.height],
+            "verdict": self.verdict,
+            "witness": None
+            if self.witness is None
+            else {"x_mm": self.witness[0], "y_mm": self.witness[1], "theta_deg": self.witness[2]},
+            "witness_margin_mm": self.witness_margin_mm,
+            "boxes": self.boxes,
+            "unknown_boxes": self.unknown_boxes,
+            "finest_mm": self.finest_mm,
+            "finest_deg": self.finest_deg,
+            "seconds": self.seconds,
+        }
 
 
-def find_passage(section: CrossSection, window: JawWindow, *, resolution: float = 1.0,
-                 angle_resolution: float = 2.0, max_depth: int = 12,
-                 y_range: tuple[float, float] | None = None) -> PassageResult:
+def find_passage(
+    section: CrossSection,
+    window: JawWindow,
+    *,
+    resolution: float = 1.0,
+    angle_resolution: float = 2.0,
+    max_depth: int = 12,
+    y_range: tuple[float, float] | None = None,
+) -> PassageResult:
     """Decide whether some pose of ``section`` fits into ``W`` (module docstring).
 
     Parameters
@@ -382,8 +422,10 @@ def find_passage(section: CrossSection, window: JawWindow, *, resolution: float 
     period = section.period_deg
     nt = max(1, math.ceil(period / ares)) if period > 0 else 1
     if nx * ny * nt > _MAX_BOXES_HINT:
-        raise ValueError(f"{nx} x {ny} x {nt} coarse boxes is more than {_MAX_BOXES_HINT}: "
-                         f"use a coarser resolution (mm) or angle resolution (degrees)")
+        raise ValueError(
+            f"{nx} x {ny} x {nt} coarse boxes is more than {_MAX_BOXES_HINT}: "
+            f"use a coarser resolution (mm) or angle resolution (degrees)"
+        )
     half = np.array([wh / nx, 0.5 * (y_hi - y_lo) / ny, 0.5 * math.radians(period) / nt if period > 0 else 0.0])
     lo = np.array([-wh, y_lo, 0.0])
     counts = np.array([nx, ny, nt], dtype=np.int64)
@@ -392,8 +434,10 @@ def find_passage(section: CrossSection, window: JawWindow, *, resolution: float 
     stats = np.zeros(3, dtype=np.int64)
     t0 = time.perf_counter()
     from cspace import _jaw_kernels  # numba: imported where a passage is searched
-    code = _jaw_kernels.search(kind, vx, vy, radius, R, L, wh, g, lo, half, counts, int(max_depth),
-                               FLOAT_ALLOWANCE_MM, witness, stats)
+
+    code = _jaw_kernels.search(
+        kind, vx, vy, radius, R, L, wh, g, lo, half, counts, int(max_depth), FLOAT_ALLOWANCE_MM, witness, stats
+    )
     seconds = time.perf_counter() - t0
     scale = 0.5 ** int(stats[2])
     finest_mm = 2 * max(half[0], half[1]) * scale
@@ -410,5 +454,4 @@ def find_passage(section: CrossSection, window: JawWindow, *, resolution: float 
         if not ok:  # pragma: no cover - the kernel's bound makes this impossible
             raise RuntimeError(f"witness pose {w} of {section.name} failed the exact check (margin {wm} mm)")
         verdict = PASSES
-    return PassageResult(section, window, verdict, w, wm, int(stats[0]), int(stats[1]),
-                         finest_mm, finest_deg, seconds)
+    return PassageResult(section, window, verdict, w, wm, int(stats[0]), int(stats[1]), finest_mm, finest_deg, seconds)

@@ -95,9 +95,7 @@ def _merge_seam(labels: np.ndarray, count: int):
     if not pairs:
         return labels, count
     edges = np.vstack(pairs)
-    graph = coo_matrix(
-        (np.ones(len(edges), dtype=np.int32), (edges[:, 0], edges[:, 1])), shape=(count + 1, count + 1)
-    )
+    graph = coo_matrix((np.ones(len(edges), dtype=np.int32), (edges[:, 0], edges[:, 1])), shape=(count + 1, count + 1))
     n, root = connected_components(graph, directed=False)
     # Node 0 (outside) is isolated and numbered 0; merged components become 1 .. n - 1.
     return root.astype(np.int32)[labels], n - 1

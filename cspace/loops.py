@@ -207,8 +207,10 @@ def loop_value_function(loop: FourBarLoop, centres, r_rigid, r_soft):
     a, t = loop.a, loop.t
 
     def value(config) -> tuple[float, float, float]:
-        return _loop_kernels.exact_one(config[0], config[1], math.radians(config[2]), math.radians(config[3]),
-                                       a, t, centres, r_rigid, r_soft)
+        return _loop_kernels.exact_one(
+            config[0], config[1], math.radians(config[2]), math.radians(config[3]), a, t, centres, r_rigid, r_soft
+        )
+
     return value
 
 
@@ -234,8 +236,20 @@ def best_cell_centres(loop: FourBarLoop, centres, r_rigid, r_soft, grid: LoopGri
     centres, r_rigid, r_soft = finger_arrays(centres, r_rigid, r_rigid if r_soft is None else r_soft)
     best_val = np.empty((grid.nx, 2))
     best_idx = np.empty((grid.nx, 2), dtype=np.int64)
-    _loop_kernels.best_centres(code, grid.xs, grid.ys, np.radians(grid.thetas_deg), np.radians(grid.phis_deg),
-                               loop.a, loop.t, centres, r_rigid, r_soft, best_val, best_idx)
+    _loop_kernels.best_centres(
+        code,
+        grid.xs,
+        grid.ys,
+        np.radians(grid.thetas_deg),
+        np.radians(grid.phis_deg),
+        loop.a,
+        loop.t,
+        centres,
+        r_rigid,
+        r_soft,
+        best_val,
+        best_idx,
+    )
     out: list[tuple[float, np.ndarray | None]] = []
     for col in (0, 1):
         i = int(np.argmax(best_val[:, col]))
@@ -268,9 +282,7 @@ def relevant_cells(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return idx, codes
 
 
-def box_bound(
-    loop: FourBarLoop, config, half_mm: float, half_theta_deg: float, half_phi_deg: float, finger
-) -> float:
+def box_bound(loop: FourBarLoop, config, half_mm: float, half_theta_deg: float, half_phi_deg: float, finger) -> float:
     """The kernel's bound (mm) on the change of a finger's clearance over a box; see the module docstring.
 
     Parameters
@@ -319,8 +331,7 @@ def loop_window(loop: FourBarLoop, centres, r_rigid):
     pts = np.array(candidates)
     tol = LOOP_WINDOW_SLACK * (1.0 + float(np.max(radii)))
     inside = np.all(
-        np.hypot(pts[:, None, 0] - centres[None, :, 0], pts[:, None, 1] - centres[None, :, 1])
-        <= radii[None, :] + tol,
+        np.hypot(pts[:, None, 0] - centres[None, :, 0], pts[:, None, 1] - centres[None, :, 1]) <= radii[None, :] + tol,
         axis=1,
     )
     if not np.any(inside):

@@ -134,9 +134,20 @@ from cspace._nbar_kernels import (
 )
 from cspace.tolerances import STADIUM_RADIUS_NUDGE
 
-__all__ = ["LoopParameters", "weights", "loop_vertices", "link_distances", "loop_clearance",
-           "winding_number", "is_simple", "box_bounds", "box_bounds_affine", "finger_centres",
-           "stadium_loop", "N_HULL_DIRECTIONS"]
+__all__ = [
+    "LoopParameters",
+    "weights",
+    "loop_vertices",
+    "link_distances",
+    "loop_clearance",
+    "winding_number",
+    "is_simple",
+    "box_bounds",
+    "box_bounds_affine",
+    "finger_centres",
+    "stadium_loop",
+    "N_HULL_DIRECTIONS",
+]
 
 N_HULL_DIRECTIONS = 16
 
@@ -321,7 +332,24 @@ def box_bounds_affine(p: LoopParameters, lo, hi, centres):
     for f in range(len(cen)):
         for i in range(p.n):
             i2 = (i + 1) % p.n
-            out[f, i] = _dist_upper(cen[f, 0], cen[f, 1], v[i, 0], v[i, 1], v[i2, 0], v[i2, 1], i, i2, W, p.a,
-                                    half[0], half[1], coef, cosv, sinv, snv, cmv)
+            out[f, i] = _dist_upper(
+                cen[f, 0],
+                cen[f, 1],
+                v[i, 0],
+                v[i, 1],
+                v[i2, 0],
+                v[i2, 1],
+                i,
+                i2,
+                W,
+                p.a,
+                half[0],
+                half[1],
+                coef,
+                cosv,
+                sinv,
+                snv,
+                cmv,
+            )
     s_lo, s_hi = _closure_range(coef, cosv, sinv, snv, cmv)
     return out, s_lo, s_hi

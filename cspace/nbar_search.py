@@ -94,10 +94,14 @@ class SearchResult:
 
     def to_dict(self) -> dict:
         """JSON form (mm); the witness as a list of joints."""
-        return {"status": self.status, "reason": self.reason, "boxes": self.boxes,
-                "seconds": round(self.seconds, 3),
-                "witness_joints_mm": None if self.witness is None else np.round(self.witness, 9).tolist(),
-                "witness_clearance_mm": self.witness_clearance}
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "boxes": self.boxes,
+            "seconds": round(self.seconds, 3),
+            "witness_joints_mm": None if self.witness is None else np.round(self.witness, 9).tolist(),
+            "witness_clearance_mm": self.witness_clearance,
+        }
 
 
 def perimeter_bound(p: LoopParameters, rho: float) -> float:
@@ -128,9 +132,18 @@ def search_domain(p: LoopParameters, d: float, rho: float, *, symmetry: bool = T
     return lo, hi
 
 
-def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_000,
-           time_limit: float = 30.0, use_perimeter_bound: bool = True, symmetry: bool = True,
-           workers: int = 2, resume: SearchState | None = None) -> SearchResult:
+def search(
+    p: LoopParameters,
+    d: float,
+    rho: float,
+    *,
+    max_boxes: int = 50_000_000,
+    time_limit: float = 30.0,
+    use_perimeter_bound: bool = True,
+    symmetry: bool = True,
+    workers: int = 2,
+    resume: SearchState | None = None,
+) -> SearchResult:
     """Decide whether a surrounding, clearing, closed configuration exists (see the module docstring).
 
     Parameters
@@ -166,13 +179,21 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     start = time.perf_counter()
     if use_perimeter_bound and p.perimeter < 2 * d + 2 * math.pi * rho:
-        return SearchResult("empty", f"perimeter n a = {p.perimeter:.4f} mm < 2 d + 2 pi rho = "
-                            f"{2 * d + 2 * math.pi * rho:.4f} mm (hull of the discs)", 0,
-                            time.perf_counter() - start)
+        return SearchResult(
+            "empty",
+            f"perimeter n a = {p.perimeter:.4f} mm < 2 d + 2 pi rho = "
+            f"{2 * d + 2 * math.pi * rho:.4f} mm (hull of the discs)",
+            0,
+            time.perf_counter() - start,
+        )
     dom = search_domain(p, d, rho, symmetry=symmetry)
     if dom is None:
-        return SearchResult("empty", f"n a / 2 - rho = {p.perimeter / 2 - rho:.4f} mm <= d/2: no joint can "
-                            "be within reach of both fingers", 0, time.perf_counter() - start)
+        return SearchResult(
+            "empty",
+            f"n a / 2 - rho = {p.perimeter / 2 - rho:.4f} mm <= d/2: no joint can be within reach of both fingers",
+            0,
+            time.perf_counter() - start,
+        )
     n = p.n
     W = weights(n)
     absW = np.abs(W)
@@ -192,8 +213,9 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
         alive, _ = _eval_box(lo, hi, *args, work, symmetry)
         boxes = 1
         if not alive:
-            return SearchResult("empty", "the whole domain is removed by the bounds", boxes,
-                                time.perf_counter() - start)
+            return SearchResult(
+                "empty", "the whole domain is removed by the bounds", boxes, time.perf_counter() - start
+            )
         stacks[0][0][0] = lo
         stacks[0][1][0] = hi
         tops[0] = 1
@@ -228,14 +250,27 @@ def search(p: LoopParameters, d: float, rho: float, *, max_boxes: int = 50_000_0
             if any(o[0] == 3 for o in outs):
                 return SearchResult("budget", f"box stack of {_STACK} full after {boxes} boxes", boxes, elapsed)
             if sum(tops) == 0:
-                return SearchResult("empty", f"all {boxes} boxes removed by certified bounds (closure, a link "
-                                    "surely overlapping a disc, a disc outside the joints' hull, or a ray from a "
-                                    "finger no link can cross)", boxes, elapsed)
+                return SearchResult(
+                    "empty",
+                    f"all {boxes} boxes removed by certified bounds (closure, a link "
+                    "surely overlapping a disc, a disc outside the joints' hull, or a ray from a "
+                    "finger no link can cross)",
+                    boxes,
+                    elapsed,
+                )
             if boxes >= max_boxes or elapsed > time_limit:
-                state = SearchState(np.concatenate([stacks[w][0][:tops[w]] for w in range(workers)]),
-                                    np.concatenate([stacks[w][1][:tops[w]] for w in range(workers)]), boxes)
-                return SearchResult("budget", f"budget spent ({boxes} boxes, {elapsed:.1f} s) with {sum(tops)} "
-                                    "boxes undecided", boxes, elapsed, state=state)
+                state = SearchState(
+                    np.concatenate([stacks[w][0][: tops[w]] for w in range(workers)]),
+                    np.concatenate([stacks[w][1][: tops[w]] for w in range(workers)]),
+                    boxes,
+                )
+                return SearchResult(
+                    "budget",
+                    f"budget spent ({boxes} boxes, {elapsed:.1f} s) with {sum(tops)} boxes undecided",
+                    boxes,
+                    elapsed,
+                    state=state,
+                )
     finally:
         if pool is not None:
             pool.shutdown()
@@ -252,11 +287,11 @@ def _rebalance(stacks, tops) -> None:
         lo, hi = stacks[src]
         give = np.arange(0, tops[src], 2)
         keep = np.arange(1, tops[src], 2)
-        stacks[w][0][:len(give)] = lo[give]
-        stacks[w][1][:len(give)] = hi[give]
+        stacks[w][0][: len(give)] = lo[give]
+        stacks[w][1][: len(give)] = hi[give]
         tops[w] = len(give)
-        lo[:len(keep)] = lo[keep]
-        hi[:len(keep)] = hi[keep]
+        lo[: len(keep)] = lo[keep]
+        hi[: len(keep)] = hi[keep]
         tops[src] = len(keep)
 
 
@@ -264,12 +299,25 @@ def _checked_witness(p, v, cen, rho, boxes, elapsed) -> SearchResult:
     """Re-evaluate the kernel's witness in numpy (independently of the kernel) before claiming it."""
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    ok = (np.abs(lengths - p.a).max() <= LENGTH_TOLERANCE * max(1.0, p.a) and clearance >= WITNESS_CLEARANCE_MM
-          and is_simple(v) and all(winding_number(v, c) != 0 for c in cen))
+    ok = (
+        np.abs(lengths - p.a).max() <= LENGTH_TOLERANCE * max(1.0, p.a)
+        and clearance >= WITNESS_CLEARANCE_MM
+        and is_simple(v)
+        and all(winding_number(v, c) != 0 for c in cen)
+    )
     if not ok:  # the kernel does not re-measure link lengths: rounding at a large scale can fail here
-        return SearchResult("budget", "the search's candidate configuration failed the exact re-check "
-                            "(link lengths or clearance after rounding); nothing is claimed", boxes, elapsed)
-    return SearchResult("witness", f"a closed simple loop around both fingers with clearance "
-                        f"{clearance:.6f} mm "
-                        f"(found after {boxes} boxes)", boxes, elapsed, v, clearance)
-
+        return SearchResult(
+            "budget",
+            "the search's candidate configuration failed the exact re-check "
+            "(link lengths or clearance after rounding); nothing is claimed",
+            boxes,
+            elapsed,
+        )
+    return SearchResult(
+        "witness",
+        f"a closed simple loop around both fingers with clearance {clearance:.6f} mm (found after {boxes} boxes)",
+        boxes,
+        elapsed,
+        v,
+        clearance,
+    )

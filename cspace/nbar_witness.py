@@ -44,10 +44,10 @@ def seed_parameters(v):
     n = len(v)
     edges = np.roll(v, -1, axis=0) - v
     phis = np.arctan2(edges[:, 1], edges[:, 0])
-    sx, sy = np.cos(phis[:n - 2]).sum(), np.sin(phis[:n - 2]).sum()
+    sx, sy = np.cos(phis[: n - 2]).sum(), np.sin(phis[: n - 2]).sum()
     # the branch whose u(phi_{n-2}) lies on the side of S' that the seed's link n-2 does
     sign = 1.0 if (sx * math.sin(phis[n - 2]) - sy * math.cos(phis[n - 2])) >= 0 else -1.0
-    return np.concatenate([v.mean(axis=0), phis[:n - 2]]), sign
+    return np.concatenate([v.mean(axis=0), phis[: n - 2]]), sign
 
 
 def _distances(v, cen):
@@ -65,12 +65,22 @@ def _distances(v, cen):
 
 
 def _surrounds(v, cen) -> bool:
-    return v is not None and bool(np.all(np.isfinite(v))) and is_simple(v) and \
-        all(winding_number(v, c) != 0 for c in cen)
+    return (
+        v is not None and bool(np.all(np.isfinite(v))) and is_simple(v) and all(winding_number(v, c) != 0 for c in cen)
+    )
 
 
-def optimize_clearance(p: LoopParameters, seed, d: float, rho: float, *, rounds: int = 12, step_mm: float = 4.0,
-                       step_deg: float = 8.0, max_iter: int = 40):
+def optimize_clearance(
+    p: LoopParameters,
+    seed,
+    d: float,
+    rho: float,
+    *,
+    rounds: int = 12,
+    step_mm: float = 4.0,
+    step_deg: float = 8.0,
+    max_iter: int = 40,
+):
     """A closed loop near ``seed`` (joints, mm) of locally larger clearance at opening ``d`` (mm).
 
     Maximizes ``t`` subject to ``dist(c_f, link_i) - rho >= t`` for both fingers and every link
@@ -102,9 +112,15 @@ def optimize_clearance(p: LoopParameters, seed, d: float, rho: float, *, rounds:
         z0 = np.append(x / scale, best_t)
         bounds = [(z - s, z + s) for z, s in zip(z0[:-1], step, strict=True)] + [(None, None)]
         try:
-            res = minimize(lambda z: -z[-1], z0, jac=lambda z: jac, bounds=bounds,
-                           constraints=[{"type": "ineq", "fun": cons}], method="SLSQP",
-                           options={"maxiter": max_iter, "ftol": 1e-12})
+            res = minimize(
+                lambda z: -z[-1],
+                z0,
+                jac=lambda z: jac,
+                bounds=bounds,
+                constraints=[{"type": "ineq", "fun": cons}],
+                method="SLSQP",
+                options={"maxiter": max_iter, "ftol": 1e-12},
+            )
         except (ValueError, ArithmeticError):
             break
         xn = res.x[:-1] * scale

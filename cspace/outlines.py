@@ -49,8 +49,20 @@ from shapely.geometry import MultiPolygon, Polygon
 from cspace.errors import CagingError
 from cspace.tolerances import OUTLINE_JOIN_TOLERANCE
 
-__all__ = ["OutlineError", "from_png", "from_dxf", "from_csv", "approximation_error", "combine_rings",
-           "MAX_FILE_BYTES", "MAX_PIXELS", "MAX_POINTS", "MAX_PARTS", "DXF_UNITS_MM", "resolve"]
+__all__ = [
+    "OutlineError",
+    "from_png",
+    "from_dxf",
+    "from_csv",
+    "approximation_error",
+    "combine_rings",
+    "MAX_FILE_BYTES",
+    "MAX_PIXELS",
+    "MAX_POINTS",
+    "MAX_PARTS",
+    "DXF_UNITS_MM",
+    "resolve",
+]
 
 #: Largest outline file read, bytes (20 MB).
 MAX_FILE_BYTES = 20_000_000
@@ -61,11 +73,44 @@ MAX_POINTS = 200_000
 #: Most separate parts of a PNG mask traced (``parts = "all"``).
 MAX_PARTS = 1000
 #: mm per drawing unit of the DXF header's ``$INSUNITS`` codes (0, unitless, is not here).
-DXF_UNITS_MM = {1: 25.4, 2: 304.8, 3: 1_609_344.0, 4: 1.0, 5: 10.0, 6: 1000.0, 7: 1e6, 8: 25.4e-6, 9: 0.0254,
-                10: 914.4, 11: 1e-7, 12: 1e-6, 13: 1e-3, 14: 100.0, 15: 1e4, 16: 1e5, 21: 1200.0 / 3937.0 * 1000.0}
-_DXF_UNIT_NAMES = {1: "inches", 2: "feet", 3: "miles", 4: "millimetres", 5: "centimetres", 6: "metres",
-                   7: "kilometres", 8: "microinches", 9: "mils", 10: "yards", 11: "angstroms", 12: "nanometres",
-                   13: "microns", 14: "decimetres", 15: "decametres", 16: "hectometres", 21: "US survey feet"}
+DXF_UNITS_MM = {
+    1: 25.4,
+    2: 304.8,
+    3: 1_609_344.0,
+    4: 1.0,
+    5: 10.0,
+    6: 1000.0,
+    7: 1e6,
+    8: 25.4e-6,
+    9: 0.0254,
+    10: 914.4,
+    11: 1e-7,
+    12: 1e-6,
+    13: 1e-3,
+    14: 100.0,
+    15: 1e4,
+    16: 1e5,
+    21: 1200.0 / 3937.0 * 1000.0,
+}
+_DXF_UNIT_NAMES = {
+    1: "inches",
+    2: "feet",
+    3: "miles",
+    4: "millimetres",
+    5: "centimetres",
+    6: "metres",
+    7: "kilometres",
+    8: "microinches",
+    9: "mils",
+    10: "yards",
+    11: "angstroms",
+    12: "nanometres",
+    13: "microns",
+    14: "decimetres",
+    15: "decametres",
+    16: "hectometres",
+    21: "US survey feet",
+}
 
 
 class OutlineError(CagingError, ValueError):
@@ -108,11 +153,14 @@ def combine_rings(rings: list[np.ndarray], name: str, *, repair: bool = False):
         poly = Polygon(ring)
         if not poly.is_valid:
             if not repair:
-                raise OutlineError(f"{name}: outline {n + 1} is not a simple polygon: "
-                                   f"{shapely.is_valid_reason(poly)} (mm); redraw it without crossing itself")
+                raise OutlineError(
+                    f"{name}: outline {n + 1} is not a simple polygon: "
+                    f"{shapely.is_valid_reason(poly)} (mm); redraw it without crossing itself"
+                )
             poly = shapely.make_valid(poly)
-            poly = shapely.union_all([g for g in getattr(poly, "geoms", [poly])
-                                      if g.geom_type in ("Polygon", "MultiPolygon")])
+            poly = shapely.union_all(
+                [g for g in getattr(poly, "geoms", [poly]) if g.geom_type in ("Polygon", "MultiPolygon")]
+            )
         if poly.area > 0:
             polys.append(poly)
     if not polys:
@@ -168,7 +216,7 @@ def approximation_error(points: np.ndarray, simplified: np.ndarray) -> float:
     worst = 0.0
     for a, b in zip(idx[:-1], idx[1:], strict=True):
         p, q = points[a], points[b]
-        run = points[a:b + 1]
+        run = points[a : b + 1]
         d = q - p
         L2 = float(d @ d)
         t = np.zeros(len(run)) if L2 == 0 else np.clip(((run - p) @ d) / L2, 0.0, 1.0)
@@ -196,8 +244,17 @@ def _grey(img: np.ndarray) -> np.ndarray:
     return img
 
 
-def from_png(path: str | os.PathLike, mm_per_pixel: float, *, threshold: float | None = None, invert: bool = False,
-             tolerance_px: float = 0.5, parts: str = "one", min_area_mm2: float = 0.0, notes: list | None = None):
+def from_png(
+    path: str | os.PathLike,
+    mm_per_pixel: float,
+    *,
+    threshold: float | None = None,
+    invert: bool = False,
+    tolerance_px: float = 0.5,
+    parts: str = "one",
+    min_area_mm2: float = 0.0,
+    notes: list | None = None,
+):
     """Trace a binary image (PNG mask) into a polygon, mm, with its error bound, mm.
 
     Parameters
@@ -241,11 +298,12 @@ def from_png(path: str | os.PathLike, mm_per_pixel: float, *, threshold: float |
     from skimage.io import imread
 
     name = os.fspath(path)
-    if isinstance(mm_per_pixel, bool) or not (isinstance(mm_per_pixel, (int, float)) and math.isfinite(mm_per_pixel)
-                                              and mm_per_pixel > 0):
+    if isinstance(mm_per_pixel, bool) or not (
+        isinstance(mm_per_pixel, (int, float)) and math.isfinite(mm_per_pixel) and mm_per_pixel > 0
+    ):
         raise OutlineError(f"{name}: mm_per_pixel must be a finite number > 0, got {mm_per_pixel!r}")
     if parts not in ("one", "all"):
-        raise OutlineError(f"{name}: parts must be \"one\" or \"all\", got {parts!r}")
+        raise OutlineError(f'{name}: parts must be "one" or "all", got {parts!r}')
     raw = _read_bytes(path, "PNG mask")
     if not raw.startswith(b"\x89PNG\r\n\x1a\n"):
         raise OutlineError(f"{name}: not a PNG file")
@@ -260,8 +318,10 @@ def from_png(path: str | os.PathLike, mm_per_pixel: float, *, threshold: float |
     if threshold is None:
         levels = np.unique(img)
         if levels.size > 2:
-            raise OutlineError(f"{name}: the image has {levels.size} grey levels, not two: a mask is black and "
-                               "white; give threshold (0 to 1, the object is above it) to cut it")
+            raise OutlineError(
+                f"{name}: the image has {levels.size} grey levels, not two: a mask is black and "
+                "white; give threshold (0 to 1, the object is above it) to cut it"
+            )
         threshold = 0.5 * (float(levels[0]) + float(levels[-1])) if levels.size == 2 else 0.5
     mask = img > threshold
     if invert:
@@ -270,10 +330,12 @@ def from_png(path: str | os.PathLike, mm_per_pixel: float, *, threshold: float |
     if not mask.any() or mask.all():
         raise OutlineError(f"{name}: the mask has {'no' if not mask.any() else 'only'} object pixels at {said}")
     if mask[0, :].any() and mask[-1, :].any() and mask[:, 0].any() and mask[:, -1].any():
-        raise OutlineError(f"{name}: the object pixels at {said} touch all four edges of the image: that is the "
-                           f"background, not a part; give invert = {'false' if invert else 'true'}")
+        raise OutlineError(
+            f"{name}: the object pixels at {said} touch all four edges of the image: that is the "
+            f"background, not a part; give invert = {'false' if invert else 'true'}"
+        )
     labels, count = measure.label(mask, connectivity=2, return_num=True)
-    sizes = np.bincount(labels.ravel())[1:] * mm_per_pixel ** 2  # mm^2 of each part
+    sizes = np.bincount(labels.ravel())[1:] * mm_per_pixel**2  # mm^2 of each part
     if min_area_mm2 > 0:
         small = np.nonzero(sizes < min_area_mm2)[0]
         if small.size:
@@ -286,8 +348,10 @@ def from_png(path: str | os.PathLike, mm_per_pixel: float, *, threshold: float |
             raise OutlineError(f"{name}: every part is smaller than min_area_mm2 = {min_area_mm2:g} mm^2")
     if count > 1 and parts != "all":
         shown = ", ".join(f"{a:.4g}" for a in sorted(sizes, reverse=True)[:6]) + (", ..." if count > 6 else "")
-        raise OutlineError(f"{name}: the mask has {count} separate parts ({shown} mm^2): give parts = \"all\" to "
-                           "verify them as one rigid object, or min_area_mm2 to drop specks")
+        raise OutlineError(
+            f'{name}: the mask has {count} separate parts ({shown} mm^2): give parts = "all" to '
+            "verify them as one rigid object, or min_area_mm2 to drop specks"
+        )
     if count > MAX_PARTS:
         raise OutlineError(f"{name}: the mask has {count} separate parts; at most {MAX_PARTS} are traced")
     padded = np.pad(mask.astype(float), 1)
@@ -391,9 +455,25 @@ def _bulged_ring(vertices, closed_flag: bool, max_error: float, name: str):
 
 
 #: DXF entities that hold no outline (annotation, views): skipped. Any other entity not read is refused.
-_DXF_ANNOTATION = frozenset({"TEXT", "MTEXT", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "POINT",
-                             "ATTDEF", "ATTRIB", "LEADER", "MLEADER", "MULTILEADER", "VIEWPORT", "XLINE", "RAY",
-                             "TOLERANCE"})
+_DXF_ANNOTATION = frozenset(
+    {
+        "TEXT",
+        "MTEXT",
+        "DIMENSION",
+        "ARC_DIMENSION",
+        "LARGE_RADIAL_DIMENSION",
+        "POINT",
+        "ATTDEF",
+        "ATTRIB",
+        "LEADER",
+        "MLEADER",
+        "MULTILEADER",
+        "VIEWPORT",
+        "XLINE",
+        "RAY",
+        "TOLERANCE",
+    }
+)
 
 
 def _dxf_units(doc, mm_per_unit: float | None, name: str, notes: list | None) -> float:
@@ -401,21 +481,28 @@ def _dxf_units(doc, mm_per_unit: float | None, name: str, notes: list | None) ->
     code = int(doc.header.get("$INSUNITS", 0) or 0)
     if mm_per_unit is not None:
         if code in DXF_UNITS_MM and not math.isclose(DXF_UNITS_MM[code], mm_per_unit) and notes is not None:
-            notes.append(f"{name}: the drawing says its units are {_DXF_UNIT_NAMES[code]} ($INSUNITS = {code}); "
-                         f"mm_per_unit = {mm_per_unit:g} was given and is used")
+            notes.append(
+                f"{name}: the drawing says its units are {_DXF_UNIT_NAMES[code]} ($INSUNITS = {code}); "
+                f"mm_per_unit = {mm_per_unit:g} was given and is used"
+            )
         return float(mm_per_unit)
     if code in DXF_UNITS_MM:
         return DXF_UNITS_MM[code]
     if code == 0:
         if notes is not None:
-            notes.append(f"{name}: the drawing has no units ($INSUNITS = 0): taken as mm (give mm_per_unit "
-                         "otherwise)")
+            notes.append(f"{name}: the drawing has no units ($INSUNITS = 0): taken as mm (give mm_per_unit otherwise)")
         return 1.0
     raise OutlineError(f"{name}: the drawing's units ($INSUNITS = {code}) are not known here: give mm_per_unit")
 
 
-def from_dxf(path: str | os.PathLike, *, mm_per_unit: float | None = None, layer: str | None = None,
-             arc_error_mm: float = 0.01, notes: list | None = None):
+def from_dxf(
+    path: str | os.PathLike,
+    *,
+    mm_per_unit: float | None = None,
+    layer: str | None = None,
+    arc_error_mm: float = 0.01,
+    notes: list | None = None,
+):
     """The outline of a DXF drawing's closed entities, mm, with its error bound, mm (needs ezdxf).
 
     Parameters
@@ -449,8 +536,9 @@ def from_dxf(path: str | os.PathLike, *, mm_per_unit: float | None = None, layer
         import ezdxf
     except ImportError:
         raise OutlineError(f"{name}: reading DXF needs ezdxf: pip install 'caging-verifier[dxf]'") from None
-    if mm_per_unit is not None and (isinstance(mm_per_unit, bool) or not math.isfinite(mm_per_unit)
-                                    or mm_per_unit <= 0):
+    if mm_per_unit is not None and (
+        isinstance(mm_per_unit, bool) or not math.isfinite(mm_per_unit) or mm_per_unit <= 0
+    ):
         raise OutlineError(f"{name}: mm_per_unit must be a finite number > 0, got {mm_per_unit!r}")
     _read_bytes(path, "DXF file")  # size and type checks before parsing
     try:
@@ -502,8 +590,10 @@ def from_dxf(path: str | os.PathLike, *, mm_per_unit: float | None = None, layer
             continue
         else:
             where = f" on layer {e.dxf.get('layer')!r}" if e.dxf.hasattr("layer") else ""
-            raise OutlineError(f"{name}: a {kind} entity{where} cannot be read as an outline: explode blocks and "
-                               "hatches into polylines in the CAD program, or give layer = the outline's layer")
+            raise OutlineError(
+                f"{name}: a {kind} entity{where} cannot be read as an outline: explode blocks and "
+                "hatches into polylines in the CAD program, or give layer = the outline's layer"
+            )
         err = max(err, er)
         total += len(pts)
         if total > MAX_POINTS:
@@ -511,8 +601,10 @@ def from_dxf(path: str | os.PathLike, *, mm_per_unit: float | None = None, layer
         (rings if closed else pieces).append(pts)
     rings += _chains(pieces, name)
     if not rings:
-        raise OutlineError(f"{name}: no closed LWPOLYLINE, POLYLINE, CIRCLE, ELLIPSE, SPLINE or closed chain of "
-                           "LINE/ARC/polyline pieces" + (f" on layer {layer!r}" if layer is not None else ""))
+        raise OutlineError(
+            f"{name}: no closed LWPOLYLINE, POLYLINE, CIRCLE, ELLIPSE, SPLINE or closed chain of "
+            "LINE/ARC/polyline pieces" + (f" on layer {layer!r}" if layer is not None else "")
+        )
     geom = combine_rings([r * mm_per_unit for r in rings], name)
     return geom, err * mm_per_unit
 
@@ -528,8 +620,11 @@ def _chains(pieces: list[np.ndarray], name: str) -> list[np.ndarray]:
         ring = [left.pop(0)]
         while True:
             end, start = ring[-1][-1], ring[0][0]
-            if len(ring) > 1 and np.hypot(*(end - start)) <= eps or (len(ring) == 1 and len(ring[0]) > 2
-                                                                      and np.hypot(*(end - start)) <= eps):
+            if (
+                len(ring) > 1
+                and np.hypot(*(end - start)) <= eps
+                or (len(ring) == 1 and len(ring[0]) > 2 and np.hypot(*(end - start)) <= eps)
+            ):
                 rings.append(np.vstack([p[:-1] for p in ring]))
                 break
             for k, p in enumerate(left):
@@ -540,8 +635,9 @@ def _chains(pieces: list[np.ndarray], name: str) -> list[np.ndarray]:
                     ring.append(left.pop(k)[::-1])
                     break
             else:
-                raise OutlineError(f"{name}: LINE/ARC entities do not close: an end at "
-                                   f"({end[0]:g}, {end[1]:g}) meets no other")
+                raise OutlineError(
+                    f"{name}: LINE/ARC entities do not close: an end at ({end[0]:g}, {end[1]:g}) meets no other"
+                )
     return rings
 
 

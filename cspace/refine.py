@@ -86,8 +86,19 @@ from cspace.tolerances import (
 )
 from cspace.topology import label_periodic
 
-__all__ = ["RefineBudget", "SplitCells", "CegarSearch", "CegarWorkspace", "CegarOutcome", "Closure", "StopReason",
-           "SoftSplit", "SoftSplitStatus", "split_soft_cells", "CEGAR_BYTES_PER_CELL"]
+__all__ = [
+    "RefineBudget",
+    "SplitCells",
+    "CegarSearch",
+    "CegarWorkspace",
+    "CegarOutcome",
+    "Closure",
+    "StopReason",
+    "SoftSplit",
+    "SoftSplitStatus",
+    "split_soft_cells",
+    "CEGAR_BYTES_PER_CELL",
+]
 
 #: An edge array of no rows: a part with no edges is free everywhere (no rigid part, :func:`split_soft_cells`).
 _NO_EDGES = np.zeros((0, 4))
@@ -174,8 +185,13 @@ class SplitCells:
         all put a cell centre on q_obj).
         """
         f = self.grid
-        if (f.cell_mm != g.cell_mm or f.cell_deg != g.cell_deg or f.ntheta != g.ntheta or f.periodic != g.periodic
-                or abs(f.theta_lo_deg - g.theta_lo_deg) > THETA_ALIGNMENT * max(1.0, abs(g.theta_lo_deg))):
+        if (
+            f.cell_mm != g.cell_mm
+            or f.cell_deg != g.cell_deg
+            or f.ntheta != g.ntheta
+            or f.periodic != g.periodic
+            or abs(f.theta_lo_deg - g.theta_lo_deg) > THETA_ALIGNMENT * max(1.0, abs(g.theta_lo_deg))
+        ):
             return None
         shift = []
         for lo_f, lo_g in ((f.x_lo, g.x_lo), (f.y_lo, g.y_lo)):
@@ -266,8 +282,15 @@ class CegarSearch:
     the next run of any search sharing it. Call :meth:`release` when done.
     """
 
-    def __init__(self, classes: np.ndarray, grid: GridSpec, part: tuple, budget: RefineBudget = RefineBudget(),
-                 free=None, workspace: CegarWorkspace | None = None):
+    def __init__(
+        self,
+        classes: np.ndarray,
+        grid: GridSpec,
+        part: tuple,
+        budget: RefineBudget = RefineBudget(),
+        free=None,
+        workspace: CegarWorkspace | None = None,
+    ):
         cls3, g = classes, grid
         self.ws = workspace if workspace is not None else CegarWorkspace()
         centres, radii, edges, part_radius, extra = part
@@ -277,9 +300,11 @@ class CegarSearch:
         nx, ny, nt = g.shape
         need = g.n_cells * CEGAR_BYTES_PER_CELL
         if need > budget.memory_gb * 1e9:
-            raise GridTooLargeError(f"refining the mixed cells of a {nx} x {ny} x {nt} grid needs about "
-                                    f"{need / 1e9:.1f} GB ({CEGAR_BYTES_PER_CELL} bytes a cell), more than the "
-                                    f"memory budget of {budget.memory_gb:g} GB")
+            raise GridTooLargeError(
+                f"refining the mixed cells of a {nx} x {ny} x {nt} grid needs about "
+                f"{need / 1e9:.1f} GB ({CEGAR_BYTES_PER_CELL} bytes a cell), more than the "
+                f"memory budget of {budget.memory_gb:g} GB"
+            )
         self.cls0 = np.ascontiguousarray(cls3.ravel())
         # The FREE cells' components (full connectivity), unless given.
         self.free = free or label_periodic(cls3 == FREE, full=True, periodic=g.periodic)
@@ -295,20 +320,37 @@ class CegarSearch:
         # Each grid cell's tree node (-1: not split); a released refinement's array, reset, if there is one.
         kept, self.ws.root = self.ws.root, None
         self._root_base = kept if kept is not None and kept.size >= self.nc else np.full(self.nc, -1, dtype=np.int64)
-        self.root = self._root_base[:self.nc]
+        self.root = self._root_base[: self.nc]
         self.n_tree = 0
         self.out = np.empty(1 << 20, dtype=np.int64)
         self.stack = np.empty(16 * (budget.max_level + 2), dtype=np.int64)
         lvl, ta, tb, te, tcls, tchild, _ = self.tree
         # The grid's border cells and components (nothing is split yet; split ones are filtered out later).
-        self._coarse_border = _border_sources(np.int64(1) << budget.max_level, budget.max_level, nx, ny, nt,
-                                              g.periodic, self.cls0, self.root, self.nc, self.nlab, self.ftouch, lvl,
-                                              ta, tb, te, tcls, tchild, 0)
+        self._coarse_border = _border_sources(
+            np.int64(1) << budget.max_level,
+            budget.max_level,
+            nx,
+            ny,
+            nt,
+            g.periodic,
+            self.cls0,
+            self.root,
+            self.nc,
+            self.nlab,
+            self.ftouch,
+            lvl,
+            ta,
+            tb,
+            te,
+            tcls,
+            tchild,
+            0,
+        )
 
     def release(self) -> None:
         """Hand the cells' node array back, reset, to the next search of its workspace (then unusable)."""
         lvl, tcell = self.tree[0], self.tree[6]
-        self.root[tcell[:self.n_tree][lvl[:self.n_tree] == 0]] = -1
+        self.root[tcell[: self.n_tree][lvl[: self.n_tree] == 0]] = -1
         self.ws.root = self._root_base
 
     def _workspace(self):
@@ -327,24 +369,30 @@ class CegarSearch:
         if w is None or w[0].size < nodes + 16:
             size = self.nc + self.nlab + max(self.n_tree + 16, min(self.budget.max_leaves + 16, 1 << 20))
             queues = (np.empty(size + 8, dtype=np.int64), np.empty(size + 8, dtype=np.int64))
-            w = (np.full(size, _INF, dtype=np.int64), np.full(size, _INF, dtype=np.int64),
-                 np.zeros(size, dtype=np.int8), queues,
-                 np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64),
-                 np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
+            w = (
+                np.full(size, _INF, dtype=np.int64),
+                np.full(size, _INF, dtype=np.int64),
+                np.zeros(size, dtype=np.int8),
+                queues,
+                np.empty(size, dtype=np.int64),
+                np.empty(size, dtype=np.int64),
+                np.zeros(1, dtype=np.int64),
+                np.zeros(1, dtype=np.int64),
+            )
             self.ws.arrays = w
         else:
             dq, db, near, _, t_q, t_b, n_q, n_b = w
-            reset = t_q[:n_q[0]]
+            reset = t_q[: n_q[0]]
             dq[reset] = _INF
             near[reset] = 0
-            db[t_b[:n_b[0]]] = _INF
+            db[t_b[: n_b[0]]] = _INF
             n_q[0] = n_b[0] = 0
         return w
 
     def split_cells(self) -> SplitCells:
         """The boxes split so far, in split order (a parent before its children)."""
         lvl, ta, tb, te, _, tchild, _ = self.tree
-        n = np.flatnonzero(tchild[:self.n_tree] >= 0)
+        n = np.flatnonzero(tchild[: self.n_tree] >= 0)
         return SplitCells(np.column_stack([lvl[n], ta[n], tb[n], te[n]]).astype(np.int64), self.g)
 
     def presplit(self, addresses: np.ndarray, max_leaves: int) -> int:
@@ -361,17 +409,53 @@ class CegarSearch:
         done = 0
         for level in range(min(int(addresses[:, 0].max(initial=-1)), self.budget.max_level - 1) + 1):
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            ids = _replay_ids(addresses, level, nx, ny, nt, self.nc, self.nlab, self.budget.max_level, self.cls0,
-                              self.root, lvl, ta, tb, te, tcls, tchild)
+            ids = _replay_ids(
+                addresses,
+                level,
+                nx,
+                ny,
+                nt,
+                self.nc,
+                self.nlab,
+                self.budget.max_level,
+                self.cls0,
+                self.root,
+                lvl,
+                ta,
+                tb,
+                te,
+                tcls,
+                tchild,
+            )
             need = self.n_tree + 9 * ids.size
             if ids.size == 0 or need > max_leaves:
                 break
             if need > lvl.size:
                 self.tree = _grow(self.tree, max(need, 2 * lvl.size))
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            self.n_tree = _split(ids, self.n_tree, self.nc, self.nlab, nx, ny, nt, self.root, lvl, ta, tb, te, tcls,
-                                 tchild, tcell, g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg),
-                                 math.radians(g.cell_deg), *self.kernel_args)
+            self.n_tree = _split(
+                ids,
+                self.n_tree,
+                self.nc,
+                self.nlab,
+                nx,
+                ny,
+                nt,
+                self.root,
+                lvl,
+                ta,
+                tb,
+                te,
+                tcls,
+                tchild,
+                tcell,
+                g.x_lo,
+                g.y_lo,
+                g.cell_mm,
+                math.radians(g.theta_lo_deg),
+                math.radians(g.cell_deg),
+                *self.kernel_args,
+            )
             done += ids.size
         return done
 
@@ -400,8 +484,27 @@ class CegarSearch:
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
             dq, db, near, bufs, t_q, t_b, n_q, n_b = self._workspace()
             src = np.array([_leaf_at(*q_f, q_cell, nc, nlab, cls0, flab, root, tchild, ta, tb, te)], dtype=np.int64)
-            args = (S, L, nx, ny, nt, g.periodic, cls0, root, flab, self.ftouch, nc, nlab, *self.pairs,
-                    lvl, ta, tb, te, tcls, tchild)
+            args = (
+                S,
+                L,
+                nx,
+                ny,
+                nt,
+                g.periodic,
+                cls0,
+                root,
+                flab,
+                self.ftouch,
+                nc,
+                nlab,
+                *self.pairs,
+                lvl,
+                ta,
+                tb,
+                te,
+                tcls,
+                tchild,
+            )
             m = _search(src, dq, *args, slack, bufs[0], bufs[1], self.out, self.stack, dq, _INF, False, near, t_q, n_q)
             if m < 0:
                 limit = StopReason.CELL_BUDGET
@@ -415,13 +518,35 @@ class CegarSearch:
             if rounds >= budget.max_rounds or time.perf_counter() - start > budget.seconds:
                 limit = StopReason.CELL_BUDGET if rounds >= budget.max_rounds else StopReason.TIME_LIMIT
                 break
-            reached = t_q[:n_q[0]]
-            border = np.concatenate([coarse_border[(coarse_border < nc)
-                                                   & (root[np.minimum(coarse_border, nc - 1)] < 0)],
-                                     _tree_border(S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te,
-                                                  tcls, tchild, self.n_tree), np.sort(reached[near[reached] != 0])])
-            if _search(border, db, *args, m + slack, bufs[0], bufs[1], self.out, self.stack, dq, m + slack, True, near,
-                       t_b, n_b) < 0:
+            reached = t_q[: n_q[0]]
+            border = np.concatenate(
+                [
+                    coarse_border[(coarse_border < nc) & (root[np.minimum(coarse_border, nc - 1)] < 0)],
+                    _tree_border(
+                        S, L, nx, ny, nt, g.periodic, nc, nlab, self.ftouch, lvl, ta, tb, te, tcls, tchild, self.n_tree
+                    ),
+                    np.sort(reached[near[reached] != 0]),
+                ]
+            )
+            if (
+                _search(
+                    border,
+                    db,
+                    *args,
+                    m + slack,
+                    bufs[0],
+                    bufs[1],
+                    self.out,
+                    self.stack,
+                    dq,
+                    m + slack,
+                    True,
+                    near,
+                    t_b,
+                    n_b,
+                )
+                < 0
+            ):
                 limit = StopReason.CELL_BUDGET
                 break
             ids = _select(dq, db, m + slack, nc, nlab, self.n_tree, L, cls0, root, lvl, tcls, tchild, t_b, n_b[0])
@@ -438,18 +563,46 @@ class CegarSearch:
             if need > lvl.size:
                 self.tree = _grow(self.tree, max(need, 2 * lvl.size))
             lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            self.n_tree = _split(ids, self.n_tree, nc, nlab, nx, ny, nt, root, lvl, ta, tb, te, tcls, tchild, tcell,
-                                 g.x_lo, g.y_lo, g.cell_mm, math.radians(g.theta_lo_deg), math.radians(g.cell_deg),
-                                 *self.kernel_args)
+            self.n_tree = _split(
+                ids,
+                self.n_tree,
+                nc,
+                nlab,
+                nx,
+                ny,
+                nt,
+                root,
+                lvl,
+                ta,
+                tb,
+                te,
+                tcls,
+                tchild,
+                tcell,
+                g.x_lo,
+                g.y_lo,
+                g.cell_mm,
+                math.radians(g.theta_lo_deg),
+                math.radians(g.cell_deg),
+                *self.kernel_args,
+            )
             rounds += 1
             slack = budget.slack
         lvl, tchild = self.tree[0], self.tree[5]
-        deepest = int(lvl[:self.n_tree].max()) if self.n_tree else 0
-        leaves = int(np.count_nonzero(tchild[:self.n_tree] < 0))
+        deepest = int(lvl[: self.n_tree].max()) if self.n_tree else 0
+        leaves = int(np.count_nonzero(tchild[: self.n_tree] < 0))
         self._last = dq
-        f = 2.0 ** deepest
-        return CegarOutcome(status, limit if status == Closure.UNDECIDED else None, rounds, self.n_tree, deepest,
-                            leaves, g.cell_mm / f, g.cell_deg / f)
+        f = 2.0**deepest
+        return CegarOutcome(
+            status,
+            limit if status == Closure.UNDECIDED else None,
+            rounds,
+            self.n_tree,
+            deepest,
+            leaves,
+            g.cell_mm / f,
+            g.cell_deg / f,
+        )
 
     def reached_cells(self) -> np.ndarray:
         """The grid cells (bool, the grid's shape) holding a leaf that the last :meth:`run`'s search reached.
@@ -477,22 +630,28 @@ class CegarSearch:
         other = np.ascontiguousarray(np.asarray(classes).ravel())
         # Which FREE components lie in BLOCKED cells of ``classes`` throughout (those not reached are not read).
         bad = np.bincount(self.flab[(self.cls0 == FREE) & (other != BLOCKED)], minlength=self.nlab + 1)
-        return bool(_soft_blocked_reached(self._last, self.nc, self.nlab, self.n_tree, other, bad == 0, tcell,
-                                          tchild, tcls))
+        return bool(
+            _soft_blocked_reached(self._last, self.nc, self.nlab, self.n_tree, other, bad == 0, tcell, tchild, tcls)
+        )
 
 
 def _new_tree(cap):
-    return (np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64),
-            np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int8), np.full(cap, -1, dtype=np.int64),
-            np.zeros(cap, dtype=np.int64))
+    return (
+        np.zeros(cap, dtype=np.int64),
+        np.zeros(cap, dtype=np.int64),
+        np.zeros(cap, dtype=np.int64),
+        np.zeros(cap, dtype=np.int64),
+        np.zeros(cap, dtype=np.int8),
+        np.full(cap, -1, dtype=np.int64),
+        np.zeros(cap, dtype=np.int64),
+    )
 
 
 def _grow(tree, cap):
     new = _new_tree(cap)
     for a, b in zip(new, tree, strict=True):
-        a[:b.size] = b
+        a[: b.size] = b
     return new
-
 
 
 class SoftSplitStatus(StrEnum):
@@ -517,12 +676,24 @@ class SoftSplit:
     config: tuple[float, float, float] | None = None
 
 
-_SOFT_STATUS = {1: SoftSplitStatus.SOFT_FREE, 0: SoftSplitStatus.BLOCKED, -1: SoftSplitStatus.RESOLUTION,
-                -2: SoftSplitStatus.CELL_BUDGET}
+_SOFT_STATUS = {
+    1: SoftSplitStatus.SOFT_FREE,
+    0: SoftSplitStatus.BLOCKED,
+    -1: SoftSplitStatus.RESOLUTION,
+    -2: SoftSplitStatus.CELL_BUDGET,
+}
 
 
-def split_soft_cells(cells: np.ndarray, linked: np.ndarray, grid: GridSpec, soft: tuple, rigid: tuple | None = None,
-                     *, max_level: int, max_leaves: int) -> SoftSplit:
+def split_soft_cells(
+    cells: np.ndarray,
+    linked: np.ndarray,
+    grid: GridSpec,
+    soft: tuple,
+    rigid: tuple | None = None,
+    *,
+    max_level: int,
+    max_leaves: int,
+) -> SoftSplit:
     """Split grid cells that may hold a soft-free configuration until each child is settled (module docstring).
 
     Parameters
@@ -555,9 +726,26 @@ def split_soft_cells(cells: np.ndarray, linked: np.ndarray, grid: GridSpec, soft
     else:
         r_centres, r_radii, r_edges, r_radius, _ = rigid
     g = grid
-    status, x, y, th = _soft_cells(cells, linked, max_level, max_leaves, g.x_lo, g.y_lo, g.cell_mm,
-                                   math.radians(g.theta_lo_deg), math.radians(g.cell_deg), r_edges, r_radius,
-                                   r_centres, r_radii, s_edges, s_radius, s_centres, s_radii, extra)
+    status, x, y, th = _soft_cells(
+        cells,
+        linked,
+        max_level,
+        max_leaves,
+        g.x_lo,
+        g.y_lo,
+        g.cell_mm,
+        math.radians(g.theta_lo_deg),
+        math.radians(g.cell_deg),
+        r_edges,
+        r_radius,
+        r_centres,
+        r_radii,
+        s_edges,
+        s_radius,
+        s_centres,
+        s_radii,
+        extra,
+    )
     if status == 1:
         return SoftSplit(SoftSplitStatus.SOFT_FREE, (float(x), float(y), math.degrees(th)))
     return SoftSplit(_SOFT_STATUS[int(status)])

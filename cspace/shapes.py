@@ -113,9 +113,7 @@ class ObjectModel:
                 f"{outside:.4g} mm^2 of the rigid part lies outside it"
             )
         if not (math.isfinite(self.polygonization_error) and self.polygonization_error >= 0):
-            raise GeometryError(
-                f"polygonization_error must be finite and >= 0 mm, got {self.polygonization_error!r}"
-            )
+            raise GeometryError(f"polygonization_error must be finite and >= 0 mm, got {self.polygonization_error!r}")
 
     @property
     def radius(self) -> float:
@@ -144,8 +142,10 @@ class ObjectModel:
             raise ValueError("give exactly one of soft (a polygon) or offset (a thickness in mm)")
         error = self.polygonization_error
         if isinstance(quad_segs, bool) or not isinstance(quad_segs, int) or quad_segs < 1:
-            raise ValueError(f"quad_segs (segments per quarter circle of the offset's arcs) must be an integer "
-                             f">= 1, got {quad_segs!r}")
+            raise ValueError(
+                f"quad_segs (segments per quarter circle of the offset's arcs) must be an integer "
+                f">= 1, got {quad_segs!r}"
+            )
         if offset is not None:
             offset = check_length("offset", offset, allow_zero=True)
             soft = self.rigid.buffer(offset, quad_segs=quad_segs) if offset > 0 else self.rigid
@@ -189,11 +189,14 @@ def h_shape(width: float, height: float, thickness: float) -> Polygon:
     ``thickness`` the thickness of all three bars. The two notches open
     towards +y and -y.
     """
-    width, height, thickness = (check_length(n, v) for n, v in
-                                (("width", width), ("height", height), ("thickness", thickness)))
+    width, height, thickness = (
+        check_length(n, v) for n, v in (("width", width), ("height", height), ("thickness", thickness))
+    )
     if 2 * thickness >= width or thickness >= height:
-        raise GeometryError(f"an H needs 2*thickness < width and thickness < height, got "
-                            f"width={width}, height={height}, thickness={thickness} mm")
+        raise GeometryError(
+            f"an H needs 2*thickness < width and thickness < height, got "
+            f"width={width}, height={height}, thickness={thickness} mm"
+        )
     w, h, t = width / 2, height / 2, thickness
     shape = shapely.union_all([box(-w, -h, -w + t, h), box(w - t, -h, w, h), box(-w, -t / 2, w, t / 2)])
     return shape.normalize()
@@ -205,11 +208,14 @@ def u_shape(width: float, height: float, thickness: float) -> Polygon:
     ``width`` is the x extent, ``height`` the y extent, ``thickness`` that of
     the base and both arms.
     """
-    width, height, thickness = (check_length(n, v) for n, v in
-                                (("width", width), ("height", height), ("thickness", thickness)))
+    width, height, thickness = (
+        check_length(n, v) for n, v in (("width", width), ("height", height), ("thickness", thickness))
+    )
     if 2 * thickness >= width or thickness >= height:
-        raise GeometryError(f"a U needs 2*thickness < width and thickness < height, got "
-                            f"width={width}, height={height}, thickness={thickness} mm")
+        raise GeometryError(
+            f"a U needs 2*thickness < width and thickness < height, got "
+            f"width={width}, height={height}, thickness={thickness} mm"
+        )
     w, h, t = width / 2, height / 2, thickness
     shape = shapely.union_all([box(-w, -h, -w + t, h), box(w - t, -h, w, h), box(-w, -h, w, -h + t)])
     return shape.normalize()
@@ -217,24 +223,29 @@ def u_shape(width: float, height: float, thickness: float) -> Polygon:
 
 def l_shape(width: float, height: float, thickness: float) -> Polygon:
     """L shape, bounding box centred on the origin: a vertical bar and a base to its right (mm)."""
-    width, height, thickness = (check_length(n, v) for n, v in
-                                (("width", width), ("height", height), ("thickness", thickness)))
+    width, height, thickness = (
+        check_length(n, v) for n, v in (("width", width), ("height", height), ("thickness", thickness))
+    )
     if thickness >= width or thickness >= height:
-        raise GeometryError(f"an L needs thickness < width and thickness < height, got "
-                            f"width={width}, height={height}, thickness={thickness} mm")
+        raise GeometryError(
+            f"an L needs thickness < width and thickness < height, got "
+            f"width={width}, height={height}, thickness={thickness} mm"
+        )
     shape = box(0, 0, thickness, height).union(box(0, 0, width, thickness))
     return _centered(shape).normalize()
 
 
 def t_shape(width: float, height: float, thickness: float) -> Polygon:
     """T shape, bounding box centred on the origin: a top bar and a stem below it (mm)."""
-    width, height, thickness = (check_length(n, v) for n, v in
-                                (("width", width), ("height", height), ("thickness", thickness)))
+    width, height, thickness = (
+        check_length(n, v) for n, v in (("width", width), ("height", height), ("thickness", thickness))
+    )
     if thickness >= width or thickness >= height:
-        raise GeometryError(f"a T needs thickness < width and thickness < height, got "
-                            f"width={width}, height={height}, thickness={thickness} mm")
-    shape = box(-width / 2, height - thickness, width / 2, height).union(
-        box(-thickness / 2, 0, thickness / 2, height))
+        raise GeometryError(
+            f"a T needs thickness < width and thickness < height, got "
+            f"width={width}, height={height}, thickness={thickness} mm"
+        )
+    shape = box(-width / 2, height - thickness, width / 2, height).union(box(-thickness / 2, 0, thickness / 2, height))
     return _centered(shape).normalize()
 
 
@@ -250,10 +261,15 @@ def rectangle(width: float, height: float, *, corner_radius: float = 0.0, quad_s
     if r == 0:
         return box(-width / 2, -height / 2, width / 2, height / 2).normalize()
     if 2 * r > min(width, height):
-        raise GeometryError(f"corner_radius must be at most half the smaller side, got corner_radius={r}, "
-                            f"width={width}, height={height} mm")
-    core = box(-width / 2 + r, -height / 2 + r, width / 2 - r, height / 2 - r) if 2 * r < min(width, height) \
+        raise GeometryError(
+            f"corner_radius must be at most half the smaller side, got corner_radius={r}, "
+            f"width={width}, height={height} mm"
+        )
+    core = (
+        box(-width / 2 + r, -height / 2 + r, width / 2 - r, height / 2 - r)
+        if 2 * r < min(width, height)
         else LineString([(-width / 2 + r, -height / 2 + r), (width / 2 - r, height / 2 - r)])
+    )
     return core.buffer(r, quad_segs=quad_segs).normalize(), _arc_error(r, quad_segs)
 
 

@@ -101,8 +101,15 @@ class Components:
     def mask(self, keep) -> np.ndarray:
         """Boolean array of the grid's shape: the cells of the components ``n`` with ``keep[n]``."""
         out = np.zeros(int(np.prod(self.shape)), dtype=np.bool_)
-        _label_kernels.mask_of(self._line_ptr, self._start, self._stop, self._run_label,
-                               np.ascontiguousarray(keep, dtype=np.bool_), self.shape[2], out)
+        _label_kernels.mask_of(
+            self._line_ptr,
+            self._start,
+            self._stop,
+            self._run_label,
+            np.ascontiguousarray(keep, dtype=np.bool_),
+            self.shape[2],
+            out,
+        )
         return out.reshape(self.shape)
 
     def keep(self, numbers) -> np.ndarray:
@@ -114,19 +121,34 @@ class Components:
 
     def count_where(self, keep: np.ndarray, values: np.ndarray, lut: np.ndarray) -> np.ndarray:
         """Per component with ``keep[n]``: its cells whose ``values`` (int8 array of the grid) are in ``lut``."""
-        return _label_kernels.count_in_runs(self._line_ptr, self._start, self._stop, self._run_label,
-                                            np.ascontiguousarray(keep, dtype=np.bool_), _flat(values, self.shape),
-                                            lut, self.shape[2])
+        return _label_kernels.count_in_runs(
+            self._line_ptr,
+            self._start,
+            self._stop,
+            self._run_label,
+            np.ascontiguousarray(keep, dtype=np.bool_),
+            _flat(values, self.shape),
+            lut,
+            self.shape[2],
+        )
 
     def cells_where(self, keep: np.ndarray, values: np.ndarray, lut: np.ndarray, limit: int):
         """Cells of the components with ``keep[n]`` whose ``values`` are in ``lut``: ``(rows, how many)``.
 
         ``rows`` are ``(i, j, k)``, at most ``limit`` of them; the count may exceed ``limit``.
         """
-        rows, n = _label_kernels.cells_in_runs(self._line_ptr, self._start, self._stop, self._run_label,
-                                               np.ascontiguousarray(keep, dtype=np.bool_),
-                                               _flat(values, self.shape), lut, self.shape[2], self.shape[1],
-                                               int(limit))
+        rows, n = _label_kernels.cells_in_runs(
+            self._line_ptr,
+            self._start,
+            self._stop,
+            self._run_label,
+            np.ascontiguousarray(keep, dtype=np.bool_),
+            _flat(values, self.shape),
+            lut,
+            self.shape[2],
+            self.shape[1],
+            int(limit),
+        )
         return rows, int(n)
 
 
@@ -168,12 +190,14 @@ def _label(values: np.ndarray, luts: tuple, full: tuple, periodic: bool) -> list
     if any(lut.shape != (256,) for lut in luts):
         raise ValueError("a lut must have 256 entries")
     nx, ny, nt = (int(v) for v in values.shape)
-    found = _label_kernels.runs_pair(_flat(values, values.shape), luts[0], luts[1] if len(luts) > 1 else _NO_CELL,
-                                     nx, ny, nt)
+    found = _label_kernels.runs_pair(
+        _flat(values, values.shape), luts[0], luts[1] if len(luts) > 1 else _NO_CELL, nx, ny, nt
+    )
     out = []
     for (line_ptr, start, stop), connected in zip((found[:3], found[3:]), full, strict=False):
-        run_label, count, border = _label_kernels.label_runs(line_ptr, start, stop, nx, ny, nt, bool(connected),
-                                                             periodic)
+        run_label, count, border = _label_kernels.label_runs(
+            line_ptr, start, stop, nx, ny, nt, bool(connected), periodic
+        )
         out.append(Components(int(count), border, (nx, ny, nt), line_ptr, start, stop, run_label))
     return out
 

@@ -16,6 +16,7 @@ OUT = Path(__file__).resolve().parent / "figures"
 
 def _cli(*args: str) -> None:
     from verify.cli import main
+
     code = main(list(args))
     if code != 0:
         raise SystemExit(f"caging-verify {' '.join(args)} exited {code}")
@@ -49,6 +50,7 @@ def _study(path: Path) -> None:
 
 def _jaw_window(path: Path) -> None:
     from verify.kinds.string_bodies.plots import window_figure
+
     window_figure(str(path))
 
 
@@ -56,8 +58,18 @@ def _jaw_window(path: Path) -> None:
 FIGURES = {
     "cross_sweep.png": ("sweep", "cross", "--plot", "{out}"),
     "cross_slice_65.png": ("plot", "cross", "--d", "65", "--out", "{out}"),
-    "cross_escape_80.png": ("plot", "cross", "--d", "80", "--kind", "escape", "--out", "{out}",
-                            "--gif", "{dir}/cross_escape_80.gif"),
+    "cross_escape_80.png": (
+        "plot",
+        "cross",
+        "--d",
+        "80",
+        "--kind",
+        "escape",
+        "--out",
+        "{out}",
+        "--gif",
+        "{dir}/cross_escape_80.gif",
+    ),
     "cross_escape_80.gif": None,  # written with cross_escape_80.png
     "cylinders_sweep.png": ("sweep", "cylinders", "--plot", "{out}"),
     "four_bar_witnesses.png": _four_bar_witnesses,

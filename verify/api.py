@@ -24,14 +24,25 @@ __all__ = ["check", "sweep"]
 def _scenario(rigid, soft, hand, pose, polygonization_error_mm, parameter, name):
     if isinstance(rigid, Scenario):
         return rigid
-    return Scenario.from_geometry(rigid, soft, hand, pose=pose, polygonization_error_mm=polygonization_error_mm,
-                                  parameter=parameter, name=name)
+    return Scenario.from_geometry(
+        rigid, soft, hand, pose=pose, polygonization_error_mm=polygonization_error_mm, parameter=parameter, name=name
+    )
 
 
-def check(rigid, soft=None, hand=None, *, d: float | None = None, pose=(0.0, 0.0, 0.0),
-          resolution: float | None = None, angle_resolution: float | None = None,
-          polygonization_error_mm: float = 0.0, parameter: str | None = None, name: str = "object",
-          budget: Budget | None = None) -> CheckResult:
+def check(
+    rigid,
+    soft=None,
+    hand=None,
+    *,
+    d: float | None = None,
+    pose=(0.0, 0.0, 0.0),
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    polygonization_error_mm: float = 0.0,
+    parameter: str | None = None,
+    name: str = "object",
+    budget: Budget | None = None,
+) -> CheckResult:
     """Certified verdicts of an object in a hand at one setting, as ``caging-verify check`` prints them.
 
     Parameters
@@ -69,11 +80,25 @@ def check(rigid, soft=None, hand=None, *, d: float | None = None, pose=(0.0, 0.0
     return verifier.check(d)
 
 
-def sweep(rigid, soft=None, hand=None, *, start: float | None = None, stop: float | None = None,
-          step: float | None = None, pose=(0.0, 0.0, 0.0), resolution: float | None = None,
-          angle_resolution: float | None = None, tolerance: float = 0.1, time_limit: float = 120.0,
-          polygonization_error_mm: float = 0.0, parameter: str | None = None, name: str = "object",
-          budget: Budget | None = None, progress: bool = False):
+def sweep(
+    rigid,
+    soft=None,
+    hand=None,
+    *,
+    start: float | None = None,
+    stop: float | None = None,
+    step: float | None = None,
+    pose=(0.0, 0.0, 0.0),
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    tolerance: float = 0.1,
+    time_limit: float = 120.0,
+    polygonization_error_mm: float = 0.0,
+    parameter: str | None = None,
+    name: str = "object",
+    budget: Budget | None = None,
+    progress: bool = False,
+):
     """Verdicts over a range of the hand setting and the bracket of every change, as ``caging-verify sweep``.
 
     Parameters
@@ -101,7 +126,8 @@ def sweep(rigid, soft=None, hand=None, *, start: float | None = None, stop: floa
     scenario = _scenario(rigid, soft, hand, pose, polygonization_error_mm, parameter, name)
     if scenario.fixed_setting is not None:
         raise ValueError("the hand is fixed: nothing to sweep (use check)")
-    verifier = verifier_for(scenario, for_sweep=True, resolution=resolution, angle_resolution=angle_resolution,
-                            budget=budget)
+    verifier = verifier_for(
+        scenario, for_sweep=True, resolution=resolution, angle_resolution=angle_resolution, budget=budget
+    )
     values = scenario_sweep_values(scenario, start, stop, step)
     return run_sweep(verifier, values, tolerance=tolerance, time_limit=time_limit, progress=progress)

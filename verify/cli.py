@@ -63,39 +63,62 @@ EXIT_DONE, EXIT_NOT_PROVEN, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0,
 #: The range of every numeric option, checked before any computing: option dest -> (least, most, unit).
 #: Cells and tolerances are bounded so that a grid's size, a bisection and a timer stay finite.
 OPTION_RANGES = {
-    "resolution": (1e-3, 1e3, "mm"), "angle_resolution": (1e-3, 90.0, "degrees"),
-    "memory_budget": (1e-3, 1024.0, "GB"), "tolerance": (1e-6, 1e3, "mm"), "step": (1e-6, 1e6, "mm"),
-    "time_limit": (1e-3, 86_400.0, "s"), "settings": (2, 1000, ""), "max_refine": (0, 8, ""),
-    "seed": (0, 2**31 - 1, ""), "d": (-1e6, 1e6, "mm"), "start": (-1e6, 1e6, "mm"), "stop": (-1e6, 1e6, "mm"),
+    "resolution": (1e-3, 1e3, "mm"),
+    "angle_resolution": (1e-3, 90.0, "degrees"),
+    "memory_budget": (1e-3, 1024.0, "GB"),
+    "tolerance": (1e-6, 1e3, "mm"),
+    "step": (1e-6, 1e6, "mm"),
+    "time_limit": (1e-3, 86_400.0, "s"),
+    "settings": (2, 1000, ""),
+    "max_refine": (0, 8, ""),
+    "seed": (0, 2**31 - 1, ""),
+    "d": (-1e6, 1e6, "mm"),
+    "start": (-1e6, 1e6, "mm"),
+    "stop": (-1e6, 1e6, "mm"),
     "theta": (-1e6, 1e6, "degrees"),
 }
 
 
-
 def _scenario_help() -> str:
     from verify.scenario import builtin_scenarios
-    return (f"a scenario TOML file, or a built-in scenario ({', '.join(builtin_scenarios())}); a name with a "
-            "path separator, or naming an existing file, is a file")
+
+    return (
+        f"a scenario TOML file, or a built-in scenario ({', '.join(builtin_scenarios())}); a name with a "
+        "path separator, or naming an existing file, is a file"
+    )
 
 
-def _subcommand(sub, name: str, help: str, description: str, *, positional: tuple[str, str, str] | None = None
-                ) -> argparse.ArgumentParser:
+def _subcommand(
+    sub, name: str, help: str, description: str, *, positional: tuple[str, str, str] | None = None
+) -> argparse.ArgumentParser:
     """A subcommand taking SCENARIO (or ``positional``: dest, metavar, help), with the shared epilog."""
-    p = sub.add_parser(name, help=help, description=description, epilog=_EPILOG,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        name, help=help, description=description, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     dest, metavar, text = positional or ("scenario", "SCENARIO", _scenario_help())
     p.add_argument(dest, metavar=metavar, help=text)
     return p
 
 
 def _cells(p, what: str) -> None:
-    p.add_argument("--resolution", type=float, metavar="MM",
-                   help=f"cell size in x and y {what}, mm (default: the scenario's; boxes of poses for bodies on "
-                        "a string)")
-    p.add_argument("--angle-resolution", type=float, metavar="DEG",
-                   help="cell size in theta (and in the four-bar's joint angle phi), degrees (default: the scenario's)")
-    p.add_argument("--memory-budget", type=float, metavar="GB",
-                   help=f"refuse grids above this many GB (default {DEFAULT_MEMORY_BUDGET_GB:g})")
+    p.add_argument(
+        "--resolution",
+        type=float,
+        metavar="MM",
+        help=f"cell size in x and y {what}, mm (default: the scenario's; boxes of poses for bodies on a string)",
+    )
+    p.add_argument(
+        "--angle-resolution",
+        type=float,
+        metavar="DEG",
+        help="cell size in theta (and in the four-bar's joint angle phi), degrees (default: the scenario's)",
+    )
+    p.add_argument(
+        "--memory-budget",
+        type=float,
+        metavar="GB",
+        help=f"refuse grids above this many GB (default {DEFAULT_MEMORY_BUDGET_GB:g})",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -103,79 +126,117 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="caging-verify",
         description="Caging-based grasping of deformable objects: the paper's closed-form sufficient "
-                    "conditions and a certified numeric verifier of its definition (Eqs. 1-10).",
-        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        "conditions and a certified numeric verifier of its definition (Eqs. 1-10).",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     from verify._version import __version__
+
     parser.add_argument("--version", action="version", version=f"caging-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = _subcommand(
-        sub, "conditions", help="closed-form ranges of the swept hand parameter (mm)",
+        sub,
+        "conditions",
+        help="closed-form ranges of the swept hand parameter (mm)",
         description="Print the paper's closed-form sufficient conditions for SCENARIO: the range of the "
-                    "swept hand parameter (d_mn or d_tip, mm) where the rigid-part caging condition holds "
-                    "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37; strap: our "
-                    "convex-hull condition), where the soft-part deformation condition holds (cross: Eqs. 14-17; "
-                    "four-bar: Eq. 23; cuboids: Eq. 38), and their intersection, the grasp range, with the "
-                    "equation that binds each end. A closed form is applied only to the hand and pose it was "
-                    "derived for; elsewhere it is reported as not applicable.")
+        "swept hand parameter (d_mn or d_tip, mm) where the rigid-part caging condition holds "
+        "(cross: Eqs. 11-13, 20; four-bar: Eq. 23 via Eqs. 44-46; cuboids: Eqs. 26-37; strap: our "
+        "convex-hull condition), where the soft-part deformation condition holds (cross: Eqs. 14-17; "
+        "four-bar: Eq. 23; cuboids: Eq. 38), and their intersection, the grasp range, with the "
+        "equation that binds each end. A closed form is applied only to the hand and pose it was "
+        "derived for; elsewhere it is reported as not applicable.",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object (values unrounded, mm)")
     p.set_defaults(run=_run_conditions)
 
     p = _subcommand(
-        sub, "check", help="certified numeric verdicts at one hand setting",
+        sub,
+        "check",
+        help="certified numeric verdicts at one hand setting",
         description="Compute the paper's definition (Eqs. 1-10) for SCENARIO at hand parameter D (mm) and "
-                    "print certified verdicts: rigid-part caging (Eqs. 7-9), soft-part deformation as the grasp "
-                    "needs it, the grasp, and the kind's own (q_obj free and Eq. 10 as printed for polygons; body "
-                    "and string for bodies on a string). 'proven' and 'refuted' are proofs; 'unknown' means the "
-                    "resolution cannot decide (try a finer one).")
-    p.add_argument("--d", type=float, metavar="D",
-                   help="the swept hand parameter (d_mn, r_d, a finger radius, ...), mm; not needed for a fixed hand")
+        "print certified verdicts: rigid-part caging (Eqs. 7-9), soft-part deformation as the grasp "
+        "needs it, the grasp, and the kind's own (q_obj free and Eq. 10 as printed for polygons; body "
+        "and string for bodies on a string). 'proven' and 'refuted' are proofs; 'unknown' means the "
+        "resolution cannot decide (try a finer one).",
+    )
+    p.add_argument(
+        "--d",
+        type=float,
+        metavar="D",
+        help="the swept hand parameter (d_mn, r_d, a finger radius, ...), mm; not needed for a fixed hand",
+    )
     _cells(p, "")
-    p.add_argument("--fast", action="store_true",
-                   help="leave out the verdicts that need every cell (Eq. 10 as printed, then 'unknown': not "
-                        "computed); the grasp's verdicts come from fills from q_obj, whose cost grows with the cage")
+    p.add_argument(
+        "--fast",
+        action="store_true",
+        help="leave out the verdicts that need every cell (Eq. 10 as printed, then 'unknown': not "
+        "computed); the grasp's verdicts come from fills from q_obj, whose cost grows with the cage",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _gate(p, "is not proven at D")
     p.set_defaults(run=_run_check)
 
     p = _subcommand(
-        sub, "sweep", help="verdicts over a range of the hand parameter, and the critical settings",
+        sub,
+        "sweep",
+        help="verdicts over a range of the hand parameter, and the critical settings",
         description="Run the certified check at every value of the swept hand parameter (mm) from D0 to "
-                    "D1 in steps of S, beside the paper's closed-form verdicts; settle rows left unknown; then "
-                    "locate every change of every verdict by bisection to a bracket [lo, hi] proven on both "
-                    "sides (a bracket wider than --tolerance says what limited it), and compare the numeric "
-                    "ranges with the closed-form ones (how many mm each closed-form end gives away, or a "
-                    "finding when it is not sound).")
+        "D1 in steps of S, beside the paper's closed-form verdicts; settle rows left unknown; then "
+        "locate every change of every verdict by bisection to a bracket [lo, hi] proven on both "
+        "sides (a bracket wider than --tolerance says what limited it), and compare the numeric "
+        "ranges with the closed-form ones (how many mm each closed-form end gives away, or a "
+        "finding when it is not sound).",
+    )
     p.add_argument("--from", dest="start", type=float, metavar="D0", help="first value, mm (default: scenario)")
     p.add_argument("--to", dest="stop", type=float, metavar="D1", help="last value, mm (default: scenario)")
     p.add_argument("--step", type=float, metavar="S", help="step, mm (default: scenario)")
     _cells(p, "of the sweep rows (default: the scenario's [sweep], else [grid])")
-    p.add_argument("--tolerance", type=float, metavar="MM",
-                   help="bisect each bracket down to this width, mm (default: the scenario's [sweep] tolerance, "
-                        "else 0.1)")
-    p.add_argument("--max-refine", type=int, default=2, metavar="N",
-                   help="refinement depth (default 2): each kind halves its undecided cells or boxes up to its "
-                        "default depth + N - 2 times (polygons: 6 halvings of a cell; with --no-adaptive, grids "
-                        "up to 2^N times finer)")
-    p.add_argument("--no-adaptive", action="store_true",
-                   help="polygons: re-check unknown settings on finer uniform grids (--max-refine) instead of "
-                        "splitting only the mixed cells that decide")
-    p.add_argument("--time-limit", type=float, default=120.0, metavar="SECONDS",
-                   help="stop bisecting brackets this long after the rows are done; they stay sound and say "
-                        "that the time limit stopped them (default 120 s)")
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        metavar="MM",
+        help="bisect each bracket down to this width, mm (default: the scenario's [sweep] tolerance, else 0.1)",
+    )
+    p.add_argument(
+        "--max-refine",
+        type=int,
+        default=2,
+        metavar="N",
+        help="refinement depth (default 2): each kind halves its undecided cells or boxes up to its "
+        "default depth + N - 2 times (polygons: 6 halvings of a cell; with --no-adaptive, grids "
+        "up to 2^N times finer)",
+    )
+    p.add_argument(
+        "--no-adaptive",
+        action="store_true",
+        help="polygons: re-check unknown settings on finer uniform grids (--max-refine) instead of "
+        "splitting only the mixed cells that decide",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=120.0,
+        metavar="SECONDS",
+        help="stop bisecting brackets this long after the rows are done; they stay sound and say "
+        "that the time limit stopped them (default 120 s)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png, .svg or .pdf)")
     _gate(p, "is proven at no setting of the sweep")
     p.set_defaults(run=_run_sweep)
 
     p = _subcommand(
-        sub, "plot", help="draw a theta slice of configuration space, an escape, or a witness",
+        sub,
+        "plot",
+        help="draw a theta slice of configuration space, an escape, or a witness",
         description="Check SCENARIO at hand parameter D (mm) and draw it. Polygons: --kind slice (default), "
-                    "the x-y plane of configurations at one theta (degrees; default q_obj's) with the rigid "
-                    "C-obstacles, q_obj's component of C_free, C'_free and the uncertain cells, beside the "
-                    "object at q_obj; --kind escape, when the cage is open, the object's path from q_obj to "
-                    "Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif). The "
-                    "four-bar loop: its witness configuration around the fingers at D.")
+        "the x-y plane of configurations at one theta (degrees; default q_obj's) with the rigid "
+        "C-obstacles, q_obj's component of C_free, C'_free and the uncertain cells, beside the "
+        "object at q_obj; --kind escape, when the cage is open, the object's path from q_obj to "
+        "Q_dist through surely free cells as a filmstrip (and an animated GIF with --gif). The "
+        "four-bar loop: its witness configuration around the fingers at D.",
+    )
     p.add_argument("--d", type=float, metavar="D", help="the swept hand parameter, mm; not needed for a fixed hand")
     p.add_argument("--kind", choices=("slice", "escape"), default="slice", help="what to draw")
     p.add_argument("--out", required=True, metavar="FILE", help="figure file, .png, .svg or .pdf")
@@ -185,70 +246,105 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--angle-resolution", type=float, metavar="DEG", help="cell size in theta, degrees")
     p.set_defaults(run=_run_plot)
 
-    p = sub.add_parser("init", help="write a commented scenario template to start from",
-                       description="Write a commented scenario TOML file (an H in a two-finger hand, "
-                                   "with every other object source and hand commented out) to FILE.",
-                       epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "init",
+        help="write a commented scenario template to start from",
+        description="Write a commented scenario TOML file (an H in a two-finger hand, "
+        "with every other object source and hand commented out) to FILE.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.set_defaults(run=_run_init)
 
     p = _subcommand(
-        sub, "energy", help="certified bounds on the escape energy under gravity (mJ, mm of climb)",
+        sub,
+        "energy",
+        help="certified bounds on the escape energy under gravity (mJ, mm of climb)",
         description="Bound the escape energy of SCENARIO at hand parameter D (mm) under its [gravity] table: "
-                    "the least, over paths from q_obj to Q_dist in C_free, of the highest potential energy on "
-                    "the path minus that at q_obj. The lower bound is a proof (from the possibly free cells, each "
-                    "at its lowest potential); the upper bound comes with an escape path through surely free "
-                    "cells. A cage has infinite escape energy.")
+        "the least, over paths from q_obj to Q_dist in C_free, of the highest potential energy on "
+        "the path minus that at q_obj. The lower bound is a proof (from the possibly free cells, each "
+        "at its lowest potential); the upper bound comes with an escape path through surely free "
+        "cells. A cage has infinite escape energy.",
+    )
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
     _cells(p, "")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_run_energy)
 
     p = _subcommand(
-        sub, "design", help="the most robust hand setting: certified margins over the grasp range",
+        sub,
+        "design",
+        help="the most robust hand setting: certified margins over the grasp range",
         description="Scan the certified grasp range of SCENARIO (from its sweep) on a coarse set of settings and "
-                    "report the setting that maximizes a margin, each a certified lower bound (docs/design.md): "
-                    "d-margin (mm of hand parameter), pose-tolerance (mm in x and y, degrees in theta), "
-                    "finger-margin (mm of finger growth, wear or displacement), escape-energy (mJ, with "
-                    "[gravity]); and the paper's setting beside the best.")
-    p.add_argument("--objective", default="d-margin", choices=("d-margin", "pose-tolerance", "finger-margin",
-                                                                "escape-energy"), help="the margin to maximize")
+        "report the setting that maximizes a margin, each a certified lower bound (docs/design.md): "
+        "d-margin (mm of hand parameter), pose-tolerance (mm in x and y, degrees in theta), "
+        "finger-margin (mm of finger growth, wear or displacement), escape-energy (mJ, with "
+        "[gravity]); and the paper's setting beside the best.",
+    )
+    p.add_argument(
+        "--objective",
+        default="d-margin",
+        choices=("d-margin", "pose-tolerance", "finger-margin", "escape-energy"),
+        help="the margin to maximize",
+    )
     p.add_argument("--settings", type=int, default=7, metavar="N", help="settings scanned in the grasp range (7)")
-    p.add_argument("--time-limit", type=float, default=60.0, metavar="SECONDS",
-                   help="time the sweep's bisection may take (default 60 s)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=60.0,
+        metavar="SECONDS",
+        help="time the sweep's bisection may take (default 60 s)",
+    )
     _cells(p, "of the design checks (default: the scenario's [grid])")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw the margins against the setting (.png, .svg or .pdf)")
     p.set_defaults(run=_run_design)
 
     p = _subcommand(
-        sub, "escape", help="an independent escape search with OMPL (optional extra [ompl])",
+        sub,
+        "escape",
+        help="an independent escape search with OMPL (optional extra [ompl])",
         description="Search an escape of SCENARIO's rigid part from q_obj to Q_dist at hand parameter D (mm) with "
-                    "OMPL in SE(2) (theta periodic over a whole turn, no symmetry), the state validity being the "
-                    "exact clearance of the rigid part. A found path is re-checked exactly. Finding none within "
-                    "the time limit is no proof of a cage. Needs: pip install .[ompl]")
+        "OMPL in SE(2) (theta periodic over a whole turn, no symmetry), the state validity being the "
+        "exact clearance of the rigid part. A found path is re-checked exactly. Finding none within "
+        "the time limit is no proof of a cage. Needs: pip install .[ompl]",
+    )
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
     p.add_argument("--time-limit", type=float, default=5.0, metavar="SECONDS", help="planning time (default 5 s)")
-    p.add_argument("--planner", default="RRTConnect", choices=("RRTConnect", "RRT", "KPIECE1", "BKPIECE1", "PRM"),
-                   help="OMPL planner (default RRTConnect)")
+    p.add_argument(
+        "--planner",
+        default="RRTConnect",
+        choices=("RRTConnect", "RRT", "KPIECE1", "BKPIECE1", "PRM"),
+        help="OMPL planner (default RRTConnect)",
+    )
     p.add_argument("--seed", type=int, metavar="N", help="OMPL's random seed")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", help="draw a found path as a filmstrip (.png, .svg or .pdf)")
     p.set_defaults(run=_run_escape, resolution=None, angle_resolution=None)
     p = _subcommand(
-        sub, "study", help="a design study: a scenario over a grid of object and hand variants, on Dask",
+        sub,
+        "study",
+        help="a design study: a scenario over a grid of object and hand variants, on Dask",
         description="Compute every point of STUDY (a study file: a base scenario, parameter axes and what to "
-                    "compute at each point; format in docs/studies.md) on dask.distributed, a local cluster "
-                    "over all cores by default, and save one row per point to OUT/results.parquet as it "
-                    "finishes. Rerunning the same command computes only the points not yet saved; a changed "
-                    "study file or product version is refused, never mixed. Needs the extra: pip install "
-                    "'caging-verifier[study]'.",
-        positional=("study", "STUDY", "a study TOML file"))
-    p.add_argument("--out", metavar="DIR", help="results directory (default: STUDY's name without .toml, "
-                                                "plus '-results', beside it)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, e.g. tcp://host:8786 "
-                                                          "(default: a local cluster)")
+        "compute at each point; format in docs/studies.md) on dask.distributed, a local cluster "
+        "over all cores by default, and save one row per point to OUT/results.parquet as it "
+        "finishes. Rerunning the same command computes only the points not yet saved; a changed "
+        "study file or product version is refused, never mixed. Needs the extra: pip install "
+        "'caging-verifier[study]'.",
+        positional=("study", "STUDY", "a study TOML file"),
+    )
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="results directory (default: STUDY's name without .toml, plus '-results', beside it)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running dask scheduler, e.g. tcp://host:8786 (default: a local cluster)",
+    )
     p.add_argument("--workers", type=int, metavar="N", help="workers of the local cluster (default: all cores)")
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.set_defaults(run=_run_study)
@@ -267,26 +363,36 @@ def check_option_ranges(args) -> None:
             continue
         flag = {"start": "--from", "stop": "--to"}.get(dest, "--" + dest.replace("_", "-"))
         if not math.isfinite(value) or not lo <= value <= hi:
-            raise ValueError(f"{flag} must be a number from {lo:g} to {hi:g}{' ' + unit if unit else ''}, got "
-                             f"{value!r}")
+            raise ValueError(
+                f"{flag} must be a number from {lo:g} to {hi:g}{' ' + unit if unit else ''}, got {value!r}"
+            )
     workers = getattr(args, "workers", None)
     if workers is not None and not 1 <= workers <= (os.cpu_count() or 1):
-        raise ValueError(f"--workers must be from 1 to this machine's {os.cpu_count() or 1} cores, got {workers} "
-                         "(use --scheduler for a larger cluster)")
+        raise ValueError(
+            f"--workers must be from 1 to this machine's {os.cpu_count() or 1} cores, got {workers} "
+            "(use --scheduler for a larger cluster)"
+        )
 
 
 def _gate(p, when: str) -> None:
-    p.add_argument("--fail-unless-proven", nargs="?", const="grasp", metavar="VERDICT",
-                   help=f"exit with status 1 when VERDICT (default grasp; e.g. rigid_caging, soft_deformation) {when}, "
-                        "after printing the output as usual")
+    p.add_argument(
+        "--fail-unless-proven",
+        nargs="?",
+        const="grasp",
+        metavar="VERDICT",
+        help=f"exit with status 1 when VERDICT (default grasp; e.g. rigid_caging, soft_deformation) {when}, "
+        "after printing the output as usual",
+    )
 
 
 def _gate_key(args, verifier) -> str | None:
     """The verdict key of ``--fail-unless-proven``, checked against the verifier's keys before any computing."""
     key = getattr(args, "fail_unless_proven", None)
     if key is not None and key not in verifier.labels:
-        raise ValueError(f"--fail-unless-proven {key!r}: not a verdict of this scenario; one of "
-                         f"{', '.join(verifier.labels)} (write --fail-unless-proven=VERDICT after SCENARIO)")
+        raise ValueError(
+            f"--fail-unless-proven {key!r}: not a verdict of this scenario; one of "
+            f"{', '.join(verifier.labels)} (write --fail-unless-proven=VERDICT after SCENARIO)"
+        )
     return key
 
 
@@ -311,9 +417,14 @@ def _verifier(args, *, for_sweep: bool = False):
         memory = scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB)
     levels = 6 + getattr(args, "max_refine", 2) - 2
     budget = Budget(memory_gb=memory, levels=levels)
-    return verifier_for(scenario, for_sweep=for_sweep, resolution=args.resolution,
-                        angle_resolution=args.angle_resolution, budget=budget,
-                        adaptive=not getattr(args, "no_adaptive", False))
+    return verifier_for(
+        scenario,
+        for_sweep=for_sweep,
+        resolution=args.resolution,
+        angle_resolution=args.angle_resolution,
+        budget=budget,
+        adaptive=not getattr(args, "no_adaptive", False),
+    )
 
 
 def _setting(args, verifier) -> float:
@@ -321,8 +432,9 @@ def _setting(args, verifier) -> float:
     fixed = verifier.scenario.fixed_setting
     if args.d is None:
         if fixed is None:
-            raise ValueError(f"--d is required: the hand of {verifier.scenario.name!r} moves with "
-                             f"{verifier.scenario.parameter} (mm)")
+            raise ValueError(
+                f"--d is required: the hand of {verifier.scenario.name!r} moves with {verifier.scenario.parameter} (mm)"
+            )
         return fixed
     _finite("--d", args.d)
     return args.d
@@ -336,8 +448,10 @@ def _run_conditions(args) -> int:
     scenario = load_scenario(args.scenario)
     verifier = verifier_for(scenario)
     if not scenario.closed_form and verifier.known_conditions() is None:
-        raise ScenarioError(f"{scenario.source}: scenario {scenario.name!r} has no closed form of the paper "
-                            f"(its numeric ranges: caging-verify sweep {scenario.name})")
+        raise ScenarioError(
+            f"{scenario.source}: scenario {scenario.name!r} has no closed form of the paper "
+            f"(its numeric ranges: caging-verify sweep {scenario.name})"
+        )
     if args.json:
         print(json.dumps(conditions_document(verifier), indent=2, allow_nan=False))
     else:
@@ -358,8 +472,11 @@ def _run_check(args) -> int:
     else:
         print(check_text(verifier, result))
     if gate is not None and result.verdict[gate] != Verdict.PROVEN:
-        print(f"caging-verify: {gate} is {result.verdict[gate]} at {result.parameter} = {result.d:g} mm, not proven "
-              "(--fail-unless-proven)", file=sys.stderr)
+        print(
+            f"caging-verify: {gate} is {result.verdict[gate]} at {result.parameter} = {result.d:g} mm, not proven "
+            "(--fail-unless-proven)",
+            file=sys.stderr,
+        )
         return 1
     return 0
 
@@ -376,14 +493,18 @@ def _run_sweep(args) -> int:
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
     if verifier.scenario.fixed_setting is not None:
-        raise ValueError(f"scenario {verifier.scenario.name!r} has a fixed hand: nothing to sweep; use "
-                         "`caging-verify check` (no --d), or sweep a finger radius ([hand] swept = \"r_rigid\")")
+        raise ValueError(
+            f"scenario {verifier.scenario.name!r} has a fixed hand: nothing to sweep; use "
+            '`caging-verify check` (no --d), or sweep a finger radius ([hand] swept = "r_rigid")'
+        )
     gate = _gate_key(args, verifier)
     values = scenario_sweep_values(verifier.scenario, args.start, args.stop, args.step)
-    tolerance = args.tolerance if args.tolerance is not None else verifier.scenario.sweep.get("tolerance",
-                                                                                             DEFAULT_TOLERANCE_MM)
-    result = run_sweep(verifier, values, tolerance=tolerance, time_limit=args.time_limit,
-                       progress=False if args.json else None)
+    tolerance = (
+        args.tolerance if args.tolerance is not None else verifier.scenario.sweep.get("tolerance", DEFAULT_TOLERANCE_MM)
+    )
+    result = run_sweep(
+        verifier, values, tolerance=tolerance, time_limit=args.time_limit, progress=False if args.json else None
+    )
     # The answer is printed first: a figure that cannot be written then costs only the figure.
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else sweep_text(result), flush=True)
     if args.plot:
@@ -460,8 +581,9 @@ def _run_escape(args) -> int:
     _finite("--d", args.d)
     _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args)
-    result = verifier.ompl_escape(args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed,
-                                  plot=args.plot or None)
+    result = verifier.ompl_escape(
+        args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed, plot=args.plot or None
+    )
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
@@ -481,11 +603,15 @@ def _run_study(args) -> int:
     study = load_study(args.study)
     out = args.out or str(Path(args.study).with_suffix("")) + "-results"
     try:
-        report = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
-                           progress=False if args.json else None)
+        report = run_study(
+            study, out, scheduler=args.scheduler, workers=args.workers, progress=False if args.json else None
+        )
     except StudyInterrupted as exc:
-        print(f"caging-verify: interrupted: {exc.saved} of {exc.total} points saved in {exc.out}; run the same "
-              f"command again to compute the other {exc.total - exc.saved}", file=sys.stderr)
+        print(
+            f"caging-verify: interrupted: {exc.saved} of {exc.total} points saved in {exc.out}; run the same "
+            f"command again to compute the other {exc.total - exc.saved}",
+            file=sys.stderr,
+        )
         return 130
     if args.json:
         print(json.dumps(report.to_dict(), indent=2, allow_nan=False))
@@ -494,9 +620,14 @@ def _run_study(args) -> int:
     for note in report.notes:
         print(f"note: {note}")
     print(f"study {report.name}: {report.points} points ({status}) in {report.results}")
-    print(f"this run: {report.computed} computed, {report.already_saved} already saved, {report.seconds:.1f} s"
-          + (f", {report.points_per_minute:.2f} points/min on {report.workers} workers ({report.scheduler})"
-             if report.computed else ""))
+    print(
+        f"this run: {report.computed} computed, {report.already_saved} already saved, {report.seconds:.1f} s"
+        + (
+            f", {report.points_per_minute:.2f} points/min on {report.workers} workers ({report.scheduler})"
+            if report.computed
+            else ""
+        )
+    )
     return 0
 
 
@@ -522,8 +653,11 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 141
     except OSError as exc:  # the output could not be written (a full disk, a vanished folder)
-        print(f"caging-verify: error: cannot write: {exc.strerror or exc}"
-              + (f" ({exc.filename})" if exc.filename else ""), file=sys.stderr)
+        print(
+            f"caging-verify: error: cannot write: {exc.strerror or exc}"
+            + (f" ({exc.filename})" if exc.filename else ""),
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     except Exception as exc:  # a bug (or Ctrl-C that landed inside a compiled kernel)
         if isinstance(exc, SystemError) and isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
@@ -531,8 +665,11 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_INTERRUPTED
         if os.environ.get("CAGING_VERIFY_TRACEBACK"):
             raise
-        print(f"caging-verify: internal error: {type(exc).__name__}: {' '.join(str(exc).split())} (a bug: please "
-              "report it with the command; CAGING_VERIFY_TRACEBACK=1 prints the traceback)", file=sys.stderr)
+        print(
+            f"caging-verify: internal error: {type(exc).__name__}: {' '.join(str(exc).split())} (a bug: please "
+            "report it with the command; CAGING_VERIFY_TRACEBACK=1 prints the traceback)",
+            file=sys.stderr,
+        )
         return EXIT_INTERNAL
 
 

@@ -59,8 +59,10 @@ def _angle_distance(a: float, b: float, period: float) -> float:
 def _moves_the_opening(scenario) -> str | None:
     h = scenario.hand_spec
     if h.get("swept") is not None:
-        return (f"the {scenario.closed_form} closed form is written in the hand opening, not in a swept finger "
-                f"radius ({h['swept']})")
+        return (
+            f"the {scenario.closed_form} closed form is written in the hand opening, not in a swept finger "
+            f"radius ({h['swept']})"
+        )
     return None
 
 
@@ -85,14 +87,16 @@ def _cross_applies(scenario) -> str | None:
     if h.get("r_soft") is not None and h["r_soft"] != h["r_rigid"]:
         return "the cross closed form was derived for rigid fingers (no r_soft > r_rigid)"
     if scenario.soft_spec.get("shape") != "cross":
-        return "the cross closed form needs a soft cross ([soft] shape = \"cross\" with W3, W4, t3, t4)"
+        return 'the cross closed form needs a soft cross ([soft] shape = "cross" with W3, W4, t3, t4)'
     x, y, theta = scenario.pose
     if abs(x) > POSE_TOLERANCE or abs(y) > POSE_TOLERANCE:
         return f"the cross closed form was derived for the pose x = y = 0 mm, got x = {x:g}, y = {y:g} mm"
     corner = math.degrees(math.atan2(o["t2"] / 2 + h["r_rigid"], o["t1"] / 2 + h["r_rigid"]))
     if not any(_angle_distance(theta, s * corner, 180.0) <= POSE_TOLERANCE for s in (1, -1)):
-        return (f"the cross closed form was derived for the fingers in opposite concave corners, theta = "
-                f"+-{corner:g} degrees modulo 180 (45 modulo 90 when t1 = t2), got theta = {theta:g} degrees")
+        return (
+            f"the cross closed form was derived for the fingers in opposite concave corners, theta = "
+            f"+-{corner:g} degrees modulo 180 (45 modulo 90 when t1 = t2), got theta = {theta:g} degrees"
+        )
     return None
 
 
@@ -100,8 +104,9 @@ def _cross_parameters(scenario):
     from conditions.cross import CrossParameters
 
     o, h, s = scenario.object_spec, scenario.hand_spec, scenario.soft_spec
-    return CrossParameters(r=h["r_rigid"], W1=o["W1"], W2=o["W2"], t1=o["t1"], t2=o["t2"], W3=s["W3"], W4=s["W4"],
-                           t3=s["t3"], t4=s["t4"])
+    return CrossParameters(
+        r=h["r_rigid"], W1=o["W1"], W2=o["W2"], t1=o["t1"], t2=o["t2"], W3=s["W3"], W4=s["W4"], t3=s["t3"], t4=s["t4"]
+    )
 
 
 def _cross_conditions(p):
@@ -115,8 +120,11 @@ def _cross_study_columns(p) -> dict:
     from conditions.cross import closed_region_bound, closed_region_case, soft_deformation_case
 
     _, _, terms = closed_region_bound(p)
-    return {"cf_closed_region_case": closed_region_case(p), "cf_soft_case": soft_deformation_case(p),
-            "cf_terms": json.dumps({k: round(v, 6) for k, v in terms.items()})}
+    return {
+        "cf_closed_region_case": closed_region_case(p),
+        "cf_soft_case": soft_deformation_case(p),
+        "cf_terms": json.dumps({k: round(v, 6) for k, v in terms.items()}),
+    }
 
 
 # ------------------------------------------------------------------------------- loops around two fingers

@@ -58,10 +58,14 @@ class DesignPoint:
 
     def to_dict(self) -> dict:
         """JSON form (an infinite margin is written as null with ``infinite``)."""
-        return {"d": self.d, "grasp": self.grasp,
-                "margins": {k: (None if v is None or math.isinf(v) else v) for k, v in self.margins.items()},
-                "infinite": [k for k, v in self.margins.items() if v is not None and math.isinf(v)],
-                "notes": dict(self.notes), "details": dict(self.details)}
+        return {
+            "d": self.d,
+            "grasp": self.grasp,
+            "margins": {k: (None if v is None or math.isinf(v) else v) for k, v in self.margins.items()},
+            "infinite": [k for k, v in self.margins.items() if v is not None and math.isinf(v)],
+            "notes": dict(self.notes),
+            "details": dict(self.details),
+        }
 
 
 @dataclass
@@ -83,13 +87,20 @@ class DesignResult:
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify design --json``."""
-        return {"scenario": self.scenario, "kind": self.kind, "parameter": self.parameter, "unit": "mm",
-                "objective": self.objective, "objective_unit": OBJECTIVES[self.objective],
-                "grasp_range": None if self.grasp_range is None else list(self.grasp_range),
-                "points": [p.to_dict() for p in self.points],
-                "best": None if self.best is None else self.best.to_dict(),
-                "paper_setting": None if self.paper is None else self.paper.to_dict(),
-                "unavailable": dict(self.unavailable), "seconds": round(self.seconds, 2)}
+        return {
+            "scenario": self.scenario,
+            "kind": self.kind,
+            "parameter": self.parameter,
+            "unit": "mm",
+            "objective": self.objective,
+            "objective_unit": OBJECTIVES[self.objective],
+            "grasp_range": None if self.grasp_range is None else list(self.grasp_range),
+            "points": [p.to_dict() for p in self.points],
+            "best": None if self.best is None else self.best.to_dict(),
+            "paper_setting": None if self.paper is None else self.paper.to_dict(),
+            "unavailable": dict(self.unavailable),
+            "seconds": round(self.seconds, 2),
+        }
 
 
 def _grasp_range(sweep) -> tuple | None:
@@ -148,16 +159,21 @@ def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict) -> Des
             point.margins["finger-margin"] = fm
             point.notes["finger-margin"] = why
             point.margins["d-margin"] = fm / verifier.finger_speed
-            point.notes["d-margin"] = (f"finger-margin / {verifier.finger_speed:g} (each finger moves "
-                                       f"{verifier.finger_speed:g} mm per mm of {verifier.scenario.parameter})")
+            point.notes["d-margin"] = (
+                f"finger-margin / {verifier.finger_speed:g} (each finger moves "
+                f"{verifier.finger_speed:g} mm per mm of {verifier.scenario.parameter})"
+            )
         elif "grasp" in verifier.monotone and grasp:
             # A monotone grasp holds on the whole side of its bracket's proven end.
-            ends = [b.lo for b in sweep.critical.values() if b.key == "grasp" and b.v_lo == PROVEN and b.lo >= d] \
-                if verifier.monotone["grasp"] == "holds below" else \
-                [b.hi for b in sweep.critical.values() if b.key == "grasp" and b.v_hi == PROVEN and b.hi <= d]
+            ends = (
+                [b.lo for b in sweep.critical.values() if b.key == "grasp" and b.v_lo == PROVEN and b.lo >= d]
+                if verifier.monotone["grasp"] == "holds below"
+                else [b.hi for b in sweep.critical.values() if b.key == "grasp" and b.v_hi == PROVEN and b.hi <= d]
+            )
             point.margins["d-margin"] = min((abs(e - d) for e in ends), default=0.0)
-            point.notes["d-margin"] = ("to the proven end of the grasp's bracket (the grasp "
-                                       f"{verifier.monotone['grasp']})")
+            point.notes["d-margin"] = (
+                f"to the proven end of the grasp's bracket (the grasp {verifier.monotone['grasp']})"
+            )
             unavailable.setdefault("finger-margin", caps.robust_grasp.reason)
         else:
             for k in ("finger-margin", "d-margin"):
@@ -188,8 +204,16 @@ def _key(point: DesignPoint, objective: str):
     return (-math.inf if v is None else v, point.margins.get("d-margin") or 0.0)
 
 
-def run_design(verifier, *, objective: str = "d-margin", settings: int = 7, sweep=None,
-               sweep_verifier=None, time_limit: float = 60.0, tolerance: float = 0.25) -> DesignResult:
+def run_design(
+    verifier,
+    *,
+    objective: str = "d-margin",
+    settings: int = 7,
+    sweep=None,
+    sweep_verifier=None,
+    time_limit: float = 60.0,
+    tolerance: float = 0.25,
+) -> DesignResult:
     """Scan the certified grasp range of ``verifier``'s scenario and pick the setting maximizing ``objective``.
 
     Parameters
@@ -218,9 +242,11 @@ def run_design(verifier, *, objective: str = "d-margin", settings: int = 7, swee
         raise ValueError(f"objective 'escape-energy' needs a [gravity] table; scenario {scenario.name!r} has none")
     if sweep is None:
         from verify.interface import verifier_for
+
         sv = sweep_verifier or verifier_for(scenario, for_sweep=True, budget=verifier.budget)
-        sweep = run_sweep(sv, scenario_sweep_values(scenario), tolerance=tolerance, time_limit=time_limit,
-                          progress=False)
+        sweep = run_sweep(
+            sv, scenario_sweep_values(scenario), tolerance=tolerance, time_limit=time_limit, progress=False
+        )
     grasp_range = _grasp_range(sweep)
     objectives = set(OBJECTIVES)
     unavailable: dict = {}
@@ -231,15 +257,30 @@ def run_design(verifier, *, objective: str = "d-margin", settings: int = 7, swee
             points.append(_margins_at(verifier, float(d), sweep, objectives, unavailable))
     paper = None
     if scenario.paper_setting is not None:
-        paper = next((p for p in points if abs(p.d - scenario.paper_setting) < 1e-9), None) or \
-            _margins_at(verifier, scenario.paper_setting, sweep, objectives, unavailable)
-    candidates = [p for p in points + ([paper] if paper is not None else [])
-                  if p.grasp == PROVEN and p.margins.get(objective) is not None]
+        paper = next((p for p in points if abs(p.d - scenario.paper_setting) < 1e-9), None) or _margins_at(
+            verifier, scenario.paper_setting, sweep, objectives, unavailable
+        )
+    candidates = [
+        p
+        for p in points + ([paper] if paper is not None else [])
+        if p.grasp == PROVEN and p.margins.get(objective) is not None
+    ]
     best = max(candidates, key=lambda p: _key(p, objective)) if candidates else None
     if objective in unavailable:
         best = None
-    return DesignResult(scenario.name, verifier.kind, scenario.parameter, objective, grasp_range, points, best,
-                        paper, unavailable, time.perf_counter() - start, verifier.parameter_minimum)
+    return DesignResult(
+        scenario.name,
+        verifier.kind,
+        scenario.parameter,
+        objective,
+        grasp_range,
+        points,
+        best,
+        paper,
+        unavailable,
+        time.perf_counter() - start,
+        verifier.parameter_minimum,
+    )
 
 
 def _fmt(v, unit: str) -> str:
@@ -266,26 +307,39 @@ def design_text(result: DesignResult) -> str:
     for pt in sorted(rows, key=lambda q: q.d):
         mark = " <- best" if pt is result.best else ""
         mark += " (paper)" if result.paper is pt else ""
-        lines.append(f"  {pt.d:>10.4g}  {pt.grasp:>8}  " +
-                     "  ".join(f"{_fmt(pt.margins.get(k), OBJECTIVES[k]):>16}" for k in names) + mark)
+        lines.append(
+            f"  {pt.d:>10.4g}  {pt.grasp:>8}  "
+            + "  ".join(f"{_fmt(pt.margins.get(k), OBJECTIVES[k]):>16}" for k in names)
+            + mark
+        )
     if result.best is not None:
         b = result.best
-        lines.append(f"best: {p} = {b.d:.4g} mm, {result.objective} >= "
-                     f"{_fmt(b.margins[result.objective], OBJECTIVES[result.objective])}"
-                     + (f" (the grasp holds for every {p} in "
-                        f"[{max(b.d - b.margins['d-margin'], result.parameter_minimum):.4g}, "
-                        f"{b.d + b.margins['d-margin']:.4g}] mm)" if b.margins.get("d-margin") else ""))
+        lines.append(
+            f"best: {p} = {b.d:.4g} mm, {result.objective} >= "
+            f"{_fmt(b.margins[result.objective], OBJECTIVES[result.objective])}"
+            + (
+                f" (the grasp holds for every {p} in "
+                f"[{max(b.d - b.margins['d-margin'], result.parameter_minimum):.4g}, "
+                f"{b.d + b.margins['d-margin']:.4g}] mm)"
+                if b.margins.get("d-margin")
+                else ""
+            )
+        )
         if "pose-tolerance" in b.margins:
-            lines.append(f"  pose tolerance: +-{b.margins['pose-tolerance']:.3g} mm in x and y, "
-                         f"+-{b.details['pose_tolerance_theta_deg']:.3g} deg in theta")
+            lines.append(
+                f"  pose tolerance: +-{b.margins['pose-tolerance']:.3g} mm in x and y, "
+                f"+-{b.details['pose_tolerance_theta_deg']:.3g} deg in theta"
+            )
     else:
         lines.append(f"best: none ({result.unavailable.get(result.objective, 'no setting with a proven grasp')})")
     if result.paper is not None and result.best is not None:
         pv, bv = result.paper.margins.get(result.objective), result.best.margins.get(result.objective)
         if pv is not None and bv is not None:
             unit = OBJECTIVES[result.objective]
-            lines.append(f"paper's setting {p} = {result.paper.d:g} mm: {result.objective} >= {_fmt(pv, unit)}"
-                         f" against the best's {_fmt(bv, unit)}")
+            lines.append(
+                f"paper's setting {p} = {result.paper.d:g} mm: {result.objective} >= {_fmt(pv, unit)}"
+                f" against the best's {_fmt(bv, unit)}"
+            )
     for k, why in result.unavailable.items():
         lines.append(f"not available: {k}: {why}")
     lines.append(f"({result.seconds:.1f} s; definitions: docs/design.md)")
@@ -298,8 +352,10 @@ def plot_design(result: DesignResult, out: str) -> None:
 
     plt = pyplot()
     names = [k for k in OBJECTIVES if k not in result.unavailable]
-    rows = sorted(result.points + ([result.paper] if result.paper and result.paper not in result.points else []),
-                  key=lambda q: q.d)
+    rows = sorted(
+        result.points + ([result.paper] if result.paper and result.paper not in result.points else []),
+        key=lambda q: q.d,
+    )
     fig, axes = plt.subplots(len(names), 1, figsize=(6, 2.2 * len(names) + 0.5), sharex=True, squeeze=False)
     for ax, k in zip(axes[:, 0], names, strict=True):
         ds = [q.d for q in rows if q.margins.get(k) is not None and math.isfinite(q.margins[k])]

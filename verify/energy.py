@@ -70,12 +70,14 @@ class EscapeEnergy:
     def energy_lower_mj(self) -> float:
         """The lower bound, mJ (``m g0 h``)."""
         from cspace.energy import energy_mj
+
         return energy_mj(self.mass_g, self.height_lower_mm)
 
     @property
     def energy_upper_mj(self) -> float:
         """The upper bound, mJ."""
         from cspace.energy import energy_mj
+
         return energy_mj(self.mass_g, self.height_upper_mm)
 
     @property
@@ -87,36 +89,55 @@ class EscapeEnergy:
         """The proven sentence: the grasp holds against disturbances below the lower bound."""
         if self.caged:
             return "caged: no escape at any energy (escape energy infinite)"
-        return (f"holds against disturbances below {self.energy_lower_mj:.4g} mJ "
-                f"(the centre of mass must climb at least {self.height_lower_mm:.4g} mm)")
+        return (
+            f"holds against disturbances below {self.energy_lower_mj:.4g} mJ "
+            f"(the centre of mass must climb at least {self.height_lower_mm:.4g} mm)"
+        )
 
     def to_dict(self) -> dict:
         """JSON form: bounds as heights (mm) and energies (mJ); ``null`` with ``*_infinite`` for inf."""
-        doc = {"scenario": self.scenario, "d": self.d, "unit": "mm", "energy_unit": "mJ",
-               "mass_g": self.mass_g, "down": list(self.down), "com_mm": list(self.com),
-               "q_obj_height_mm": self.q_obj_height_mm,
-               "height_mm": {"lower": _finite_or_none(self.height_lower_mm),
-                             "upper": _finite_or_none(self.height_upper_mm)},
-               "energy_mj": {"lower": _finite_or_none(self.energy_lower_mj),
-                             "upper": _finite_or_none(self.energy_upper_mj)},
-               "lower_infinite": math.isinf(self.height_lower_mm),
-               "upper_infinite": math.isinf(self.height_upper_mm),
-               "caged": self.caged, "statement": self.statement(), "reasons": dict(self.reasons),
-               "resolution": dict(self.resolution), "seconds": round(self.seconds, 4),
-               "witness": None if self.witness is None else self.witness.to_dict()}
+        doc = {
+            "scenario": self.scenario,
+            "d": self.d,
+            "unit": "mm",
+            "energy_unit": "mJ",
+            "mass_g": self.mass_g,
+            "down": list(self.down),
+            "com_mm": list(self.com),
+            "q_obj_height_mm": self.q_obj_height_mm,
+            "height_mm": {
+                "lower": _finite_or_none(self.height_lower_mm),
+                "upper": _finite_or_none(self.height_upper_mm),
+            },
+            "energy_mj": {
+                "lower": _finite_or_none(self.energy_lower_mj),
+                "upper": _finite_or_none(self.energy_upper_mj),
+            },
+            "lower_infinite": math.isinf(self.height_lower_mm),
+            "upper_infinite": math.isinf(self.height_upper_mm),
+            "caged": self.caged,
+            "statement": self.statement(),
+            "reasons": dict(self.reasons),
+            "resolution": dict(self.resolution),
+            "seconds": round(self.seconds, 4),
+            "witness": None if self.witness is None else self.witness.to_dict(),
+        }
         doc.update(self.extra)
         return doc
 
     def text(self) -> str:
         """A few lines for the terminal."""
+
         def fmt(h, e):
             return "infinite" if math.isinf(h) else f"{e:.4g} mJ ({h:.4g} mm of climb)"
-        lines = [f"escape energy at d = {self.d:g} mm (mass {self.mass_g:g} g, gravity along "
-                 f"({self.down[0]:.4g}, {self.down[1]:.4g}), centre of mass ({self.com[0]:g}, {self.com[1]:g}) mm)",
-                 f"  lower bound (proof): {fmt(self.height_lower_mm, self.energy_lower_mj)}: {self.reasons['lower']}",
-                 f"  upper bound (witness path): {fmt(self.height_upper_mm, self.energy_upper_mj)}: "
-                 f"{self.reasons['upper']}",
-                 f"  {self.statement()}",
-                 f"  cells {self.resolution.get('cell_mm'):g} mm x {self.resolution.get('cell_deg'):g} deg, "
-                 f"{self.seconds:.2f} s"]
+
+        lines = [
+            f"escape energy at d = {self.d:g} mm (mass {self.mass_g:g} g, gravity along "
+            f"({self.down[0]:.4g}, {self.down[1]:.4g}), centre of mass ({self.com[0]:g}, {self.com[1]:g}) mm)",
+            f"  lower bound (proof): {fmt(self.height_lower_mm, self.energy_lower_mj)}: {self.reasons['lower']}",
+            f"  upper bound (witness path): {fmt(self.height_upper_mm, self.energy_upper_mj)}: {self.reasons['upper']}",
+            f"  {self.statement()}",
+            f"  cells {self.resolution.get('cell_mm'):g} mm x {self.resolution.get('cell_deg'):g} deg, "
+            f"{self.seconds:.2f} s",
+        ]
         return "\n".join(lines)

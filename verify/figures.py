@@ -76,8 +76,11 @@ def _verdict_spans(ds, values, brackets):
     neighbouring points with one verdict the lane has it; between points that differ (or where one is
     unknown and the other decided) the change lies somewhere there, drawn as undecided.
     """
-    points = sorted([(float(d), str(v)) for d, v in zip(ds, values, strict=True)]
-                    + [(b.lo, str(b.v_lo)) for b in brackets] + [(b.hi, str(b.v_hi)) for b in brackets])
+    points = sorted(
+        [(float(d), str(v)) for d, v in zip(ds, values, strict=True)]
+        + [(b.lo, str(b.v_lo)) for b in brackets]
+        + [(b.hi, str(b.v_hi)) for b in brackets]
+    )
     if len(points) == 1:
         return [(points[0][0], points[0][0], points[0][1])]
     spans = []
@@ -103,8 +106,11 @@ def plot_sweep(sweep, path, *, title: str = ""):
     ranges = sweep.closed_form_ranges
     lanes = []  # (label, spans, is_closed_form)
     if ranges is not None:
-        for key, label in (("rigid_caging", "closed form: rigid caging"),
-                           ("soft_deformation", "closed form: soft deformation"), ("grasp", "closed form: grasp")):
+        for key, label in (
+            ("rigid_caging", "closed form: rigid caging"),
+            ("soft_deformation", "closed form: soft deformation"),
+            ("grasp", "closed form: grasp"),
+        ):
             interval = getattr(ranges, key)
             a = ds[0] if interval.lower is None else max(ds[0], interval.lower)
             b = ds[-1] if interval.upper is None else min(ds[-1], interval.upper)
@@ -124,8 +130,16 @@ def plot_sweep(sweep, path, *, title: str = ""):
         for a, b, v in spans:
             w = max(b - a, width * 0.002)  # a single row (or a hair-thin span) stays visible
             colour = "#2f6db3" if v == "holds" else _UNDECIDED if v == "undecided" else VERDICT_COLOURS[v]
-            ax.barh(y, w, left=a - (w - (b - a)) / 2, height=0.7, color=colour, lw=0, hatch=_HATCH.get(v),
-                    ec="#555555" if v in _HATCH else None)
+            ax.barh(
+                y,
+                w,
+                left=a - (w - (b - a)) / 2,
+                height=0.7,
+                color=colour,
+                lw=0,
+                hatch=_HATCH.get(v),
+                ec="#555555" if v in _HATCH else None,
+            )
     for b in sweep.critical.values():  # the brackets' ends, so a hair-thin bracket is still seen
         lane = next(i for i, (label, _, c) in enumerate(lanes) if not c and label == f"numeric: {sweep.labels[b.key]}")
         y = len(lanes) - 1 - lane
@@ -134,19 +148,36 @@ def plot_sweep(sweep, path, *, title: str = ""):
     ax.set_yticks(range(len(lanes)))
     ax.set_yticklabels([label for label, _, _ in reversed(lanes)], fontsize=8)
     ax.set_xlabel(f"{sweep.parameter} (mm)")
-    handles = [Patch(color=VERDICT_COLOURS[PROVEN], label="proven"),
-               Patch(color=VERDICT_COLOURS[REFUTED], label="refuted"),
-               Patch(fc=VERDICT_COLOURS["unknown"], ec="#555555", hatch="xx", label="unknown (resolution)"),
-               Patch(fc=_UNDECIDED, ec="#555555", hatch="////", label="verdict changes somewhere here"),
-               plt.Line2D([], [], ls="", marker="|", color="black", ms=10, label="certified bracket ends")]
+    handles = [
+        Patch(color=VERDICT_COLOURS[PROVEN], label="proven"),
+        Patch(color=VERDICT_COLOURS[REFUTED], label="refuted"),
+        Patch(fc=VERDICT_COLOURS["unknown"], ec="#555555", hatch="xx", label="unknown (resolution)"),
+        Patch(fc=_UNDECIDED, ec="#555555", hatch="////", label="verdict changes somewhere here"),
+        plt.Line2D([], [], ls="", marker="|", color="black", ms=10, label="certified bracket ends"),
+    ]
     if any(v == EMPTY_AT_RESOLUTION for r in rows for v in r.numeric.values()):
-        handles.insert(3, Patch(fc=VERDICT_COLOURS[EMPTY_AT_RESOLUTION], ec="#555555", hatch="..",
-                                label="empty at this resolution (no proof)"))
+        handles.insert(
+            3,
+            Patch(
+                fc=VERDICT_COLOURS[EMPTY_AT_RESOLUTION],
+                ec="#555555",
+                hatch="..",
+                label="empty at this resolution (no proof)",
+            ),
+        )
     if ranges is not None:
-        handles = [Patch(color="#2f6db3", label="closed form holds"),
-                   Patch(fc="white", ec="#2f6db3", label="closed form silent")] + handles
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16 - 0.9 / (len(lanes) + 4)),
-              ncol=4, fontsize=7, frameon=False)
+        handles = [
+            Patch(color="#2f6db3", label="closed form holds"),
+            Patch(fc="white", ec="#2f6db3", label="closed form silent"),
+        ] + handles
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.16 - 0.9 / (len(lanes) + 4)),
+        ncol=4,
+        fontsize=7,
+        frameon=False,
+    )
     if title:
         pass
     elif ranges is not None:

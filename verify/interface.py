@@ -39,8 +39,17 @@ from cspace.tolerances import DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_M
 from verify.kinds import verifier_class
 from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Label, Settled, conjunction
 
-__all__ = ["Verifier", "Capability", "Capabilities", "CapabilityError", "AVAILABLE", "unavailable", "verifier_for",
-           "verifier_class", "grasp_reason"]
+__all__ = [
+    "Verifier",
+    "Capability",
+    "Capabilities",
+    "CapabilityError",
+    "AVAILABLE",
+    "unavailable",
+    "verifier_for",
+    "verifier_class",
+    "grasp_reason",
+]
 
 
 class CapabilityError(CagingError, ValueError):
@@ -100,8 +109,9 @@ class Capabilities:
     escape_energy: Capability = unavailable("the escape energy is computed over (x, y, theta) cells of one rigid part")
     robust_grasp: Capability = unavailable("no argument that the grasp at d holds when the fingers change")
     pose_tolerance: Capability = unavailable("the object has no distinguished pose q_obj")
-    ompl_escape: Capability = unavailable("the OMPL search plans over the (x, y, theta) configurations of one "
-                                          "rigid part")
+    ompl_escape: Capability = unavailable(
+        "the OMPL search plans over the (x, y, theta) configurations of one rigid part"
+    )
 
     def available(self) -> tuple[str, ...]:
         """The names of the available capabilities."""
@@ -109,8 +119,13 @@ class Capabilities:
 
 
 #: Capability -> the hook a kind declaring it available overrides.
-_HOOKS = {"plot": "_plot", "escape_energy": "_escape_energy", "robust_grasp": "_robust_grasp",
-          "pose_tolerance": "_pose_tolerance", "ompl_escape": "_ompl_escape"}
+_HOOKS = {
+    "plot": "_plot",
+    "escape_energy": "_escape_energy",
+    "robust_grasp": "_robust_grasp",
+    "pose_tolerance": "_pose_tolerance",
+    "ompl_escape": "_ompl_escape",
+}
 
 
 class Verifier(ABC):
@@ -143,8 +158,14 @@ class Verifier(ABC):
     #: Verdicts that need every cell of the grid (``check --fast`` leaves them out).
     whole_grid_keys: ClassVar[tuple[str, ...]] = ()
     #: Verdicts a design study brackets (``[study] brackets`` names them as ``<key>_lower`` / ``_upper``).
-    study_brackets: ClassVar[tuple[str, ...]] = ("rigid_caging_lower", "rigid_caging_upper", "soft_deformation_lower",
-                                                 "soft_deformation_upper", "grasp_lower", "grasp_upper")
+    study_brackets: ClassVar[tuple[str, ...]] = (
+        "rigid_caging_lower",
+        "rigid_caging_upper",
+        "soft_deformation_lower",
+        "soft_deformation_upper",
+        "grasp_lower",
+        "grasp_upper",
+    )
     #: Whether the kind takes ``adaptive=False`` (settle on finer uniform grids instead of splitting cells).
     takes_adaptive: ClassVar[bool] = False
     #: Default cell sizes, mm and degrees.
@@ -159,24 +180,29 @@ class Verifier(ABC):
             if getattr(cls.capabilities, name).available and not has:
                 raise TypeError(f"{cls.__name__} declares {name} available but does not define {hook}")
 
-    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None):
+    def __init__(
+        self,
+        scenario,
+        *,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        budget: Budget | None = None,
+    ):
         self.scenario = scenario
         grid = scenario.grid
         self.resolution = _first(resolution, grid.get("resolution"), self.default_resolution)
-        self.angle_resolution = _first(angle_resolution, grid.get("angle_resolution"),
-                                       self.default_angle_resolution)
+        self.angle_resolution = _first(angle_resolution, grid.get("angle_resolution"), self.default_angle_resolution)
         for name, value in (("resolution", self.resolution), ("angle resolution", self.angle_resolution)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 \
-                    or value == float("inf"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 or value == float("inf"):
                 raise ValueError(f"the {name} must be a finite number > 0 (mm or degrees), got {value!r}")
         memory = _first(grid.get("memory_budget_gb"), None)
         self.budget = budget or (Budget(memory_gb=memory) if memory is not None else Budget())
 
     def rebuilt(self, scenario) -> Verifier:
         """A verifier of the same kind, cell sizes and budget on another ``scenario`` (a changed hand, say)."""
-        return type(self)(scenario, resolution=self.resolution, angle_resolution=self.angle_resolution,
-                          budget=self.budget)
+        return type(self)(
+            scenario, resolution=self.resolution, angle_resolution=self.angle_resolution, budget=self.budget
+        )
 
     # ----------------------------------------------------------------- the contract
     @property
@@ -200,19 +226,26 @@ class Verifier(ABC):
         refused, so that the setting printed is always the setting verified.
         """
         name = self.scenario.parameter
-        if isinstance(d, bool) or type(d).__name__ == "bool_" or not isinstance(d, numbers.Real) \
-                or not math.isfinite(d):
+        if (
+            isinstance(d, bool)
+            or type(d).__name__ == "bool_"
+            or not isinstance(d, numbers.Real)
+            or not math.isfinite(d)
+        ):
             raise ValueError(f"the hand parameter {name} must be a finite number (mm), got {d!r}")
         d = float(d)
         if d < self.parameter_minimum:
-            raise ValueError(f"the hand parameter {name} is a distance: it must be >= {self.parameter_minimum:g} mm, "
-                             f"got {d:g} mm")
+            raise ValueError(
+                f"the hand parameter {name} is a distance: it must be >= {self.parameter_minimum:g} mm, got {d:g} mm"
+            )
         fixed = self.scenario.fixed_setting
         if fixed is not None and d != fixed:
-            raise ValueError(f"{self.scenario.source}: the hand of {self.scenario.name!r} is fixed at {name} = "
-                             f"{fixed:g} mm ([hand] setting, or fingers that do not move), so {name} = {d:g} mm "
-                             "cannot be verified: give no setting (it is the hand's own), or remove `setting` from "
-                             "[hand] to move the fingers")
+            raise ValueError(
+                f"{self.scenario.source}: the hand of {self.scenario.name!r} is fixed at {name} = "
+                f"{fixed:g} mm ([hand] setting, or fingers that do not move), so {name} = {d:g} mm "
+                "cannot be verified: give no setting (it is the hand's own), or remove `setting` from "
+                "[hand] to move the fingers"
+            )
         return d
 
     def check(self, d: float, budget: Budget | None = None, *, keys=None) -> CheckResult:
@@ -290,9 +323,13 @@ class Verifier(ABC):
         if note is not None:
             return {"applies": False, "reason": note}
         ranges = self.scenario.closed_form_ranges()
-        return {"applies": True, "rigid_caging": ranges.rigid_caging.contains(d),
-                "soft_deformation": ranges.soft_deformation.contains(d), "grasp": ranges.grasp.contains(d),
-                "grasp_range": ranges.grasp.describe(ranges.parameter, digits=3)}
+        return {
+            "applies": True,
+            "rigid_caging": ranges.rigid_caging.contains(d),
+            "soft_deformation": ranges.soft_deformation.contains(d),
+            "grasp": ranges.grasp.contains(d),
+            "grasp_range": ranges.grasp.describe(ranges.parameter, digits=3),
+        }
 
     def closed_form_intervals(self) -> dict:
         """Verdict key -> closed-form :class:`~conditions.interval.Interval` where it is sufficient (mm).
@@ -318,8 +355,9 @@ class Verifier(ABC):
         """Raise :class:`CapabilityError` ("``question`` not available ...: reason") unless ``name`` is available."""
         capability = getattr(self.capabilities, name)
         if not capability.available:
-            raise CapabilityError(f"{question} not available for {self.scenario.name!r} ({self.kind}): "
-                                  f"{capability.reason}")
+            raise CapabilityError(
+                f"{question} not available for {self.scenario.name!r} ({self.kind}): {capability.reason}"
+            )
 
     def escape_energy(self, d: float, budget: Budget | None = None):
         """Certified bounds on the escape energy under the scenario's ``[gravity]`` at ``d`` (mm).
@@ -330,8 +368,10 @@ class Verifier(ABC):
         d = self.validate_setting(d)
         self._require("escape_energy", "the escape energy is")
         if self.scenario.gravity is None:
-            raise ValueError(f"{self.scenario.source}: scenario {self.scenario.name!r} has no [gravity] table "
-                             "(direction or angle, mass in g, com in mm)")
+            raise ValueError(
+                f"{self.scenario.source}: scenario {self.scenario.name!r} has no [gravity] table "
+                "(direction or angle, mass in g, com in mm)"
+            )
         return self._escape_energy(d, budget or self.budget)
 
     def with_finger_change(self, delta: float) -> Verifier:
@@ -370,8 +410,9 @@ class Verifier(ABC):
         self._require("pose_tolerance", "the pose tolerance is")
         return self._pose_tolerance(result)
 
-    def ompl_escape(self, d: float, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed=None,
-                    plot: str | None = None):
+    def ompl_escape(
+        self, d: float, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed=None, plot: str | None = None
+    ):
         """An independent escape search with OMPL at ``d`` (mm) and ``time_limit`` s.
 
         Needs the optional extra ``[ompl]``; a :class:`CapabilityError` for a kind without one. With
@@ -459,6 +500,7 @@ def verifier_for(scenario, *, for_sweep: bool = False, **options) -> Verifier:
     cls = verifier_class(scenario.kind)
     if not cls.takes_adaptive and "adaptive" in options:
         if not options.pop("adaptive"):
-            raise ValueError(f"uniform refinement (--no-adaptive) is for polygon objects; {scenario.name!r} is "
-                             f"{scenario.kind}")
+            raise ValueError(
+                f"uniform refinement (--no-adaptive) is for polygon objects; {scenario.name!r} is {scenario.kind}"
+            )
     return cls(scenario, **options)

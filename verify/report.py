@@ -13,17 +13,18 @@ import math
 
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 
-__all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines",
-           "closed_form_findings"]
+__all__ = ["check_text", "sweep_text", "conditions_text", "conditions_document", "answer_lines", "closed_form_findings"]
 
 _SHORT = {PROVEN: "yes", REFUTED: "no", UNKNOWN: "?", EMPTY_AT_RESOLUTION: "empty?"}
+
+
 def _digits(tolerance: float) -> int:
     return max(1, min(6, math.ceil(-math.log10(tolerance)) + 2))
 
 
 def _round(value: float, digits: int, direction: str) -> str:
     """``value`` (mm) rounded ``"up"``, ``"down"`` or to nearest, to ``digits`` decimals."""
-    f = 10.0 ** digits
+    f = 10.0**digits
     if direction == "up":
         value = math.ceil(value * f - 1e-9) / f
     elif direction == "down":
@@ -47,8 +48,9 @@ def check_text(verifier, result) -> str:
         if not cf["applies"]:
             lines.append(f"  closed form: not applicable ({cf['reason']})")
         else:
-            lines.append(f"  closed form ({cf['grasp_range']}): "
-                         f"{'holds' if cf['grasp'] else 'does not hold'} at {result.d:g} mm")
+            lines.append(
+                f"  closed form ({cf['grasp_range']}): {'holds' if cf['grasp'] else 'does not hold'} at {result.d:g} mm"
+            )
             lines += [f"  {line}" for line in closed_form_findings(verifier, result)]
     return "\n".join(lines)
 
@@ -63,9 +65,11 @@ def closed_form_findings(verifier, result) -> list[str]:
     for key, interval in verifier.closed_form_intervals().items():
         if interval.contains(result.d) and result.verdict.get(key) == REFUTED:
             label = verifier.labels.get(key, key)
-            out.append(f"FINDING: the closed form holds at {result.parameter} = {result.d:g} mm "
-                       f"({interval.describe(result.parameter, digits=4)}) but {label} is refuted there: "
-                       f"{result.reasons.get(key, '')}")
+            out.append(
+                f"FINDING: the closed form holds at {result.parameter} = {result.d:g} mm "
+                f"({interval.describe(result.parameter, digits=4)}) but {label} is refuted there: "
+                f"{result.reasons.get(key, '')}"
+            )
     return out
 
 
@@ -95,11 +99,15 @@ def sweep_text(sweep) -> str:
         if b.one_sided:
             end = b.proven_end
             verdict = b.v_hi if b.v_lo == EMPTY_AT_RESOLUTION else b.v_lo
-            lines.append(f"  {b.name:<32} {verdict} at {end:.{digits}f}; not proven beyond (one-sided: "
-                         f"{EMPTY_AT_RESOLUTION} at {(b.lo if end == b.hi else b.hi):.{digits}f}, which is no proof)")
+            lines.append(
+                f"  {b.name:<32} {verdict} at {end:.{digits}f}; not proven beyond (one-sided: "
+                f"{EMPTY_AT_RESOLUTION} at {(b.lo if end == b.hi else b.hi):.{digits}f}, which is no proof)"
+            )
         else:
-            lines.append(f"  {b.name:<32} [{b.lo:.{digits}f}, {b.hi:.{digits}f}]  width {b.width:.{digits}f} mm  "
-                         f"({cells}{b.checks} checks)")
+            lines.append(
+                f"  {b.name:<32} [{b.lo:.{digits}f}, {b.hi:.{digits}f}]  width {b.width:.{digits}f} mm  "
+                f"({cells}{b.checks} checks)"
+            )
         if b.limited_by and not b.one_sided and b.width > sweep.tolerance:
             lines.append(f"    wider than {sweep.tolerance:g} mm: limited by the {b.limited_by}")
     if sweep.closed_form_note:
@@ -109,8 +117,10 @@ def sweep_text(sweep) -> str:
         lines.append(f"closed-form grasp range: {g.describe(name, digits=digits)} mm")
     for key, ends in sweep.conservativeness_by_verdict_mm.items():
         for end, v in ends.items():
-            lines.append(f"  {key} {end} end gives away {v['at_least']:.{digits}f} .. {v['at_most']:.{digits}f} mm "
-                         "of the true range (closed form against the bracket)")
+            lines.append(
+                f"  {key} {end} end gives away {v['at_least']:.{digits}f} .. {v['at_most']:.{digits}f} mm "
+                "of the true range (closed form against the bracket)"
+            )
     for f in sweep.findings:
         lines.append(f"  FINDING: {f}")
     lines.append("answer:")
@@ -129,15 +139,17 @@ def _proven_runs(sweep, key: str):
         j = i
         while j + 1 < len(rows) and rows[j + 1].numeric[key] == PROVEN:
             j += 1
-        runs.append((rows[i].d, rows[j].d, rows[i - 1].d if i > 0 else None,
-                     rows[j + 1].d if j + 1 < len(rows) else None))
+        runs.append(
+            (rows[i].d, rows[j].d, rows[i - 1].d if i > 0 else None, rows[j + 1].d if j + 1 < len(rows) else None)
+        )
         i = j + 1
     return runs
 
 
 def _bracket_between(sweep, key: str, a: float, b: float):
-    return next((br for br in sweep.critical.values() if br.key == key and a - 1e-9 <= br.lo and br.hi <= b + 1e-9),
-                None)
+    return next(
+        (br for br in sweep.critical.values() if br.key == key and a - 1e-9 <= br.lo and br.hi <= b + 1e-9), None
+    )
 
 
 _ANSWER_NAMES = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation", "grasp": "grasp"}
@@ -181,12 +193,16 @@ def answer_lines(sweep) -> list[str]:
         if cons and sweep.closed_form_ranges is not None:
             interval = getattr(sweep.closed_form_ranges, key)
             most = max(v["at_most"] for v in cons.values())
-            line += (f"; closed form {interval.describe(name, digits=digits)} gives away at most "
-                     f"{_round(max(most, 0.0), max(1, digits - 1), 'up')} mm")
+            line += (
+                f"; closed form {interval.describe(name, digits=digits)} gives away at most "
+                f"{_round(max(most, 0.0), max(1, digits - 1), 'up')} mm"
+            )
         out.append(line)
     if sampled and step:
-        out.append(f"(a certified range is certified at every setting checked: rows every {step:g} mm and the "
-                   "bisection points; these verdicts are not known to be monotone)")
+        out.append(
+            f"(a certified range is certified at every setting checked: rows every {step:g} mm and the "
+            "bisection points; these verdicts are not known to be monotone)"
+        )
     return out
 
 
@@ -194,8 +210,15 @@ def answer_lines(sweep) -> list[str]:
 def conditions_document(verifier) -> dict:
     """The JSON of ``caging-verify conditions``: closed-form ranges (mm), or why they do not apply."""
     s = verifier.scenario
-    doc = {"scenario": s.name, "kind": verifier.kind, "parameter": s.parameter, "unit": "mm",
-           "closed_form": s.closed_form, "applies": None, "not_applicable_reason": None}
+    doc = {
+        "scenario": s.name,
+        "kind": verifier.kind,
+        "parameter": s.parameter,
+        "unit": "mm",
+        "closed_form": s.closed_form,
+        "applies": None,
+        "not_applicable_reason": None,
+    }
     note = verifier.closed_form_note()
     ranges = verifier.closed_form()
     if s.closed_form:
@@ -207,8 +230,9 @@ def conditions_document(verifier) -> dict:
     if known is not None:
         doc["known"] = known
     doc["paper_setting"] = s.paper_setting
-    doc["paper_setting_in_grasp_range"] = (None if s.paper_setting is None or ranges is None
-                                           else ranges.grasp.contains(s.paper_setting))
+    doc["paper_setting_in_grasp_range"] = (
+        None if s.paper_setting is None or ranges is None else ranges.grasp.contains(s.paper_setting)
+    )
     return doc
 
 
@@ -223,10 +247,19 @@ def conditions_text(verifier) -> str:
     if ranges is not None:
         name = ranges.parameter
         lines.append(f"closed-form sufficient conditions on {name} (mm):")
-        for label, interval in (("rigid-part caging", ranges.rigid_caging),
-                                ("soft-part deformation", ranges.soft_deformation), ("grasp (both)", ranges.grasp)):
-            bind = "; ".join(b for b in (f"lower: {interval.lower_binding}" if interval.lower_binding else "",
-                                         f"upper: {interval.upper_binding}" if interval.upper_binding else "") if b)
+        for label, interval in (
+            ("rigid-part caging", ranges.rigid_caging),
+            ("soft-part deformation", ranges.soft_deformation),
+            ("grasp (both)", ranges.grasp),
+        ):
+            bind = "; ".join(
+                b
+                for b in (
+                    f"lower: {interval.lower_binding}" if interval.lower_binding else "",
+                    f"upper: {interval.upper_binding}" if interval.upper_binding else "",
+                )
+                if b
+            )
             lines.append(f"  {label:<22} {interval.describe(name):<28} {('[' + bind + ']') if bind else ''}")
         if s.paper_setting is not None:
             inside = "inside" if ranges.grasp.contains(s.paper_setting) else "OUTSIDE"
@@ -249,6 +282,7 @@ def conditions_text(verifier) -> str:
                 label = verifier.labels.get(key, key).split(" (")[0]
                 lines.append(f"  {label:<22} {kind} {' and '.join(parts)}  [{bound.get('binding')}]")
     if ranges is None and known is None and note is None:
-        lines.append("  the paper gives no closed form for this scenario; the numeric ranges: "
-                     f"caging-verify sweep {s.name}")
+        lines.append(
+            f"  the paper gives no closed form for this scenario; the numeric ranges: caging-verify sweep {s.name}"
+        )
     return "\n".join(lines)

@@ -37,8 +37,19 @@ if TYPE_CHECKING:
 # cspace (numpy, shapely) is imported where a shape or a hand is built, so that reading a scenario for its
 # closed form (``caging-verify conditions``) loads neither.
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_scenario_data", "scenario_from_data", "scenario_folder",
-           "builtin_scenarios", "first_given", "check_output_path", "SCENARIO_DIR", "MAX_SCENARIO_BYTES"]
+__all__ = [
+    "Scenario",
+    "ScenarioError",
+    "load_scenario",
+    "read_scenario_data",
+    "scenario_from_data",
+    "scenario_folder",
+    "builtin_scenarios",
+    "first_given",
+    "check_output_path",
+    "SCENARIO_DIR",
+    "MAX_SCENARIO_BYTES",
+]
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 #: Largest scenario file read, bytes (1 MB).
@@ -185,8 +196,10 @@ class Scenario:
         """
         where = self._where("hand")
         if self.hand_spec.get("type") == "parallel-gripper":
-            raise ScenarioError(f"{where}: a parallel gripper has no disc-finger model in the "
-                                "(x, y, theta) verifier; only its closed form is available")
+            raise ScenarioError(
+                f"{where}: a parallel gripper has no disc-finger model in the "
+                "(x, y, theta) verifier; only its closed form is available"
+            )
         try:
             return self.hand_table.build(self.parameter)
         except ValueError as exc:
@@ -259,8 +272,10 @@ class Scenario:
         from verify.closed_forms import CLOSED_FORM_REGISTRY
 
         if self.closed_form not in CLOSED_FORM_REGISTRY:
-            raise ScenarioError(f"{self.source}: scenario {self.name!r} has no closed form of the paper "
-                                f"(closed_form is one of {', '.join(CLOSED_FORMS)})")
+            raise ScenarioError(
+                f"{self.source}: scenario {self.name!r} has no closed form of the paper "
+                f"(closed_form is one of {', '.join(CLOSED_FORMS)})"
+            )
         reason = self.closed_form_applicability()
         if reason is not None:
             raise ScenarioError(f"{self.source}: closed_form = {self.closed_form!r} does not apply: {reason}")
@@ -290,10 +305,21 @@ class Scenario:
 
     # ------------------------------------------------------------ from Python, to TOML
     @classmethod
-    def from_geometry(cls, rigid, soft=None, hand=None, *, pose=(0.0, 0.0, 0.0), name: str = "object",
-                      description: str = "", parameter: str | None = None, polygonization_error_mm: float = 0.0,
-                      resolution: float | None = None, angle_resolution: float | None = None,
-                      sweep: tuple[float, float, float] | None = None) -> Scenario:
+    def from_geometry(
+        cls,
+        rigid,
+        soft=None,
+        hand=None,
+        *,
+        pose=(0.0, 0.0, 0.0),
+        name: str = "object",
+        description: str = "",
+        parameter: str | None = None,
+        polygonization_error_mm: float = 0.0,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        sweep: tuple[float, float, float] | None = None,
+    ) -> Scenario:
         """A scenario from shapely geometry and a hand, validated as a scenario file would be.
 
         Parameters
@@ -327,10 +353,13 @@ class Scenario:
 
         if hand is None:
             raise ScenarioError("give the hand: a cspace.hands.Hand or a list of cspace.hands.Finger")
-        if not isinstance(hand, _Hand) and (isinstance(hand, (str, bytes)) or not all(
-                isinstance(f, _Finger) for f in (hand if isinstance(hand, (list, tuple)) else [hand]))):
-            raise ScenarioError(f"hand must be a cspace.hands.Hand or a list of cspace.hands.Finger, got "
-                                f"{type(hand).__name__}")
+        if not isinstance(hand, _Hand) and (
+            isinstance(hand, (str, bytes))
+            or not all(isinstance(f, _Finger) for f in (hand if isinstance(hand, (list, tuple)) else [hand]))
+        ):
+            raise ScenarioError(
+                f"hand must be a cspace.hands.Hand or a list of cspace.hands.Finger, got {type(hand).__name__}"
+            )
         h = hand if isinstance(hand, _Hand) else _Hand(tuple(hand), parameter=parameter or "d")
         fingers = []
         for f in h.fingers:
@@ -344,16 +373,26 @@ class Scenario:
         obj: dict[str, Any] = {"wkt": _wkt(rigid, "rigid")}
         if polygonization_error_mm:
             obj["polygonization_error_mm"] = float(polygonization_error_mm)
-        data: dict[str, Any] = {"name": name, "description": description, "parameter": parameter or h.parameter,
-                "object": obj, "hand": hand_spec,
-                "pose": dict(zip(("x", "y", "theta"), (float(v) for v in pose), strict=True))}
+        data: dict[str, Any] = {
+            "name": name,
+            "description": description,
+            "parameter": parameter or h.parameter,
+            "object": obj,
+            "hand": hand_spec,
+            "pose": dict(zip(("x", "y", "theta"), (float(v) for v in pose), strict=True)),
+        }
         if soft is not None:
             if isinstance(soft, bool) or type(soft).__name__ == "bool_":
-                raise ScenarioError(f"soft must be the whole object (a polygon, mm) or a soft layer's thickness "
-                                    f"(a number, mm), got {soft!r}")
+                raise ScenarioError(
+                    f"soft must be the whole object (a polygon, mm) or a soft layer's thickness "
+                    f"(a number, mm), got {soft!r}"
+                )
             data["soft"] = {"offset": float(soft)} if isinstance(soft, numbers.Real) else {"wkt": _wkt(soft, "soft")}
-        grid = {k: float(v) for k, v in (("resolution", resolution), ("angle_resolution", angle_resolution))
-                if v is not None}
+        grid = {
+            k: float(v)
+            for k, v in (("resolution", resolution), ("angle_resolution", angle_resolution))
+            if v is not None
+        }
         if grid:
             data["grid"] = grid
         if sweep is not None:
@@ -409,8 +448,9 @@ def _wkt(geom, what: str) -> str:
     from cspace import shapes
 
     if not isinstance(geom, (shapely.geometry.Polygon, shapely.geometry.MultiPolygon)):
-        raise ScenarioError(f"the {what} part must be a shapely Polygon or MultiPolygon (mm), got "
-                            f"{type(geom).__name__}")
+        raise ScenarioError(
+            f"the {what} part must be a shapely Polygon or MultiPolygon (mm), got {type(geom).__name__}"
+        )
     try:
         return shapes.validate_polygon(geom, f"the {what} part").wkt
     except (ValueError, AttributeError) as exc:
@@ -436,8 +476,11 @@ def _toml(data: dict) -> str:
         if not isinstance(values, dict):
             continue
         lines += ["", f"[{table}]"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in values.items()
-                  if not (isinstance(v, list) and v and isinstance(v[0], dict))]
+        lines += [
+            f"{k} = {_toml_value(v)}"
+            for k, v in values.items()
+            if not (isinstance(v, list) and v and isinstance(v[0], dict))
+        ]
         for k, v in values.items():
             if isinstance(v, list) and v and isinstance(v[0], dict):
                 for item in v:
@@ -468,9 +511,13 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None, notes: list
     kind = spec.pop("shape", None)
     if kind in FILE_SHAPES:
         from cspace import outlines
+
         path = outlines.resolve(spec.pop("file"), folder)
-        readers: dict[str, Callable[..., Any]] = {"png": outlines.from_png, "dxf": outlines.from_dxf,
-                                                  "csv": outlines.from_csv}
+        readers: dict[str, Callable[..., Any]] = {
+            "png": outlines.from_png,
+            "dxf": outlines.from_dxf,
+            "csv": outlines.from_csv,
+        }
         reader = readers[kind]
         try:
             if kind == "png":
@@ -487,9 +534,11 @@ def _build_shape(spec: dict, where: str, folder: Path | None = None, notes: list
         # bodies on a string: verify/kinds/string_bodies/
         # A loop with joints changes shape (its configuration space has a joint angle besides x, y,
         # theta) and bodies on a string pass the jaws in 3D: neither is one rigid polygon.
-        raise ScenarioError(f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
-                            "does not apply to it (`caging-verify check`, `sweep` and `conditions` use its own "
-                            "verifier)")
+        raise ScenarioError(
+            f"{where}: shape {kind!r} is not a rigid polygon, so the (x, y, theta) verifier "
+            "does not apply to it (`caging-verify check`, `sweep` and `conditions` use its own "
+            "verifier)"
+        )
     builder = shapes.SHAPES.get(kind)
     if builder is None:
         raise ScenarioError(f"{where}: unknown shape {kind!r}; known: {', '.join(shapes.SHAPES)}, wkt")
@@ -525,8 +574,9 @@ def _read_scenario_text(path: str) -> str:
     if not stat.S_ISREG(st.st_mode):
         raise ScenarioError(f"{path}: not a regular file (a FIFO, device or socket); give a scenario TOML file")
     if st.st_size > MAX_SCENARIO_BYTES:
-        raise ScenarioError(f"{path}: {st.st_size} bytes; a scenario file may have at most "
-                            f"{MAX_SCENARIO_BYTES} bytes (1 MB)")
+        raise ScenarioError(
+            f"{path}: {st.st_size} bytes; a scenario file may have at most {MAX_SCENARIO_BYTES} bytes (1 MB)"
+        )
     try:
         # O_NONBLOCK: should the path have been replaced by a FIFO since the stat, opening does not block.
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
@@ -573,8 +623,9 @@ def read_scenario_data(name_or_path: str | Path) -> tuple[dict, str, str]:
         path = SCENARIO_DIR / f"{text}.toml"
         source = str(path)
     else:
-        raise ScenarioError(f"no scenario {text!r}: not a file, and not a built-in "
-                            f"scenario ({', '.join(builtin_scenarios())})")
+        raise ScenarioError(
+            f"no scenario {text!r}: not a file, and not a built-in scenario ({', '.join(builtin_scenarios())})"
+        )
     try:
         data = tomllib.loads(_read_scenario_text(source))
     except tomllib.TOMLDecodeError as exc:
@@ -594,8 +645,9 @@ def scenario_folder(source: str) -> Path:
     return p.parent if p.is_file() else Path(".")
 
 
-def scenario_from_data(data: dict, source: str, default_name: str = "scenario", *,
-                       folder: str | os.PathLike | None = None) -> Scenario:
+def scenario_from_data(
+    data: dict, source: str, default_name: str = "scenario", *, folder: str | os.PathLike | None = None
+) -> Scenario:
     """Validate a parsed scenario document (:mod:`verify.schema`) and build its :class:`Scenario`.
 
     Parameters
@@ -710,13 +762,16 @@ def check_output_path(path: str | os.PathLike, what: str, suffixes: tuple[str, .
     """
     p = Path(os.fspath(path))
     if suffixes is not None and p.suffix.lower() not in suffixes:
-        raise ScenarioError(f"{what} {str(p)!r}: suffix {p.suffix or '(none)'!r} is not supported; "
-                            f"use one of {', '.join(suffixes)}")
+        raise ScenarioError(
+            f"{what} {str(p)!r}: suffix {p.suffix or '(none)'!r} is not supported; use one of {', '.join(suffixes)}"
+        )
     if p.is_dir():
         raise ScenarioError(f"{what} {str(p)!r}: is a directory; give a file name")
     if p.is_symlink() and not p.exists():
-        raise ScenarioError(f"{what} {str(p)!r}: is a symbolic link to nothing ({os.readlink(p)!r}); remove it or "
-                            "give another file name")
+        raise ScenarioError(
+            f"{what} {str(p)!r}: is a symbolic link to nothing ({os.readlink(p)!r}); remove it or "
+            "give another file name"
+        )
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise ScenarioError(f"{what} {str(p)!r}: directory {str(parent)!r} does not exist")

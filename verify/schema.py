@@ -84,6 +84,7 @@ _CONFIG = ConfigDict(strict=True, extra="forbid", frozen=True)
 class ScenarioError(CagingError, ValueError):
     """A scenario file that cannot be used; the one-line message names the file, the table and the key."""
 
+
 # ------------------------------------------------------------------------------------ value types
 _LEN = "a finite number > 0 (mm)"
 Length = Annotated[float, Field(gt=0, allow_inf_nan=False, description=_LEN)]
@@ -91,10 +92,12 @@ Offset = Annotated[float, Field(ge=0, allow_inf_nan=False, description="a finite
 Coordinate = Annotated[float, Field(allow_inf_nan=False, description="a finite number (mm)")]
 Angle = Annotated[float, Field(allow_inf_nan=False, description="a finite number (degrees)")]
 Text = Annotated[str, Field(max_length=_MAX_TEXT, description=f"a string (at most {_MAX_TEXT} characters)")]
-Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2,
-                                          description="an array of two finite numbers [x, y] (mm)")]
-Segments = Annotated[int, Field(ge=8, le=MAX_SEGMENTS,
-                                description=f"an integer from 8 to {MAX_SEGMENTS} (polygon vertices)")]
+Point = Annotated[
+    list[Coordinate], Field(min_length=2, max_length=2, description="an array of two finite numbers [x, y] (mm)")
+]
+Segments = Annotated[
+    int, Field(ge=8, le=MAX_SEGMENTS, description=f"an integer from 8 to {MAX_SEGMENTS} (polygon vertices)")
+]
 
 
 class _Table(BaseModel):
@@ -161,8 +164,14 @@ class RectangleShape(_Table):
     width: Length
     height: Length
     corner_radius: Offset = 0.0
-    quad_segs: Annotated[int, Field(ge=1, le=MAX_QUAD_SEGS, description=(
-        f"an integer >= 1 (segments per quarter circle of a rounded corner), at most {MAX_QUAD_SEGS}"))] = 16
+    quad_segs: Annotated[
+        int,
+        Field(
+            ge=1,
+            le=MAX_QUAD_SEGS,
+            description=(f"an integer >= 1 (segments per quarter circle of a rounded corner), at most {MAX_QUAD_SEGS}"),
+        ),
+    ] = 16
 
 
 class TriangleShape(_Table):
@@ -201,14 +210,20 @@ class WktShape(_Table):
     """A Polygon or MultiPolygon in WKT, coordinates in mm (parsed when the object is built)."""
 
     shape: Annotated[Literal["wkt"], Field(description='"wkt" (or leave shape out)')] = "wkt"
-    wkt: Annotated[str, Field(min_length=1, max_length=1_000_000,
-                              description="a WKT string (POLYGON or MULTIPOLYGON, mm)")]
-    polygonization_error_mm: Annotated[Offset, Field(description=(
-        "a finite number >= 0 (mm): how far the polygon may be from the curved outline it stands for"))] = 0.0
+    wkt: Annotated[
+        str, Field(min_length=1, max_length=1_000_000, description="a WKT string (POLYGON or MULTIPOLYGON, mm)")
+    ]
+    polygonization_error_mm: Annotated[
+        Offset,
+        Field(
+            description=("a finite number >= 0 (mm): how far the polygon may be from the curved outline it stands for")
+        ),
+    ] = 0.0
 
 
-_FILE = Annotated[str, Field(min_length=1, max_length=4096, description=(
-    "a file name (relative to the scenario file's folder)"))]
+_FILE = Annotated[
+    str, Field(min_length=1, max_length=4096, description=("a file name (relative to the scenario file's folder)"))
+]
 
 
 class PngShape(_Table):
@@ -217,15 +232,37 @@ class PngShape(_Table):
     shape: Literal["png"]
     file: _FILE
     mm_per_pixel: Length
-    threshold: Annotated[float | None, Field(ge=0, le=1, allow_inf_nan=False, description=(
-        "a number in [0, 1] (object pixels are above it); needed for an image that is not two-valued"))] = None
+    threshold: Annotated[
+        float | None,
+        Field(
+            ge=0,
+            le=1,
+            allow_inf_nan=False,
+            description=("a number in [0, 1] (object pixels are above it); needed for an image that is not two-valued"),
+        ),
+    ] = None
     invert: Annotated[bool, Field(description="true or false (true: the object is the dark pixels)")] = False
-    tolerance_px: Annotated[float, Field(ge=0, le=100, allow_inf_nan=False, description=(
-        "a number from 0 to 100 (pixels): the polygon approximation's tolerance"))] = 0.5
-    parts: Annotated[Literal["one", "all"], Field(description=(
-        '"one" (the mask holds one part) or "all" (every part is the one rigid object)'))] = "one"
-    min_area_mm2: Annotated[float, Field(ge=0, allow_inf_nan=False, description=(
-        "a number >= 0 (mm^2): parts smaller than this are dropped (specks)"))] = 0.0
+    tolerance_px: Annotated[
+        float,
+        Field(
+            ge=0,
+            le=100,
+            allow_inf_nan=False,
+            description=("a number from 0 to 100 (pixels): the polygon approximation's tolerance"),
+        ),
+    ] = 0.5
+    parts: Annotated[
+        Literal["one", "all"],
+        Field(description=('"one" (the mask holds one part) or "all" (every part is the one rigid object)')),
+    ] = "one"
+    min_area_mm2: Annotated[
+        float,
+        Field(
+            ge=0,
+            allow_inf_nan=False,
+            description=("a number >= 0 (mm^2): parts smaller than this are dropped (specks)"),
+        ),
+    ] = 0.0
 
 
 class DxfShape(_Table):
@@ -233,11 +270,20 @@ class DxfShape(_Table):
 
     shape: Literal["dxf"]
     file: _FILE
-    mm_per_unit: Annotated[Length | None, Field(description=(
-        "a finite number > 0 (mm per drawing unit); default: the drawing's $INSUNITS"))] = None
+    mm_per_unit: Annotated[
+        Length | None,
+        Field(description=("a finite number > 0 (mm per drawing unit); default: the drawing's $INSUNITS")),
+    ] = None
     layer: Text | None = None
-    arc_error_mm: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False, description=(
-        "a number > 0 and <= 10 (mm): the largest sagitta of an arc's polygon"))] = 0.01
+    arc_error_mm: Annotated[
+        float,
+        Field(
+            gt=0,
+            le=10,
+            allow_inf_nan=False,
+            description=("a number > 0 and <= 10 (mm): the largest sagitta of an arc's polygon"),
+        ),
+    ] = 0.01
 
 
 class CsvShape(_Table):
@@ -260,9 +306,17 @@ class NBarShape(_Table):
     """Closed loop of ``n`` equal links of length ``a`` and half-thickness ``t`` (mm)."""
 
     shape: Literal["n_bar"]
-    n: Annotated[int, Field(ge=MIN_N_BAR_LINKS, le=MAX_N_BAR_LINKS, description=(
-        f"an integer >= {MIN_N_BAR_LINKS} (links), limited to n <= {MAX_N_BAR_LINKS} (the branch-and-bound "
-        "searches n - 1 link directions; model a longer loop as a strap)"))]
+    n: Annotated[
+        int,
+        Field(
+            ge=MIN_N_BAR_LINKS,
+            le=MAX_N_BAR_LINKS,
+            description=(
+                f"an integer >= {MIN_N_BAR_LINKS} (links), limited to n <= {MAX_N_BAR_LINKS} (the branch-and-bound "
+                "searches n - 1 link directions; model a longer loop as a strap)"
+            ),
+        ),
+    ]
     a: Length
     t: Length
 
@@ -273,9 +327,17 @@ class StrapShape(_Table):
     shape: Literal["strap"]
     l: Length  # noqa: E741 (the paper's name)
     t: Length
-    links: Annotated[int, Field(ge=MIN_STRAP_LINKS, le=MAX_STRAP_LINKS, description=(
-        f"an integer from {MIN_STRAP_LINKS} to {MAX_STRAP_LINKS} (links of the many-link loop for the "
-        "strap's witnesses)"))] = 256
+    links: Annotated[
+        int,
+        Field(
+            ge=MIN_STRAP_LINKS,
+            le=MAX_STRAP_LINKS,
+            description=(
+                f"an integer from {MIN_STRAP_LINKS} to {MAX_STRAP_LINKS} (links of the many-link loop for the "
+                "strap's witnesses)"
+            ),
+        ),
+    ] = 256
 
 
 # -------------------------------------------------------------------------------- bodies on a string
@@ -309,12 +371,28 @@ class SpheresShape(_Table):
     l: Length | None = None  # noqa: E741
 
 
-_OBJECT_MODELS: dict[str, type[_Table]] = {"cross": CrossShape, "H": HShape, "U": UShape, "L": LShape, "T": TShape,
-                  "rectangle": RectangleShape, "triangle": TriangleShape, "disc": DiscShape,
-                  "ellipse": EllipseShape, "cuboid_section": CuboidSectionShape, "wkt": WktShape,
-                  "png": PngShape, "dxf": DxfShape, "csv": CsvShape,
-                  "four_bar": FourBarShape, "n_bar": NBarShape, "strap": StrapShape,
-                  "cuboids": CuboidsShape, "cylinders": CylindersShape, "spheres": SpheresShape}
+_OBJECT_MODELS: dict[str, type[_Table]] = {
+    "cross": CrossShape,
+    "H": HShape,
+    "U": UShape,
+    "L": LShape,
+    "T": TShape,
+    "rectangle": RectangleShape,
+    "triangle": TriangleShape,
+    "disc": DiscShape,
+    "ellipse": EllipseShape,
+    "cuboid_section": CuboidSectionShape,
+    "wkt": WktShape,
+    "png": PngShape,
+    "dxf": DxfShape,
+    "csv": CsvShape,
+    "four_bar": FourBarShape,
+    "n_bar": NBarShape,
+    "strap": StrapShape,
+    "cuboids": CuboidsShape,
+    "cylinders": CylindersShape,
+    "spheres": SpheresShape,
+}
 
 
 def _shape_tag(value: Any) -> str | None:
@@ -329,8 +407,10 @@ def _shape_tag(value: Any) -> str | None:
 if typing.TYPE_CHECKING:  # mypy cannot build a Union from the models' dict: to it, a table of one of them
     ObjectTable = _Table
 else:
-    ObjectTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _OBJECT_MODELS.items())],  # noqa: UP007
-                            Discriminator(_shape_tag)]
+    ObjectTable = Annotated[
+        Union[tuple(Annotated[m, Tag(k)] for k, m in _OBJECT_MODELS.items())],  # noqa: UP007
+        Discriminator(_shape_tag),
+    ]
 
 
 # ------------------------------------------------------------------------------------------- soft
@@ -338,8 +418,16 @@ class SoftOffset(_Table):
     """A soft layer of thickness ``offset`` (mm) around the rigid part; ``quad_segs`` per quarter circle."""
 
     offset: Offset
-    quad_segs: Annotated[int, Field(ge=1, le=MAX_QUAD_SEGS, description=(
-        f"an integer >= 1 (segments per quarter circle of the offset's arcs), at most {MAX_QUAD_SEGS}"))] = 16
+    quad_segs: Annotated[
+        int,
+        Field(
+            ge=1,
+            le=MAX_QUAD_SEGS,
+            description=(
+                f"an integer >= 1 (segments per quarter circle of the offset's arcs), at most {MAX_QUAD_SEGS}"
+            ),
+        ),
+    ] = 16
 
 
 class NoSoft(_Table):
@@ -364,21 +452,34 @@ def _soft_tag(value: Any) -> str | None:
 if typing.TYPE_CHECKING:  # as ObjectTable
     SoftTable = _Table
 else:
-    SoftTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _SOFT_MODELS.items())],  # noqa: UP007
-                          Discriminator(_soft_tag)]
+    SoftTable = Annotated[
+        Union[tuple(Annotated[m, Tag(k)] for k, m in _SOFT_MODELS.items())],  # noqa: UP007
+        Discriminator(_soft_tag),
+    ]
 
 
 # ------------------------------------------------------------------------------------------ hands
 def _check_soft_radius(r_rigid: float, r_soft: float | None, key: str = "r_soft") -> None:
     if r_soft is not None and r_soft < r_rigid:
-        raise ValueError(f"{key}: must be >= r_rigid (the soft layer surrounds the rigid disc), got "
-                         f"r_soft={r_soft}, r_rigid={r_rigid} mm")
+        raise ValueError(
+            f"{key}: must be >= r_rigid (the soft layer surrounds the rigid disc), got "
+            f"r_soft={r_soft}, r_rigid={r_rigid} mm"
+        )
 
 
-_SWEPT = Annotated[Literal["r_rigid", "r_soft"] | None, Field(description=(
-    '"r_rigid" or "r_soft": the swept parameter is every finger\'s rigid (soft) radius, mm'))]
-_SETTING = Annotated[float | None, Field(allow_inf_nan=False, description=(
-    "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"))]
+_SWEPT = Annotated[
+    Literal["r_rigid", "r_soft"] | None,
+    Field(description=('"r_rigid" or "r_soft": the swept parameter is every finger\'s rigid (soft) radius, mm')),
+]
+_SETTING = Annotated[
+    float | None,
+    Field(
+        allow_inf_nan=False,
+        description=(
+            "a finite number (mm): the fixed hand setting (d_mn, r_d, ...) of a fixed hand or of a radius sweep"
+        ),
+    ),
+]
 
 
 class _HandTableBase(_Table):
@@ -425,9 +526,11 @@ class _MovingHand(_HandTableBase):
     @model_validator(mode="after")
     def _a_radius_sweep_has_a_setting(self):
         if self.swept is not None and self.setting is None:
-            raise ValueError(f"setting: a sweep of the finger radius (swept = {self.swept!r}) needs the hand "
-                             "setting it is swept at (setting = the opening or distance, mm); without it every "
-                             "finger would sit at the centre")
+            raise ValueError(
+                f"setting: a sweep of the finger radius (swept = {self.swept!r}) needs the hand "
+                "setting it is swept at (setting = the opening or distance, mm); without it every "
+                "finger would sit at the centre"
+            )
         return self
 
     def _fingers(self, parameter: str):
@@ -439,11 +542,17 @@ class _MovingHand(_HandTableBase):
 
         hand = self._fingers(parameter)
         if self.swept is not None:
-            return Hand(hand.fingers, parameter=parameter, swept=self.swept,
-                        setting=0.0 if self.setting is None else self.setting)
+            return Hand(
+                hand.fingers,
+                parameter=parameter,
+                swept=self.swept,
+                setting=0.0 if self.setting is None else self.setting,
+            )
         if self.setting is not None:
-            return Hand(tuple(Finger(f.centre(self.setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
-                        parameter=parameter)
+            return Hand(
+                tuple(Finger(f.centre(self.setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
+                parameter=parameter,
+            )
         return hand
 
     @property
@@ -455,8 +564,9 @@ class _MovingHand(_HandTableBase):
 
     def _check_changeable(self) -> None:
         if self.swept is not None:
-            raise ValueError("the hand sweeps a finger radius: a change of the fingers is a change of the swept "
-                             "parameter itself")
+            raise ValueError(
+                "the hand sweeps a finger radius: a change of the fingers is a change of the swept parameter itself"
+            )
 
 
 class _DiscFingers(_MovingHand):
@@ -503,8 +613,14 @@ class FingerSpec(_Table):
     """One finger of a ``fingers`` hand: centre ``origin + d * direction`` (mm), radii (mm)."""
 
     origin: Point
-    direction: Annotated[list[Coordinate], Field(min_length=2, max_length=2, description=(
-        "an array of two finite numbers [dx, dy] (mm per mm of the parameter)"))] = [0.0, 0.0]
+    direction: Annotated[
+        list[Coordinate],
+        Field(
+            min_length=2,
+            max_length=2,
+            description=("an array of two finite numbers [dx, dy] (mm per mm of the parameter)"),
+        ),
+    ] = [0.0, 0.0]
     r_rigid: Length
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
 
@@ -518,16 +634,26 @@ class FingersHand(_MovingHand):
     """Explicit disc fingers (at most :data:`MAX_FINGERS`), and the name of the swept parameter."""
 
     type: Literal["fingers"]
-    finger: Annotated[list[FingerSpec], Field(min_length=1, max_length=MAX_FINGERS, description=(
-        f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
-        "r_rigid = r, r_soft = s })"))]
+    finger: Annotated[
+        list[FingerSpec],
+        Field(
+            min_length=1,
+            max_length=MAX_FINGERS,
+            description=(
+                f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
+                "r_rigid = r, r_soft = s })"
+            ),
+        ),
+    ]
     parameter: Text | None = None
 
     def _fingers(self, parameter: str):
         from cspace.hands import Finger, Hand
 
-        fingers = tuple(Finger((f.origin[0], f.origin[1]), (f.direction[0], f.direction[1]), f.r_rigid, f.r_soft)
-                        for f in self.finger)
+        fingers = tuple(
+            Finger((f.origin[0], f.origin[1]), (f.direction[0], f.direction[1]), f.r_rigid, f.r_soft)
+            for f in self.finger
+        )
         return Hand(fingers, parameter=self.parameter or parameter)
 
     @property
@@ -558,8 +684,12 @@ class ParallelGripper(_HandTableBase):
     soft_offset: Offset | None = None
 
 
-_HAND_MODELS: dict[str, type[_Table]] = {"two-finger": TwoFingerHand, "three-finger": ThreeFingerHand,
-                                         "fingers": FingersHand, "parallel-gripper": ParallelGripper}
+_HAND_MODELS: dict[str, type[_Table]] = {
+    "two-finger": TwoFingerHand,
+    "three-finger": ThreeFingerHand,
+    "fingers": FingersHand,
+    "parallel-gripper": ParallelGripper,
+}
 
 
 def _type_tag(value: Any) -> str | None:
@@ -572,8 +702,10 @@ def _type_tag(value: Any) -> str | None:
 if typing.TYPE_CHECKING:  # as ObjectTable
     HandTable = _Table
 else:
-    HandTable = Annotated[Union[tuple(Annotated[m, Tag(k)] for k, m in _HAND_MODELS.items())],  # noqa: UP007
-                          Discriminator(_type_tag)]
+    HandTable = Annotated[
+        Union[tuple(Annotated[m, Tag(k)] for k, m in _HAND_MODELS.items())],  # noqa: UP007
+        Discriminator(_type_tag),
+    ]
 
 
 # ------------------------------------------------------------------------------ pose, grid, sweep
@@ -592,8 +724,17 @@ class GravityTable(_Table):
     (within 1e-3; it is normalized), or ``angle`` in degrees from the x-axis (``-90``: along -y).
     """
 
-    direction: Annotated[list[Coordinate], Field(min_length=2, max_length=2, description=(
-        "an array of two finite numbers [ux, uy], a unit vector (the direction things fall)"))] | None = None
+    direction: (
+        Annotated[
+            list[Coordinate],
+            Field(
+                min_length=2,
+                max_length=2,
+                description=("an array of two finite numbers [ux, uy], a unit vector (the direction things fall)"),
+            ),
+        ]
+        | None
+    ) = None
     angle: Annotated[Angle | None, Field(description="a finite number (degrees from the x-axis)")] = None
     mass: Annotated[float, Field(gt=0, allow_inf_nan=False, description="a finite number > 0 (g)")]
     com: Point = [0.0, 0.0]
@@ -601,8 +742,10 @@ class GravityTable(_Table):
     @model_validator(mode="after")
     def _one_direction(self):
         if (self.direction is None) == (self.angle is None):
-            raise ValueError("give the gravity direction once: direction = [ux, uy] (a unit vector) or angle "
-                             "(degrees)" + (", not both" if self.direction is not None else ""))
+            raise ValueError(
+                "give the gravity direction once: direction = [ux, uy] (a unit vector) or angle "
+                "(degrees)" + (", not both" if self.direction is not None else "")
+            )
         if self.direction is not None:
             norm = (self.direction[0] ** 2 + self.direction[1] ** 2) ** 0.5
             if abs(norm - 1.0) > 1e-3:
@@ -622,8 +765,10 @@ class GridTable(_Table):
 
     resolution: _Cell | None = None
     angle_resolution: _AngleCell | None = None
-    memory_budget_gb: Annotated[float, Field(ge=1e-3, le=1024, allow_inf_nan=False,
-                                             description="a number from 0.001 to 1024 (GB)")] | None = None
+    memory_budget_gb: (
+        Annotated[float, Field(ge=1e-3, le=1024, allow_inf_nan=False, description="a number from 0.001 to 1024 (GB)")]
+        | None
+    ) = None
 
 
 class SweepTable(_Table):
@@ -631,12 +776,16 @@ class SweepTable(_Table):
 
     start: Annotated[Coordinate | None, Field(alias="from")] = None
     stop: Annotated[Coordinate | None, Field(alias="to")] = None
-    step: Annotated[float, Field(ge=1e-6, le=1e6, allow_inf_nan=False,
-                                 description="a number from 1e-06 to 1e+06 (mm)")] | None = None
+    step: (
+        Annotated[float, Field(ge=1e-6, le=1e6, allow_inf_nan=False, description="a number from 1e-06 to 1e+06 (mm)")]
+        | None
+    ) = None
     resolution: _Cell | None = None
     angle_resolution: _AngleCell | None = None
-    tolerance: Annotated[float, Field(ge=1e-6, le=1e3, allow_inf_nan=False,
-                                      description="a number from 1e-06 to 1000 (mm)")] | None = None
+    tolerance: (
+        Annotated[float, Field(ge=1e-6, le=1e3, allow_inf_nan=False, description="a number from 1e-06 to 1000 (mm)")]
+        | None
+    ) = None
 
 
 # ------------------------------------------------------------------------------------- the file
@@ -650,11 +799,12 @@ class ScenarioModel(_Table):
 
     name: Text | None = None
     description: Text = ""
-    closed_form: Annotated[Literal[tuple(CLOSED_FORMS)] | None,  # type: ignore[valid-type]
-                           Field(description="one of " + ", ".join(CLOSED_FORMS))] = None
+    closed_form: Annotated[
+        Literal[tuple(CLOSED_FORMS)] | None,  # type: ignore[valid-type]
+        Field(description="one of " + ", ".join(CLOSED_FORMS)),
+    ] = None
     parameter: Text = "d"
-    paper_setting: Annotated[float | None, Field(allow_inf_nan=False,
-                                                 description="a finite number (mm)")] = None
+    paper_setting: Annotated[float | None, Field(allow_inf_nan=False, description="a finite number (mm)")] = None
     object: ObjectTable
     soft: SoftTable | None = None
     hand: HandTable
@@ -666,15 +816,19 @@ class ScenarioModel(_Table):
     @model_validator(mode="after")
     def _radius_sweeps_are_polygons(self):
         if getattr(self.hand, "swept", None) is not None and self.object.shape in LOOP_SHAPES:
-            raise ValueError(f"hand: swept: a finger radius is swept only around a rigid polygon, not a loop "
-                             f"([object] shape = {self.object.shape!r})")
+            raise ValueError(
+                f"hand: swept: a finger radius is swept only around a rigid polygon, not a loop "
+                f"([object] shape = {self.object.shape!r})"
+            )
         return self
 
     @model_validator(mode="after")
     def _loops_need_two_fingers(self):
         if self.object.shape in ("four_bar", "n_bar", "strap") and self.hand.type != "two-finger":
-            raise ValueError(f"hand: type: a loop ([object] shape = {self.object.shape!r}) is verified around two "
-                             f"fingers at (+-d_mn/2, 0): type must be \"two-finger\", got {self.hand.type!r}")
+            raise ValueError(
+                f"hand: type: a loop ([object] shape = {self.object.shape!r}) is verified around two "
+                f'fingers at (+-d_mn/2, 0): type must be "two-finger", got {self.hand.type!r}'
+            )
         return self
 
     @model_validator(mode="after")
@@ -692,11 +846,20 @@ class ScenarioModel(_Table):
         return self
 
 
-_TABLES: dict[str, type[BaseModel]] = {"object": ObjectTable, "soft": SoftTable, "hand": HandTable,
-                                       "pose": PoseTable, "grid": GridTable, "sweep": SweepTable,
-                                       "gravity": GravityTable}
-_UNIONS = {"object": (_OBJECT_MODELS, "shape", _shape_tag), "soft": (_SOFT_MODELS, "shape", _soft_tag),
-           "hand": (_HAND_MODELS, "type", _type_tag)}
+_TABLES: dict[str, type[BaseModel]] = {
+    "object": ObjectTable,
+    "soft": SoftTable,
+    "hand": HandTable,
+    "pose": PoseTable,
+    "grid": GridTable,
+    "sweep": SweepTable,
+    "gravity": GravityTable,
+}
+_UNIONS = {
+    "object": (_OBJECT_MODELS, "shape", _shape_tag),
+    "soft": (_SOFT_MODELS, "shape", _soft_tag),
+    "hand": (_HAND_MODELS, "type", _type_tag),
+}
 
 
 # ------------------------------------------------------------------------------------- messages
@@ -817,8 +980,7 @@ def _one_error(source: str, err: Mapping[str, Any]) -> str:
     if etype == "missing":
         return f"{where}: missing key {name!r}: {_what(model, key)}"
     if len(rest) > 1 and isinstance(rest[1], int):  # an element of an array such as origin = [x, y]
-        return (f"{where}: {name}: must be {_what(model, key)}, got element {rest[1]} = "
-                f"{_short(err.get('input'))}")
+        return f"{where}: {name}: must be {_what(model, key)}, got element {rest[1]} = {_short(err.get('input'))}"
     return f"{where}: {name}: must be {_what(model, key)}, got {_short(err.get('input'))}"
 
 
@@ -903,4 +1065,3 @@ def validate_scenario(data: dict, source: str) -> ScenarioModel:
         return ScenarioModel.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(format_validation_error(source, exc)) from None
-

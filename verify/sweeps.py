@@ -48,8 +48,14 @@ class SweepRow:
 
     def to_dict(self) -> dict:
         """JSON form of one row."""
-        return {"d": self.d, "closed_form": self.closed_form, "numeric": {k: str(v) for k, v in self.numeric.items()},
-                "cell_mm": self.cell_mm, "cell_deg": self.cell_deg, "seconds": round(self.seconds, 3)}
+        return {
+            "d": self.d,
+            "closed_form": self.closed_form,
+            "numeric": {k: str(v) for k, v in self.numeric.items()},
+            "cell_mm": self.cell_mm,
+            "cell_deg": self.cell_deg,
+            "seconds": round(self.seconds, 3),
+        }
 
 
 @dataclass
@@ -105,26 +111,45 @@ class SweepResult:
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
-        thresholds = {b.key: {"lo": b.lo, "hi": b.hi, "width": b.width, "checks": b.checks,
-                              "note": b.limited_by or "", "holds": self.monotone[b.key]}
-                      for b in self.critical.values() if b.key in self.monotone}
-        return {"scenario": self.scenario, "kind": self.kind, "parameter": self.parameter, "unit": "mm",
-                "tolerance_mm": self.tolerance, "rows": [r.to_dict() for r in self.rows],
-                "critical": {k: b.to_dict() for k, b in self.critical.items()},
-                "closed_form_range": self.closed_form_range, "closed_form_note": self.closed_form_note,
-                "numeric_range": self.numeric_range, "conservativeness_mm": self.conservativeness_mm,
-                "conservativeness_bounds_mm": self.conservativeness_bounds_mm,
-                "conservativeness_by_verdict_mm": self.conservativeness_by_verdict_mm,
-                "closed_form_by_verdict": self.closed_form_by_verdict,
-                "monotone": self.monotone, "thresholds": thresholds, "findings": self.findings,
-                "object": list(self.object_lines),
-                "seconds": round(self.seconds, 2)}
+        thresholds = {
+            b.key: {
+                "lo": b.lo,
+                "hi": b.hi,
+                "width": b.width,
+                "checks": b.checks,
+                "note": b.limited_by or "",
+                "holds": self.monotone[b.key],
+            }
+            for b in self.critical.values()
+            if b.key in self.monotone
+        }
+        return {
+            "scenario": self.scenario,
+            "kind": self.kind,
+            "parameter": self.parameter,
+            "unit": "mm",
+            "tolerance_mm": self.tolerance,
+            "rows": [r.to_dict() for r in self.rows],
+            "critical": {k: b.to_dict() for k, b in self.critical.items()},
+            "closed_form_range": self.closed_form_range,
+            "closed_form_note": self.closed_form_note,
+            "numeric_range": self.numeric_range,
+            "conservativeness_mm": self.conservativeness_mm,
+            "conservativeness_bounds_mm": self.conservativeness_bounds_mm,
+            "conservativeness_by_verdict_mm": self.conservativeness_by_verdict_mm,
+            "closed_form_by_verdict": self.closed_form_by_verdict,
+            "monotone": self.monotone,
+            "thresholds": thresholds,
+            "findings": self.findings,
+            "object": list(self.object_lines),
+            "seconds": round(self.seconds, 2),
+        }
 
     def to_json(self) -> str:
         """The text of ``caging-verify sweep --json`` (:meth:`to_dict` as indented JSON)."""
         import json
-        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
 
+        return json.dumps(self.to_dict(), indent=2, allow_nan=False)
 
 
 def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
@@ -142,14 +167,16 @@ def sweep_values(start: float, stop: float, step: float) -> np.ndarray:
     return np.round(start + step * np.arange(n), 10)
 
 
-def scenario_sweep_values(scenario, start: float | None = None, stop: float | None = None,
-                          step: float | None = None) -> np.ndarray:
+def scenario_sweep_values(
+    scenario, start: float | None = None, stop: float | None = None, step: float | None = None
+) -> np.ndarray:
     """The swept values (mm): ``start``, ``stop`` and ``step`` as given, else from the ``[sweep]`` table."""
     sw = scenario.sweep
     start, stop, step = (sw.get(k) if v is None else v for v, k in ((start, "from"), (stop, "to"), (step, "step")))
     if None in (start, stop, step):
-        raise ValueError(f"scenario {scenario.name!r} has no [sweep] table (from, to, step): "
-                         "give --from, --to and --step (mm)")
+        raise ValueError(
+            f"scenario {scenario.name!r} has no [sweep] table (from, to, step): give --from, --to and --step (mm)"
+        )
     return sweep_values(start, stop, step)
 
 
@@ -160,6 +187,7 @@ def with_progress(values, desc: str, progress: bool | None, unit: str = "setting
     if not progress:
         return values
     from tqdm import tqdm
+
     return tqdm(values, desc=desc, unit=unit, file=sys.stderr)
 
 
@@ -173,10 +201,10 @@ class _Decider:
     def __init__(self, verifier, budget: Budget, adaptive_rows: bool = True):
         self.verifier = verifier
         self.budget = budget
-        self.results: dict = {}     # d -> [(verdict keys decided, or None for all, CheckResult)]
-        self.settled: dict = {}     # (d, key) -> Settled or None
+        self.results: dict = {}  # d -> [(verdict keys decided, or None for all, CheckResult)]
+        self.settled: dict = {}  # (d, key) -> Settled or None
         self.checks = 0
-        self.finest: dict = {}      # d -> (cell_mm, cell_deg) finest behind its verdicts
+        self.finest: dict = {}  # d -> (cell_mm, cell_deg) finest behind its verdicts
 
     def check(self, d: float, keys=None) -> CheckResult:
         """The check at ``d`` (mm) deciding ``keys`` (None: the whole report), reusing one that covers them."""
@@ -276,8 +304,12 @@ def _shrink(decide, lo: float, v_lo: str, hi: float, v_hi: str, *, tolerance: fl
             band_lo, band_hi = max(band_lo, lo), min(band_hi, hi)
             if band_lo >= band_hi and not (lo < band_lo < hi):
                 band_lo = band_hi = None
-        if (band_lo is not None and band_hi is not None
-                and (band_lo - lo) <= tolerance / 4 and (hi - band_hi) <= tolerance / 4):
+        if (
+            band_lo is not None
+            and band_hi is not None
+            and (band_lo - lo) <= tolerance / 4
+            and (hi - band_hi) <= tolerance / 4
+        ):
             break
     return lo, hi, witness, evaluations, (None if hi - lo <= tolerance else limit or Limit.RESOLUTION)
 
@@ -286,9 +318,17 @@ def _unique_name(critical: dict, name: str) -> str:
     return name if name not in critical else f"{name}_{sum(k.startswith(name) for k in critical)}"
 
 
-def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM, time_limit: float = 120.0,
-              budget: Budget | None = None, progress: bool | None = None, brackets=None,
-              **options) -> SweepResult:
+def run_sweep(
+    verifier,
+    values=None,
+    *,
+    tolerance: float = DEFAULT_TOLERANCE_MM,
+    time_limit: float = 120.0,
+    budget: Budget | None = None,
+    progress: bool | None = None,
+    brackets=None,
+    **options,
+) -> SweepResult:
     """Sweep a scenario over ``values`` (mm) and bracket every change of every verdict.
 
     Parameters
@@ -323,8 +363,12 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
         verifier = verifier_for(verifier, for_sweep=True, budget=budget, **options)
     elif options:
         raise ValueError(f"options {sorted(options)} apply only when a scenario is given, not a verifier")
-    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance > 0 \
-            or not math.isfinite(tolerance):
+    if (
+        isinstance(tolerance, bool)
+        or not isinstance(tolerance, (int, float))
+        or not tolerance > 0
+        or not math.isfinite(tolerance)
+    ):
         raise ValueError(f"the tolerance must be a finite number > 0 mm, got {tolerance!r}")
     if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not time_limit > 0:
         raise ValueError(f"the time limit must be a number > 0 s, got {time_limit!r}")
@@ -342,8 +386,16 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
         for key in keys:  # rows left unknown are settled before bisection
             if numeric[key] == UNKNOWN:
                 numeric[key] = decider.decide(d, key)[0]
-        rows.append(SweepRow(d, verifier.closed_form_at(d), numeric, result.resolution.get("cell_mm"),
-                             result.resolution.get("cell_deg"), time.perf_counter() - t))
+        rows.append(
+            SweepRow(
+                d,
+                verifier.closed_form_at(d),
+                numeric,
+                result.resolution.get("cell_mm"),
+                result.resolution.get("cell_deg"),
+                time.perf_counter() - t,
+            )
+        )
     _settle_one_sided_ends(decider, rows, keys)
 
     # The rows are the sweep itself; the time limit bounds the bisection that follows them.
@@ -370,32 +422,64 @@ def run_sweep(verifier, values=None, *, tolerance: float = DEFAULT_TOLERANCE_MM,
 
         hints = [] if exact else [e for b in critical.values() if verifier.exact(b.key) for e in (b.lo, b.hi)]
         hints += [] if exact else verifier.bracket_hints(key, d0, d1, tolerance)
-        lo, hi, _, _, limit = _shrink(decide, d0, v0, d1, v1, tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
-                                      deadline=math.inf if exact else deadline, hints=hints)
+        lo, hi, _, _, limit = _shrink(
+            decide,
+            d0,
+            v0,
+            d1,
+            v1,
+            tolerance=EXACT_TOLERANCE_MM if exact else tolerance,
+            deadline=math.inf if exact else deadline,
+            hints=hints,
+        )
         if exact and limit == Limit.RESOLUTION:  # an exact verdict is undecided only within the error of contact
             limit = Limit.POLYGONIZATION_ERROR
         (v_lo, why_lo), (v_hi, why_hi) = _end_verdict(decider, lo, key, v0), _end_verdict(decider, hi, key, v1)
         kind = "upper" if v_lo in (PROVEN, EMPTY_AT_RESOLUTION) else "lower"
         why = why_lo if v_lo == REFUTED else why_hi  # what decided the end where the statement fails
         # An exactly decided verdict needs no cells: its finest cells are 0.
-        b = Bracket(key, kind, lo, hi, str(v_lo), str(v_hi), 0.0 if exact else finest[0],
-                    0.0 if exact else finest[1], decider.checks - before, why, limit, key in verifier.monotone,
-                    _end_witnesses(decider, key, lo, hi))
+        b = Bracket(
+            key,
+            kind,
+            lo,
+            hi,
+            str(v_lo),
+            str(v_hi),
+            0.0 if exact else finest[0],
+            0.0 if exact else finest[1],
+            decider.checks - before,
+            why,
+            limit,
+            key in verifier.monotone,
+            _end_witnesses(decider, key, lo, hi),
+        )
         critical[_unique_name(critical, b.name)] = b
 
     ranges = verifier.closed_form()
     intervals = verifier.closed_form_intervals()
     closed, numeric_range, by_verdict, findings = _compare(ranges, intervals, rows, critical)
     bounds = by_verdict.get("grasp", {})
-    return SweepResult(scenario=scenario.name, kind=verifier.kind, parameter=scenario.parameter, rows=rows,
-                       critical=critical, closed_form_range=closed, numeric_range=numeric_range,
-                       conservativeness_mm={end: v["at_least"] for end, v in bounds.items()},
-                       conservativeness_bounds_mm=bounds, conservativeness_by_verdict_mm=by_verdict,
-                       findings=findings, seconds=time.perf_counter() - start, closed_form_ranges=ranges,
-                       closed_form_note=verifier.closed_form_note(), monotone=dict(verifier.monotone),
-                       labels=dict(verifier.labels), tolerance=tolerance,
-                       closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()},
-                       object_lines=verifier.object_lines())
+    return SweepResult(
+        scenario=scenario.name,
+        kind=verifier.kind,
+        parameter=scenario.parameter,
+        rows=rows,
+        critical=critical,
+        closed_form_range=closed,
+        numeric_range=numeric_range,
+        conservativeness_mm={end: v["at_least"] for end, v in bounds.items()},
+        conservativeness_bounds_mm=bounds,
+        conservativeness_by_verdict_mm=by_verdict,
+        findings=findings,
+        seconds=time.perf_counter() - start,
+        closed_form_ranges=ranges,
+        closed_form_note=verifier.closed_form_note(),
+        monotone=dict(verifier.monotone),
+        labels=dict(verifier.labels),
+        tolerance=tolerance,
+        closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()},
+        object_lines=verifier.object_lines(),
+    )
 
 
 def _end_verdict(decider: _Decider, d: float, key: str, default):
@@ -446,9 +530,14 @@ def _compare(ranges, intervals: dict, rows, critical):
     if ranges is None:
         return None, numeric_range, {}, []
     g = ranges.grasp
-    closed = {"lower": g.lower, "lower_inclusive": g.lower_inclusive, "upper": g.upper,
-              "upper_inclusive": g.upper_inclusive, "binding": {"lower": g.lower_binding, "upper": g.upper_binding},
-              "empty": g.is_empty}
+    closed = {
+        "lower": g.lower,
+        "lower_inclusive": g.lower_inclusive,
+        "upper": g.upper,
+        "upper_inclusive": g.upper_inclusive,
+        "binding": {"lower": g.lower_binding, "upper": g.upper_binding},
+        "empty": g.is_empty,
+    }
     by_verdict, findings = {}, []
     for key, interval in intervals.items():
         if interval.is_empty:
@@ -460,23 +549,33 @@ def _compare(ranges, intervals: dict, rows, critical):
         if lo_b and interval.lower is not None:
             if not lo_b.one_sided:
                 ends["lower"] = {"at_least": interval.lower - lo_b.hi, "at_most": interval.lower - lo_b.lo}
-            if lo_b.v_lo == REFUTED and (interval.lower < lo_b.lo or
-                                         (interval.lower == lo_b.lo and interval.lower_inclusive)):
-                findings.append(f"closed-form lower end of {key} ({interval.lower:.3f} mm) is not sound: "
-                                f"refuted at {lo_b.lo:.3f} mm ({lo_b.witness or 'see the bracket'})")
+            if lo_b.v_lo == REFUTED and (
+                interval.lower < lo_b.lo or (interval.lower == lo_b.lo and interval.lower_inclusive)
+            ):
+                findings.append(
+                    f"closed-form lower end of {key} ({interval.lower:.3f} mm) is not sound: "
+                    f"refuted at {lo_b.lo:.3f} mm ({lo_b.witness or 'see the bracket'})"
+                )
             elif not lo_b.one_sided and lo_b.hi < interval.lower:
-                findings.append(f"closed-form lower end of {key} ({interval.lower:.3f} mm) is conservative: "
-                                f"proven from {lo_b.hi:.3f} mm")
+                findings.append(
+                    f"closed-form lower end of {key} ({interval.lower:.3f} mm) is conservative: "
+                    f"proven from {lo_b.hi:.3f} mm"
+                )
         if hi_b and interval.upper is not None:
             if not hi_b.one_sided:
                 ends["upper"] = {"at_least": hi_b.lo - interval.upper, "at_most": hi_b.hi - interval.upper}
-            if hi_b.v_hi == REFUTED and (interval.upper > hi_b.hi or
-                                         (interval.upper == hi_b.hi and interval.upper_inclusive)):
-                findings.append(f"closed-form upper end of {key} ({interval.upper:.3f} mm) is not sound: "
-                                f"refuted at {hi_b.hi:.3f} mm ({hi_b.witness or 'see the bracket'})")
+            if hi_b.v_hi == REFUTED and (
+                interval.upper > hi_b.hi or (interval.upper == hi_b.hi and interval.upper_inclusive)
+            ):
+                findings.append(
+                    f"closed-form upper end of {key} ({interval.upper:.3f} mm) is not sound: "
+                    f"refuted at {hi_b.hi:.3f} mm ({hi_b.witness or 'see the bracket'})"
+                )
             elif not hi_b.one_sided and hi_b.lo > interval.upper:
-                findings.append(f"closed-form upper end of {key} ({interval.upper:.3f} mm) is conservative: "
-                                f"proven up to {hi_b.lo:.3f} mm")
+                findings.append(
+                    f"closed-form upper end of {key} ({interval.upper:.3f} mm) is conservative: "
+                    f"proven up to {hi_b.lo:.3f} mm"
+                )
         if ends:
             by_verdict[key] = ends
     for r in rows:

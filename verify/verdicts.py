@@ -25,9 +25,25 @@ from cspace.tolerances import (
     DEFAULT_MEMORY_BUDGET_GB,
 )
 
-__all__ = ["Verdict", "PROVEN", "REFUTED", "UNKNOWN", "EMPTY_AT_RESOLUTION", "NOT_APPLICABLE", "conjunction",
-           "decide_grasp", "Budget", "Witness", "CheckResult", "Bracket", "Settled", "Limit", "LIMITS", "COMMON_KEYS",
-           "Label"]
+__all__ = [
+    "Verdict",
+    "PROVEN",
+    "REFUTED",
+    "UNKNOWN",
+    "EMPTY_AT_RESOLUTION",
+    "NOT_APPLICABLE",
+    "conjunction",
+    "decide_grasp",
+    "Budget",
+    "Witness",
+    "CheckResult",
+    "Bracket",
+    "Settled",
+    "Limit",
+    "LIMITS",
+    "COMMON_KEYS",
+    "Label",
+]
 
 
 class Verdict(StrEnum):
@@ -47,7 +63,6 @@ EMPTY_AT_RESOLUTION, NOT_APPLICABLE = Verdict.EMPTY_AT_RESOLUTION, Verdict.NOT_A
 
 #: Verdict keys that every kind reports, in this order: the grasp and its two conditions.
 COMMON_KEYS = ("rigid_caging", "soft_deformation", "grasp")
-
 
 
 class Limit(StrEnum):
@@ -189,9 +204,13 @@ class Witness:
 
     def to_dict(self) -> dict:
         """JSON form: ``proves``, ``kind`` (configuration or path), ``axes``, ``points``, ``clearance_mm``."""
-        doc = {"proves": self.proves, "kind": "path" if self.is_path else "configuration",
-               "axes": list(self.axes), "points": [[float(v) for v in p] for p in self.points],
-               "clearance_mm": self.clearance_mm}
+        doc = {
+            "proves": self.proves,
+            "kind": "path" if self.is_path else "configuration",
+            "axes": list(self.axes),
+            "points": [[float(v) for v in p] for p in self.points],
+            "clearance_mm": self.clearance_mm,
+        }
         doc.update(self.extra)
         return doc
 
@@ -246,12 +265,21 @@ class CheckResult:
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify check --json``: the same keys for every kind."""
-        doc = {"scenario": self.scenario, "kind": self.kind, "parameter": self.parameter, "d": self.d,
-               "unit": "mm", "angle_unit": "deg",
-               "verdict": {k: str(v) for k, v in self.verdict.items()}, "reasons": dict(self.reasons),
-               "seconds": round(self.seconds, 4), "resolution": dict(self.resolution),
-               "witnesses": {k: w.to_dict() for k, w in self.witnesses.items()},
-               "closed_form": self.closed_form, self.kind: self.details}
+        doc = {
+            "scenario": self.scenario,
+            "kind": self.kind,
+            "parameter": self.parameter,
+            "d": self.d,
+            "unit": "mm",
+            "angle_unit": "deg",
+            "verdict": {k: str(v) for k, v in self.verdict.items()},
+            "reasons": dict(self.reasons),
+            "seconds": round(self.seconds, 4),
+            "resolution": dict(self.resolution),
+            "witnesses": {k: w.to_dict() for k, w in self.witnesses.items()},
+            "closed_form": self.closed_form,
+            self.kind: self.details,
+        }
         for key in self.legacy_keys:
             doc.setdefault(key, self.details[key])
         return doc
@@ -259,6 +287,7 @@ class CheckResult:
     def to_json(self) -> str:
         """The text of ``caging-verify check --json`` (:meth:`to_dict` as indented JSON)."""
         import json
+
         return json.dumps(self.to_dict(), indent=2, allow_nan=False)
 
 
@@ -347,10 +376,22 @@ class Bracket:
 
     def to_dict(self) -> dict:
         """JSON form: ``lo``, ``hi``, ``width``, the verdicts at the ends and how the bracket was reached."""
-        doc = {"key": self.key, "kind": self.kind, "lo": self.lo, "hi": self.hi, "width": self.width,
-               "v_lo": str(self.v_lo), "v_hi": str(self.v_hi), "finest_cell_mm": self.finest_cell_mm,
-               "finest_cell_deg": self.finest_cell_deg, "checks": self.checks, "witness": self.witness,
-               "limited_by": self.limited_by, "one_sided": self.one_sided, "monotone": self.monotone}
+        doc = {
+            "key": self.key,
+            "kind": self.kind,
+            "lo": self.lo,
+            "hi": self.hi,
+            "width": self.width,
+            "v_lo": str(self.v_lo),
+            "v_hi": str(self.v_hi),
+            "finest_cell_mm": self.finest_cell_mm,
+            "finest_cell_deg": self.finest_cell_deg,
+            "checks": self.checks,
+            "witness": self.witness,
+            "limited_by": self.limited_by,
+            "one_sided": self.one_sided,
+            "monotone": self.monotone,
+        }
         if self.one_sided:
             doc["proven_end"] = self.proven_end
             doc["not_proven_beyond"] = self.proven_end

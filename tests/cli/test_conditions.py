@@ -36,14 +36,18 @@ def test_conditions_cross_json_contract(capsys):
 def test_conditions_four_bar_and_cuboids(capsys):
     doc = run_json(capsys, "conditions", "four-bar", "--json")
     g = doc["grasp"]
-    assert (round(g["lower"], 1), g["lower_inclusive"], round(g["upper"], 1), g["upper_inclusive"]) == \
-        (81.9, False, 95.6, True)                                   # Eq. 25
+    assert (round(g["lower"], 1), g["lower_inclusive"], round(g["upper"], 1), g["upper_inclusive"]) == (
+        81.9,
+        False,
+        95.6,
+        True,
+    )  # Eq. 25
     assert doc["paper_setting"] == 88.8
     doc = run_json(capsys, "conditions", "cuboids", "--json")
     assert doc["parameter"] == "d_tip"
-    assert round(doc["rigid_caging"]["upper"], 1) == 5.0            # Eq. 39
+    assert round(doc["rigid_caging"]["upper"], 1) == 5.0  # Eq. 39
     assert doc["rigid_caging"]["binding"]["upper"] == "Eq. 26"
-    assert round(doc["soft_deformation"]["upper"], 1) == 9.8        # Eq. 40
+    assert round(doc["soft_deformation"]["upper"], 1) == 9.8  # Eq. 40
     assert doc["paper_setting"] == 4.0
 
 
@@ -56,6 +60,7 @@ def test_conditions_human_readable(capsys):
 
 def test_user_scenario_file_and_errors(tmp_path, capsys):
     from pathlib import Path
+
     text = Path(load_scenario("cross").source).read_text()
     f = tmp_path / "mine.toml"
     f.write_text(text.replace("W3 = 99.7", "W3 = 70.0"))
@@ -72,22 +77,20 @@ def test_user_scenario_file_and_errors(tmp_path, capsys):
 
 
 def test_help_mentions_units_and_equations():
-    out = subprocess.run([sys.executable, "-m", "verify", "conditions", "--help"],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "verify", "conditions", "--help"], capture_output=True, text=True, check=True
+    ).stdout
     assert "mm" in out and "Eqs. 11-13" in out and "Eq. 38" in out
-    out = subprocess.run([sys.executable, "-m", "verify", "--help"], capture_output=True, text=True,
-                         check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "verify", "--help"], capture_output=True, text=True, check=True).stdout
     assert "millimetres" in out and "degrees" in out
 
 
 def test_check_json_contract(capsys):
-    doc = run_json(capsys, "check", "cross", "--d", "60", "--resolution", "1.0", "--angle-resolution", "1.0",
-                   "--json")
+    doc = run_json(capsys, "check", "cross", "--d", "60", "--resolution", "1.0", "--angle-resolution", "1.0", "--json")
     assert (doc["scenario"], doc["parameter"], doc["d"], doc["unit"]) == ("cross", "d_mn", 60.0, "mm")
     assert doc["grid"]["cell_mm"] == 1.0 and doc["grid"]["cell_deg"] == 1.0
     assert doc["grid"]["theta_period_deg"] == 180.0 and len(doc["grid"]["shape"]) == 3
-    assert set(doc["verdict"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp",
-                                   "eq10_soft_ics_empty"}
+    assert set(doc["verdict"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty"}
     assert doc["verdict"]["q_obj_free"] == "proven" and doc["verdict"]["rigid_caging"] == "proven"
     assert {"q_component", "soft_ics"} <= set(doc["volumes"])
     # The cage's volume is bounded both ways; the soft part's components count the whole grid's
@@ -107,7 +110,7 @@ def test_check_human_readable_and_errors(capsys):
     # the jaw-window passage check (verify.kinds.string_bodies.check)
     assert main(["check", "cuboids", "--d", "4"]) == 0
     assert re.search(r"caging-based grasp +proven", capsys.readouterr().out)
-    assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2   # loops change shape
+    assert main(["plot", "five-bar", "--d", "88", "--out", "unused.png"]) == 2  # loops change shape
     assert "a loop changes shape" in capsys.readouterr().err
 
 
@@ -121,16 +124,20 @@ def test_conditions_loads_neither_numba_nor_scipy():
     import sys
 
     from tests.helpers import REPO as root
-    code = ("import contextlib, io, sys\nfrom verify.cli import main\n"
-            "seen = {}\n"
-            "for name in ('cross', 'four-bar', 'cuboids', 'cylinders'):\n"
-            "    with contextlib.redirect_stdout(io.StringIO()):\n"
-            "        assert main(['conditions', name]) == 0\n"
-            "    seen[name] = sorted(m for m in ('numba', 'scipy', 'numpy', 'shapely') if m in sys.modules)\n"
-            "print(seen)\n")
+
+    code = (
+        "import contextlib, io, sys\nfrom verify.cli import main\n"
+        "seen = {}\n"
+        "for name in ('cross', 'four-bar', 'cuboids', 'cylinders'):\n"
+        "    with contextlib.redirect_stdout(io.StringIO()):\n"
+        "        assert main(['conditions', name]) == 0\n"
+        "    seen[name] = sorted(m for m in ('numba', 'scipy', 'numpy', 'shapely') if m in sys.modules)\n"
+        "print(seen)\n"
+    )
     env = dict(os.environ, PYTHONPATH=str(root))
-    out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True,
-                         check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True, check=True
+    ).stdout
     seen = eval(out)  # noqa: S307 (our own output)
     assert seen["cross"] == []
     assert all("numba" not in mods and "scipy" not in mods for mods in seen.values()), seen

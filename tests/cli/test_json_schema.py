@@ -16,12 +16,44 @@ VERDICTS = {v.value for v in Verdict}
 
 #: (kind, scenario, check arguments, sweep arguments): one cheap setting per kind.
 KINDS = [
-    ("polygon", "disc-3f", ["--d", "28", "--resolution", "1", "--angle-resolution", "2"],
-     ["--from", "28", "--to", "30", "--step", "2", "--resolution", "1", "--angle-resolution", "2",
-      "--tolerance", "1"]),
-    ("four_bar", "four-bar", ["--d", "88.8", "--resolution", "2", "--angle-resolution", "2"],
-     ["--from", "94", "--to", "97", "--step", "3", "--resolution", "2", "--angle-resolution", "2",
-      "--tolerance", "1"]),
+    (
+        "polygon",
+        "disc-3f",
+        ["--d", "28", "--resolution", "1", "--angle-resolution", "2"],
+        [
+            "--from",
+            "28",
+            "--to",
+            "30",
+            "--step",
+            "2",
+            "--resolution",
+            "1",
+            "--angle-resolution",
+            "2",
+            "--tolerance",
+            "1",
+        ],
+    ),
+    (
+        "four_bar",
+        "four-bar",
+        ["--d", "88.8", "--resolution", "2", "--angle-resolution", "2"],
+        [
+            "--from",
+            "94",
+            "--to",
+            "97",
+            "--step",
+            "3",
+            "--resolution",
+            "2",
+            "--angle-resolution",
+            "2",
+            "--tolerance",
+            "1",
+        ],
+    ),
     ("n_bar", "strap", ["--d", "120"], ["--from", "120", "--to", "130", "--step", "10", "--tolerance", "1"]),
     ("string_bodies", "spheres", ["--d", "7"], ["--from", "5", "--to", "7", "--step", "2", "--tolerance", "0.5"]),
 ]
@@ -29,17 +61,68 @@ KINDS = [
 # four-bar at 88.8 mm a caged loop, the strap at 120 mm a caged strap, the spheres at 7 mm a sphere passing
 # the jaws (held below 6 mm).
 
-CHECK_KEYS = {"scenario", "kind", "parameter", "d", "unit", "angle_unit", "verdict", "reasons", "seconds",
-              "resolution", "witnesses", "closed_form"}
-SWEEP_KEYS = {"scenario", "kind", "parameter", "unit", "tolerance_mm", "rows", "critical", "closed_form_range",
-              "closed_form_note", "numeric_range", "conservativeness_mm", "conservativeness_bounds_mm",
-              "conservativeness_by_verdict_mm", "closed_form_by_verdict", "monotone", "thresholds", "findings",
-              "seconds"}
+CHECK_KEYS = {
+    "scenario",
+    "kind",
+    "parameter",
+    "d",
+    "unit",
+    "angle_unit",
+    "verdict",
+    "reasons",
+    "seconds",
+    "resolution",
+    "witnesses",
+    "closed_form",
+}
+SWEEP_KEYS = {
+    "scenario",
+    "kind",
+    "parameter",
+    "unit",
+    "tolerance_mm",
+    "rows",
+    "critical",
+    "closed_form_range",
+    "closed_form_note",
+    "numeric_range",
+    "conservativeness_mm",
+    "conservativeness_bounds_mm",
+    "conservativeness_by_verdict_mm",
+    "closed_form_by_verdict",
+    "monotone",
+    "thresholds",
+    "findings",
+    "seconds",
+}
 ROW_KEYS = {"d", "closed_form", "numeric", "cell_mm", "cell_deg", "seconds"}
-BRACKET_KEYS = {"key", "kind", "lo", "hi", "width", "v_lo", "v_hi", "finest_cell_mm", "finest_cell_deg", "checks",
-                "witness", "limited_by", "one_sided", "monotone"}
-CONDITIONS_KEYS = {"scenario", "kind", "parameter", "unit", "closed_form", "applies", "not_applicable_reason",
-                   "paper_setting", "paper_setting_in_grasp_range"}
+BRACKET_KEYS = {
+    "key",
+    "kind",
+    "lo",
+    "hi",
+    "width",
+    "v_lo",
+    "v_hi",
+    "finest_cell_mm",
+    "finest_cell_deg",
+    "checks",
+    "witness",
+    "limited_by",
+    "one_sided",
+    "monotone",
+}
+CONDITIONS_KEYS = {
+    "scenario",
+    "kind",
+    "parameter",
+    "unit",
+    "closed_form",
+    "applies",
+    "not_applicable_reason",
+    "paper_setting",
+    "paper_setting_in_grasp_range",
+}
 
 
 def _json(capsys, *argv):

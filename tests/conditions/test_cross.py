@@ -24,17 +24,17 @@ def test_paper_numbers_eqs_18_to_22():
     assert closed_region_case(p) == "i" and soft_deformation_case(p) == "i"
     upper, eq, terms = closed_region_bound(p)
     assert eq == "Eq. 11"
-    assert round(terms["min(W1,W2)+2r"], 1) == 93.2          # Eq. 18, first line
+    assert round(terms["min(W1,W2)+2r"], 1) == 93.2  # Eq. 18, first line
     assert round(terms["X_l"], 1) == 59.1 and round(terms["X_r"], 1) == 59.1  # Eq. 19
-    assert round(upper, 1) == 66.1                            # Eq. 18, second line
+    assert round(upper, 1) == 66.1  # Eq. 18, second line
     lower, eq20 = no_interference_bound(p)
-    assert eq20 == "Eq. 20" and round(lower, 1) == 42.1       # Eq. 20
+    assert eq20 == "Eq. 20" and round(lower, 1) == 42.1  # Eq. 20
     soft, eq14, _ = soft_deformation_bound(p)
-    assert eq14 == "Eq. 14" and round(soft, 1) == 72.0        # Eq. 22
+    assert eq14 == "Eq. 14" and round(soft, 1) == 72.0  # Eq. 22
     ranges = cross_conditions(p)
     g = ranges.grasp
     assert (round(g.lower, 1), g.lower_inclusive, round(g.upper, 1), g.upper_inclusive) == (42.1, True, 66.1, False)
-    assert g.describe("d_mn") == "42.1 <= d_mn < 66.1"        # Eq. 21
+    assert g.describe("d_mn") == "42.1 <= d_mn < 66.1"  # Eq. 21
     assert g.contains(65.0) and not g.contains(66.1) and g.contains(lower) and not g.contains(42.0)
 
 
@@ -119,18 +119,21 @@ def test_eq20_is_where_the_finger_first_touches_the_cross_on_the_pose_s_ray(t, h
 RIGID_I = dict(W1=26, W2=26, t1=10, t2=10)  # h = k = 8 >= r = 7: closed-region case (i)
 
 
-@pytest.mark.parametrize("soft, case, eq, expected", [
-    # (ii): h' = (30-20)/2 = 5 < 7 <= k' = (40-20)/2 = 10; b' = sqrt(49 - 4) = 6.70820;
-    #       2*sqrt((7+10)^2 + (6.70820+10)^2) = 2*sqrt(289 + 279.16392) = 47.67239
-    (dict(W3=30, W4=40, t3=20, t4=20), "ii", "Eq. 15", 47.67239),
-    # (iii): the mirror image of (ii): a' = sqrt(45), same value.
-    (dict(W3=40, W4=30, t3=20, t4=20), "iii", "Eq. 16", 47.67239),
-    # (iv): h' = 5, k' = 6 < 7: a' = 6.96296, b' = 6.71913 (as in case iii of Eq. 13);
-    #       2*sqrt((6.96296+10)^2 + (6.71913+10)^2) = 2*sqrt(287.74203 + 279.53016) = 47.63493
-    (dict(W3=30, W4=32, t3=20, t4=20), "iv", "Eq. 17", 47.63493),
-    # (i): h' = k' = 10 > 7: 2*sqrt((7+10)^2 + (7+10)^2) = 34*sqrt(2) = 48.08326
-    (dict(W3=40, W4=40, t3=20, t4=20), "i", "Eq. 14", 48.08326),
-])
+@pytest.mark.parametrize(
+    "soft, case, eq, expected",
+    [
+        # (ii): h' = (30-20)/2 = 5 < 7 <= k' = (40-20)/2 = 10; b' = sqrt(49 - 4) = 6.70820;
+        #       2*sqrt((7+10)^2 + (6.70820+10)^2) = 2*sqrt(289 + 279.16392) = 47.67239
+        (dict(W3=30, W4=40, t3=20, t4=20), "ii", "Eq. 15", 47.67239),
+        # (iii): the mirror image of (ii): a' = sqrt(45), same value.
+        (dict(W3=40, W4=30, t3=20, t4=20), "iii", "Eq. 16", 47.67239),
+        # (iv): h' = 5, k' = 6 < 7: a' = 6.96296, b' = 6.71913 (as in case iii of Eq. 13);
+        #       2*sqrt((6.96296+10)^2 + (6.71913+10)^2) = 2*sqrt(287.74203 + 279.53016) = 47.63493
+        (dict(W3=30, W4=32, t3=20, t4=20), "iv", "Eq. 17", 47.63493),
+        # (i): h' = k' = 10 > 7: 2*sqrt((7+10)^2 + (7+10)^2) = 34*sqrt(2) = 48.08326
+        (dict(W3=40, W4=40, t3=20, t4=20), "i", "Eq. 14", 48.08326),
+    ],
+)
 def test_soft_deformation_cases_by_hand(soft, case, eq, expected):
     p = CrossParameters(r=7, **RIGID_I, **soft)
     assert soft_deformation_case(p) == case
@@ -166,16 +169,19 @@ def test_grasp_is_the_intersection():
     assert r.grasp.lower == r.rigid_caging.lower
 
 
-@pytest.mark.parametrize("change, match", [
-    (dict(r=-7), "r must be finite and > 0"),
-    (dict(r=0), "r must be finite and > 0"),
-    (dict(W1=float("nan")), "W1 must be finite"),
-    (dict(t3=float("inf")), "t3 must be finite"),
-    (dict(W1="long"), "W1 must be a number"),
-    (dict(W3=70.0), "soft part must contain the rigid part: W3 must be >= W1"),
-    (dict(t4=10.0), "soft part must contain the rigid part: t4 must be >= t2"),
-    (dict(W2=15.0, W4=15.0), "W2 must be greater than t2"),
-])
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (dict(r=-7), "r must be finite and > 0"),
+        (dict(r=0), "r must be finite and > 0"),
+        (dict(W1=float("nan")), "W1 must be finite"),
+        (dict(t3=float("inf")), "t3 must be finite"),
+        (dict(W1="long"), "W1 must be a number"),
+        (dict(W3=70.0), "soft part must contain the rigid part: W3 must be >= W1"),
+        (dict(t4=10.0), "soft part must contain the rigid part: t4 must be >= t2"),
+        (dict(W2=15.0, W4=15.0), "W2 must be greater than t2"),
+    ],
+)
 def test_bad_input_names_the_parameter(change, match):
     with pytest.raises(ValueError, match=match):
         CrossParameters(**{**PAPER, **change})

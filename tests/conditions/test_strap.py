@@ -8,14 +8,17 @@ from shapely.geometry import MultiPoint
 from conditions.strap import StrapParameters, critical_opening, hull_length, strap_conditions
 
 
-@pytest.mark.parametrize("l, t, r_rigid, r_soft, d_rigid, d_soft", [
-    # (300 - 2 pi 9) / 2 = 121.72566, (300 - 2 pi 12) / 2 = 112.30088
-    (300.0, 2.0, 7.0, 10.0, 121.72566, 112.30088),
-    # The paper's four-bar measurements as a strap of the rhombus's length 4a = 319.6 mm, t = 3.7:
-    # (319.6 - 2 pi 10.7) / 2 = (319.6 - 67.23008) / 2 = 126.18496,
-    # (319.6 - 2 pi 14.2) / 2 = (319.6 - 89.22123) / 2 = 115.18938
-    (319.6, 3.7, 7.0, 10.5, 126.18496, 115.18938),
-])
+@pytest.mark.parametrize(
+    "l, t, r_rigid, r_soft, d_rigid, d_soft",
+    [
+        # (300 - 2 pi 9) / 2 = 121.72566, (300 - 2 pi 12) / 2 = 112.30088
+        (300.0, 2.0, 7.0, 10.0, 121.72566, 112.30088),
+        # The paper's four-bar measurements as a strap of the rhombus's length 4a = 319.6 mm, t = 3.7:
+        # (319.6 - 2 pi 10.7) / 2 = (319.6 - 67.23008) / 2 = 126.18496,
+        # (319.6 - 2 pi 14.2) / 2 = (319.6 - 89.22123) / 2 = 115.18938
+        (319.6, 3.7, 7.0, 10.5, 126.18496, 115.18938),
+    ],
+)
 def test_critical_openings_by_hand(l, t, r_rigid, r_soft, d_rigid, d_soft):  # noqa: E741 - the paper's l
     r = strap_conditions(StrapParameters(l=l, t=t, r_rigid=r_rigid, r_soft=r_soft))
     assert r.rigid_caging.upper == pytest.approx(d_rigid, abs=1e-5) and r.rigid_caging.upper_inclusive

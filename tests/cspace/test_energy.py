@@ -16,8 +16,11 @@ def test_minimax_matches_naive(seed, full):
     rng = np.random.default_rng(seed)
     shape = (7, 6, 5)
     allowed = rng.random(shape) < 0.7
-    costs = (rng.integers(0, 5, shape[0]).astype(float), rng.integers(0, 5, shape[1]).astype(float),
-             rng.integers(0, 3, shape[2]).astype(float))
+    costs = (
+        rng.integers(0, 5, shape[0]).astype(float),
+        rng.integers(0, 5, shape[1]).astype(float),
+        rng.integers(0, 3, shape[2]).astype(float),
+    )
     start = (3, 3, int(rng.integers(0, 5)))
     allowed[start] = True
     total = costs[0][:, None, None] + costs[1][None, :, None] + costs[2][None, None, :]
@@ -53,13 +56,24 @@ def test_height_bounds_enclose_samples_and_are_tight(seed, period):
         i, j, k = rng.integers(0, grid.nx), rng.integers(0, grid.ny), rng.integers(0, nt)
         # Random points inside the cell, and its x-y corners (where the linear term's extremes are) at
         # dense angles of every image of its theta interval.
-        inside = np.column_stack([grid.x_lo + (i + rng.random(400)) * grid.cell_mm,
-                                  grid.y_lo + (j + rng.random(400)) * grid.cell_mm,
-                                  grid.thetas_deg[k] + (rng.random(400) - 0.5) * grid.cell_deg])
-        ts = (grid.thetas_deg[k] + np.linspace(-0.5, 0.5, 201) * grid.cell_deg)[None, :] + \
-            period * np.arange(order)[:, None]
-        corners = np.array([(grid.x_lo + (i + a) * grid.cell_mm, grid.y_lo + (j + b) * grid.cell_mm, t)
-                            for a in (0, 1) for b in (0, 1) for t in ts.ravel()])
+        inside = np.column_stack(
+            [
+                grid.x_lo + (i + rng.random(400)) * grid.cell_mm,
+                grid.y_lo + (j + rng.random(400)) * grid.cell_mm,
+                grid.thetas_deg[k] + (rng.random(400) - 0.5) * grid.cell_deg,
+            ]
+        )
+        ts = (grid.thetas_deg[k] + np.linspace(-0.5, 0.5, 201) * grid.cell_deg)[None, :] + period * np.arange(order)[
+            :, None
+        ]
+        corners = np.array(
+            [
+                (grid.x_lo + (i + a) * grid.cell_mm, grid.y_lo + (j + b) * grid.cell_mm, t)
+                for a in (0, 1)
+                for b in (0, 1)
+                for t in ts.ravel()
+            ]
+        )
         h = com_height(np.vstack([inside, corners]), down, com)
         cell_lo, cell_hi = lo[0][i] + lo[1][j] + lo[2][k], hi[0][i] + hi[1][j] + hi[2][k]
         assert cell_lo <= h.min() and h.max() <= cell_hi

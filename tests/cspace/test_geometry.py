@@ -61,14 +61,17 @@ def test_four_bar_loop_inner_boundary_and_joints():
     assert 4 * 2 * t * a * 0.95 < loop.area < 4 * (2 * t * a + math.pi * t * t)
 
 
-@pytest.mark.parametrize("builder, args, area", [
-    (shapes.h_shape, (60, 50, 10), 2 * 50 * 10 + 40 * 10),
-    (shapes.u_shape, (60, 50, 10), 2 * 50 * 10 + 40 * 10),
-    (shapes.l_shape, (40, 50, 10), 50 * 10 + 30 * 10),
-    (shapes.t_shape, (60, 50, 10), 60 * 10 + 40 * 10),
-    (shapes.rectangle, (30, 20), 600),
-    (shapes.triangle, (60,), math.sqrt(3) / 4 * 3600),
-])
+@pytest.mark.parametrize(
+    "builder, args, area",
+    [
+        (shapes.h_shape, (60, 50, 10), 2 * 50 * 10 + 40 * 10),
+        (shapes.u_shape, (60, 50, 10), 2 * 50 * 10 + 40 * 10),
+        (shapes.l_shape, (40, 50, 10), 50 * 10 + 30 * 10),
+        (shapes.t_shape, (60, 50, 10), 60 * 10 + 40 * 10),
+        (shapes.rectangle, (30, 20), 600),
+        (shapes.triangle, (60,), math.sqrt(3) / 4 * 3600),
+    ],
+)
 def test_shape_library_areas_and_centering(builder, args, area):
     g = builder(*args)
     assert g.is_valid and g.area == pytest.approx(area)

@@ -75,6 +75,7 @@ def test_paper_closed_form_sufficient_on_random_cuboids():
 
 # --- cases known by hand -----------------------------------------------------------------------
 
+
 def test_square_bigger_than_window_never_passes():
     # A 62 x 62 square at d = 10, L = 30.7, T = 20: the box (50 x 30.7, diagonal 58.7) is smaller
     # than the square in both directions and the gap is 10 wide. The square contains the disc of
@@ -101,9 +102,16 @@ def test_sphere_smaller_than_gap_passes():
     assert find_passage(disc, JawWindow(3.5, 2.0, 7.9)).verdict == NEVER
 
 
-@pytest.mark.parametrize("D,L,T,state", [(30.0, 30.7, 12.0, "box"), (36.0, 30.7, 20.0, "tip gap dip"),
-                                         (31.5, 30.7, 6.0, "box"), (70.0, 30.7, 20.0, "tip gap"),
-                                         (45.0, 30.7, 20.0, "tip gap dip")])
+@pytest.mark.parametrize(
+    "D,L,T,state",
+    [
+        (30.0, 30.7, 12.0, "box"),
+        (36.0, 30.7, 20.0, "tip gap dip"),
+        (31.5, 30.7, 6.0, "box"),
+        (70.0, 30.7, 20.0, "tip gap"),
+        (45.0, 30.7, 20.0, "tip gap dip"),
+    ],
+)
 def test_disc_closed_form_is_exact(D, L, T, state):
     bound, got = disc_bound_case(D, L, T)
     assert got == state
@@ -114,6 +122,7 @@ def test_disc_closed_form_is_exact(D, L, T, state):
 
 
 # --- the margin against shapely ------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("section", [FACE, CrossSection.rectangle("r", 8.0, 3.0), CrossSection.disc("disc", 12.0)])
 def test_margin_sign_and_size_against_shapely(section):
@@ -156,22 +165,25 @@ def test_margin_is_lipschitz_in_the_pose():
 # --- input errors --------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("call,match", [
-    (lambda: JawWindow(30.7, 20.0, -1.0), "d_tip must be"),
-    (lambda: JawWindow(0.0, 20.0, 1.0), "L must be"),
-    (lambda: CrossSection.rectangle("face", -3.0, 4.0), "face width must be"),
-    (lambda: CrossSection("x", "triangle", 3.0, 3.0), "kind must be"),
-    (lambda: find_passage(FACE, JawWindow(30.7, 20.0, 4.0), max_depth=40), "max_depth"),
-    (lambda: find_passage(FACE, JawWindow(30.7, 20.0, 4.0), resolution=0.001, angle_resolution=0.01),
-     "coarse boxes"),
-    (lambda: containment_margin(FACE, JawWindow(30.7, 20.0, 4.0), [[0.0, 1.0]]), "poses"),
-    (lambda: disc_bound(-1.0, 30.7, 20.0), "D"),
-])
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda: JawWindow(30.7, 20.0, -1.0), "d_tip must be"),
+        (lambda: JawWindow(0.0, 20.0, 1.0), "L must be"),
+        (lambda: CrossSection.rectangle("face", -3.0, 4.0), "face width must be"),
+        (lambda: CrossSection("x", "triangle", 3.0, 3.0), "kind must be"),
+        (lambda: find_passage(FACE, JawWindow(30.7, 20.0, 4.0), max_depth=40), "max_depth"),
+        (
+            lambda: find_passage(FACE, JawWindow(30.7, 20.0, 4.0), resolution=0.001, angle_resolution=0.01),
+            "coarse boxes",
+        ),
+        (lambda: containment_margin(FACE, JawWindow(30.7, 20.0, 4.0), [[0.0, 1.0]]), "poses"),
+        (lambda: disc_bound(-1.0, 30.7, 20.0), "D"),
+    ],
+)
 def test_bad_arguments(call, match):
     with pytest.raises(ValueError, match=match):
         call()
 
 
 # --- the CLI -------------------------------------------------------------------------------------
-
-

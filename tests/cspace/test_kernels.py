@@ -55,8 +55,9 @@ FINGER_SETS = {
     "three": (three_finger_hand(5.0).centres(28.0), np.array([5.0, 7.0, 9.0])),
 }
 
-SMALL_GRID = GridSpec(x_lo=-52.0, y_lo=-47.0, cell_mm=10.3, nx=10, ny=9, cell_deg=360.0 / 11, ntheta=11,
-                      period_deg=360.0)
+SMALL_GRID = GridSpec(
+    x_lo=-52.0, y_lo=-47.0, cell_mm=10.3, nx=10, ny=9, cell_deg=360.0 / 11, ntheta=11, period_deg=360.0
+)
 
 
 def _geometry_params():
@@ -67,6 +68,7 @@ def _geometry_params():
 # ---------------------------------------------------------------------------------------------------
 # The kernel against shapely
 # ---------------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("fingers", list(FINGER_SETS), ids=list(FINGER_SETS))
 @pytest.mark.parametrize("geom", list(_geometry_params()))
@@ -81,8 +83,7 @@ def test_kernel_clearance_matches_shapely(geom, fingers):
     assert np.any(want < 0) and np.any(want > 0)
 
     rng = np.random.default_rng(7)
-    configs = np.column_stack([rng.uniform(-50, 50, 40), rng.uniform(-45, 45, 40),
-                               rng.uniform(-400, 400, 40)])
+    configs = np.column_stack([rng.uniform(-50, 50, 40), rng.uniform(-45, 45, 40), rng.uniform(-400, 400, 40)])
     got_pts = clearance(geom, centres, radii, configs)
     want_pts = [naive_clearance(geom, centres, radii, *q) for q in configs]
     np.testing.assert_allclose(got_pts, want_pts, rtol=0, atol=1e-9)
@@ -102,6 +103,7 @@ def test_clearance_does_not_modify_its_input_and_touching_is_zero():
 # Certified cell classes: sampled configurations inside cells
 # ---------------------------------------------------------------------------------------------------
 
+
 def _grid_around(centres, half_width, cell_mm, ntheta, period_deg=360.0):
     lo = np.asarray(centres).mean(axis=0) - half_width
     n = int(math.ceil(2 * half_width / cell_mm))
@@ -110,8 +112,12 @@ def _grid_around(centres, half_width, cell_mm, ntheta, period_deg=360.0):
 
 def _samples(grid, cells, rng, per_cell=16):
     """Uniform samples inside each cell plus its 8 corners; rows ``(cell index, x, y, theta)``."""
-    unit = np.vstack([rng.uniform(-0.5, 0.5, (per_cell, 3)),
-                      np.array([(a, b, c) for a in (-.5, .5) for b in (-.5, .5) for c in (-.5, .5)])])
+    unit = np.vstack(
+        [
+            rng.uniform(-0.5, 0.5, (per_cell, 3)),
+            np.array([(a, b, c) for a in (-0.5, 0.5) for b in (-0.5, 0.5) for c in (-0.5, 0.5)]),
+        ]
+    )
     rows = []
     for n, (i, j, k) in enumerate(cells):
         x, y, th = grid.cell_centre(i, j, k)
@@ -149,6 +155,7 @@ def _disc_clearance(offset, radius, centres, radii, configs):
 def _polygon_case(geom, centres, radii, grid):
     def truth(configs):
         return clearance(geom, centres, radii, configs)
+
     return geom, centres, np.asarray(radii, dtype=float), grid, 0.0, truth, 0.0
 
 
@@ -161,6 +168,7 @@ def _disc_case():
 
     def truth(configs):
         return _disc_clearance(offset, radius, centres, radii, configs)
+
     return poly, centres, radii, _grid_around(centres, 75.0, 5.0, 24), err, truth, 0.0
 
 
@@ -174,20 +182,26 @@ def _ellipse_case():
 
     def truth(configs):
         return clearance(fine, centres, radii, configs)
+
     return poly, centres, radii, _grid_around(centres, 70.0, 4.0, 30), err, truth, fine_err
 
 
 CLASS_CASES = {
-    "cross_two_fingers": lambda: _polygon_case(CROSS, two_finger_hand(7.0).centres(65.0), [7.0, 7.0],
-                                               _grid_around([(0, 0)], 64.0, 4.0, 24, 90.0)),
-    "soft_cross_two_fingers": lambda: _polygon_case(SOFT_CROSS, two_finger_hand(7.0).centres(65.0),
-                                                    [9.0, 9.0], _grid_around([(0, 0)], 75.0, 5.0, 18, 180.0)),
-    "four_bar_inside": lambda: _polygon_case(four_bar_polygon(30.0),
-                                             two_finger_hand(7.0).centres(90.0), [7.0, 10.5],
-                                             _grid_around([(0, 0)], 95.0, 3.0, 60)),
-    "triangle_three_fingers": lambda: _polygon_case(shapely.affinity.translate(shapes.triangle(60.0), 3, -2),
-                                                    three_finger_hand(5.0).centres(26.0), [5.0, 5.0, 5.0],
-                                                    _grid_around([(0, 0)], 65.0, 5.0, 20)),
+    "cross_two_fingers": lambda: _polygon_case(
+        CROSS, two_finger_hand(7.0).centres(65.0), [7.0, 7.0], _grid_around([(0, 0)], 64.0, 4.0, 24, 90.0)
+    ),
+    "soft_cross_two_fingers": lambda: _polygon_case(
+        SOFT_CROSS, two_finger_hand(7.0).centres(65.0), [9.0, 9.0], _grid_around([(0, 0)], 75.0, 5.0, 18, 180.0)
+    ),
+    "four_bar_inside": lambda: _polygon_case(
+        four_bar_polygon(30.0), two_finger_hand(7.0).centres(90.0), [7.0, 10.5], _grid_around([(0, 0)], 95.0, 3.0, 60)
+    ),
+    "triangle_three_fingers": lambda: _polygon_case(
+        shapely.affinity.translate(shapes.triangle(60.0), 3, -2),
+        three_finger_hand(5.0).centres(26.0),
+        [5.0, 5.0, 5.0],
+        _grid_around([(0, 0)], 65.0, 5.0, 20),
+    ),
     "disc_closed_form": _disc_case,
     "ellipse_fine_polygon": _ellipse_case,
 }
@@ -248,6 +262,7 @@ def test_certified_classes_against_shapely_on_a_subset():
 # polygon_edges
 # ---------------------------------------------------------------------------------------------------
 
+
 def test_polygon_edges_counts_holes():
     square_with_hole = box(0, 0, 10, 10).difference(box(3, 3, 6, 6))
     edges = polygon_edges(square_with_hole)
@@ -265,12 +280,15 @@ def test_polygon_edges_of_a_multipolygon():
     assert edges.shape == (8, 4)
 
 
-@pytest.mark.parametrize("bad", [
-    Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]),       # bow tie: self-intersecting
-    Polygon(),                                       # empty
-    LineString([(0, 0), (1, 1)]),                    # not a polygon
-    Polygon([(0, 0), (1, 0), (2, 0)]),               # zero area
-])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        Polygon([(0, 0), (1, 1), (1, 0), (0, 1)]),  # bow tie: self-intersecting
+        Polygon(),  # empty
+        LineString([(0, 0), (1, 1)]),  # not a polygon
+        Polygon([(0, 0), (1, 0), (2, 0)]),  # zero area
+    ],
+)
 def test_polygon_edges_rejects_invalid_geometry(bad):
     with pytest.raises(GeometryError):
         polygon_edges(bad)
@@ -279,6 +297,7 @@ def test_polygon_edges_rejects_invalid_geometry(bad):
 # ---------------------------------------------------------------------------------------------------
 # Periodic labelling
 # ---------------------------------------------------------------------------------------------------
+
 
 def _assert_same_partition(labels_a, labels_b, mask):
     assert np.array_equal(labels_a > 0, mask) and np.array_equal(labels_b > 0, mask)
@@ -294,8 +313,10 @@ def _border_of(labels, count):
     return border
 
 
-@pytest.mark.parametrize("shape,density", [((7, 6, 5), 0.5), ((7, 6, 5), 0.3), ((5, 5, 2), 0.4),
-                                           ((4, 6, 1), 0.5), ((9, 8, 12), 0.25), ((3, 3, 3), 0.6)])
+@pytest.mark.parametrize(
+    "shape,density",
+    [((7, 6, 5), 0.5), ((7, 6, 5), 0.3), ((5, 5, 2), 0.4), ((4, 6, 1), 0.5), ((9, 8, 12), 0.25), ((3, 3, 3), 0.6)],
+)
 @pytest.mark.parametrize("full", [True, False], ids=["full", "face"])
 def test_label_periodic_matches_breadth_first_search(shape, density, full):
     rng = np.random.default_rng([*shape, int(density * 100)])
@@ -321,8 +342,8 @@ def test_label_periodic_matches_breadth_first_search(shape, density, full):
 
 def test_label_periodic_merges_across_the_theta_seam():
     mask = np.zeros((6, 6, 8), dtype=bool)
-    mask[2, 2, 0:2] = True      # blob A at the start of theta
-    mask[2, 2, 6:8] = True      # blob B at the end: face-adjacent to A across the seam
+    mask[2, 2, 0:2] = True  # blob A at the start of theta
+    mask[2, 2, 6:8] = True  # blob B at the end: face-adjacent to A across the seam
     for full in (True, False):
         comps = label_periodic(mask, full=full)
         assert comps.count == 1
@@ -334,8 +355,8 @@ def test_label_periodic_merges_across_the_theta_seam():
 def test_label_periodic_diagonal_seam_neighbours_merge_only_with_full_connectivity():
     mask = np.zeros((6, 6, 8), dtype=bool)
     mask[2, 2, 0] = True
-    mask[3, 3, 7] = True        # diagonal neighbour of (2, 2, 0) across the seam
-    mask[0, 4, 3:5] = True      # a third blob on the x border, far from both
+    mask[3, 3, 7] = True  # diagonal neighbour of (2, 2, 0) across the seam
+    mask[0, 4, 3:5] = True  # a third blob on the x border, far from both
     full = label_periodic(mask, full=True)
     face = label_periodic(mask, full=False)
     assert full.count == 2 and full.labels[2, 2, 0] == full.labels[3, 3, 7]
@@ -405,16 +426,21 @@ def test_label_classes_counts_and_lists_cells_of_chosen_components_without_a_mas
 # Rotational symmetry
 # ---------------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("geoms,order", [
-    ((CROSS,), 4),
-    ((shapes.rectangle(30.0, 20.0),), 2),
-    ((shapes.triangle(40.0),), 3),
-    ((shapes.l_shape(40.0, 60.0, 10.0),), 1),
-    ((CROSS, SOFT_CROSS), 2),
-    ((shapes.disc(30.0, segments=64)[0],), 64),
-    ((shapely.affinity.translate(shapes.rectangle(30.0, 20.0), 5.0, 0.0),), 1),   # off its centre
-    ((four_bar_polygon(30.0),), 2),
-], ids=["cross", "rectangle", "triangle", "L", "rigid+soft cross", "disc64", "off-centre", "four-bar"])
+
+@pytest.mark.parametrize(
+    "geoms,order",
+    [
+        ((CROSS,), 4),
+        ((shapes.rectangle(30.0, 20.0),), 2),
+        ((shapes.triangle(40.0),), 3),
+        ((shapes.l_shape(40.0, 60.0, 10.0),), 1),
+        ((CROSS, SOFT_CROSS), 2),
+        ((shapes.disc(30.0, segments=64)[0],), 64),
+        ((shapely.affinity.translate(shapes.rectangle(30.0, 20.0), 5.0, 0.0),), 1),  # off its centre
+        ((four_bar_polygon(30.0),), 2),
+    ],
+    ids=["cross", "rectangle", "triangle", "L", "rigid+soft cross", "disc64", "off-centre", "four-bar"],
+)
 def test_rotational_symmetry(geoms, order):
     assert rotational_symmetry(*geoms) == order
 
@@ -428,18 +454,36 @@ def test_rotational_symmetry_of_a_multipolygon():
 # The grid window
 # ---------------------------------------------------------------------------------------------------
 
+
 def _border_classes(cls):
     return np.concatenate([cls[0].ravel(), cls[-1].ravel(), cls[:, 0].ravel(), cls[:, -1].ravel()])
 
 
 GRID_SETUPS = {
-    "paper_cross": (lambda: ObjectModel(CROSS, SOFT_CROSS, name="cross"), two_finger_hand(7.0), 65.0,
-                    (0.0, 0.0), 2.0, 6.0),
-    "four_bar": (lambda: ObjectModel(four_bar_polygon(30.0),
-                                     four_bar_polygon(30.0), name="loop"),
-                 two_finger_hand(7.0, 10.5), 90.0, (0.0, 0.0), 3.0, 10.0),
-    "disc_three_fingers_off_pose": (lambda: disc_model(25.0, 64, soft_offset=4.0), three_finger_hand(5.0, 8.0),
-                                    40.0, (30.0, 12.0), 2.5, 12.0),
+    "paper_cross": (
+        lambda: ObjectModel(CROSS, SOFT_CROSS, name="cross"),
+        two_finger_hand(7.0),
+        65.0,
+        (0.0, 0.0),
+        2.0,
+        6.0,
+    ),
+    "four_bar": (
+        lambda: ObjectModel(four_bar_polygon(30.0), four_bar_polygon(30.0), name="loop"),
+        two_finger_hand(7.0, 10.5),
+        90.0,
+        (0.0, 0.0),
+        3.0,
+        10.0,
+    ),
+    "disc_three_fingers_off_pose": (
+        lambda: disc_model(25.0, 64, soft_offset=4.0),
+        three_finger_hand(5.0, 8.0),
+        40.0,
+        (30.0, 12.0),
+        2.5,
+        12.0,
+    ),
 }
 
 
@@ -449,8 +493,9 @@ def test_make_grid_border_cells_are_free(setup):
     obj = make_obj()
     centres = hand.centres(d)
     period = 360.0 / rotational_symmetry(obj.rigid, obj.soft)
-    grid = make_grid(centres, hand.soft_radii, obj.soft_radius, pose, cell_mm=cell_mm, cell_deg=cell_deg,
-                     period_deg=period)
+    grid = make_grid(
+        centres, hand.soft_radii, obj.soft_radius, pose, cell_mm=cell_mm, cell_deg=cell_deg, period_deg=period
+    )
     assert grid.cell_of(pose[0], pose[1], 0.0)  # the pose lies in the window
     for geom, radii in ((obj.rigid, hand.rigid_radii), (obj.soft, hand.soft_radii)):
         cls = classify(geom, centres, radii, grid, polygonization_error=obj.polygonization_error)
@@ -459,7 +504,7 @@ def test_make_grid_border_cells_are_free(setup):
 
 
 def test_make_grid_border_cells_are_free_for_a_coarse_polygon():
-    poly, err = shapes.disc(50.0, segments=8)    # err = 3.8 mm
+    poly, err = shapes.disc(50.0, segments=8)  # err = 3.8 mm
     centres, radii = two_finger_hand(7.0).centres(65.0), np.array([7.0, 7.0])
     grid = make_grid(centres, radii, 50.0, (0.0, 0.0), cell_mm=1.0, cell_deg=10.0, extra_bound=err)
     cls = classify(poly, centres, radii, grid, polygonization_error=err)

@@ -118,17 +118,13 @@ def test_symmetries_of_the_rhombus():
     # Outside [0, 180] degrees (where a local search may wander) phi gives the same vertex set as
     # -phi and 360 - phi: the values must be those of the same loop.
     np.testing.assert_allclose(loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1]), base, atol=1e-9)
-    np.testing.assert_allclose(
-        loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1] + [0, 0, 0, 360]), base, atol=1e-9
-    )
+    np.testing.assert_allclose(loop_values(LOOP, centres, rr, rs, q * [1, 1, 1, -1] + [0, 0, 0, 360]), base, atol=1e-9)
 
 
 def _boxes(rng, n, d):
     """Random boxes near the paper's caging states (where classes change), with their half-sizes."""
     phi0 = 2 * math.degrees(critical_alpha(79.9, 3.7, 7.0))
-    centres = np.column_stack(
-        [rng.normal(0, 3, n), rng.normal(0, 3, n), rng.normal(0, 4, n), rng.normal(phi0, 6, n)]
-    )
+    centres = np.column_stack([rng.normal(0, 3, n), rng.normal(0, 3, n), rng.normal(0, 4, n), rng.normal(phi0, 6, n)])
     return centres, (0.5, 1.0, 2.0)  # mm, deg, deg
 
 
@@ -245,5 +241,3 @@ def test_labelling_merges_across_the_theta_seam():
     assert label_loop_cells(ring, nt).count == 1
     assert label_loop_cells(ring[ring[:, 2] != 5], nt).count == 1
     assert label_loop_cells(ring[(ring[:, 2] != 5) & (ring[:, 2] != 9)], nt).count == 2
-
-

@@ -50,8 +50,11 @@ def test_clearance_against_shapely(n):
         assert np.allclose(np.hypot(*(np.roll(v, -1, axis=0) - v).T), p.a, atol=1e-9)
         cen = finger_centres(rng.uniform(20, 100))
         ours = loop_clearance(v, cen, r + p.t)
-        ref = min(LineString([v[i], v[(i + 1) % n]]).buffer(p.t, quad_segs=256)
-                  .distance(Point(c).buffer(r, quad_segs=256)) for i in range(n) for c in cen)
+        ref = min(
+            LineString([v[i], v[(i + 1) % n]]).buffer(p.t, quad_segs=256).distance(Point(c).buffer(r, quad_segs=256))
+            for i in range(n)
+            for c in cen
+        )
         if ours > 0:
             assert ref == pytest.approx(ours, abs=2e-4)  # polygonized circles: error < 3e-5 mm each
             checked += 1
@@ -125,13 +128,16 @@ def test_too_short_loop_is_refuted_by_the_boxes():
     assert res.verdict == {"rigid_caging": "refuted", "soft_deformation": "proven", "grasp": "refuted"}
 
 
-@pytest.mark.parametrize("kw, match", [
-    (dict(n=3, a=10.0, t=1.0), "n .* integer >= 4"),
-    (dict(n=5.0, a=10.0, t=1.0), "n .* integer >= 4"),
-    (dict(n=5, a=0.0, t=1.0), "a must be finite and > 0"),
-    (dict(n=5, a=-1.0, t=1.0), "a must be finite and > 0"),
-    (dict(n=5, a=10.0, t=-1.0), "t must be finite and > 0"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(n=3, a=10.0, t=1.0), "n .* integer >= 4"),
+        (dict(n=5.0, a=10.0, t=1.0), "n .* integer >= 4"),
+        (dict(n=5, a=0.0, t=1.0), "a must be finite and > 0"),
+        (dict(n=5, a=-1.0, t=1.0), "a must be finite and > 0"),
+        (dict(n=5, a=10.0, t=-1.0), "t must be finite and > 0"),
+    ],
+)
 def test_bad_parameters(kw, match):
     with pytest.raises(ValueError, match=match):
         LoopParameters(**kw)
@@ -146,8 +152,9 @@ def test_bad_search_input():
     assert stadium_loop(LoopParameters(4, 10.0, 1.0), 100.0, 5.0) is None  # far too short
 
 
-@pytest.mark.parametrize("n, a, d, rho", [(4, 79.9, 95.3, 10.7), (4, 79.9, 96.0, 10.7),
-                                          (5, 63.92, 60.0, 14.2), (5, 63.92, 110.0, 14.2)])
+@pytest.mark.parametrize(
+    "n, a, d, rho", [(4, 79.9, 95.3, 10.7), (4, 79.9, 96.0, 10.7), (5, 63.92, 60.0, 14.2), (5, 63.92, 110.0, 14.2)]
+)
 def test_symmetry_reductions_do_not_change_the_answer(n, a, d, rho):
     # The reflections and the cyclic relabelling only pick a representative (cspace.nbar):
     # the search over the whole domain gives the same outcome (four-bar: 95.3 caged, 96.0 not).
@@ -172,5 +179,3 @@ def test_a_witness_failing_the_exact_recheck_is_not_claimed():
     assert out.status == "budget" and "exact re-check" in out.reason
     assert exact_witness_clearance(p, bad, 94.0, FOUR.r_rigid + FOUR.t) is None
     assert exact_witness_clearance(p, res.witness, 94.0, FOUR.r_rigid + FOUR.t) > 0
-
-

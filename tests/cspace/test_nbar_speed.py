@@ -93,8 +93,21 @@ def test_no_rule_removes_a_box_around_a_valid_loop(n):
         for h in (1e-6, 1e-3, 0.05, 0.5, 3.0, 20.0):
             hw = np.concatenate([[h, h], np.full(n - 1, h / 40)])
             lo, hi = x - hw * rng.uniform(0, 1, n + 1), x + hw * rng.uniform(0, 1, n + 1)
-            alive, _ = _eval_box(lo, hi, n, p.a, W, np.abs(W), finger_centres(d), rho, dirs, rays,
-                                 p.perimeter / 2 + 1, np.empty((9, 2 * n + 2)), True)
+            alive, _ = _eval_box(
+                lo,
+                hi,
+                n,
+                p.a,
+                W,
+                np.abs(W),
+                finger_centres(d),
+                rho,
+                dirs,
+                rays,
+                p.perimeter / 2 + 1,
+                np.empty((9, 2 * n + 2)),
+                True,
+            )
             assert alive, (n, d, rho, h)
             checked += 1
     assert checked == 360
@@ -103,8 +116,10 @@ def test_no_rule_removes_a_box_around_a_valid_loop(n):
 FIVE = loop_setting(load_scenario("five-bar"))
 
 
-@pytest.mark.parametrize("d, which, status", [(92.0, "rigid", "witness"), (93.5, "rigid", "empty"),
-                                              (81.0, "soft", "witness"), (83.0, "soft", "empty")])
+@pytest.mark.parametrize(
+    "d, which, status",
+    [(92.0, "rigid", "witness"), (93.5, "rigid", "empty"), (81.0, "soft", "witness"), (83.0, "soft", "empty")],
+)
 def test_one_and_two_workers_agree_on_both_sides_of_the_five_bar_transitions(d, which, status):
     # five-bar: cage lost in [92.617, 92.650] mm, soft deformation from [81.885, 81.918] mm (the earlier and
     # the present sweeps' brackets overlap there, docs/kinds.md)
@@ -155,5 +170,3 @@ def test_optimized_witnesses_are_rechecked_exactly():
     res = decide(six, 100.0, rho, seeds=[("bad", bad)], time_limit=5)
     assert res.status == "witness" and "the witness loop bad" not in res.reason
     assert exact_witness_clearance(p, res.witness, 100.0, rho) is not None
-
-

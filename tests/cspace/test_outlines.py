@@ -26,6 +26,7 @@ def test_png_refusals(tmp_path):
     with pytest.raises(outlines.OutlineError, match="not a PNG"):
         outlines.from_png(tmp_path / "x.png", 0.1)
     from skimage.io import imsave
+
     imsave(tmp_path / "empty.png", np.zeros((8, 8), np.uint8), check_contrast=False)
     with pytest.raises(outlines.OutlineError, match="no object pixels"):
         outlines.from_png(tmp_path / "empty.png", 0.1)
@@ -45,8 +46,12 @@ def test_dxf_outlines(tmp_path):
     msp.add_circle((0, 0), 4)
     doc.saveas(tmp_path / "stadium.dxf")
     geom, err = outlines.from_dxf(tmp_path / "stadium.dxf", arc_error_mm=0.01)
-    exact = box(-20, -10, 20, 10).union(Point(-20, 0).buffer(10, 512)).union(Point(20, 0).buffer(10, 512)) \
+    exact = (
+        box(-20, -10, 20, 10)
+        .union(Point(-20, 0).buffer(10, 512))
+        .union(Point(20, 0).buffer(10, 512))
         .difference(Point(0, 0).buffer(4, 512))
+    )
     assert len(geom.interiors) == 1 and 0 < err <= 0.01
     assert shapely.hausdorff_distance(geom.exterior, exact.exterior, densify=0.001) <= err + 1e-6
     doc = ezdxf.new(units=4)  # mm

@@ -160,16 +160,22 @@ def _run(site, tmp_path, mode):
     tmp = tmp_path / "tmp"
     tmp.mkdir(exist_ok=True)
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_") and k != "PYTHONPATH"}
-    env.update(HOME=str(home), XDG_CACHE_HOME=str(home / ".cache"), TMPDIR=str(tmp),
-               PYTHONDONTWRITEBYTECODE="1")
-    return subprocess.run([sys.executable, "-c", _PRELUDE + _SCRIPT, os.pathsep.join([str(site), str(home)]),
-                           mode], cwd=site, env=env, capture_output=True, text=True, timeout=600)
+    env.update(HOME=str(home), XDG_CACHE_HOME=str(home / ".cache"), TMPDIR=str(tmp), PYTHONDONTWRITEBYTECODE="1")
+    return subprocess.run(
+        [sys.executable, "-c", _PRELUDE + _SCRIPT, os.pathsep.join([str(site), str(home)]), mode],
+        cwd=site,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
 
 
 def test_kernels_import_and_cache_from_a_readonly_install(readonly_site, tmp_path):
     control = _run(readonly_site, tmp_path, "without-fix")
     assert control.returncode != 0 and "no locator available" in control.stderr, (
-        "the simulated read-only install no longer reproduces numba's failure:\n" + control.stderr[-2000:])
+        "the simulated read-only install no longer reproduces numba's failure:\n" + control.stderr[-2000:]
+    )
     out = _run(readonly_site, tmp_path, "with-fix")
     assert out.returncode == 0, out.stderr[-3000:]
     cache = Path(out.stdout.split("CACHE ", 1)[1].strip())

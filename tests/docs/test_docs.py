@@ -20,13 +20,22 @@ def test_committed_figures_are_the_script_list():
 def test_band_spans_follow_the_brackets():
     b = Bracket("grasp", "upper", 66.05, 66.14, "proven", "refuted")
     spans = _verdict_spans([64.0, 66.0, 68.0, 70.0], ["proven", "proven", "refuted", "unknown"], [b])
-    assert spans == [(64.0, 66.0, "proven"), (66.0, 66.05, "proven"), (66.05, 66.14, "undecided"),
-                     (66.14, 68.0, "refuted"), (68.0, 70.0, "undecided")]
+    assert spans == [
+        (64.0, 66.0, "proven"),
+        (66.0, 66.05, "proven"),
+        (66.05, 66.14, "undecided"),
+        (66.14, 68.0, "refuted"),
+        (68.0, 70.0, "undecided"),
+    ]
     # a bracket that straddles an unknown row still places the change
     b = Bracket("grasp", "lower", 26.993, 27.007, "refuted", "proven")
     spans = _verdict_spans([26.0, 27.0, 28.0], ["refuted", "unknown", "proven"], [b])
-    assert spans == [(26.0, 26.993, "refuted"), (26.993, 27.0, "undecided"), (27.0, 27.007, "undecided"),
-                     (27.007, 28.0, "proven")]
+    assert spans == [
+        (26.0, 26.993, "refuted"),
+        (26.993, 27.0, "undecided"),
+        (27.0, 27.007, "undecided"),
+        (27.007, 28.0, "proven"),
+    ]
 
 
 def _generate():
@@ -37,8 +46,11 @@ def _generate():
 
 
 GENERATE = _generate()
-SHOWN = [(path.relative_to(REPO).as_posix(), command, shown)
-         for path in GENERATE.markdown_files() for command, shown in GENERATE.blocks(path.read_text())]
+SHOWN = [
+    (path.relative_to(REPO).as_posix(), command, shown)
+    for path in GENERATE.markdown_files()
+    for command, shown in GENERATE.blocks(path.read_text())
+]
 
 
 def test_outputs_are_marked():
@@ -67,14 +79,15 @@ def _shown_param(f, command, shown):
 def test_shown_output_is_current(command, shown):
     """Each shown output is what its command prints now (``make docs`` rewrites them), timings aside."""
     assert GENERATE.normalize(GENERATE.run(command)) == GENERATE.normalize(shown), (
-        f"the output shown for `{command}` is stale: run `make docs`")
+        f"the output shown for `{command}` is stale: run `make docs`"
+    )
 
 
 def test_readme_example_is_the_example_file():
     """The README's scenario example is docs/examples/h-plate.toml (its header comments aside)."""
     readme = (REPO / "README.md").read_text()
     example = (REPO / "docs" / "examples" / "h-plate.toml").read_text()
-    body = example[example.index('name = "h-plate"'):]
+    body = example[example.index('name = "h-plate"') :]
     assert f"```toml\n{body}```" in readme
 
 
@@ -85,6 +98,7 @@ def test_rendered_notebooks_are_current():
     assert notebooks and rendered == notebooks  # (two empty globs would agree)
     for stem in notebooks:
         import nbformat
+
         nb = nbformat.read(REPO / "benchmarks" / f"{stem}.ipynb", as_version=4)
         text = (REPO / "docs" / "notebooks" / f"{stem}.md").read_text()
         for cell in nb.cells:

@@ -37,11 +37,15 @@ def kernel_name(tmp_path_factory):
     data = tmp_path_factory.mktemp("jupyter")
     spec = data / "kernels" / KERNEL_NAME
     spec.mkdir(parents=True)
-    (spec / "kernel.json").write_text(json.dumps({
-        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-        "display_name": f"Python ({sys.executable})",
-        "language": "python",
-    }))
+    (spec / "kernel.json").write_text(
+        json.dumps(
+            {
+                "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                "display_name": f"Python ({sys.executable})",
+                "language": "python",
+            }
+        )
+    )
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("JUPYTER_PATH", os.pathsep.join(filter(None, [str(data), os.environ.get("JUPYTER_PATH")])))
         yield KERNEL_NAME
@@ -49,26 +53,32 @@ def kernel_name(tmp_path_factory):
 
 def test_notebooks_found():
     """The glob finds the benchmark notebooks (an empty parametrisation would pass silently)."""
-    assert {p.name for p in NOTEBOOKS} >= {"cross.ipynb", "four_bar.ipynb", "cuboids.ipynb", "cost.ipynb",
-                                          "cross_family.ipynb"}
+    assert {p.name for p in NOTEBOOKS} >= {
+        "cross.ipynb",
+        "four_bar.ipynb",
+        "cuboids.ipynb",
+        "cost.ipynb",
+        "cross_family.ipynb",
+    }
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_is_stored_without_outputs(path):
     """Notebooks are kept diff-friendly: no outputs, no execution counts."""
     nb = nbformat.read(path, as_version=4)
-    dirty = [i for i, c in enumerate(nb.cells)
-             if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
-    assert not dirty, (f"{path.name}: cells {dirty} have outputs or execution counts; "
-                       "clear them before committing")
+    dirty = [
+        i for i, c in enumerate(nb.cells) if c.cell_type == "code" and (c.outputs or c.execution_count is not None)
+    ]
+    assert not dirty, f"{path.name}: cells {dirty} have outputs or execution counts; clear them before committing"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_executes(path, kernel_name):
     """Every cell runs without error (``CellExecutionError`` names the cell and the traceback)."""
     nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=CELL_TIMEOUT_S, kernel_name=kernel_name,
-                            resources={"metadata": {"path": str(path.parent)}})
+    client = NotebookClient(
+        nb, timeout=CELL_TIMEOUT_S, kernel_name=kernel_name, resources={"metadata": {"path": str(path.parent)}}
+    )
     client.execute()
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors, f"{path.name}: {errors[0].ename}: {errors[0].evalue}"

@@ -26,8 +26,9 @@ def place(geom, x: float, y: float, theta_deg: float):
 def _clearance_of_placed(placed, centres, radii) -> float:
     boundary = placed.boundary
     best = np.inf
-    for (cx, cy), r in zip(np.asarray(centres, dtype=float).reshape(-1, 2),
-                           np.asarray(radii, dtype=float).reshape(-1), strict=False):
+    for (cx, cy), r in zip(
+        np.asarray(centres, dtype=float).reshape(-1, 2), np.asarray(radii, dtype=float).reshape(-1), strict=False
+    ):
         p = Point(cx, cy)
         d = boundary.distance(p)
         signed = -d if placed.covers(p) else d
@@ -51,8 +52,9 @@ def naive_clearance_grid(geom, centres, radii, grid) -> np.ndarray:
         turned = shapely.affinity.rotate(geom, float(th), origin=(0.0, 0.0))
         for i, x in enumerate(grid.xs):
             for j, y in enumerate(grid.ys):
-                out[i, j, k] = _clearance_of_placed(shapely.affinity.translate(turned, float(x), float(y)),
-                                                    centres, radii)
+                out[i, j, k] = _clearance_of_placed(
+                    shapely.affinity.translate(turned, float(x), float(y)), centres, radii
+                )
     return out
 
 

@@ -93,7 +93,7 @@ def write_disc_mask(path, radius_px: int = 80, n: int = 200) -> None:
     from skimage.io import imsave
 
     yy, xx = np.mgrid[0:n, 0:n]
-    mask = ((xx - (n - 1) / 2) ** 2 + (yy - (n - 1) / 2) ** 2 <= radius_px ** 2).astype(np.uint8) * 255
+    mask = ((xx - (n - 1) / 2) ** 2 + (yy - (n - 1) / 2) ** 2 <= radius_px**2).astype(np.uint8) * 255
     imsave(path, mask, check_contrast=False)
 
 

@@ -25,8 +25,15 @@ class ToyVerifier(Verifier):
     def _check(self, d, budget, *, keys=None):
         self.calls.append(("check", d))
         v = self._verdict(d, not self.undecided(d))
-        return CheckResult("toy", self.kind, "d", d, {k: v for k in self.labels},
-                           {k: f"the formula says {v}" for k in self.labels}, 0.0)
+        return CheckResult(
+            "toy",
+            self.kind,
+            "d",
+            d,
+            {k: v for k in self.labels},
+            {k: f"the formula says {v}" for k in self.labels},
+            0.0,
+        )
 
     def _settle(self, d, key, budget):
         self.calls.append(("settle", d))

@@ -88,17 +88,26 @@ def test_every_exception_of_the_project_derives_from_caging_error():
                 found[f"{module.__name__}.{name}"] = obj
     # ScenarioError, StudyError, GridTooLargeError, OutlineError, GeometryError, CapabilityError, ...
     assert len(found) >= 7, sorted(found)
-    assert all(issubclass(cls, CagingError) for cls in found.values()), \
-        sorted(n for n, c in found.items() if not issubclass(c, CagingError))
+    assert all(issubclass(cls, CagingError) for cls in found.values()), sorted(
+        n for n, c in found.items() if not issubclass(c, CagingError)
+    )
 
 
 def test_a_kind_declaring_a_capability_defines_its_hook():
     from verify.interface import AVAILABLE, Capabilities, Verifier
 
     with pytest.raises(TypeError, match="escape_energy available but does not define _escape_energy"):
-        type("Half", (Verifier,), {"kind": "half", "method": "m", "labels": {},
-                                   "capabilities": Capabilities(escape_energy=AVAILABLE),
-                                   "_check": lambda self, d, budget, keys=None: None})
+        type(
+            "Half",
+            (Verifier,),
+            {
+                "kind": "half",
+                "method": "m",
+                "labels": {},
+                "capabilities": Capabilities(escape_energy=AVAILABLE),
+                "_check": lambda self, d, budget, keys=None: None,
+            },
+        )
 
 
 def test_the_base_refuses_a_capability_with_the_kind_s_reason():
@@ -110,7 +119,12 @@ def test_the_base_refuses_a_capability_with_the_kind_s_reason():
     with pytest.raises(CapabilityError, match="pose tolerance is not available for 'four-bar' .four_bar.: the loop"):
         v.pose_tolerance(None)
     assert set(verifier_for(load_scenario("cross")).capabilities.available()) == {
-        "plot", "escape_energy", "robust_grasp", "pose_tolerance", "ompl_escape"}
+        "plot",
+        "escape_energy",
+        "robust_grasp",
+        "pose_tolerance",
+        "ompl_escape",
+    }
 
 
 @pytest.mark.parametrize("pattern", [r"\bissues? ?#?\d+", r"shared/", r"PAPER-NOTES"])

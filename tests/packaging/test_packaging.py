@@ -14,6 +14,7 @@ FAST = ["--resolution", "2", "--angle-resolution", "5"]
 
 def test_version(capsys):
     from verify import __version__
+
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
@@ -32,6 +33,7 @@ def test_citation_cites_paper_and_tool():
     assert "Caging-based grasping of deformable objects for geometry-based robotic manipulation" in text
     assert "10.1186/s40648-019-0131-4" in text
     from verify import __version__
+
     assert f"version: {__version__}" in text
 
 
@@ -81,4 +83,5 @@ def test_api_names_stay_functions_once_every_module_is_loaded():
         if not m.name.endswith("__main__"):  # that one runs the command line
             __import__(m.name)
     from verify import check, sweep
+
     assert callable(check) and callable(sweep) and check.__module__ == sweep.__module__ == "verify.api"

@@ -8,17 +8,25 @@ from verify.verdicts import PROVEN, REFUTED
 
 
 def _verifier(intervals):
-    return SimpleNamespace(closed_form_intervals=lambda: intervals,
-                           labels={"rigid_caging": "rigid-part caging (Eqs. 7-9)", "grasp": "caging-based grasp"})
+    return SimpleNamespace(
+        closed_form_intervals=lambda: intervals,
+        labels={"rigid_caging": "rigid-part caging (Eqs. 7-9)", "grasp": "caging-based grasp"},
+    )
 
 
 def test_a_closed_form_that_holds_beside_a_refuted_verdict_is_a_finding():
     v = _verifier({"rigid_caging": Interval.above(30.0, "Eq. 20", inclusive=True), "grasp": Interval.below(20.0, "x")})
-    result = SimpleNamespace(d=31.0, parameter="d_mn", verdict={"rigid_caging": REFUTED, "grasp": REFUTED},
-                             reasons={"rigid_caging": "q_obj overlaps a rigid finger (Eq. 9 fails)"})
+    result = SimpleNamespace(
+        d=31.0,
+        parameter="d_mn",
+        verdict={"rigid_caging": REFUTED, "grasp": REFUTED},
+        reasons={"rigid_caging": "q_obj overlaps a rigid finger (Eq. 9 fails)"},
+    )
     lines = closed_form_findings(v, result)
-    assert lines == ["FINDING: the closed form holds at d_mn = 31 mm (30.0000 <= d_mn) but rigid-part caging "
-                     "(Eqs. 7-9) is refuted there: q_obj overlaps a rigid finger (Eq. 9 fails)"]
+    assert lines == [
+        "FINDING: the closed form holds at d_mn = 31 mm (30.0000 <= d_mn) but rigid-part caging "
+        "(Eqs. 7-9) is refuted there: q_obj overlaps a rigid finger (Eq. 9 fails)"
+    ]
     result.verdict["rigid_caging"] = PROVEN
     assert closed_form_findings(v, result) == []
 

@@ -18,7 +18,7 @@ def test_robust_grasp_is_implied_by_shrunk_fingers():
     """
     v = verifier_for(load_scenario("disc-3f"))
     assert v.robust_grasp(28.0, 0.0)[0]
-    ok, why = v.robust_grasp(28.0, 1.2)            # beyond q_obj's clearance: not provable
+    ok, why = v.robust_grasp(28.0, 1.2)  # beyond q_obj's clearance: not provable
     assert not ok and "clearance" in why
     assert v.finger_speed == pytest.approx(1.0)
     shrunk = v.with_finger_change(-0.5)
@@ -32,6 +32,7 @@ def test_pose_tolerance_is_a_free_box():
     assert tol["xy_mm"] > 0 and tol["theta_deg"] > 0
     # Every configuration of the box is free (exact clearance at its corners, beyond the error).
     from cspace.clearance import clearance
+
     x, y, t = v.scenario.pose
     a, b = tol["xy_mm"], tol["theta_deg"]
     corners = [(x + sx * a, y + sy * a, t + st * b) for sx in (-1, 1) for sy in (-1, 1) for st in (-1, 1)]
@@ -65,11 +66,14 @@ def test_loop_has_no_pose_tolerance():
         verifier_for(load_scenario("six-bar")).robust_grasp(88.0, 0.1)
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["design", "cross", "--objective", "escape-energy"], "needs a [gravity] table"),
-    (["design", "cross", "--plot", "x.bmp"], "suffix"),
-    (["design", "cross", "--settings", "1"], "--settings must be a number from 2 to 1000"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["design", "cross", "--objective", "escape-energy"], "needs a [gravity] table"),
+        (["design", "cross", "--plot", "x.bmp"], "suffix"),
+        (["design", "cross", "--settings", "1"], "--settings must be a number from 2 to 1000"),
+    ],
+)
 def test_design_cli_errors(capsys, argv, needle):
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -36,12 +36,18 @@ def test_soft_offset_needs_whole_positive_quad_segs(tmp_path, quad_segs):
         ObjectModel(box(-1, -1, 1, 1), box(-1, -1, 1, 1), 0.0).with_soft(offset=1.0, quad_segs=quad_segs)
 
 
-@pytest.mark.parametrize("extra, match", [
-    ('[grid]\nresolution = "fine"', r"\[grid\]: resolution: must be a number from 0.001 to 1000 \(mm\)"),
-    ('[grid]\nangle_resolution = 1e-320', r"\[grid\]: angle_resolution: must be a number from 0.001 to 90"),
-    ("[sweep]\nfrom = 1.0\nto = 2.0\nstep = true", r"\[sweep\]: step: must be a number from 1e-06 to 1e\+06 \(mm\)"),
-    ('[pose]\nx = "abc"', r"\[pose\]: x: must be a finite number"),
-])
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        ('[grid]\nresolution = "fine"', r"\[grid\]: resolution: must be a number from 0.001 to 1000 \(mm\)"),
+        ("[grid]\nangle_resolution = 1e-320", r"\[grid\]: angle_resolution: must be a number from 0.001 to 90"),
+        (
+            "[sweep]\nfrom = 1.0\nto = 2.0\nstep = true",
+            r"\[sweep\]: step: must be a number from 1e-06 to 1e\+06 \(mm\)",
+        ),
+        ('[pose]\nx = "abc"', r"\[pose\]: x: must be a finite number"),
+    ],
+)
 def test_table_values_must_be_numbers(tmp_path, extra, match):
     f = tmp_path / "sq.toml"
     f.write_text(_SQUARE.format(soft="", extra=extra))
@@ -55,8 +61,11 @@ def test_huge_settings_and_zero_cells_are_errors(capsys):
     assert main(["check", "disc-3f", "--d", "1e200"]) == 2
     assert "--d must be a number from -1e+06 to 1e+06 mm" in capsys.readouterr().err
     cross = load_scenario("cross")
-    for kw, match in [({"resolution": 0.0}, "resolution"), ({"angle_resolution": 0.0}, "angle resolution"),
-                      ({"memory_budget_gb": 0.0}, "memory budget")]:
+    for kw, match in [
+        ({"resolution": 0.0}, "resolution"),
+        ({"angle_resolution": 0.0}, "angle resolution"),
+        ({"memory_budget_gb": 0.0}, "memory budget"),
+    ]:
         with pytest.raises(ValueError, match=match):  # 0 is an error, not "use the scenario's"
             check_scenario(cross, 65.0, **kw)
 

@@ -33,9 +33,12 @@ def test_a_fixed_hand_is_verified_at_its_own_setting_only(tmp_path, capsys):
 
 
 def test_fingers_that_do_not_move_are_a_fixed_hand_at_zero(tmp_path):
-    still = _file(tmp_path, 'name = "still"\n[object]\nshape = "disc"\nradius = 20.0\n[hand]\ntype = "fingers"\n'
-                            '[[hand.finger]]\norigin = [27.0, 0.0]\nr_rigid = 7.0\n'
-                            '[[hand.finger]]\norigin = [-27.0, 0.0]\nr_rigid = 7.0\n')
+    still = _file(
+        tmp_path,
+        'name = "still"\n[object]\nshape = "disc"\nradius = 20.0\n[hand]\ntype = "fingers"\n'
+        "[[hand.finger]]\norigin = [27.0, 0.0]\nr_rigid = 7.0\n"
+        "[[hand.finger]]\norigin = [-27.0, 0.0]\nr_rigid = 7.0\n",
+    )
     v = verifier_for(load_scenario(still))
     assert v.scenario.fixed_setting == 0.0
     with pytest.raises(ValueError, match="is fixed at d = 0 mm"):

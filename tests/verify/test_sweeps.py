@@ -29,10 +29,8 @@ def sc_error():
 def disc_sweeps():
     sc = load_scenario("disc-3f")
     values = sweep_values(26.0, 33.0, 1.0)
-    coarse = run_sweep(sc, values, resolution=0.5, angle_resolution=1.0, tolerance=0.2,
-                       progress=False)
-    fine = run_sweep(sc, values, resolution=0.25, angle_resolution=0.5, tolerance=0.1,
-                     progress=False)
+    coarse = run_sweep(sc, values, resolution=0.5, angle_resolution=1.0, tolerance=0.2, progress=False)
+    fine = run_sweep(sc, values, resolution=0.25, angle_resolution=0.5, tolerance=0.1, progress=False)
     return coarse, fine
 
 
@@ -53,10 +51,10 @@ def test_brackets_contain_the_hand_derived_critical_settings(disc_sweeps):
 def test_brackets_of_two_resolutions_are_consistent(disc_sweeps):
     coarse, fine = disc_sweeps
     shared = sorted(set(fine.critical) & set(coarse.critical))
-    assert "rigid_caging_upper" in shared, shared   # at least the cage's end is compared
+    assert "rigid_caging_upper" in shared, shared  # at least the cage's end is compared
     for name in shared:
         a, b = coarse.critical[name], fine.critical[name]
-        assert max(a.lo, b.lo) <= min(a.hi, b.hi), name   # both hold the true setting
+        assert max(a.lo, b.lo) <= min(a.hi, b.hi), name  # both hold the true setting
     # The finer grid decides closer to the truth on the cage's upper end.
     assert fine.critical["rigid_caging_upper"].width <= coarse.critical["rigid_caging_upper"].width + 1e-9
 
@@ -82,15 +80,36 @@ def test_rows_never_contradict_the_hand_formulas(disc_sweeps):
 
 
 def test_sweep_json_contract(capsys):
-    assert main(["sweep", "disc-3f", "--from", "27.5", "--to", "32.5", "--step", "1", "--resolution", "0.5",
-                 "--angle-resolution", "1", "--max-refine", "0", "--tolerance", "0.5", "--json"]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "disc-3f",
+                "--from",
+                "27.5",
+                "--to",
+                "32.5",
+                "--step",
+                "1",
+                "--resolution",
+                "0.5",
+                "--angle-resolution",
+                "1",
+                "--max-refine",
+                "0",
+                "--tolerance",
+                "0.5",
+                "--json",
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert (doc["scenario"], doc["parameter"], doc["unit"]) == ("disc-3f", "r_d", "mm")
     assert [r["d"] for r in doc["rows"]] == [27.5, 28.5, 29.5, 30.5, 31.5, 32.5]
     row = doc["rows"][0]
-    assert row["closed_form"] is None          # the paper has no closed form for the disc
-    assert set(row["numeric"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp",
-                                   "eq10_soft_ics_empty"}
+    assert row["closed_form"] is None  # the paper has no closed form for the disc
+    assert set(row["numeric"]) == {"q_obj_free", "rigid_caging", "soft_deformation", "grasp", "eq10_soft_ics_empty"}
     assert {"lo", "hi", "width"} <= set(doc["critical"]["rigid_caging_upper"])
     assert set(doc) >= {"rows", "critical", "closed_form_range", "numeric_range", "conservativeness_mm"}
 
@@ -110,8 +129,7 @@ def test_cross_closed_form_is_never_contradicted():
     """
     sc = load_scenario("cross")
     values = np.round(np.linspace(43.0, 65.5, 6), 3)
-    sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0,
-                      progress=False)
+    sweep = run_sweep(sc, values, resolution=1.0, angle_resolution=1.0, tolerance=5.0, progress=False)
     proven = {"rigid_caging": 0, "soft_deformation": 0, "grasp": 0}
     for row in sweep.rows:
         assert row.closed_form["grasp"]
@@ -163,7 +181,7 @@ def test_cross_soft_pocket_end_is_one_sided_and_below_the_hand_value():
     sweep = run_sweep(load_scenario("cross"), [92.0, 96.0], tolerance=0.1, progress=False)
     (b,) = [b for b in sweep.critical.values() if b.key == "eq10_soft_ics_empty"]
     assert b.kind == "lower" and b.one_sided and b.v_lo == REFUTED and b.v_hi == "empty at this resolution"
-    assert by_hand - 0.2 <= b.proven_end <= by_hand   # a pocket is proven at the end, never beyond the truth
+    assert by_hand - 0.2 <= b.proven_end <= by_hand  # a pocket is proven at the end, never beyond the truth
     doc = b.to_dict()
     assert doc["one_sided"] and doc["not_proven_beyond"] == b.proven_end
 

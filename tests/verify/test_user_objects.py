@@ -40,20 +40,28 @@ def test_scenario_sources_png_csv_dxf(tmp_path):
 
 
 def test_wkt_polygonization_error_and_corner_radius(tmp_path):
-    s = load_scenario(_write(tmp_path, '[object]\nwkt = "POLYGON ((0 0, 10 0, 10 10, 0 10, 0 0))"\n'
-                                       f'polygonization_error_mm = 0.2\n{HAND3}'))
+    s = load_scenario(
+        _write(
+            tmp_path,
+            f'[object]\nwkt = "POLYGON ((0 0, 10 0, 10 10, 0 10, 0 0))"\npolygonization_error_mm = 0.2\n{HAND3}',
+        )
+    )
     assert s.object_model().polygonization_error == 0.2
-    s = load_scenario(_write(tmp_path, f'[object]\nshape = "rectangle"\nwidth = 30\nheight = 20\ncorner_radius = 4\n'
-                                       f'{HAND3}'))
+    s = load_scenario(
+        _write(tmp_path, f'[object]\nshape = "rectangle"\nwidth = 30\nheight = 20\ncorner_radius = 4\n{HAND3}')
+    )
     assert s.object_model().polygonization_error > 0
     with pytest.raises(ScenarioError, match="polygonization_error_mm"):
-        load_scenario(_write(tmp_path, '[object]\nwkt = "POLYGON ((0 0, 1 0, 1 1, 0 0))"\n'
-                                       f'polygonization_error_mm = -1\n{HAND3}'))
+        load_scenario(
+            _write(tmp_path, f'[object]\nwkt = "POLYGON ((0 0, 1 0, 1 1, 0 0))"\npolygonization_error_mm = -1\n{HAND3}')
+        )
 
 
 def test_radius_sweep_and_fixed_hand(tmp_path, capsys):
-    base = '[object]\nshape = "disc"\nradius = 20.0\n[soft]\noffset = 2.0\n[grid]\nresolution = 1.0\n' \
-           'angle_resolution = 3.0\n'
+    base = (
+        '[object]\nshape = "disc"\nradius = 20.0\n[soft]\noffset = 2.0\n[grid]\nresolution = 1.0\n'
+        "angle_resolution = 3.0\n"
+    )
     fixed = _write(tmp_path, base + HAND3 + "setting = 30.0\n", "fixed.toml")
     assert load_scenario(fixed).fixed_setting == 30.0
     assert main(["check", fixed, "--json"]) == 0
@@ -77,8 +85,16 @@ def test_python_api_and_toml_round_trip(tmp_path):
     h = shapes.h_shape(60, 60, 12)
     r = check(h, h.buffer(5), two_finger_hand(7.0), d=31.0, pose=(0, 0, 90), resolution=1.0, angle_resolution=1.0)
     assert r.verdict["grasp"] == "proven" and json.loads(r.to_json())["d"] == 31.0
-    s = Scenario.from_geometry(h, 5.0, two_finger_hand(7.0), pose=(0, 0, 90), name="my-h",
-                               sweep=(60.0, 70.0, 5.0), resolution=1.0, angle_resolution=1.0)
+    s = Scenario.from_geometry(
+        h,
+        5.0,
+        two_finger_hand(7.0),
+        pose=(0, 0, 90),
+        name="my-h",
+        sweep=(60.0, 70.0, 5.0),
+        resolution=1.0,
+        angle_resolution=1.0,
+    )
     t = load_scenario(s.to_toml(tmp_path / "c.toml"))
     assert t.to_dict() == s.to_dict()
     assert t.object_model().rigid.equals_exact(s.object_model().rigid, 0)

@@ -23,5 +23,18 @@ from verify.study.runner import (
 )
 from verify.study.schema import StudyError
 
-__all__ = ["Study", "Point", "StudyInterrupted", "StudyReport", "StudyError", "load_study", "study_points",
-           "compute_point", "run_study", "row_schema", "study_brackets", "VOLATILE_COLUMNS", "product_version"]
+__all__ = [
+    "Study",
+    "Point",
+    "StudyInterrupted",
+    "StudyReport",
+    "StudyError",
+    "load_study",
+    "study_points",
+    "compute_point",
+    "run_study",
+    "row_schema",
+    "study_brackets",
+    "VOLATILE_COLUMNS",
+    "product_version",
+]

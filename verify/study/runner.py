@@ -37,8 +37,20 @@ from verify.scenario import ScenarioError, _read_scenario_text, read_scenario_da
 from verify.study.schema import StudyError, StudyModel, evaluate, validate_study
 from verify.study.store import INSTALL_HINT, StudyStore, require_pyarrow
 
-__all__ = ["Study", "Point", "StudyInterrupted", "StudyReport", "load_study", "study_points", "compute_point",
-           "run_study", "row_schema", "study_brackets", "VOLATILE_COLUMNS", "product_version"]
+__all__ = [
+    "Study",
+    "Point",
+    "StudyInterrupted",
+    "StudyReport",
+    "load_study",
+    "study_points",
+    "compute_point",
+    "run_study",
+    "row_schema",
+    "study_brackets",
+    "VOLATILE_COLUMNS",
+    "product_version",
+]
 
 #: Columns that depend on the machine and the run, not only on the point.
 VOLATILE_COLUMNS = ("seconds", "worker", "peak_rss_mb")
@@ -51,6 +63,7 @@ ROW_FORMAT = 2
 def product_version() -> str:
     """The installed caging-verifier version (``"unknown"`` when it is not installed)."""
     from importlib.metadata import PackageNotFoundError, version
+
     try:
         return version("caging-verifier")
     except PackageNotFoundError:  # pragma: no cover
@@ -93,9 +106,16 @@ class Study:
 
     def manifest(self, n_points: int) -> dict:
         """The results directory's ``study.json``."""
-        return {"name": self.name, "source": self.source, "scenario": self.base_source,
-                "fingerprint": self.fingerprint, "version": self.version, "points": n_points,
-                "compute": self.model.compute, "axes": self.model.axis_values()}
+        return {
+            "name": self.name,
+            "source": self.source,
+            "scenario": self.base_source,
+            "fingerprint": self.fingerprint,
+            "version": self.version,
+            "points": n_points,
+            "compute": self.model.compute,
+            "axes": self.model.axis_values(),
+        }
 
 
 @dataclass(frozen=True)
@@ -144,10 +164,20 @@ class StudyReport:
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify study --json``."""
-        return {"study": self.name, "out": self.out, "results": self.results, "points": self.points,
-                "already_saved": self.already_saved, "computed": self.computed, "by_status": self.by_status,
-                "seconds": round(self.seconds, 2), "workers": self.workers, "scheduler": self.scheduler,
-                "points_per_minute": round(self.points_per_minute, 3), "notes": list(self.notes)}
+        return {
+            "study": self.name,
+            "out": self.out,
+            "results": self.results,
+            "points": self.points,
+            "already_saved": self.already_saved,
+            "computed": self.computed,
+            "by_status": self.by_status,
+            "seconds": round(self.seconds, 2),
+            "workers": self.workers,
+            "scheduler": self.scheduler,
+            "points_per_minute": round(self.points_per_minute, 3),
+            "notes": list(self.notes),
+        }
 
 
 # ------------------------------------------------------------------------------------ loading
@@ -174,8 +204,12 @@ def load_study(path) -> Study:
     base, base_source, base_name = read_scenario_data(name)
     folder = str(scenario_folder(base_source))
     version = product_version()
-    identity = {"study": model.model_dump(mode="json", by_alias=True), "scenario": base, "version": version,
-                "row_format": ROW_FORMAT}
+    identity = {
+        "study": model.model_dump(mode="json", by_alias=True),
+        "scenario": base,
+        "version": version,
+        "row_format": ROW_FORMAT,
+    }
     files = _named_files(base, folder, base_source)
     if files:  # the content of the outlines it names (a study of built-in shapes keeps its fingerprint)
         identity["files"] = files
@@ -201,8 +235,9 @@ def _named_files(doc: dict, folder: str, source: str) -> dict:
         try:
             out[f"{table}.file"] = hashlib.sha256(path.read_bytes()).hexdigest()
         except OSError as exc:
-            raise StudyError(f"{source} [{table}]: file {name!r} ({path}) cannot be read: "
-                             f"{exc.strerror or exc}") from None
+            raise StudyError(
+                f"{source} [{table}]: file {name!r} ({path}) cannot be read: {exc.strerror or exc}"
+            ) from None
     return out
 
 
@@ -243,6 +278,7 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
     narrower than the step would otherwise have no row inside, and no bracket could test it.
     """
     from verify.sweeps import sweep_values
+
     if model.compute != "sweep":
         return []
     spec = model.sweep_spec
@@ -251,8 +287,9 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
         return [float(v) for v in sweep_values(spec.start, spec.stop, spec.step)]
     note = scenario.closed_form_applicability() if scenario.closed_form else "the scenario names no closed form"
     if note is not None:
-        raise ValueError(f"[sweep] windows around the closed form need one that applies ({note}); "
-                         "give [sweep] from and to (mm)")
+        raise ValueError(
+            f"[sweep] windows around the closed form need one that applies ({note}); give [sweep] from and to (mm)"
+        )
     ranges = scenario.closed_form_ranges()
     ends = []
     if spec.upper is not None:
@@ -273,20 +310,33 @@ def _sweep_values(model: StudyModel, scenario) -> list[float]:
 
 
 def _payload(study: Study, point: Point) -> dict:
-    return {"index": point.index, "key": point.key, "values": point.values, "settings": point.settings,
-            "document": point.document, "source": point.source, "name": study.base_name,
-            "folder": study.base_folder,
-            "model": study.model.model_dump(mode="json", by_alias=True)}
+    return {
+        "index": point.index,
+        "key": point.key,
+        "values": point.values,
+        "settings": point.settings,
+        "document": point.document,
+        "source": point.source,
+        "name": study.base_name,
+        "folder": study.base_folder,
+        "model": study.model.model_dump(mode="json", by_alias=True),
+    }
 
 
 def _verifier(model: StudyModel, scenario):
     from verify.interface import verifier_for
     from verify.verdicts import Budget
+
     spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
     levels = 6 + (model.sweep_spec.max_refine if model.compute == "sweep" else 2) - 2
     budget = Budget(memory_gb=scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB), levels=levels)
-    return verifier_for(scenario, for_sweep=model.compute == "sweep", resolution=spec.resolution,
-                        angle_resolution=spec.angle_resolution, budget=budget)
+    return verifier_for(
+        scenario,
+        for_sweep=model.compute == "sweep",
+        resolution=spec.resolution,
+        angle_resolution=spec.angle_resolution,
+        budget=budget,
+    )
 
 
 def compute_point(payload: dict) -> dict:
@@ -303,8 +353,9 @@ def compute_point(payload: dict) -> dict:
     row.update(payload["values"])
     row.update(payload["settings"])
     try:
-        scenario = scenario_from_data(payload["document"], payload["source"], payload["name"],
-                                      folder=payload.get("folder"))
+        scenario = scenario_from_data(
+            payload["document"], payload["source"], payload["name"], folder=payload.get("folder")
+        )
         verifier = _verifier(model, scenario)
         if model.compute == "sweep":
             row.update(_sweep_row(model, verifier, scenario))
@@ -321,6 +372,7 @@ def compute_point(payload: dict) -> dict:
 def _worker_name() -> str:
     try:
         from distributed import get_worker
+
         return str(get_worker().name)
     except (ImportError, ValueError):
         return f"pid {os.getpid()}"
@@ -334,8 +386,15 @@ def _closed_form_columns(verifier, scenario) -> dict:
     row["cf_applies"] = True
     for k in _VERDICTS:
         iv = getattr(ranges, k)
-        row.update({f"cf_{k}_lower": iv.lower, f"cf_{k}_upper": iv.upper, f"cf_{k}_lower_binding": iv.lower_binding,
-                    f"cf_{k}_upper_binding": iv.upper_binding, f"cf_{k}_empty": bool(iv.is_empty)})
+        row.update(
+            {
+                f"cf_{k}_lower": iv.lower,
+                f"cf_{k}_upper": iv.upper,
+                f"cf_{k}_lower_binding": iv.lower_binding,
+                f"cf_{k}_upper_binding": iv.upper_binding,
+                f"cf_{k}_empty": bool(iv.is_empty),
+            }
+        )
     row.update(scenario.closed_form_study_columns())
     return row
 
@@ -359,17 +418,28 @@ def _classify(cf_end, inclusive: bool, bracket, side: str) -> str:
 def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
     from verify.sweeps import run_sweep
     from verify.verdicts import PROVEN
+
     spec = model.sweep_spec
     values = _sweep_values(model, scenario)
-    result = run_sweep(verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False,
-                       brackets=spec.brackets)
-    row = {"n_rows": len(result.rows), "n_checks": sum(b.checks for b in result.critical.values()),
-           "critical": json.dumps({k: b.to_dict() for k, b in result.critical.items()}, default=str),
-           "findings": json.dumps(result.findings), "n_findings": len(result.findings)}
+    result = run_sweep(
+        verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False, brackets=spec.brackets
+    )
+    row = {
+        "n_rows": len(result.rows),
+        "n_checks": sum(b.checks for b in result.critical.values()),
+        "critical": json.dumps({k: b.to_dict() for k, b in result.critical.items()}, default=str),
+        "findings": json.dumps(result.findings),
+        "n_findings": len(result.findings),
+    }
     for name in verifier.study_brackets:
         b = result.critical.get(name)
-        row.update({f"{name}_lo": None if b is None else b.lo, f"{name}_hi": None if b is None else b.hi,
-                    f"{name}_limited_by": None if b is None else b.limited_by})
+        row.update(
+            {
+                f"{name}_lo": None if b is None else b.lo,
+                f"{name}_hi": None if b is None else b.hi,
+                f"{name}_limited_by": None if b is None else b.limited_by,
+            }
+        )
     row.update(_closed_form_columns(verifier, scenario))
     ranges = verifier.closed_form()
     grasp_proven = any(r.numeric.get("grasp") == PROVEN for r in result.rows)
@@ -431,19 +501,29 @@ def _columns(study: Study, f64, s, b, i64) -> list[tuple[str, object]]:
     cols = [("index", i64), ("key", s), ("status", s), ("message", s)]
     cols += [(n, f64) for n in _parameter_names(study)]
     if study.model.compute == "sweep":
-        cols += [("n_rows", i64), ("n_checks", i64), ("critical", s), ("findings", s),
-                 ("n_findings", i64), ("grasp_proven", b)]
+        cols += [
+            ("n_rows", i64),
+            ("n_checks", i64),
+            ("critical", s),
+            ("findings", s),
+            ("n_findings", i64),
+            ("grasp_proven", b),
+        ]
         for name in study_brackets(study):
             cols += [(f"{name}_lo", f64), (f"{name}_hi", f64), (f"{name}_limited_by", s)]
         cols += [("cf_applies", b), ("cf_note", s)]
         for k in _VERDICTS:
-            cols += [(f"cf_{k}_lower", f64), (f"cf_{k}_upper", f64), (f"cf_{k}_lower_binding", s),
-                     (f"cf_{k}_upper_binding", s), (f"cf_{k}_empty", b)]
+            cols += [
+                (f"cf_{k}_lower", f64),
+                (f"cf_{k}_upper", f64),
+                (f"cf_{k}_lower_binding", s),
+                (f"cf_{k}_upper_binding", s),
+                (f"cf_{k}_empty", b),
+            ]
         cols += [("cf_closed_region_case", s), ("cf_soft_case", s), ("cf_terms", s)]
         for k in ("rigid_caging", "grasp"):
             for end in ("lower", "upper"):
-                cols += [(f"cons_{k}_{end}_at_least", f64), (f"cons_{k}_{end}_at_most", f64),
-                         (f"class_{k}_{end}", s)]
+                cols += [(f"cons_{k}_{end}_at_least", f64), (f"cons_{k}_{end}_at_most", f64), (f"class_{k}_{end}", s)]
     else:
         cols += [("d", f64), ("verdicts", s)] + [(f"verdict_{k}", s) for k in _VERDICTS]
         cols += [("cf_applies", b), ("cf_note", s)] + [(f"cf_{k}", b) for k in _VERDICTS]
@@ -465,8 +545,10 @@ def _check_study_wide(study: Study, points: list[Point]) -> None:
     result_columns = {c for c in columns if c not in names}
     clash = [n for n in names if columns[n] > 1]  # a parameter's column is also a result's
     if clash:
-        raise StudyError(f"{study.source}: {', '.join(map(repr, clash))}: the name of a result column; rename the "
-                         f"axis or [set] key (result columns include {', '.join(sorted(result_columns)[:8])}, ...)")
+        raise StudyError(
+            f"{study.source}: {', '.join(map(repr, clash))}: the name of a result column; rename the "
+            f"axis or [set] key (result columns include {', '.join(sorted(result_columns)[:8])}, ...)"
+        )
     valid = [p for p in points if p.error is None]
     if points and not valid:
         raise StudyError(f"{study.source}: no point of the study is valid; the first: {points[0].error}")
@@ -476,8 +558,10 @@ def _check_study_wide(study: Study, points: list[Point]) -> None:
         labels = verifier_for(valid[0].scenario).labels
         unknown = [k for k in study.model.sweep_spec.brackets if k not in labels]
         if unknown:
-            raise StudyError(f"{study.source} [sweep]: brackets: {', '.join(map(repr, unknown))} is no verdict of "
-                             f"this scenario; one of {', '.join(labels)}")
+            raise StudyError(
+                f"{study.source} [sweep]: brackets: {', '.join(map(repr, unknown))} is no verdict of "
+                f"this scenario; one of {', '.join(labels)}"
+            )
 
 
 def _invalid_row(point: Point) -> dict:
@@ -494,11 +578,16 @@ def _warm(payload: dict) -> None:
     scenario = scenario_from_data(payload["document"], payload["source"], payload["name"], folder=payload.get("folder"))
     spec = model.sweep_spec if model.compute == "sweep" else model.check_spec
     res = 4 * (spec.resolution or scenario.sweep.get("resolution") or scenario.grid.get("resolution") or 1.0)
-    ares = 4 * (spec.angle_resolution or scenario.sweep.get("angle_resolution")
-                or scenario.grid.get("angle_resolution") or 1.0)
+    ares = 4 * (
+        spec.angle_resolution or scenario.sweep.get("angle_resolution") or scenario.grid.get("angle_resolution") or 1.0
+    )
     from verify.interface import verifier_for
-    d = _sweep_values(model, scenario)[0] if model.compute == "sweep" else evaluate(model.check_spec.d, {
-        k: v for k, v in payload["values"].items() if "." not in k})
+
+    d = (
+        _sweep_values(model, scenario)[0]
+        if model.compute == "sweep"
+        else evaluate(model.check_spec.d, {k: v for k, v in payload["values"].items() if "." not in k})
+    )
     try:
         verifier_for(scenario, resolution=res, angle_resolution=ares).check(d)
     except (ValueError, MemoryError):
@@ -518,9 +607,16 @@ def _client(scheduler: str | None, workers: int | None):
             raise StudyError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
         return client, None
     import logging
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, scheduler_port=0, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+    cluster = LocalCluster(
+        n_workers=n,
+        threads_per_worker=1,
+        processes=True,
+        scheduler_port=0,
+        dashboard_address=":0",
+        silence_logs=logging.ERROR,
+    )
     return Client(cluster), cluster
 
 
@@ -552,8 +648,10 @@ def probe_scheduler(address: str, timeout: float = PROBE_SECONDS) -> None:
             sock.settimeout(timeout)
             first = sock.recv(8)
     except TimeoutError:
-        raise StudyError(f"--scheduler {address!r}: the server said nothing within {timeout:g} s: not a Dask "
-                         "scheduler (a web server?); give the scheduler's address (e.g. tcp://host:8786)") from None
+        raise StudyError(
+            f"--scheduler {address!r}: the server said nothing within {timeout:g} s: not a Dask "
+            "scheduler (a web server?); give the scheduler's address (e.g. tcp://host:8786)"
+        ) from None
     except OSError as exc:
         raise StudyError(f"--scheduler {address!r}: cannot connect ({exc.strerror or exc})") from None
     if not first:
@@ -577,8 +675,15 @@ def _register_warmup(client, payload: dict) -> None:
     client.register_plugin(WarmNumba(payload))
 
 
-def run_study(study: Study, out, *, scheduler: str | None = None, workers: int | None = None,
-              progress: bool | None = None, retries: int = 2) -> StudyReport:
+def run_study(
+    study: Study,
+    out,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool | None = None,
+    retries: int = 2,
+) -> StudyReport:
     """Compute the study's points not yet saved in ``out`` on dask.distributed; save each row as it finishes.
 
     Parameters
@@ -635,8 +740,19 @@ def run_study(study: Study, out, *, scheduler: str | None = None, workers: int |
     store.close()
     statuses = table.column("status").to_pylist()
     by_status = {s: statuses.count(s) for s in sorted(set(statuses))}
-    return StudyReport(study.name, str(out), str(results), len(points), already, len(todo), by_status,
-                       time.perf_counter() - start, n_workers, where, store.notes)
+    return StudyReport(
+        study.name,
+        str(out),
+        str(results),
+        len(points),
+        already,
+        len(todo),
+        by_status,
+        time.perf_counter() - start,
+        n_workers,
+        where,
+        store.notes,
+    )
 
 
 def _spread(index: int, n: int) -> int:
@@ -652,13 +768,18 @@ def _spread(index: int, n: int) -> int:
 def _compute(client, study: Study, todo: list, store: StudyStore, progress, retries: int) -> None:
     from distributed import as_completed
 
-    futures = {client.submit(compute_point, _payload(study, p), key=f"caging-point-{p.index}-{p.key}",
-                             pure=False, retries=retries): p for p in todo}
+    futures = {
+        client.submit(
+            compute_point, _payload(study, p), key=f"caging-point-{p.index}-{p.key}", pure=False, retries=retries
+        ): p
+        for p in todo
+    }
     bar = None
     if progress is None:
         progress = sys.stderr.isatty()
     if progress:
         from tqdm import tqdm
+
         bar = tqdm(total=len(todo), desc=f"study {study.name}", unit="point", file=sys.stderr)
     try:
         for fut in as_completed(futures):
@@ -667,8 +788,9 @@ def _compute(client, study: Study, todo: list, store: StudyStore, progress, retr
                 row = fut.result()
             except Exception as exc:  # a point whose worker died too often (KilledWorker), or a bug
                 row = _invalid_row(p)
-                row.update(status="failed", message=f"{p.source}: {type(exc).__name__}: "
-                                                    f"{' '.join(str(exc).split())}"[:2000])
+                row.update(
+                    status="failed", message=f"{p.source}: {type(exc).__name__}: {' '.join(str(exc).split())}"[:2000]
+                )
             store.write(row)
             if bar is not None:
                 bar.update(1)

@@ -41,8 +41,13 @@ _KEY = re.compile(r"^(object|soft|hand|pose|grid)\.[A-Za-z_][A-Za-z0-9_]*$")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _FUNCTIONS = {"min": min, "max": max, "sqrt": math.sqrt, "abs": abs}
 _CONFIG = ConfigDict(strict=True, extra="forbid", frozen=True)
-_OPERATORS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-              ast.Pow: operator.pow}
+_OPERATORS = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
 
 
 class StudyError(ScenarioError):
@@ -78,10 +83,15 @@ class RangeAxis(_Table):
         return [round(self.start + i * self.step, 10) for i in range(n)]
 
 
-Window = Annotated[list[Number], Field(min_length=2, max_length=2,
-                                       description="an array [below, above] of two finite numbers (mm)")]
-AxisValues = Annotated[list[Number], Field(min_length=1, max_length=MAX_AXIS_VALUES,
-                                           description="an array of finite numbers, or a table {from, to, step}")]
+Window = Annotated[
+    list[Number], Field(min_length=2, max_length=2, description="an array [below, above] of two finite numbers (mm)")
+]
+AxisValues = Annotated[
+    list[Number],
+    Field(
+        min_length=1, max_length=MAX_AXIS_VALUES, description="an array of finite numbers, or a table {from, to, step}"
+    ),
+]
 
 
 class SweepSpec(_Table):
@@ -104,8 +114,13 @@ class SweepSpec(_Table):
     tolerance: Positive = 0.1
     time_limit: Positive = 120.0
     max_refine: Annotated[int, Field(ge=0, le=8, description="an integer from 0 to 8")] = 2
-    brackets: Annotated[list[Annotated[str, Field(min_length=1, max_length=100)]], Field(
-        min_length=1, max_length=32, description="an array of verdict keys")] | None = None
+    brackets: (
+        Annotated[
+            list[Annotated[str, Field(min_length=1, max_length=100)]],
+            Field(min_length=1, max_length=32, description="an array of verdict keys"),
+        ]
+        | None
+    ) = None
 
     @model_validator(mode="after")
     def _one_way(self):
@@ -115,8 +130,9 @@ class SweepSpec(_Table):
         if absolute and (self.upper is not None or self.lower is not None):
             raise ValueError("give either 'from'/'to' or windows 'upper'/'lower', not both")
         if not absolute and self.upper is None and self.lower is None:
-            raise ValueError("give 'from' and 'to' (mm), or windows 'upper' and/or 'lower' (mm, relative to "
-                             "the closed form's ends)")
+            raise ValueError(
+                "give 'from' and 'to' (mm), or windows 'upper' and/or 'lower' (mm, relative to the closed form's ends)"
+            )
         for name in ("upper", "lower"):
             w = getattr(self, name)
             if w is not None and w[1] < w[0]:
@@ -137,8 +153,9 @@ class StudyModel(_Table):
 
     name: Annotated[str, Field(min_length=1, max_length=200, description="a non-empty string")]
     description: Annotated[str, Field(max_length=10_000)] = ""
-    scenario: Annotated[str, Field(min_length=1, description="a built-in scenario or a file (relative to the "
-                                                             "study file)")]
+    scenario: Annotated[
+        str, Field(min_length=1, description="a built-in scenario or a file (relative to the study file)")
+    ]
     compute: Annotated[Literal["sweep", "check"], Field(description='"sweep" or "check"')] = "sweep"
     axes: Annotated[dict[str, AxisValues | RangeAxis], Field(min_length=1, max_length=16)]
     set: dict[str, Number | str] = {}
@@ -161,13 +178,17 @@ class StudyModel(_Table):
     def _consistent(self):
         for name in self.axes:
             if not (_NAME.match(name) or _KEY.match(name)):
-                raise ValueError(f"axes: {name!r}: an axis is a name (letters, digits, _) or a scenario key "
-                                 f"<table>.<key> with table one of {', '.join(SETTABLE_TABLES)}")
+                raise ValueError(
+                    f"axes: {name!r}: an axis is a name (letters, digits, _) or a scenario key "
+                    f"<table>.<key> with table one of {', '.join(SETTABLE_TABLES)}"
+                )
         names = {n for n in self.axes if _NAME.match(n)}
         for key, value in self.set.items():
             if not _KEY.match(key):
-                raise ValueError(f"set: {key!r}: a scenario key is <table>.<key>, table one of "
-                                 f"{', '.join(SETTABLE_TABLES)} (e.g. \"object.t1\")")
+                raise ValueError(
+                    f"set: {key!r}: a scenario key is <table>.<key>, table one of "
+                    f'{", ".join(SETTABLE_TABLES)} (e.g. "object.t1")'
+                )
             if key in self.axes:
                 raise ValueError(f"set: {key!r} is also an axis")
             if isinstance(value, str):
@@ -203,13 +224,31 @@ def _check_expression(text: str, names: set, where: str) -> None:
             close = difflib.get_close_matches(node.id, sorted(names), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else f"; axes: {', '.join(sorted(names)) or 'none'}"
             raise ValueError(f"{where}: {text!r} names {node.id!r}, which is not an axis{hint}")
-        if not isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load,
-                                 ast.Call, ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd)):
+        if not isinstance(
+            node,
+            (
+                ast.Expression,
+                ast.BinOp,
+                ast.UnaryOp,
+                ast.Constant,
+                ast.Name,
+                ast.Load,
+                ast.Call,
+                ast.Add,
+                ast.Sub,
+                ast.Mult,
+                ast.Div,
+                ast.Pow,
+                ast.USub,
+                ast.UAdd,
+            ),
+        ):
             raise ValueError(f"{where}: {text!r}: only numbers, axes, + - * / **, min, max, sqrt and abs")
         if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name) and node.func.id in _FUNCTIONS):
             raise ValueError(f"{where}: {text!r}: only the functions {', '.join(_FUNCTIONS)}")
-        if isinstance(node, ast.Constant) and (isinstance(node.value, bool)
-                                               or not isinstance(node.value, (int, float))):
+        if isinstance(node, ast.Constant) and (
+            isinstance(node.value, bool) or not isinstance(node.value, (int, float))
+        ):
             raise ValueError(f"{where}: {text!r}: constants must be numbers")
 
 
@@ -294,15 +333,15 @@ def _one_error(source: str, err: Mapping[str, Any]) -> str:
         key = rest[-1] if rest else top
         close = difflib.get_close_matches(key, keys, n=1)
         where = f"{source} [{top}]" if rest else source
-        return f"{where}: unknown key {key!r}; " + (f"did you mean {close[0]!r}?" if close
-                                                    else f"allowed: {', '.join(keys)}")
+        return f"{where}: unknown key {key!r}; " + (
+            f"did you mean {close[0]!r}?" if close else f"allowed: {', '.join(keys)}"
+        )
     if etype == "missing":
         return f"{source}{f' [{top}]' if rest else ''}: missing key {(rest or loc)[-1]!r}"
     got = err.get("input")
     got = "" if isinstance(got, dict) else f", got {got!r}"[:80]
     if top == "axes" and rest:
-        return (f"{source} [axes]: {rest[0]}: must be an array of finite numbers or a table {{from, to, step}}"
-                f"{got}")
+        return f"{source} [axes]: {rest[0]}: must be an array of finite numbers or a table {{from, to, step}}{got}"
     where = f"{source} [{top}]" if top in _TABLES or top in ("set",) else source
     key = ".".join(rest) if top in _TABLES or top == "set" else ".".join(loc)
     return f"{where}: {key + ': ' if key else ''}{text}{got}"

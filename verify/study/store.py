@@ -78,8 +78,9 @@ class StudyStore:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             os.close(fd)
-            raise StudyError(f"--out {str(self.out)!r}: another study run is using it; wait for it to finish, "
-                             "or give another --out") from None
+            raise StudyError(
+                f"--out {str(self.out)!r}: another study run is using it; wait for it to finish, or give another --out"
+            ) from None
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         self._lock_fd = fd
@@ -114,15 +115,20 @@ class StudyStore:
             except (OSError, ValueError) as exc:
                 raise StudyError(f"{path}: not a study manifest ({exc}); use another --out") from None
             if old.get("fingerprint") != self.manifest["fingerprint"]:
-                what = ("the product version changed (" f"{old.get('version')} -> {self.manifest['version']})"
-                        if old.get("version") != self.manifest["version"] else
-                        "the study file or its base scenario changed")
-                raise StudyError(f"{self.out}: holds results of another study ({old.get('name')!r}, fingerprint "
-                                 f"{str(old.get('fingerprint'))[:12]}): {what}; its rows are not mixed with new "
-                                 "ones: give another --out, or remove the directory to start again")
+                what = (
+                    f"the product version changed ({old.get('version')} -> {self.manifest['version']})"
+                    if old.get("version") != self.manifest["version"]
+                    else "the study file or its base scenario changed"
+                )
+                raise StudyError(
+                    f"{self.out}: holds results of another study ({old.get('name')!r}, fingerprint "
+                    f"{str(old.get('fingerprint'))[:12]}): {what}; its rows are not mixed with new "
+                    "ones: give another --out, or remove the directory to start again"
+                )
         elif self.out.exists() and any(self.out.iterdir()):
-            raise StudyError(f"--out {str(self.out)!r}: exists, is not empty and holds no study.json; "
-                             "give a new or empty directory")
+            raise StudyError(
+                f"--out {str(self.out)!r}: exists, is not empty and holds no study.json; give a new or empty directory"
+            )
         parent = self.out.parent
         if not self.out.exists() and not parent.is_dir():
             raise StudyError(f"--out {str(self.out)!r}: directory {str(parent)!r} does not exist")

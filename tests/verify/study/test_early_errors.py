@@ -49,15 +49,19 @@ def no_cluster(monkeypatch):
 
     def refuse(*args, **kwargs):
         raise AssertionError("a cluster was started before the study's mistake was found")
+
     monkeypatch.setattr(runner, "_client", refuse)
 
 
-@pytest.mark.parametrize("expr, extra, axes, needle", [
-    ("r", "", "r = [6.0, 7.0]\nstatus = [1.0]", "'status': the name of a result column"),
-    ("r", 'brackets = ["grsap"]', None, "brackets: 'grsap' is no verdict of this scenario"),
-    ("r / (r - r)", "", None, "no point of the study is valid; the first: .* division by zero"),
-    ("r", "", 'r = [6.0, 7.0]\n"object.radiuss" = [20.0]', "no point of the study is valid"),
-])
+@pytest.mark.parametrize(
+    "expr, extra, axes, needle",
+    [
+        ("r", "", "r = [6.0, 7.0]\nstatus = [1.0]", "'status': the name of a result column"),
+        ("r", 'brackets = ["grsap"]', None, "brackets: 'grsap' is no verdict of this scenario"),
+        ("r / (r - r)", "", None, "no point of the study is valid; the first: .* division by zero"),
+        ("r", "", 'r = [6.0, 7.0]\n"object.radiuss" = [20.0]', "no point of the study is valid"),
+    ],
+)
 def test_study_wide_mistakes_stop_before_computing(tmp_path, no_cluster, expr, extra, axes, needle, capsys):
     path = _study(tmp_path, expr, extra, axes)
     with pytest.raises(StudyError, match=needle):
@@ -67,8 +71,15 @@ def test_study_wide_mistakes_stop_before_computing(tmp_path, no_cluster, expr, e
     assert err.startswith("caging-verify: error: ") and err.count("\n") == 1
 
 
-@pytest.mark.parametrize("text, needle", [("1 / (t - 10)", "division by zero"), ("sqrt(t - 20)", "math domain"),
-                                          ("t ** 1000", "range|overflow"), ("(-t) ** 0.5", "not a real number")])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("1 / (t - 10)", "division by zero"),
+        ("sqrt(t - 20)", "math domain"),
+        ("t ** 1000", "range|overflow"),
+        ("(-t) ** 0.5", "not a real number"),
+    ],
+)
 def test_an_expression_that_fails_names_itself_and_the_point(text, needle):
     with pytest.raises(ValueError, match=rf"\[set\] object.W1 = '.*' at t = 10: .*({needle})"):
         evaluate(text, {"t": 10.0}, where="[set] object.W1")

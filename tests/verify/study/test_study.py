@@ -72,7 +72,7 @@ def test_rows_one_per_point_with_brackets(reference):
     assert all(r["status"] == "ok" and r["rigid_caging_upper_lo"] < r["rigid_caging_upper_hi"] for r in rows)
     # r_d of the escape grows with the disc and the fingers: 2 (R + r) / sqrt(3) (see disc-3f.toml)
     for r in rows:
-        true = 2 * (r["object.radius"] + r["r"]) / 3 ** 0.5
+        true = 2 * (r["object.radius"] + r["r"]) / 3**0.5
         assert r["rigid_caging_upper_lo"] - 1e-9 <= true <= r["rigid_caging_upper_hi"] + 1e-9
     assert json.loads((out / "study.json").read_text())["points"] == 4
 
@@ -127,14 +127,20 @@ def test_ctrl_c_saves_rows_and_says_how_to_resume(tmp_path):
     import sys
     import time
 
-    path = _study(tmp_path, TINY.replace('[19.0, 20.0]', '[18.0, 19.0, 20.0, 21.0]'))
+    path = _study(tmp_path, TINY.replace("[19.0, 20.0]", "[18.0, 19.0, 20.0, 21.0]"))
     out = tmp_path / "out"
     # A shell may start this process with SIGINT ignored (a background job): restore Python's handler.
-    code = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
-            "from verify.cli import main; sys.exit(main(sys.argv[1:]))")
+    code = (
+        "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "from verify.cli import main; sys.exit(main(sys.argv[1:]))"
+    )
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    proc = subprocess.Popen([sys.executable, "-c", code, "study", str(path), "--out", str(out), "--workers", "1"],
-                            stderr=subprocess.PIPE, text=True, env=env)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "study", str(path), "--out", str(out), "--workers", "1"],
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
     deadline = time.monotonic() + 240
     while not list((out / "points").glob("*.parquet")) and time.monotonic() < deadline:
         time.sleep(0.2)

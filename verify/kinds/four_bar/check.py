@@ -86,7 +86,6 @@ __all__ = [
     "check_loop",
     "check_loop_scenario",
     "loop_from_scenario",
-
     "DEFAULT_LOOP_RESOLUTION_MM",
     "DEFAULT_LOOP_ANGLE_RESOLUTION_DEG",
     "DEFAULT_REFINE_LEVELS",
@@ -162,9 +161,7 @@ class _Geometry:
         """A witness's JSON form, with theta in [-45, 135) and phi in [0, 180] degrees (the same loop)."""
         x, y, th, ph = (float(c) for c in config)
         # The vertex set depends on |cos(phi/2)|, |sin(phi/2)| only and is symmetric under a half turn.
-        ph = 2 * math.degrees(
-            math.atan2(abs(math.sin(math.radians(ph) / 2)), abs(math.cos(math.radians(ph) / 2)))
-        )
+        ph = 2 * math.degrees(math.atan2(abs(math.sin(math.radians(ph) / 2)), abs(math.cos(math.radians(ph) / 2))))
         th = (th + 45.0) % 180.0 - 45.0  # both caging branches (near 0 and 90 degrees) read whole
         v = self.values([(x, y, th, ph)])[0]
         return {
@@ -181,8 +178,7 @@ class _Geometry:
         """Whether the loop surrounds the fingers at ``config``, clearance >= 1e-7 mm (0 rigid, 1 soft)."""
         w = self.witness(config)
         return (
-            w["surrounds"]
-            and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= WITNESS_CLEARANCE_MM
+            w["surrounds"] and w["rigid_clearance_mm" if column == 0 else "soft_clearance_mm"] >= WITNESS_CLEARANCE_MM
         )
 
     def optimise(self, start, column: int, scale) -> np.ndarray | None:
@@ -346,9 +342,7 @@ def check_loop(
     w = _find_witness(geo, best[0], 0, half)
     refined = {}
     if w is None and n_relevant:
-        remaining, w, n_boxes, fine = _refine(
-            geo, _cell_boxes(grid, idx), half, 0, levels=refine, max_boxes=max_boxes
-        )
+        remaining, w, n_boxes, fine = _refine(geo, _cell_boxes(grid, idx), half, 0, levels=refine, max_boxes=max_boxes)
         refined["rigid_caging"] = {
             "boxes": n_boxes,
             "undecided": remaining if w is None else None,
@@ -413,9 +407,7 @@ def check_loop(
     _decide_grasp(verdict, reasons)
     cells["refined"] = refined
     components = _components(idx, codes, grid) if label and n_relevant else {}
-    return LoopCheckResult(
-        d, grid, verdict, reasons, witnesses, cells, components, time.perf_counter() - start, code
-    )
+    return LoopCheckResult(d, grid, verdict, reasons, witnesses, cells, components, time.perf_counter() - start, code)
 
 
 def _find_witness(geo: _Geometry, best, column: int, half: np.ndarray):
@@ -451,10 +443,7 @@ def _components(idx: np.ndarray, codes: np.ndarray, grid: LoopGrid) -> dict:
 
 
 def _fmt(w: dict) -> str:
-    return (
-        f"(x {w['x_mm']:.3f} mm, y {w['y_mm']:.3f} mm, theta {w['theta_deg']:.3f} deg, "
-        f"phi {w['phi_deg']:.3f} deg)"
-    )
+    return f"(x {w['x_mm']:.3f} mm, y {w['y_mm']:.3f} mm, theta {w['theta_deg']:.3f} deg, phi {w['phi_deg']:.3f} deg)"
 
 
 def loop_from_scenario(scenario) -> FourBarLoop:
@@ -491,9 +480,13 @@ def check_loop_scenario(
         scenario.hand(),
         d,
         resolution=g.get("resolution", DEFAULT_LOOP_RESOLUTION_MM) if resolution is None else resolution,
-        angle_resolution=(g.get("angle_resolution", DEFAULT_LOOP_ANGLE_RESOLUTION_DEG) if angle_resolution is None
-                          else angle_resolution),
-        memory_budget_gb=(g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB) if memory_budget_gb is None
-                          else memory_budget_gb),
+        angle_resolution=(
+            g.get("angle_resolution", DEFAULT_LOOP_ANGLE_RESOLUTION_DEG)
+            if angle_resolution is None
+            else angle_resolution
+        ),
+        memory_budget_gb=(
+            g.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB) if memory_budget_gb is None else memory_budget_gb
+        ),
         **options,
     )

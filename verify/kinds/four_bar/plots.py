@@ -81,19 +81,28 @@ def plot_loop_checks(results, loop: FourBarLoop, hand: Hand, out, *, title: str 
             _draw_loop(ax, loop, config, _LINK)
             kind = "soft-free" if r.witnesses.get("soft_free") else "caged"
             theta, phi = w["theta_deg"] + 0.0, w["phi_deg"] + 0.0  # + 0.0: no "-0.0"
-            ax.set_xlabel(f"{kind} witness: theta {theta:.1f} deg, phi {phi:.1f} deg\n"
-                          f"rigid clearance {w['rigid_clearance_mm']:.2f} mm, "
-                          f"soft {w['soft_clearance_mm']:.2f} mm", fontsize=7.5)
+            ax.set_xlabel(
+                f"{kind} witness: theta {theta:.1f} deg, phi {phi:.1f} deg\n"
+                f"rigid clearance {w['rigid_clearance_mm']:.2f} mm, "
+                f"soft {w['soft_clearance_mm']:.2f} mm",
+                fontsize=7.5,
+            )
         else:
             ax.set_xlabel("no configuration surrounds both fingers\nclear of the rigid discs", fontsize=7.5)
         v = r.verdict
-        ax.set_title(f"d_mn = {r.d:g} mm\ncage {v['rigid_caging']}, soft {v['soft_deformation']}, "
-                     f"grasp {v['grasp']}", fontsize=8.5)
+        ax.set_title(
+            f"d_mn = {r.d:g} mm\ncage {v['rigid_caging']}, soft {v['soft_deformation']}, grasp {v['grasp']}",
+            fontsize=8.5,
+        )
         ax.set_xlim(-reach * 0.62, reach * 0.62)
         ax.set_ylim(-reach * 0.5, reach * 0.5)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
-    fig.suptitle(title or f"four-bar loop (a = {loop.a:g} mm, t = {loop.t:g} mm): links blue, rigid fingers "
-                 "grey, soft layers orange (mm)", fontsize=9)
+    fig.suptitle(
+        title
+        or f"four-bar loop (a = {loop.a:g} mm, t = {loop.t:g} mm): links blue, rigid fingers "
+        "grey, soft layers orange (mm)",
+        fontsize=9,
+    )
     fig.tight_layout()
     return save(fig, out, tight=False)

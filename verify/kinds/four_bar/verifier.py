@@ -24,7 +24,9 @@ from verify.verdicts import PROVEN, UNKNOWN, Budget, CheckResult, Label, Limit, 
 def _default_levels() -> int:
     """Levels of a check's refinement (``check.DEFAULT_REFINE_LEVELS``)."""
     from verify.kinds.four_bar.check import DEFAULT_REFINE_LEVELS
+
     return DEFAULT_REFINE_LEVELS
+
 
 __all__ = ["FourBarVerifier"]
 
@@ -35,8 +37,9 @@ def _witness(proves: str, w: dict | None) -> Witness | None:
     if not w:
         return None
     point = tuple(float(w[a]) for a in _AXES)
-    return Witness(proves, _AXES, (point,), float(w["rigid_clearance_mm"]),
-                   {"soft_clearance_mm": float(w["soft_clearance_mm"])})
+    return Witness(
+        proves, _AXES, (point,), float(w["rigid_clearance_mm"]), {"soft_clearance_mm": float(w["soft_clearance_mm"])}
+    )
 
 
 class FourBarVerifier(Verifier):
@@ -49,19 +52,31 @@ class FourBarVerifier(Verifier):
 
     kind = "four_bar"
     method = "certified cells of (x, y, theta, phi) where the loop surrounds both fingers"
-    labels = {"rigid_caging": Label("rigid-part caging (topology)", "cage"),
-              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp")}
+    labels = {
+        "rigid_caging": Label("rigid-part caging (topology)", "cage"),
+        "soft_deformation": Label("soft-part deformation", "soft"),
+        "grasp": Label("caging-based grasp", "grasp"),
+    }
     capabilities = Capabilities(
-        plot=AVAILABLE, robust_grasp=AVAILABLE,
-        pose_tolerance=unavailable("the loop has no distinguished pose: its verdicts are about every configuration "
-                                   "that surrounds both fingers"))
+        plot=AVAILABLE,
+        robust_grasp=AVAILABLE,
+        pose_tolerance=unavailable(
+            "the loop has no distinguished pose: its verdicts are about every configuration that surrounds both fingers"
+        ),
+    )
     default_resolution = DEFAULT_LOOP_RESOLUTION_MM
     default_angle_resolution = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG
     #: Levels a settle may reach beyond the check's, with the default budget (6 levels).
     settle_levels = 8
 
-    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None):
+    def __init__(
+        self,
+        scenario,
+        *,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        budget: Budget | None = None,
+    ):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.hand = scenario.hand()
         self._cache: dict = {}  # (d, levels, label) -> check.LoopCheckResult
@@ -70,6 +85,7 @@ class FourBarVerifier(Verifier):
     def loop(self):
         """The four-bar loop (:class:`cspace.loops.FourBarLoop`, mm), built on first use."""
         from verify.kinds.four_bar.check import loop_from_scenario
+
         return loop_from_scenario(self.scenario)
 
     def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:
@@ -92,15 +108,26 @@ class FourBarVerifier(Verifier):
         if rigid != PROVEN:
             return False, f"rigid-part caging {rigid} with fingers {delta:.4g} mm thicker"
         soft = shrunk.check(d, budget).verdict["soft_deformation"]
-        return soft == PROVEN, (f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
-                                  f"deformation {soft} with them {delta:.4g} mm thinner")
+        return soft == PROVEN, (
+            f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
+            f"deformation {soft} with them {delta:.4g} mm thinner"
+        )
 
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)
         if key not in self._cache:
             from verify.kinds.four_bar.check import check_loop
-            r = check_loop(self.loop, self.hand, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
-                           memory_budget_gb=memory_gb, refine=levels, label=label)
+
+            r = check_loop(
+                self.loop,
+                self.hand,
+                d,
+                resolution=self.resolution,
+                angle_resolution=self.angle_resolution,
+                memory_budget_gb=memory_gb,
+                refine=levels,
+                label=label,
+            )
             r.code = None if not label else r.code
             self._cache[key] = r
         return self._cache[key]
@@ -112,12 +139,16 @@ class FourBarVerifier(Verifier):
 
     def _result(self, r) -> CheckResult:
         witnesses = {}
-        w = _witness("rigid_caging proven: the loop surrounds both fingers clear of the rigid discs",
-                     r.witnesses.get("rigid_caging"))
+        w = _witness(
+            "rigid_caging proven: the loop surrounds both fingers clear of the rigid discs",
+            r.witnesses.get("rigid_caging"),
+        )
         if w is not None:
             witnesses["rigid_caging"] = w
-        w = _witness("soft_deformation refuted: a surrounding configuration clear of the soft layers",
-                     r.witnesses.get("soft_free"))
+        w = _witness(
+            "soft_deformation refuted: a surrounding configuration clear of the soft layers",
+            r.witnesses.get("soft_free"),
+        )
         if w is not None:
             witnesses["soft_deformation"] = w
         doc = r.to_dict()
@@ -128,10 +159,21 @@ class FourBarVerifier(Verifier):
         for refined in r.cells.get("refined", {}).values():
             cell_mm = min(cell_mm, 2 * refined["finest_half_mm"])
             cell_deg = min(cell_deg, 2 * refined["finest_half_deg"])
-        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, r.d,
-                           {k: Verdict(r.verdict[k]) for k in self.labels}, dict(r.reasons), r.seconds,
-                           {"cell_mm": cell_mm, "cell_deg": cell_deg}, witnesses, self.closed_form_at(r.d), details,
-                           r, legacy_keys=("grid", "cells", "components"))
+        return CheckResult(
+            self.scenario.name,
+            self.kind,
+            self.scenario.parameter,
+            r.d,
+            {k: Verdict(r.verdict[k]) for k in self.labels},
+            dict(r.reasons),
+            r.seconds,
+            {"cell_mm": cell_mm, "cell_deg": cell_deg},
+            witnesses,
+            self.closed_form_at(r.d),
+            details,
+            r,
+            legacy_keys=("grid", "cells", "components"),
+        )
 
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """Split the undecided cells more times (up to ``settle_levels`` + ``budget.levels`` - 6 levels)."""
@@ -140,21 +182,30 @@ class FourBarVerifier(Verifier):
             return None
         res = self._result(self._run(d, levels, budget.memory_gb, label=False))
         v = res.verdict[key]
-        return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
-                       Limit.CELL_BUDGET if v == UNKNOWN else None, res.witnesses.get(key))
+        return Settled(
+            v,
+            res.reasons[key],
+            res.resolution["cell_mm"],
+            res.resolution["cell_deg"],
+            Limit.CELL_BUDGET if v == UNKNOWN else None,
+            res.witnesses.get(key),
+        )
 
     def summary_lines(self, result: CheckResult) -> list[str]:
         """The grid and the cell counts behind a check (text report)."""
         g, c = result.details["grid"], result.details["cells"]
         if g is None:
             return ["no grid: the fingers are too far apart for the loop to surround them"]
-        lines = [f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x {g['cell_theta_deg']:g} deg "
-                 f"x {g['cell_phi_deg']:g} deg (x, y, theta, phi)",
-                 f"cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
-                 f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)"]
+        lines = [
+            f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x {g['cell_theta_deg']:g} deg "
+            f"x {g['cell_phi_deg']:g} deg (x, y, theta, phi)",
+            f"cells: {c['possibly_caged']:,} possibly caged ({c['surely_caged']:,} surely), "
+            f"{c['possibly_soft_free']:,} of them possibly soft-free ({c['surely_soft_free']:,} surely)",
+        ]
         if result.details["components"]:
-            lines.append(f"components of the possibly caged cells (4D, theta periodic): "
-                         f"{result.details['components']['count']}")
+            lines.append(
+                f"components of the possibly caged cells (4D, theta periodic): {result.details['components']['count']}"
+            )
         return lines
 
     def _plot(self, d: float, out: str, *, kind: str = "slice", **options) -> str:

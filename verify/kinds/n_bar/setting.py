@@ -40,8 +40,17 @@ from cspace.nbar_search import SearchResult, perimeter_bound, search
 from cspace.tolerances import LENGTH_TOLERANCE, WITNESS_CLEARANCE_MM
 from verify.verdicts import PROVEN, REFUTED, conjunction
 
-__all__ = ["LOOP_SHAPES", "LoopSetting", "LoopMemory", "loop_setting", "decide", "check_loop", "describe_setting",
-           "exact_witness_clearance", "perimeter_bound"]
+__all__ = [
+    "LOOP_SHAPES",
+    "LoopSetting",
+    "LoopMemory",
+    "loop_setting",
+    "decide",
+    "check_loop",
+    "describe_setting",
+    "exact_witness_clearance",
+    "perimeter_bound",
+]
 
 LOOP_SHAPES = ("n_bar", "strap")
 
@@ -97,14 +106,16 @@ def loop_setting(scenario) -> LoopSetting | None:
     if kind not in LOOP_SHAPES:
         return None
     if h.get("r_soft") is None:
-        raise ScenarioError(f"{scenario.source} [hand]: missing key 'r_soft': a loop's verdicts need the soft "
-                            "layer's outer radius (mm)")
+        raise ScenarioError(
+            f"{scenario.source} [hand]: missing key 'r_soft': a loop's verdicts need the soft layer's outer radius (mm)"
+        )
     r_rigid, r_soft = float(h["r_rigid"]), float(h["r_soft"])
     if kind == "n_bar":
         return LoopSetting("n_bar", LoopParameters(o["n"], o["a"], o["t"]), r_rigid, r_soft)
     links = o.get("links", 256)
-    return LoopSetting("strap", LoopParameters(links, o["l"] / links, o["t"]), r_rigid, r_soft,
-                       strap_length=float(o["l"]))
+    return LoopSetting(
+        "strap", LoopParameters(links, o["l"] / links, o["t"]), r_rigid, r_soft, strap_length=float(o["l"])
+    )
 
 
 # ----------------------------------------------------------------------------- decisions
@@ -115,8 +126,12 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
     cen = finger_centres(d)
     lengths = np.hypot(*(np.roll(v, -1, axis=0) - v).T)
     clearance = float(link_distances(v, cen).min() - rho)
-    if (np.abs(lengths - loop.a).max() <= LENGTH_TOLERANCE * max(1.0, loop.a) and clearance >= WITNESS_CLEARANCE_MM
-            and is_simple(v) and all(winding_number(v, c) != 0 for c in cen)):
+    if (
+        np.abs(lengths - loop.a).max() <= LENGTH_TOLERANCE * max(1.0, loop.a)
+        and clearance >= WITNESS_CLEARANCE_MM
+        and is_simple(v)
+        and all(winding_number(v, c) != 0 for c in cen)
+    ):
         return clearance
     return None
 
@@ -125,8 +140,16 @@ def exact_witness_clearance(loop: LoopParameters, v, d: float, rho: float):
 STADIUM_SEED_FRACTIONS = (1.0, 0.8, 0.6, 0.4)
 
 
-def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20.0,
-           max_boxes: int = 50_000_000, seeds=(), resume=None) -> SearchResult:
+def decide(
+    setting: LoopSetting,
+    d: float,
+    rho: float,
+    *,
+    time_limit: float = 20.0,
+    max_boxes: int = 50_000_000,
+    seeds=(),
+    resume=None,
+) -> SearchResult:
     """Whether a closed loop around both fingers clears discs of radius ``rho`` (mm) at opening ``d`` (mm).
 
     In order: the explicit stadium loop; each of ``seeds`` (joints, mm: witnesses found at other
@@ -143,38 +166,75 @@ def decide(setting: LoopSetting, d: float, rho: float, *, time_limit: float = 20
     v = stadium_loop(loop, d, rho)
     clear = exact_witness_clearance(loop, v, d, rho)
     if clear is not None:
-        return SearchResult("witness", f"explicit stadium loop of {loop.n} links around both fingers, "
-                            f"clearance "
-                            f"{clear:.6f} mm (evaluated exactly)", 0, time.perf_counter() - start, v, clear)
+        return SearchResult(
+            "witness",
+            f"explicit stadium loop of {loop.n} links around both fingers, "
+            f"clearance "
+            f"{clear:.6f} mm (evaluated exactly)",
+            0,
+            time.perf_counter() - start,
+            v,
+            clear,
+        )
     if setting.kind == "strap":
         assert setting.strap_length is not None  # loop_setting sets it for a strap
         bound = (setting.strap_length - 2 * math.pi * rho) / 2
         if d > bound:
-            return SearchResult("empty", f"l = {setting.strap_length:g} mm < 2 d + 2 pi rho = "
-                                f"{2 * d + 2 * math.pi * rho:.4f} mm: no closed curve of length l surrounds "
-                                "both discs (perimeter of their convex hull)", 0, time.perf_counter() - start)
-        return SearchResult("budget", f"between the {loop.n}-link construction and the perimeter bound "
-                            f"{bound:.4f} mm: undecided", 0, time.perf_counter() - start)
+            return SearchResult(
+                "empty",
+                f"l = {setting.strap_length:g} mm < 2 d + 2 pi rho = "
+                f"{2 * d + 2 * math.pi * rho:.4f} mm: no closed curve of length l surrounds "
+                "both discs (perimeter of their convex hull)",
+                0,
+                time.perf_counter() - start,
+            )
+        return SearchResult(
+            "budget",
+            f"between the {loop.n}-link construction and the perimeter bound {bound:.4f} mm: undecided",
+            0,
+            time.perf_counter() - start,
+        )
     if resume is None and loop.perimeter >= 2 * d + 2 * math.pi * rho:
         seeds = [(str(name), np.asarray(sd, dtype=float)) for name, sd in seeds]
         for name, sd in seeds:
             clear = exact_witness_clearance(loop, sd, d, rho)
             if clear is not None:
-                return SearchResult("witness", f"the witness loop {name}, clearance {clear:.6f} mm at this "
-                                    "opening (evaluated exactly)", 0, time.perf_counter() - start, sd, clear)
+                return SearchResult(
+                    "witness",
+                    f"the witness loop {name}, clearance {clear:.6f} mm at this opening (evaluated exactly)",
+                    0,
+                    time.perf_counter() - start,
+                    sd,
+                    clear,
+                )
         starts = ([("the stadium loop", v)] if v is not None else []) + seeds
-        thin = [(f"the stadium loop at d_mn = {f * d:g} mm around points", stadium_loop(loop, f * d, 1e-3 * rho))
-                for f in STADIUM_SEED_FRACTIONS]
+        thin = [
+            (f"the stadium loop at d_mn = {f * d:g} mm around points", stadium_loop(loop, f * d, 1e-3 * rho))
+            for f in STADIUM_SEED_FRACTIONS
+        ]
         starts += [(name, sd) for name, sd in thin if sd is not None][:2]
         for name, sd in starts:
             cand = optimize_clearance(loop, sd, d, rho)
             clear = exact_witness_clearance(loop, cand, d, rho)
             if clear is not None:
-                return SearchResult("witness", f"a closed simple loop around both fingers with clearance "
-                                    f"{clear:.6f} mm (evaluated exactly; found by local optimization from "
-                                    f"{name})", 0, time.perf_counter() - start, cand, clear)
-    res = search(loop, d, rho, time_limit=max(0.0, time_limit - (time.perf_counter() - start)),
-                 max_boxes=max_boxes, resume=resume)
+                return SearchResult(
+                    "witness",
+                    f"a closed simple loop around both fingers with clearance "
+                    f"{clear:.6f} mm (evaluated exactly; found by local optimization from "
+                    f"{name})",
+                    0,
+                    time.perf_counter() - start,
+                    cand,
+                    clear,
+                )
+    res = search(
+        loop,
+        d,
+        rho,
+        time_limit=max(0.0, time_limit - (time.perf_counter() - start)),
+        max_boxes=max_boxes,
+        resume=resume,
+    )
     return dataclasses.replace(res, seconds=time.perf_counter() - start)
 
 
@@ -226,7 +286,6 @@ class LoopMemory:
         if res.witness is not None and all(abs(dw - d) > 1e-9 for dw, _ in self.witnesses[which]):
             self.witnesses[which].append((float(d), res.witness))
         return res
-
 
     def transition_guess(self, setting: LoopSetting, which: str, lo: float, hi: float, *, steps: int = 10):
         """Where the loops' best clearance for disc ``which`` reaches 0 between ``lo`` and ``hi`` (mm), or None.
@@ -289,13 +348,26 @@ class LoopCheck:
 
     def to_dict(self) -> dict:
         """JSON form (mm)."""
-        return {"d": self.d, "unit": "mm", "verdict": dict(self.verdict), "reasons": dict(self.reasons),
-                "rigid_search": self.rigid.to_dict(), "soft_search": self.soft.to_dict(),
-                "seconds": round(self.seconds, 3)}
+        return {
+            "d": self.d,
+            "unit": "mm",
+            "verdict": dict(self.verdict),
+            "reasons": dict(self.reasons),
+            "rigid_search": self.rigid.to_dict(),
+            "soft_search": self.soft.to_dict(),
+            "seconds": round(self.seconds, 3),
+        }
 
 
-def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
-               max_boxes: int = 50_000_000, discs=("rigid", "soft"), memory: LoopMemory | None = None) -> LoopCheck:
+def check_loop(
+    setting: LoopSetting,
+    d: float,
+    *,
+    time_limit: float = 20.0,
+    max_boxes: int = 50_000_000,
+    discs=("rigid", "soft"),
+    memory: LoopMemory | None = None,
+) -> LoopCheck:
     """The certified verdicts at opening ``d`` (mm); each search gets ``time_limit`` seconds.
 
     ``discs``: the searches to run (a verdict whose search is not run is ``unknown``, "not computed";
@@ -306,22 +378,30 @@ def check_loop(setting: LoopSetting, d: float, *, time_limit: float = 20.0,
     memory = LoopMemory() if memory is None else memory
     res = {}
     for which in ("rigid", "soft"):
-        res[which] = (memory.decide(setting, d, which, time_limit=time_limit, max_boxes=max_boxes)
-                      if which in discs else SearchResult("budget", "not computed", 0, 0.0))
+        res[which] = (
+            memory.decide(setting, d, which, time_limit=time_limit, max_boxes=max_boxes)
+            if which in discs
+            else SearchResult("budget", "not computed", 0, 0.0)
+        )
     rig, soft = res["rigid"], res["soft"]
     verdict = {"rigid_caging": _VERDICT[rig.status], "soft_deformation": _SOFT[soft.status]}
     verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
-    reasons = {"rigid_caging": f"rigid discs (rho = {setting.rho_rigid:g} mm): {rig.reason}",
-               "soft_deformation": f"soft discs (rho = {setting.rho_soft:g} mm): {soft.reason}",
-               "grasp": "both proven" if verdict["grasp"] == PROVEN else
-               ("one refuted" if verdict["grasp"] == REFUTED else "one undecided")}
+    reasons = {
+        "rigid_caging": f"rigid discs (rho = {setting.rho_rigid:g} mm): {rig.reason}",
+        "soft_deformation": f"soft discs (rho = {setting.rho_soft:g} mm): {soft.reason}",
+        "grasp": "both proven"
+        if verdict["grasp"] == PROVEN
+        else ("one refuted" if verdict["grasp"] == REFUTED else "one undecided"),
+    }
     return LoopCheck(d, verdict, reasons, rig, soft, time.perf_counter() - start)
 
 
 def describe_setting(setting: LoopSetting) -> str:
     """The loop in one line (mm)."""
     if setting.kind == "strap":
-        return (f"strap l = {setting.strap_length:g} mm, t = {setting.loop.t:g} mm (witnesses from the "
-                f"{setting.loop.n}-link loop of that length)")
+        return (
+            f"strap l = {setting.strap_length:g} mm, t = {setting.loop.t:g} mm (witnesses from the "
+            f"{setting.loop.n}-link loop of that length)"
+        )
     p = setting.loop
     return f"{p.n} links of a = {p.a:g} mm, t = {p.t:g} mm (perimeter {p.perimeter:g} mm)"

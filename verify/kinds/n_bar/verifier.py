@@ -39,8 +39,13 @@ def _witness(proves: str, search) -> Witness | None:
         return None
     joints = [(float(x), float(y)) for x, y in search.witness]
     axes = tuple(f"{c}{i}_mm" for i in range(len(joints)) for c in "xy")
-    return Witness(proves, axes, (tuple(v for j in joints for v in j),), search.witness_clearance,
-                   {"configuration": "joint centres of the closed loop, in order"})
+    return Witness(
+        proves,
+        axes,
+        (tuple(v for j in joints for v in j),),
+        search.witness_clearance,
+        {"configuration": "joint centres of the closed loop, in order"},
+    )
 
 
 class NBarVerifier(Verifier):
@@ -52,15 +57,28 @@ class NBarVerifier(Verifier):
 
     kind = "n_bar"
     method = "branch-and-bound over loop configurations"
-    labels = {"rigid_caging": Label("rigid-part caging", "cage"),
-              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp")}
+    labels = {
+        "rigid_caging": Label("rigid-part caging", "cage"),
+        "soft_deformation": Label("soft-part deformation", "soft"),
+        "grasp": Label("caging-based grasp", "grasp"),
+    }
     default_resolution = 1.0
     default_angle_resolution = 1.0
-    capabilities = Capabilities(plot=unavailable("a loop changes shape, so it has no (x, y, theta) slice to draw; "
-                                                 "`check` and `sweep` report witness configurations"))
+    capabilities = Capabilities(
+        plot=unavailable(
+            "a loop changes shape, so it has no (x, y, theta) slice to draw; "
+            "`check` and `sweep` report witness configurations"
+        )
+    )
 
-    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None):
+    def __init__(
+        self,
+        scenario,
+        *,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        budget: Budget | None = None,
+    ):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         setting = loop_setting(scenario)
         assert setting is not None  # this verifier is registered for the loop shapes only
@@ -80,8 +98,16 @@ class NBarVerifier(Verifier):
 
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d_mn = d`` (mm): the searches of ``keys`` only (the others "not computed")."""
-        return self._result(check_loop(self.setting, d, time_limit=self._seconds(budget), max_boxes=budget.boxes,
-                                       discs=self._discs(keys), memory=self.memory))
+        return self._result(
+            check_loop(
+                self.setting,
+                d,
+                time_limit=self._seconds(budget),
+                max_boxes=budget.boxes,
+                discs=self._discs(keys),
+                memory=self.memory,
+            )
+        )
 
     def _result(self, res) -> CheckResult:
         witnesses = {}
@@ -91,20 +117,44 @@ class NBarVerifier(Verifier):
         w = _witness("soft_deformation refuted: a closed loop around both fingers clear of the soft discs", res.soft)
         if w is not None:
             witnesses["soft_deformation"] = w
-        details = {"object": describe_setting(self.setting), "method": "loop branch-and-bound",
-                   "rigid_search": res.rigid.to_dict(), "soft_search": res.soft.to_dict()}
-        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, res.d,
-                           {k: Verdict(res.verdict[k]) for k in self.labels}, dict(res.reasons), res.seconds,
-                           {"cell_mm": None, "cell_deg": None}, witnesses, self.closed_form_at(res.d), details, res,
-                           legacy_keys=("method", "rigid_search", "soft_search"))
+        details = {
+            "object": describe_setting(self.setting),
+            "method": "loop branch-and-bound",
+            "rigid_search": res.rigid.to_dict(),
+            "soft_search": res.soft.to_dict(),
+        }
+        return CheckResult(
+            self.scenario.name,
+            self.kind,
+            self.scenario.parameter,
+            res.d,
+            {k: Verdict(res.verdict[k]) for k in self.labels},
+            dict(res.reasons),
+            res.seconds,
+            {"cell_mm": None, "cell_deg": None},
+            witnesses,
+            self.closed_form_at(res.d),
+            details,
+            res,
+            legacy_keys=("method", "rigid_search", "soft_search"),
+        )
 
     def _settle(self, d: float, key: str, budget: Budget) -> Settled:
         """Search on (the check's undecided boxes) up to four times the boxes, three times the seconds."""
-        res = self._result(check_loop(self.setting, d, time_limit=self._seconds(budget, 3.0),
-                                      max_boxes=4 * budget.boxes, discs=self._discs((key,)), memory=self.memory))
+        res = self._result(
+            check_loop(
+                self.setting,
+                d,
+                time_limit=self._seconds(budget, 3.0),
+                max_boxes=4 * budget.boxes,
+                discs=self._discs((key,)),
+                memory=self.memory,
+            )
+        )
         v = res.verdict[key]
-        return Settled(v, res.reasons[key], None, None, Limit.BOX_BUDGET if v == UNKNOWN else None,
-                       res.witnesses.get(key))
+        return Settled(
+            v, res.reasons[key], None, None, Limit.BOX_BUDGET if v == UNKNOWN else None, res.witnesses.get(key)
+        )
 
     def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
         """Two settings around the guessed change (mm): ``0.2 T`` on the witness side, ``0.7 T`` beyond.
@@ -134,16 +184,27 @@ class NBarVerifier(Verifier):
 
     def summary_lines(self, result: CheckResult) -> list[str]:
         """Boxes the searches used (text report)."""
-        return [f"boxes: rigid {result.details['rigid_search']['boxes']}, "
-                f"soft {result.details['soft_search']['boxes']}"]
+        return [
+            f"boxes: rigid {result.details['rigid_search']['boxes']}, soft {result.details['soft_search']['boxes']}"
+        ]
 
     def known_conditions(self) -> dict:
         """The perimeter bounds (mm): necessary for rigid caging, sufficient for soft deformation."""
         p = self.setting.loop
-        return {"rigid_caging": {"necessary": {"upper": perimeter_bound(p, self.setting.rho_rigid),
-                                               "upper_inclusive": True,
-                                               "binding": "perimeter: n a >= 2 d_mn + 2 pi (r_rigid + t)"}},
-                "soft_deformation": {"sufficient": {"lower": perimeter_bound(p, self.setting.rho_soft),
-                                                    "lower_inclusive": False,
-                                                    "binding": "perimeter: n a < 2 d_mn + 2 pi (r_soft + t)"}},
-                "notes": ["The paper gives no condition for this loop. Exact ranges: caging-verify sweep."]}
+        return {
+            "rigid_caging": {
+                "necessary": {
+                    "upper": perimeter_bound(p, self.setting.rho_rigid),
+                    "upper_inclusive": True,
+                    "binding": "perimeter: n a >= 2 d_mn + 2 pi (r_rigid + t)",
+                }
+            },
+            "soft_deformation": {
+                "sufficient": {
+                    "lower": perimeter_bound(p, self.setting.rho_soft),
+                    "lower_inclusive": False,
+                    "binding": "perimeter: n a < 2 d_mn + 2 pi (r_soft + t)",
+                }
+            },
+            "notes": ["The paper gives no condition for this loop. Exact ranges: caging-verify sweep."],
+        }

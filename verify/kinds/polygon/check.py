@@ -72,9 +72,21 @@ from cspace.topology import POSSIBLY_FREE, SURELY_FREE, Components, label_classe
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN
 from verify.verdicts import decide_grasp as _decide_grasp
 
-__all__ = ["GridCheck", "Setting", "check_setting", "check_whole_grid", "check_window", "check_on_demand",
-           "check_scenario", "PROVEN", "REFUTED", "UNKNOWN",
-           "EMPTY_AT_RESOLUTION", "DEFAULT_RESOLUTION_MM", "DEFAULT_ANGLE_RESOLUTION_DEG"]
+__all__ = [
+    "GridCheck",
+    "Setting",
+    "check_setting",
+    "check_whole_grid",
+    "check_window",
+    "check_on_demand",
+    "check_scenario",
+    "PROVEN",
+    "REFUTED",
+    "UNKNOWN",
+    "EMPTY_AT_RESOLUTION",
+    "DEFAULT_RESOLUTION_MM",
+    "DEFAULT_ANGLE_RESOLUTION_DEG",
+]
 
 
 @dataclass(frozen=True)
@@ -131,7 +143,7 @@ class Embedded:
             return window
         out = np.full(shape, self.outside, dtype=window.dtype)
         i0, j0 = self.offset
-        out[i0:i0 + window.shape[0], j0:j0 + window.shape[1]] = window
+        out[i0 : i0 + window.shape[0], j0 : j0 + window.shape[1]] = window
         return out
 
 
@@ -218,14 +230,20 @@ class GridCheck:
         ij, occupied = self.q_over.columns()
         ii, jj = ij[:, 0], ij[:, 1]
         g = self.grid
-        box = (g.x_lo + ii.min() * g.cell_mm, g.x_lo + (ii.max() + 1) * g.cell_mm,
-               g.y_lo + jj.min() * g.cell_mm, g.y_lo + (jj.max() + 1) * g.cell_mm)
+        box = (
+            g.x_lo + ii.min() * g.cell_mm,
+            g.x_lo + (ii.max() + 1) * g.cell_mm,
+            g.y_lo + jj.min() * g.cell_mm,
+            g.y_lo + (jj.max() + 1) * g.cell_mm,
+        )
         if occupied.all() or not g.periodic:
             if occupied.all():
                 return box + (None, None)
             ks = np.nonzero(occupied)[0]
-            return box + (g.theta_lo_deg + (ks.min() - 0.5) * g.cell_deg,
-                          g.theta_lo_deg + (ks.max() + 0.5) * g.cell_deg)
+            return box + (
+                g.theta_lo_deg + (ks.min() - 0.5) * g.cell_deg,
+                g.theta_lo_deg + (ks.max() + 0.5) * g.cell_deg,
+            )
         # The longest circular run of empty theta cells; the arc is its complement.
         n = occupied.size
         best_len, best_end, run = 0, 0, 0
@@ -236,17 +254,24 @@ class GridCheck:
                     best_len, best_end = run, k
             else:
                 run = 0
-        first = (best_end + 1) % n                  # first occupied cell after the gap
+        first = (best_end + 1) % n  # first occupied cell after the gap
         length = n - min(best_len, n)
-        return box + (g.theta_lo_deg + (first - 0.5) * g.cell_deg,
-                      g.theta_lo_deg + (first + length - 0.5) * g.cell_deg)
+        return box + (g.theta_lo_deg + (first - 0.5) * g.cell_deg, g.theta_lo_deg + (first + length - 0.5) * g.cell_deg)
 
     def to_dict(self) -> dict:
         """The JSON form of ``caging-verify check --json`` (without the scenario keys)."""
-        return {"d": self.d, "unit": "mm", "grid": self.grid.to_dict(), "verdict": dict(self.verdict),
-                "reasons": dict(self.reasons), "volumes": self.volumes, "components": self.components,
-                "q_obj": {"x_mm": self.q_obj[0], "y_mm": self.q_obj[1], "theta_deg": self.q_obj[2]},
-                "q_obj_clearance_mm": self.q_clearance, "seconds": self.seconds}
+        return {
+            "d": self.d,
+            "unit": "mm",
+            "grid": self.grid.to_dict(),
+            "verdict": dict(self.verdict),
+            "reasons": dict(self.reasons),
+            "volumes": self.volumes,
+            "components": self.components,
+            "q_obj": {"x_mm": self.q_obj[0], "y_mm": self.q_obj[1], "theta_deg": self.q_obj[2]},
+            "q_obj_clearance_mm": self.q_clearance,
+            "seconds": self.seconds,
+        }
 
 
 def grid_error(obj: ObjectModel, order: int | None = None) -> float:
@@ -305,8 +330,9 @@ def _linked_cells(class_of, grid: GridSpec, q, q_free_margin: float, part_radius
     return [c for c, v in zip(near, classes, strict=True) if v == FREE]
 
 
-def _linked_labels(comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float,
-                   part_radius: float) -> dict:
+def _linked_labels(
+    comps: Components, cls: np.ndarray, grid: GridSpec, q, q_free_margin: float, part_radius: float
+) -> dict:
     """``U`` components that a straight free segment joins to ``q`` (:func:`_linked_cells`): label -> one such cell."""
     labels: dict[int, tuple[int, int, int]] = {}
     cells = _linked_cells(lambda cells: cls[tuple(cells.T)], grid, q, q_free_margin, part_radius)
@@ -349,8 +375,13 @@ def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx
     """
     if idx.shape[0] == 0 or idx.shape[0] > MAX_POINT_WITNESSES:
         return None
-    pts = np.column_stack([grid.x_lo + (idx[:, 0] + 0.5) * grid.cell_mm, grid.y_lo + (idx[:, 1] + 0.5) * grid.cell_mm,
-                           grid.theta_lo_deg + idx[:, 2] * grid.cell_deg])
+    pts = np.column_stack(
+        [
+            grid.x_lo + (idx[:, 0] + 0.5) * grid.cell_mm,
+            grid.y_lo + (idx[:, 1] + 0.5) * grid.cell_mm,
+            grid.theta_lo_deg + idx[:, 2] * grid.cell_deg,
+        ]
+    )
     c = clearance(obj.soft, centres, soft_radii, pts)
     ok = np.flatnonzero(c >= err + FLOAT_ALLOWANCE_MM)
     if ok.size == 0:
@@ -359,11 +390,20 @@ def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx
     return tuple(float(v) for v in pts[best])
 
 
-def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), *,
-                  resolution: float = DEFAULT_RESOLUTION_MM,
-                  angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
-                  memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB, window=None,
-                  eq10: bool = True, escape_map=None, on_demand: bool = False) -> GridCheck:
+def check_setting(
+    obj: ObjectModel,
+    hand: Hand,
+    d: float,
+    pose=(0.0, 0.0, 0.0),
+    *,
+    resolution: float = DEFAULT_RESOLUTION_MM,
+    angle_resolution: float = DEFAULT_ANGLE_RESOLUTION_DEG,
+    memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
+    window=None,
+    eq10: bool = True,
+    escape_map=None,
+    on_demand: bool = False,
+) -> GridCheck:
     """Certified verdicts of Eqs. 1-10 for ``obj`` in ``hand`` at hand parameter ``d``.
 
     Parameters
@@ -420,8 +460,18 @@ def check_setting(obj: ObjectModel, hand: Hand, d: float, pose=(0.0, 0.0, 0.0), 
     q = tuple(float(v) for v in pose)
     if len(q) != 3 or not all(math.isfinite(v) for v in q):
         raise ValueError(f"pose must be three finite numbers (x mm, y mm, theta degrees), got {pose!r}")
-    s = _prepare(obj, hand, d, q, start, resolution=resolution, angle_resolution=angle_resolution,
-                 memory_budget_gb=memory_budget_gb, window=window, on_demand=on_demand)
+    s = _prepare(
+        obj,
+        hand,
+        d,
+        q,
+        start,
+        resolution=resolution,
+        angle_resolution=angle_resolution,
+        memory_budget_gb=memory_budget_gb,
+        window=window,
+        on_demand=on_demand,
+    )
     if s.verdict["q_obj_free"] == REFUTED and not eq10:
         return _q_obj_blocked(s)
     if window is not None:
@@ -490,21 +540,51 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
     # labelled on the smaller window that suffices for it (cspace.grid.sub_window).
     err = grid_error(obj, order)
     if window is None:
-        grid = make_grid(centres, hand.soft_radii, obj.soft_radius, q[:2], pose_theta_deg=q[2], cell_mm=resolution,
-                         cell_deg=angle_resolution, period_deg=period, extra_bound=err,
-                         memory_budget_gb=memory_budget_gb,
-                         bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if on_demand else BYTES_PER_CELL)
+        grid = make_grid(
+            centres,
+            hand.soft_radii,
+            obj.soft_radius,
+            q[:2],
+            pose_theta_deg=q[2],
+            cell_mm=resolution,
+            cell_deg=angle_resolution,
+            period_deg=period,
+            extra_bound=err,
+            memory_budget_gb=memory_budget_gb,
+            bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if on_demand else BYTES_PER_CELL,
+        )
         rgrid, offset = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
     else:
-        grid = window_grid(window, q[:2], cell_mm=resolution, cell_deg=angle_resolution, period_deg=period,
-                           memory_budget_gb=memory_budget_gb, pose_theta=q[2])
+        grid = window_grid(
+            window,
+            q[:2],
+            cell_mm=resolution,
+            cell_deg=angle_resolution,
+            period_deg=period,
+            memory_budget_gb=memory_budget_gb,
+            pose_theta=q[2],
+        )
         rgrid, offset = grid, (0, 0)
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
     q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
     verdict = {"q_obj_free": _decide_free(q_rigid, err)}
     reasons = {"q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"}
-    return Setting(obj, hand, d, q, centres, err, grid, rgrid, (int(offset[0]), int(offset[1])), q_rigid, q_soft,
-                   verdict, reasons, start)
+    return Setting(
+        obj,
+        hand,
+        d,
+        q,
+        centres,
+        err,
+        grid,
+        rgrid,
+        (int(offset[0]), int(offset[1])),
+        q_rigid,
+        q_soft,
+        verdict,
+        reasons,
+        start,
+    )
 
 
 def _q_obj_blocked(s: Setting) -> GridCheck:
@@ -514,8 +594,20 @@ def _q_obj_blocked(s: Setting) -> GridCheck:
         verdict[key], reasons[key] = REFUTED, "q_obj overlaps a rigid finger (Eq. 9 fails)"
     verdict["eq10_soft_ics_empty"], reasons["eq10_soft_ics_empty"] = UNKNOWN, "not computed"
     empty = np.zeros((0, 0, 0), dtype=np.int8)
-    return GridCheck(s.d, s.grid, verdict, reasons, {}, {}, s.q, s.clearances, time.perf_counter() - s.start,
-                     Embedded(empty, None), empty, Embedded(empty.astype(bool), None))
+    return GridCheck(
+        s.d,
+        s.grid,
+        verdict,
+        reasons,
+        {},
+        {},
+        s.q,
+        s.clearances,
+        time.perf_counter() - s.start,
+        Embedded(empty, None),
+        empty,
+        Embedded(empty.astype(bool), None),
+    )
 
 
 @dataclass(frozen=True)
@@ -532,8 +624,9 @@ class _RigidPart:
     q_dist_reach: tuple | None
 
 
-def _rigid_part(s: Setting, rigid_cls: np.ndarray, soft_cls: np.ndarray, *, window, escape_map,
-                verdict: dict, reasons: dict) -> _RigidPart:
+def _rigid_part(
+    s: Setting, rigid_cls: np.ndarray, soft_cls: np.ndarray, *, window, escape_map, verdict: dict, reasons: dict
+) -> _RigidPart:
     """Label the rigid part's classes and decide rigid caging and soft deformation (Eqs. 7-10) into ``verdict``.
 
     ``O`` (possibly free, full connectivity) gives q_obj's cage; ``U`` (surely free, face connectivity)
@@ -558,13 +651,17 @@ def _rigid_part(s: Setting, rigid_cls: np.ndarray, soft_cls: np.ndarray, *, wind
         ui0, ui1, uj0, uj1 = 0, rgrid.nx, 0, rgrid.ny
     ugrid = rgrid.window(ui0, ui1, uj0, uj1)
     under = label_classes(rigid_cls[ui0:ui1, uj0:uj1], SURELY_FREE, full=False, periodic=rgrid.periodic)
-    linked = _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, s.q_rigid - err, obj.radius) \
-        if s.q_free else {}
+    linked = (
+        _linked_labels(under, rigid_cls[ui0:ui1, uj0:uj1], ugrid, q, s.q_rigid - err, obj.radius) if s.q_free else {}
+    )
     escapes = any(under.touches_border[n] for n in linked) and not caged and window is None
-    escape_start = next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items()
-                         if under.touches_border[n]), None) if escapes else None
+    escape_start = (
+        next(((i0 + ui0 + c[0], j0 + uj0 + c[1], c[2]) for n, c in linked.items() if under.touches_border[n]), None)
+        if escapes
+        else None
+    )
     in_u = under.mask(under.keep(linked)) if linked else np.zeros(ugrid.shape, dtype=bool)
-    soft_in_rigid = soft_cls[i0:i0 + rgrid.nx, j0:j0 + rgrid.ny]
+    soft_in_rigid = soft_cls[i0 : i0 + rgrid.nx, j0 : j0 + rgrid.ny]
     if window is not None and escape_map is not None and not caged and linked:
         escapes = _reaches_coarse_escape(in_u, ugrid, *escape_map)
     # Where no cage was proven on the whole window: the surely free cells joined to Q_dist, which a
@@ -572,19 +669,42 @@ def _rigid_part(s: Setting, rigid_cls: np.ndarray, soft_cls: np.ndarray, *, wind
     q_dist_reach = (ugrid, under) if window is None and not caged else None
 
     q_refuted = verdict["q_obj_free"] == REFUTED
-    _decide_cage(verdict, reasons, q_refuted=q_refuted, caged=caged, cage_cells=int(np.count_nonzero(q_over)),
-                 escapes=escapes, window=window)
+    _decide_cage(
+        verdict,
+        reasons,
+        q_refuted=q_refuted,
+        caged=caged,
+        cage_cells=int(np.count_nonzero(q_over)),
+        escapes=escapes,
+        window=window,
+    )
     soft_u = soft_in_rigid[ui0:ui1, uj0:uj1]
-    _decide_soft(verdict, reasons, q_refuted=q_refuted,
-                 cage_soft_blocked=caged and not np.any(q_over & (soft_in_rigid != BLOCKED)), escapes=escapes,
-                 cell_witness=lambda: _nearest_cell(witness, ugrid, q)
-                 if (witness := np.argwhere(in_u & (soft_u == FREE))).size else None,
-                 q_soft=s.q_soft if s.q_free else None, err=err,
-                 point_witness=lambda: _soft_free_centre(obj, s.centres, s.hand.soft_radii, ugrid,
-                                                         np.argwhere(in_u & (soft_u != BLOCKED)), err))
+    _decide_soft(
+        verdict,
+        reasons,
+        q_refuted=q_refuted,
+        cage_soft_blocked=caged and not np.any(q_over & (soft_in_rigid != BLOCKED)),
+        escapes=escapes,
+        cell_witness=lambda: (
+            _nearest_cell(witness, ugrid, q) if (witness := np.argwhere(in_u & (soft_u == FREE))).size else None
+        ),
+        q_soft=s.q_soft if s.q_free else None,
+        err=err,
+        point_witness=lambda: _soft_free_centre(
+            obj, s.centres, s.hand.soft_radii, ugrid, np.argwhere(in_u & (soft_u != BLOCKED)), err
+        ),
+    )
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
-    return _RigidPart(caged, escapes, escape_start, over, under, Embedded(q_over, (i0, j0), False),
-                      Embedded(in_u, (i0 + ui0, j0 + uj0), False), q_dist_reach)
+    return _RigidPart(
+        caged,
+        escapes,
+        escape_start,
+        over,
+        under,
+        Embedded(q_over, (i0, j0), False),
+        Embedded(in_u, (i0 + ui0, j0 + uj0), False),
+        q_dist_reach,
+    )
 
 
 def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
@@ -599,25 +719,46 @@ def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
     rigid_full = Embedded(rigid_cls, s.offset, FREE)
     if not eq10:
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
-        return _result_without_eq10(s, verdict, reasons, rigid_full, soft_cls, r, "not computed",
-                                    escape_start=r.escape_start)
+        return _result_without_eq10(
+            s, verdict, reasons, rigid_full, soft_cls, r, "not computed", escape_start=r.escape_start
+        )
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="soft-labelling") as pool:
         soft_job = pool.submit(_label_soft, soft_cls, s.grid.periodic)
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
         over_s, under_s, n_reached = soft_job.result()
-    n_soft_ics = _decide_eq10(s.obj, s.centres, s.hand.soft_radii, s.grid, soft_cls, over_s, s.err, s.q, verdict,
-                              reasons)
+    n_soft_ics = _decide_eq10(
+        s.obj, s.centres, s.hand.soft_radii, s.grid, soft_cls, over_s, s.err, s.q, verdict, reasons
+    )
     assert r.over is not None and r.under is not None  # labelled by _rigid_part
     _decide_grasp(verdict, reasons)
-    volumes, soft_components = _eq10_summary(s.grid, r.caged, r.escapes, r.in_u.count(), r.q_over.count(), over_s,
-                                             under_s, n_reached, n_soft_ics)
-    components = {"rigid_possibly_free": r.over.count, "rigid_possibly_free_enclosed": r.over.n_enclosed,
-                  **soft_components}
+    volumes, soft_components = _eq10_summary(
+        s.grid, r.caged, r.escapes, r.in_u.count(), r.q_over.count(), over_s, under_s, n_reached, n_soft_ics
+    )
+    components = {
+        "rigid_possibly_free": r.over.count,
+        "rigid_possibly_free_enclosed": r.over.n_enclosed,
+        **soft_components,
+    }
     if not r.caged:  # labelled over the whole window only when the cage is not proven
         components.update(rigid_surely_free=r.under.count, rigid_surely_free_enclosed=r.under.n_enclosed)
-    return GridCheck(s.d, s.grid, verdict, reasons, volumes, components, s.q, s.clearances,
-                     time.perf_counter() - s.start, rigid_full, soft_cls, r.q_over, r.escape_start,
-                     q_dist_reach=r.q_dist_reach, soft_over=over_s, q_under=r.in_u)
+    return GridCheck(
+        s.d,
+        s.grid,
+        verdict,
+        reasons,
+        volumes,
+        components,
+        s.q,
+        s.clearances,
+        time.perf_counter() - s.start,
+        rigid_full,
+        soft_cls,
+        r.q_over,
+        r.escape_start,
+        q_dist_reach=r.q_dist_reach,
+        soft_over=over_s,
+        q_under=r.in_u,
+    )
 
 
 def check_window(s: Setting, window, escape_map) -> GridCheck:
@@ -631,31 +772,58 @@ def check_window(s: Setting, window, escape_map) -> GridCheck:
     rigid_cls = classify(s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err)
     soft_cls = classify(s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err)
     r = _rigid_part(s, rigid_cls, soft_cls, window=window, escape_map=escape_map, verdict=verdict, reasons=reasons)
-    return _result_without_eq10(s, verdict, reasons, Embedded(rigid_cls, s.offset, FREE), soft_cls, r,
-                                "not decided on a sub-window")
+    return _result_without_eq10(
+        s, verdict, reasons, Embedded(rigid_cls, s.offset, FREE), soft_cls, r, "not decided on a sub-window"
+    )
 
 
-def _eq10_summary(grid: GridSpec, caged: bool, escapes: bool, n_under: int, n_over: int, over_s: Components,
-                  under_s: Components, n_reached: int, n_soft_ics: int) -> tuple[dict, dict]:
+def _eq10_summary(
+    grid: GridSpec,
+    caged: bool,
+    escapes: bool,
+    n_under: int,
+    n_over: int,
+    over_s: Components,
+    under_s: Components,
+    n_reached: int,
+    n_soft_ics: int,
+) -> tuple[dict, dict]:
     """The ``volumes`` (mm^2 x degrees) and the soft part's ``components`` of a check that decided Eq. 10.
 
     ``n_under`` / ``n_over``: cells of q_obj's U and O components; ``n_reached``: surely soft-free cells
     joined to Q_dist; ``n_soft_ics``: the surely soft-free cells of C'_free_ICS.
     """
     vol = grid.cell_volume
-    volumes = {"unit": "mm^2 deg",
-               "q_component": {"lower": None if escapes else float(n_under) * vol,
-                               "upper": float(n_over) * vol if caged else None,
-                               "reaches_q_dist": None if not (caged or escapes) else bool(escapes)},
-               "soft_ics": {"lower": float(n_soft_ics) * vol,
-                            "upper": float(over_s.sizes[1:].sum() - n_reached) * vol}}
-    components = {"soft_possibly_free": over_s.count, "soft_possibly_free_enclosed": over_s.n_enclosed,
-                  "soft_surely_free": under_s.count, "soft_surely_free_enclosed": under_s.n_enclosed}
+    volumes = {
+        "unit": "mm^2 deg",
+        "q_component": {
+            "lower": None if escapes else float(n_under) * vol,
+            "upper": float(n_over) * vol if caged else None,
+            "reaches_q_dist": None if not (caged or escapes) else bool(escapes),
+        },
+        "soft_ics": {"lower": float(n_soft_ics) * vol, "upper": float(over_s.sizes[1:].sum() - n_reached) * vol},
+    }
+    components = {
+        "soft_possibly_free": over_s.count,
+        "soft_possibly_free_enclosed": over_s.n_enclosed,
+        "soft_surely_free": under_s.count,
+        "soft_surely_free_enclosed": under_s.n_enclosed,
+    }
     return volumes, components
 
 
-def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_cls: np.ndarray, over_s: Components, err: float,
-                 q, verdict: dict, reasons: dict) -> int:
+def _decide_eq10(
+    obj,
+    centres,
+    soft_radii,
+    grid: GridSpec,
+    soft_cls: np.ndarray,
+    over_s: Components,
+    err: float,
+    q,
+    verdict: dict,
+    reasons: dict,
+) -> int:
     """Eq. 10 as printed (``C'_free_ICS`` empty), in place, from the labelled soft part; returns its sure cells' number.
 
     Refuted by a surely soft-free cell, or by a point witness (a cell centre whose exact soft clearance exceeds
@@ -670,29 +838,36 @@ def _decide_eq10(obj, centres, soft_radii, grid: GridSpec, soft_cls: np.ndarray,
     if n_sure:
         cells, _ = over_s.cells_where(enclosed, soft_cls, SURELY_FREE, limit=n_sure)
         verdict["eq10_soft_ics_empty"] = REFUTED
-        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
-                                          "its component cannot reach Q_dist" % _nearest_cell(cells, grid, q))
+        reasons["eq10_soft_ics_empty"] = (
+            "C'_free_ICS holds (%.2f mm, %.2f mm, %.2f deg): soft-free and "
+            "its component cannot reach Q_dist" % _nearest_cell(cells, grid, q)
+        )
         return n_sure
     if over_s.n_enclosed:  # at most one row more than MAX_POINT_WITNESSES: then no point is looked for
         cells, _ = over_s.cells_where(enclosed, soft_cls, POSSIBLY_FREE, limit=MAX_POINT_WITNESSES + 1)
         pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, cells, err)
     if pocket_point is not None:
         verdict["eq10_soft_ics_empty"] = REFUTED
-        reasons["eq10_soft_ics_empty"] = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
-                                          "soft clearance exceeds the polygonization error, in a component of "
-                                          "possibly soft-free cells that cannot reach Q_dist" % pocket_point)
+        reasons["eq10_soft_ics_empty"] = (
+            "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a cell centre whose exact "
+            "soft clearance exceeds the polygonization error, in a component of "
+            "possibly soft-free cells that cannot reach Q_dist" % pocket_point
+        )
     elif over_s.n_enclosed == 0:
         verdict["eq10_soft_ics_empty"] = EMPTY_AT_RESOLUTION
         reasons["eq10_soft_ics_empty"] = "every component of possibly soft-free cells reaches Q_dist"
     else:
         verdict["eq10_soft_ics_empty"] = UNKNOWN
-        reasons["eq10_soft_ics_empty"] = (f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
-                                          "cells, none with a surely soft-free cell: refine")
+        reasons["eq10_soft_ics_empty"] = (
+            f"{over_s.n_enclosed} enclosed component(s) of possibly soft-free "
+            "cells, none with a surely soft-free cell: refine"
+        )
     return 0
 
 
-def _decide_cage(verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, cage_cells: int, escapes: bool,
-                 window) -> None:
+def _decide_cage(
+    verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, cage_cells: int, escapes: bool, window
+) -> None:
     """Rigid-part caging (Eqs. 7-9), in place, from what the labelling or the fills found."""
     if q_refuted:
         verdict["rigid_caging"] = REFUTED
@@ -703,18 +878,30 @@ def _decide_cage(verdict: dict, reasons: dict, *, q_refuted: bool, caged: bool, 
     elif escapes:
         verdict["rigid_caging"] = REFUTED
         reasons["rigid_caging"] = "a chain of surely free cells joins q_obj to Q_dist: an escape path" + (
-            " (fine cells in the sub-window, then coarse cells)" if window is not None else "")
+            " (fine cells in the sub-window, then coarse cells)" if window is not None else ""
+        )
     elif window is not None:
         verdict["rigid_caging"] = UNKNOWN
         reasons["rigid_caging"] = "q_obj's possibly-free component reaches the border of the sub-window"
     else:
         verdict["rigid_caging"] = UNKNOWN
-        reasons["rigid_caging"] = ("q_obj's possibly-free component reaches Q_dist, but no surely free "
-                                   "path was found: refine the resolution")
+        reasons["rigid_caging"] = (
+            "q_obj's possibly-free component reaches Q_dist, but no surely free path was found: refine the resolution"
+        )
 
 
-def _decide_soft(verdict: dict, reasons: dict, *, q_refuted: bool, cage_soft_blocked: bool, escapes: bool,
-                 cell_witness, q_soft: float | None, err: float, point_witness) -> None:
+def _decide_soft(
+    verdict: dict,
+    reasons: dict,
+    *,
+    q_refuted: bool,
+    cage_soft_blocked: bool,
+    escapes: bool,
+    cell_witness,
+    q_soft: float | None,
+    err: float,
+    point_witness,
+) -> None:
     """What the grasp needs of Eq. 10 (soft-part deformation), in place.
 
     ``cage_soft_blocked``: the cage is closed and every cell of it surely soft-blocked. Only a closed
@@ -737,17 +924,23 @@ def _decide_soft(verdict: dict, reasons: dict, *, q_refuted: bool, cage_soft_blo
         reasons["soft_deformation"] = "q_obj's component reaches Q_dist, where the object sits undeformed"
     elif (cell := cell_witness()) is not None:
         verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = ("the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
-                                       "joined to q_obj through surely free cells" % cell)
+        reasons["soft_deformation"] = (
+            "the object can sit undeformed at (%.2f mm, %.2f mm, %.2f deg), "
+            "joined to q_obj through surely free cells" % cell
+        )
     elif q_soft is not None and _decide_free(q_soft, err) == PROVEN:  # a point witness: q_obj itself
         verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = (f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
-                                       f"exceeds the polygonization error {err:.2g} mm)")
+        reasons["soft_deformation"] = (
+            f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
+            f"exceeds the polygonization error {err:.2g} mm)"
+        )
     elif (point := point_witness()) is not None:
         verdict["soft_deformation"] = REFUTED
-        reasons["soft_deformation"] = ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
-                                       "clearance beyond the polygonization error), joined to q_obj through surely "
-                                       "free cells" % point)
+        reasons["soft_deformation"] = (
+            "the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (exact soft "
+            "clearance beyond the polygonization error), joined to q_obj through surely "
+            "free cells" % point
+        )
     else:
         verdict["soft_deformation"] = UNKNOWN
         reasons["soft_deformation"] = "possibly soft-free cells lie in q_obj's component, none surely: refine"
@@ -802,8 +995,15 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
         return cells, soft.classes_of(cells)
 
     q_refuted = verdict["q_obj_free"] == REFUTED
-    _decide_cage(verdict, reasons, q_refuted=q_refuted, caged=caged, cage_cells=int(over_cells.shape[0]),
-                 escapes=escapes, window=None)
+    _decide_cage(
+        verdict,
+        reasons,
+        q_refuted=q_refuted,
+        caged=caged,
+        cage_cells=int(over_cells.shape[0]),
+        escapes=escapes,
+        window=None,
+    )
     u_cells, u_soft = soft_classes(u_window)
 
     def cell_witness():  # from the fill's rows: no array of the grid's size
@@ -813,24 +1013,56 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
     def point_witness():
         return _soft_free_centre(obj, centres, hand.soft_radii, grid, u_cells[u_soft != BLOCKED], err)
 
-    _decide_soft(verdict, reasons, q_refuted=q_refuted,
-                 cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED), escapes=escapes,
-                 cell_witness=cell_witness, q_soft=s.q_soft if s.q_free else None, err=err,
-                 point_witness=point_witness)
+    _decide_soft(
+        verdict,
+        reasons,
+        q_refuted=q_refuted,
+        cage_soft_blocked=caged and not np.any(soft_classes(over_cells)[1] != BLOCKED),
+        escapes=escapes,
+        cell_witness=cell_witness,
+        q_soft=s.q_soft if s.q_free else None,
+        err=err,
+        point_witness=point_witness,
+    )
     rigid_full = Embedded(rigid.cls, (i0, j0), FREE)
     classified = rigid.classified_cells + soft.classified_cells
     if not eq10:
         part = _RigidPart(caged, escapes, escape_start, None, None, q_over, in_u, None)
-        return _result_without_eq10(s, verdict, reasons, rigid_full, soft.cls, part, "not computed",
-                                    escape_start=escape_start, classified_cells=classified)
+        return _result_without_eq10(
+            s,
+            verdict,
+            reasons,
+            rigid_full,
+            soft.cls,
+            part,
+            "not computed",
+            escape_start=escape_start,
+            classified_cells=classified,
+        )
     over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
     n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
     _decide_grasp(verdict, reasons)
-    volumes, components = _eq10_summary(grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s,
-                                        n_reached, n_soft_ics)
-    return GridCheck(s.d, grid, verdict, reasons, volumes, components, q, s.clearances,
-                     time.perf_counter() - s.start, rigid_full, soft.cls, q_over, escape_start, soft_over=over_s,
-                     q_under=in_u, classified_cells=classified)
+    volumes, components = _eq10_summary(
+        grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s, n_reached, n_soft_ics
+    )
+    return GridCheck(
+        s.d,
+        grid,
+        verdict,
+        reasons,
+        volumes,
+        components,
+        q,
+        s.clearances,
+        time.perf_counter() - s.start,
+        rigid_full,
+        soft.cls,
+        q_over,
+        escape_start,
+        soft_over=over_s,
+        q_under=in_u,
+        classified_cells=classified,
+    )
 
 
 def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, reach: Components) -> bool:
@@ -855,34 +1087,68 @@ def _reaches_coarse_escape(cells: np.ndarray, grid: GridSpec, coarse: GridSpec, 
     th_lo = th_lo - coarse.theta_lo_deg  # angles from the coarse grid's first cell centre
     ck = np.floor((th_lo + coarse.cell_deg / 2) / coarse.cell_deg + eps).astype(np.int64)
     ck_hi = np.floor((th_lo + grid.cell_deg + coarse.cell_deg / 2) / coarse.cell_deg - eps).astype(np.int64)
-    inside = (ci == ci_hi) & (cj == cj_hi) & (ck == ck_hi) & (ci >= 0) & (cj >= 0) & \
-        (ci < coarse.nx) & (cj < coarse.ny)
+    inside = (ci == ci_hi) & (cj == cj_hi) & (ck == ck_hi) & (ci >= 0) & (cj >= 0) & (ci < coarse.nx) & (cj < coarse.ny)
     if not np.any(inside):
         return False
     rows = np.column_stack([ci[inside], cj[inside], ck[inside] % coarse.ntheta])
     return bool(np.any(reach.touches_border[reach.label_at(rows)]))
 
 
-def _result_without_eq10(s: Setting, verdict: dict, reasons: dict, rigid: Embedded, soft_cls, part: _RigidPart,
-                         why: str, *, escape_start=None, classified_cells: int | None = None) -> GridCheck:
+def _result_without_eq10(
+    s: Setting,
+    verdict: dict,
+    reasons: dict,
+    rigid: Embedded,
+    soft_cls,
+    part: _RigidPart,
+    why: str,
+    *,
+    escape_start=None,
+    classified_cells: int | None = None,
+) -> GridCheck:
     """The result of a check that leaves Eq. 10 undecided (``why``: on a sub-window, or not asked for)."""
     verdict["eq10_soft_ics_empty"] = UNKNOWN
     reasons["eq10_soft_ics_empty"] = why
     _decide_grasp(verdict, reasons)
     vol = s.grid.cell_volume
     caged = part.caged
-    volumes = {"unit": "mm^2 deg",
-               "q_component": {"lower": float(part.in_u.count()) * vol if caged else None,
-                               "upper": float(part.q_over.count()) * vol if caged else None,
-                               "reaches_q_dist": None},
-               "soft_ics": {"lower": None, "upper": None}}
-    return GridCheck(s.d, s.grid, verdict, reasons, volumes, {}, s.q, s.clearances, time.perf_counter() - s.start,
-                     rigid, soft_cls, part.q_over, escape_start, q_dist_reach=part.q_dist_reach, q_under=part.in_u,
-                     classified_cells=classified_cells)
+    volumes = {
+        "unit": "mm^2 deg",
+        "q_component": {
+            "lower": float(part.in_u.count()) * vol if caged else None,
+            "upper": float(part.q_over.count()) * vol if caged else None,
+            "reaches_q_dist": None,
+        },
+        "soft_ics": {"lower": None, "upper": None},
+    }
+    return GridCheck(
+        s.d,
+        s.grid,
+        verdict,
+        reasons,
+        volumes,
+        {},
+        s.q,
+        s.clearances,
+        time.perf_counter() - s.start,
+        rigid,
+        soft_cls,
+        part.q_over,
+        escape_start,
+        q_dist_reach=part.q_dist_reach,
+        q_under=part.in_u,
+        classified_cells=classified_cells,
+    )
 
 
-def check_scenario(scenario, d: float, *, resolution: float | None = None,
-                   angle_resolution: float | None = None, memory_budget_gb: float | None = None) -> GridCheck:
+def check_scenario(
+    scenario,
+    d: float,
+    *,
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    memory_budget_gb: float | None = None,
+) -> GridCheck:
     """Run :func:`check_setting` on a :class:`~verify.scenario.Scenario` at hand parameter ``d`` (mm).
 
     Resolutions default to the scenario's ``[grid]`` table, then to 0.5 mm and 0.5 degrees.
@@ -891,8 +1157,13 @@ def check_scenario(scenario, d: float, *, resolution: float | None = None,
 
     def given(*values):
         return next(v for v in values if v is not None)
+
     return check_setting(
-        scenario.object_model(), scenario.hand(), d, scenario.pose,
+        scenario.object_model(),
+        scenario.hand(),
+        d,
+        scenario.pose,
         resolution=given(resolution, g.get("resolution"), DEFAULT_RESOLUTION_MM),
         angle_resolution=given(angle_resolution, g.get("angle_resolution"), DEFAULT_ANGLE_RESOLUTION_DEG),
-        memory_budget_gb=given(memory_budget_gb, g.get("memory_budget_gb"), DEFAULT_MEMORY_BUDGET_GB))
+        memory_budget_gb=given(memory_budget_gb, g.get("memory_budget_gb"), DEFAULT_MEMORY_BUDGET_GB),
+    )

@@ -42,7 +42,7 @@ _AXES = ("x_mm", "y_mm", "theta_deg")
 def _box_max(hi, i0, i1, j0, j1, ks) -> float:
     """Largest height over the box of cells ``[i0, i1] x [j0, j1] x ks`` (mm)."""
     hx, hy, ht = hi
-    return float(hx[min(i0, i1):max(i0, i1) + 1].max() + hy[min(j0, j1):max(j0, j1) + 1].max() + ht[list(ks)].max())
+    return float(hx[min(i0, i1) : max(i0, i1) + 1].max() + hy[min(j0, j1) : max(j0, j1) + 1].max() + ht[list(ks)].max())
 
 
 def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") -> EscapeEnergy:
@@ -71,12 +71,25 @@ def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") ->
     inf = math.inf
 
     def result(lo, hi, why_lo, why_hi, witness=None):
-        return EscapeEnergy(scenario, native.d, lo, hi, mass, tuple(down), tuple(com), h_q, resolution,
-                            {"lower": why_lo, "upper": why_hi}, witness, time.perf_counter() - start)
+        return EscapeEnergy(
+            scenario,
+            native.d,
+            lo,
+            hi,
+            mass,
+            tuple(down),
+            tuple(com),
+            h_q,
+            resolution,
+            {"lower": why_lo, "upper": why_hi},
+            witness,
+            time.perf_counter() - start,
+        )
 
     if native.verdict["q_obj_free"] != PROVEN or native.rigid_class.size == 0:
-        raise ValueError(f"no escape energy at d = {native.d:g} mm: q_obj is not proven free "
-                         f"({native.reasons['q_obj_free']})")
+        raise ValueError(
+            f"no escape energy at d = {native.d:g} mm: q_obj is not proven free ({native.reasons['q_obj_free']})"
+        )
     if not grid.periodic:
         raise ValueError("the escape energy needs a whole-window check (theta periodic)")
     cls = native.rigid_class
@@ -88,15 +101,17 @@ def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") ->
         why = "no chain of possibly free cells joins q_obj to Q_dist: a cage"
         return result(inf, inf, why, why)
     h_lo = max(value_lo, h_q) - h_q
-    why_lo = ("the least, over chains of possibly free cells (26-connected) from q_obj to Q_dist, of the "
-              "highest least-height of a cell")
+    why_lo = (
+        "the least, over chains of possibly free cells (26-connected) from q_obj to Q_dist, of the "
+        "highest least-height of a cell"
+    )
     # Upper bound: surely free cells at their largest height, face connectivity, from the cells linked to q_obj.
     err = grid_error(obj, max(1, round(360.0 / grid.period_deg)))
     seeds = linked_cells(cls, grid, q, native.q_clearance["rigid"] - err, obj.radius)
     if not seeds:
         return result(h_lo, inf, why_lo, "no surely free cell is joined to q_obj by a free segment: refine")
     seed_costs = []
-    for (i, j, k) in seeds:
+    for i, j, k in seeds:
         dk = (k - k0 + grid.ntheta // 2) % grid.ntheta - grid.ntheta // 2
         seed_costs.append(_box_max(hi, i0, i, j0, j, {k0, (k0 + dk) % grid.ntheta}))
     value_hi, chain = minimax_path(cls == FREE, hi, seeds, seed_costs, full=False, want_path=True)
@@ -111,9 +126,12 @@ def escape_energy(obj, hand, native, q, gravity: dict, *, scenario: str = "") ->
     path = np.vstack([np.asarray(q, dtype=float), points])
     exact = clearance(obj.rigid, hand.centres(native.d), hand.rigid_radii, path)
     heights = com_height(path, down, com)
-    witness = Witness("escape path: every cell surely free, the centre of mass at most h_hi above q_obj",
-                      _AXES, tuple(tuple(float(v) for v in p) for p in path), float(exact.min()),
-                      {"highest_vertex_height_mm": float(heights.max() - h_q)})
-    why_hi = (f"a chain of {len(chain)} face-adjacent surely free cells from q_obj to Q_dist, each at its "
-              "largest height")
+    witness = Witness(
+        "escape path: every cell surely free, the centre of mass at most h_hi above q_obj",
+        _AXES,
+        tuple(tuple(float(v) for v in p) for p in path),
+        float(exact.min()),
+        {"highest_vertex_height_mm": float(heights.max() - h_q)},
+    )
+    why_hi = f"a chain of {len(chain)} face-adjacent surely free cells from q_obj to Q_dist, each at its largest height"
     return result(h_lo, h_hi, why_lo, why_hi, witness)

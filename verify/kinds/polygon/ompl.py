@@ -49,9 +49,12 @@ def ompl_available() -> bool:
 
 def _require_ompl():
     if not ompl_available():
-        raise ValueError("OMPL is not installed: install the optional extra, pip install 'caging-verifier[ompl]' "
-                         "(or pip install .[ompl] from the source tree)")
+        raise ValueError(
+            "OMPL is not installed: install the optional extra, pip install 'caging-verifier[ompl]' "
+            "(or pip install .[ompl] from the source tree)"
+        )
     from ompl import base, geometric, util
+
     util.setLogLevel(util.LogLevel.LOG_NONE)
     return base, geometric
 
@@ -88,20 +91,32 @@ class OmplEscape:
 
     def to_dict(self) -> dict:
         """JSON form."""
-        return {"d": self.d, "unit": "mm", "angle_unit": "deg", "planner": self.planner,
-                "time_limit_s": self.time_limit, "found": self.found, "certified": self.certified,
-                "seconds": round(self.seconds, 4), "min_clearance_mm": self.min_clearance_mm,
-                "path": None if self.path is None else [[float(v) for v in p] for p in self.path]}
+        return {
+            "d": self.d,
+            "unit": "mm",
+            "angle_unit": "deg",
+            "planner": self.planner,
+            "time_limit_s": self.time_limit,
+            "found": self.found,
+            "certified": self.certified,
+            "seconds": round(self.seconds, 4),
+            "min_clearance_mm": self.min_clearance_mm,
+            "path": None if self.path is None else [[float(v) for v in p] for p in self.path],
+        }
 
     def text(self) -> str:
         """One or two lines for the terminal."""
         if not self.found:
-            return (f"OMPL ({self.planner}) found no escape at d = {self.d:g} mm within {self.time_limit:g} s "
-                    "(not a proof of a cage)")
+            return (
+                f"OMPL ({self.planner}) found no escape at d = {self.d:g} mm within {self.time_limit:g} s "
+                "(not a proof of a cage)"
+            )
         assert self.path is not None  # a found escape has its path
         verdict = "re-checked exactly: a proven escape" if self.certified else "NOT confirmed by the exact re-check"
-        return (f"OMPL ({self.planner}) found an escape at d = {self.d:g} mm in {self.seconds:.3f} s, "
-                f"{len(self.path)} states; {verdict} (least clearance {self.min_clearance_mm:.4f} mm)")
+        return (
+            f"OMPL ({self.planner}) found an escape at d = {self.d:g} mm in {self.seconds:.3f} s, "
+            f"{len(self.path)} states; {verdict} (least clearance {self.min_clearance_mm:.4f} mm)"
+        )
 
 
 def state_validity(obj, hand, d: float):
@@ -111,6 +126,7 @@ def state_validity(obj, hand, d: float):
 
     def valid(x: float, y: float, theta_deg: float) -> bool:
         return float(measure((x, y, theta_deg))[0]) >= margin
+
     return valid
 
 
@@ -144,8 +160,9 @@ def recheck_path(obj, hand, d: float, path) -> tuple[bool, float]:
     return True, least
 
 
-def search_escape(obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planner: str = "RRTConnect",
-                  seed: int | None = None) -> OmplEscape:
+def search_escape(
+    obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planner: str = "RRTConnect", seed: int | None = None
+) -> OmplEscape:
     """Search an escape from ``q_obj`` to beyond the verifier's window with OMPL within ``time_limit`` s.
 
     Parameters
@@ -170,10 +187,12 @@ def search_escape(obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planne
     ob, og = _require_ompl()
     if seed is not None:
         from ompl import util
+
         util.RNG.setSeed(int(seed))
     centres = hand.centres(d)
-    grid = make_grid(centres, hand.rigid_radii, obj.radius, q_obj[:2], cell_mm=1.0, cell_deg=10.0,
-                     memory_budget_gb=64.0)
+    grid = make_grid(
+        centres, hand.rigid_radii, obj.radius, q_obj[:2], cell_mm=1.0, cell_deg=10.0, memory_budget_gb=64.0
+    )
     x0, y0 = grid.x_lo, grid.y_lo
     x1, y1 = x0 + grid.nx * grid.cell_mm, y0 + grid.ny * grid.cell_mm
     pad = 2.0 * obj.radius
@@ -194,7 +213,7 @@ def search_escape(obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planne
     start.setX(float(q_obj[0]))
     start.setY(float(q_obj[1]))
     start.setYaw(math.radians(float(q_obj[2])))
-    goal.setX(x0 - pad / 2)       # beyond the window: the object touches no finger there (Q_dist)
+    goal.setX(x0 - pad / 2)  # beyond the window: the object touches no finger there (Q_dist)
     goal.setY(0.5 * (y0 + y1))
     goal.setYaw(0.0)
     pdef = ob.ProblemDefinition(si)
@@ -209,8 +228,12 @@ def search_escape(obj, hand, d: float, q_obj, *, time_limit: float = 5.0, planne
     if not found:
         return OmplEscape(float(d), False, False, seconds, None, None, planner, float(time_limit))
     sol = pdef.getSolutionPath()
-    pts = np.array([(sol.getState(i).getX(), sol.getState(i).getY(), math.degrees(sol.getState(i).getYaw()))
-                    for i in range(sol.getStateCount())])
+    pts = np.array(
+        [
+            (sol.getState(i).getX(), sol.getState(i).getY(), math.degrees(sol.getState(i).getYaw()))
+            for i in range(sol.getStateCount())
+        ]
+    )
     steps = (np.diff(pts[:, 2]) + 180.0) % 360.0 - 180.0  # OMPL's SO(2) goes the short way round
     pts[1:, 2] = pts[0, 2] + np.cumsum(steps)
     ok, least = recheck_path(obj, hand, d, pts)

@@ -20,6 +20,7 @@ from cspace.clearance import BLOCKED, FREE, MIXED  # noqa: E402
 
 __all__ = ["plot_slice", "plot_escape", "draw_object"]
 
+
 def _placed(geom, x, y, theta_deg):
     return shapely.affinity.translate(shapely.affinity.rotate(geom, theta_deg, origin=(0, 0)), x, y)
 
@@ -73,13 +74,21 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     ax.set_xlabel("x of the object's reference point (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_title(f"configurations at theta = {grid.thetas_deg[k]:.1f} deg")
-    ax.legend(handles=[Patch(color="#4a4a4a", label="rigid part hits a rigid finger"),
-                       Patch(color="#7fb2e5", label="q_obj's component of C_free"),
-                       Patch(color="#ffffff", ec="#999999", label="other free configurations"),
-                       Patch(color="#cfe8c9", label="free of the soft parts too (C'_free)"),
-                       Patch(color="#f0a030", label="uncertain at this resolution"),
-                       plt.Line2D([], [], marker="*", color="black", ls="", label="q_obj")],
-              loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize=7, frameon=False)
+    ax.legend(
+        handles=[
+            Patch(color="#4a4a4a", label="rigid part hits a rigid finger"),
+            Patch(color="#7fb2e5", label="q_obj's component of C_free"),
+            Patch(color="#ffffff", ec="#999999", label="other free configurations"),
+            Patch(color="#cfe8c9", label="free of the soft parts too (C'_free)"),
+            Patch(color="#f0a030", label="uncertain at this resolution"),
+            plt.Line2D([], [], marker="*", color="black", ls="", label="q_obj"),
+        ],
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.13),
+        ncol=3,
+        fontsize=7,
+        frameon=False,
+    )
     draw_object(bx, obj, hand, result.d, q)
     parts = [Patch(color="#3b6ea8", label="rigid part A_obj")]
     if not obj.soft.equals(obj.rigid):
@@ -91,8 +100,9 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     bx.set_xlabel("x (mm)")
     bx.set_ylabel("y (mm)")
     v = result.verdict
-    bx.set_title(f"object at q_obj; cage {v['rigid_caging']}, soft {v['soft_deformation']}, "
-                 f"grasp {v['grasp']}", fontsize=9)
+    bx.set_title(
+        f"object at q_obj; cage {v['rigid_caging']}, soft {v['soft_deformation']}, grasp {v['grasp']}", fontsize=9
+    )
     fig.suptitle(title or f"d = {result.d:g} mm, cells {grid.cell_mm:g} mm x {grid.cell_deg:g} deg")
     return save(fig, path)
 
@@ -112,7 +122,7 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     ncols = min(4, len(pick))
     nrows = -(-len(pick) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows + 0.4), squeeze=False)
-    for ax in axes.ravel()[len(pick):]:
+    for ax in axes.ravel()[len(pick) :]:
         ax.axis("off")
     for ax, n in zip(axes.ravel(), pick, strict=False):
         draw_object(ax, obj, hand, result.d, configs[n], soft=False)
@@ -121,14 +131,19 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
         ax.set_ylim(lo[1], hi[1])
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(f"step {n} of {len(configs) - 1}: ({configs[n, 0]:.0f}, {configs[n, 1]:.0f}) mm, "
-                     f"{configs[n, 2]:.0f} deg", fontsize=8)
-    fig.suptitle(f"escape at d = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
-                 f"(dark) along a chain of surely free cells to Q_dist (red: its reference point's path)",
-                 fontsize=9)
+        ax.set_title(
+            f"step {n} of {len(configs) - 1}: ({configs[n, 0]:.0f}, {configs[n, 1]:.0f}) mm, {configs[n, 2]:.0f} deg",
+            fontsize=8,
+        )
+    fig.suptitle(
+        f"escape at d = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
+        f"(dark) along a chain of surely free cells to Q_dist (red: its reference point's path)",
+        fontsize=9,
+    )
     out = save(fig, png_path)
     if gif_path is not None:
         from matplotlib.animation import FuncAnimation, PillowWriter
+
         fig, ax = plt.subplots(figsize=(4, 4))
         every = max(1, len(configs) // 60)
         seq = list(range(0, len(configs), every)) + [len(configs) - 1]

@@ -42,7 +42,7 @@ def _box_free(cls: np.ndarray, grid, q, a: float, b_deg: float) -> bool:
         ks = np.arange(grid.ntheta)
     else:
         ks = np.arange(k0, k1 + 1) % grid.ntheta
-    return bool(np.all(cls[i0:i1 + 1, j0:j1 + 1][:, :, ks] == FREE))
+    return bool(np.all(cls[i0 : i1 + 1, j0 : j1 + 1][:, :, ks] == FREE))
 
 
 def pose_box(result, obj, q) -> dict:
@@ -70,6 +70,13 @@ def pose_box(result, obj, q) -> dict:
             else:
                 hi = mid
     a, by = (lo, "cells") if lo >= ball else (ball, "free ball")
-    return {"xy_mm": a, "theta_deg": math.degrees(a / R), "by": by,
-            "reason": ("every cell the box meets is surely free" if by == "cells" else
-                       f"inside q_obj's exact free ball (clearance {native.q_clearance['rigid']:.4f} mm)")}
+    return {
+        "xy_mm": a,
+        "theta_deg": math.degrees(a / R),
+        "by": by,
+        "reason": (
+            "every cell the box meets is surely free"
+            if by == "cells"
+            else f"inside q_obj's exact free ball (clearance {native.q_clearance['rigid']:.4f} mm)"
+        ),
+    }

@@ -66,14 +66,23 @@ from cspace.topology import POSSIBLY_FREE, SURELY_FREE, label_periodic
 from verify.kinds.polygon.check import GridCheck, grid_error
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Limit
 
-__all__ = ["RefineBudget", "RefinedCage", "SplitCells", "refine_cage", "refine_pockets", "refine_soft",
-           "DEFAULT_MAX_LEVEL", "CEGAR_BYTES_PER_CELL"]
+__all__ = [
+    "RefineBudget",
+    "RefinedCage",
+    "SplitCells",
+    "refine_cage",
+    "refine_pockets",
+    "refine_soft",
+    "DEFAULT_MAX_LEVEL",
+    "CEGAR_BYTES_PER_CELL",
+]
 
 #: The budget of a refinement that is given none (frozen: one instance serves every call).
 _DEFAULT_BUDGET = RefineBudget()
 
 #: The rigid-caging verdict of each outcome of a CEGAR search from q_obj (the window's border is Q_dist).
 _VERDICT = {Closure.CLOSED: PROVEN, Closure.ESCAPE: REFUTED, Closure.UNDECIDED: UNKNOWN}
+
 
 @dataclass
 class RefinedCage:
@@ -110,12 +119,23 @@ def _cell_error(obj, hand, result: GridCheck) -> float:
     order = rotational_symmetry(obj.rigid, obj.soft)
     err = grid_error(obj, order)
     g = result.grid
-    whole = make_grid(hand.centres(result.d), hand.soft_radii, obj.soft_radius, result.q_obj[:2],
-                      pose_theta_deg=result.q_obj[2], cell_mm=g.cell_mm,
-                      cell_deg=g.cell_deg, period_deg=360.0 / order, extra_bound=err, memory_budget_gb=1e12)
+    whole = make_grid(
+        hand.centres(result.d),
+        hand.soft_radii,
+        obj.soft_radius,
+        result.q_obj[:2],
+        pose_theta_deg=result.q_obj[2],
+        cell_mm=g.cell_mm,
+        cell_deg=g.cell_deg,
+        period_deg=360.0 / order,
+        extra_bound=err,
+        memory_budget_gb=1e12,
+    )
     if whole != g:
-        raise ValueError("adaptive refinement needs a whole-window check of this object and hand (its border is "
-                         f"Q_dist); got a check on the grid {g.to_dict()}")
+        raise ValueError(
+            "adaptive refinement needs a whole-window check of this object and hand (its border is "
+            f"Q_dist); got a check on the grid {g.to_dict()}"
+        )
     return err
 
 
@@ -133,20 +153,29 @@ def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarr
     if cells.shape[0] == 0:
         return soft
     soft = soft.copy()
-    lazy = LazyClasses(obj.soft, hand.centres(result.d), hand.soft_radii, result.grid,
-                       polygonization_error=grid_error(obj))
+    lazy = LazyClasses(
+        obj.soft, hand.centres(result.d), hand.soft_radii, result.grid, polygonization_error=grid_error(obj)
+    )
     soft[tuple(cells.T)] = lazy.classes_of(cells)
     return soft
 
 
 def _how(run: CegarOutcome, presplit: int = 0) -> str:
     warm = f", {presplit} boxes split first where a refinement nearby had split" if presplit else ""
-    return (f"after {run.rounds} rounds of splitting mixed cells ({run.split_cells} split cells{warm}, down to "
-            f"{run.finest_cell_mm:g} mm x {run.finest_cell_deg:g} deg)")
+    return (
+        f"after {run.rounds} rounds of splitting mixed cells ({run.split_cells} split cells{warm}, down to "
+        f"{run.finest_cell_mm:g} mm x {run.finest_cell_deg:g} deg)"
+    )
 
 
-def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET,
-                warm: SplitCells | None = None, workspace: CegarWorkspace | None = None) -> RefinedCage:
+def refine_cage(
+    obj,
+    hand,
+    result: GridCheck,
+    budget: RefineBudget = _DEFAULT_BUDGET,
+    warm: SplitCells | None = None,
+    workspace: CegarWorkspace | None = None,
+) -> RefinedCage:
     """Settle ``rigid_caging`` (and ``soft_deformation``, ``grasp``) by splitting the mixed cells that decide.
 
     Parameters
@@ -216,13 +245,29 @@ def refine_cage(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BU
     splits = search.split_cells()
     search.release()
     limited_by = Limit(run.stopped_by) if run.stopped_by is not None else ""
-    return RefinedCage(verdict, why, run.rounds, run.leaves, run.finest_cell_mm, run.finest_cell_deg,
-                       time.perf_counter() - start, limited_by, cage_cells, splits)
+    return RefinedCage(
+        verdict,
+        why,
+        run.rounds,
+        run.leaves,
+        run.finest_cell_mm,
+        run.finest_cell_deg,
+        time.perf_counter() - start,
+        limited_by,
+        cage_cells,
+        splits,
+    )
 
 
-def refine_pockets(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET,
-                   cage_budget: RefineBudget | None = None, witness: list | None = None,
-                   workspace: CegarWorkspace | None = None) -> tuple[str, str]:
+def refine_pockets(
+    obj,
+    hand,
+    result: GridCheck,
+    budget: RefineBudget = _DEFAULT_BUDGET,
+    cage_budget: RefineBudget | None = None,
+    witness: list | None = None,
+    workspace: CegarWorkspace | None = None,
+) -> tuple[str, str]:
     """Settle ``eq10_soft_ics_empty``.
 
     Split enclosed components of possibly soft-free cells that are all MIXED, and (with ``cage_budget``)
@@ -297,8 +342,10 @@ def _closed_soft_component(result, budget, part, witness, workspace=None) -> str
         if run.closure == Closure.CLOSED:
             search.release()
             witness.append(tuple(float(v) for v in point))
-            return ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
-                    "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run)))
+            return (
+                "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free cell whose component of "
+                "possibly soft-free refined cells cannot reach Q_dist %s" % (*point, _how(run))
+            )
     search.release()
     return None
 
@@ -309,7 +356,7 @@ def _split_pockets(result, budget, part, start, witness):
     verdict, why = result.verdict["eq10_soft_ics_empty"], result.reasons["eq10_soft_ics_empty"]
     over = result.soft_over or label_periodic(result.soft_class != BLOCKED, full=True, periodic=g.periodic)
     enclosed = [n for n in range(1, over.count + 1) if not over.touches_border[n]]
-    f = 2.0 ** budget.max_level
+    f = 2.0**budget.max_level
     open_pockets = 0
     per_pocket = max(1, budget.max_leaves // max(1, len(enclosed)))
     # Every enclosed component's cells from one pass over its runs (no label array), grouped by component.
@@ -321,28 +368,35 @@ def _split_pockets(result, budget, part, start, witness):
     rows, labels = rows[order], labels[order]
     first = np.searchsorted(labels, np.arange(over.count + 2))
     for n in sorted(enclosed, key=lambda n: over.sizes[n]):
-        cells = np.ascontiguousarray(rows[first[n]:first[n + 1]], dtype=np.int64)
-        if np.any(result.soft_class[tuple(cells.T)] == FREE):   # decided by the grid already
+        cells = np.ascontiguousarray(rows[first[n] : first[n + 1]], dtype=np.int64)
+        if np.any(result.soft_class[tuple(cells.T)] == FREE):  # decided by the grid already
             return verdict, why
         # The pocket's cells split for the soft part alone (no rigid part: every child is rigid-free).
-        split = split_soft_cells(cells, np.ones(cells.shape[0], dtype=np.bool_), g, part,
-                                 max_level=budget.max_level, max_leaves=per_pocket)
+        split = split_soft_cells(
+            cells, np.ones(cells.shape[0], dtype=np.bool_), g, part, max_level=budget.max_level, max_leaves=per_pocket
+        )
         if split.config is not None:
             witness.append(split.config)
-            return REFUTED, ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell (or its "
-                             "exactly soft-free centre) in a component of possibly soft-free cells that cannot reach "
-                             "Q_dist" % split.config)
+            return REFUTED, (
+                "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): a surely soft-free refined cell (or its "
+                "exactly soft-free centre) in a component of possibly soft-free cells that cannot reach "
+                "Q_dist" % split.config
+            )
         if split.status != SoftSplitStatus.BLOCKED:
             open_pockets += 1
         if time.perf_counter() - start > budget.seconds:
             open_pockets += 1
             break
     if open_pockets == 0:
-        return EMPTY_AT_RESOLUTION, (f"every enclosed component of possibly soft-free cells ({len(enclosed)}) is "
-                                     f"surely soft-blocked after splitting down to {g.cell_mm / f:g} mm x "
-                                     f"{g.cell_deg / f:g} deg; the others reach Q_dist")
-    return UNKNOWN, (f"{open_pockets} of {len(enclosed)} enclosed component(s) of possibly soft-free cells stay "
-                     f"undecided down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg")
+        return EMPTY_AT_RESOLUTION, (
+            f"every enclosed component of possibly soft-free cells ({len(enclosed)}) is "
+            f"surely soft-blocked after splitting down to {g.cell_mm / f:g} mm x "
+            f"{g.cell_deg / f:g} deg; the others reach Q_dist"
+        )
+    return UNKNOWN, (
+        f"{open_pockets} of {len(enclosed)} enclosed component(s) of possibly soft-free cells stay "
+        f"undecided down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg"
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -350,8 +404,9 @@ def _split_pockets(result, budget, part, start, witness):
 # ---------------------------------------------------------------------------------------------------
 
 
-def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET,
-                cage: np.ndarray | None = None) -> tuple[str, str, str]:
+def refine_soft(
+    obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BUDGET, cage: np.ndarray | None = None
+) -> tuple[str, str, str]:
     """Settle ``soft_deformation`` inside a closed cage by splitting its cells that may be soft-free.
 
     Every free configuration of q_obj's component P lies in a cell of q_obj's possibly-free component
@@ -369,8 +424,12 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BU
         (``budget.max_leaves`` spent) or ``""``.
     """
     v, why = result.verdict["soft_deformation"], result.reasons["soft_deformation"]
-    if (v != UNKNOWN or (result.verdict["rigid_caging"] != PROVEN and cage is None) or result.rigid_class.size == 0
-            or result.q_component_under is None):
+    if (
+        v != UNKNOWN
+        or (result.verdict["rigid_caging"] != PROVEN and cage is None)
+        or result.rigid_class.size == 0
+        or result.q_component_under is None
+    ):
         return v, why, ""
     g = result.grid
     err = _cell_error(obj, hand, result)
@@ -384,14 +443,31 @@ def refine_soft(obj, hand, result: GridCheck, budget: RefineBudget = _DEFAULT_BU
     order = np.argsort(~linked, kind="stable")
     cells, linked = np.ascontiguousarray(cells[order]), linked[order]
     split = split_soft_cells(cells, linked, g, soft, rigid, max_level=budget.max_level, max_leaves=budget.max_leaves)
-    f = 2.0 ** budget.max_level
+    f = 2.0**budget.max_level
     if split.config is not None:
-        return REFUTED, ("the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (a surely soft-free refined "
-                         "cell, or its exactly soft-free centre), inside a surely free cell joined to q_obj"
-                         % split.config), ""
+        return (
+            REFUTED,
+            (
+                "the object can sit undeformed at (%.3f mm, %.3f mm, %.3f deg) (a surely soft-free refined "
+                "cell, or its exactly soft-free centre), inside a surely free cell joined to q_obj" % split.config
+            ),
+            "",
+        )
     if split.status == SoftSplitStatus.BLOCKED:
-        return PROVEN, (f"every refined cell of q_obj's closed possibly-free component ({cells.shape[0]} cells split, "
-                        f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg) is surely rigid- or soft-blocked"), ""
+        return (
+            PROVEN,
+            (
+                f"every refined cell of q_obj's closed possibly-free component ({cells.shape[0]} cells split, "
+                f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg) is surely rigid- or soft-blocked"
+            ),
+            "",
+        )
     limit = Limit.CELL_BUDGET if split.status == SoftSplitStatus.CELL_BUDGET else Limit.RESOLUTION
-    return UNKNOWN, (why + f"; still undecided after splitting {cells.shape[0]} cells (limited by {limit}: "
-                     f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)"), limit
+    return (
+        UNKNOWN,
+        (
+            why + f"; still undecided after splitting {cells.shape[0]} cells (limited by {limit}: "
+            f"down to {g.cell_mm / f:g} mm x {g.cell_deg / f:g} deg)"
+        ),
+        limit,
+    )

@@ -40,8 +40,16 @@ from typing import Any
 
 from verify.verdicts import PROVEN, REFUTED
 
-__all__ = ["SettingMemory", "setting_key", "grid_pocket", "pocket_nearby", "warm_start", "POCKET_NEARBY_MM",
-           "POCKET_TRIES", "WARM_START_MM"]
+__all__ = [
+    "SettingMemory",
+    "setting_key",
+    "grid_pocket",
+    "pocket_nearby",
+    "warm_start",
+    "POCKET_NEARBY_MM",
+    "POCKET_TRIES",
+    "WARM_START_MM",
+]
 
 #: Farthest setting (mm) whose pocket of C'_free_ICS is tried at another.
 POCKET_NEARBY_MM = 2.0
@@ -85,8 +93,15 @@ class SettingMemory:
     """
 
     #: Entries each store keeps (grid-sized results: few; small candidates: many).
-    CAPACITY = {"whole": 1, "on_demand": 1, "soft_whole": 4, "refined": 256, "cage_splits": 256, "pockets": 256,
-                "cage_window": 1}
+    CAPACITY = {
+        "whole": 1,
+        "on_demand": 1,
+        "soft_whole": 4,
+        "refined": 256,
+        "cage_splits": 256,
+        "pockets": 256,
+        "cage_window": 1,
+    }
 
     def __init__(self):
         self._stores: dict[str, OrderedDict] = {name: OrderedDict() for name in self.CAPACITY}
@@ -126,8 +141,11 @@ class SettingMemory:
         Nearest first; the setting ``d`` itself is left out.
         """
         k = setting_key(d)
-        out = [(abs(key[0] - k) / 1e9, key[0] / 1e9, value) for key, value in self._stores[store].items()
-               if key[0] != k and abs(key[0] - k) / 1e9 <= within_mm]
+        out = [
+            (abs(key[0] - k) / 1e9, key[0] / 1e9, value)
+            for key, value in self._stores[store].items()
+            if key[0] != k and abs(key[0] - k) / 1e9 <= within_mm
+        ]
         return sorted(out, key=lambda t: t[0])
 
     def __len__(self) -> int:
@@ -211,11 +229,14 @@ def pocket_nearby(memory: SettingMemory, d: float, obj, hand, on_demand_check, c
         closed, _, cells, _ = soft.fill(cell, full=True)
         if closed:
             key = "eq10_soft_ics_empty"
-            reason = ("C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): exactly soft-free beyond the polygonization "
-                      "error, in a component of %d possibly soft-free cells that cannot reach Q_dist (a pocket "
-                      "found at a nearby setting)" % (*p, cells.shape[0]))
-            result = dataclasses.replace(native, verdict={**native.verdict, key: REFUTED},
-                                         reasons={**native.reasons, key: reason})
+            reason = (
+                "C'_free_ICS holds (%.3f mm, %.3f mm, %.3f deg): exactly soft-free beyond the polygonization "
+                "error, in a component of %d possibly soft-free cells that cannot reach Q_dist (a pocket "
+                "found at a nearby setting)" % (*p, cells.shape[0])
+            )
+            result = dataclasses.replace(
+                native, verdict={**native.verdict, key: REFUTED}, reasons={**native.reasons, key: reason}
+            )
             return result, p
     return None
 

@@ -78,20 +78,31 @@ class PolygonVerifier(Verifier):
 
     kind = "polygon"
     method = "certified cell classes on an (x, y, theta) grid"
-    labels = {"q_obj_free": Label("q_obj free (Eq. 9)", "free"),
-              "rigid_caging": Label("rigid-part caging (Eqs. 7-9)", "cage"),
-              "soft_deformation": Label("soft-part deformation", "soft"), "grasp": Label("caging-based grasp", "grasp"),
-              "eq10_soft_ics_empty": Label("Eq. 10: C'_free_ICS empty", "eq10")}
-    capabilities = Capabilities(plot=AVAILABLE, escape_energy=AVAILABLE, robust_grasp=AVAILABLE,
-                                pose_tolerance=AVAILABLE, ompl_escape=AVAILABLE)
+    labels = {
+        "q_obj_free": Label("q_obj free (Eq. 9)", "free"),
+        "rigid_caging": Label("rigid-part caging (Eqs. 7-9)", "cage"),
+        "soft_deformation": Label("soft-part deformation", "soft"),
+        "grasp": Label("caging-based grasp", "grasp"),
+        "eq10_soft_ics_empty": Label("Eq. 10: C'_free_ICS empty", "eq10"),
+    }
+    capabilities = Capabilities(
+        plot=AVAILABLE, escape_energy=AVAILABLE, robust_grasp=AVAILABLE, pose_tolerance=AVAILABLE, ompl_escape=AVAILABLE
+    )
     study_brackets = ("q_obj_free_lower", *Verifier.study_brackets)
     takes_adaptive = True
     default_resolution = DEFAULT_RESOLUTION_MM
     default_angle_resolution = DEFAULT_ANGLE_RESOLUTION_DEG
     whole_grid_keys = (_EQ10,)
 
-    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None, adaptive: bool = True):
+    def __init__(
+        self,
+        scenario,
+        *,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        budget: Budget | None = None,
+        adaptive: bool = True,
+    ):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.adaptive = adaptive
         #: What is kept between settings (one key type, one eviction rule): :mod:`verify.kinds.polygon.reuse`.
@@ -130,6 +141,7 @@ class PolygonVerifier(Verifier):
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
         from verify.kinds.polygon.check import check_setting
+
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
@@ -143,9 +155,17 @@ class PolygonVerifier(Verifier):
             nearby = self._pocket_nearby(d, budget)
             if nearby is not None:
                 return self._result(nearby)
-        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb, eq10=eq10,
-                               on_demand=on_demand)
+        native = check_setting(
+            self.obj,
+            self.hand.at(d),
+            d,
+            self.scenario.pose,
+            resolution=self.resolution,
+            angle_resolution=self.angle_resolution,
+            memory_budget_gb=budget.memory_gb,
+            eq10=eq10,
+            on_demand=on_demand,
+        )
         if not on_demand:  # a whole grid, kept for refinement at the same setting
             self.memory.put("whole", d, (eq10, native))
         elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
@@ -161,6 +181,7 @@ class PolygonVerifier(Verifier):
     def _q_obj_only(self, d: float) -> CheckResult:
         from cspace.clearance import clearance
         from verify.kinds.polygon.check import _decide_free
+
         start = time.perf_counter()
         q = self.scenario.pose
         c = float(clearance(self.obj.rigid, self.hand.at(d).centres(d), self.hand.at(d).rigid_radii, [q])[0])
@@ -169,27 +190,51 @@ class PolygonVerifier(Verifier):
         reasons = {k: "not computed" for k in self.labels}
         verdict["q_obj_free"] = v
         reasons["q_obj_free"] = f"rigid clearance at q_obj is {c:.6f} mm"
-        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, float(d), verdict, reasons,
-                           time.perf_counter() - start, {"cell_mm": None, "cell_deg": None},
-                           {"q_obj_free": Witness(f"q_obj_free {v}", _AXES, (tuple(q),), c)})
+        return CheckResult(
+            self.scenario.name,
+            self.kind,
+            self.scenario.parameter,
+            float(d),
+            verdict,
+            reasons,
+            time.perf_counter() - start,
+            {"cell_mm": None, "cell_deg": None},
+            {"q_obj_free": Witness(f"q_obj_free {v}", _AXES, (tuple(q),), c)},
+        )
 
     def _result(self, native) -> CheckResult:
         doc = native.to_dict()
         details = {k: doc[k] for k in ("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm")}
-        witnesses = {"q_obj_free": Witness(f"q_obj_free {native.verdict['q_obj_free']}", _AXES, (native.q_obj,),
-                                           native.q_clearance["rigid"])}
+        witnesses = {
+            "q_obj_free": Witness(
+                f"q_obj_free {native.verdict['q_obj_free']}", _AXES, (native.q_obj,), native.q_clearance["rigid"]
+            )
+        }
         if native.escape_start is not None:
             centre = native.grid.cell_centre(*native.escape_start)
             witnesses["rigid_caging"] = Witness(
                 "rigid_caging refuted: a surely free cell joined to q_obj and to Q_dist by surely free cells",
-                _AXES, (native.q_obj, tuple(float(v) for v in centre)), None,
-                {"escape_start_cell": [int(v) for v in native.escape_start]})
+                _AXES,
+                (native.q_obj, tuple(float(v) for v in centre)),
+                None,
+                {"escape_start_cell": [int(v) for v in native.escape_start]},
+            )
         verdict = {k: Verdict(native.verdict[k]) for k in self.labels}
-        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, native.d, verdict,
-                           {k: native.reasons[k] for k in self.labels}, native.seconds,
-                           {"cell_mm": native.grid.cell_mm, "cell_deg": native.grid.cell_deg}, witnesses,
-                           self.closed_form_at(native.d), details, native,
-                           legacy_keys=("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm"))
+        return CheckResult(
+            self.scenario.name,
+            self.kind,
+            self.scenario.parameter,
+            native.d,
+            verdict,
+            {k: native.reasons[k] for k in self.labels},
+            native.seconds,
+            {"cell_mm": native.grid.cell_mm, "cell_deg": native.grid.cell_deg},
+            witnesses,
+            self.closed_form_at(native.d),
+            details,
+            native,
+            legacy_keys=("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm"),
+        )
 
     def _base(self, d: float, eq10: bool):
         """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
@@ -198,9 +243,16 @@ class PolygonVerifier(Verifier):
         kept = self.memory.get("whole", d)
         if kept is not None and (kept[0] or not eq10):
             return kept[1]
-        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
-                               eq10=eq10)
+        native = check_setting(
+            self.obj,
+            self.hand.at(d),
+            d,
+            self.scenario.pose,
+            resolution=self.resolution,
+            angle_resolution=self.angle_resolution,
+            memory_budget_gb=self.budget.memory_gb,
+            eq10=eq10,
+        )
         self.memory.put("whole", d, (eq10, native))
         return native
 
@@ -221,9 +273,17 @@ class PolygonVerifier(Verifier):
         hand = self.hand.at(d)
 
         def on_demand_check():
-            return check_setting(self.obj, hand, d, self.scenario.pose, resolution=self.resolution,
-                                 angle_resolution=self.angle_resolution, memory_budget_gb=budget.memory_gb,
-                                 eq10=False, on_demand=True)
+            return check_setting(
+                self.obj,
+                hand,
+                d,
+                self.scenario.pose,
+                resolution=self.resolution,
+                angle_resolution=self.angle_resolution,
+                memory_budget_gb=budget.memory_gb,
+                eq10=False,
+                on_demand=True,
+            )
 
         found = pocket_nearby(self.memory, d, self.obj, hand, on_demand_check, self.resolution, self.angle_resolution)
         if found is None:
@@ -247,9 +307,17 @@ class PolygonVerifier(Verifier):
         kept = self.memory.get("soft_whole", d)
         if kept is not None:
             return kept
-        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
-                               eq10=True, on_demand=True)
+        native = check_setting(
+            self.obj,
+            self.hand.at(d),
+            d,
+            self.scenario.pose,
+            resolution=self.resolution,
+            angle_resolution=self.angle_resolution,
+            memory_budget_gb=self.budget.memory_gb,
+            eq10=True,
+            on_demand=True,
+        )
         self.memory.put("soft_whole", d, native)
         return native
 
@@ -260,9 +328,11 @@ class PolygonVerifier(Verifier):
         See :mod:`verify.kinds.polygon.energy`.
         """
         from verify.kinds.polygon.energy import escape_energy
+
         native = self._base(d, eq10=False)
-        return escape_energy(self.obj, self.hand.at(d), native, self.scenario.pose, self.scenario.gravity,
-                             scenario=self.scenario.name)
+        return escape_energy(
+            self.obj, self.hand.at(d), native, self.scenario.pose, self.scenario.gravity, scenario=self.scenario.name
+        )
 
     def _ompl_escape(self, d: float, *, plot: str | None = None, **options):
         """OMPL's escape search at ``d`` (mm); an escape it finds is drawn into ``plot`` when given."""
@@ -273,8 +343,15 @@ class PolygonVerifier(Verifier):
             from verify.kinds.polygon.check import check_setting
             from verify.kinds.polygon.plots import plot_escape
 
-            native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                                   angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb)
+            native = check_setting(
+                self.obj,
+                self.hand.at(d),
+                d,
+                self.scenario.pose,
+                resolution=self.resolution,
+                angle_resolution=self.angle_resolution,
+                memory_budget_gb=self.budget.memory_gb,
+            )
             plot_escape(native, self.obj, self.hand.at(d), result.path, plot, None)
         return result
 
@@ -304,8 +381,9 @@ class PolygonVerifier(Verifier):
                 return False, str(exc)
             r = shrunk.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
         ok = r.verdict["grasp"] == PROVEN
-        return ok, (f"grasp {r.verdict['grasp']} with every finger {delta:.4g} mm thinner; q_obj's clearance "
-                    f"{c:.4f} mm")
+        return ok, (
+            f"grasp {r.verdict['grasp']} with every finger {delta:.4g} mm thinner; q_obj's clearance {c:.4f} mm"
+        )
 
     def _pose_tolerance(self, result: CheckResult) -> dict:
         """Half-widths ``a`` (mm, x and y) and ``a / R`` (rad, theta) of the largest pose box around q_obj.
@@ -314,6 +392,7 @@ class PolygonVerifier(Verifier):
         q_obj's exact free ball (clearance changes by at most ``hypot(dx, dy) + R |dtheta|``).
         """
         from verify.kinds.polygon.pose import pose_box
+
         return pose_box(result, self.obj, self.scenario.pose)
 
     # ----------------------------------------------------------------- refinement
@@ -333,19 +412,31 @@ class PolygonVerifier(Verifier):
     def _refine_pockets(self, d: float, budget: Budget) -> Settled:
         """Eq. 10 by splitting enclosed pockets (ten times the cells, four more levels) and the CEGAR loop."""
         from verify.kinds.polygon.refine import RefineBudget, refine_pockets
+
         base = self._soft_base(d)
-        pockets = RefineBudget(max_level=min(12, budget.levels + 4), max_leaves=10 * budget.cells,
-                               seconds=budget.seconds, memory_gb=budget.memory_gb)
-        cage = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
-                            memory_gb=budget.memory_gb)
+        pockets = RefineBudget(
+            max_level=min(12, budget.levels + 4),
+            max_leaves=10 * budget.cells,
+            seconds=budget.seconds,
+            memory_gb=budget.memory_gb,
+        )
+        cage = RefineBudget(
+            max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds, memory_gb=budget.memory_gb
+        )
         found: list = []
-        v, why = refine_pockets(self.obj, self.hand.at(d), base, pockets, cage, witness=found,
-                                workspace=self.memory.workspace)
+        v, why = refine_pockets(
+            self.obj, self.hand.at(d), base, pockets, cage, witness=found, workspace=self.memory.workspace
+        )
         if v == REFUTED and found:
             self._keep_pocket(d, found[0])
-        f = 2.0 ** pockets.max_level
-        return Settled(Verdict(v), why, base.grid.cell_mm / f, base.grid.cell_deg / f,
-                       None if v in (PROVEN, REFUTED) else Limit.CELL_BUDGET)
+        f = 2.0**pockets.max_level
+        return Settled(
+            Verdict(v),
+            why,
+            base.grid.cell_mm / f,
+            base.grid.cell_deg / f,
+            None if v in (PROVEN, REFUTED) else Limit.CELL_BUDGET,
+        )
 
     def _cage_base(self, d: float):
         """What a cage refinement at ``d`` (mm) starts from, without labelling the whole grid.
@@ -366,9 +457,17 @@ class PolygonVerifier(Verifier):
             return self._base(d, eq10=False)
         native = self.memory.get("on_demand", d)
         if native is None:
-            native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                                   angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb,
-                                   eq10=False, on_demand=True)
+            native = check_setting(
+                self.obj,
+                self.hand.at(d),
+                d,
+                self.scenario.pose,
+                resolution=self.resolution,
+                angle_resolution=self.angle_resolution,
+                memory_budget_gb=self.budget.memory_gb,
+                eq10=False,
+                on_demand=True,
+            )
         if native.rigid_class.size == 0:
             return native  # q_obj is not free: nothing to refine
         obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
@@ -385,9 +484,11 @@ class PolygonVerifier(Verifier):
         deformation open, the cage's possibly soft-free cells split.
         """
         from verify.kinds.polygon.refine import RefineBudget, refine_cage, refine_soft
+
         base = self._cage_base(d)
-        rb = RefineBudget(max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds,
-                          memory_gb=budget.memory_gb)
+        rb = RefineBudget(
+            max_level=budget.levels, max_leaves=budget.cells, seconds=budget.seconds, memory_gb=budget.memory_gb
+        )
         rc = refine_cage(self.obj, self.hand.at(d), base, rb, warm=self._warm_start(d), workspace=self.memory.workspace)
         if rc.splits is not None and rc.rounds + rc.leaves:
             self.memory.put("cage_splits", d, (rc.verdict["rigid_caging"], rc.splits))
@@ -397,12 +498,13 @@ class PolygonVerifier(Verifier):
         if verdict["rigid_caging"] == PROVEN and verdict["soft_deformation"] == UNKNOWN:
             # The cage is closed (by the grid, or by the CEGAR loop, which says which cells hold it) but
             # soft deformation is open: split the cage's possibly soft-free cells.
-            v, why, limit = refine_soft(self.obj, self.hand.at(d), base, rb,
-                                        None if base.verdict["rigid_caging"] == PROVEN else rc.cage_cells)
+            v, why, limit = refine_soft(
+                self.obj, self.hand.at(d), base, rb, None if base.verdict["rigid_caging"] == PROVEN else rc.cage_cells
+            )
             verdict["soft_deformation"], reasons["soft_deformation"] = v, why
             verdict["grasp"] = conjunction(verdict["rigid_caging"], v)
             limits["soft_deformation"] = limits["grasp"] = Limit(limit) if limit else Limit.CELL_BUDGET
-            f = 2.0 ** rb.max_level
+            f = 2.0**rb.max_level
             cells = (base.grid.cell_mm / f, base.grid.cell_deg / f)
         out = {}
         for k in _CAGE_KEYS:
@@ -427,8 +529,9 @@ class PolygonVerifier(Verifier):
         """
         from cspace.grid import BYTES_PER_CELL
 
-        small = dataclasses.replace(budget,
-                                    memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9))
+        small = dataclasses.replace(
+            budget, memory_gb=min(budget.memory_gb, REFINEMENT_MAX_CELLS * BYTES_PER_CELL / 1e9)
+        )
         max_refine = max(0, 2 + budget.levels - 6)
         finest = [self.resolution, self.angle_resolution]
         cage_window = self.memory.latest("cage_window")
@@ -453,20 +556,35 @@ class PolygonVerifier(Verifier):
             finest = [min(finest[0], r.grid.cell_mm), min(finest[1], r.grid.cell_deg)]
             if r.verdict[key] not in (UNKNOWN, EMPTY_AT_RESOLUTION):
                 return Settled(Verdict(r.verdict[key]), r.reasons[key], *finest)
-        return Settled(UNKNOWN, "undecided on the finest uniform grid within the memory budget", finest[0], finest[1],
-                       Limit.RESOLUTION)
+        return Settled(
+            UNKNOWN,
+            "undecided on the finest uniform grid within the memory budget",
+            finest[0],
+            finest[1],
+            Limit.RESOLUTION,
+        )
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
         from verify.kinds.polygon.check import check_setting
-        f = 2.0 ** level
+
+        f = 2.0**level
         try:
             escape_map = None
             whole = self.memory.get("whole", d)
             if window is not None and whole is not None:
                 escape_map = whole[1].q_dist_reach
-            return check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution / f,
-                                 angle_resolution=self.angle_resolution / f, memory_budget_gb=budget.memory_gb,
-                                 window=window, eq10=eq10 and window is None, escape_map=escape_map)
+            return check_setting(
+                self.obj,
+                self.hand.at(d),
+                d,
+                self.scenario.pose,
+                resolution=self.resolution / f,
+                angle_resolution=self.angle_resolution / f,
+                memory_budget_gb=budget.memory_gb,
+                window=window,
+                eq10=eq10 and window is None,
+                escape_map=escape_map,
+            )
         except (MemoryError, ValueError):
             return None
 
@@ -486,42 +604,58 @@ class PolygonVerifier(Verifier):
         x0, y0, x1, y1 = rigid.bounds
         w, h = x1 - x0, y1 - y0
         cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-        where = "the reference point at its bounding box's centre" if max(abs(cx), abs(cy)) < 1e-9 else \
-            f"its bounding box's centre at ({cx:.4g}, {cy:.4g}) mm from the reference point"
+        where = (
+            "the reference point at its bounding box's centre"
+            if max(abs(cx), abs(cy)) < 1e-9
+            else f"its bounding box's centre at ({cx:.4g}, {cy:.4g}) mm from the reference point"
+        )
         import shapely
 
         # Its thickness: the diameter of the largest disc inside it (an arm of a cross, a ring's wall).
         thick = 2.0 * shapely.maximum_inscribed_circle(rigid, tolerance=max(w, h) * 1e-4).length
-        lines = [f"object: {w:.4g} x {h:.4g} mm, {rigid.area:.4g} mm^2, {thick:.3g} mm thick ({where}); "
-                 f"{thick / self.resolution:.3g} cells of {self.resolution:g} mm across its thickness"]
+        lines = [
+            f"object: {w:.4g} x {h:.4g} mm, {rigid.area:.4g} mm^2, {thick:.3g} mm thick ({where}); "
+            f"{thick / self.resolution:.3g} cells of {self.resolution:g} mm across its thickness"
+        ]
         lines += [f"note: {n}" for n in self.obj.notes]
         if max(w, h) < self.METRES_MM:
-            lines.append(f"warning: the object is {w:.3g} x {h:.3g} mm: are its lengths in metres? Every length "
-                         "is in mm")
-        radii = [f.r_rigid for f in self.hand.fingers] if self.scenario.hand_spec.get("type") != "parallel-gripper" \
-            else []
+            lines.append(
+                f"warning: the object is {w:.3g} x {h:.3g} mm: are its lengths in metres? Every length is in mm"
+            )
+        radii = (
+            [f.r_rigid for f in self.hand.fingers] if self.scenario.hand_spec.get("type") != "parallel-gripper" else []
+        )
         if radii and max(w, h) < 0.05 * min(radii):
-            lines.append(f"warning: the object ({max(w, h):.3g} mm) is far smaller than the fingers "
-                         f"({min(radii):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?")
+            lines.append(
+                f"warning: the object ({max(w, h):.3g} mm) is far smaller than the fingers "
+                f"({min(radii):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?"
+            )
         if thick < self.FEW_CELLS * self.resolution:
-            lines.append(f"warning: the object is {thick / self.resolution:.2g} cells thick: verdicts may stay "
-                         f"unknown at {self.resolution:g} mm cells; give --resolution {thick / 10:.2g} or less")
+            lines.append(
+                f"warning: the object is {thick / self.resolution:.2g} cells thick: verdicts may stay "
+                f"unknown at {self.resolution:g} mm cells; give --resolution {thick / 10:.2g} or less"
+            )
         return lines
 
     def summary_lines(self, result: CheckResult) -> list[str]:
         """q_obj, the grid and the volume bounds (text report)."""
         q, g = result.details["q_obj"], result.details["grid"]
         lines = [f"q_obj = ({q['x_mm']:g} mm, {q['y_mm']:g} mm, {q['theta_deg']:g} deg)"]
-        lines.append(f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x "
-                     f"{g['cell_deg']:g} deg, theta period {g['theta_period_deg']:g} deg")
+        lines.append(
+            f"grid {' x '.join(map(str, g['shape']))} cells of {g['cell_mm']:g} mm x "
+            f"{g['cell_deg']:g} deg, theta period {g['theta_period_deg']:g} deg"
+        )
         vol = result.details["volumes"]
         if vol:
             qv, sv = vol["q_component"], vol["soft_ics"]
 
             def fmt(v):
                 return "unbounded" if v is None else f"{v:.1f}"
-            lines.append(f"volume of q_obj's component: {fmt(qv['lower'])} .. {fmt(qv['upper'])} mm^2 deg; "
-                         f"C'_free_ICS: {fmt(sv['lower'])} .. {fmt(sv['upper'])} mm^2 deg")
+
+            lines.append(
+                f"volume of q_obj's component: {fmt(qv['lower'])} .. {fmt(qv['upper'])} mm^2 deg; "
+                f"C'_free_ICS: {fmt(sv['lower'])} .. {fmt(sv['upper'])} mm^2 deg"
+            )
         return lines
 
     def closed_form_intervals(self) -> dict:
@@ -539,8 +673,9 @@ class PolygonVerifier(Verifier):
         return {"rigid_caging": ranges.rigid_caging, _EQ10: ranges.soft_deformation, "grasp": ranges.grasp}
 
     # ----------------------------------------------------------------- figures
-    def _plot(self, d: float, out: str, *, kind: str = "slice", theta: float | None = None, gif: str | None = None,
-              **options) -> str:
+    def _plot(
+        self, d: float, out: str, *, kind: str = "slice", theta: float | None = None, gif: str | None = None, **options
+    ) -> str:
         """Draw the check at ``d`` (mm): a theta slice (``kind="slice"``, theta in degrees) or an escape."""
         from cspace.paths import escape_path
         from verify.kinds.polygon.check import check_setting
@@ -548,16 +683,30 @@ class PolygonVerifier(Verifier):
 
         if kind not in ("slice", "escape"):
             raise ValueError(f"plot kind must be 'slice' or 'escape', got {kind!r}")
-        native = check_setting(self.obj, self.hand.at(d), d, self.scenario.pose, resolution=self.resolution,
-                               angle_resolution=self.angle_resolution, memory_budget_gb=self.budget.memory_gb)
+        native = check_setting(
+            self.obj,
+            self.hand.at(d),
+            d,
+            self.scenario.pose,
+            resolution=self.resolution,
+            angle_resolution=self.angle_resolution,
+            memory_budget_gb=self.budget.memory_gb,
+        )
         if kind == "slice":
-            path = plot_slice(native, self.obj, self.hand.at(d), out, theta_deg=theta,
-                              title=f"{self.scenario.name}: {self.scenario.parameter} = {d:g} mm")
+            path = plot_slice(
+                native,
+                self.obj,
+                self.hand.at(d),
+                out,
+                theta_deg=theta,
+                title=f"{self.scenario.name}: {self.scenario.parameter} = {d:g} mm",
+            )
             return f"slice written to {path}"
         if native.escape_start is None:
-            raise ValueError(f"no escape to draw at {self.scenario.parameter} = {d:g} mm: rigid caging is "
-                             f"{native.verdict['rigid_caging']} ({native.reasons['rigid_caging']})")
+            raise ValueError(
+                f"no escape to draw at {self.scenario.parameter} = {d:g} mm: rigid caging is "
+                f"{native.verdict['rigid_caging']} ({native.reasons['rigid_caging']})"
+            )
         configs = escape_path(native.rigid_class, native.grid, native.escape_start)
         path = plot_escape(native, self.obj, self.hand.at(d), configs, out, gif)
         return f"escape filmstrip written to {path}" + (f", animation to {gif}" if gif else "")
-

@@ -42,8 +42,16 @@ from cspace.jaws import NEVER, PASSES, CrossSection, JawWindow, PassageResult, f
 from cspace.tolerances import DEFAULT_DEPTH, DEFAULT_STRING_ANGLE_RESOLUTION_DEG, DEFAULT_STRING_RESOLUTION_MM
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Verdict, conjunction
 
-__all__ = ["StringBodies", "StringCheckResult", "string_bodies_model", "check_string_bodies", "passage_reason",
-           "STRING_SHAPES", "VERDICT_KEYS", "DEFAULT_DEPTH"]
+__all__ = [
+    "StringBodies",
+    "StringCheckResult",
+    "string_bodies_model",
+    "check_string_bodies",
+    "passage_reason",
+    "STRING_SHAPES",
+    "VERDICT_KEYS",
+    "DEFAULT_DEPTH",
+]
 
 STRING_SHAPES = ("cuboids", "cylinders", "spheres")
 VERDICT_KEYS = ("body_held", "string_caged", "rigid_caging", "soft_deformation", "grasp")
@@ -88,8 +96,9 @@ def string_bodies_model(scenario) -> StringBodies:
         sections = (CrossSection.disc("end disc", D), CrossSection.rectangle("side D x length", D, length))
     else:
         sections = (CrossSection.disc("disc", float(o["D"])),)
-    return StringBodies(body, sections, float(o["r_string"]), float(h["L"]), float(h["T"]),
-                        float(h.get("soft_offset", 0.0)))
+    return StringBodies(
+        body, sections, float(o["r_string"]), float(h["L"]), float(h["T"]), float(h.get("soft_offset", 0.0))
+    )
 
 
 # ------------------------------------------------------------------------ one setting
@@ -97,16 +106,23 @@ def _held(result) -> Verdict:
     return {NEVER: PROVEN, PASSES: REFUTED}.get(result.verdict, UNKNOWN)
 
 
-def _gap_check(section: CrossSection, model: StringBodies, gap: float, *, resolution: float,
-               max_depth: int) -> PassageResult | None:
+def _gap_check(
+    section: CrossSection, model: StringBodies, gap: float, *, resolution: float, max_depth: int
+) -> PassageResult | None:
     """Can the disc ``section`` sit below the tips of a gap ``gap`` mm wide? (``None`` when ``gap <= 0``)."""
     if gap <= 0:
         return None
     r = 0.5 * section.width
     # Centres at y <= -r put the disc wholly below the tips, i.e. in the gap's slot; one that fits
     # deeper climbs the slot to y = -r, so the band [-r - resolution, -r] decides.
-    return find_passage(section, JawWindow(model.L, model.T, gap), resolution=resolution, angle_resolution=1.0,
-                        max_depth=max_depth, y_range=(-r - resolution, -r))
+    return find_passage(
+        section,
+        JawWindow(model.L, model.T, gap),
+        resolution=resolution,
+        angle_resolution=1.0,
+        max_depth=max_depth,
+        y_range=(-r - resolution, -r),
+    )
 
 
 @dataclass
@@ -126,27 +142,40 @@ class StringCheckResult:
 
     def to_dict(self) -> dict:
         """JSON form (mm, degrees)."""
-        return {"d": self.d, "unit": "mm", "verdict": self.verdict, "reasons": self.reasons,
-                "sections": [s.to_dict() for s in self.sections],
-                "string": None if self.string is None else self.string.to_dict(),
-                "soft": None if self.soft is None else self.soft.to_dict(),
-                "grid": {"cell_mm": self.resolution, "cell_deg": self.angle_resolution, "max_depth": self.max_depth},
-                "seconds": round(self.seconds, 4)}
+        return {
+            "d": self.d,
+            "unit": "mm",
+            "verdict": self.verdict,
+            "reasons": self.reasons,
+            "sections": [s.to_dict() for s in self.sections],
+            "string": None if self.string is None else self.string.to_dict(),
+            "soft": None if self.soft is None else self.soft.to_dict(),
+            "grid": {"cell_mm": self.resolution, "cell_deg": self.angle_resolution, "max_depth": self.max_depth},
+            "seconds": round(self.seconds, 4),
+        }
 
 
 def passage_reason(result, what: str) -> str:
     """One sentence on a passage search's verdict for ``what`` (mm, degrees)."""
     if result.verdict == PASSES:
         x, y, th = result.witness
-        return (f"{what} fits at ({x:.3f} mm, {y:.3f} mm, {th:.2f} deg) with {result.witness_margin_mm:.4f} mm "
-                f"to spare (checked exactly)")
+        return (
+            f"{what} fits at ({x:.3f} mm, {y:.3f} mm, {th:.2f} deg) with {result.witness_margin_mm:.4f} mm "
+            f"to spare (checked exactly)"
+        )
     if result.verdict == NEVER:
         return f"{what}: all {result.boxes} boxes of poses certified blocked (finest {result.finest_mm:.3g} mm)"
     return f"{what}: {result.unknown_boxes} boxes undecided at {result.finest_mm:.3g} mm"
 
 
-def check_string_bodies(model: StringBodies, d: float, *, resolution: float | None = None,
-                        angle_resolution: float | None = None, max_depth: int | None = None) -> StringCheckResult:
+def check_string_bodies(
+    model: StringBodies,
+    d: float,
+    *,
+    resolution: float | None = None,
+    angle_resolution: float | None = None,
+    max_depth: int | None = None,
+) -> StringCheckResult:
     """Certified verdicts for bodies on a string at jaw tip distance ``d`` (mm).
 
     Parameters
@@ -171,8 +200,7 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
     depth = DEFAULT_DEPTH if max_depth is None else max_depth
     t0 = time.perf_counter()
     window = JawWindow(model.L, model.T, d)
-    sections = [find_passage(s, window, resolution=res, angle_resolution=ares, max_depth=depth)
-                for s in model.sections]
+    sections = [find_passage(s, window, resolution=res, angle_resolution=ares, max_depth=depth) for s in model.sections]
     string = _gap_check(model.string_section, model, d, resolution=res, max_depth=depth)
     d_soft = d - model.soft_offset
     soft = _gap_check(model.string_section, model, d_soft, resolution=res, max_depth=depth)
@@ -192,8 +220,8 @@ def check_string_bodies(model: StringBodies, d: float, *, resolution: float | No
     else:
         verdict["soft_deformation"] = _held(soft)
         reasons["soft_deformation"] = passage_reason(
-            soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)")
+            soft, f"the string between the soft parts (d_soft = {d_soft:.3f} mm)"
+        )
     verdict["grasp"] = conjunction(verdict["rigid_caging"], verdict["soft_deformation"])
     reasons["grasp"] = "rigid_caging and soft_deformation (Eqs. 37, 38)"
-    return StringCheckResult(d, verdict, reasons, sections, string, soft, res, ares, depth,
-                             time.perf_counter() - t0)
+    return StringCheckResult(d, verdict, reasons, sections, string, soft, res, ares, depth, time.perf_counter() - t0)

@@ -28,8 +28,14 @@ def draw_window(ax, window: JawWindow, *, depth: float = 20.0, jaw_width: float 
         tip = [(sx * g, 0), (sx * g, -jw), (sx * wh, -jw), (sx * wh, 0)]
         ax.add_patch(MplPolygon(side, closed=True, facecolor="#555555", zorder=2))
         ax.add_patch(MplPolygon(tip, closed=True, facecolor="#555555", zorder=2))
-    ax.add_patch(MplPolygon([(-wh - jw, L), (wh + jw, L), (wh + jw, L + jw), (-wh - jw, L + jw)], closed=True,
-                            facecolor="#888888", zorder=2))
+    ax.add_patch(
+        MplPolygon(
+            [(-wh - jw, L), (wh + jw, L), (wh + jw, L + jw), (-wh - jw, L + jw)],
+            closed=True,
+            facecolor="#888888",
+            zorder=2,
+        )
+    )
     ax.annotate("", xy=(-wh, L + 2 * jw), xytext=(wh, L + 2 * jw), arrowprops=dict(arrowstyle="<->", lw=0.8))
     ax.text(0, L + 2.4 * jw, f"2T + d_tip = {2 * window.T + window.d_tip:g}", ha="center", va="bottom", fontsize=7)
     ax.annotate("", xy=(wh + 2 * jw, 0), xytext=(wh + 2 * jw, L), arrowprops=dict(arrowstyle="<->", lw=0.8))
@@ -47,8 +53,11 @@ def _draw_section(ax, section: CrossSection, window: JawWindow, pose, label: str
     m = float(containment_margin(section, window, pose)[0])
     color = "#2a9d2a" if m >= 0 else "#d62728"
     poly = section_polygon(section, pose)
-    ax.add_patch(MplPolygon(list(poly.exterior.coords), closed=True, facecolor=color, alpha=0.45,
-                            edgecolor=color, lw=1.2, zorder=3))
+    ax.add_patch(
+        MplPolygon(
+            list(poly.exterior.coords), closed=True, facecolor=color, alpha=0.45, edgecolor=color, lw=1.2, zorder=3
+        )
+    )
     ax.set_title(f"{label}\nmargin {m:+.2f} mm: {'passes' if m >= 0 else 'blocked'}", fontsize=8)
     return m
 
@@ -75,8 +84,9 @@ def window_figure(out: str) -> str:
     w14 = JawWindow(30.7, 20.0, 14.0)
     draw_window(axes[2], w14)
     _draw_section(axes[2], disc, w14, (0.0, 14.6, 0.0), "disc D = 32 > L dips into the gap, d_tip = 14 mm")
-    fig.suptitle("Jaw window W(d_tip) = box (2T + d_tip) x L  U  tip gap d_tip open below (shaded); "
-                 "jaws grey", fontsize=9)
+    fig.suptitle(
+        "Jaw window W(d_tip) = box (2T + d_tip) x L  U  tip gap d_tip open below (shaded); jaws grey", fontsize=9
+    )
     fig.tight_layout()
     return str(save(fig, out, tight=False))
 

@@ -44,27 +44,42 @@ class StringBodiesVerifier(Verifier):
     method = "certified boxes of poses of each cross-section in the jaw window"
     default_resolution = DEFAULT_STRING_RESOLUTION_MM
     default_angle_resolution = DEFAULT_STRING_ANGLE_RESOLUTION_DEG
-    capabilities = Capabilities(plot=unavailable("bodies on a string pass the jaw window, not an (x, y, theta) plane "
-                                                 "(`sweep --plot` draws thresholds); `check` and `sweep` report "
-                                                 "witness configurations"))
+    capabilities = Capabilities(
+        plot=unavailable(
+            "bodies on a string pass the jaw window, not an (x, y, theta) plane "
+            "(`sweep --plot` draws thresholds); `check` and `sweep` report "
+            "witness configurations"
+        )
+    )
 
-    def __init__(self, scenario, *, resolution: float | None = None, angle_resolution: float | None = None,
-                 budget: Budget | None = None):
+    def __init__(
+        self,
+        scenario,
+        *,
+        resolution: float | None = None,
+        angle_resolution: float | None = None,
+        budget: Budget | None = None,
+    ):
         super().__init__(scenario, resolution=resolution, angle_resolution=angle_resolution, budget=budget)
         self.model = string_bodies_model(scenario)
-        sections = {f"body_held[{s.name}]": Label(f"  {s.name} held", f"b{n + 1}")
-                    for n, s in enumerate(self.model.sections)}
-        self.labels = {**sections, "body_held": Label("body held (Eqs. 27-36)", "body"),
-                       "string_caged": Label("string caged (Eq. 26)", "string"),
-                       "rigid_caging": Label("rigid-part caging (Eq. 37)", "cage"),
-                       "soft_deformation": Label("soft-part deformation (Eq. 38)", "soft"),
-                       "grasp": Label("caging-based grasp", "grasp")}
+        sections = {
+            f"body_held[{s.name}]": Label(f"  {s.name} held", f"b{n + 1}") for n, s in enumerate(self.model.sections)
+        }
+        self.labels = {
+            **sections,
+            "body_held": Label("body held (Eqs. 27-36)", "body"),
+            "string_caged": Label("string caged (Eq. 26)", "string"),
+            "rigid_caging": Label("rigid-part caging (Eq. 37)", "cage"),
+            "soft_deformation": Label("soft-part deformation (Eq. 38)", "soft"),
+            "grasp": Label("caging-based grasp", "grasp"),
+        }
         self.monotone = {k: "holds below" for k in self.labels}
 
     def _check(self, d: float, budget: Budget, *, keys=None, depth: int = DEFAULT_DEPTH) -> CheckResult:
         """Certified verdicts at ``d_tip = d`` (mm, >= 0)."""
-        r = check_string_bodies(self.model, d, resolution=self.resolution, angle_resolution=self.angle_resolution,
-                                max_depth=depth)
+        r = check_string_bodies(
+            self.model, d, resolution=self.resolution, angle_resolution=self.angle_resolution, max_depth=depth
+        )
         verdict = {f"body_held[{s.section.name}]": _held(s) for s in r.sections}
         verdict.update({k: Verdict(v) for k, v in r.verdict.items()})
         reasons = {f"body_held[{s.section.name}]": passage_reason(s, s.section.name) for s in r.sections}
@@ -73,14 +88,28 @@ class StringBodiesVerifier(Verifier):
         for s in r.sections:
             if s.witness is not None:
                 witnesses[f"body_held[{s.section.name}]"] = Witness(
-                    f"body_held[{s.section.name}] refuted: the cross-section fits through the jaw window", _AXES,
-                    (tuple(float(v) for v in s.witness),), s.witness_margin_mm)
+                    f"body_held[{s.section.name}] refuted: the cross-section fits through the jaw window",
+                    _AXES,
+                    (tuple(float(v) for v in s.witness),),
+                    s.witness_margin_mm,
+                )
         doc = r.to_dict()
         details = {k: doc[k] for k in ("sections", "string", "soft", "grid")}
-        return CheckResult(self.scenario.name, self.kind, self.scenario.parameter, r.d, verdict, reasons, r.seconds,
-                           {"cell_mm": min(s.finest_mm for s in r.sections),
-                            "cell_deg": min(s.finest_deg for s in r.sections)}, witnesses,
-                           self.closed_form_at(r.d), details, r, legacy_keys=("sections", "string", "soft", "grid"))
+        return CheckResult(
+            self.scenario.name,
+            self.kind,
+            self.scenario.parameter,
+            r.d,
+            verdict,
+            reasons,
+            r.seconds,
+            {"cell_mm": min(s.finest_mm for s in r.sections), "cell_deg": min(s.finest_deg for s in r.sections)},
+            witnesses,
+            self.closed_form_at(r.d),
+            details,
+            r,
+            legacy_keys=("sections", "string", "soft", "grid"),
+        )
 
     def _settle(self, d: float, key: str, budget: Budget) -> Settled:
         """Halve undecided boxes more times (``12 + budget.levels - 2``)."""
@@ -89,8 +118,14 @@ class StringBodiesVerifier(Verifier):
             return Settled(UNKNOWN, "no deeper boxes in the budget", limited_by=Limit.CELL_BUDGET)
         res = self._check(d, budget, depth=depth)
         v = res.verdict[key]
-        return Settled(v, res.reasons[key], res.resolution["cell_mm"], res.resolution["cell_deg"],
-                       Limit.CELL_BUDGET if v == UNKNOWN else None, res.witnesses.get(key))
+        return Settled(
+            v,
+            res.reasons[key],
+            res.resolution["cell_mm"],
+            res.resolution["cell_deg"],
+            Limit.CELL_BUDGET if v == UNKNOWN else None,
+            res.witnesses.get(key),
+        )
 
     def describe(self) -> str:
         """The bodies and the jaw window (mm)."""
@@ -100,8 +135,10 @@ class StringBodiesVerifier(Verifier):
     def summary_lines(self, result: CheckResult) -> list[str]:
         """The window and the search's boxes (text report)."""
         m, d, g = self.model, result.d, result.details["grid"]
-        return [f"jaw window: box {2 * m.T + d:g} x {m.L:g} mm, tip gap {d:g} mm; boxes of {g['cell_mm']:g} mm x "
-                f"{g['cell_deg']:g} deg halved up to {g['max_depth']} times"]
+        return [
+            f"jaw window: box {2 * m.T + d:g} x {m.L:g} mm, tip gap {d:g} mm; boxes of {g['cell_mm']:g} mm x "
+            f"{g['cell_deg']:g} deg halved up to {g['max_depth']} times"
+        ]
 
     def closed_form_intervals(self) -> dict:
         """The three of the closed form and the body's own bound (Eqs. 27-36, or ours for round bodies), mm."""
@@ -115,9 +152,11 @@ class StringBodiesVerifier(Verifier):
     def plot_sweep(self, sweep, out: str) -> None:
         """Draw the thresholds of a sweep (mm) into ``out``."""
         from verify.kinds.string_bodies.plots import plot_string_sweep
+
         plot_string_sweep(sweep, out)
 
 
 def _held(passage) -> Verdict:
     from cspace.jaws import NEVER, PASSES
+
     return {NEVER: Verdict.PROVEN, PASSES: Verdict.REFUTED}.get(passage.verdict, Verdict.UNKNOWN)

@@ -91,10 +91,7 @@ def test_bad_scenario_object_is_refused(tmp_path):
 
 
 def test_cli_check_and_sweep(capsys):
-    assert (
-        main(["check", "four-bar", "--d", "88.8", "--resolution", "2", "--angle-resolution", "2", "--json"])
-        == 0
-    )
+    assert main(["check", "four-bar", "--d", "88.8", "--resolution", "2", "--angle-resolution", "2", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["verdict"]["grasp"] == PROVEN and doc["closed_form"]["applies"] and doc["closed_form"]["grasp"]
     w = doc["witnesses"]["rigid_caging"]

@@ -1,6 +1,5 @@
 """The n-bar verifier's memory and bracket hints give the verdicts of the plain search (mm)."""
 
-
 import pytest
 
 from verify.kinds.n_bar import NBarVerifier

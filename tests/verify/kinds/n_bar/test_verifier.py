@@ -23,8 +23,9 @@ def test_four_bar_brackets_contain_eq25(key, end):
     # Eq. 25: 81.9 < d_mn <= 95.6 (conditions/four_bar.py, root of Eq. 46 in Eq. 44).
     ranges = four_bar_conditions(FOUR)
     exact = getattr(getattr(ranges, key), end)
-    sweep = run_sweep(load_scenario("four-bar-nbar"), [exact - 1.3, exact + 1.7], tolerance=0.4, time_limit=60,
-                      progress=False)
+    sweep = run_sweep(
+        load_scenario("four-bar-nbar"), [exact - 1.3, exact + 1.7], tolerance=0.4, time_limit=60, progress=False
+    )
     (b,) = [b for b in sweep.critical.values() if b.key == key]
     assert b.lo <= exact <= b.hi and b.hi - b.lo <= 0.4
     assert round(exact, 1) == (95.6 if key == "rigid_caging" else 81.9)
@@ -63,26 +64,29 @@ def test_scenarios_and_cli(capsys):
     assert main(["check", "strap", "--d", "126.5"]) == 0
     assert re.search(r"rigid-part caging +refuted", capsys.readouterr().out)
     assert NBarVerifier(load_scenario("six-bar")).setting.loop.n == 6
-    assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5",
-                 "--tolerance", "0.5"]) == 0
+    assert main(["sweep", "four-bar-nbar", "--from", "94", "--to", "97", "--step", "1.5", "--tolerance", "0.5"]) == 0
     out = capsys.readouterr().out
     assert re.search(r"rigid_caging_upper +\[9[45]\.\d+, 9[56]\.\d+\]", out)
     assert re.search(r"rigid_caging upper end gives away -\d\.\d+ \.\. \d\.\d+ mm", out)  # Eq. 25 inside
     assert main(["plot", "five-bar", "--d", "90", "--out", "x.png"]) == 2  # no (x, y, theta) slice of a loop
 
 
-@pytest.mark.parametrize("obj, match", [
-    ('shape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\nfoo = 1', "unknown key"),
-    ('shape = "n_bar"\nn = 3\na = 60.0\nt = 3.0', "integer >= 4"),
-    ('shape = "n_bar"\nn = 5\nt = 3.0', "missing key 'a'"),
-    ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 2', "links"),
-    ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 100000', "links"),
-    ('shape = "n_bar"\nn = 100000\na = 60.0\nt = 3.0', "limited to n <= 12"),
-])
+@pytest.mark.parametrize(
+    "obj, match",
+    [
+        ('shape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\nfoo = 1', "unknown key"),
+        ('shape = "n_bar"\nn = 3\na = 60.0\nt = 3.0', "integer >= 4"),
+        ('shape = "n_bar"\nn = 5\nt = 3.0', "missing key 'a'"),
+        ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 2', "links"),
+        ('shape = "strap"\nl = 300.0\nt = 3.0\nlinks = 100000', "links"),
+        ('shape = "n_bar"\nn = 100000\na = 60.0\nt = 3.0', "limited to n <= 12"),
+    ],
+)
 def test_bad_scenarios(tmp_path, obj, match):
     f = tmp_path / "loop.toml"
-    f.write_text(f'name = "x"\nparameter = "d_mn"\n[object]\n{obj}\n[hand]\ntype = "two-finger"\n'
-                 'r_rigid = 7.0\nr_soft = 10.0\n')
+    f.write_text(
+        f'name = "x"\nparameter = "d_mn"\n[object]\n{obj}\n[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 10.0\n'
+    )
     with pytest.raises(ScenarioError, match=match):
         loop_setting(load_scenario(f))
     assert main(["check", str(f), "--d", "50"]) == 2
@@ -90,7 +94,9 @@ def test_bad_scenarios(tmp_path, obj, match):
 
 def test_soft_radius_below_rigid_names_the_hand(tmp_path):
     f = tmp_path / "loop.toml"
-    f.write_text('name = "x"\nparameter = "d_mn"\n[object]\nshape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\n'
-                 '[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 5.0\n')
+    f.write_text(
+        'name = "x"\nparameter = "d_mn"\n[object]\nshape = "n_bar"\nn = 5\na = 60.0\nt = 3.0\n'
+        '[hand]\ntype = "two-finger"\nr_rigid = 7.0\nr_soft = 5.0\n'
+    )
     with pytest.raises(ScenarioError, match=r"\[hand\]: r_soft: must be >= r_rigid"):
         loop_setting(load_scenario(f))

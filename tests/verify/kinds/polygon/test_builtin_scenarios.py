@@ -55,8 +55,8 @@ def _disc_numbers():
 def test_disc_3f_decided_a_few_cells_from_the_hand_formula():
     s, R, r, _ = _disc_numbers()
     cell = s.grid["resolution"]
-    r_free = R + r                             # 27 mm
-    r_cage = 2 * (R + r) / math.sqrt(3)        # 31.18 mm
+    r_free = R + r  # 27 mm
+    r_cage = 2 * (R + r) / math.sqrt(3)  # 31.18 mm
     inside = check_scenario(s, r_cage - 3 * cell)
     assert inside.verdict["q_obj_free"] == PROVEN
     assert inside.verdict["rigid_caging"] == PROVEN, inside.reasons
@@ -77,9 +77,11 @@ def test_disc_3f_sweep_never_contradicts_the_hand_formula():
     seen = {key: set() for key in ("q_obj_free", "rigid_caging", "soft_deformation")}
     for r_d in np.arange(s.sweep["from"], s.sweep["to"] + 1e-9, 0.5):
         res = check_scenario(s, float(r_d), resolution=0.5, angle_resolution=1.0)
-        truth = {"q_obj_free": r_d >= R + r,
-                 "rigid_caging": R + r <= r_d < 2 * (R + r) / math.sqrt(3),
-                 "soft_deformation": R + r <= r_d < R + soft + r}
+        truth = {
+            "q_obj_free": r_d >= R + r,
+            "rigid_caging": R + r <= r_d < 2 * (R + r) / math.sqrt(3),
+            "soft_deformation": R + r <= r_d < R + soft + r,
+        }
         for key, holds in truth.items():
             v = res.verdict[key]
             seen[key].add(v)

@@ -17,10 +17,13 @@ from verify.scenario import load_scenario
 VERDICTS = {PROVEN, REFUTED, UNKNOWN}
 
 
-@pytest.mark.parametrize("r, expected", [
-    (6.0, PROVEN),   # 2r = 12 > g = 10: the finger cannot pass the slot (4 cells of 0.5 mm above)
-    (4.0, REFUTED),  # 2r = 8 < g = 10: it slides out through the slot (4 cells below)
-])
+@pytest.mark.parametrize(
+    "r, expected",
+    [
+        (6.0, PROVEN),  # 2r = 12 > g = 10: the finger cannot pass the slot (4 cells of 0.5 mm above)
+        (4.0, REFUTED),  # 2r = 8 < g = 10: it slides out through the slot (4 cells below)
+    ],
+)
 def test_c_ring_is_caged_iff_the_finger_is_wider_than_the_slot(r, expected):
     # The polygonized circles are inscribed: the true ring's arcs lie within the model's error of the polygon.
     obj = c_ring_model(10.0)
@@ -45,8 +48,7 @@ def test_disc_between_two_fingers_is_never_caged():
 
 def test_object_far_from_the_hand_is_free_and_escapes():
     obj = ObjectModel(shapes.rectangle(20, 10), shapes.rectangle(20, 10), name="box")
-    result = check_setting(obj, two_finger_hand(5.0), 40.0, (100.0, 80.0, 30.0), resolution=1.0,
-                           angle_resolution=5.0)
+    result = check_setting(obj, two_finger_hand(5.0), 40.0, (100.0, 80.0, 30.0), resolution=1.0, angle_resolution=5.0)
     assert result.verdict["q_obj_free"] == PROVEN
     assert result.verdict["rigid_caging"] == REFUTED
     assert result.verdict["soft_deformation"] == REFUTED  # it can sit anywhere out there undeformed
@@ -54,8 +56,7 @@ def test_object_far_from_the_hand_is_free_and_escapes():
 
 def test_pose_overlapping_a_finger_is_not_free():
     obj = ObjectModel(shapes.rectangle(20, 10), shapes.rectangle(20, 10), name="box")
-    result = check_setting(obj, two_finger_hand(5.0), 40.0, (20.0, 0.0, 0.0), resolution=1.0,
-                           angle_resolution=5.0)
+    result = check_setting(obj, two_finger_hand(5.0), 40.0, (20.0, 0.0, 0.0), resolution=1.0, angle_resolution=5.0)
     assert result.q_clearance["rigid"] < 0
     assert result.verdict["q_obj_free"] == REFUTED
     assert result.verdict["rigid_caging"] == REFUTED and result.verdict["grasp"] == REFUTED
@@ -66,8 +67,13 @@ def test_paper_cross_is_grasped_at_65mm():
     result = check_scenario(load_scenario("cross"), 65.0)
     assert result.grid.cell_mm == 0.5 and result.grid.cell_deg == 0.5
     assert result.grid.period_deg == 180.0  # the soft cross (W3 != W4) is only 2-fold symmetric
-    assert result.verdict == {"q_obj_free": PROVEN, "rigid_caging": PROVEN, "soft_deformation": PROVEN,
-                              "eq10_soft_ics_empty": EMPTY_AT_RESOLUTION, "grasp": PROVEN}
+    assert result.verdict == {
+        "q_obj_free": PROVEN,
+        "rigid_caging": PROVEN,
+        "soft_deformation": PROVEN,
+        "eq10_soft_ics_empty": EMPTY_AT_RESOLUTION,
+        "grasp": PROVEN,
+    }
     q = result.volumes["q_component"]
     assert 0 < q["lower"] <= q["upper"]
 
@@ -161,7 +167,7 @@ def test_theta_sub_window_is_sound():
     obj, hand = sc.object_model(), sc.hand()
     caged = check_setting(obj, hand, 64.0, sc.pose, resolution=1.0, angle_resolution=1.0)
     x0, x1, y0, y1, t0, t1 = caged.q_component_window()
-    assert t0 < 45.0 < t1 and t1 - t0 < 180.0        # the cage turns through part of the period only
+    assert t0 < 45.0 < t1 and t1 - t0 < 180.0  # the cage turns through part of the period only
     window = (x0 - 2, x1 + 2, y0 - 2, y1 + 2, t0 - 3, t1 + 3)
     inner = check_setting(obj, hand, 64.0, sc.pose, resolution=0.5, angle_resolution=0.5, window=window)
     assert not inner.grid.periodic and inner.grid.ntheta < 360
@@ -204,8 +210,7 @@ def test_a_point_witness_refutes_soft_deformation(r_d):
     s = load_scenario("triangle-3f")
     side, soft, r = 60.0, 3.0, 7.0
     limit = side / (2 * math.sqrt(3)) + soft + r
-    result = check_setting(s.object_model(), s.hand(), r_d, s.pose, resolution=1.0, angle_resolution=2.0,
-                           eq10=False)
+    result = check_setting(s.object_model(), s.hand(), r_d, s.pose, resolution=1.0, angle_resolution=2.0, eq10=False)
     assert result.q_clearance["soft"] == pytest.approx(r_d - limit, abs=1e-9)
     assert result.verdict["soft_deformation"] == REFUTED and "q_obj itself" in result.reasons["soft_deformation"]
 
@@ -220,8 +225,9 @@ def test_a_check_without_eq10_returns_the_escape_start_it_found():
     starts = {}
     for eq10 in (True, False):
         for on_demand in (False, True):
-            r = check_setting(obj, hand, 80.0, sc.pose, resolution=1.0, angle_resolution=2.0, eq10=eq10,
-                              on_demand=on_demand)
+            r = check_setting(
+                obj, hand, 80.0, sc.pose, resolution=1.0, angle_resolution=2.0, eq10=eq10, on_demand=on_demand
+            )
             assert r.verdict["rigid_caging"] == REFUTED
             starts[eq10, on_demand] = r.escape_start
     assert starts[True, True] is not None and starts[False, True] == starts[True, True]  # on demand

@@ -68,15 +68,15 @@ def test_off_centre_mass_turns_with_theta():
     then roll over: the climb is the centred one less 10 mm (at least 0).
     """
     s, expected = _disc_at(40.0)
-    s = dataclasses.replace(s, gravity={**s.gravity, "com": (0.0, 5.0)}, grid={"resolution": 0.5,
-                                                                             "angle_resolution": 2.0})
+    s = dataclasses.replace(
+        s, gravity={**s.gravity, "com": (0.0, 5.0)}, grid={"resolution": 0.5, "angle_resolution": 2.0}
+    )
     e = verifier_for(s).escape_energy(40.0)
     assert e.height_lower_mm <= max(0.0, expected - 10.0) + 1e-9 <= e.height_upper_mm
 
 
 def test_a_caged_object_has_infinite_escape_energy():
-    s = dataclasses.replace(load_scenario("disc-3f"), gravity={"down": (0.0, -1.0), "mass_g": 10.0,
-                                                                "com": (0.0, 0.0)})
+    s = dataclasses.replace(load_scenario("disc-3f"), gravity={"down": (0.0, -1.0), "mass_g": 10.0, "com": (0.0, 0.0)})
     e = verifier_for(s).escape_energy(28.0)
     assert e.caged and math.isinf(e.height_lower_mm) and math.isinf(e.height_upper_mm)
     doc = e.to_dict()
@@ -91,13 +91,16 @@ def _write(tmp_path, gravity: str):
     return str(p)
 
 
-@pytest.mark.parametrize("table, needle", [
-    ("mass = 5.0\n", "give the gravity direction once"),
-    ("angle = -90.0\ndirection = [0.0, -1.0]\nmass = 5.0\n", "not both"),
-    ("direction = [0.0, -2.0]\nmass = 5.0\n", "unit vector"),
-    ("angle = -90.0\nmass = 0.0\n", "mass"),
-    ("angle = -90.0\nmass = 5.0\nweight = 1.0\n", "weight"),
-])
+@pytest.mark.parametrize(
+    "table, needle",
+    [
+        ("mass = 5.0\n", "give the gravity direction once"),
+        ("angle = -90.0\ndirection = [0.0, -1.0]\nmass = 5.0\n", "not both"),
+        ("direction = [0.0, -2.0]\nmass = 5.0\n", "unit vector"),
+        ("angle = -90.0\nmass = 0.0\n", "mass"),
+        ("angle = -90.0\nmass = 5.0\nweight = 1.0\n", "weight"),
+    ],
+)
 def test_gravity_table_is_strict(tmp_path, table, needle):
     with pytest.raises(ScenarioError, match=needle):
         load_scenario(_write(tmp_path, table))
@@ -115,10 +118,13 @@ def test_cli_energy(capsys):
     assert doc["witness"]["kind"] == "path"
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["energy", "cross", "--d", "65"], "has no [gravity] table"),
-    (["energy", "four-bar", "--d", "88.8"], "not available"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["energy", "cross", "--d", "65"], "has no [gravity] table"),
+        (["energy", "four-bar", "--d", "88.8"], "not available"),
+    ],
+)
 def test_cli_energy_errors(capsys, argv, needle):
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -6,7 +6,6 @@ labels every cell. Both must agree exactly, without and with Eq. 10 as printed, 
 polygon scenario and on seeded random polygons held by two and three fingers.
 """
 
-
 import numpy as np
 import pytest
 
@@ -51,8 +50,13 @@ def test_builtin_scenarios_agree(name, eq10):
     s = load_scenario(name)
     obj, hand = s.object_model(), s.hand()
     sw = s.sweep
-    settings = {s.paper_setting, sw["from"], sw["to"], 0.5 * (sw["from"] + sw["to"]),
-                sw["from"] + 0.3 * (sw["to"] - sw["from"])} - {None}
+    settings = {
+        s.paper_setting,
+        sw["from"],
+        sw["to"],
+        0.5 * (sw["from"] + sw["to"]),
+        sw["from"] + 0.3 * (sw["to"] - sw["from"]),
+    } - {None}
     for d in sorted(settings):
         whole, lazy = _pair(obj, hand, d, s.pose, 1.0, 2.0, eq10)
         _same(whole, lazy, (name, d))
@@ -92,8 +96,10 @@ def test_check_at_a_quarter_millimetre_fits_the_default_budget_and_fast_leaves_o
     assert doc["grid"]["shape"][0] * doc["grid"]["shape"][1] * doc["grid"]["shape"][2] > 130e6
     assert doc["verdict"]["grasp"] == "proven"  # the paper's setting, inside the certified range [42.145, 66.047]
     assert doc["verdict"]["eq10_soft_ics_empty"] == "empty at this resolution"
-    assert main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5", "--fast",
-                 "--json"]) == 0
+    assert (
+        main(["check", "cross", "--d", "65", "--resolution", "0.25", "--angle-resolution", "0.5", "--fast", "--json"])
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["verdict"]["grasp"] == "proven"
     assert doc["verdict"]["eq10_soft_ics_empty"] == "unknown"
@@ -103,8 +109,9 @@ def test_check_at_a_quarter_millimetre_fits_the_default_budget_and_fast_leaves_o
     assert "memory budget" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("name, d", [("cross", 60.0), ("cross", 80.0), ("cross", 92.0), ("disc-3f", 33.45),
-                                     ("U", 40.65)])
+@pytest.mark.parametrize(
+    "name, d", [("cross", 60.0), ("cross", 80.0), ("cross", 92.0), ("disc-3f", 33.45), ("U", 40.65)]
+)
 def test_with_eq10_the_same_verdicts_volumes_and_soft_components(name, d):
     # Eq. 10 needs the whole soft part; the rigid part may still come from fills.
     s = load_scenario(name)

@@ -30,8 +30,10 @@ def test_the_check_says_the_object_s_size_against_the_cells(tmp_path, capsys):
     assert main(["check", path, "--d", "70", "--fast", "--resolution", "2", "--angle-resolution", "4"]) == 0
     out = capsys.readouterr().out
     # Its thickness is the largest disc inside: at the centre, reaching the four concave corners, 20 sqrt(2) mm.
-    assert ("object: 60 x 60 mm, 2000 mm^2, 28.3 mm thick (the reference point at its bounding box's centre); "
-            "14.1 cells of 2 mm across its thickness") in out
+    assert (
+        "object: 60 x 60 mm, 2000 mm^2, 28.3 mm thick (the reference point at its bounding box's centre); "
+        "14.1 cells of 2 mm across its thickness"
+    ) in out
     assert "warning" not in out
 
 

@@ -19,8 +19,16 @@ from verify.kinds.polygon.check import check_setting  # noqa: E402
 from verify.kinds.polygon.ompl import recheck_path, search_escape, state_validity  # noqa: E402
 from verify.scenario import load_scenario  # noqa: E402
 
-BUILTIN = [("cross", 65.0), ("cross", 80.0), ("H", 31.0), ("disc-3f", 28.0), ("disc-3f", 32.0),
-           ("T-3f", 22.0), ("triangle-3f", 27.0), ("U", None)]
+BUILTIN = [
+    ("cross", 65.0),
+    ("cross", 80.0),
+    ("H", 31.0),
+    ("disc-3f", 28.0),
+    ("disc-3f", 32.0),
+    ("T-3f", 22.0),
+    ("triangle-3f", 27.0),
+    ("U", None),
+]
 # Cells (mm, degrees) where 1 mm x 2 degree cells leave the cage undecided (the cross's paper setting, the
 # disc 0.8 mm past its escape at 31.18 mm): finer ones decide it, so that the case checks something.
 FINER = {("cross", 65.0): (0.5, 1.0), ("disc-3f", 32.0): (0.5, 1.0)}

@@ -37,14 +37,17 @@ def disc():
     return sc, sc.object_model(), sc.hand()
 
 
-@pytest.mark.parametrize("radius, expected", [
-    (5.3, PROVEN),   # 2 r = 10.6 > g = 10: the finger cannot pass the slot, by 0.3 mm each side
-    (4.7, REFUTED),  # 2 r = 9.4 < g = 10: it slides out through the slot
-])
+@pytest.mark.parametrize(
+    "radius, expected",
+    [
+        (5.3, PROVEN),  # 2 r = 10.6 > g = 10: the finger cannot pass the slot, by 0.3 mm each side
+        (4.7, REFUTED),  # 2 r = 9.4 < g = 10: it slides out through the slot
+    ],
+)
 def test_c_ring_near_the_slot_width_is_decided_by_refinement(radius, expected):
     obj, hand = c_ring_model(10.0), one_finger(radius)
     coarse = check_setting(obj, hand, 0.0, (0, 0, 0), resolution=1.0, angle_resolution=4.0, eq10=False)
-    assert coarse.verdict["rigid_caging"] == UNKNOWN   # 1 mm cells cannot tell 0.3 mm apart
+    assert coarse.verdict["rigid_caging"] == UNKNOWN  # 1 mm cells cannot tell 0.3 mm apart
     refined = refine_cage(obj, hand, coarse, BUDGET)
     assert refined.verdict["rigid_caging"] == expected
     assert refined.finest_cell_mm < 1.0 and refined.rounds > 0
@@ -56,12 +59,12 @@ def test_refined_disc_verdicts_never_contradict_the_hand_truth(disc, r_d):
     coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False)
     refined = refine_cage(obj, hand, coarse, BUDGET).verdict
     truly_caged = FREE_AT <= r_d < CAGED_BELOW
-    truly_grasped = FREE_AT <= r_d < SOFT_FITS_AT       # caged, and the soft layer squeezed throughout
+    truly_grasped = FREE_AT <= r_d < SOFT_FITS_AT  # caged, and the soft layer squeezed throughout
     # Decided at every one of these settings (the nearest is 0.08 mm from a transition), and rightly.
     assert refined["rigid_caging"] == (PROVEN if truly_caged else REFUTED)
-    if coarse.verdict["rigid_caging"] != UNKNOWN:       # decided by the grid: refinement keeps it
+    if coarse.verdict["rigid_caging"] != UNKNOWN:  # decided by the grid: refinement keeps it
         assert refined["rigid_caging"] == coarse.verdict["rigid_caging"]
-    if r_d in (31.1, 31.3):                              # 0.08 and 0.12 mm from the transition
+    if r_d in (31.1, 31.3):  # 0.08 and 0.12 mm from the transition
         assert coarse.verdict["rigid_caging"] == UNKNOWN
     assert refined["grasp"] != (REFUTED if truly_grasped else PROVEN)
 
@@ -76,10 +79,10 @@ def test_refined_verdicts_never_contradict_the_hand_truth_on_sampled_settings(di
         eq10, _ = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8), BUDGET)
         assert cage != (REFUTED if r_d < CAGED_BELOW else PROVEN), r_d
         cages_decided += cage != UNKNOWN
-        if r_d >= SOFT_CAGED_BELOW:   # the soft disc escapes: no pocket may be claimed
+        if r_d >= SOFT_CAGED_BELOW:  # the soft disc escapes: no pocket may be claimed
             escapes += 1
             assert eq10 != REFUTED, r_d
-        else:                         # 29 <= r_d < 33.49: a pocket exists; finding it refutes Eq. 10
+        else:  # 29 <= r_d < 33.49: a pocket exists; finding it refutes Eq. 10
             pockets_found += eq10 == REFUTED
     # Something was decided: cages, samples where no pocket may be claimed, and pockets found.
     assert cages_decided > 0 and escapes > 0 and pockets_found > 0, (cages_decided, escapes, pockets_found)
@@ -90,17 +93,23 @@ def test_refined_agrees_with_a_finer_uniform_grid_where_that_decides(disc, r_d):
     sc, obj, hand = disc
     fine = check_setting(obj, hand, r_d, sc.pose, resolution=0.25, angle_resolution=0.5, eq10=False)
     refined = refine_cage(obj, hand, check_setting(obj, hand, r_d, sc.pose, **COARSE, eq10=False), BUDGET)
-    compared = [key for key in ("rigid_caging", "soft_deformation", "grasp")
-                if fine.verdict[key] != UNKNOWN and refined.verdict[key] != UNKNOWN]
+    compared = [
+        key
+        for key in ("rigid_caging", "soft_deformation", "grasp")
+        if fine.verdict[key] != UNKNOWN and refined.verdict[key] != UNKNOWN
+    ]
     for key in compared:
         assert refined.verdict[key] == fine.verdict[key], key
     assert compared, "neither side decides any verdict here: nothing was compared"
 
 
-@pytest.mark.parametrize("r_d, expected", [
-    (28.9, EMPTY_AT_RESOLUTION),  # the soft disc does not fit among the fingers: no pocket
-    (29.1, REFUTED),              # it fits, 0.1 mm to spare, and is caged: a pocket of C'_free_ICS
-])
+@pytest.mark.parametrize(
+    "r_d, expected",
+    [
+        (28.9, EMPTY_AT_RESOLUTION),  # the soft disc does not fit among the fingers: no pocket
+        (29.1, REFUTED),  # it fits, 0.1 mm to spare, and is caged: a pocket of C'_free_ICS
+    ],
+)
 def test_eq10_pockets_are_settled_by_splitting(disc, r_d, expected):
     sc, obj, hand = disc
     coarse = check_setting(obj, hand, r_d, sc.pose, **COARSE)
@@ -109,7 +118,7 @@ def test_eq10_pockets_are_settled_by_splitting(disc, r_d, expected):
         assert expected == REFUTED and "cell centre" in coarse.reasons["eq10_soft_ics_empty"]
         verdict, why = REFUTED, coarse.reasons["eq10_soft_ics_empty"]
     else:
-        assert coarse.verdict["eq10_soft_ics_empty"] == UNKNOWN   # enclosed, but only mixed cells
+        assert coarse.verdict["eq10_soft_ics_empty"] == UNKNOWN  # enclosed, but only mixed cells
         verdict, why = refine_pockets(obj, hand, coarse, RefineBudget(max_level=8))
     assert verdict == expected, why
     if verdict == REFUTED:  # the witness is soft-free: the true soft disc's centre is 22 + 7 mm clear
@@ -152,11 +161,12 @@ def test_cross_near_its_closed_form_is_decided_by_refinement():
 
 def test_refined_sweep_bracket_lies_inside_the_uniform_one(disc):
     sc = disc[0]
-    values = [30.0, 31.0, 32.0, 33.0]   # 1 mm x 2 degree rows: 31 and 32 unknown without refinement
+    values = [30.0, 31.0, 32.0, 33.0]  # 1 mm x 2 degree rows: 31 and 32 unknown without refinement
     kw = dict(resolution=1.0, angle_resolution=2.0, tolerance=0.05, progress=False)
     uniform = run_sweep(sc, values, adaptive=False, budget=Budget(levels=4), **kw).critical["rigid_caging_upper"]
-    refined = run_sweep(sc, values, budget=Budget(levels=BUDGET.max_level, cells=BUDGET.max_leaves),
-                        **kw).critical["rigid_caging_upper"]
+    refined = run_sweep(sc, values, budget=Budget(levels=BUDGET.max_level, cells=BUDGET.max_leaves), **kw).critical[
+        "rigid_caging_upper"
+    ]
     assert uniform.lo <= refined.lo <= CAGED_BELOW <= refined.hi <= uniform.hi
     assert refined.width <= 0.1 < uniform.width
     assert refined.finest_cell_mm < 1.0
@@ -169,8 +179,9 @@ def test_bad_input():
         RefineBudget(max_leaves=0)
     sc = load_scenario("cross")
     obj, hand = sc.object_model(), sc.hand()
-    part = check_setting(obj, hand, 66.1, sc.pose, resolution=1.0, angle_resolution=1.0, eq10=False,
-                         window=(-30, 30, -30, 30))
+    part = check_setting(
+        obj, hand, 66.1, sc.pose, resolution=1.0, angle_resolution=1.0, eq10=False, window=(-30, 30, -30, 30)
+    )
     assert part.verdict["rigid_caging"] == UNKNOWN
     with pytest.raises(ValueError, match="needs a whole-window check"):  # its border is not Q_dist
         refine_cage(obj, hand, part)

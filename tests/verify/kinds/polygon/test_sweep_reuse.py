@@ -39,8 +39,9 @@ def test_a_pocket_found_nearby_is_verified_afresh_against_the_whole_grid(cross):
     used = 0
     for d in (73.0, 72.5, 72.25, 75.0):
         fast = v._pocket_nearby(d, v.budget)
-        whole = check_setting(v.obj, v.hand.at(d), d, v.scenario.pose, resolution=v.resolution,
-                              angle_resolution=v.angle_resolution)
+        whole = check_setting(
+            v.obj, v.hand.at(d), d, v.scenario.pose, resolution=v.resolution, angle_resolution=v.angle_resolution
+        )
         if fast is None:
             continue
         used += 1
@@ -75,13 +76,12 @@ def test_a_warm_start_from_elsewhere_proves_nothing_false(cross):
     def refine(d, warm=None):
         return refine_cage(v.obj, v.hand.at(d), v._base(d, eq10=False), rb, warm=warm)
 
-    caged, open_ = refine(66.0), refine(66.25)   # proven / refuted by refinement
+    caged, open_ = refine(66.0), refine(66.25)  # proven / refuted by refinement
     assert caged.verdict["rigid_caging"] == PROVEN and open_.verdict["rigid_caging"] == REFUTED
     # Each end's boxes at the other end (the wrong side), and both together: the verdicts stand.
     assert refine(66.25, caged.splits).verdict["rigid_caging"] == REFUTED
     assert refine(66.0, open_.splits).verdict["rigid_caging"] == PROVEN
-    both = SplitCells(np.concatenate([caged.splits.addresses, open_.splits.on(caged.splits.grid)]),
-                      caged.splits.grid)
+    both = SplitCells(np.concatenate([caged.splits.addresses, open_.splits.on(caged.splits.grid)]), caged.splits.grid)
     for d, want in ((66.0, PROVEN), (66.25, REFUTED)):
         assert refine(d, both).verdict["rigid_caging"] == want
     # Garbage addresses (out of the grid, unsplittable levels) are skipped.
@@ -95,7 +95,7 @@ def test_split_boxes_move_with_a_grid_shifted_by_whole_cells(cross):
     addr = np.array([[0, 10, 20, 5], [2, 41, 83, 21]], dtype=np.int64)
     moved = SplitCells(addr, g1).on(g2)
     for (lv, a, b, e), (lv2, a2, b2, e2) in zip(addr, moved, strict=True):
-        f = 2.0 ** lv
+        f = 2.0**lv
         assert lv2 == lv and e2 == e
         assert g1.x_lo + (a + 0.5) / f * g1.cell_mm == pytest.approx(g2.x_lo + (a2 + 0.5) / f * g2.cell_mm)
         assert g1.y_lo + (b + 0.5) / f * g1.cell_mm == pytest.approx(g2.y_lo + (b2 + 0.5) / f * g2.cell_mm)
@@ -106,20 +106,30 @@ def _nested_or_overlapping(a, b):
     return max(a.lo, b.lo) <= min(a.hi, b.hi)
 
 
-@pytest.mark.parametrize("name, values, cells, tolerance", [
-    ("cross", [62.0, 66.0, 70.0, 74.0, 92.0, 96.0], (2.0, 2.0), 0.25),
-    ("disc-3f", [26.0, 28.0, 30.0, 32.0], (0.5, 1.0), 0.1),
-])
+@pytest.mark.parametrize(
+    "name, values, cells, tolerance",
+    [
+        ("cross", [62.0, 66.0, 70.0, 74.0, 92.0, 96.0], (2.0, 2.0), 0.25),
+        ("disc-3f", [26.0, 28.0, 30.0, 32.0], (0.5, 1.0), 0.1),
+    ],
+)
 def test_sweeps_with_and_without_reuse_agree(name, values, cells, tolerance, monkeypatch):
     sweeps = {}
     for reuse in (True, False):
         monkeypatch.setattr(PolygonVerifier, "reuse_nearby", reuse)
-        sweeps[reuse] = run_sweep(load_scenario(name), values, resolution=cells[0], angle_resolution=cells[1],
-                                  tolerance=tolerance, progress=False)
+        sweeps[reuse] = run_sweep(
+            load_scenario(name),
+            values,
+            resolution=cells[0],
+            angle_resolution=cells[1],
+            tolerance=tolerance,
+            progress=False,
+        )
     with_, without = sweeps[True], sweeps[False]
     assert [r.numeric for r in with_.rows] == [r.numeric for r in without.rows] or all(
         all(a == b or {a, b} & {"unknown"} for a, b in zip(ra.numeric.values(), rb.numeric.values(), strict=True))
-        for ra, rb in zip(with_.rows, without.rows, strict=True))
+        for ra, rb in zip(with_.rows, without.rows, strict=True)
+    )
     assert set(with_.critical) == set(without.critical) and with_.critical  # (each sweep crosses changes)
     for key, a in with_.critical.items():
         b = without.critical[key]
@@ -147,8 +157,9 @@ def test_a_cage_refinement_from_the_on_demand_check_equals_the_whole_grids(name,
         if a.verdict["rigid_caging"] == PROVEN:
             proven += 1
             cage = None if whole.verdict["rigid_caging"] == PROVEN else a.cage_cells
-            assert refine_soft(v.obj, v.hand.at(d), whole, rb, cage) == refine_soft(v.obj, v.hand.at(d), light, rb,
-                                                                                    cage)
+            assert refine_soft(v.obj, v.hand.at(d), whole, rb, cage) == refine_soft(
+                v.obj, v.hand.at(d), light, rb, cage
+            )
     assert proven > 0, "no cage proven: the soft refinements were not compared"
 
 
@@ -179,8 +190,16 @@ def test_a_pocket_reused_leaves_the_nearby_check_unchanged(cross):
     # Results are never changed after they are made: the refuted Eq. 10 is a new result.
     v = _fresh(cross)
     v.check(74.0, keys=v.verdict_keys)
-    base = check_setting(v.obj, v.hand.at(73.0), 73.0, v.scenario.pose, resolution=v.resolution,
-                         angle_resolution=v.angle_resolution, eq10=False, on_demand=True)
+    base = check_setting(
+        v.obj,
+        v.hand.at(73.0),
+        73.0,
+        v.scenario.pose,
+        resolution=v.resolution,
+        angle_resolution=v.angle_resolution,
+        eq10=False,
+        on_demand=True,
+    )
     from verify.kinds.polygon.reuse import pocket_nearby
 
     found = pocket_nearby(v.memory, 73.0, v.obj, v.hand.at(73.0), lambda: base, v.resolution, v.angle_resolution)

@@ -88,8 +88,9 @@ def test_cylinder_by_hand():
     assert r.verdict["body_held"] == "proven" and r.verdict["string_caged"] == "refuted"
     assert r.verdict["grasp"] == "refuted"
     # Our closed form keeps the paper's Eq. 32 for the side rectangle: 4.07 mm, sound but 5.9 mm short.
-    cf = cylinder_string_conditions(CylinderStringParameters(D=32, length=45, r_string=5, L=30.7, T=20,
-                                                             soft_offset=4.8))
+    cf = cylinder_string_conditions(
+        CylinderStringParameters(D=32, length=45, r_string=5, L=30.7, T=20, soft_offset=4.8)
+    )
     assert cf.grasp.upper == pytest.approx(4.0665, abs=1e-4) and cf.grasp.upper_binding == "side Eq. 32"
 
 
@@ -110,26 +111,33 @@ def _write(tmp_path, obj: str, hand: str = 'type = "parallel-gripper"\nL = 30.7\
     return str(path)
 
 
-@pytest.mark.parametrize("obj,match", [
-    ('shape = "cuboids"\na = -25.1\nb = 45.1\nc = 55.2\nr_string = 2.5', "a: must be a finite number > 0"),
-    ('shape = "spheres"\nD = 0.0\nr_string = 2.5', "D: must be a finite number > 0"),
-    ('shape = "cylinders"\nD = 30.0\nr_string = 2.5', "missing key 'length'"),
-    ('shape = "spheres"\nD = 30.0\nr_string = 2.5\nradius = 3.0', "unknown key"),
-    ('shape = "pyramids"\nD = 30.0\nr_string = 2.5', "shape: must be one of"),
-    ('shape = "spheres"\nD = 30.0\nr_string = "thick"', "r_string: must be a finite number > 0"),
-])
+@pytest.mark.parametrize(
+    "obj,match",
+    [
+        ('shape = "cuboids"\na = -25.1\nb = 45.1\nc = 55.2\nr_string = 2.5', "a: must be a finite number > 0"),
+        ('shape = "spheres"\nD = 0.0\nr_string = 2.5', "D: must be a finite number > 0"),
+        ('shape = "cylinders"\nD = 30.0\nr_string = 2.5', "missing key 'length'"),
+        ('shape = "spheres"\nD = 30.0\nr_string = 2.5\nradius = 3.0', "unknown key"),
+        ('shape = "pyramids"\nD = 30.0\nr_string = 2.5', "shape: must be one of"),
+        ('shape = "spheres"\nD = 30.0\nr_string = "thick"', "r_string: must be a finite number > 0"),
+    ],
+)
 def test_bad_objects(tmp_path, obj, match):
     with pytest.raises(ScenarioError, match=match):
         string_bodies_model(load_scenario(_write(tmp_path, obj)))
 
 
 def test_bad_hand_and_cli_errors(tmp_path, capsys):
-    path = _write(tmp_path, 'shape = "spheres"\nD = 30.0\nr_string = 2.5',
-                  'type = "parallel-gripper"\nL = 30.7\nT = -1.0')
+    path = _write(
+        tmp_path, 'shape = "spheres"\nD = 30.0\nr_string = 2.5', 'type = "parallel-gripper"\nL = 30.7\nT = -1.0'
+    )
     with pytest.raises(ScenarioError, match="T: must be a finite number > 0"):
         string_bodies_model(load_scenario(path))
-    path = _write(tmp_path, 'shape = "spheres"\nD = 30.0\nr_string = 2.5',
-                  'type = "parallel-gripper"\nL = 30.7\nT = 1.0\nfinger_radius = 3.0')
+    path = _write(
+        tmp_path,
+        'shape = "spheres"\nD = 30.0\nr_string = 2.5',
+        'type = "parallel-gripper"\nL = 30.7\nT = 1.0\nfinger_radius = 3.0',
+    )
     assert main(["check", path, "--d", "4"]) == 2
     assert "unknown key" in capsys.readouterr().err
     assert main(["check", "spheres", "--d", "-1"]) == 2
@@ -140,8 +148,9 @@ def test_bad_hand_and_cli_errors(tmp_path, capsys):
 
 def test_unsorted_cuboid_sides_are_sorted(tmp_path):
     # The paper's a <= b <= c may be given in any order (the sides can be exchanged).
-    m = string_bodies_model(load_scenario(_write(tmp_path, 'shape = "cuboids"\na = 55.2\nb = 25.1\nc = 45.1\n'
-                                                           'r_string = 2.5')))
+    m = string_bodies_model(
+        load_scenario(_write(tmp_path, 'shape = "cuboids"\na = 55.2\nb = 25.1\nc = 45.1\nr_string = 2.5'))
+    )
     assert (m.sections[0].width, m.sections[0].height) == (25.1, 45.1)
 
 
