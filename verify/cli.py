@@ -427,6 +427,12 @@ def _verifier(args, *, for_sweep: bool = False):
     )
 
 
+def _print_object(verifier) -> None:
+    """What the verifier says of the object (its size against the cells, notes, warnings), before a result."""
+    for line in verifier.object_lines():
+        print(line)
+
+
 def _setting(args, verifier) -> float:
     """``--d``, or the setting of a fixed hand; a one-line error when a moving hand is given no ``--d``."""
     fixed = verifier.scenario.fixed_setting
@@ -528,6 +534,7 @@ def _run_plot(args) -> int:
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
     _finite("--theta", args.theta)
     verifier = _verifier(args)
+    _print_object(verifier)
     print(verifier.plot(_setting(args, verifier), args.out, kind=args.kind, theta=args.theta, gif=args.gif))
     return 0
 
@@ -541,7 +548,9 @@ def _run_init(args) -> int:
     if os.path.lexists(args.file) and not args.force:
         raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
     template = Path(__file__).parent / "templates" / "scenario.toml"
-    Path(args.file).write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
+    tmp = Path(args.file).with_name(f".{Path(args.file).name}.partial")
+    tmp.write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
+    os.replace(tmp, args.file)  # atomically: a write that fails leaves no half file
     print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 31")
     return 0
 
@@ -550,6 +559,8 @@ def _run_energy(args) -> int:
     _finite("--d", args.d)
     verifier = _verifier(args)
     result = verifier.escape_energy(args.d)
+    if not args.json:
+        _print_object(verifier)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())
     return 0
 
@@ -565,6 +576,8 @@ def _run_design(args) -> int:
     if args.objective == "escape-energy" and verifier.scenario.gravity is None:
         raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
     result = run_design(verifier, objective=args.objective, settings=args.settings, time_limit=args.time_limit)
+    if not args.json:
+        _print_object(verifier)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else design_text(result), flush=True)
     if args.plot:
         plot_design(result, args.plot)
@@ -587,6 +600,7 @@ def _run_escape(args) -> int:
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, allow_nan=False))
     else:
+        _print_object(verifier)
         print(result.text())
         if args.plot:
             print(f"filmstrip written to {args.plot}" if result.path is not None else "no path to draw")

@@ -9,6 +9,7 @@ Lengths are mm, angles degrees. matplotlib is imported on first use (start-up of
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED
@@ -52,7 +53,7 @@ def figure_suffix(path) -> Path:
 
 
 def save(fig, path, *, dpi: int = 130, tight: bool = True) -> Path:
-    """Write ``fig`` to ``path`` (a suffix of :data:`FIGURE_SUFFIXES`), close it and return the path."""
+    """Write ``fig`` to ``path`` (a suffix of :data:`FIGURE_SUFFIXES`) atomically, close it and return the path."""
     plt = pyplot()
     try:
         path = figure_suffix(path)
@@ -60,8 +61,15 @@ def save(fig, path, *, dpi: int = 130, tight: bool = True) -> Path:
         plt.close(fig)
         raise
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight" if tight else None)
-    plt.close(fig)
+    # Written beside it and renamed: a figure that cannot be written leaves no half file behind.
+    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight" if tight else None, format=path.suffix[1:].lower())
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
     return path
 
 

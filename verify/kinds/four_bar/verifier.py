@@ -160,18 +160,18 @@ class FourBarVerifier(Verifier):
             cell_mm = min(cell_mm, 2 * refined["finest_half_mm"])
             cell_deg = min(cell_deg, 2 * refined["finest_half_deg"])
         return CheckResult(
-            self.scenario.name,
-            self.kind,
-            self.scenario.parameter,
-            r.d,
-            {k: Verdict(r.verdict[k]) for k in self.labels},
-            dict(r.reasons),
-            r.seconds,
-            {"cell_mm": cell_mm, "cell_deg": cell_deg},
-            witnesses,
-            self.closed_form_at(r.d),
-            details,
-            r,
+            scenario=self.scenario.name,
+            kind=self.kind,
+            parameter=self.scenario.parameter,
+            d=r.d,
+            verdict={k: Verdict(r.verdict[k]) for k in self.labels},
+            reasons=dict(r.reasons),
+            seconds=r.seconds,
+            resolution={"cell_mm": cell_mm, "cell_deg": cell_deg},
+            witnesses=witnesses,
+            closed_form=self.closed_form_at(r.d),
+            details=details,
+            native=r,
             legacy_keys=("grid", "cells", "components"),
         )
 

@@ -191,15 +191,15 @@ class PolygonVerifier(Verifier):
         verdict["q_obj_free"] = v
         reasons["q_obj_free"] = f"rigid clearance at q_obj is {c:.6f} mm"
         return CheckResult(
-            self.scenario.name,
-            self.kind,
-            self.scenario.parameter,
-            float(d),
-            verdict,
-            reasons,
-            time.perf_counter() - start,
-            {"cell_mm": None, "cell_deg": None},
-            {"q_obj_free": Witness(f"q_obj_free {v}", _AXES, (tuple(q),), c)},
+            scenario=self.scenario.name,
+            kind=self.kind,
+            parameter=self.scenario.parameter,
+            d=float(d),
+            verdict=verdict,
+            reasons=reasons,
+            seconds=time.perf_counter() - start,
+            resolution={"cell_mm": None, "cell_deg": None},
+            witnesses={"q_obj_free": Witness(f"q_obj_free {v}", _AXES, (tuple(q),), c)},
         )
 
     def _result(self, native) -> CheckResult:
@@ -221,18 +221,18 @@ class PolygonVerifier(Verifier):
             )
         verdict = {k: Verdict(native.verdict[k]) for k in self.labels}
         return CheckResult(
-            self.scenario.name,
-            self.kind,
-            self.scenario.parameter,
-            native.d,
-            verdict,
-            {k: native.reasons[k] for k in self.labels},
-            native.seconds,
-            {"cell_mm": native.grid.cell_mm, "cell_deg": native.grid.cell_deg},
-            witnesses,
-            self.closed_form_at(native.d),
-            details,
-            native,
+            scenario=self.scenario.name,
+            kind=self.kind,
+            parameter=self.scenario.parameter,
+            d=native.d,
+            verdict=verdict,
+            reasons={k: native.reasons[k] for k in self.labels},
+            seconds=native.seconds,
+            resolution={"cell_mm": native.grid.cell_mm, "cell_deg": native.grid.cell_deg},
+            witnesses=witnesses,
+            closed_form=self.closed_form_at(native.d),
+            details=details,
+            native=native,
             legacy_keys=("grid", "volumes", "components", "q_obj", "q_obj_clearance_mm"),
         )
 

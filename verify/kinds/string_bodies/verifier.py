@@ -96,18 +96,21 @@ class StringBodiesVerifier(Verifier):
         doc = r.to_dict()
         details = {k: doc[k] for k in ("sections", "string", "soft", "grid")}
         return CheckResult(
-            self.scenario.name,
-            self.kind,
-            self.scenario.parameter,
-            r.d,
-            verdict,
-            reasons,
-            r.seconds,
-            {"cell_mm": min(s.finest_mm for s in r.sections), "cell_deg": min(s.finest_deg for s in r.sections)},
-            witnesses,
-            self.closed_form_at(r.d),
-            details,
-            r,
+            scenario=self.scenario.name,
+            kind=self.kind,
+            parameter=self.scenario.parameter,
+            d=r.d,
+            verdict=verdict,
+            reasons=reasons,
+            seconds=r.seconds,
+            resolution={
+                "cell_mm": min(s.finest_mm for s in r.sections),
+                "cell_deg": min(s.finest_deg for s in r.sections),
+            },
+            witnesses=witnesses,
+            closed_form=self.closed_form_at(r.d),
+            details=details,
+            native=r,
             legacy_keys=("sections", "string", "soft", "grid"),
         )
 
