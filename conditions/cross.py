@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from conditions.interval import ConditionRanges, Interval, check_length
+from conditions.interval import ConditionRanges, Interval, check_length, fixed
 
 __all__ = [
     "CrossParameters",
@@ -338,9 +338,9 @@ def cross_conditions(p: CrossParameters) -> ConditionRanges:
     )
     notes = (
         f"closed-region formation case ({closed_region_case(p)}), {upper_eq}: "
-        + ", ".join(f"{k} = {v:.4f} mm" for k, v in upper_terms.items()),
+        + ", ".join(f"{k} = {fixed(v)} mm" for k, v in upper_terms.items()),
         f"soft-part deformation case ({soft_deformation_case(p)}), {soft_eq}: "
-        + ", ".join(f"{k} = {v:.4f} mm" for k, v in soft_terms.items()),
+        + ", ".join(f"{k} = {fixed(v)} mm" for k, v in soft_terms.items()),
     ) + (("arms swapped so that W1 - t1 <= W2 - t2 (object turned 90 degrees)",) if p.swapped else ())
     return ConditionRanges(
         parameter="d_mn",

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from conditions.interval import ConditionRanges, Interval, check_length
+from conditions.interval import ConditionRanges, Interval, check_length, fixed
 
 __all__ = [
     "FourBarParameters",
@@ -285,10 +285,10 @@ def four_bar_conditions(params: FourBarParameters) -> ConditionRanges:
     b_rigid = critical_half_distance(p.a, p.t, p.r_rigid)
     b_soft = critical_half_distance(p.a, p.t, p.r_soft)
     notes = (
-        f"alpha*_rigid = {math.degrees(alpha_rigid):.4f} deg (root of Eq. 46, r = r_rigid)",
-        f"alpha*_soft = {math.degrees(alpha_soft):.4f} deg (root of Eq. 46, r = r_soft)",
-        f"b_rigid_critical = {b_rigid:.4f} mm (Eq. 44)",
-        f"b_soft_critical = {b_soft:.4f} mm (Eq. 44)",
+        f"alpha*_rigid = {fixed(math.degrees(alpha_rigid))} deg (root of Eq. 46, r = r_rigid)",
+        f"alpha*_soft = {fixed(math.degrees(alpha_soft))} deg (root of Eq. 46, r = r_soft)",
+        f"b_rigid_critical = {fixed(b_rigid)} mm (Eq. 44)",
+        f"b_soft_critical = {fixed(b_soft)} mm (Eq. 44)",
         ERRATUM,
     )
     return ConditionRanges(

@@ -12,7 +12,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Interval", "ConditionRanges"]
+__all__ = ["Interval", "ConditionRanges", "fixed"]
+
+
+def fixed(value: float, digits: int = 4) -> str:
+    """``value`` with ``digits`` decimals, or in scientific notation when that would print too many digits.
+
+    >>> fixed(66.07734), fixed(1e300), fixed(-2.5e-9)
+    ('66.0773', '1e+300', '-0.0000')
+    """
+    return f"{value:.{digits}f}" if not math.isfinite(value) or abs(value) < 1e9 else f"{value:.{digits + 2}g}"
 
 
 @dataclass(frozen=True)
@@ -101,10 +110,10 @@ class Interval:
             return f"no {name} (empty)"
         parts = []
         if self.lower is not None:
-            parts.append(f"{self.lower:.{digits}f} {'<=' if self.lower_inclusive else '<'} ")
+            parts.append(f"{fixed(self.lower, digits)} {'<=' if self.lower_inclusive else '<'} ")
         parts.append(name)
         if self.upper is not None:
-            parts.append(f" {'<=' if self.upper_inclusive else '<'} {self.upper:.{digits}f}")
+            parts.append(f" {'<=' if self.upper_inclusive else '<'} {fixed(self.upper, digits)}")
         if self.lower is None and self.upper is None:
             parts.append(" unrestricted")
         return "".join(parts)

@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from conditions.interval import ConditionRanges, Interval, check_length
+from conditions.interval import ConditionRanges, Interval, check_length, fixed
 from conditions.string_bodies import (
     CuboidStringParameters,
     diagonal_bound,
@@ -180,8 +180,8 @@ def _ranges(body_terms, r_string, soft_offset, notes) -> ConditionRanges:
             rigid = rigid.intersect(Interval.below(value, name))
     soft_upper = 2 * r_string + soft_offset
     notes = tuple(notes) + (
-        f"Eq. 26: d_tip < {2 * r_string:.4f} mm",
-        f"Eq. 38: d_tip < {soft_upper:.4f} mm (d_soft = d_tip - {soft_offset} mm)",
+        f"Eq. 26: d_tip < {fixed(2 * r_string)} mm",
+        f"Eq. 38: d_tip < {fixed(soft_upper)} mm (d_soft = d_tip - {soft_offset} mm)",
     )
     return ConditionRanges(
         parameter="d_tip",
@@ -202,7 +202,7 @@ def sphere_string_conditions(p: SphereStringParameters) -> ConditionRanges:
         [(f"disc ({state})", bound)],
         p.r_string,
         p.soft_offset,
-        [f"sphere disc D = {p.D} mm: held iff d_tip < {bound:.4f} mm ({state}; exact in the window model)"],
+        [f"sphere disc D = {p.D} mm: held iff d_tip < {fixed(bound)} mm ({state}; exact in the window model)"],
     )
 
 
@@ -222,9 +222,9 @@ def cylinder_string_conditions(p: CylinderStringParameters) -> ConditionRanges:
         ("side Eq. 32", diagonal_bound(side)),
         ("side Eq. 36", tip_gap_bound(side)),
     ]
-    notes = [f"end disc D = {p.D} mm: held iff d_tip < {bound:.4f} mm ({state}; exact in the window model)"]
+    notes = [f"end disc D = {p.D} mm: held iff d_tip < {fixed(bound)} mm ({state}; exact in the window model)"]
     notes += [
-        f"{name}: d_tip < {v:.4f} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
+        f"{name}: d_tip < {fixed(v)} mm" if math.isfinite(v) else f"{name}: satisfied ('or' branch)"
         for name, v in terms[1:]
     ]
     return _ranges(terms, p.r_string, p.soft_offset, notes)

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from conditions.interval import ConditionRanges, Interval, check_length
+from conditions.interval import ConditionRanges, Interval, check_length, fixed
 
 __all__ = ["StrapParameters", "hull_length", "critical_opening", "strap_conditions"]
 
@@ -62,7 +62,7 @@ class StrapParameters:
             raise ValueError(f"r_soft must be >= r_rigid, got r_soft={self.r_soft}, r_rigid={self.r_rigid} mm")
         if self.l <= 2 * math.pi * (self.r_soft + self.t):
             raise ValueError(
-                f"l must exceed 2 pi (r_soft + t) = {2 * math.pi * (self.r_soft + self.t):.4f} mm for the strap "
+                f"l must exceed 2 pi (r_soft + t) = {fixed(2 * math.pi * (self.r_soft + self.t))} mm for the strap "
                 f"to go around even one soft finger, got l={self.l} mm"
             )
 
@@ -93,7 +93,7 @@ def strap_conditions(p: StrapParameters) -> ConditionRanges:
         rigid_caging=Interval.below(d_rigid, "strap: l = 2 d + 2 pi (r_rigid + t)", inclusive=True),
         soft_deformation=Interval.above(d_soft, "strap: l = 2 d + 2 pi (r_soft + t)"),
         notes=(
-            f"rigid critical opening {d_rigid:.4f} mm, soft critical opening {d_soft:.4f} mm "
+            f"rigid critical opening {fixed(d_rigid)} mm, soft critical opening {fixed(d_soft)} mm "
             "(convex hull of the fingers inflated by t; our derivation, the paper gives no condition)",
         ),
     )

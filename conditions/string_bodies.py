@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from conditions.interval import ConditionRanges, Interval, check_length
+from conditions.interval import ConditionRanges, Interval, check_length, fixed
 
 __all__ = [
     "CuboidStringParameters",
@@ -277,12 +277,12 @@ def cuboid_string_conditions(p: CuboidStringParameters) -> ConditionRanges:
         if math.isfinite(value):
             rigid = rigid.intersect(Interval.below(value, name))
     notes = tuple(
-        f"{name}: d_tip < {value:.4f} mm" if math.isfinite(value) else f"{name}: satisfied ('or' branch)"
+        f"{name}: d_tip < {fixed(value)} mm" if math.isfinite(value) else f"{name}: satisfied ('or' branch)"
         for name, value in terms
     ) + (
         f"Eq. 35 range case {case}"
-        + (f", min d1 at theta_1 = {math.degrees(theta1_min):.3f} deg" if math.isfinite(theta1_min) else ""),
-        f"Eq. 38: d_tip < {soft_bound(p):.4f} mm (d_soft = d_tip - {p.soft_offset} mm)",
+        + (f", min d1 at theta_1 = {fixed(math.degrees(theta1_min), 3)} deg" if math.isfinite(theta1_min) else ""),
+        f"Eq. 38: d_tip < {fixed(soft_bound(p))} mm (d_soft = d_tip - {p.soft_offset} mm)",
     )
     return ConditionRanges(
         parameter="d_tip",

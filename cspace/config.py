@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 
 __all__ = ["APP_NAME", "PACKAGE_DIR", "NUMBA_CACHE_DIR", "cache_dir_for", "configure_numba_cache"]
 
@@ -49,6 +48,8 @@ def _private_temp_dir() -> str | None:
     numba's cache holds pickled code: a folder in a shared temp dir is used only if it is a real
     directory owned by this user and not writable by others (someone else could plant a cache).
     """
+    import tempfile  # here, not at the top: the common case (cspace writable) never needs it (start-up)
+
     uid = os.getuid() if hasattr(os, "getuid") else None
     base = tempfile.gettempdir()
     path = os.path.join(base, f"{APP_NAME}-numba-{uid if uid is not None else 'user'}")

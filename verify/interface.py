@@ -192,9 +192,12 @@ class Verifier(ABC):
         grid = scenario.grid
         self.resolution = _first(resolution, grid.get("resolution"), self.default_resolution)
         self.angle_resolution = _first(angle_resolution, grid.get("angle_resolution"), self.default_angle_resolution)
-        for name, value in (("resolution", self.resolution), ("angle resolution", self.angle_resolution)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 or value == float("inf"):
-                raise ValueError(f"the {name} must be a finite number > 0 (mm or degrees), got {value!r}")
+        for name, value, lo, hi, unit in (
+            ("resolution", self.resolution, 1e-3, 1e3, "mm"),
+            ("angle resolution", self.angle_resolution, 1e-3, 90.0, "degrees"),
+        ):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not lo <= float(value) <= hi:
+                raise ValueError(f"the {name} must be a number from {lo:g} to {hi:g} {unit}, got {value!r}")
         memory = _first(grid.get("memory_budget_gb"), None)
         self.budget = budget or (Budget(memory_gb=memory) if memory is not None else Budget())
 

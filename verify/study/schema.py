@@ -25,7 +25,7 @@ import re
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError, model_validator
 
 from verify.schema import ScenarioError
 
@@ -94,6 +94,15 @@ AxisValues = Annotated[
 ]
 
 
+def _axis_tag(value) -> str:
+    """A table is a range (its own errors are reported: 'to' below 'from', a step of 0); else a list."""
+    return "range" if isinstance(value, (dict, RangeAxis)) else "values"
+
+
+#: An axis: a list of values, or a range table; each validated as what it is, so its errors say why.
+_Axis = Annotated[Annotated[AxisValues, Tag("values")] | Annotated[RangeAxis, Tag("range")], Discriminator(_axis_tag)]
+
+
 class SweepSpec(_Table):
     """What a point of ``compute = "sweep"`` computes: rows, cells, bisection (mm, degrees, s).
 
@@ -157,7 +166,7 @@ class StudyModel(_Table):
         str, Field(min_length=1, description="a built-in scenario or a file (relative to the study file)")
     ]
     compute: Annotated[Literal["sweep", "check"], Field(description='"sweep" or "check"')] = "sweep"
-    axes: Annotated[dict[str, AxisValues | RangeAxis], Field(min_length=1, max_length=16)]
+    axes: Annotated[dict[str, _Axis], Field(min_length=1, max_length=16)]
     set: dict[str, Number | str] = {}
     sweep: SweepSpec | None = None
     check: CheckSpec | None = None
@@ -341,6 +350,9 @@ def _one_error(source: str, err: Mapping[str, Any]) -> str:
     got = err.get("input")
     got = "" if isinstance(got, dict) else f", got {got!r}"[:80]
     if top == "axes" and rest:
+        if len(rest) > 1 and rest[1] == "range":  # a range table: say what is wrong with it
+            field = {"start": "from", "stop": "to"}.get(rest[2], rest[2]) + ": " if len(rest) > 2 else ""
+            return f"{source} [axes]: {rest[0]}: {field}{text.removeprefix('Value error, ')}{got}"
         return f"{source} [axes]: {rest[0]}: must be an array of finite numbers or a table {{from, to, step}}{got}"
     where = f"{source} [{top}]" if top in _TABLES or top in ("set",) else source
     key = ".".join(rest) if top in _TABLES or top == "set" else ".".join(loc)
