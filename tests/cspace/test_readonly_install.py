@@ -18,6 +18,7 @@ import shutil
 import stat
 import subprocess
 import sys
+import tempfile
 import textwrap
 from pathlib import Path
 
@@ -73,7 +74,7 @@ def test_readonly_package_and_home_fall_back_to_a_private_temp_dir(tmp_path, mon
     monkeypatch.setenv("XDG_CACHE_HOME", str(home / ".cache"))
     tmp = tmp_path / "tmp"
     tmp.mkdir()
-    monkeypatch.setattr(config.tempfile, "tempdir", str(tmp))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))  # cspace.config imports tempfile where it needs it
     got = Path(config.cache_dir_for(str(pkg)))
     assert got.parent == tmp and got.name.startswith("caging-verifier-numba-")
     assert stat.S_IMODE(got.stat().st_mode) & 0o077 == 0
