@@ -18,7 +18,8 @@ about that outline:
   CIRCLE, ELLIPSE and closed SPLINE entities, and closed chains of LINE, ARC and open
   polyline entities (read with ezdxf, the optional extra ``dxf``), in the drawing's
   units (``$INSUNITS``); arcs become inscribed polygons whose largest sagitta is the
-  error (at most ``arc_error_mm``), ellipses and splines are flattened within it;
+  error (at most ``arc_error_mm``), ellipses and splines are flattened to it, their error
+  measured against a 16 times finer flattening;
   straight edges are exact. An entity that cannot be read (a block reference, a
   hatch, a 3D solid) is refused, never dropped.
 - :func:`from_csv`: one closed ring of ``x, y`` rows in mm; exact (error 0).
@@ -476,6 +477,21 @@ _DXF_ANNOTATION = frozenset(
 )
 
 
+def _flattening_error(entity, pts: np.ndarray, tol: float) -> float:
+    """The distance (drawing units) between a curve and its flattening ``pts``, as measured, not as asked.
+
+    ezdxf's adaptive flattening checks each chord at its midpoint only, so ``tol`` is its aim, not a
+    bound. The error is measured instead: the largest distance from a flattening 16 times finer to
+    ``pts``, plus that finer flattening's own aim, ``tol / 16``; never less than ``tol``.
+    """
+    fine = np.array([(v.x, v.y) for v in entity.flattening(tol / 16)], dtype=float)
+    if len(pts) < 2 or len(fine) == 0:
+        return tol
+    line = shapely.LineString(pts)
+    gap = float(np.max(shapely.distance(shapely.points(fine), line)))
+    return max(tol, gap + tol / 16)
+
+
 def _dxf_units(doc, mm_per_unit: float | None, name: str, notes: list | None) -> float:
     """The drawing's scale, mm per unit: ``mm_per_unit`` if given, else ``$INSUNITS`` (none: mm, said in ``notes``)."""
     code = int(doc.header.get("$INSUNITS", 0) or 0)
@@ -574,7 +590,7 @@ def from_dxf(
             pts = pts[:-1]
         elif kind in ("ELLIPSE", "SPLINE"):
             pts = np.array([(v.x, v.y) for v in e.flattening(tol)], dtype=float)
-            er = tol
+            er = _flattening_error(e, pts, tol)
             ends_meet = len(pts) > 2 and np.hypot(*(pts[0] - pts[-1])) <= 1e-9 * max(1.0, float(np.ptp(pts)))
             closed = ends_meet or bool(kind == "SPLINE" and e.closed)
             if closed and ends_meet:
