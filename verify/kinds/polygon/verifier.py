@@ -118,6 +118,25 @@ class PolygonVerifier(Verifier):
         """The disc fingers (:class:`cspace.hands.Hand`, mm), built on first use."""
         return self.scenario.hand()
 
+    def _grid_check(self, d: float, *, finer: float = 1.0, memory_gb: float | None = None, **options):
+        """The grid check at ``d`` (mm) on this verifier's cells, ``finer`` times smaller, within ``memory_gb``.
+
+        :func:`verify.kinds.polygon.check.check_setting` with this scenario's object, hand and pose;
+        ``options`` are its modes (``eq10``, ``on_demand``, ``window``, ``escape_map``).
+        """
+        from verify.kinds.polygon.check import check_setting
+
+        return check_setting(
+            self.obj,
+            self.hand.at(d),
+            d,
+            self.scenario.pose,
+            resolution=self.resolution / finer,
+            angle_resolution=self.angle_resolution / finer,
+            memory_budget_gb=self.budget.memory_gb if memory_gb is None else memory_gb,
+            **options,
+        )
+
     @property
     def parameter_minimum(self) -> float:
         """The least meaningful ``d``, mm: that of a swept finger radius, else the hand's (see the base class)."""
@@ -140,8 +159,6 @@ class PolygonVerifier(Verifier):
 
     def _check(self, d: float, budget: Budget, *, keys=None) -> CheckResult:
         """Certified verdicts at ``d`` (mm); ``keys``: the verdicts wanted (others may stay ``unknown``)."""
-        from verify.kinds.polygon.check import check_setting
-
         if keys is not None and set(keys) == {"q_obj_free"}:
             return self._q_obj_only(d)
         eq10 = keys is None or _EQ10 in keys
@@ -155,17 +172,7 @@ class PolygonVerifier(Verifier):
             nearby = self._pocket_nearby(d, budget)
             if nearby is not None:
                 return self._result(nearby)
-        native = check_setting(
-            self.obj,
-            self.hand.at(d),
-            d,
-            self.scenario.pose,
-            resolution=self.resolution,
-            angle_resolution=self.angle_resolution,
-            memory_budget_gb=budget.memory_gb,
-            eq10=eq10,
-            on_demand=on_demand,
-        )
+        native = self._grid_check(d, memory_gb=budget.memory_gb, eq10=eq10, on_demand=on_demand)
         if not on_demand:  # a whole grid, kept for refinement at the same setting
             self.memory.put("whole", d, (eq10, native))
         elif eq10:  # the soft part classified and labelled on the whole grid: what Eq. 10's refinement needs
@@ -238,21 +245,10 @@ class PolygonVerifier(Verifier):
 
     def _base(self, d: float, eq10: bool):
         """The whole-window check at ``d`` (mm) with its cell classes (kept from the latest check, or redone)."""
-        from verify.kinds.polygon.check import check_setting
-
         kept = self.memory.get("whole", d)
         if kept is not None and (kept[0] or not eq10):
             return kept[1]
-        native = check_setting(
-            self.obj,
-            self.hand.at(d),
-            d,
-            self.scenario.pose,
-            resolution=self.resolution,
-            angle_resolution=self.angle_resolution,
-            memory_budget_gb=self.budget.memory_gb,
-            eq10=eq10,
-        )
+        native = self._grid_check(d, eq10=eq10)
         self.memory.put("whole", d, (eq10, native))
         return native
 
@@ -266,24 +262,12 @@ class PolygonVerifier(Verifier):
         See :func:`verify.kinds.polygon.reuse.pocket_nearby` (and why it is sound); None when reuse is
         off or no candidate holds (the caller labels the whole grid).
         """
-        from verify.kinds.polygon.check import check_setting
-
         if not self.reuse_nearby:
             return None
         hand = self.hand.at(d)
 
         def on_demand_check():
-            return check_setting(
-                self.obj,
-                hand,
-                d,
-                self.scenario.pose,
-                resolution=self.resolution,
-                angle_resolution=self.angle_resolution,
-                memory_budget_gb=budget.memory_gb,
-                eq10=False,
-                on_demand=True,
-            )
+            return self._grid_check(d, memory_gb=budget.memory_gb, eq10=False, on_demand=True)
 
         found = pocket_nearby(self.memory, d, self.obj, hand, on_demand_check, self.resolution, self.angle_resolution)
         if found is None:
@@ -302,22 +286,10 @@ class PolygonVerifier(Verifier):
         the rigid part on demand, which the refinement does not read. So the sweep's own check at ``d`` is
         reused, or such a check is made; never a whole-grid check of both parts.
         """
-        from verify.kinds.polygon.check import check_setting
-
         kept = self.memory.get("soft_whole", d)
         if kept is not None:
             return kept
-        native = check_setting(
-            self.obj,
-            self.hand.at(d),
-            d,
-            self.scenario.pose,
-            resolution=self.resolution,
-            angle_resolution=self.angle_resolution,
-            memory_budget_gb=self.budget.memory_gb,
-            eq10=True,
-            on_demand=True,
-        )
+        native = self._grid_check(d, eq10=True, on_demand=True)
         self.memory.put("soft_whole", d, native)
         return native
 
@@ -340,18 +312,9 @@ class PolygonVerifier(Verifier):
 
         result = search_escape(self.obj, self.hand.at(d), d, self.scenario.pose, **options)
         if plot is not None and result.path is not None:
-            from verify.kinds.polygon.check import check_setting
             from verify.kinds.polygon.plots import plot_escape
 
-            native = check_setting(
-                self.obj,
-                self.hand.at(d),
-                d,
-                self.scenario.pose,
-                resolution=self.resolution,
-                angle_resolution=self.angle_resolution,
-                memory_budget_gb=self.budget.memory_gb,
-            )
+            native = self._grid_check(d)
             plot_escape(native, self.obj, self.hand.at(d), result.path, plot, None)
         return result
 
@@ -451,23 +414,13 @@ class PolygonVerifier(Verifier):
         """
         from cspace.clearance import FREE, classify
         from cspace.grid import sub_window
-        from verify.kinds.polygon.check import Embedded, check_setting, grid_error
+        from verify.kinds.polygon.check import Embedded, grid_error
 
         if not self.adaptive:
             return self._base(d, eq10=False)
         native = self.memory.get("on_demand", d)
         if native is None:
-            native = check_setting(
-                self.obj,
-                self.hand.at(d),
-                d,
-                self.scenario.pose,
-                resolution=self.resolution,
-                angle_resolution=self.angle_resolution,
-                memory_budget_gb=self.budget.memory_gb,
-                eq10=False,
-                on_demand=True,
-            )
+            native = self._grid_check(d, eq10=False, on_demand=True)
         if native.rigid_class.size == 0:
             return native  # q_obj is not free: nothing to refine
         obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
@@ -565,7 +518,6 @@ class PolygonVerifier(Verifier):
         )
 
     def _finer(self, d, level, budget, *, window=None, eq10=False):
-        from verify.kinds.polygon.check import check_setting
 
         f = 2.0**level
         try:
@@ -573,14 +525,10 @@ class PolygonVerifier(Verifier):
             whole = self.memory.get("whole", d)
             if window is not None and whole is not None:
                 escape_map = whole[1].q_dist_reach
-            return check_setting(
-                self.obj,
-                self.hand.at(d),
+            return self._grid_check(
                 d,
-                self.scenario.pose,
-                resolution=self.resolution / f,
-                angle_resolution=self.angle_resolution / f,
-                memory_budget_gb=budget.memory_gb,
+                finer=f,
+                memory_gb=budget.memory_gb,
                 window=window,
                 eq10=eq10 and window is None,
                 escape_map=escape_map,
@@ -678,20 +626,11 @@ class PolygonVerifier(Verifier):
     ) -> str:
         """Draw the check at ``d`` (mm): a theta slice (``kind="slice"``, theta in degrees) or an escape."""
         from cspace.paths import escape_path
-        from verify.kinds.polygon.check import check_setting
         from verify.kinds.polygon.plots import plot_escape, plot_slice
 
         if kind not in ("slice", "escape"):
             raise ValueError(f"plot kind must be 'slice' or 'escape', got {kind!r}")
-        native = check_setting(
-            self.obj,
-            self.hand.at(d),
-            d,
-            self.scenario.pose,
-            resolution=self.resolution,
-            angle_resolution=self.angle_resolution,
-            memory_budget_gb=self.budget.memory_gb,
-        )
+        native = self._grid_check(d)
         if kind == "slice":
             path = plot_slice(
                 native,
