@@ -57,6 +57,18 @@ class Verdict(StrEnum):
     #: The statement does not apply to this scenario (a closed form on a hand it was not derived for).
     NOT_APPLICABLE = "not applicable"
 
+    def __bool__(self) -> bool:
+        """Refused: every verdict is a non-empty string, so ``if verdict:`` would hold even when refuted.
+
+        >>> bool(Verdict.REFUTED)
+        Traceback (most recent call last):
+        ...
+        TypeError: a Verdict is not a truth value: compare it, e.g. verdict == Verdict.PROVEN ('refuted' here)
+        """
+        raise TypeError(
+            f"a Verdict is not a truth value: compare it, e.g. verdict == Verdict.PROVEN ({self.value!r} here)"
+        )
+
 
 PROVEN, REFUTED, UNKNOWN = Verdict.PROVEN, Verdict.REFUTED, Verdict.UNKNOWN
 EMPTY_AT_RESOLUTION, NOT_APPLICABLE = Verdict.EMPTY_AT_RESOLUTION, Verdict.NOT_APPLICABLE
