@@ -275,6 +275,16 @@ class CheckResult:
     #: Keys of ``details`` that older releases wrote at the top level of the JSON; kept there too.
     legacy_keys: tuple = field(default=(), repr=False)
 
+    def __str__(self) -> str:
+        """One line: the setting and every verdict (``print(result)``; the details are in :meth:`to_dict`).
+
+        >>> r = CheckResult("cross", "polygon", "d_mn", 65.0, {"rigid_caging": PROVEN, "grasp": REFUTED}, {}, 0.5)
+        >>> print(r)
+        cross at d_mn = 65 mm: rigid_caging proven, grasp refuted (0.50 s)
+        """
+        verdicts = ", ".join(f"{k} {Verdict(v).value if isinstance(v, str) else v}" for k, v in self.verdict.items())
+        return f"{self.scenario} at {self.parameter} = {self.d:g} mm: {verdicts} ({self.seconds:.2f} s)"
+
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify check --json``: the same keys for every kind."""
         doc = {

@@ -105,3 +105,18 @@ def test_wkt_with_z_and_outputs_that_cannot_be_are_refused(tmp_path, capsys):
     assert "symbolic link to nothing" in capsys.readouterr().err
     assert main(["plot", "cross", "--d", "65", "--out", str(tmp_path / "s.png"), "--gif", str(tmp_path / "a.gif")]) == 2
     assert "--gif draws an escape's animation" in capsys.readouterr().err
+
+
+def test_a_verdict_is_no_truth_value_and_a_result_prints_in_one_line():
+    from verify.verdicts import Verdict
+
+    v = verifier_for(load_scenario("disc-3f"), resolution=1.0, angle_resolution=2.0)
+    result = v.check(28.0, keys=("rigid_caging", "soft_deformation", "grasp"))
+    assert result.verdict["grasp"] == Verdict.PROVEN  # by hand: 27 <= r_d < 29
+    for verdict in (Verdict.PROVEN, Verdict.REFUTED):
+        with pytest.raises(TypeError, match="not a truth value"):
+            bool(verdict)
+    text = str(result)
+    assert (
+        "\n" not in text and len(text) < 200 and text.startswith("disc-3f at r_d = 28 mm: ") and "grasp proven" in text
+    )
