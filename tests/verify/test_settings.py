@@ -120,3 +120,16 @@ def test_a_verdict_is_no_truth_value_and_a_result_prints_in_one_line():
     assert (
         "\n" not in text and len(text) < 200 and text.startswith("disc-3f at r_d = 28 mm: ") and "grasp proven" in text
     )
+
+
+@pytest.mark.parametrize(
+    "name, needle",
+    [
+        ("four-bar", "four links of 79.9 mm between joints, 7.4 mm thick"),
+        ("five-bar", "5 links of a = 63.92 mm"),
+        ("cuboids", "a x b face 25.1 x 45.1 mm"),
+    ],
+)
+def test_every_kind_says_its_object_s_size(name, needle):
+    lines = verifier_for(load_scenario(name)).object_lines()
+    assert len(lines) == 1 and lines[0].startswith("object: ") and needle in lines[0]

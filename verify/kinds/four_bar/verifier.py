@@ -191,6 +191,14 @@ class FourBarVerifier(Verifier):
             res.witnesses.get(key),
         )
 
+    def object_lines(self) -> list[str]:
+        """The loop's size against the cells (mm), as every command says it."""
+        a, t = self.loop.a, self.loop.t
+        return [
+            f"object: four links of {a:g} mm between joints, {2 * t:g} mm thick; cells of {self.resolution:g} "
+            f"mm and {self.angle_resolution:g} deg, {2 * t / self.resolution:.3g} cells across a link"
+        ]
+
     def summary_lines(self, result: CheckResult) -> list[str]:
         """The grid and the cell counts behind a check (text report)."""
         g, c = result.details["grid"], result.details["cells"]

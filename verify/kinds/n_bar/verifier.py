@@ -156,6 +156,10 @@ class NBarVerifier(Verifier):
             v, res.reasons[key], None, None, Limit.BOX_BUDGET if v == UNKNOWN else None, res.witnesses.get(key)
         )
 
+    def object_lines(self) -> list[str]:
+        """The loop's size (mm), as every command says it (its search uses boxes, not cells)."""
+        return [f"object: {describe_setting(self.setting)}"]
+
     def bracket_hints(self, key: str, lo: float, hi: float, tolerance: float) -> list:
         """Two settings around the guessed change (mm): ``0.2 T`` on the witness side, ``0.7 T`` beyond.
 

@@ -152,6 +152,17 @@ class StringBodiesVerifier(Verifier):
                 intervals["body_held"] = Interval.below(bound, binding)
         return intervals
 
+    def object_lines(self) -> list[str]:
+        """The bodies' cross-sections (mm) against the boxes of poses, as every command says it."""
+        parts = [
+            f"{s.name} {s.width:g} x {s.height:g} mm" if s.kind == "rectangle" else f"{s.name} D = {s.width:g} mm"
+            for s in self.model.sections
+        ]
+        return [
+            f"object: cross-sections {', '.join(parts)}; coarse boxes of {self.resolution:g} mm and "
+            f"{self.angle_resolution:g} deg"
+        ]
+
     def plot_sweep(self, sweep, out: str) -> None:
         """Draw the thresholds of a sweep (mm) into ``out``."""
         from verify.kinds.string_bodies.plots import plot_string_sweep
