@@ -356,7 +356,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def check_option_ranges(args) -> None:
-    """Refuse a numeric option outside its range (:data:`OPTION_RANGES`), named as the user wrote it."""
+    """Refuse a numeric option outside its range (:data:`OPTION_RANGES`), named as the user wrote it.
+
+    :func:`main` calls it before any subcommand runs, so the subcommands take their numbers as checked.
+    """
     for dest, (lo, hi, unit) in OPTION_RANGES.items():
         value = getattr(args, dest, None)
         if value is None or isinstance(value, bool):
@@ -396,13 +399,6 @@ def _gate_key(args, verifier) -> str | None:
     return key
 
 
-def _finite(name: str, value, *, positive: bool = False) -> None:
-    if value is None:
-        return
-    if not math.isfinite(value) or (positive and value <= 0):
-        raise ValueError(f"{name} must be a finite number{' > 0' if positive else ''}, got {value!r}")
-
-
 def _verifier(args, *, for_sweep: bool = False):
     """The scenario's verifier, with the command's cell sizes and budget."""
     from verify.interface import verifier_for
@@ -410,8 +406,6 @@ def _verifier(args, *, for_sweep: bool = False):
     from verify.verdicts import Budget
 
     scenario = load_scenario(args.scenario)
-    for name in ("resolution", "angle_resolution", "memory_budget"):
-        _finite(f"--{name.replace('_', '-')}", getattr(args, name, None), positive=True)
     memory = getattr(args, "memory_budget", None)
     if memory is None:
         memory = scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB)
@@ -442,7 +436,6 @@ def _setting(args, verifier) -> float:
                 f"--d is required: the hand of {verifier.scenario.name!r} moves with {verifier.scenario.parameter} (mm)"
             )
         return fixed
-    _finite("--d", args.d)
     return args.d
 
 
@@ -494,9 +487,6 @@ def _run_sweep(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot, "--plot")
-    if args.tolerance is not None:
-        _finite("--tolerance", args.tolerance, positive=True)
-    _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args, for_sweep=True)
     if verifier.scenario.fixed_setting is not None:
         raise ValueError(
@@ -532,7 +522,6 @@ def _run_plot(args) -> int:
         if args.kind != "escape":
             raise ValueError("--gif draws an escape's animation: give it with --kind escape")
         check_output_path(args.gif, "--gif", suffixes=(".gif",))
-    _finite("--theta", args.theta)
     verifier = _verifier(args)
     _print_object(verifier)
     print(verifier.plot(_setting(args, verifier), args.out, kind=args.kind, theta=args.theta, gif=args.gif))
@@ -556,7 +545,6 @@ def _run_init(args) -> int:
 
 
 def _run_energy(args) -> int:
-    _finite("--d", args.d)
     verifier = _verifier(args)
     result = verifier.escape_energy(args.d)
     if not args.json:
@@ -571,7 +559,6 @@ def _run_design(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot, "--plot")
-    _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args)
     if args.objective == "escape-energy" and verifier.scenario.gravity is None:
         raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
@@ -591,8 +578,6 @@ def _run_escape(args) -> int:
 
     if args.plot:
         check_figure_path(args.plot, "--plot")
-    _finite("--d", args.d)
-    _finite("--time-limit", args.time_limit, positive=True)
     verifier = _verifier(args)
     result = verifier.ompl_escape(
         args.d, time_limit=args.time_limit, planner=args.planner, seed=args.seed, plot=args.plot or None
