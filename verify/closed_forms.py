@@ -14,6 +14,7 @@ The object shapes each closed form was derived for are checked when a file is lo
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 from collections.abc import Callable
@@ -38,8 +39,9 @@ class ClosedForm:
         scenario's hand and pose, else a one-line reason.
     parameters : callable
         ``parameters(scenario)``: the parameter set of :mod:`conditions` (mm).
-    conditions : callable
-        ``conditions(parameters) -> ConditionRanges``, mm.
+    conditions : str
+        ``"module:function"`` of :mod:`conditions` computing the ranges from the parameter set
+        (imported on first use: reading a scenario loads no closed form).
     study_columns : callable or None
         ``study_columns(parameters) -> dict``: extra columns of a design study's rows.
     """
@@ -47,8 +49,13 @@ class ClosedForm:
     name: str
     applies: Callable[[Any], str | None]
     parameters: Callable[[Any], Any]
-    conditions: Callable[[Any], Any]
+    conditions: str
     study_columns: Callable[[Any], dict] | None = None
+
+    def ranges(self, parameters):
+        """The closed-form ranges (:class:`conditions.interval.ConditionRanges`, mm) of ``parameters``."""
+        module, _, function = self.conditions.partition(":")
+        return getattr(importlib.import_module(module), function)(parameters)
 
 
 def _angle_distance(a: float, b: float, period: float) -> float:
@@ -109,12 +116,6 @@ def _cross_parameters(scenario):
     )
 
 
-def _cross_conditions(p):
-    from conditions.cross import cross_conditions
-
-    return cross_conditions(p)
-
-
 def _cross_study_columns(p) -> dict:
     """Which case branch of Eqs. 11-17 the measurements select, and the terms of the closed region's bound."""
     from conditions.cross import closed_region_bound, closed_region_case, soft_deformation_case
@@ -145,23 +146,11 @@ def _four_bar_parameters(scenario):
     return FourBarParameters(a=o["a"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
 
 
-def _four_bar_conditions(p):
-    from conditions.four_bar import four_bar_conditions
-
-    return four_bar_conditions(p)
-
-
 def _strap_parameters(scenario):
     from conditions.strap import StrapParameters
 
     o, h = scenario.object_spec, scenario.hand_spec
     return StrapParameters(l=o["l"], t=o["t"], r_rigid=h["r_rigid"], r_soft=h["r_soft"])
-
-
-def _strap_conditions(p):
-    from conditions.strap import strap_conditions
-
-    return strap_conditions(p)
 
 
 # ------------------------------------------------------------------------------------ bodies on a string
@@ -188,12 +177,6 @@ def _cuboid_parameters(scenario):
     return CuboidStringParameters(a=o["a"], b=o["b"], c=o["c"], r_string=o["r_string"], **_gripper(scenario))
 
 
-def _cuboid_conditions(p):
-    from conditions.string_bodies import cuboid_string_conditions
-
-    return cuboid_string_conditions(p)
-
-
 def _cylinder_parameters(scenario):
     from conditions.round_bodies import CylinderStringParameters
 
@@ -208,20 +191,22 @@ def _sphere_parameters(scenario):
     return SphereStringParameters(D=o["D"], r_string=o["r_string"], **_gripper(scenario))
 
 
-def _round_body_conditions(p):
-    from conditions.round_bodies import round_body_conditions
-
-    return round_body_conditions(p)
-
-
 #: Every closed form a scenario may name.
 CLOSED_FORM_REGISTRY = {
-    "cross": ClosedForm("cross", _cross_applies, _cross_parameters, _cross_conditions, _cross_study_columns),
-    "four-bar": ClosedForm("four-bar", _loop_applies, _four_bar_parameters, _four_bar_conditions),
-    "strap": ClosedForm("strap", _loop_applies, _strap_parameters, _strap_conditions),
-    "cuboids": ClosedForm("cuboids", _string_applies, _cuboid_parameters, _cuboid_conditions),
-    "cylinders": ClosedForm("cylinders", _string_applies, _cylinder_parameters, _round_body_conditions),
-    "spheres": ClosedForm("spheres", _string_applies, _sphere_parameters, _round_body_conditions),
+    "cross": ClosedForm(
+        "cross", _cross_applies, _cross_parameters, "conditions.cross:cross_conditions", _cross_study_columns
+    ),
+    "four-bar": ClosedForm("four-bar", _loop_applies, _four_bar_parameters, "conditions.four_bar:four_bar_conditions"),
+    "strap": ClosedForm("strap", _loop_applies, _strap_parameters, "conditions.strap:strap_conditions"),
+    "cuboids": ClosedForm(
+        "cuboids", _string_applies, _cuboid_parameters, "conditions.string_bodies:cuboid_string_conditions"
+    ),
+    "cylinders": ClosedForm(
+        "cylinders", _string_applies, _cylinder_parameters, "conditions.round_bodies:round_body_conditions"
+    ),
+    "spheres": ClosedForm(
+        "spheres", _string_applies, _sphere_parameters, "conditions.round_bodies:round_body_conditions"
+    ),
 }
 
 

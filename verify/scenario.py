@@ -292,7 +292,7 @@ class Scenario:
         from verify.closed_forms import closed_form_entry
 
         params = self.closed_form_parameters()
-        return closed_form_entry(self.closed_form).conditions(params)
+        return closed_form_entry(self.closed_form).ranges(params)
 
     def closed_form_study_columns(self) -> dict:
         """Extra columns of a design study's rows that the closed form gives (empty for most)."""
