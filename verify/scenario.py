@@ -11,6 +11,7 @@ Parsing a scenario imports no verifier module: the closed forms come from
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 import os
@@ -100,9 +101,12 @@ class Scenario:
         :meth:`closed_form_applicability`.
     paper_setting : float or None
         The hand setting the paper grasped with, mm.
-    object_spec, soft_spec, hand_spec : dict
-        The ``[object]``, ``[soft]`` and ``[hand]`` tables as validated by :mod:`verify.schema`:
-        the keys written, integers given for lengths turned into floats (mm, degrees).
+    object_spec, soft_spec : dict
+        The ``[object]`` and ``[soft]`` tables as validated by :mod:`verify.schema`: the keys
+        written, integers given for lengths turned into floats (mm, degrees).
+    hand_table : pydantic model
+        The validated ``[hand]`` table (:mod:`verify.schema`), which builds the hand itself;
+        :attr:`hand_spec` is its keys as written.
     pose : tuple of float
         The object's configuration ``q_obj = (x mm, y mm, theta degrees)``.
     grid : dict
@@ -124,15 +128,18 @@ class Scenario:
     paper_setting: float | None
     object_spec: dict
     soft_spec: dict
-    hand_spec: dict
+    hand_table: Any = field(repr=False)
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     grid: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)
     gravity: dict | None = None
-    #: The validated ``[hand]`` table (:mod:`verify.schema`), which builds the hand itself.
-    hand_table: Any = field(default=None, compare=False, repr=False)
     #: The folder that file names in the scenario (outlines) are relative to; None: the source file's.
     folder: str | None = field(default=None, compare=False)
+
+    @functools.cached_property
+    def hand_spec(self) -> dict:
+        """The ``[hand]`` table's keys as written (integers given for lengths as floats; mm, degrees)."""
+        return self.hand_table.model_dump(exclude_unset=True)
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -239,7 +246,7 @@ class Scenario:
             table = self.hand_table.with_finger_change(delta)
         except ValueError as exc:
             raise ValueError(f"the hand of {self.name!r}: {exc}") from None
-        return dataclasses.replace(self, hand_spec=table.model_dump(exclude_unset=True), hand_table=table)
+        return dataclasses.replace(self, hand_table=table)
 
     # ------------------------------------------------------------ closed forms
     def closed_form_applicability(self) -> str | None:
@@ -694,7 +701,6 @@ def _from_model(model, default_name: str, source: str, folder: str | None = None
         paper_setting=model.paper_setting,
         object_spec=model.object.model_dump(exclude_unset=True),
         soft_spec={} if soft is None else soft.model_dump(exclude_unset=True),
-        hand_spec=model.hand.model_dump(exclude_unset=True),
         hand_table=model.hand,
         pose=(model.pose.x, model.pose.y, model.pose.theta),
         grid=model.grid.model_dump(exclude_unset=True),
