@@ -395,6 +395,40 @@ class CegarSearch:
         n = np.flatnonzero(tchild[: self.n_tree] >= 0)
         return SplitCells(np.column_stack([lvl[n], ta[n], tb[n], te[n]]).astype(np.int64), self.g)
 
+    def _split_ids(self, ids: np.ndarray, need: int) -> None:
+        """Split the MIXED leaves ``ids`` into 8 children each, classified by the certified kernel.
+
+        The tree grows first when it holds fewer than ``need`` nodes.
+        """
+        if need > self.tree[0].size:
+            self.tree = _grow(self.tree, max(need, 2 * self.tree[0].size))
+        g = self.g
+        nx, ny, nt = g.shape
+        lvl, ta, tb, te, tcls, tchild, tcell = self.tree
+        self.n_tree = _split(
+            ids,
+            self.n_tree,
+            self.nc,
+            self.nlab,
+            nx,
+            ny,
+            nt,
+            self.root,
+            lvl,
+            ta,
+            tb,
+            te,
+            tcls,
+            tchild,
+            tcell,
+            g.x_lo,
+            g.y_lo,
+            g.cell_mm,
+            math.radians(g.theta_lo_deg),
+            math.radians(g.cell_deg),
+            *self.kernel_args,
+        )
+
     def presplit(self, addresses: np.ndarray, max_leaves: int) -> int:
         """Split the boxes ``addresses`` (rows level, a, b, e on this grid) that are MIXED leaves here.
 
@@ -430,32 +464,7 @@ class CegarSearch:
             need = self.n_tree + 9 * ids.size
             if ids.size == 0 or need > max_leaves:
                 break
-            if need > lvl.size:
-                self.tree = _grow(self.tree, max(need, 2 * lvl.size))
-            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            self.n_tree = _split(
-                ids,
-                self.n_tree,
-                self.nc,
-                self.nlab,
-                nx,
-                ny,
-                nt,
-                self.root,
-                lvl,
-                ta,
-                tb,
-                te,
-                tcls,
-                tchild,
-                tcell,
-                g.x_lo,
-                g.y_lo,
-                g.cell_mm,
-                math.radians(g.theta_lo_deg),
-                math.radians(g.cell_deg),
-                *self.kernel_args,
-            )
+            self._split_ids(ids, need)
             done += ids.size
         return done
 
@@ -560,32 +569,7 @@ class CegarSearch:
             if need > budget.max_leaves:
                 limit = StopReason.CELL_BUDGET
                 break
-            if need > lvl.size:
-                self.tree = _grow(self.tree, max(need, 2 * lvl.size))
-            lvl, ta, tb, te, tcls, tchild, tcell = self.tree
-            self.n_tree = _split(
-                ids,
-                self.n_tree,
-                nc,
-                nlab,
-                nx,
-                ny,
-                nt,
-                root,
-                lvl,
-                ta,
-                tb,
-                te,
-                tcls,
-                tchild,
-                tcell,
-                g.x_lo,
-                g.y_lo,
-                g.cell_mm,
-                math.radians(g.theta_lo_deg),
-                math.radians(g.cell_deg),
-                *self.kernel_args,
-            )
+            self._split_ids(ids, need)
             rounds += 1
             slack = budget.slack
         lvl, tchild = self.tree[0], self.tree[5]
