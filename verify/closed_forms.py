@@ -23,7 +23,7 @@ from typing import Any
 
 from cspace.tolerances import POSE_TOLERANCE
 
-__all__ = ["ClosedForm", "CLOSED_FORM_REGISTRY", "closed_form_entry", "POSE_TOLERANCE"]
+__all__ = ["ClosedForm", "CLOSED_FORM_REGISTRY", "closed_form_entry"]
 
 
 @dataclass(frozen=True)

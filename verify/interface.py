@@ -349,10 +349,6 @@ class Verifier(ABC):
         """What is known in closed form where the paper gives none (e.g. necessary bounds), or None."""
         return None
 
-    def study_values(self) -> dict:
-        """Kind-specific values a design study writes beside its brackets (JSON-ready; default none)."""
-        return {}
-
     # ----------------------------------------------------------------- capabilities
     def _require(self, name: str, question: str) -> None:
         """Raise :class:`CapabilityError` ("``question`` not available ...: reason") unless ``name`` is available."""
