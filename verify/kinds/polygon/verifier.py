@@ -570,10 +570,8 @@ class PolygonVerifier(Verifier):
             lines.append(
                 f"warning: the object is {w:.3g} x {h:.3g} mm: are its lengths in metres? Every length is in mm"
             )
-        radii = (
-            [f.r_rigid for f in self.hand.fingers] if self.scenario.hand_spec.get("type") != "parallel-gripper" else []
-        )
-        if radii and max(w, h) < 0.05 * min(radii):
+        radii = [f.r_rigid for f in self.hand.fingers]  # a polygon's hand is disc fingers (the registry's rule)
+        if max(w, h) < 0.05 * min(radii):
             lines.append(
                 f"warning: the object ({max(w, h):.3g} mm) is far smaller than the fingers "
                 f"({min(radii):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?"
