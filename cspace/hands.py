@@ -137,6 +137,40 @@ class Hand:
             fingers.append(Finger(centre, (0.0, 0.0), *radii))
         return Hand(tuple(fingers), parameter=self.parameter)
 
+    def bounding(self, lo: float, hi: float) -> tuple[Hand | None, Hand]:
+        """Two fixed hands between which the hand stays at every setting ``d`` in ``[lo, hi]`` (mm).
+
+        ``(inner, outer)``: at every ``d`` in the interval, each finger's rigid disc (and soft
+        disc) contains the inner hand's and lies inside the outer hand's. A finger whose centre
+        moves ``|direction|`` mm per mm of ``d`` stays within ``e = |direction| (hi - lo) / 2`` of
+        its centre at the midpoint, so its discs there shrunk by ``e`` lie inside it and grown by
+        ``e`` hold it. A swept radius grows with ``d``: the hands at ``lo`` and at ``hi``. ``inner``
+        is None when a finger would shrink to nothing.
+        """
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ValueError(f"the interval must be finite numbers lo <= hi (mm), got [{lo!r}, {hi!r}]")
+        if self.swept is not None:
+            try:
+                inner = self.at(lo)
+            except ValueError:
+                inner = None
+            return inner, self.at(hi)
+        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        inner_fingers: list[Finger] = []
+        outer_fingers: list[Finger] = []
+        vanishes = False
+        for f in self.fingers:
+            e = math.hypot(*f.direction) * half
+            c = f.centre(mid)
+            r_soft = f.r_rigid if f.r_soft is None else f.r_soft
+            outer_fingers.append(Finger(c, (0.0, 0.0), f.r_rigid + e, r_soft + e))
+            if f.r_rigid - e > 0:
+                inner_fingers.append(Finger(c, (0.0, 0.0), f.r_rigid - e, r_soft - e))
+            else:
+                vanishes = True
+        inner = None if vanishes else Hand(tuple(inner_fingers), parameter=self.parameter)
+        return inner, Hand(tuple(outer_fingers), parameter=self.parameter)
+
     def centres(self, d: float) -> np.ndarray:
         """Finger centres at parameter ``d`` (mm), shape ``(n_fingers, 2)``, mm."""
         return np.array([f.centre(d) for f in self.fingers], dtype=float)

@@ -37,7 +37,7 @@ from typing import ClassVar
 from cspace.errors import CagingError
 from cspace.tolerances import DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.kinds import verifier_class
-from verify.verdicts import COMMON_KEYS, Budget, CheckResult, Label, Settled, conjunction
+from verify.verdicts import COMMON_KEYS, PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Settled, conjunction
 
 __all__ = [
     "Verifier",
@@ -155,6 +155,11 @@ class Verifier(ABC):
     capabilities: ClassVar[Capabilities] = Capabilities()
     #: Verdicts monotone in d: key -> ``"holds below"`` (proven up to a threshold) or ``"holds above"``.
     monotone: dict[str, str] = {}
+    #: How the kind proves a verdict at every setting of an interval (:meth:`over_interval`), in
+    #: words for the reports; None where it proves verdicts only at the settings it checks.
+    interval_argument: ClassVar[str | None] = None
+    #: Verdicts proven at checked settings only even where the kind has an interval argument: key -> why.
+    points_only: ClassVar[dict[str, str]] = {}
     #: Verdicts that need every cell of the grid (``check --fast`` leaves them out).
     whole_grid_keys: ClassVar[tuple[str, ...]] = ()
     #: Verdicts a design study brackets (``[study] brackets`` names them as ``<key>_lower`` / ``_upper``).
@@ -287,6 +292,70 @@ class Verifier(ABC):
     def _settle(self, d: float, key: str, budget: Budget) -> Settled | None:
         """The kind's refinement at a validated ``d`` (mm); None: no refinement for ``key``."""
         return None
+
+    # ----------------------------------------------------------------- intervals of settings
+    def over_interval(self, lo: float, hi: float, wanted: dict, budget: Budget | None = None) -> dict:
+        """Which of the ``wanted`` verdicts hold at every setting ``d`` in ``[lo, hi]`` (mm), by a proof.
+
+        ``wanted`` maps a verdict key to ``PROVEN`` or ``REFUTED``: what to establish over the whole
+        interval. Returns key -> ``(verdict, reason)``: the wanted verdict where the kind's argument
+        (:attr:`interval_argument`) establishes it for every setting of the interval, else
+        ``UNKNOWN`` with why not. A verdict the kind declares monotone (:attr:`monotone`) is
+        decided at the interval's end where it changes last; a point interval (``lo == hi``) is
+        one check, settled where it is undecided.
+        """
+        lo, hi = self.validate_setting(lo), self.validate_setting(hi)
+        if hi < lo:
+            raise ValueError(f"the interval's ends must be lo <= hi (mm), got [{lo:g}, {hi:g}]")
+        for key, verdict in wanted.items():
+            if key not in self.labels:
+                raise ValueError(f"unknown verdict {key!r}; this kind has {', '.join(self.labels)}")
+            if verdict not in (PROVEN, REFUTED):
+                raise ValueError(f"a verdict over an interval is proven or refuted, got {verdict!r} for {key!r}")
+        budget = budget or self.budget
+        out = {k: (UNKNOWN, f"no argument of this kind that {k} holds between settings") for k in wanted}
+        if lo == hi:
+            for key, (v, why) in self._decide(lo, tuple(wanted), budget).items():
+                out[key] = (v, why) if v == wanted[key] else (UNKNOWN, why)
+            return out
+        rest = {}
+        for key, verdict in wanted.items():
+            side = self.monotone.get(key)
+            if side is None:
+                rest[key] = verdict
+                continue
+            # "holds below": holding at d implies holding below d, failing implies failing above.
+            end = hi if (side == "holds below") == (verdict == PROVEN) else lo
+            v, why = self._decide(end, (key,), budget)[key]
+            out[key] = (
+                (v, f"{why} at {end:g} mm, and the verdict is monotone ({side} its threshold)")
+                if v == verdict
+                else (UNKNOWN, f"{key} is {v} at {end:g} mm")
+            )
+        if rest:
+            out.update(self._over_interval(lo, hi, rest, budget))
+        return out
+
+    def _decide(self, d: float, keys: tuple, budget: Budget) -> dict:
+        """The verdicts ``keys`` at ``d`` (mm), key -> ``(verdict, reason)``: one check, each undecided one settled."""
+        r = self.check(d, budget, keys=keys)
+        out = {}
+        for key in keys:
+            v, why = r.verdict[key], r.reasons[key]
+            if v not in (PROVEN, REFUTED):
+                s = self.settle(d, key, budget)
+                if s is not None and s.verdict in (PROVEN, REFUTED):
+                    v, why = s.verdict, s.reason
+            out[key] = (v, why)
+        return out
+
+    def _over_interval(self, lo: float, hi: float, wanted: dict, budget: Budget) -> dict:
+        """The kind's argument for the non-monotone ``wanted`` verdicts over ``[lo, hi]``, ``lo < hi`` (mm).
+
+        Returns key -> ``(verdict, reason)`` for the keys it decides; default none (the kind has no
+        argument between settings, and :attr:`interval_argument` is None).
+        """
+        return {}
 
     def exact(self, key: str) -> bool:
         """Whether ``key`` is decided exactly (no grid): its brackets are bisected to 0.001 mm."""

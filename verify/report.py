@@ -128,80 +128,93 @@ def sweep_text(sweep) -> str:
     return "\n".join(lines)
 
 
-def _proven_runs(sweep, key: str):
-    """Runs of rows where ``key`` is proven, as (first row, last row, row before, row after)."""
-    rows = [r for r in sweep.rows if r.numeric[key] != UNKNOWN]
-    runs, i = [], 0
-    while i < len(rows):
-        if rows[i].numeric[key] != PROVEN:
-            i += 1
-            continue
-        j = i
-        while j + 1 < len(rows) and rows[j + 1].numeric[key] == PROVEN:
-            j += 1
-        runs.append(
-            (rows[i].d, rows[j].d, rows[i - 1].d if i > 0 else None, rows[j + 1].d if j + 1 < len(rows) else None)
-        )
-        i = j + 1
-    return runs
-
-
-def _bracket_between(sweep, key: str, a: float, b: float):
-    return next(
-        (br for br in sweep.critical.values() if br.key == key and a - 1e-9 <= br.lo and br.hi <= b + 1e-9), None
-    )
-
-
 _ANSWER_NAMES = {"rigid_caging": "rigid-part caging", "soft_deformation": "soft-part deformation", "grasp": "grasp"}
 
 
-def answer_lines(sweep) -> list[str]:
-    """One rounded line per common verdict: where it is certified, where it is lost, what the closed form gives away.
+def _runs_of(intervals: list) -> list:
+    """``intervals`` of one verdict grouped into their runs (pieces that tile one range, in order)."""
+    runs: list = []
+    for iv in intervals:
+        if runs and runs[-1][-1].value == iv.value and abs(runs[-1][-1].hi - iv.lo) < 1e-9:
+            runs[-1].append(iv)
+        else:
+            runs.append([iv])
+    return runs
 
-    A certified end is rounded inwards (into the range where the verdict is proven), an end where it is lost
+
+def _bracket_at(sweep, key: str, end: float, side: str):
+    """The bracket of ``key`` whose decided end is ``end`` (mm), below (``side="lo"``) or above the range."""
+    for b in sweep.critical.values():
+        if b.key == key and not b.one_sided and abs((b.hi if side == "lo" else b.lo) - end) < 1e-9:
+            return b
+    return None
+
+
+def _range_text(sweep, key: str, pieces: list, digits: int) -> tuple[str, bool]:
+    """One proven range of ``key``: what is proven throughout and what only at the settings checked."""
+    first, last = pieces[0], pieces[-1]
+    covered = [iv for iv in pieces if iv.everywhere]
+    lo_text = _round(first.lo, digits, "up") + (" (the sweep's start; not checked below)" if first.open_lo else "")
+    hi_text = _round(last.hi, digits, "down") + (" (the sweep's end; not checked beyond)" if last.open_hi else "")
+    lost = []
+    lo_b, hi_b = _bracket_at(sweep, key, first.lo, "lo"), _bracket_at(sweep, key, last.hi, "hi")
+    if lo_b is not None:
+        lost.append(f"not at {_round(lo_b.lo, digits, 'down')}")
+    if hi_b is not None:
+        lost.append(f"lost by {_round(hi_b.hi, digits, 'up')}")
+    tail = f"; {', '.join(lost)}" if lost else ""
+    if not covered:
+        return f"at the settings checked in [{lo_text}, {hi_text}] mm{tail}", False
+    spans = " and ".join(
+        f"[{_round(iv.lo, digits, 'up')}{' (the sweep start)' if iv.open_lo else ''}, "
+        f"{_round(iv.hi, digits, 'down')}{' (the sweep end)' if iv.open_hi else ''}]"
+        for iv in covered
+    )
+    whole = len(covered) == len(pieces)
+    extra = "" if whole else f", and at the settings checked out to [{lo_text}, {hi_text}]"
+    return f"for every {sweep.parameter} in {spans} mm{extra}{tail}", True
+
+
+def answer_lines(sweep) -> list[str]:
+    """One rounded line per common verdict: where it is proven throughout, where at checked settings, where lost.
+
+    A proven end is rounded inwards (into the range where the verdict is proven), an end where it is lost
     outwards, and "gives away at most" upwards, to the decimals that the bisection tolerance justifies.
     """
-    name, digits = sweep.parameter, _digits(sweep.tolerance)
+    digits = _digits(sweep.tolerance)
     out = []
     step = (sweep.rows[1].d - sweep.rows[0].d) if len(sweep.rows) > 1 else None
-    sampled = False
+    checked_only = everywhere = False
     for key in ("rigid_caging", "soft_deformation", "grasp"):
         label = _ANSWER_NAMES[key]
-        runs = _proven_runs(sweep, key)
+        runs = [r for r in _runs_of([iv for iv in sweep.intervals if iv.key == key]) if r[0].value == PROVEN]
         if not runs:
-            out.append(f"{label}: certified at no setting checked")
+            out.append(f"{label}: proven at no setting checked")
             continue
         parts = []
-        for first, last, before, after in runs:
-            lo_b = _bracket_between(sweep, key, before, first) if before is not None else None
-            hi_b = _bracket_between(sweep, key, last, after) if after is not None else None
-            start = lo_b.hi if lo_b is not None and not lo_b.one_sided else first
-            stop = hi_b.lo if hi_b is not None and not hi_b.one_sided else last
-            text = f"[{_round(start, digits, 'up')}, {_round(stop, digits, 'down')}] mm"
-            lost = []
-            if lo_b is not None and not lo_b.one_sided:
-                lost.append(f"not at {_round(lo_b.lo, digits, 'down')}")
-            if hi_b is not None and not hi_b.one_sided:
-                lost.append(f"lost by {_round(hi_b.hi, digits, 'up')}")
-            parts.append(text + (f" ({', '.join(lost)})" if lost else ""))
-        line = f"{label} certified for {name} in {' and '.join(parts)}"
-        if key in sweep.monotone:
-            line += f" (monotone: {sweep.monotone[key]} its threshold)"
-        else:
-            sampled = True
+        for pieces in runs:
+            text, covered = _range_text(sweep, key, pieces, digits)
+            parts.append(text)
+            everywhere |= covered
+            checked_only |= not all(iv.everywhere for iv in pieces)
+        line = f"{label} proven {'; and '.join(parts)}"
         cons = sweep.conservativeness_by_verdict_mm.get(key)
         if cons and sweep.closed_form_ranges is not None:
             interval = getattr(sweep.closed_form_ranges, key)
             most = max(v["at_most"] for v in cons.values())
             line += (
-                f"; closed form {interval.describe(name, digits=digits)} gives away at most "
+                f"; closed form {interval.describe(sweep.parameter, digits=digits)} gives away at most "
                 f"{_round(max(most, 0.0), max(1, digits - 1), 'up')} mm"
             )
         out.append(line)
-    if sampled and step:
+    argument = sweep.coverage.get("argument")
+    if everywhere and argument:
+        out.append(f'("for every": proven over the whole interval, since {argument})')
+    if checked_only and step:
+        why = "" if argument else "; this kind has no argument between the settings it checks"
         out.append(
-            f"(a certified range is certified at every setting checked: rows every {step:g} mm and the "
-            "bisection points; these verdicts are not known to be monotone)"
+            f'("at the settings checked": the rows every {step:g} mm and the bisection points, '
+            f"not the settings between them{why})"
         )
     return out
 

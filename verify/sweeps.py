@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cspace.tolerances import DEFAULT_TOLERANCE_MM, EXACT_TOLERANCE_MM
+from verify.coverage import cover_runs
 from verify.verdicts import EMPTY_AT_RESOLUTION, PROVEN, REFUTED, UNKNOWN, Bracket, Budget, CheckResult, Limit
 
 __all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_sweep_values", "DEFAULT_TOLERANCE_MM"]
@@ -108,9 +109,16 @@ class SweepResult:
     closed_form_by_verdict: dict = field(default_factory=dict)
     #: What the verifier says of the object (size against the cells, notes, warnings), lines of text.
     object_lines: list = field(default_factory=list)
+    #: Every range of every verdict, covered by interval proofs where the kind has an argument
+    #: (:class:`verify.coverage.VerdictInterval`, mm).
+    intervals: list = field(default_factory=list)
+    #: The covering's cost and argument: ``checks``, ``seconds``, ``argument`` (None: points only).
+    coverage: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
+        from verify.report import answer_lines
+
         thresholds = {
             b.key: {
                 "lo": b.lo,
@@ -141,6 +149,9 @@ class SweepResult:
             "monotone": self.monotone,
             "thresholds": thresholds,
             "findings": self.findings,
+            "intervals": [iv.to_dict() for iv in self.intervals],
+            "coverage": dict(self.coverage),
+            "answer": answer_lines(self),
             "object": list(self.object_lines),
             "seconds": round(self.seconds, 2),
         }
@@ -455,6 +466,22 @@ def run_sweep(
         )
         critical[_unique_name(critical, b.name)] = b
 
+    # Every range of every verdict, covered by proofs over intervals (verify.coverage); its own time limit.
+    cover_start = time.perf_counter()
+    covered, proofs = cover_runs(
+        verifier,
+        rows,
+        critical,
+        keys,
+        tolerance=tolerance,
+        deadline=cover_start + time_limit,
+        budget=budget,
+    )
+    coverage = {
+        "checks": proofs,
+        "seconds": round(time.perf_counter() - cover_start, 3),
+        "argument": verifier.interval_argument,
+    }
     ranges = verifier.closed_form()
     intervals = verifier.closed_form_intervals()
     closed, numeric_range, by_verdict, findings = _compare(ranges, intervals, rows, critical)
@@ -479,6 +506,8 @@ def run_sweep(
         tolerance=tolerance,
         closed_form_by_verdict={k: iv.to_dict() for k, iv in intervals.items()},
         object_lines=verifier.object_lines(),
+        intervals=covered,
+        coverage=coverage,
     )
 
 

@@ -15,7 +15,7 @@ import functools
 
 from cspace.tolerances import DEFAULT_LOOP_ANGLE_RESOLUTION_DEG, DEFAULT_LOOP_RESOLUTION_MM
 from verify.interface import AVAILABLE, Capabilities, Verifier, unavailable
-from verify.verdicts import PROVEN, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 # The check and its numba kernels (verify.kinds.four_bar.check) are imported where a check runs, so that
 # the closed-form questions (``caging-verify conditions``) load neither numba nor scipy.
@@ -63,6 +63,11 @@ class FourBarVerifier(Verifier):
         pose_tolerance=unavailable(
             "the loop has no distinguished pose: its verdicts are about every configuration that surrounds both fingers"
         ),
+    )
+    interval_argument = (
+        "the fingers at every setting of an interval lie between the hand shrunk and the hand grown by "
+        "how far they move over it: a free surrounding loop among the grown fingers, and no soft-free one "
+        "among the shrunk fingers, hold throughout (and the other way round for refutations)"
     )
     default_resolution = DEFAULT_LOOP_RESOLUTION_MM
     default_angle_resolution = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG
@@ -112,6 +117,61 @@ class FourBarVerifier(Verifier):
             f"rigid-part caging proven with fingers {delta:.4g} mm thicker, soft-part "
             f"deformation {soft} with them {delta:.4g} mm thinner"
         )
+
+    def with_hand(self, hand) -> FourBarVerifier:
+        """The same loop, cells and budget with another ``hand`` (fixed disc fingers, mm)."""
+        other = type(self)(
+            self.scenario, resolution=self.resolution, angle_resolution=self.angle_resolution, budget=self.budget
+        )
+        other.__dict__["loop"] = self.loop
+        other.hand = hand
+        return other
+
+    def _over_interval(self, lo: float, hi: float, wanted: dict, budget: Budget) -> dict:
+        """Verdicts at every ``d`` in ``[lo, hi]`` (mm), between the hands that bound it.
+
+        At every setting each finger disc contains the inner hand's and lies inside the outer
+        hand's (:meth:`cspace.hands.Hand.bounding`). A loop that surrounds a finger and is free of
+        it surrounds every smaller disc inside it, and is free of them. So: a free surrounding
+        configuration among the outer fingers is one at every setting (rigid-part caging proven
+        throughout); none among the inner fingers means none at any setting (refuted throughout);
+        no soft-free surrounding configuration among the inner fingers means none at any setting
+        (soft-part deformation proven throughout); one among the outer fingers is one at every
+        setting (refuted throughout). The grasp is the conjunction.
+        """
+        inner, outer = self.hand.bounding(lo, hi)
+        mid = 0.5 * (lo + hi)
+        # Which hand decides each verdict's wanted value.
+        needs = {
+            ("rigid_caging", PROVEN): outer,
+            ("rigid_caging", REFUTED): inner,
+            ("soft_deformation", PROVEN): inner,
+            ("soft_deformation", REFUTED): outer,
+        }
+        asked: dict = {}
+        for key, value in wanted.items():
+            parts = [("rigid_caging", value), ("soft_deformation", value)] if key == "grasp" else [(key, value)]
+            for part in parts:
+                asked.setdefault(part, needs[part])
+        decided: dict = {}
+        for hand in {id(h): h for h in asked.values() if h is not None}.values():
+            keys = tuple(k for (k, _), h in asked.items() if h is hand)
+            decided[id(hand)] = self.with_hand(hand)._decide(mid, keys, budget)
+        holds = {
+            part: decided[id(h)][part[0]]
+            for part, h in asked.items()
+            if h is not None and decided[id(h)][part[0]][0] == part[1]
+        }
+        out: dict = {}
+        for key, value in wanted.items():
+            if key != "grasp":
+                if (key, value) in holds:
+                    out[key] = (value, f"{holds[key, value][1]}, with the fingers bounding the interval")
+                continue
+            parts = [p for p in (("rigid_caging", value), ("soft_deformation", value)) if p in holds]
+            if (value == PROVEN and len(parts) == 2) or (value == REFUTED and parts):
+                out[key] = (value, "; ".join(holds[p][1] for p in parts) + ", with the fingers bounding the interval")
+        return out
 
     def _run(self, d: float, levels: int, memory_gb: float, label: bool):
         key = (round(float(d), 9), levels, label)

@@ -88,6 +88,12 @@ class PolygonVerifier(Verifier):
     capabilities = Capabilities(
         plot=AVAILABLE, escape_energy=AVAILABLE, robust_grasp=AVAILABLE, pose_tolerance=AVAILABLE, ompl_escape=AVAILABLE
     )
+    interval_argument = (
+        "the fingers at every setting of an interval lie between the hand shrunk and the hand grown by "
+        "how far they move over it: a cage and soft-part deformation proven with the shrunk hand hold "
+        "throughout, an escape or a soft-free pose of the grown hand is one throughout"
+    )
+    points_only = {_EQ10: "Eq. 10 as printed is not monotone in the fingers: no argument between settings"}
     study_brackets = ("q_obj_free_lower", *Verifier.study_brackets)
     takes_adaptive = True
     default_resolution = DEFAULT_RESOLUTION_MM
@@ -347,6 +353,83 @@ class PolygonVerifier(Verifier):
         return ok, (
             f"grasp {r.verdict['grasp']} with every finger {delta:.4g} mm thinner; q_obj's clearance {c:.4f} mm"
         )
+
+    # ----------------------------------------------------------------- intervals of settings
+    def with_hand(self, hand) -> PolygonVerifier:
+        """The same object, pose, cells and budget with another ``hand`` (fixed discs, mm).
+
+        The new verifier has its own memory; ``hand.at(d)`` is the hand at every ``d``.
+        """
+        other = type(self)(
+            self.scenario,
+            resolution=self.resolution,
+            angle_resolution=self.angle_resolution,
+            budget=self.budget,
+            adaptive=self.adaptive,
+        )
+        other.__dict__["obj"] = self.obj  # the cached properties: the same object, the given hand
+        other.__dict__["hand"] = hand
+        return other
+
+    def _over_interval(self, lo: float, hi: float, wanted: dict, budget: Budget) -> dict:
+        """Verdicts at every ``d`` in ``[lo, hi]`` (mm), between the hands that bound it.
+
+        At every setting of the interval each finger's discs contain those of the inner hand and
+        lie inside those of the outer one (:meth:`cspace.hands.Hand.bounding`), for the rigid and
+        the soft discs alike. Obstacles only grow from inner to outer, so ``C_free`` and
+        ``C'_free`` only shrink, and so does q_obj's component ``P`` of ``C_free`` (while q_obj is
+        free). Hence, with q_obj free of the outer hand (its exact clearance beyond the error):
+
+        - a cage proven for the inner hand (``P`` bounded, Eqs. 7-9) holds at every setting,
+          and so does soft-part deformation (``P`` and ``C'_free`` do not meet);
+        - an escape of the outer hand (a free path from q_obj to ``Q_dist``), or a soft-free
+          configuration in its ``P``, is one at every setting: the verdict is refuted throughout.
+
+        q_obj free of the outer hand is free at every setting; q_obj overlapping the inner hand
+        overlaps at every setting (and every verdict fails there, Eq. 9). Eq. 10 as printed (every
+        component of ``C'_free`` reaches ``Q_dist``) is not monotone under the inclusion of
+        obstacles: it has no such argument.
+        """
+        from cspace.clearance import clearance
+        from verify.kinds.polygon.check import grid_error
+
+        inner, outer = self.hand.bounding(lo, hi)
+        q, mid = self.scenario.pose, 0.5 * (lo + hi)
+        err = grid_error(self.obj) + CLEARANCE_SLACK_MM
+
+        def q_clearance(hand) -> float:
+            return float(clearance(self.obj.rigid, hand.centres(mid), hand.rigid_radii, [q])[0])
+
+        c_out = q_clearance(outer)
+        c_in = None if inner is None else q_clearance(inner)
+        free_all, blocked_all = c_out > err, c_in is not None and c_in < -err
+        span = f"over [{lo:g}, {hi:g}] mm"
+        out: dict = {}
+        if _EQ10 in wanted:
+            out[_EQ10] = (UNKNOWN, self.points_only[_EQ10])
+        if "q_obj_free" in wanted:
+            if wanted["q_obj_free"] == PROVEN and free_all:
+                out["q_obj_free"] = (PROVEN, f"q_obj's rigid clearance >= {c_out:.4f} mm {span}")
+            elif wanted["q_obj_free"] == REFUTED and blocked_all:
+                out["q_obj_free"] = (REFUTED, f"q_obj's rigid clearance <= {c_in:.4f} mm {span}")
+        cage = [k for k in _CAGE_KEYS if k in wanted]
+        prove = tuple(k for k in cage if wanted[k] == PROVEN)
+        refute = tuple(k for k in cage if wanted[k] == REFUTED)
+        if blocked_all:
+            for key in refute:
+                out[key] = (REFUTED, f"q_obj overlaps a rigid finger at every setting {span} (Eq. 9 fails)")
+            return out
+        if not free_all:
+            return out
+        if prove and inner is not None:
+            for key, (v, why) in self.with_hand(inner)._decide(mid, prove, budget).items():
+                if v == PROVEN:
+                    out[key] = (PROVEN, f"{why}, with every finger shrunk to its discs common to the interval")
+        if refute:
+            for key, (v, why) in self.with_hand(outer)._decide(mid, refute, budget).items():
+                if v == REFUTED:
+                    out[key] = (REFUTED, f"{why}, with every finger grown to its reach over the interval")
+        return out
 
     def _pose_tolerance(self, result: CheckResult) -> dict:
         """Half-widths ``a`` (mm, x and y) and ``a / R`` (rad, theta) of the largest pose box around q_obj.

@@ -42,6 +42,10 @@ class StringBodiesVerifier(Verifier):
 
     kind = "string_bodies"
     method = "certified boxes of poses of each cross-section in the jaw window"
+    interval_argument = (
+        "every verdict is monotone in d_tip (the window and the gaps only grow with it): proven at a "
+        "setting, it holds at every smaller one; refuted, at every larger one"
+    )
     default_resolution = DEFAULT_STRING_RESOLUTION_MM
     default_angle_resolution = DEFAULT_STRING_ANGLE_RESOLUTION_DEG
     capabilities = Capabilities(
