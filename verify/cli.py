@@ -499,7 +499,12 @@ def _run_sweep(args) -> int:
         args.tolerance if args.tolerance is not None else verifier.scenario.sweep.get("tolerance", DEFAULT_TOLERANCE_MM)
     )
     result = run_sweep(
-        verifier, values, tolerance=tolerance, time_limit=args.time_limit, progress=False if args.json else None
+        verifier,
+        values,
+        tolerance=tolerance,
+        time_limit=args.time_limit,
+        progress=False if args.json else None,
+        extend=args.start is None and args.stop is None,  # the [sweep] table's range: extended to where all fails
     )
     # The answer is printed first: a figure that cannot be written then costs only the figure.
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else sweep_text(result), flush=True)

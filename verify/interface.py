@@ -37,7 +37,18 @@ from typing import ClassVar
 from cspace.errors import CagingError
 from cspace.tolerances import DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.kinds import verifier_class
-from verify.verdicts import COMMON_KEYS, PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Settled, conjunction
+from verify.verdicts import (
+    COMMON_KEYS,
+    PROVEN,
+    REFUTED,
+    UNKNOWN,
+    Budget,
+    CheckResult,
+    Label,
+    Settled,
+    Verdict,
+    conjunction,
+)
 
 __all__ = [
     "Verifier",
@@ -158,6 +169,11 @@ class Verifier(ABC):
     #: How the kind proves a verdict at every setting of an interval (:meth:`over_interval`), in
     #: words for the reports; None where it proves verdicts only at the settings it checks.
     interval_argument: ClassVar[str | None] = None
+    #: The verdicts that hold beyond each end of a sweep (``"low"``, ``"high"``): a default sweep adds
+    #: rows at an end until its verdicts there are these. Default: no cage, soft-part deformation or grasp.
+    edge_states: ClassVar[dict[str, dict[str, Verdict]]] = {
+        side: {"rigid_caging": REFUTED, "soft_deformation": REFUTED, "grasp": REFUTED} for side in ("low", "high")
+    }
     #: Verdicts proven at checked settings only even where the kind has an interval argument: key -> why.
     points_only: ClassVar[dict[str, str]] = {}
     #: Verdicts that need every cell of the grid (``check --fast`` leaves them out).

@@ -93,6 +93,13 @@ def sweep_text(sweep) -> str:
         num = " ".join(f"{_SHORT.get(r.numeric[k], '?'):>{len(c)}}" for k, c in zip(keys, cols, strict=True))
         lines.append(f"  {r.d:>8.3f}  {cf_text:<30}  {num}")
     digits = _digits(sweep.tolerance)
+    for side, ext in sweep.extension.items():
+        where = "below its start" if side == "low" else "beyond its end"
+        added = ", ".join(f"{d:g}" for d in ext["added"]) or "none"
+        lines.append(
+            f"  extended {where} (rows at {added} mm): "
+            + ("the verdicts there are those that hold beyond it" if ext["settled"] else ext["why"])
+        )
     lines.append("critical settings (the verdict changes inside [lo, hi], mm):")
     for b in sweep.critical.values():
         cells = "" if not b.finest_cell_mm else f"finest cells {b.finest_cell_mm:g} mm x {b.finest_cell_deg:g} deg, "
@@ -154,8 +161,7 @@ def _range_text(sweep, key: str, pieces: list, digits: int) -> tuple[str, bool]:
     """One proven range of ``key``: what is proven throughout and what only at the settings checked."""
     first, last = pieces[0], pieces[-1]
     covered = [iv for iv in pieces if iv.everywhere]
-    lo_text = _round(first.lo, digits, "up") + (" (the sweep's start; not checked below)" if first.open_lo else "")
-    hi_text = _round(last.hi, digits, "down") + (" (the sweep's end; not checked beyond)" if last.open_hi else "")
+    start, end = " (the sweep's start; not checked below)", " (the sweep's end; not checked beyond)"
     lost = []
     lo_b, hi_b = _bracket_at(sweep, key, first.lo, "lo"), _bracket_at(sweep, key, last.hi, "hi")
     if lo_b is not None:
@@ -164,14 +170,19 @@ def _range_text(sweep, key: str, pieces: list, digits: int) -> tuple[str, bool]:
         lost.append(f"lost by {_round(hi_b.hi, digits, 'up')}")
     tail = f"; {', '.join(lost)}" if lost else ""
     if not covered:
+        lo_text = _round(first.lo, digits, "up") + (start if first.open_lo else "")
+        hi_text = _round(last.hi, digits, "down") + (end if last.open_hi else "")
         return f"at the settings checked in [{lo_text}, {hi_text}] mm{tail}", False
     spans = " and ".join(
-        f"[{_round(iv.lo, digits, 'up')}{' (the sweep start)' if iv.open_lo else ''}, "
-        f"{_round(iv.hi, digits, 'down')}{' (the sweep end)' if iv.open_hi else ''}]"
+        f"[{_round(iv.lo, digits, 'up')}{start if iv.open_lo else ''}, "
+        f"{_round(iv.hi, digits, 'down')}{end if iv.open_hi else ''}]"
         for iv in covered
     )
-    whole = len(covered) == len(pieces)
-    extra = "" if whole else f", and at the settings checked out to [{lo_text}, {hi_text}]"
+    extra = ""
+    if len(covered) != len(pieces):
+        lo_text = _round(first.lo, digits, "up") + (start if first.open_lo and not first.everywhere else "")
+        hi_text = _round(last.hi, digits, "down") + (end if last.open_hi and not last.everywhere else "")
+        extra = f", and at the settings checked out to [{lo_text}, {hi_text}]"
     return f"for every {sweep.parameter} in {spans} mm{extra}{tail}", True
 
 
@@ -183,7 +194,7 @@ def answer_lines(sweep) -> list[str]:
     """
     digits = _digits(sweep.tolerance)
     out = []
-    step = (sweep.rows[1].d - sweep.rows[0].d) if len(sweep.rows) > 1 else None
+    step = min((b.d - a.d for a, b in zip(sweep.rows, sweep.rows[1:], strict=False)), default=None)
     checked_only = everywhere = False
     for key in ("rigid_caging", "soft_deformation", "grasp"):
         label = _ANSWER_NAMES[key]

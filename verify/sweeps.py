@@ -34,6 +34,8 @@ __all__ = ["SweepRow", "SweepResult", "run_sweep", "sweep_values", "scenario_swe
 
 #: Longest sweep, values.
 MAX_SWEEP_VALUES = 10_000
+#: Rows a default sweep may add beyond each end of its range (each step twice the last).
+MAX_EXTENSIONS = 5
 
 
 @dataclass
@@ -114,6 +116,8 @@ class SweepResult:
     intervals: list = field(default_factory=list)
     #: The covering's cost and argument: ``checks``, ``seconds``, ``argument`` (None: points only).
     coverage: dict = field(default_factory=dict)
+    #: Rows added beyond the sweep's ends: ``low`` / ``high`` -> ``{"added": [mm], "settled": bool, "why"}``.
+    extension: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
@@ -151,6 +155,7 @@ class SweepResult:
             "findings": self.findings,
             "intervals": [iv.to_dict() for iv in self.intervals],
             "coverage": dict(self.coverage),
+            "extension": dict(self.extension),
             "answer": answer_lines(self),
             "object": list(self.object_lines),
             "seconds": round(self.seconds, 2),
@@ -338,6 +343,7 @@ def run_sweep(
     budget: Budget | None = None,
     progress: bool | None = None,
     brackets=None,
+    extend: bool | None = None,
     **options,
 ) -> SweepResult:
     """Sweep a scenario over ``values`` (mm) and bracket every change of every verdict.
@@ -363,6 +369,10 @@ def run_sweep(
     brackets : sequence of str, optional
         Verdict keys whose changes are bisected (default all); the rows still
         hold every verdict. A design study needs only a few.
+    extend : bool, optional
+        Add rows beyond the sweep's ends (steps doubling, at most :data:`MAX_EXTENSIONS` on each side,
+        never below the parameter's minimum) until the cage, soft-part deformation and the grasp are
+        all refuted at each end. Default: when ``values`` is not given (the ``[sweep]`` table's range).
 
     Returns
     -------
@@ -387,26 +397,29 @@ def run_sweep(
     start = time.perf_counter()
     budget = budget or verifier.budget
     decider = _Decider(verifier, budget)
+    if extend is None:
+        extend = values is None
     values = [float(v) for v in (scenario_sweep_values(scenario) if values is None else values)]
     keys = verifier.verdict_keys
-    rows = []
-    for d in with_progress(values, f"sweep {scenario.name}", progress):
+
+    def row_at(d: float) -> SweepRow:
         t = time.perf_counter()
         result = decider.check(d, keys=keys)  # the verdicts only: a kind may skip the work of its full report
         numeric = dict(result.verdict)
         for key in keys:  # rows left unknown are settled before bisection
             if numeric[key] == UNKNOWN:
                 numeric[key] = decider.decide(d, key)[0]
-        rows.append(
-            SweepRow(
-                d,
-                verifier.closed_form_at(d),
-                numeric,
-                result.resolution.get("cell_mm"),
-                result.resolution.get("cell_deg"),
-                time.perf_counter() - t,
-            )
+        return SweepRow(
+            d,
+            verifier.closed_form_at(d),
+            numeric,
+            result.resolution.get("cell_mm"),
+            result.resolution.get("cell_deg"),
+            time.perf_counter() - t,
         )
+
+    rows = [row_at(d) for d in with_progress(values, f"sweep {scenario.name}", progress)]
+    extension = _extend_edges(row_at, rows, verifier) if extend and len(rows) > 1 else {}
     _settle_one_sided_ends(decider, rows, keys)
 
     # The rows are the sweep itself; the time limit bounds the bisection that follows them.
@@ -508,7 +521,53 @@ def run_sweep(
         object_lines=verifier.object_lines(),
         intervals=covered,
         coverage=coverage,
+        extension=extension,
     )
+
+
+def _extend_edges(row_at, rows: list, verifier) -> dict:
+    """Rows beyond the sweep's ends (in place) until the verdicts there are those that hold beyond.
+
+    The kind says which verdicts hold beyond each end (:attr:`verify.interface.Verifier.edge_states`;
+    by default the cage, soft-part deformation and the grasp all fail): once an end's row has them,
+    nothing of the answer is left open there. Steps double from the sweep's own step, at most
+    :data:`MAX_EXTENSIONS` per end, never below the parameter's minimum. Returns, for each end that
+    needed rows, the settings added, whether the end reached those verdicts, and why not.
+    """
+    step, minimum = rows[1].d - rows[0].d, verifier.parameter_minimum
+    out = {}
+    for side in ("low", "high"):
+        added: list = []
+        expected = verifier.edge_states[side]
+        for k in range(MAX_EXTENSIONS + 1):
+            edge = rows[0] if side == "low" else rows[-1]
+            held = [key for key, value in expected.items() if edge.numeric[key] != value]
+            if not held:
+                break
+            d = edge.d - step * 2**k if side == "low" else edge.d + step * 2**k
+            if side == "low" and d < minimum:
+                d = minimum
+            if k == MAX_EXTENSIONS or (side == "low" and d >= edge.d - 1e-9):
+                break
+            row = row_at(round(d, 10))
+            if side == "low":
+                rows.insert(0, row)
+            else:
+                rows.append(row)
+            added.append(row.d)
+        if added or held:
+            why = (
+                ""
+                if not held
+                else f"{', '.join(f'{key} not {expected[key]}' for key in held)} at {edge.d:g} mm, "
+                + (
+                    "the least setting"
+                    if side == "low" and abs(edge.d - minimum) < 1e-9
+                    else f"after {len(added)} rows beyond the sweep's {'start' if side == 'low' else 'end'}"
+                )
+            )
+            out[side] = {"added": added, "settled": not held, "why": why}
+    return out
 
 
 def _end_verdict(decider: _Decider, d: float, key: str, default):

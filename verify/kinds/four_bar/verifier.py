@@ -69,6 +69,12 @@ class FourBarVerifier(Verifier):
         "how far they move over it: a free surrounding loop among the grown fingers, and no soft-free one "
         "among the shrunk fingers, hold throughout (and the other way round for refutations)"
     )
+    #: Fingers close together: the loop surrounds them slack (caged, not held); far apart: it cannot
+    #: surround them at all (no cage; no surrounding pose is soft-free, trivially).
+    edge_states = {
+        "low": {"rigid_caging": PROVEN, "soft_deformation": REFUTED, "grasp": REFUTED},
+        "high": {"rigid_caging": REFUTED, "soft_deformation": PROVEN, "grasp": REFUTED},
+    }
     default_resolution = DEFAULT_LOOP_RESOLUTION_MM
     default_angle_resolution = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG
     #: Levels a settle may reach beyond the check's, with the default budget (6 levels).

@@ -25,7 +25,7 @@ from conditions.round_bodies import closed_form_body_bound
 from cspace.tolerances import DEFAULT_DEPTH, DEFAULT_STRING_ANGLE_RESOLUTION_DEG, DEFAULT_STRING_RESOLUTION_MM
 from verify.interface import Capabilities, Verifier, unavailable
 from verify.kinds.string_bodies.check import check_string_bodies, passage_reason, string_bodies_model
-from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
+from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["StringBodiesVerifier"]
 
@@ -46,6 +46,11 @@ class StringBodiesVerifier(Verifier):
         "every verdict is monotone in d_tip (the window and the gaps only grow with it): proven at a "
         "setting, it holds at every smaller one; refuted, at every larger one"
     )
+    #: Jaws that touch (d_tip = 0) hold everything; jaws wide apart hold nothing.
+    edge_states = {
+        "low": {"rigid_caging": PROVEN, "soft_deformation": PROVEN, "grasp": PROVEN},
+        "high": {"rigid_caging": REFUTED, "soft_deformation": REFUTED, "grasp": REFUTED},
+    }
     default_resolution = DEFAULT_STRING_RESOLUTION_MM
     default_angle_resolution = DEFAULT_STRING_ANGLE_RESOLUTION_DEG
     capabilities = Capabilities(
