@@ -42,8 +42,8 @@ __all__ = ["OBJECTIVES", "DesignPoint", "DesignResult", "run_design", "design_te
 
 #: The margins ``design`` can maximize, with their units.
 OBJECTIVES = {"d-margin": "mm", "pose-tolerance": "mm", "finger-margin": "mm", "escape-energy": "mJ"}
-#: Bisection steps of the finger margin (each one check, or two for loops).
-FINGER_STEPS = 5
+#: Most bisection steps of the finger margin (each one check, or two for loops); it stops at the tolerance.
+MAX_FINGER_STEPS = 12
 
 
 @dataclass
@@ -84,6 +84,8 @@ class DesignResult:
     seconds: float
     #: The least meaningful setting, mm (0 for a distance): a robust range never reaches below it.
     parameter_minimum: float = -math.inf
+    #: Whether ``grasp_range`` is proven at every setting in it (else only at the settings checked).
+    grasp_covered: bool = False
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify design --json``."""
@@ -95,6 +97,7 @@ class DesignResult:
             "objective": self.objective,
             "objective_unit": OBJECTIVES[self.objective],
             "grasp_range": None if self.grasp_range is None else list(self.grasp_range),
+            "grasp_range_everywhere": self.grasp_covered,
             "points": [p.to_dict() for p in self.points],
             "best": None if self.best is None else self.best.to_dict(),
             "paper_setting": None if self.paper is None else self.paper.to_dict(),
@@ -103,37 +106,42 @@ class DesignResult:
         }
 
 
+def _covered_grasp(sweep) -> list:
+    """The sweep's ranges where the grasp is proven at every setting (interval proofs), widest first."""
+    ivs = [iv for iv in sweep.intervals if iv.key == "grasp" and iv.value == PROVEN and iv.everywhere]
+    return sorted(ivs, key=lambda iv: iv.lo - iv.hi)
+
+
 def _grasp_range(sweep) -> tuple | None:
-    """The proven ends ``(lo, hi)`` (mm) of the sweep's widest run of settings where the grasp is proven."""
-    best, run = None, []
-    for row in sweep.rows + [None]:
-        if row is not None and row.numeric.get("grasp") == PROVEN:
-            run.append(row.d)
-            continue
-        if run and (best is None or run[-1] - run[0] > best[1] - best[0]):
-            best = (run[0], run[-1])
-        run = []
-    if best is None:
+    """``(lo, hi)`` (mm): the widest range where the grasp is proven at every setting, else at the checked ones.
+
+    The first is proven by the sweep's interval proofs (:mod:`verify.coverage`); without any, the
+    widest run of settings where the grasp is proven at each one checked (its bracket's proven ends).
+    """
+    covered = _covered_grasp(sweep)
+    if covered:
+        return (covered[0].lo, covered[0].hi)
+    runs = [iv for iv in sweep.intervals if iv.key == "grasp" and iv.value == PROVEN]
+    if not runs:
         return None
-    lo, hi = best
-    step = sweep.rows[1].d - sweep.rows[0].d if len(sweep.rows) > 1 else 0.0
-    for b in sweep.critical.values():  # a bracket's proven end between the run's end and the next row
-        if b.key != "grasp":
-            continue
-        if b.v_hi == PROVEN and lo - step < b.hi < lo:
-            lo = b.hi
-        if b.v_lo == PROVEN and hi < b.lo < hi + step:
-            hi = b.lo
-    return (lo, hi)
+    widest = max(runs, key=lambda iv: iv.hi - iv.lo)
+    return (widest.lo, widest.hi)
 
 
-def _finger_margin(verifier, d: float, cap: float) -> tuple[float, str]:
-    """The largest change (mm) proven by :meth:`robust_grasp` at ``d``, by bisection in ``[0, cap]``."""
+def _covering_at(sweep, d: float):
+    """The interval of the sweep (mm) holding ``d`` where the grasp is proven at every setting, or None."""
+    return next((iv for iv in _covered_grasp(sweep) if iv.lo - 1e-9 <= d <= iv.hi + 1e-9), None)
+
+
+def _finger_margin(verifier, d: float, cap: float, tolerance: float) -> tuple[float, str]:
+    """The largest change (mm) proven by :meth:`robust_grasp` at ``d``: bisection in ``[0, cap]`` to ``tolerance``."""
     ok, why = verifier.robust_grasp(d, cap)
     if ok:
         return cap, why
     lo, hi, why_lo = 0.0, cap, "the grasp at d"
-    for _ in range(FINGER_STEPS):
+    for _ in range(MAX_FINGER_STEPS):
+        if hi - lo <= tolerance:
+            break
         mid = 0.5 * (lo + hi)
         ok, why = verifier.robust_grasp(d, mid)
         if ok:
@@ -143,41 +151,48 @@ def _finger_margin(verifier, d: float, cap: float) -> tuple[float, str]:
     return lo, why_lo
 
 
-def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict) -> DesignPoint:
+def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict, tolerance: float) -> DesignPoint:
     result = verifier.check(d)
-    point = DesignPoint(float(d), str(result.verdict["grasp"]))
-    grasp = result.verdict["grasp"] == PROVEN
+    covering = _covering_at(sweep, d)
+    grasp_verdict = result.verdict["grasp"]
+    if covering is not None:
+        grasp_verdict = PROVEN  # the sweep's interval proof holds at every setting of its range, d among them
+    point = DesignPoint(float(d), str(grasp_verdict))
+    grasp = grasp_verdict == PROVEN
+    if covering is not None and grasp_verdict != result.verdict["grasp"]:
+        point.notes["grasp"] = (
+            f"proven for every {verifier.scenario.parameter} in [{covering.lo:.4g}, {covering.hi:.4g}] mm by the "
+            f"sweep's interval proofs; the check at d alone: {result.verdict['grasp']}"
+        )
     caps = verifier.capabilities
+    p = verifier.scenario.parameter
     if "finger-margin" in objectives or "d-margin" in objectives:
+        d_margin, d_note = 0.0, f"d lies in no range where the grasp is proven at every {p}"
+        if covering is not None:
+            lo = -math.inf if covering.open_lo and verifier.monotone.get("grasp") == "holds below" else covering.lo
+            hi = math.inf if covering.open_hi and verifier.monotone.get("grasp") == "holds above" else covering.hi
+            d_margin = min(d - lo, hi - d)
+            d_note = (
+                f"to the ends of [{covering.lo:.4g}, {covering.hi:.4g}] mm, where the sweep proves the grasp "
+                f"at every {p} (docs/method.md: intervals of settings)"
+            )
         if caps.robust_grasp:
             if grasp:
                 radii = verifier.scenario.hand()
                 cap = 0.9 * float(min(radii.rigid_radii))
-                fm, why = _finger_margin(verifier, d, cap)
+                fm, why = _finger_margin(verifier, d, cap, tolerance * verifier.finger_speed)
             else:
-                fm, why = 0.0, f"the grasp is {result.verdict['grasp']} at d"
+                fm, why = 0.0, f"the grasp is {grasp_verdict} at d"
             point.margins["finger-margin"] = fm
             point.notes["finger-margin"] = why
-            point.margins["d-margin"] = fm / verifier.finger_speed
-            point.notes["d-margin"] = (
-                f"finger-margin / {verifier.finger_speed:g} (each finger moves "
-                f"{verifier.finger_speed:g} mm per mm of {verifier.scenario.parameter})"
-            )
-        elif "grasp" in verifier.monotone and grasp:
-            # A monotone grasp holds on the whole side of its bracket's proven end.
-            ends = (
-                [b.lo for b in sweep.critical.values() if b.key == "grasp" and b.v_lo == PROVEN and b.lo >= d]
-                if verifier.monotone["grasp"] == "holds below"
-                else [b.hi for b in sweep.critical.values() if b.key == "grasp" and b.v_hi == PROVEN and b.hi <= d]
-            )
-            point.margins["d-margin"] = min((abs(e - d) for e in ends), default=0.0)
-            point.notes["d-margin"] = (
-                f"to the proven end of the grasp's bracket (the grasp {verifier.monotone['grasp']})"
-            )
-            unavailable.setdefault("finger-margin", caps.robust_grasp.reason)
+            speed = verifier.finger_speed
+            if speed > 0 and fm / speed > d_margin:
+                d_margin = fm / speed
+                d_note = f"finger-margin / {speed:g} (each finger moves {speed:g} mm per mm of {p})"
         else:
-            for k in ("finger-margin", "d-margin"):
-                unavailable.setdefault(k, caps.robust_grasp.reason)
+            unavailable.setdefault("finger-margin", caps.robust_grasp.reason)
+        point.margins["d-margin"] = d_margin if grasp else 0.0
+        point.notes["d-margin"] = d_note if grasp else f"the grasp is {grasp_verdict} at d"
     if "pose-tolerance" in objectives:
         if caps.pose_tolerance:
             tol = verifier.pose_tolerance(result)
@@ -254,11 +269,11 @@ def run_design(
     if grasp_range is not None:
         values = np.unique(np.round(np.linspace(grasp_range[0], grasp_range[1], settings), 6))
         for d in values:
-            points.append(_margins_at(verifier, float(d), sweep, objectives, unavailable))
+            points.append(_margins_at(verifier, float(d), sweep, objectives, unavailable, tolerance))
     paper = None
     if scenario.paper_setting is not None:
         paper = next((p for p in points if abs(p.d - scenario.paper_setting) < 1e-9), None) or _margins_at(
-            verifier, scenario.paper_setting, sweep, objectives, unavailable
+            verifier, scenario.paper_setting, sweep, objectives, unavailable, tolerance
         )
     candidates = [
         p
@@ -280,6 +295,7 @@ def run_design(
         unavailable,
         time.perf_counter() - start,
         verifier.parameter_minimum,
+        bool(_covered_grasp(sweep)),
     )
 
 
@@ -297,7 +313,11 @@ def design_text(result: DesignResult) -> str:
         lines.append("  the sweep proved the grasp at no setting: nothing to choose from")
     else:
         lo, hi = result.grasp_range
-        lines.append(f"  grasp proven on the sweep from {p} = {lo:.4g} to {hi:.4g} mm")
+        lines.append(
+            f"  grasp proven for every {p} in [{lo:.4g}, {hi:.4g}] mm"
+            if result.grasp_covered
+            else f"  grasp proven at the settings checked in [{lo:.4g}, {hi:.4g}] mm (not between them)"
+        )
     names = [k for k in OBJECTIVES if k not in result.unavailable]
     header = f"  {p + ' (mm)':>10}  {'grasp':>8}  " + "  ".join(f"{k:>16}" for k in names)
     lines.append(header)
@@ -358,9 +378,13 @@ def plot_design(result: DesignResult, out: str) -> None:
     )
     fig, axes = plt.subplots(len(names), 1, figsize=(6, 2.2 * len(names) + 0.5), sharex=True, squeeze=False)
     for ax, k in zip(axes[:, 0], names, strict=True):
-        ds = [q.d for q in rows if q.margins.get(k) is not None and math.isfinite(q.margins[k])]
-        vs = [q.margins[k] for q in rows if q.margins.get(k) is not None and math.isfinite(q.margins[k])]
-        ax.plot(ds, vs, "o-", color="tab:blue")
+        # Markers only: each is one certified setting; no curve is drawn between settings never computed.
+        shown = [q for q in rows if q.grasp == PROVEN and q.margins.get(k) is not None and math.isfinite(q.margins[k])]
+        ax.plot([q.d for q in shown], [q.margins[k] for q in shown], "o", color="tab:blue", label="grasp proven")
+        for verdict, colour, marker in (("unknown", "tab:orange", "x"), ("refuted", "tab:grey", "v")):
+            others = [q.d for q in rows if q.grasp == verdict]
+            if others:
+                ax.plot(others, [0.0] * len(others), marker, color=colour, label=f"grasp {verdict} (no margin)")
         if result.best is not None:
             ax.axvline(result.best.d, color="tab:green", lw=1, label="best")
         if result.paper is not None:

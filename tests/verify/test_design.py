@@ -5,8 +5,9 @@ import math
 
 import pytest
 
+from tests.helpers.shapes import DISC_3F_FREE_AT, DISC_3F_SOFT_FITS_AT
 from verify.cli import main
-from verify.design import run_design
+from verify.design import design_text, run_design
 from verify.interface import verifier_for
 from verify.scenario import load_scenario
 
@@ -47,12 +48,14 @@ def test_design_disc_3f_small_scan():
     best = result.best
     assert best is not None and best.grasp == "proven"
     assert best.margins["d-margin"] >= result.paper.margins["d-margin"]
-    # d-margin is certified: the grasp is proven at both ends of the interval it claims. By hand the grasp
-    # holds for 27 <= r_d < 29 mm (tests/helpers/shapes.py), so the best setting has room on both sides.
+    # d-margin is certified: the interval it claims lies inside the range where the grasp holds, by hand
+    # 27 <= r_d < 29 mm (tests/helpers/shapes.py); and sharp: the middle setting of the scan is about 1 mm
+    # from both ends, and the sweep's interval proofs come within its tolerance (0.25 mm) of each.
     m = best.margins["d-margin"]
-    assert m > 0, best.margins
-    for d in (best.d - m, best.d + m):
-        assert v.check(d).verdict["grasp"] == "proven"
+    err = s.object_model().polygonization_error
+    assert DISC_3F_FREE_AT - err <= best.d - m and best.d + m <= DISC_3F_SOFT_FITS_AT + err, (best.d, m)
+    assert m >= 0.6, best.margins
+    assert result.grasp_covered and "for every r_d" in design_text(result)
     assert "escape-energy" in result.unavailable
     doc = result.to_dict()
     assert doc["objective"] == "d-margin" and json.dumps(doc, allow_nan=False)
@@ -92,3 +95,16 @@ def test_a_robust_range_never_reaches_below_the_least_setting(capsys):
     assert main(["design", "cuboids"]) == 0
     best = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("best:"))
     assert "in [0, " in best and "[-" not in best
+
+
+def test_design_cross_margins_come_from_the_covered_range():
+    # The cross's grasp holds for d_mn in [42.144, 66.07] (the sweep's brackets, by the closed form and the
+    # verifier): the middle setting has almost 12 mm on each side, the paper's 65 mm about 1 mm.
+    result = run_design(verifier_for(load_scenario("cross")))
+    assert result.grasp_covered and result.grasp_range[0] <= 42.25 and result.grasp_range[1] >= 65.95
+    assert result.best.margins["d-margin"] >= 11.8
+    assert result.paper.margins["d-margin"] >= 0.9
+    lo, hi = result.grasp_range
+    for p in result.points:  # no setting is both inside the proven range and unknown
+        assert p.grasp == "proven" or not lo <= p.d <= hi, p
+        assert lo - 1e-9 <= p.d - p.margins["d-margin"] and p.d + p.margins["d-margin"] <= hi + 1e-9
