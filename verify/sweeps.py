@@ -344,6 +344,7 @@ def run_sweep(
     progress: bool | None = None,
     brackets=None,
     extend: bool | None = None,
+    cover: bool = True,
     **options,
 ) -> SweepResult:
     """Sweep a scenario over ``values`` (mm) and bracket every change of every verdict.
@@ -373,6 +374,10 @@ def run_sweep(
         Add rows beyond the sweep's ends (steps doubling, at most :data:`MAX_EXTENSIONS` on each side,
         never below the parameter's minimum) until the cage, soft-part deformation and the grasp are
         all refuted at each end. Default: when ``values`` is not given (the ``[sweep]`` table's range).
+    cover : bool
+        Cover every range of every verdict by interval proofs (:mod:`verify.coverage`), with its own
+        ``time_limit``; False leaves every range proven at the settings checked only (a study that
+        needs the brackets alone).
 
     Returns
     -------
@@ -487,7 +492,7 @@ def run_sweep(
         critical,
         keys,
         tolerance=tolerance,
-        deadline=cover_start + time_limit,
+        deadline=cover_start + (time_limit if cover else 0.0),
         budget=budget,
     )
     coverage = {

@@ -422,7 +422,13 @@ def _sweep_row(model: StudyModel, verifier, scenario) -> dict:
     spec = model.sweep_spec
     values = _sweep_values(model, scenario)
     result = run_sweep(
-        verifier, values, tolerance=spec.tolerance, time_limit=spec.time_limit, progress=False, brackets=spec.brackets
+        verifier,
+        values,
+        tolerance=spec.tolerance,
+        time_limit=spec.time_limit,
+        progress=False,
+        brackets=spec.brackets,
+        cover=False,  # a study reads the brackets; covering every range would double each point's cost
     )
     row = {
         "n_rows": len(result.rows),
