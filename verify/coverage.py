@@ -34,6 +34,8 @@ __all__ = ["VerdictInterval", "Run", "verdict_runs", "cover_runs", "MAX_COVER_CH
 
 #: Interval proofs one range may take before the rest of it is left as checked at settings only.
 MAX_COVER_CHECKS = 48
+#: Share of the sweep's refinement cells that one interval proof may split.
+PROOF_CELLS_SHARE = 0.25
 #: The grasp's two parts (Eq. 7-10): covered first, the grasp is their conjunction.
 _PARTS = ("rigid_caging", "soft_deformation")
 
@@ -131,7 +133,9 @@ class _Proofs:
     """Interval proofs made so far: ``(lo, hi, key -> verdict)``; proven intervals serve every part of their union."""
 
     def __init__(self, verifier, budget):
-        self.verifier, self.budget = verifier, budget
+        # A proof near a change fails at any budget; a smaller one makes it fail sooner, and the
+        # covering splits instead (each part is proved with more room to spare).
+        self.verifier, self.budget = verifier, budget.scaled(cells=PROOF_CELLS_SHARE)
         self.made: list = []
         self.failed: set = set()  # (key, lo, hi) asked and not established
         self.checks = 0
