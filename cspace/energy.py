@@ -25,14 +25,26 @@ chain (:func:`minimax_path`). Lengths mm, angles degrees, heights mm.
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from cspace._energy_kernels import _minimax
+from cspace._energy_kernels import _fewest_unsure, _leaf_minimax, _leaf_of, _minimax, _split_leaves
+from cspace.clearance import BLOCKED, FREE, MIXED
 from cspace.grid import GridSpec
 from cspace.tolerances import HEIGHT_ALLOWANCE_MM
 
-__all__ = ["STANDARD_GRAVITY", "com_height", "height_bounds", "minimax_path", "energy_mj"]
+__all__ = [
+    "STANDARD_GRAVITY",
+    "com_height",
+    "height_bounds",
+    "minimax_path",
+    "energy_mj",
+    "EnergyLimits",
+    "RefinedBounds",
+    "refine_height_bounds",
+]
 
 #: Standard gravity g0, m/s^2.
 STANDARD_GRAVITY = 9.80665
@@ -199,3 +211,513 @@ def minimax_path(
         chain.append((f // (nt * ny), (f // nt) % ny, f % nt))
         f = int(parents[f])
     return float(value), np.array(chain[::-1], dtype=np.int64)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Refinement of the cells that decide either bound
+# ---------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class EnergyLimits:
+    """What a refinement of the escape-energy bounds aims at and may spend.
+
+    Attributes
+    ----------
+    tolerance_mm : float
+        Stop when the bounds on the climb are this close (mm) ...
+    relative : float
+        ... or within this fraction of the lower bound's climb, whichever is larger.
+    max_level : int
+        Most halvings of a grid cell (1 to 12): the finest cells are ``2^-max_level`` of the grid's.
+    max_cells : int
+        Most split cells (tree nodes); beyond it the refinement stops, limited by the cell budget.
+    seconds : float
+        Wall-time limit, s.
+    """
+
+    tolerance_mm: float = 0.1
+    relative: float = 0.01
+    max_level: int = 6
+    max_cells: int = 2_000_000
+    seconds: float = 30.0
+
+    def __post_init__(self):
+        for name in ("tolerance_mm", "seconds"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"energy refinement {name} must be a finite number > 0, got {v!r}")
+        if not (isinstance(self.relative, (int, float)) and 0 <= self.relative < 1):
+            raise ValueError(f"energy refinement relative tolerance must be in [0, 1), got {self.relative!r}")
+        if not (isinstance(self.max_level, int) and 1 <= self.max_level <= 12):
+            raise ValueError(f"energy refinement max_level must be an integer from 1 to 12, got {self.max_level!r}")
+        if not (isinstance(self.max_cells, int) and self.max_cells > 0):
+            raise ValueError(f"energy refinement max_cells must be an integer > 0, got {self.max_cells!r}")
+
+    def target(self, climb_lower: float) -> float:
+        """The width (mm of climb) the bounds should reach, given the lower bound's climb (mm)."""
+        return max(self.tolerance_mm, self.relative * climb_lower if math.isfinite(climb_lower) else 0.0)
+
+
+@dataclass(frozen=True)
+class RefinedBounds:
+    """Bounds on the least, over escape paths, of the highest centre-of-mass height (mm, absolute).
+
+    Attributes
+    ----------
+    lower, upper : float
+        ``lower <= min over paths of max h <= upper`` (mm; ``upper`` inf when no chain of surely free
+        cells was found; ``lower`` inf: no chain of possibly free cells, a cage).
+    path : ndarray or None, shape (n, 3)
+        The escape path behind ``upper``: configurations ``(x mm, y mm, theta deg)`` from q, every one in
+        the closed box of a surely free cell, consecutive ones in a common such box.
+    upper_cells : int
+        Cells of the chain behind ``upper`` (0: none).
+    rounds : int
+        Rounds of search and splitting.
+    split_cells : int
+        Tree nodes made by splitting.
+    deepest : int
+        The finest level split down to (0: nothing split).
+    finest_cell_mm, finest_cell_deg : float
+        The finest cells' size.
+    reached_tolerance : bool
+        Whether the bounds are within the limits' target.
+    limited_by : str
+        What stopped it short of the target: ``""``, ``"cell budget"``, ``"time limit"`` or
+        ``"resolution"`` (the deciding cells are at the finest level).
+    seconds : float
+    """
+
+    lower: float
+    upper: float
+    path: np.ndarray | None
+    upper_cells: int
+    rounds: int
+    split_cells: int
+    deepest: int
+    finest_cell_mm: float
+    finest_cell_deg: float
+    reached_tolerance: bool
+    limited_by: str
+    seconds: float
+
+
+class _Tree:
+    """The split cells over a grid and the two searches over their leaves (see :func:`refine_height_bounds`)."""
+
+    def __init__(self, classes, grid: GridSpec, part, down, com, max_level: int):
+        self.g, self.L = grid, max_level
+        self.S = 1 << max_level
+        self.cls0 = np.ascontiguousarray(classes.ravel(), dtype=np.int8)
+        self.nc = self.cls0.size
+        (lx, ly, lt), (hx, hy, ht) = height_bounds(grid, down, com)
+        self.glo = np.ascontiguousarray((lx[:, None, None] + ly[None, :, None] + lt[None, None, :]).ravel())
+        self.ghi = np.ascontiguousarray((hx[:, None, None] + hy[None, :, None] + ht[None, None, :]).ravel())
+        self.root = np.full(self.nc, -1, dtype=np.int64)
+        self.n_tree = 0
+        self._alloc(1 << 14)
+        ux, uy = _unit(down)
+        rho = math.hypot(float(com[0]), float(com[1]))
+        phase = math.atan2(float(com[1]), float(com[0])) - math.atan2(uy, ux) if rho else 0.0
+        order = max(1, round(360.0 / grid.period_deg))
+        centres, radii, edges, part_radius, extra = part
+        self.classify_args = (edges, part_radius, centres, radii, extra)
+        self.height_args = (ux, uy, rho, phase, order, math.radians(grid.period_deg), HEIGHT_ALLOWANCE_MM)
+
+    def _alloc(self, cap: int) -> None:
+        old = getattr(self, "arrays", None)
+        new = tuple(np.zeros(cap, dtype=t) for t in (np.int64,) * 4) + (
+            np.full(cap, -1, dtype=np.int64),
+            np.zeros(cap, dtype=np.int8),
+            np.zeros(cap),
+            np.zeros(cap),
+        )
+        if old is not None:
+            for a, b in zip(new, old, strict=True):
+                a[: self.n_tree] = b[: self.n_tree]
+        self.arrays = new
+
+    def split(self, ids: np.ndarray) -> None:
+        """Split the leaves ``ids`` (sorted, distinct) into 8 classified children each."""
+        need = self.n_tree + 9 * ids.size
+        if need > self.arrays[0].size:
+            self._alloc(max(need, 2 * self.arrays[0].size))
+        g = self.g
+        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        self.n_tree = _split_leaves(
+            ids,
+            self.n_tree,
+            self.nc,
+            g.nx,
+            g.ny,
+            g.ntheta,
+            self.cls0,
+            self.root,
+            self.glo,
+            self.ghi,
+            lvl,
+            ta,
+            tb,
+            te,
+            tchild,
+            tcls,
+            tlo,
+            thi,
+            g.x_lo,
+            g.y_lo,
+            g.cell_mm,
+            math.radians(g.theta_lo_deg),
+            math.radians(g.cell_deg),
+            *self.classify_args,
+            *self.height_args,
+        )
+
+    def children(self, ids: np.ndarray) -> np.ndarray:
+        """Node ids of the 8 children of each split node ``ids``."""
+        tchild = self.arrays[4]
+        t = np.where(ids < self.nc, self.root[np.minimum(ids, self.nc - 1)], ids - self.nc)
+        first = tchild[t]
+        return (self.nc + first[:, None] + np.arange(8)[None, :]).ravel()
+
+    def leaf_at(self, q) -> int:
+        """The leaf holding the configuration ``q`` (x mm, y mm, theta deg)."""
+        g = self.g
+        i, j, k = g.cell_of(*q)
+        dth = ((q[2] - (g.theta_lo_deg + k * g.cell_deg)) + g.period_deg / 2) % g.period_deg - g.period_deg / 2
+        fa, fb, fe = (q[0] - g.x_lo) / g.cell_mm, (q[1] - g.y_lo) / g.cell_mm, k + 0.5 + dth / g.cell_deg
+        lvl, ta, tb, te, tchild = self.arrays[:5]
+        return int(_leaf_of(fa, fb, fe, (i * g.ny + j) * g.ntheta + k, self.nc, self.root, tchild, ta, tb, te))
+
+    def search(self, seed: int, *, use_hi: bool, free_only: bool, want_parents: bool, guided: bool = False):
+        """:func:`cspace._energy_kernels._leaf_minimax` from the leaf ``seed``."""
+        g = self.g
+        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        return _leaf_minimax(
+            np.array([seed], dtype=np.int64),
+            np.array([-np.inf]),
+            use_hi,
+            free_only,
+            guided,
+            want_parents,
+            self.S,
+            self.L,
+            g.nx,
+            g.ny,
+            g.ntheta,
+            self.cls0,
+            self.root,
+            self.glo,
+            self.ghi,
+            lvl,
+            ta,
+            tb,
+            te,
+            tchild,
+            tcls,
+            tlo,
+            thi,
+            self.n_tree,
+        )
+
+    def unsure_chain(self, seed: int, level: float):
+        """:func:`cspace._energy_kernels._fewest_unsure` from the leaf ``seed``: (count, chain of ids)."""
+        g = self.g
+        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        count, end, parents = _fewest_unsure(
+            np.int64(seed),
+            float(level),
+            self.S,
+            self.L,
+            g.nx,
+            g.ny,
+            g.ntheta,
+            self.cls0,
+            self.root,
+            self.glo,
+            self.ghi,
+            lvl,
+            ta,
+            tb,
+            te,
+            tchild,
+            tcls,
+            tlo,
+            thi,
+            self.n_tree,
+        )
+        if count < 0:
+            return -1, np.zeros(0, dtype=np.int64)
+        chain = [int(end)]
+        while parents[chain[-1]] >= 0:
+            chain.append(int(parents[chain[-1]]))
+        return int(count), np.array(chain[::-1], dtype=np.int64)
+
+    def of(self, ids: np.ndarray):
+        """Class, least height, largest height and level of each node ``ids``."""
+        lvl, _, _, _, _, tcls, tlo, thi = self.arrays
+        grid = ids < self.nc
+        t = np.where(grid, 0, ids - self.nc)
+        g = np.where(grid, ids, 0)
+        return (
+            np.where(grid, self.cls0[g], tcls[t]),
+            np.where(grid, self.glo[g], tlo[t]),
+            np.where(grid, self.ghi[g], thi[t]),
+            np.where(grid, 0, lvl[t]),
+        )
+
+    def centres(self, ids: np.ndarray) -> np.ndarray:
+        """Box centres of the nodes ``ids`` in finest units, shape (n, 3)."""
+        g, S = self.g, self.S
+        lvl, ta, tb, te = self.arrays[:4]
+        grid = ids < self.nc
+        t = np.where(grid, 0, ids - self.nc)
+        c = np.where(grid, ids, 0)
+        size = np.where(grid, S, np.left_shift(1, self.L - lvl[t]))
+        a = np.where(grid, c // (g.ntheta * g.ny), ta[t])
+        b = np.where(grid, (c // g.ntheta) % g.ny, tb[t])
+        e = np.where(grid, c % g.ntheta, te[t])
+        return (np.column_stack([a, b, e]) + 0.5) * size[:, None]
+
+    def box(self, v: int) -> np.ndarray:
+        """Closed box of node ``v``, finest units: rows (lo, hi) for a, b, e."""
+        S, g = self.S, self.g
+        if v < self.nc:
+            i, j, k = v // (g.ntheta * g.ny), (v // g.ntheta) % g.ny, v % g.ntheta
+            lo, s = np.array([i, j, k]) * S, S
+        else:
+            lvl, ta, tb, te = self.arrays[:4]
+            n = v - self.nc
+            s = 1 << (self.L - int(lvl[n]))
+            lo = np.array([ta[n], tb[n], te[n]]) * s
+        return np.stack([lo, lo + s]).astype(float)
+
+    def path_of(self, chain: list[int], q) -> np.ndarray:
+        """Configurations from ``q`` through the closed boxes of ``chain``: a point shared by consecutive
+        boxes, then the next box's centre (each segment inside one box, a box being convex)."""
+        g, S = self.g, self.S
+        period = g.ntheta * S
+
+        def to_conf(p):
+            return (
+                g.x_lo + p[0] / S * g.cell_mm,
+                g.y_lo + p[1] / S * g.cell_mm,
+                g.theta_lo_deg + (p[2] / S - 0.5) * g.cell_deg,
+            )
+
+        first = self.box(chain[0])
+        # q's unwrapped theta coordinate inside the first box.
+        eq = (q[2] - g.theta_lo_deg) / g.cell_deg + 0.5
+        eq = eq * S
+        eq += period * round((first[:, 2].mean() - eq) / period)
+        offset = q[2] - (g.theta_lo_deg + (eq / S - 0.5) * g.cell_deg)
+        points = [tuple(float(v) for v in q)]
+        prev = first
+        for v in chain[1:]:
+            b = self.box(v)
+            m = round((prev[:, 2].mean() - b[:, 2].mean()) / period)
+            m = next(m + t for t in (0, -1, 1) if prev[0, 2] <= b[1, 2] + (m + t) * period and b[0, 2] + (m + t) * period <= prev[1, 2])
+            b[:, 2] += period * m
+            shared = 0.5 * (np.maximum(prev[0], b[0]) + np.minimum(prev[1], b[1]))
+            points.append(to_conf(shared))
+            points.append(to_conf(b.mean(axis=0)))
+            prev = b
+        if len(chain) == 1:
+            points.append(to_conf(first.mean(axis=0)))
+        out = np.array(points, dtype=float)
+        out[1:, 2] += offset
+        return out
+
+
+def _rim(tree: _Tree, ids: np.ndarray, value: float, use_hi: bool, gap: float, target: float, max_level: int):
+    """The leaves of a search's settled ``ids`` that decide its bottleneck ``value`` (mm).
+
+    Those whose cost (largest height with ``use_hi``, else least) lies within ``eta`` of ``value``
+    (half the height range of the bottleneck's own leaves, at most a quarter of ``gap``, at least half
+    the ``target``): first the MIXED ones whose height range is at least an eighth of the target, then
+    any such, then the finer MIXED ones, then any.
+    """
+    cls, lo, hi, lvl = tree.of(ids)
+    cost = hi if use_hi else lo
+    at = cost >= value - 1e-12
+    extent = float((hi - lo)[at].max()) if at.any() else gap
+    eta = max(target / 2, min(gap / 4, extent / 2))
+    rim = (cost >= value - eta) & (lvl < max_level) & (cls != BLOCKED)
+    # Leaves already finer than an eighth of the target raise the bound by less; split them last.
+    coarse = rim & (hi - lo >= target / 8)
+    for chosen in (coarse & (cls == MIXED), coarse, rim & (cls == MIXED), rim):
+        if chosen.any():
+            return ids[chosen]
+    return ids[:0]
+
+
+def _near(tree: _Tree, ids: np.ndarray, chain: list[int], value: float, gap: float, target: float) -> np.ndarray:
+    """The leaves ``ids`` within two grid cells (x, y and theta, theta periodic) of a bottleneck of ``chain``.
+
+    The bottlenecks are the chain's leaves whose least height is within ``eta`` of ``value`` (as in
+    :func:`_rim`): where the lowest possibly-free passage crosses. Leaves elsewhere at the same height
+    (a basin's walls) are bypassed by lower chains, so splitting them would not raise the bound.
+    """
+    if ids.size == 0:
+        return ids
+    c = np.array(chain, dtype=np.int64)
+    _, lo, hi, _ = tree.of(c)
+    eta = max(target / 2, min(gap / 4, float((hi - lo).max()) / 2))
+    necks = c[lo >= value - eta]
+    if necks.size == 0:
+        return ids
+    centre = tree.centres(ids)
+    period = tree.g.ntheta * tree.S
+    keep = np.zeros(ids.size, dtype=bool)
+    for p in tree.centres(necks):
+        d = np.abs(centre - p)
+        d[:, 2] = np.minimum(d[:, 2], period - d[:, 2])
+        keep |= np.all(d <= 2 * tree.S, axis=1)
+    return ids[keep]
+
+
+def refine_height_bounds(
+    classes: np.ndarray,
+    grid: GridSpec,
+    part: tuple,
+    down,
+    com,
+    q,
+    limits: EnergyLimits = EnergyLimits(),
+    *,
+    upper: float = math.inf,
+) -> RefinedBounds:
+    """Bounds on the least, over escape paths from ``q``, of the highest centre-of-mass height, refined.
+
+    The cells that decide either bound are split (2 x 2 x 2 children, each classified by the certified
+    kernel at its own halved bound, its heights bounded exactly over its box) until the bounds on the
+    climb above ``h(q)`` are within ``limits.target`` or a limit stops it. Each round:
+
+    1. **lower**: the least, over chains of leaves that are not BLOCKED (closed boxes meeting: full
+       connectivity across levels and the theta seam) from q's leaf to the window's x/y border, of the
+       chain's highest least-height (best first on the bottleneck);
+    2. **upper**: the same over FREE leaves from q's leaf (when it is FREE), each at its largest height;
+       the chain is an escape path;
+    3. the leaves that decide: the MIXED leaves the lower search settled (their chain from q stays at or
+       below the bound) whose least height lies within ``eta`` of the bound (the rim of q's basin,
+       where the lowest possibly-free passage crosses; ``eta`` a quarter of the gap, at least half the
+       target), else such FREE leaves; and q's leaf while it is not FREE. They are split.
+
+    Parameters
+    ----------
+    classes : ndarray of int8, shape ``grid.shape``
+        The grid's certified classes (FREE, MIXED, BLOCKED) of the rigid part on the whole window.
+    grid : GridSpec
+        A theta-periodic grid; its x/y border stands for Q_dist.
+    part : tuple
+        ``(centres, radii, edges, part_radius, extra)`` of :func:`cspace.clearance.classifier_inputs`.
+    down, com : tuple of float
+        Gravity direction and the centre of mass in the object's frame (mm).
+    q : tuple of float
+        The start (q_obj), ``(x mm, y mm, theta deg)``: exactly free.
+    limits : EnergyLimits
+    upper : float
+        An upper bound known already (mm, absolute): the result's upper bound is never above it (its
+        path is then None unless the refinement finds a better one).
+
+    Returns
+    -------
+    RefinedBounds
+    """
+    start = time.perf_counter()
+    if classes.shape != grid.shape or not grid.periodic:
+        raise ValueError(f"classes must have the periodic grid's shape {grid.shape}, got {classes.shape}")
+    tree = _Tree(classes, grid, part, down, com, limits.max_level)
+    h_q = float(com_height([q], down, com)[0])
+    lower, best_upper, path, upper_cells = -math.inf, upper, None, 0
+    extent = grid.cell_mm * 2 + math.hypot(float(com[0]), float(com[1])) * math.radians(grid.cell_deg)
+    rounds, limited_by, reached = 0, "", False
+    raise_by = 0.0
+    while True:
+        q_leaf = tree.leaf_at(q)
+        q_cls, _, _, q_lvl = (int(a[0]) for a in tree.of(np.array([q_leaf])))
+        # 1. The lower bound: possibly free leaves at their least heights.
+        v_lo, end_lo, parents_lo, popped, n_popped, _ = tree.search(
+            q_leaf, use_hi=False, free_only=False, want_parents=True
+        )
+        lower = max(lower, v_lo)
+        if math.isinf(v_lo):
+            best_upper, path, upper_cells = math.inf, None, 0
+            reached = True
+            break
+        climb_lo = max(lower, h_q) - h_q
+        target = limits.target(climb_lo)
+        # 2. The upper bound: a chain below ``level`` with the fewest unsure leaves (MIXED, or FREE reaching
+        # above it); none unsure: a chain of FREE leaves, and the least such chain is the upper bound.
+        climb_hi = max(best_upper, h_q) - h_q
+        level = h_q + climb_lo + max(target / 2, (min(climb_hi, climb_lo + extent) - climb_lo) / 2) + raise_by
+        count, chain_ids = tree.unsure_chain(q_leaf, level)
+        if count == 0 or rounds == 0:
+            v_hi, end, parents, _, _, _ = tree.search(q_leaf, use_hi=True, free_only=True, want_parents=True)
+            if v_hi < best_upper:
+                chain = [int(end)]
+                while parents[chain[-1]] >= 0:
+                    chain.append(int(parents[chain[-1]]))
+                chain.reverse()
+                best_upper, path, upper_cells = float(v_hi), tree.path_of(chain, q), len(chain)
+            climb_hi = max(best_upper, h_q) - h_q
+        if climb_hi - climb_lo <= target:
+            reached = True
+            break
+        if time.perf_counter() - start > limits.seconds:
+            limited_by = "time limit"
+            break
+        # 3. The leaves that decide: the lower bound's rim, the unsure leaves of the upper's chain, q's leaf.
+        gap = climb_hi - climb_lo if math.isfinite(climb_hi) else extent
+        lo_chain = [int(end_lo)]
+        while parents_lo[lo_chain[-1]] >= 0:
+            lo_chain.append(int(parents_lo[lo_chain[-1]]))
+        rim = _rim(tree, popped[:n_popped], v_lo, False, gap, target, limits.max_level)
+        pick = _near(tree, rim, lo_chain, v_lo, gap, target)
+        if pick.size == 0:  # the passage's leaves are at the finest level: the rest of the rim
+            pick = rim
+        deep = np.zeros(0, dtype=np.int64)
+        if count > 0:
+            c_cls, _, c_hi, c_lvl = tree.of(chain_ids)
+            unsure = (c_cls != FREE) | (c_hi >= level)
+            split_ok = unsure & (c_lvl < limits.max_level)
+            deep = chain_ids[split_ok]
+            pick = np.concatenate([pick, deep])
+            # Unsure leaves at the finest level block this chain: aim higher next round.
+            raise_by = 2 * raise_by + target / 4 if split_ok.sum() < unsure.sum() else 0.0
+        else:
+            raise_by = 0.0
+        if q_cls == MIXED and q_lvl < limits.max_level:
+            pick = np.append(pick, q_leaf)
+        pick = np.unique(pick)
+        if pick.size == 0:
+            limited_by = "resolution"
+            break
+        if tree.n_tree + 9 * pick.size > limits.max_cells:
+            limited_by = "cell budget"
+            break
+        tree.split(pick)
+        # The upper chain's MIXED children at once again (the passage's cells go down several levels).
+        if deep.size:
+            again = np.unique(tree.children(deep))
+            cls, _, _, lvl = tree.of(again)
+            again = again[(cls == MIXED) & (lvl < limits.max_level)]
+            if again.size and tree.n_tree + 9 * again.size <= limits.max_cells:
+                tree.split(again)
+        rounds += 1
+    lvl = tree.arrays[0][: tree.n_tree]
+    deepest = int(lvl.max()) if tree.n_tree else 0
+    return RefinedBounds(
+        lower=float(max(lower, h_q)) if math.isfinite(lower) else math.inf,
+        upper=float(best_upper),
+        path=path,
+        upper_cells=upper_cells,
+        rounds=rounds,
+        split_cells=tree.n_tree,
+        deepest=deepest,
+        finest_cell_mm=grid.cell_mm / 2**deepest,
+        finest_cell_deg=grid.cell_deg / 2**deepest,
+        reached_tolerance=reached,
+        limited_by=limited_by,
+        seconds=time.perf_counter() - start,
+    )

@@ -50,6 +50,15 @@ class EscapeEnergy:
     witness : Witness or None
         The escape path behind the upper bound (configurations ``x_mm, y_mm, theta_deg``).
     seconds : float
+    target_mm : float
+        The width (mm of climb) the refinement aimed at (``nan``: not refined).
+    limited_by : str
+        What stopped the refinement short of ``target_mm``: ``""`` (it was reached, or no refinement),
+        ``"cell budget"``, ``"time limit"`` or ``"resolution"`` (the deciding cells are at the finest level).
+    refinement : dict
+        ``rounds``, ``split_cells``, ``finest_cell_mm``, ``finest_cell_deg``, ``seconds`` of the
+        refinement, and ``whole_turn`` (the symmetric grid's classes repeated over 360 degrees); empty
+        when not refined.
     """
 
     scenario: str
@@ -65,6 +74,16 @@ class EscapeEnergy:
     witness: Witness | None = None
     seconds: float = 0.0
     extra: dict = field(default_factory=dict)
+    target_mm: float = math.nan
+    limited_by: str = ""
+    refinement: dict = field(default_factory=dict)
+
+    @property
+    def width_mm(self) -> float:
+        """Upper minus lower bound on the climb, mm (``inf`` without an upper bound; 0 in a cage)."""
+        if self.caged:
+            return 0.0
+        return self.height_upper_mm - self.height_lower_mm
 
     @property
     def energy_lower_mj(self) -> float:
@@ -121,6 +140,9 @@ class EscapeEnergy:
             "resolution": dict(self.resolution),
             "seconds": round(self.seconds, 4),
             "witness": None if self.witness is None else self.witness.to_dict(),
+            "tolerance_mm": None if math.isnan(self.target_mm) else self.target_mm,
+            "limited_by": self.limited_by,
+            "refinement": dict(self.refinement),
         }
         doc.update(self.extra)
         return doc
@@ -140,4 +162,14 @@ class EscapeEnergy:
             f"  cells {self.resolution.get('cell_mm'):g} mm x {self.resolution.get('cell_deg'):g} deg, "
             f"{self.seconds:.2f} s",
         ]
+        if self.refinement:
+            f = self.refinement
+            width = "no upper bound" if math.isinf(self.width_mm) else f"width {self.width_mm:.4g} mm"
+            stop = f"; limited by the {self.limited_by}" if self.limited_by else ""
+            within = "within" if not self.limited_by else "not within"
+            lines.append(
+                f"  refined: {width}, {within} the tolerance {self.target_mm:.4g} mm{stop} "
+                f"({f['split_cells']} split cells, down to {f['finest_cell_mm']:.4g} mm x "
+                f"{f['finest_cell_deg']:.4g} deg, {f['rounds']} rounds)"
+            )
         return "\n".join(lines)

@@ -358,11 +358,12 @@ class Verifier(ABC):
                 f"{question} not available for {self.scenario.name!r} ({self.kind}): {capability.reason}"
             )
 
-    def escape_energy(self, d: float, budget: Budget | None = None):
+    def escape_energy(self, d: float, budget: Budget | None = None, **options):
         """Certified bounds on the escape energy under the scenario's ``[gravity]`` at ``d`` (mm).
 
         Returns a :class:`verify.energy.EscapeEnergy`. Raises a :class:`CapabilityError` when the kind
-        has no escape energy, a ValueError when the scenario has no ``[gravity]`` table.
+        has no escape energy, a ValueError when the scenario has no ``[gravity]`` table. ``options`` go
+        to the kind (the polygon kind: ``limits``, a :class:`cspace.energy.EnergyLimits`, or None).
         """
         d = self.validate_setting(d)
         self._require("escape_energy", "the escape energy is")
@@ -371,7 +372,7 @@ class Verifier(ABC):
                 f"{self.scenario.source}: scenario {self.scenario.name!r} has no [gravity] table "
                 "(direction or angle, mass in g, com in mm)"
             )
-        return self._escape_energy(d, budget or self.budget)
+        return self._escape_energy(d, budget or self.budget, **options)
 
     def with_finger_change(self, delta: float) -> Verifier:
         """The same verifier with every finger's radii (rigid and soft) changed by ``delta`` mm.
@@ -433,7 +434,7 @@ class Verifier(ABC):
         plot_sweep(sweep, out)
 
     # The hooks of the capabilities: a kind that declares one available overrides its hook.
-    def _escape_energy(self, d: float, budget: Budget):
+    def _escape_energy(self, d: float, budget: Budget, **options):
         raise CapabilityError(self.capabilities.escape_energy.reason)
 
     def _robust_grasp(self, d: float, delta: float, budget: Budget) -> tuple[bool, str]:

@@ -294,16 +294,25 @@ class PolygonVerifier(Verifier):
         return native
 
     # ----------------------------------------------------------------- gravity
-    def _escape_energy(self, d: float, budget: Budget):
-        """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes.
+    def _escape_energy(self, d: float, budget: Budget, **options):
+        """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes, refined.
 
-        See :mod:`verify.kinds.polygon.energy`.
+        ``options``: ``limits`` (:class:`cspace.energy.EnergyLimits`, or None for the grid's bounds
+        alone). See :mod:`verify.kinds.polygon.energy`.
         """
         from verify.kinds.polygon.energy import escape_energy
 
         native = self._base(d, eq10=False)
         return escape_energy(
-            self.obj, self.hand.at(d), native, self.scenario.pose, self.scenario.gravity, scenario=self.scenario.name
+            self.obj,
+            self.hand.at(d),
+            native,
+            self.scenario.pose,
+            self.scenario.gravity,
+            scenario=self.scenario.name,
+            memory_gb=budget.memory_gb,
+            angle_cell_deg=self.angle_resolution,
+            **options,
         )
 
     def _ompl_escape(self, d: float, *, plot: str | None = None, **options):
