@@ -219,7 +219,19 @@ def _split_leaves(
                     extra,
                 )
             lo, hi = _box_heights(
-                x0, x0 + cell_mm / f, y0, y0 + cell_mm / f, t0, t0 + cell_rad / f, ux, uy, rho, phase, order, period, eps
+                x0,
+                x0 + cell_mm / f,
+                y0,
+                y0 + cell_mm / f,
+                t0,
+                t0 + cell_rad / f,
+                ux,
+                uy,
+                rho,
+                phase,
+                order,
+                period,
+                eps,
             )
             tlo[n] = lo
             thi[n] = hi
@@ -292,7 +304,23 @@ def _leaves_meeting(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, root, lvl, t
                     nout += 1
                 else:
                     nout = _collect_leaves(
-                        r, qa0, qa1, qb0, qb1, qe0 + shift, qe1 + shift, L, lvl, ta, tb, te, tchild, nc, out, nout, stack
+                        r,
+                        qa0,
+                        qa1,
+                        qb0,
+                        qb1,
+                        qe0 + shift,
+                        qe1 + shift,
+                        L,
+                        lvl,
+                        ta,
+                        tb,
+                        te,
+                        tchild,
+                        nc,
+                        out,
+                        nout,
+                        stack,
                     )
     return nout
 

@@ -316,6 +316,8 @@ class _Tree:
         self.ghi = np.ascontiguousarray((hx[:, None, None] + hy[None, :, None] + ht[None, None, :]).ravel())
         self.root = np.full(self.nc, -1, dtype=np.int64)
         self.n_tree = 0
+        #: The tree's arrays: level, a, b, e, first child (-1: a leaf), class, least and largest height.
+        self.arrays: tuple[np.ndarray, ...] = ()
         self._alloc(1 << 14)
         ux, uy = _unit(down)
         rho = math.hypot(float(com[0]), float(com[1]))
@@ -326,14 +328,14 @@ class _Tree:
         self.height_args = (ux, uy, rho, phase, order, math.radians(grid.period_deg), HEIGHT_ALLOWANCE_MM)
 
     def _alloc(self, cap: int) -> None:
-        old = getattr(self, "arrays", None)
-        new = tuple(np.zeros(cap, dtype=t) for t in (np.int64,) * 4) + (
+        old = self.arrays
+        new: tuple[np.ndarray, ...] = tuple(np.zeros(cap, dtype=np.int64) for _ in range(4)) + (
             np.full(cap, -1, dtype=np.int64),
             np.zeros(cap, dtype=np.int8),
             np.zeros(cap),
             np.zeros(cap),
         )
-        if old is not None:
+        if old:
             for a, b in zip(new, old, strict=True):
                 a[: self.n_tree] = b[: self.n_tree]
         self.arrays = new
@@ -493,8 +495,11 @@ class _Tree:
         return np.stack([lo, lo + s]).astype(float)
 
     def path_of(self, chain: list[int], q) -> np.ndarray:
-        """Configurations from ``q`` through the closed boxes of ``chain``: a point shared by consecutive
-        boxes, then the next box's centre (each segment inside one box, a box being convex)."""
+        """Configurations from ``q`` through the closed boxes of ``chain`` (x mm, y mm, theta deg).
+
+        A point shared by consecutive boxes, then the next box's centre: each segment lies inside one
+        box, a box being convex.
+        """
         g, S = self.g, self.S
         period = g.ntheta * S
 
@@ -516,7 +521,11 @@ class _Tree:
         for v in chain[1:]:
             b = self.box(v)
             m = round((prev[:, 2].mean() - b[:, 2].mean()) / period)
-            m = next(m + t for t in (0, -1, 1) if prev[0, 2] <= b[1, 2] + (m + t) * period and b[0, 2] + (m + t) * period <= prev[1, 2])
+            m = next(
+                m + t
+                for t in (0, -1, 1)
+                if prev[0, 2] <= b[1, 2] + (m + t) * period and b[0, 2] + (m + t) * period <= prev[1, 2]
+            )
             b[:, 2] += period * m
             shared = 0.5 * (np.maximum(prev[0], b[0]) + np.minimum(prev[1], b[1]))
             points.append(to_conf(shared))
@@ -583,7 +592,7 @@ def refine_height_bounds(
     down,
     com,
     q,
-    limits: EnergyLimits = EnergyLimits(),
+    limits: EnergyLimits | None = None,
     *,
     upper: float = math.inf,
 ) -> RefinedBounds:
@@ -598,10 +607,18 @@ def refine_height_bounds(
        chain's highest least-height (best first on the bottleneck);
     2. **upper**: the same over FREE leaves from q's leaf (when it is FREE), each at its largest height;
        the chain is an escape path;
-    3. the leaves that decide: the MIXED leaves the lower search settled (their chain from q stays at or
-       below the bound) whose least height lies within ``eta`` of the bound (the rim of q's basin,
-       where the lowest possibly-free passage crosses; ``eta`` a quarter of the gap, at least half the
-       target), else such FREE leaves; and q's leaf while it is not FREE. They are split.
+    3. the leaves that decide, which are split: for the lower bound the MIXED leaves the lower search
+       settled (their chain from q stays at or below the bound) whose least height lies within ``eta``
+       of it (:func:`_rim`), near the bottleneck leaves of its chain (:func:`_near`: where the lowest
+       possibly-free passage crosses); for the upper bound the unsure leaves (MIXED, or reaching
+       above the level) of the chain below a level between the bounds with the fewest unsure leaves
+       weighted by size (:func:`cspace._energy_kernels._fewest_unsure`), and their MIXED children once
+       more; and q's leaf while it is MIXED.
+
+    Soundness does not depend on these choices: the lower bound holds for any cover of the window by
+    closed boxes whose classes are certified, and the upper bound's chain is a free path on any cover
+    (:mod:`verify.kinds.polygon.energy` argues both). A FREE parent's children are FREE; every other
+    child is classified by the certified kernel at its own bound.
 
     Parameters
     ----------
@@ -615,7 +632,8 @@ def refine_height_bounds(
         Gravity direction and the centre of mass in the object's frame (mm).
     q : tuple of float
         The start (q_obj), ``(x mm, y mm, theta deg)``: exactly free.
-    limits : EnergyLimits
+    limits : EnergyLimits, optional
+        Default ``EnergyLimits()``.
     upper : float
         An upper bound known already (mm, absolute): the result's upper bound is never above it (its
         path is then None unless the refinement finds a better one).
@@ -625,6 +643,7 @@ def refine_height_bounds(
     RefinedBounds
     """
     start = time.perf_counter()
+    limits = limits or EnergyLimits()
     if classes.shape != grid.shape or not grid.periodic:
         raise ValueError(f"classes must have the periodic grid's shape {grid.shape}, got {classes.shape}")
     tree = _Tree(classes, grid, part, down, com, limits.max_level)

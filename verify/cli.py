@@ -71,6 +71,7 @@ OPTION_RANGES = {
     "time_limit": (1e-3, 86_400.0, "s"),
     "settings": (2, 1000, ""),
     "max_refine": (0, 8, ""),
+    "energy_cells": (1, 100_000_000, ""),
     "seed": (0, 2**31 - 1, ""),
     "d": (-1e6, 1e6, "mm"),
     "start": (-1e6, 1e6, "mm"),
@@ -266,10 +267,34 @@ def build_parser() -> argparse.ArgumentParser:
         "the least, over paths from q_obj to Q_dist in C_free, of the highest potential energy on "
         "the path minus that at q_obj. The lower bound is a proof (from the possibly free cells, each "
         "at its lowest potential); the upper bound comes with an escape path through surely free "
-        "cells. A cage has infinite escape energy.",
+        "cells. A cage has infinite escape energy. The cells that decide either bound are split until "
+        "the bounds are within --tolerance (or 1 %% of the climb, whichever is larger), or the cell "
+        "budget, the time limit or the finest level stops it (the result says which).",
     )
     p.add_argument("--d", type=float, required=True, metavar="D", help="the swept hand parameter, mm")
     _cells(p, "")
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.1,
+        metavar="MM",
+        help="refine until the bounds on the climb are this close, mm, or within 1 %% of it (default 0.1)",
+    )
+    p.add_argument(
+        "--energy-cells",
+        type=int,
+        default=2_000_000,
+        metavar="N",
+        help="most split cells of the refinement (default 2000000)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=30.0,
+        metavar="SECONDS",
+        help="stop refining after this long; the bounds stay sound and say so (default 30 s)",
+    )
+    p.add_argument("--no-refine", action="store_true", help="the grid's own bounds, unrefined")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_run_energy)
 
@@ -545,8 +570,11 @@ def _run_init(args) -> int:
 
 
 def _run_energy(args) -> int:
+    from cspace.energy import EnergyLimits
+
     verifier = _verifier(args)
-    result = verifier.escape_energy(args.d)
+    limits = None if args.no_refine else EnergyLimits(args.tolerance, 0.01, 6, args.energy_cells, args.time_limit)
+    result = verifier.escape_energy(args.d, limits=limits)
     if not args.json:
         _print_object(verifier)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())

@@ -58,6 +58,8 @@ from verify.verdicts import PROVEN, Witness
 __all__ = ["escape_energy"]
 
 _AXES = ("x_mm", "y_mm", "theta_deg")
+#: The refinement's tolerance and budget when none is given (frozen: one instance serves every call).
+_DEFAULT_LIMITS = EnergyLimits()
 #: Bytes a cell of the energy's grid takes in its searches (classes, heights, search arrays).
 _BYTES_PER_CELL = 40
 
@@ -89,14 +91,12 @@ def _unfolded(cls: np.ndarray, grid, com, memory_gb: float, angle_cell_deg: floa
     if m > 1:
         # The merged cell is centred on the middle of its m cells: theta_lo moves by (m - 1)/2 cells.
         blocks = whole.reshape(grid.nx, grid.ny, n // m, m)
-        if not np.all(blocks == blocks[..., :1]):
-            m, blocks = 1, None
-        else:
+        if np.all(blocks == blocks[..., :1]):
             whole = np.ascontiguousarray(blocks[..., 0])
+        else:
+            m = 1
     theta_lo = grid.theta_lo_deg + (m - 1) / 2 * grid.cell_deg
-    spec = dataclasses.replace(
-        grid, ntheta=n // m, cell_deg=grid.cell_deg * m, period_deg=360.0, theta_lo_deg=theta_lo
-    )
+    spec = dataclasses.replace(grid, ntheta=n // m, cell_deg=grid.cell_deg * m, period_deg=360.0, theta_lo_deg=theta_lo)
     return whole, spec, True
 
 
@@ -134,7 +134,7 @@ def escape_energy(
     gravity: dict,
     *,
     scenario: str = "",
-    limits: EnergyLimits | None = EnergyLimits(),
+    limits: EnergyLimits | None = _DEFAULT_LIMITS,
     memory_gb: float = 4.0,
     angle_cell_deg: float = 0.0,
 ) -> EscapeEnergy:
@@ -248,10 +248,10 @@ def escape_energy(
             "seconds": round(r.seconds, 4),
             "whole_turn": unfolded,
         }
-    h_lo = max(value_lo, h_q) - h_q
+    h_lo = max(value_lo, h_q) - h_q + 0.0  # no -0.0
     if path is None:
         return result(h_lo, inf, why_lo, why_hi, None, refinement, target, limited_by)
-    h_hi = max(value_hi, h_q) - h_q
+    h_hi = max(value_hi, h_q) - h_q + 0.0
     exact = clearance(obj.rigid, hand.centres(native.d), hand.rigid_radii, path)
     heights = com_height(path, down, com)
     witness = Witness(
