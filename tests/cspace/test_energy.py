@@ -84,3 +84,23 @@ def test_height_bounds_enclose_samples_and_are_tight(seed, period):
 def test_energy_units():
     assert energy_mj(1000.0, 1000.0) == pytest.approx(9.80665 * 1000)  # 1 kg up 1 m: 9.80665 J
     assert math.isinf(energy_mj(50.0, math.inf))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_leaf_search_on_the_unsplit_grid_is_the_grids_minimax(seed):
+    """Before any split, the refinement's lower bound is the grid's minimax (full connectivity, theta periodic)."""
+    from cspace.energy import EnergyLimits, refine_height_bounds
+
+    rng = np.random.default_rng(seed)
+    grid = GridSpec(-3.0, -3.0, 1.0, 7, 6, 30.0, 12, 360.0)
+    classes = rng.choice(np.array([0, 1, 2], dtype=np.int8), size=grid.shape, p=[0.3, 0.3, 0.4])
+    q = (0.5, 0.5, 0.0)
+    classes[grid.cell_of(*q)] = 2
+    down, com = (0.0, -1.0), (float(rng.uniform(-1, 1)), 0.5)
+    lo, _ = height_bounds(grid, down, com)
+    expected, _ = minimax_path(classes != 0, lo, [grid.cell_of(*q)], full=True)
+    part = (np.array([[100.0, 100.0]]), np.array([1.0]), np.array([[0.0, 0.0, 1.0, 0.0]]), 1.0, 0.0)
+    r = refine_height_bounds(classes, grid, part, down, com, q, EnergyLimits(max_cells=1))
+    h_q = float(com_height([q], down, com)[0])
+    assert r.lower == pytest.approx(max(expected, h_q)) or (math.isinf(expected) and math.isinf(r.lower))
+    assert r.split_cells == 0 and (r.limited_by == "cell budget" or r.reached_tolerance)

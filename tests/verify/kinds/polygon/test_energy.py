@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from cspace.energy import EnergyLimits
 from tests.helpers import DATA
 from verify.cli import main
 from verify.interface import verifier_for
@@ -39,7 +40,7 @@ def _disc_at(d: float, lift: float = 1.5):
 @pytest.mark.parametrize("d", [30.0, 40.0, 48.0])
 def test_disc_on_two_fingers_bounds_enclose_the_hand_height(d):
     s, expected = _disc_at(d)
-    e = verifier_for(s, resolution=0.5).escape_energy(d)
+    e = verifier_for(s, resolution=0.5).escape_energy(d, limits=EnergyLimits(seconds=3.0))
     assert e.height_lower_mm <= expected <= e.height_upper_mm
     assert e.height_upper_mm - e.height_lower_mm < 2.5
     assert e.energy_lower_mj == pytest.approx(50.0 * 9.80665 * e.height_lower_mm / 1000)
@@ -54,7 +55,7 @@ def test_disc_on_two_fingers_bounds_tighten_with_resolution():
     s, expected = _disc_at(40.0)
     widths = []
     for res in (1.0, 0.5, 0.25):
-        e = verifier_for(s, resolution=res).escape_energy(40.0)
+        e = verifier_for(s, resolution=res).escape_energy(40.0, limits=None)  # the grid's own bounds
         assert e.height_lower_mm <= expected <= e.height_upper_mm
         widths.append(e.height_upper_mm - e.height_lower_mm)
     assert widths[0] > widths[1] > widths[2]
@@ -71,7 +72,7 @@ def test_off_centre_mass_turns_with_theta():
     s = dataclasses.replace(
         s, gravity={**s.gravity, "com": (0.0, 5.0)}, grid={"resolution": 0.5, "angle_resolution": 2.0}
     )
-    e = verifier_for(s).escape_energy(40.0)
+    e = verifier_for(s).escape_energy(40.0, limits=EnergyLimits(seconds=3.0))
     assert e.height_lower_mm <= max(0.0, expected - 10.0) + 1e-9 <= e.height_upper_mm
 
 
