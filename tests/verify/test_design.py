@@ -108,3 +108,19 @@ def test_design_cross_margins_come_from_the_covered_range():
     for p in result.points:  # no setting is both inside the proven range and unknown
         assert p.grasp == "proven" or not lo <= p.d <= hi, p
         assert lo - 1e-9 <= p.d - p.margins["d-margin"] and p.d + p.margins["d-margin"] <= hi + 1e-9
+
+
+def test_finger_margin_of_a_swept_radius_shrinks_the_swept_radius(tmp_path):
+    # Disc R = 20 with a 2 mm soft layer among three fingers at r_d = 28, their radius r swept: q_obj is
+    # free while r <= 8 and the soft layer squeezed while 22 + r > 28, r > 6. At r = 6.8 the clearance at
+    # q_obj is 1.2 mm but the grasp survives shrinking by less than 0.8 mm only.
+    path = tmp_path / "swept.toml"
+    path.write_text(
+        'name = "swept"\n[object]\nshape = "disc"\nradius = 20.0\n[soft]\noffset = 2.0\n'
+        '[hand]\ntype = "three-finger"\nr_rigid = 7.0\nswept = "r_rigid"\nsetting = 28.0\n'
+        "[grid]\nresolution = 0.25\nangle_resolution = 2.0\n"
+    )
+    v = verifier_for(load_scenario(str(path)))
+    assert v.robust_grasp(6.8, 0.3)[0]
+    ok, why = v.robust_grasp(6.8, 0.95)
+    assert not ok, why

@@ -24,6 +24,7 @@ import functools
 import time
 from typing import TYPE_CHECKING
 
+from cspace.hands import Finger, Hand
 from cspace.tolerances import CLEARANCE_SLACK_MM, DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.interface import AVAILABLE, Capabilities, Verifier
 from verify.kinds.polygon.reuse import SettingMemory, grid_pocket, pocket_nearby, warm_start
@@ -353,11 +354,14 @@ class PolygonVerifier(Verifier):
         if delta == 0:
             r = self.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
         else:
-            try:
-                shrunk = self.with_finger_change(-delta)
-            except ValueError as exc:
-                return False, str(exc)
-            r = shrunk.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
+            # The hand at d shrunk (its discs fixed where they are at d): a swept radius is shrunk too.
+            if any(f.r_rigid <= delta for f in hand.fingers):
+                return False, f"a finger of rigid radius <= {delta:.4g} mm cannot shrink by {delta:.4g} mm"
+            shrunk_hand = Hand(
+                tuple(Finger(f.centre(d), (0.0, 0.0), f.r_rigid - delta, f.r_soft - delta) for f in hand.fingers),
+                parameter=hand.parameter,
+            )
+            r = self.with_hand(shrunk_hand).check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
         ok = r.verdict["grasp"] == PROVEN
         return ok, (
             f"grasp {r.verdict['grasp']} with every finger {delta:.4g} mm thinner; q_obj's clearance {c:.4f} mm"
