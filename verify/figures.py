@@ -103,9 +103,11 @@ def plot_sweep(sweep, path, *, title: str = ""):
     """The sweep as a band chart: each verdict where it is certified, each change at its bracket (mm).
 
     One lane per numeric verdict (and per closed-form condition, drawn as its exact interval): green
-    proven, red refuted, grey hatched unknown, pale green dotted "empty at this resolution" (no proof);
-    amber hatched where a verdict changes and the sweep could not say where (inside a certified
-    bracket, or between two rows that differ). Nothing is drawn beyond the first and last settings.
+    proven, red refuted (solid where proven at every setting by the sweep's interval proofs, washed
+    out and hatched where only at the settings checked), grey hatched unknown, pale green dotted
+    "empty at this resolution" (no proof); amber hatched where a verdict changes and the sweep could
+    not say where (inside a certified bracket, or between two rows that differ). Nothing is drawn
+    beyond the first and last settings.
     """
     import numpy as np
 
@@ -148,6 +150,20 @@ def plot_sweep(sweep, path, *, title: str = ""):
                 hatch=_HATCH.get(v),
                 ec="#555555" if v in _HATCH else None,
             )
+    lane_y = {label: len(lanes) - 1 - i for i, (label, _, c) in enumerate(lanes) if not c}
+    checked_only = [iv for iv in getattr(sweep, "intervals", ()) if not iv.everywhere and iv.hi > iv.lo]
+    for iv in checked_only:  # decided at the settings checked, not proven between them: washed out, hatched
+        ax.barh(
+            lane_y[f"numeric: {sweep.labels[iv.key]}"],
+            iv.hi - iv.lo,
+            left=iv.lo,
+            height=0.7,
+            color="white",
+            alpha=0.6,
+            lw=0,
+            hatch="\\\\",
+            ec="#333333",
+        )
     for b in sweep.critical.values():  # the brackets' ends, so a hair-thin bracket is still seen
         lane = next(i for i, (label, _, c) in enumerate(lanes) if not c and label == f"numeric: {sweep.labels[b.key]}")
         y = len(lanes) - 1 - lane
@@ -163,6 +179,11 @@ def plot_sweep(sweep, path, *, title: str = ""):
         Patch(fc=_UNDECIDED, ec="#555555", hatch="////", label="verdict changes somewhere here"),
         plt.Line2D([], [], ls="", marker="|", color="black", ms=10, label="certified bracket ends"),
     ]
+    if checked_only:
+        handles.insert(
+            2,
+            Patch(fc="#bfe3bf", ec="#333333", hatch="\\\\", label="at the settings checked only (not between)"),
+        )
     if any(v == EMPTY_AT_RESOLUTION for r in rows for v in r.numeric.values()):
         handles.insert(
             3,
