@@ -385,6 +385,12 @@ def plot_design(result: DesignResult, out: str) -> None:
             others = [q.d for q in rows if q.grasp == verdict]
             if others:
                 ax.plot(others, [0.0] * len(others), marker, color=colour, label=f"grasp {verdict} (no margin)")
+        if result.grasp_range is not None and result.grasp_covered:
+            lo, hi = result.grasp_range
+            ax.axvspan(lo, hi, color="tab:green", alpha=0.08, lw=0, label=f"grasp proven for every {result.parameter}")
+            if k == "d-margin":  # the distance to the covered range's ends is known at every setting of it
+                mid = 0.5 * (lo + hi)
+                ax.plot([lo, mid, hi], [0.0, mid - lo, 0.0], ls=":", color="tab:green", lw=1, label="to its ends")
         if result.best is not None:
             ax.axvline(result.best.d, color="tab:green", lw=1, label="best")
         if result.paper is not None:
