@@ -182,3 +182,45 @@ def test_sweep_cross_json_covers_the_grasp_range(capsys):
     assert set(covered[0]) >= {"verdict", "value", "lo", "hi", "everywhere", "checks", "open_lo", "open_hi"}
     assert any("for every d_mn in" in line for line in doc["answer"])
     assert doc["coverage"]["checks"] > 0 and doc["coverage"]["argument"]
+
+
+# ------------------------------------------------------------------ the sweep's ends
+def _toy(truth, **kw):
+    from tests.helpers.toy_verifier import ToyVerifier
+
+    return ToyVerifier(load_scenario("disc-3f"), truth=truth, **kw)
+
+
+def test_a_default_sweep_extends_its_ends_until_every_verdict_fails_there():
+    toy = _toy(lambda d: 3.0 <= d <= 12.0)  # by hand: the grasp holds on [3, 12]
+    sweep = run_sweep(toy, [4.0, 5.0, 6.0], tolerance=0.1, progress=False, extend=True)
+    assert sweep.extension["low"] == {"added": [3.0, 1.0], "settled": True, "why": ""}
+    assert sweep.extension["high"]["added"] == [7.0, 9.0, 13.0] and sweep.extension["high"]["settled"]
+    lo, hi = sweep.critical["grasp_lower"], sweep.critical["grasp_upper"]
+    assert lo.lo < 3.0 <= lo.hi and hi.lo <= 12.0 < hi.hi
+    # The toy has no argument between settings: its range is proven at the settings checked, and says so.
+    (proven,) = [iv for iv in sweep.intervals if iv.key == "grasp" and iv.value == PROVEN]
+    assert not proven.everywhere and not proven.open_lo and not proven.open_hi
+    line = next(x for x in sweep.to_dict()["answer"] if x.startswith("grasp"))
+    assert "at the settings checked in" in line and "for every" not in line, line
+
+
+def test_an_end_that_never_fails_is_said_open():
+    toy = _toy(lambda d: True)
+    sweep = run_sweep(toy, [4.0, 5.0], tolerance=0.1, progress=False, extend=True)
+    low, high = sweep.extension["low"], sweep.extension["high"]
+    assert low["added"][-1] == 0.0 and not low["settled"] and "the least setting" in low["why"]  # r_d >= 0
+    assert len(high["added"]) == 5 and not high["settled"] and "after 5 rows" in high["why"]
+    (proven,) = [iv for iv in sweep.intervals if iv.key == "grasp"]
+    assert proven.open_lo and proven.open_hi
+    line = next(x for x in sweep.to_dict()["answer"] if x.startswith("grasp"))
+    assert "the sweep's start; not checked below" in line and "the sweep's end; not checked beyond" in line
+
+
+def test_given_values_are_not_extended_and_a_monotone_kind_is_covered_by_its_ends():
+    toy = _toy(lambda d: d <= 5.0, monotone=True)
+    sweep = run_sweep(toy, [4.0, 6.0], tolerance=0.1, progress=False)
+    assert sweep.extension == {} and [r.d for r in sweep.rows][:1] == [4.0] and sweep.rows[-1].d == 6.0
+    pieces = [iv for iv in sweep.intervals if iv.key == "grasp"]
+    assert [iv.value for iv in pieces] == [PROVEN, REFUTED] and all(iv.everywhere for iv in pieces)
+    assert pieces[0].hi <= 5.0 < pieces[1].lo and sweep.coverage["checks"] == 0
