@@ -474,7 +474,7 @@ def _run_conditions(args) -> int:
     if not scenario.closed_form and verifier.known_conditions() is None:
         raise ScenarioError(
             f"{scenario.source}: scenario {scenario.name!r} has no closed form of the paper "
-            f"(its numeric ranges: caging-verify sweep {scenario.name})"
+            f"(its numeric ranges: caging-verify sweep {scenario.command_argument})"
         )
     if args.json:
         print(json.dumps(conditions_document(verifier), indent=2, allow_nan=False))

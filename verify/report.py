@@ -49,7 +49,9 @@ def check_text(verifier, result) -> str:
             lines.append(f"  closed form: not applicable ({cf['reason']})")
         else:
             lines.append(
-                f"  closed form ({cf['grasp_range']}): {'holds' if cf['grasp'] else 'does not hold'} at {result.d:g} mm"
+                f"  closed form ({cf['grasp_range']}): "
+                + ("holds" if cf["grasp"] else "does not hold (a sufficient condition: it is then silent)")
+                + f" at {result.d:g} mm"
             )
             lines += [f"  {line}" for line in closed_form_findings(verifier, result)]
     return "\n".join(lines)
@@ -89,7 +91,8 @@ def sweep_text(sweep) -> str:
         elif not cf["applies"]:
             cf_text = "n/a"
         else:
-            cf_text = " ".join("yes" if cf[k] else "no" for k in ("rigid_caging", "soft_deformation", "grasp"))
+            # A closed form is sufficient, not necessary: where it does not hold it says nothing.
+            cf_text = " ".join("yes" if cf[k] else "silent" for k in ("rigid_caging", "soft_deformation", "grasp"))
         num = " ".join(f"{_SHORT.get(r.numeric[k], '?'):>{len(c)}}" for k, c in zip(keys, cols, strict=True))
         lines.append(f"  {r.d:>8.3f}  {cf_text:<30}  {num}")
     digits = _digits(sweep.tolerance)
@@ -130,6 +133,8 @@ def sweep_text(sweep) -> str:
             )
     for f in sweep.findings:
         lines.append(f"  FINDING: {f}")
+    for c in sweep.conservative:
+        lines.append(f"  {c}")
     lines.append("answer:")
     lines += [f"  {line}" for line in answer_lines(sweep)]
     return "\n".join(lines)
@@ -307,6 +312,7 @@ def conditions_text(verifier) -> str:
                 lines.append(f"  {label:<22} {kind} {' and '.join(parts)}  [{bound.get('binding')}]")
     if ranges is None and known is None and note is None:
         lines.append(
-            f"  the paper gives no closed form for this scenario; the numeric ranges: caging-verify sweep {s.name}"
+            "  the paper gives no closed form for this scenario; the numeric ranges: "
+            f"caging-verify sweep {s.command_argument}"
         )
     return "\n".join(lines)

@@ -288,6 +288,16 @@ class Scenario:
             raise ScenarioError(f"{self.source}: closed_form = {self.closed_form!r} does not apply: {reason}")
         return CLOSED_FORM_REGISTRY[self.closed_form].parameters(self)
 
+    @property
+    def command_argument(self) -> str:
+        """How to name this scenario on the command line: its built-in name, else its file (shell-quoted)."""
+        import shlex
+
+        source = Path(self.source)
+        if source.parent == SCENARIO_DIR and source.stem == self.name:
+            return self.name
+        return shlex.quote(self.source)
+
     def closed_form_ranges(self):
         """The closed-form ranges (:class:`~conditions.interval.ConditionRanges`) of this scenario, mm.
 

@@ -86,7 +86,9 @@ class SweepResult:
     conservativeness_by_verdict_mm : dict
         The same for each of rigid caging, soft deformation and grasp.
     findings : list of str
-        Where the closed form is not sound, or gives away a setting the verifier proves.
+        Where the closed form is not sound: it claims a setting the verifier refutes.
+    conservative : list of str
+        Where a closed-form end gives away settings the verifier proves, and by how much (mm).
     monotone : dict
         The kind's monotone verdicts (key -> ``"holds below"`` / ``"holds above"``).
     """
@@ -102,6 +104,7 @@ class SweepResult:
     conservativeness_bounds_mm: dict = field(default_factory=dict)
     conservativeness_by_verdict_mm: dict = field(default_factory=dict)
     findings: list = field(default_factory=list)
+    conservative: list = field(default_factory=list)
     seconds: float = 0.0
     closed_form_ranges: object = None
     closed_form_note: str | None = None
@@ -153,6 +156,7 @@ class SweepResult:
             "monotone": self.monotone,
             "thresholds": thresholds,
             "findings": self.findings,
+            "conservative": self.conservative,
             "intervals": [iv.to_dict() for iv in self.intervals],
             "coverage": dict(self.coverage),
             "extension": dict(self.extension),
@@ -502,7 +506,7 @@ def run_sweep(
     }
     ranges = verifier.closed_form()
     intervals = verifier.closed_form_intervals()
-    closed, numeric_range, by_verdict, findings = _compare(ranges, intervals, rows, critical)
+    closed, numeric_range, by_verdict, findings, conservative = _compare(ranges, intervals, rows, critical)
     bounds = by_verdict.get("grasp", {})
     return SweepResult(
         scenario=scenario.name,
@@ -516,6 +520,7 @@ def run_sweep(
         conservativeness_bounds_mm=bounds,
         conservativeness_by_verdict_mm=by_verdict,
         findings=findings,
+        conservative=conservative,
         seconds=time.perf_counter() - start,
         closed_form_ranges=ranges,
         closed_form_note=verifier.closed_form_note(),
@@ -621,7 +626,7 @@ def _compare(ranges, intervals: dict, rows, critical):
     lower, upper = critical.get("grasp_lower"), critical.get("grasp_upper")
     numeric_range = {"lower": lower.to_dict() if lower else None, "upper": upper.to_dict() if upper else None}
     if ranges is None:
-        return None, numeric_range, {}, []
+        return None, numeric_range, {}, [], []
     g = ranges.grasp
     closed = {
         "lower": g.lower,
@@ -631,7 +636,7 @@ def _compare(ranges, intervals: dict, rows, critical):
         "binding": {"lower": g.lower_binding, "upper": g.upper_binding},
         "empty": g.is_empty,
     }
-    by_verdict, findings = {}, []
+    by_verdict, findings, conservative = {}, [], []
     for key, interval in intervals.items():
         if interval.is_empty:
             continue
@@ -650,9 +655,9 @@ def _compare(ranges, intervals: dict, rows, critical):
                     f"refuted at {lo_b.lo:.3f} mm ({lo_b.witness or 'see the bracket'})"
                 )
             elif not lo_b.one_sided and lo_b.hi < interval.lower:
-                findings.append(
-                    f"closed-form lower end of {key} ({interval.lower:.3f} mm) is conservative: "
-                    f"proven from {lo_b.hi:.3f} mm"
+                conservative.append(
+                    f"closed-form lower end of {key} ({interval.lower:.3f} mm) is conservative by at least "
+                    f"{interval.lower - lo_b.hi:.3f} mm: proven from {lo_b.hi:.3f} mm"
                 )
         if hi_b and interval.upper is not None:
             if not hi_b.one_sided:
@@ -665,9 +670,9 @@ def _compare(ranges, intervals: dict, rows, critical):
                     f"refuted at {hi_b.hi:.3f} mm ({hi_b.witness or 'see the bracket'})"
                 )
             elif not hi_b.one_sided and hi_b.lo > interval.upper:
-                findings.append(
-                    f"closed-form upper end of {key} ({interval.upper:.3f} mm) is conservative: "
-                    f"proven up to {hi_b.lo:.3f} mm"
+                conservative.append(
+                    f"closed-form upper end of {key} ({interval.upper:.3f} mm) is conservative by at least "
+                    f"{hi_b.lo - interval.upper:.3f} mm: proven up to {hi_b.lo:.3f} mm"
                 )
         if ends:
             by_verdict[key] = ends
@@ -675,4 +680,4 @@ def _compare(ranges, intervals: dict, rows, critical):
         for key, interval in intervals.items():
             if interval.contains(r.d) and r.numeric.get(key) == REFUTED:
                 findings.append(f"at {r.d:g} mm the closed form claims {key} that the verifier refutes")
-    return closed, numeric_range, by_verdict, findings
+    return closed, numeric_range, by_verdict, findings, conservative

@@ -141,3 +141,15 @@ def test_conditions_loads_neither_numba_nor_scipy():
     seen = eval(out)  # noqa: S307 (our own output)
     assert seen["cross"] == []
     assert all("numba" not in mods and "scipy" not in mods for mods in seen.values()), seen
+
+
+def test_conditions_on_a_file_names_the_file_to_sweep(tmp_path, capsys):
+    path = tmp_path / "my disc.toml"
+    path.write_text(
+        'name = "mine"\n[object]\nshape = "disc"\nradius = 20.0\n[hand]\ntype = "three-finger"\nr_rigid = 7.0\n'
+    )
+    main(["conditions", str(path)])
+    err = capsys.readouterr().err
+    assert f"caging-verify sweep '{path}'" in err, err  # the command it suggests runs as printed
+    main(["conditions", "disc-3f"])
+    assert "caging-verify sweep disc-3f)" in capsys.readouterr().err

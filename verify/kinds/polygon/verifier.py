@@ -24,7 +24,6 @@ import functools
 import time
 from typing import TYPE_CHECKING
 
-from cspace.hands import Finger, Hand
 from cspace.tolerances import CLEARANCE_SLACK_MM, DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
 from verify.interface import AVAILABLE, Capabilities, Verifier
 from verify.kinds.polygon.reuse import SettingMemory, grid_pocket, pocket_nearby, warm_start
@@ -345,6 +344,7 @@ class PolygonVerifier(Verifier):
         ``d`` exceeds ``delta`` beyond the polygonization error.
         """
         from cspace.clearance import clearance
+        from cspace.hands import Finger, Hand
 
         q, hand = self.scenario.pose, self.hand.at(d)
         c = float(clearance(self.obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
