@@ -219,8 +219,9 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=120.0,
         metavar="SECONDS",
-        help="stop bisecting brackets this long after the rows are done; they stay sound and say "
-        "that the time limit stopped them (default 120 s)",
+        help="stop bisecting brackets this long after the rows are done, and covering the ranges by "
+        "interval proofs this long after that; both stay sound and say that the time limit stopped "
+        "them (default 120 s)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object (no progress bar)")
     p.add_argument("--plot", metavar="FILE", help="draw the sweep as a band chart (.png, .svg or .pdf)")

@@ -76,6 +76,18 @@ def closed_form_findings(verifier, result) -> list[str]:
 
 
 # ------------------------------------------------------------------------------------------ sweep
+#: What narrows a bracket that a limit kept wide (the option or input to change), by :class:`~verify.verdicts.Limit`.
+_REMEDIES = {
+    "time limit": "raise --time-limit",
+    "cell budget": "raise --max-refine (more halvings of the cells that decide)",
+    "box budget": "raise --max-refine (more boxes for the loop searches)",
+    "resolution": "finer --resolution / --angle-resolution",
+    "memory budget": "raise [grid] memory_budget_gb, or coarser cells",
+    "polygonization error": "a finer outline (more segments; a finer DXF flattening or PNG mask): its error decides",
+    "floating point": "none: the change is located to floating-point precision",
+}
+
+
 def sweep_text(sweep) -> str:
     """The text of ``caging-verify sweep``: rows, brackets, the closed-form comparison and the answer."""
     keys = list(sweep.labels)
@@ -119,7 +131,13 @@ def sweep_text(sweep) -> str:
                 f"({cells}{b.checks} checks)"
             )
         if b.limited_by and not b.one_sided and b.width > sweep.tolerance:
-            lines.append(f"    wider than {sweep.tolerance:g} mm: limited by the {b.limited_by}")
+            remedy = _REMEDIES.get(str(b.limited_by), "")
+            if str(b.limited_by) == "time limit" and sweep.time_limit is not None:
+                remedy = f"raise --time-limit (it was {sweep.time_limit:g} s)"
+            lines.append(
+                f"    wider than {sweep.tolerance:g} mm: limited by the {b.limited_by}"
+                + (f"; {remedy}" if remedy else "")
+            )
     if sweep.closed_form_note:
         lines.append(f"closed form: not applicable ({sweep.closed_form_note})")
     if sweep.closed_form_range:

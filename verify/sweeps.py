@@ -121,6 +121,8 @@ class SweepResult:
     coverage: dict = field(default_factory=dict)
     #: Rows added beyond the sweep's ends: ``low`` / ``high`` -> ``{"added": [mm], "settled": bool, "why"}``.
     extension: dict = field(default_factory=dict)
+    #: Seconds the bisection (and again the covering) might take, s.
+    time_limit: float | None = None
 
     def to_dict(self) -> dict:
         """The JSON document of ``caging-verify sweep --json`` (the same keys for every kind)."""
@@ -532,6 +534,7 @@ def run_sweep(
         intervals=covered,
         coverage=coverage,
         extension=extension,
+        time_limit=time_limit,
     )
 
 

@@ -193,3 +193,13 @@ def test_a_bracket_quotes_the_reason_of_the_end_where_the_statement_fails():
     toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d >= 5.0)
     b = run_sweep(toy, [4.0, 6.0], tolerance=0.1, progress=False).critical["grasp_lower"]
     assert b.v_lo == REFUTED and b.lo < 5.0 <= b.hi and b.witness.endswith("refuted: the formula says refuted")
+
+
+def test_a_bracket_kept_wide_names_the_option_that_narrows_it():
+    from tests.helpers.toy_verifier import ToyVerifier
+    from verify.report import sweep_text
+
+    toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: d < 5.3)
+    sweep = run_sweep(toy, [4.0, 6.0], tolerance=0.01, time_limit=1e-9, progress=False)
+    assert sweep.critical["grasp_upper"].limited_by == "time limit"
+    assert "limited by the time limit; raise --time-limit (it was 1e-09 s)" in sweep_text(sweep)
