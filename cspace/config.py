@@ -20,7 +20,7 @@ from __future__ import annotations
 import os
 import sys
 
-__all__ = ["APP_NAME", "PACKAGE_DIR", "NUMBA_CACHE_DIR", "cache_dir_for", "configure_numba_cache"]
+__all__ = ["APP_NAME", "PACKAGE_DIR", "NUMBA_CACHE_DIR", "cache_dir_for", "configure_numba_cache", "kernels_cached"]
 
 #: The folder name under the user's cache folder.
 APP_NAME = "caging-verifier"
@@ -116,3 +116,19 @@ def configure_numba_cache(package_dir: str = PACKAGE_DIR, environ=os.environ) ->
 
 #: The cache folder this import set (None: numba's default, or the user's own NUMBA_CACHE_DIR).
 NUMBA_CACHE_DIR = configure_numba_cache()
+
+
+def kernels_cached(package_dir: str = PACKAGE_DIR, environ=os.environ) -> bool:
+    """Whether numba's cache holds compiled kernels of ``package_dir`` (else the first check compiles them).
+
+    Looks for numba's index files (``*.nbi``) of the main kernel module, in ``__pycache__`` or under
+    ``NUMBA_CACHE_DIR``; a guess for a notice only (a stale cache counts as cached).
+    """
+    folders = [os.path.join(package_dir, "__pycache__")]
+    if environ.get("NUMBA_CACHE_DIR"):
+        folders.append(environ["NUMBA_CACHE_DIR"])
+    for folder in folders:
+        for _, _, files in os.walk(folder):
+            if any(f.startswith("_kernels.") and f.endswith(".nbi") for f in files):
+                return True
+    return False

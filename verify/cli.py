@@ -98,6 +98,7 @@ def _subcommand(
     )
     dest, metavar, text = positional or ("scenario", "SCENARIO", _scenario_help())
     p.add_argument(dest, metavar=metavar, help=text)
+    p.add_argument("--quiet", action="store_true", help="no progress bars and no notices on stderr")
     return p
 
 
@@ -529,7 +530,7 @@ def _run_sweep(args) -> int:
         values,
         tolerance=tolerance,
         time_limit=args.time_limit,
-        progress=False if args.json else None,
+        progress=False if args.json or getattr(args, "quiet", False) else None,
         extend=args.start is None and args.stop is None,  # the [sweep] table's range: extended to where all fails
     )
     # The answer is printed first: a figure that cannot be written then costs only the figure.
@@ -637,7 +638,11 @@ def _run_study(args) -> int:
     out = args.out or str(Path(args.study).with_suffix("")) + "-results"
     try:
         report = run_study(
-            study, out, scheduler=args.scheduler, workers=args.workers, progress=False if args.json else None
+            study,
+            out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            progress=False if args.json or getattr(args, "quiet", False) else None,
         )
     except StudyInterrupted as exc:
         print(
@@ -664,6 +669,23 @@ def _run_study(args) -> int:
     return 0
 
 
+#: Commands that run numba kernels (a notice when they would compile first).
+_COMPUTING = frozenset({"check", "sweep", "plot", "energy", "design", "escape", "study"})
+
+
+def _compile_notice() -> None:
+    """One line on stderr when numba's cache is empty: the first check compiles every kernel."""
+    from cspace.config import kernels_cached
+
+    if not kernels_cached():
+        print(
+            "caging-verify: compiling the numba kernels on first use (15-45 s on a 2-core machine; "
+            "cached for later runs)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``caging-verify`` with ``argv`` (default: the process arguments); return the exit code.
 
@@ -674,6 +696,8 @@ def main(argv: list[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(argv)
         check_option_ranges(args)
+        if args.command in _COMPUTING and not getattr(args, "quiet", False):
+            _compile_notice()
         return args.run(args)
     except KeyboardInterrupt:
         print("caging-verify: interrupted", file=sys.stderr)

@@ -82,3 +82,20 @@ def test_an_output_path_that_is_a_directory_is_refused(capsys, no_computing, tmp
     target.mkdir()
     assert main(["plot", "cross", "--d", "65", "--out", str(target)]) == 2
     _one_line_error(capsys, "--out", "is a directory")
+
+
+def test_a_cold_numba_cache_is_announced_once_and_quiet_silences_it(tmp_path, monkeypatch, capsys):
+    from cspace import config
+
+    empty = tmp_path / "cspace"
+    (empty / "__pycache__").mkdir(parents=True)
+    assert not config.kernels_cached(str(empty), environ={})
+    (empty / "__pycache__" / "_kernels.classify_grid-223.py311.nbi").write_bytes(b"")
+    assert config.kernels_cached(str(empty), environ={})
+    monkeypatch.setattr(config, "kernels_cached", lambda *a, **k: False)
+    assert main(["conditions", "cross"]) == 0  # no kernel runs: no notice
+    assert "compiling" not in capsys.readouterr().err
+    main(["check", "cross", "--d", "30", "--quiet"])
+    assert "compiling" not in capsys.readouterr().err
+    main(["check", "cross", "--d", "30"])  # fingers inside the cross: answered at once, after the notice
+    assert "compiling the numba kernels on first use" in capsys.readouterr().err
