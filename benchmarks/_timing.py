@@ -21,3 +21,19 @@ def peak_traced_bytes(fn) -> int:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return peak
+
+
+def usage(doc: str, argv, options=()) -> None:
+    """Exit with ``doc`` on ``-h`` / ``--help``, or with an error on an option not in ``options``; else return.
+
+    A benchmark overwrites its results when it runs: asking for help must not run it.
+    """
+    import sys
+
+    if any(a in ("-h", "--help") for a in argv):
+        print(doc.strip())
+        sys.exit(0)
+    unknown = [a for a in argv if a.startswith("-") and a not in options]
+    if unknown:
+        print(f"unknown option {unknown[0]} (options: {', '.join(options) or 'none'}; --help)", file=sys.stderr)
+        sys.exit(2)

@@ -141,4 +141,7 @@ def _figure(rows) -> None:
 
 
 if __name__ == "__main__":
+    from _timing import usage
+
+    usage(__doc__, sys.argv[1:], ())
     main()

@@ -131,4 +131,7 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
+    from _timing import usage
+
+    usage(__doc__, sys.argv[1:], ())
     main()

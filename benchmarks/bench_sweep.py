@@ -110,4 +110,7 @@ def main():
 
 
 if __name__ == "__main__":
+    from _timing import usage
+
+    usage(__doc__, sys.argv[1:], ("--no-uniform",))
     main()

@@ -225,4 +225,7 @@ def main(argv) -> int:
 
 
 if __name__ == "__main__":
+    from _timing import usage
+
+    usage(__doc__, sys.argv[1:], ("--table",))
     sys.exit(main(sys.argv[1:]))
