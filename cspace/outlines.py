@@ -551,7 +551,9 @@ def from_dxf(
     try:
         import ezdxf
     except ImportError:
-        raise OutlineError(f"{name}: reading DXF needs ezdxf: pip install 'caging-verifier[dxf]'") from None
+        raise OutlineError(
+            f"{name}: reading DXF needs ezdxf: pip install '.[dxf]' in the caging-verifier source folder"
+        ) from None
     if mm_per_unit is not None and (
         isinstance(mm_per_unit, bool) or not math.isfinite(mm_per_unit) or mm_per_unit <= 0
     ):

@@ -50,8 +50,8 @@ def ompl_available() -> bool:
 def _require_ompl():
     if not ompl_available():
         raise ValueError(
-            "OMPL is not installed: install the optional extra, pip install 'caging-verifier[ompl]' "
-            "(or pip install .[ompl] from the source tree)"
+            "OMPL is not installed: install the optional extra, pip install '.[ompl]' in the caging-verifier "
+            "source folder"
         )
     from ompl import base, geometric, util
 
