@@ -81,7 +81,8 @@ CLEARANCE_SLACK_MM = 1e-6
 
 #: mm. Largest distance between a geometry and its turned copy for the two to count as the same
 #: (rotational symmetry); a check whose grid uses the symmetry's period adds it to its error bound.
-SYMMETRY_TOLERANCE_MM = 1e-6
+#: 0.5 micrometre: a hexagon written with 4-decimal coordinates (rounded by 0.05 um) keeps its 6 folds.
+SYMMETRY_TOLERANCE_MM = 5e-4
 
 #: mm. The soft part of an object must cover its rigid part within this distance.
 SOFT_COVER_TOLERANCE_MM = 1e-9

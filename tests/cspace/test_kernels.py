@@ -555,3 +555,14 @@ def test_a_cell_centre_lies_on_q_obj(pose):
     assert np.allclose(centre[:2], pose[:2], atol=1e-9)
     assert abs((centre[2] - pose[2] + 180.0) % 360.0 - 180.0) < 1e-9
     assert 0.0 <= grid.theta_lo_deg < grid.cell_deg
+
+
+def test_a_hexagon_written_with_four_decimals_keeps_its_six_folds():
+    # A nut's outline as a user types it: the corners of a 10 mm hexagon rounded to 0.1 um.
+    corners = [
+        (round(10 * math.cos(math.radians(60 * k)), 4), round(10 * math.sin(math.radians(60 * k)), 4)) for k in range(6)
+    ]
+    assert rotational_symmetry(Polygon(corners)) == 6
+    # A real asymmetry of a micrometre is not smoothed over.
+    corners[0] = (corners[0][0] + 0.002, corners[0][1])
+    assert rotational_symmetry(Polygon(corners)) == 1
