@@ -597,7 +597,13 @@ def _run_design(args) -> int:
     verifier = _verifier(args)
     if args.objective == "escape-energy" and verifier.scenario.gravity is None:
         raise ValueError(f"--objective escape-energy needs a [gravity] table; {verifier.scenario.name!r} has none")
-    result = run_design(verifier, objective=args.objective, settings=args.settings, time_limit=args.time_limit)
+    result = run_design(
+        verifier,
+        objective=args.objective,
+        settings=args.settings,
+        time_limit=args.time_limit,
+        progress=False if args.json or args.quiet else None,
+    )
     if not args.json:
         _print_object(verifier)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else design_text(result), flush=True)

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from verify.sweeps import run_sweep, scenario_sweep_values
+from verify.sweeps import run_sweep, scenario_sweep_values, with_progress
 from verify.verdicts import PROVEN
 
 __all__ = ["OBJECTIVES", "DesignPoint", "DesignResult", "run_design", "design_text", "plot_design"]
@@ -228,6 +228,7 @@ def run_design(
     sweep_verifier=None,
     time_limit: float = 60.0,
     tolerance: float = 0.25,
+    progress: bool | None = None,
 ) -> DesignResult:
     """Scan the certified grasp range of ``verifier``'s scenario and pick the setting maximizing ``objective``.
 
@@ -242,6 +243,8 @@ def run_design(
     sweep : SweepResult, optional
         A sweep already run; else one is run with ``sweep_verifier`` (default: the scenario's
         ``[sweep]`` cells), ``tolerance`` (mm) and ``time_limit`` (s).
+    progress : bool, optional
+        Progress bars on stderr for the sweep and the scan; default when stderr is a terminal.
 
     Returns
     -------
@@ -260,7 +263,12 @@ def run_design(
 
         sv = sweep_verifier or verifier_for(scenario, for_sweep=True, budget=verifier.budget)
         sweep = run_sweep(
-            sv, scenario_sweep_values(scenario), tolerance=tolerance, time_limit=time_limit, progress=False
+            sv,
+            scenario_sweep_values(scenario),
+            tolerance=tolerance,
+            time_limit=time_limit,
+            progress=progress,
+            extend=True,  # the [sweep] table's range, extended to where the grasp fails at both ends
         )
     grasp_range = _grasp_range(sweep)
     objectives = set(OBJECTIVES)
@@ -268,7 +276,7 @@ def run_design(
     points = []
     if grasp_range is not None:
         values = np.unique(np.round(np.linspace(grasp_range[0], grasp_range[1], settings), 6))
-        for d in values:
+        for d in with_progress(values, f"design {scenario.name}", progress):
             points.append(_margins_at(verifier, float(d), sweep, objectives, unavailable, tolerance))
     paper = None
     if scenario.paper_setting is not None:
