@@ -223,7 +223,16 @@ def answer_lines(sweep) -> list[str]:
         label = _ANSWER_NAMES[key]
         runs = [r for r in _runs_of([iv for iv in sweep.intervals if iv.key == key]) if r[0].value == PROVEN]
         if not runs:
-            out.append(f"{label}: proven at no setting checked")
+            unknown = [r for r in sweep.rows if r.numeric[key] == UNKNOWN]
+            if len(unknown) == len(sweep.rows) and unknown:
+                why = unknown[0].unknown_reasons.get(key, "")
+                out.append(
+                    f"{label}: unknown at every setting checked"
+                    + (f" (at {unknown[0].d:g} mm: {why})" if why else "")
+                    + "; finer --resolution / --angle-resolution or a larger --max-refine may decide it"
+                )
+            else:
+                out.append(f"{label}: proven at no setting checked")
             continue
         parts = []
         for pieces in runs:

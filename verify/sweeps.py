@@ -48,6 +48,8 @@ class SweepRow:
     cell_mm: float | None
     cell_deg: float | None
     seconds: float
+    #: Why each verdict left ``unknown`` is undecided (the check's or its refinement's reason).
+    unknown_reasons: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """JSON form of one row."""
@@ -417,9 +419,12 @@ def run_sweep(
         t = time.perf_counter()
         result = decider.check(d, keys=keys)  # the verdicts only: a kind may skip the work of its full report
         numeric = dict(result.verdict)
+        why_unknown = {}
         for key in keys:  # rows left unknown are settled before bisection
             if numeric[key] == UNKNOWN:
-                numeric[key] = decider.decide(d, key)[0]
+                numeric[key], why, _ = decider.decide(d, key)
+                if numeric[key] == UNKNOWN:
+                    why_unknown[key] = why
         return SweepRow(
             d,
             verifier.closed_form_at(d),
@@ -427,6 +432,7 @@ def run_sweep(
             result.resolution.get("cell_mm"),
             result.resolution.get("cell_deg"),
             time.perf_counter() - t,
+            why_unknown,
         )
 
     rows = [row_at(d) for d in with_progress(values, f"sweep {scenario.name}", progress)]

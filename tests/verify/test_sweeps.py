@@ -203,3 +203,14 @@ def test_a_bracket_kept_wide_names_the_option_that_narrows_it():
     sweep = run_sweep(toy, [4.0, 6.0], tolerance=0.01, time_limit=1e-9, progress=False)
     assert sweep.critical["grasp_upper"].limited_by == "time limit"
     assert "limited by the time limit; raise --time-limit (it was 1e-09 s)" in sweep_text(sweep)
+
+
+def test_a_sweep_whose_every_row_is_unknown_says_why():
+    from tests.helpers.toy_verifier import ToyVerifier
+    from verify.report import answer_lines
+
+    toy = ToyVerifier(load_scenario("disc-3f"), truth=lambda d: True, undecided=lambda d: True)
+    sweep = run_sweep(toy, [4.0, 5.0], tolerance=0.1, progress=False)
+    grasp = next(line for line in answer_lines(sweep) if line.startswith("grasp"))
+    assert "unknown at every setting checked (at 4 mm: settled formula)" in grasp, grasp
+    assert "--resolution" in grasp
