@@ -107,11 +107,20 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     return save(fig, path)
 
 
-def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, frames: int = 8):
+def _pose_text(q) -> str:
+    """``(x, y) mm, theta deg`` rounded for a title: theta in (-180, 180], no ``-0``."""
+    x, y = (round(float(v), 1) + 0.0 for v in q[:2])
+    theta = (float(q[2]) + 180.0) % 360.0 - 180.0
+    theta = 180.0 if theta == -180.0 else round(theta, 1) + 0.0
+    return f"({x:g}, {y:g}) mm, {theta:g} deg"
+
+
+def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, frames: int = 8, parameter: str = "d"):
     """An escape drawn as the object's motion past the fingers: a filmstrip PNG and an animated GIF.
 
     ``path_configs`` is an array of ``(x mm, y mm, theta deg)`` from q_obj to Q_dist
-    (:func:`cspace.paths.escape_path`).
+    (:func:`cspace.paths.escape_path`); ``parameter`` names the hand setting in the titles. Every
+    panel has the same axes in mm; the reference point's path is drawn over the part.
     """
     configs = np.vstack([np.array(result.q_obj)[None, :], path_configs])
     pick = np.unique(np.linspace(0, len(configs) - 1, frames).round().astype(int))
@@ -124,19 +133,21 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows + 0.4), squeeze=False)
     for ax in axes.ravel()[len(pick) :]:
         ax.axis("off")
-    for ax, n in zip(axes.ravel(), pick, strict=False):
+    for i, (ax, n) in enumerate(zip(axes.ravel(), pick, strict=False)):
         draw_object(ax, obj, hand, result.d, configs[n], soft=False)
-        ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
+        ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1.2, zorder=6)
+        ax.plot(*configs[n, :2], "o", color="#d0433a", ms=3, zorder=7)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_title(
-            f"step {n} of {len(configs) - 1}: ({configs[n, 0]:.0f}, {configs[n, 1]:.0f}) mm, {configs[n, 2]:.0f} deg",
-            fontsize=8,
-        )
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=6)
+        if i % ncols == 0:
+            ax.set_ylabel("y (mm)", fontsize=7)
+        if i >= len(pick) - ncols:
+            ax.set_xlabel("x (mm)", fontsize=7)
+        ax.set_title(f"step {n} of {len(configs) - 1}: {_pose_text(configs[n])}", fontsize=8)
     fig.suptitle(
-        f"escape at d = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
+        f"escape at {parameter} = {result.d:g} mm: the rigid part (blue) slips past the rigid fingers "
         f"(dark) along a chain of surely free cells to Q_dist (red: its reference point's path)",
         fontsize=9,
     )
@@ -151,10 +162,12 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
         def frame(n):
             ax.clear()
             draw_object(ax, obj, hand, result.d, configs[n], soft=False)
-            ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1)
+            ax.plot(configs[: n + 1, 0], configs[: n + 1, 1], color="#d0433a", lw=1.2, zorder=6)
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
-            ax.set_title(f"escape at d = {result.d:g} mm", fontsize=9)
+            ax.set_aspect("equal")
+            ax.set_xlabel("x (mm)", fontsize=7)
+            ax.set_title(f"escape at {parameter} = {result.d:g} mm: {_pose_text(configs[n])}", fontsize=9)
 
         anim = FuncAnimation(fig, frame, frames=seq)
         Path(gif_path).parent.mkdir(parents=True, exist_ok=True)

@@ -330,7 +330,7 @@ class PolygonVerifier(Verifier):
             from verify.kinds.polygon.plots import plot_escape
 
             native = self._grid_check(d)
-            plot_escape(native, self.obj, self.hand.at(d), result.path, plot, None)
+            plot_escape(native, self.obj, self.hand.at(d), result.path, plot, None, parameter=self.scenario.parameter)
         return result
 
     # ----------------------------------------------------------------- robustness
@@ -741,5 +741,5 @@ class PolygonVerifier(Verifier):
                 f"{native.verdict['rigid_caging']} ({native.reasons['rigid_caging']})"
             )
         configs = escape_path(native.rigid_class, native.grid, native.escape_start)
-        path = plot_escape(native, self.obj, self.hand.at(d), configs, out, gif)
+        path = plot_escape(native, self.obj, self.hand.at(d), configs, out, gif, parameter=self.scenario.parameter)
         return f"escape filmstrip written to {path}" + (f", animation to {gif}" if gif else "")
