@@ -2,10 +2,10 @@
 
 :func:`cspace.energy.minimax_path` validates and converts its inputs (a mask of allowed cells, the
 separable cell costs, seed cells and their costs) and reads the chain off the returned parents;
-:class:`cspace.energy.EnergyRefinement` holds the tree of split cells these kernels grow (each child
-classified by the certified kernel :func:`cspace._kernels._classify_box`, its heights bounded exactly)
-and searches. No input checks here. Lengths mm, angles radians inside the kernels.
-"""
+:func:`cspace.energy.refine_height_bounds` holds the tree of split cells these kernels grow (each child
+classified by :func:`_classify_leaf`, the certified bound of :func:`cspace._kernels._classify_box`
+intersected with one that holds at every angle; its heights bounded exactly) and searches. No input
+checks here. Lengths mm, angles radians inside the kernels."""
 
 import heapq
 import math
@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cspace._kernels import BLOCKED, FREE, _classify_box
+from cspace._kernels import BLOCKED, FREE, MIXED, _signed_distance
 
 
 @njit(cache=True)
@@ -81,16 +81,23 @@ def _minimax(allowed, cost_x, cost_y, cost_t, seeds, seed_cost, full, want_paren
 
 
 # ---------------------------------------------------------------------------------------------------
-# Refinement (:class:`cspace.energy.EnergyRefinement`). A tree of boxes over the grid's cells, as in
-# :mod:`cspace._refine_kernels`: a box of level l has integer coordinates (a, b, e) at its level; in
-# "finest units" (S = 2^max_level per grid cell) it is the closed box [a s, (a + 1) s] x ... with
-# s = 2^(max_level - l). Grid cell (i, j, k) is [i S, (i + 1) S] x [j S, (j + 1) S] x [k S, (k + 1) S];
-# theta coordinate E stands for the angle theta_lo + (E / S - 1/2) cell (theta periodic).
-# Search nodes: [0, nc) grid cells (leaves while unsplit, root[c] < 0); nc + n tree node n (a leaf
-# while tchild[n] < 0). Classes: FREE, MIXED, BLOCKED of cspace._kernels.
+# Refinement (:func:`cspace.energy.refine_height_bounds`). A tree of boxes over the grid's cells, as in
+# :mod:`cspace._refine_kernels` but split anisotropically: a box has an x-y level lx and a theta level
+# lt, and integer coordinates (a, b) at level lx and e at level lt; in "finest units" (S = 2^max_level
+# per grid cell, each axis) it is the closed box [a sx, (a + 1) sx] x [b sx, (b + 1) sx] x
+# [e st, (e + 1) st] with sx = 2^(max_level - lx), st = 2^(max_level - lt). A split halves x and y
+# (4 children), theta (2) or all three (8); the children of node n are tchild[n] .. tchild[n] +
+# nch[n] - 1. Grid cell (i, j, k) is [i S, (i + 1) S] x [j S, (j + 1) S] x [k S, (k + 1) S]; theta
+# coordinate E stands for the angle theta_lo + (E / S - 1/2) cell (theta periodic). Search nodes:
+# [0, nc) grid cells (leaves while unsplit, root[c] < 0); nc + n tree node n (a leaf while
+# tchild[n] < 0). Classes: FREE, MIXED, BLOCKED of cspace._kernels.
 # ---------------------------------------------------------------------------------------------------
 
 _TWO_PI = 2.0 * math.pi
+#: Split kinds: x and y halved, theta halved, all three.
+SPLIT_XY = 1
+SPLIT_THETA = 2
+SPLIT_ALL = 3
 
 
 @njit(cache=True, inline="always")
@@ -106,6 +113,19 @@ def _cos_range(a, b):
 
 
 @njit(cache=True)
+def _turn_range(t0, t1, rho, phase, order, period):
+    """Least and largest ``-rho cos(theta + phase)`` over ``[t0, t1]`` and its images (mm, radians)."""
+    if rho == 0.0:
+        return 0.0, 0.0
+    cmin, cmax = 2.0, -2.0
+    for j in range(order):
+        lo, hi = _cos_range(t0 + j * period + phase, t1 + j * period + phase)
+        cmin = min(cmin, lo)
+        cmax = max(cmax, hi)
+    return -rho * cmax, -rho * cmin
+
+
+@njit(cache=True)
 def _box_heights(x0, x1, y0, y1, t0, t1, ux, uy, rho, phase, order, period, eps):
     """Least and largest ``h = -(ux x + uy y) - rho cos(theta + phase)`` over a box (mm, radians).
 
@@ -113,14 +133,75 @@ def _box_heights(x0, x1, y0, y1, t0, t1, ux, uy, rho, phase, order, period, eps)
     """
     lin_lo = -(max(ux * x0, ux * x1) + max(uy * y0, uy * y1))
     lin_hi = -(min(ux * x0, ux * x1) + min(uy * y0, uy * y1))
-    if rho == 0.0:
-        return lin_lo - eps, lin_hi + eps
-    cmin, cmax = 2.0, -2.0
-    for j in range(order):
-        lo, hi = _cos_range(t0 + j * period + phase, t1 + j * period + phase)
-        cmin = min(cmin, lo)
-        cmax = max(cmax, hi)
-    return lin_lo - rho * cmax - eps, lin_hi - rho * cmin + eps
+    t_lo, t_hi = _turn_range(t0, t1, rho, phase, order, period)
+    return lin_lo + t_lo - eps, lin_hi + t_hi + eps
+
+
+@njit(cache=True, inline="always")
+def _classify_leaf(x, y, th, edges, part_radius, centres, radii, half_xy, half_theta, extra, inner):
+    """Certified class of the box ``[x, y, th] +- [half_xy (x-y radius), half_theta (rad)]``.
+
+    Two enclosures of each finger's clearance over the box, both certified, are intersected:
+
+    1. :func:`cspace._kernels._classify_box`'s: the centre's clearance ``v`` +- ``b_f``, ``b_f =
+       half_xy + min(part_radius, u) half_theta + extra`` (``u`` the finger centre's distance from
+       the reference point at the box's centre);
+    2. one that holds at every angle: the part lies within ``part_radius`` of its reference point and
+       its signed distance at the reference point is ``-inner`` (mm), so, the signed distance being
+       1-Lipschitz and the ray from a point away from the reference point leaving the part within
+       ``part_radius - |w|``, the signed distance at a point ``w`` of the part's frame lies in
+       ``[|w| - part_radius, |w| - inner]``; over the box ``|w|`` (the finger centre's distance from
+       the reference point) is within ``u +- half_xy``. For a disc-like part the turn then costs
+       nothing beyond ``part_radius - inner``.
+
+    FREE when every finger's least clearance exceeds 0, BLOCKED when one finger's largest is below 0,
+    MIXED otherwise (``extra``, the polygonization error and the floating-point allowance, widens both).
+    """
+    c = math.cos(th)
+    s = math.sin(th)
+    all_free = True
+    for f in range(centres.shape[0]):
+        ux = centres[f, 0] - x
+        uy = centres[f, 1] - y
+        u = math.sqrt(ux * ux + uy * uy)
+        env_lo = u - half_xy - part_radius - radii[f] - extra
+        if env_lo > 0.0:
+            continue
+        env_hi = u + half_xy - inner - radii[f] + extra
+        if env_hi < 0.0:
+            return BLOCKED
+        b = half_xy + min(part_radius, u) * half_theta + extra
+        v = _signed_distance(c * ux + s * uy, -s * ux + c * uy, edges) - radii[f]
+        if min(v + b, env_hi) < 0.0:
+            return BLOCKED
+        if max(v - b, env_lo) <= 0.0:
+            all_free = False
+    return FREE if all_free else MIXED
+
+
+@njit(cache=True)
+def _split_kind(lx, lt, L, cell_mm, cell_rad, ux, uy, rho, phase, order, period, t0, part_radius, spread):
+    """How to split a leaf of levels ``(lx, lt)`` whose theta range starts at ``t0`` (rad): a SPLIT_* kind.
+
+    Each axis's share of the leaf's uncertainty, mm: x-y, the classifier's translation term plus half
+    the linear height's range; theta, its turning term (at most half the ``spread`` between the part's
+    outer and inner radius, the angle-free enclosure of :func:`_classify_leaf`) plus half the turning
+    height's range. An axis whose share is more than twice the other's is split alone.
+    """
+    if lx >= L:
+        return SPLIT_THETA
+    if lt >= L:
+        return SPLIT_XY
+    w = cell_mm / float(np.int64(1) << lx)
+    dt = cell_rad / float(np.int64(1) << lt)
+    share_xy = 0.5 * math.sqrt(2.0) * w + 0.5 * (abs(ux) + abs(uy)) * w
+    h0, h1 = _turn_range(t0, t0 + dt, rho, phase, order, period)
+    share_t = min(part_radius * 0.5 * dt, 0.5 * spread) + 0.5 * (h1 - h0)
+    if share_t > 2.0 * share_xy:
+        return SPLIT_THETA
+    if share_xy > 2.0 * share_t:
+        return SPLIT_XY
+    return SPLIT_ALL
 
 
 @njit(cache=True)
@@ -136,13 +217,16 @@ def _split_leaves(
     glo,
     ghi,
     lvl,
+    lvt,
     ta,
     tb,
     te,
     tchild,
+    nch,
     tcls,
     tlo,
     thi,
+    L,
     x_lo,
     y_lo,
     cell_mm,
@@ -153,6 +237,7 @@ def _split_leaves(
     centres,
     radii,
     extra,
+    inner,
     ux,
     uy,
     rho,
@@ -161,12 +246,14 @@ def _split_leaves(
     period,
     eps,
 ):
-    """Split each leaf of ``ids`` (a grid cell or a tree leaf) into 8 children; returns the new tree size.
+    """Split each leaf of ``ids`` (a grid cell or a tree leaf) into 2, 4 or 8 children; returns the new tree size.
 
-    A child is classified by the certified kernel at its own (halved) bound; a FREE parent's children are
-    FREE (its closed box is free throughout). Each child's least and largest heights are exact over its
-    box (:func:`_box_heights`). ``glo``, ``ghi`` are the grid cells' heights (flat).
+    The kind of split is :func:`_split_kind`'s. A child is classified by :func:`_classify_leaf` at its
+    own bound (its own half x-y diagonal and half theta width); a FREE parent's children are FREE (its
+    closed box is free throughout). Each child's least and largest heights are exact over its box
+    (:func:`_box_heights`). ``glo``, ``ghi`` are the grid cells' heights (flat).
     """
+    spread = part_radius - inner
     for v in ids:
         if v < nc:
             p = n_tree
@@ -175,6 +262,7 @@ def _split_leaves(
             j = (v // nt) % ny
             i = v // (nt * ny)
             lvl[p] = 0
+            lvt[p] = 0
             ta[p] = i
             tb[p] = j
             te[p] = k
@@ -184,32 +272,49 @@ def _split_leaves(
             root[v] = p
         else:
             p = v - nc
+        t_start = theta_lo + (te[p] / float(np.int64(1) << lvt[p]) - 0.5) * cell_rad
+        kind = _split_kind(
+            lvl[p], lvt[p], L, cell_mm, cell_rad, ux, uy, rho, phase, order, period, t_start, part_radius, spread
+        )
+        sxy = 1 if kind != SPLIT_THETA else 0
+        sth = 1 if kind != SPLIT_XY else 0
+        count = (4 if sxy else 1) * (2 if sth else 1)
         first = n_tree
         tchild[p] = first
-        l1 = lvl[p] + 1
-        f = float(np.int64(1) << l1)
-        half_xy = 0.5 * math.sqrt(2.0) * cell_mm / f
-        half_th = 0.5 * cell_rad / f
-        for c in range(8):
+        nch[p] = count
+        lx = lvl[p] + sxy
+        lt = lvt[p] + sth
+        fx = float(np.int64(1) << lx)
+        ft = float(np.int64(1) << lt)
+        half_xy = 0.5 * math.sqrt(2.0) * cell_mm / fx
+        half_th = 0.5 * cell_rad / ft
+        for c in range(count):
             n = first + c
-            a = 2 * ta[p] + (c & 1)
-            b = 2 * tb[p] + ((c >> 1) & 1)
-            e = 2 * te[p] + ((c >> 2) & 1)
-            lvl[n] = l1
+            if sxy:
+                a = 2 * ta[p] + (c & 1)
+                b = 2 * tb[p] + ((c >> 1) & 1)
+                e = 2 * te[p] + ((c >> 2) & 1) if sth else te[p]
+            else:
+                a = ta[p]
+                b = tb[p]
+                e = 2 * te[p] + (c & 1)
+            lvl[n] = lx
+            lvt[n] = lt
             ta[n] = a
             tb[n] = b
             te[n] = e
             tchild[n] = -1
-            x0 = x_lo + a / f * cell_mm
-            y0 = y_lo + b / f * cell_mm
-            t0 = theta_lo + (e / f - 0.5) * cell_rad
+            nch[n] = 0
+            x0 = x_lo + a / fx * cell_mm
+            y0 = y_lo + b / fx * cell_mm
+            t0 = theta_lo + (e / ft - 0.5) * cell_rad
             if tcls[p] == FREE:
                 tcls[n] = FREE
             else:
-                tcls[n] = _classify_box(
-                    x0 + 0.5 * cell_mm / f,
-                    y0 + 0.5 * cell_mm / f,
-                    t0 + 0.5 * cell_rad / f,
+                tcls[n] = _classify_leaf(
+                    x0 + 0.5 * cell_mm / fx,
+                    y0 + 0.5 * cell_mm / fx,
+                    t0 + 0.5 * cell_rad / ft,
                     edges,
                     part_radius,
                     centres,
@@ -217,14 +322,15 @@ def _split_leaves(
                     half_xy,
                     half_th,
                     extra,
+                    inner,
                 )
             lo, hi = _box_heights(
                 x0,
-                x0 + cell_mm / f,
+                x0 + cell_mm / fx,
                 y0,
-                y0 + cell_mm / f,
+                y0 + cell_mm / fx,
                 t0,
-                t0 + cell_rad / f,
+                t0 + cell_rad / ft,
                 ux,
                 uy,
                 rho,
@@ -235,37 +341,38 @@ def _split_leaves(
             )
             tlo[n] = lo
             thi[n] = hi
-        n_tree += 8
+        n_tree += count
     return n_tree
 
 
 @njit(cache=True)
-def _collect_leaves(node, qa0, qa1, qb0, qb1, qe0, qe1, L, lvl, ta, tb, te, tchild, base, out, nout, stack):
+def _collect_leaves(node, qa0, qa1, qb0, qb1, qe0, qe1, L, lvl, lvt, ta, tb, te, tchild, nch, base, out, nout, stack):
     """Append the leaves under ``node`` whose closed boxes meet the query box (finest units)."""
     stack[0] = node
     top = 1
     while top > 0:
         top -= 1
         n = stack[top]
-        s = np.int64(1) << (L - lvl[n])
-        a0 = ta[n] * s
-        b0 = tb[n] * s
-        e0 = te[n] * s
-        if a0 > qa1 or a0 + s < qa0 or b0 > qb1 or b0 + s < qb0 or e0 > qe1 or e0 + s < qe0:
+        sx = np.int64(1) << (L - lvl[n])
+        st = np.int64(1) << (L - lvt[n])
+        a0 = ta[n] * sx
+        b0 = tb[n] * sx
+        e0 = te[n] * st
+        if a0 > qa1 or a0 + sx < qa0 or b0 > qb1 or b0 + sx < qb0 or e0 > qe1 or e0 + st < qe0:
             continue
         if tchild[n] < 0:
             if nout < out.shape[0]:
                 out[nout] = base + n
             nout += 1
         else:
-            for c in range(8):
+            for c in range(nch[n]):
                 stack[top] = tchild[n] + c
                 top += 1
     return nout
 
 
 @njit(cache=True)
-def _box_of(v, S, L, nc, nt, ny, lvl, ta, tb, te):
+def _box_of(v, S, L, nc, nt, ny, lvl, lvt, ta, tb, te):
     """Closed box of node ``v`` in finest units: (a0, a1, b0, b1, e0, e1)."""
     if v < nc:
         k = v % nt
@@ -273,12 +380,15 @@ def _box_of(v, S, L, nc, nt, ny, lvl, ta, tb, te):
         i = v // (nt * ny)
         return i * S, (i + 1) * S, j * S, (j + 1) * S, k * S, (k + 1) * S
     n = v - nc
-    s = np.int64(1) << (L - lvl[n])
-    return ta[n] * s, (ta[n] + 1) * s, tb[n] * s, (tb[n] + 1) * s, te[n] * s, (te[n] + 1) * s
+    sx = np.int64(1) << (L - lvl[n])
+    st = np.int64(1) << (L - lvt[n])
+    return ta[n] * sx, (ta[n] + 1) * sx, tb[n] * sx, (tb[n] + 1) * sx, te[n] * st, (te[n] + 1) * st
 
 
 @njit(cache=True)
-def _leaves_meeting(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, root, lvl, ta, tb, te, tchild, nc, out, stack):
+def _leaves_meeting(
+    qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, root, lvl, lvt, ta, tb, te, tchild, nch, nc, out, stack
+):
     """Ids of every leaf whose closed box meets the query box (theta periodic); count may exceed ``out``.
 
     Each theta cell is visited at every unwrapped copy ``kk`` the query meets (with few theta cells a
@@ -313,10 +423,12 @@ def _leaves_meeting(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, root, lvl, t
                         qe1 + shift,
                         L,
                         lvl,
+                        lvt,
                         ta,
                         tb,
                         te,
                         tchild,
+                        nch,
                         nc,
                         out,
                         nout,
@@ -326,12 +438,12 @@ def _leaves_meeting(qa0, qa1, qb0, qb1, qe0, qe1, S, L, nx, ny, nt, root, lvl, t
 
 
 @njit(cache=True, inline="always")
-def _own_cost(v, nc, use_hi, guided, L, cls0, glo, ghi, lvl, tcls, tlo, thi):
+def _own_cost(v, nc, use_hi, guided, L, cls0, glo, ghi, lvl, lvt, tcls, tlo, thi):
     """A leaf's cost in :func:`_leaf_minimax` (inf: left out)."""
     if v < nc:
         lo, hi, cl, level = glo[v], ghi[v], cls0[v], 0
     else:
-        lo, hi, cl, level = tlo[v - nc], thi[v - nc], tcls[v - nc], lvl[v - nc]
+        lo, hi, cl, level = tlo[v - nc], thi[v - nc], tcls[v - nc], min(lvl[v - nc], lvt[v - nc])
     if guided and cl != FREE:
         return np.inf if level >= L else hi + (hi - lo)
     return hi if use_hi else lo
@@ -355,10 +467,12 @@ def _leaf_minimax(
     glo,
     ghi,
     lvl,
+    lvt,
     ta,
     tb,
     te,
     tchild,
+    nch,
     tcls,
     tlo,
     thi,
@@ -369,10 +483,10 @@ def _leaf_minimax(
     A leaf's cost is its largest height (``use_hi``) or its least one; a chain may use FREE leaves only
     (``free_only``) or every leaf that is not BLOCKED. ``guided`` (no bound, a guide to where FREE
     leaves could be made): a MIXED leaf costs its largest height plus its height range, and MIXED
-    leaves at the finest level ``L`` are left out. Best-first on the bottleneck (ties: nearer the
-    border first), so the first border leaf popped ends the search. Returns the bottleneck (inf: none),
-    the end leaf (-1), each node's parent (size 0 without ``want_parents``), the nodes popped in order
-    and their count, and each node's best bottleneck found.
+    leaves at the finest level ``L`` on both axes are left out. Best-first on the bottleneck (ties:
+    nearer the border first), so the first border leaf popped ends the search. Returns the bottleneck
+    (inf: none), the end leaf (-1), each node's parent (size 0 without ``want_parents``), the nodes
+    popped in order and their count, and each node's best bottleneck found.
     """
     nc = cls0.size
     n = nc + n_tree
@@ -382,7 +496,7 @@ def _leaf_minimax(
     popped = np.empty(1024, dtype=np.int64)
     n_popped = 0
     out = np.empty(4096, dtype=np.int64)
-    stack = np.empty(16 * (L + 2), dtype=np.int64)
+    stack = np.empty(16 * (2 * L + 2), dtype=np.int64)
     heap = [(np.inf, np.int64(0), np.int64(0))]
     heap.pop()
     wx, wy = nx * S, ny * S
@@ -391,11 +505,11 @@ def _leaf_minimax(
         cl = cls0[v] if v < nc else tcls[v - nc]
         if cl == BLOCKED or (free_only and cl != FREE):
             continue
-        own = _own_cost(v, nc, use_hi, guided, L, cls0, glo, ghi, lvl, tcls, tlo, thi)
+        own = _own_cost(v, nc, use_hi, guided, L, cls0, glo, ghi, lvl, lvt, tcls, tlo, thi)
         c = max(own, seed_cost[s])
         if c < best[v]:
             best[v] = c
-            a0, a1, b0, b1, e0, e1 = _box_of(v, S, L, nc, nt, ny, lvl, ta, tb, te)
+            a0, a1, b0, b1, e0, e1 = _box_of(v, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
             heapq.heappush(heap, (c, min(a0, b0, wx - a1, wy - b1), np.int64(v)))
     while len(heap) > 0:
         c, _, u = heapq.heappop(heap)
@@ -408,13 +522,17 @@ def _leaf_minimax(
             popped = grown
         popped[n_popped] = u
         n_popped += 1
-        a0, a1, b0, b1, e0, e1 = _box_of(u, S, L, nc, nt, ny, lvl, ta, tb, te)
+        a0, a1, b0, b1, e0, e1 = _box_of(u, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
         if a0 == 0 or b0 == 0 or a1 == wx or b1 == wy:
             return c, u, parents, popped, n_popped, best
-        m = _leaves_meeting(a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, ta, tb, te, tchild, nc, out, stack)
+        m = _leaves_meeting(
+            a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, lvt, ta, tb, te, tchild, nch, nc, out, stack
+        )
         if m > out.size:
             out = np.empty(2 * m, dtype=np.int64)
-            m = _leaves_meeting(a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, ta, tb, te, tchild, nc, out, stack)
+            m = _leaves_meeting(
+                a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, lvt, ta, tb, te, tchild, nch, nc, out, stack
+            )
         for q in range(m):
             w = out[q]
             if w == u or done[w]:
@@ -422,46 +540,48 @@ def _leaf_minimax(
             cl = cls0[w] if w < nc else tcls[w - nc]
             if cl == BLOCKED or (free_only and cl != FREE):
                 continue
-            own = _own_cost(w, nc, use_hi, guided, L, cls0, glo, ghi, lvl, tcls, tlo, thi)
+            own = _own_cost(w, nc, use_hi, guided, L, cls0, glo, ghi, lvl, lvt, tcls, tlo, thi)
             cw = max(c, own)
             if cw < best[w]:
                 best[w] = cw
                 if want_parents:
                     parents[w] = u
-                p0, p1, q0, q1, r0, r1 = _box_of(w, S, L, nc, nt, ny, lvl, ta, tb, te)
+                p0, p1, q0, q1, r0, r1 = _box_of(w, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
                 heapq.heappush(heap, (cw, min(p0, q0, wx - p1, wy - q1), np.int64(w)))
     return np.inf, np.int64(-1), parents, popped, n_popped, best
 
 
 @njit(cache=True)
-def _leaf_of(fa, fb, fe, c, nc, root, tchild, ta, tb, te):
+def _leaf_of(fa, fb, fe, c, nc, root, lvl, lvt, tchild, nch, ta, tb, te):
     """Id of a leaf containing the point (fa, fb, fe) (grid-cell units) of grid cell ``c``."""
     r = root[c]
     if r < 0:
         return c
     n = r
-    level = 0
     while tchild[n] >= 0:
-        level += 1
-        f = float(np.int64(1) << level)
-        ca = min(max(int(math.floor(fa * f)) - 2 * ta[n], 0), 1)
-        cb = min(max(int(math.floor(fb * f)) - 2 * tb[n], 0), 1)
-        ce = min(max(int(math.floor(fe * f)) - 2 * te[n], 0), 1)
-        n = tchild[n] + ca + 2 * cb + 4 * ce
+        first = tchild[n]
+        xy = nch[n] != 2
+        th = nch[n] != 4
+        fx = float(np.int64(1) << lvl[first])
+        ft = float(np.int64(1) << lvt[first])
+        ca = min(max(int(math.floor(fa * fx)) - 2 * ta[n], 0), 1) if xy else 0
+        cb = min(max(int(math.floor(fb * fx)) - 2 * tb[n], 0), 1) if xy else 0
+        ce = min(max(int(math.floor(fe * ft)) - 2 * te[n], 0), 1) if th else 0
+        n = first + (ca + 2 * cb + 4 * ce if xy else ce)
     return nc + n
 
 
 @njit(cache=True)
 def _fewest_unsure(
-    seed, level, S, L, nx, ny, nt, cls0, root, glo, ghi, lvl, ta, tb, te, tchild, tcls, tlo, thi, n_tree
+    seed, level, S, L, nx, ny, nt, cls0, root, glo, ghi, lvl, lvt, ta, tb, te, tchild, nch, tcls, tlo, thi, n_tree
 ):
     """Fewest *unsure* leaves on a chain (closed boxes meeting) from ``seed`` to the x/y border below ``level``.
 
     Against the height ``level`` (mm) a leaf is *out* when BLOCKED or its least height is at least
     ``level``, *sure* when FREE with its largest height below ``level``, *unsure* otherwise. Searches
-    the leaves that are not out, each unsure one costing 1 (best first; ties: nearer the border first).
-    Returns the count (-1: no chain), the end leaf and each node's parent: a chain with a count of 0 is
-    one of FREE leaves wholly below ``level``.
+    the leaves that are not out, each unsure one costing its size (x-y side plus theta side, finest
+    units; best first; ties: nearer the border first). Returns the count (-1: no chain), the end leaf
+    and each node's parent: a chain with a count of 0 is one of FREE leaves wholly below ``level``.
     """
     nc = cls0.size
     n = nc + n_tree
@@ -469,7 +589,7 @@ def _fewest_unsure(
     done = np.zeros(n, dtype=np.uint8)
     parents = np.full(n, -1, dtype=np.int64)
     out = np.empty(4096, dtype=np.int64)
-    stack = np.empty(16 * (L + 2), dtype=np.int64)
+    stack = np.empty(16 * (2 * L + 2), dtype=np.int64)
     wx, wy = nx * S, ny * S
     heap = [(np.int64(0), np.int64(0), np.int64(0))]
     heap.pop()
@@ -477,22 +597,26 @@ def _fewest_unsure(
     if c0 < 0:
         return np.int64(-1), np.int64(-1), parents
     if c0 > 0:
-        c0 = S if seed < nc else np.int64(1) << (L - lvl[seed - nc])
+        c0 = _size(seed, nc, S, L, lvl, lvt)
     best[seed] = c0
-    a0, a1, b0, b1, e0, e1 = _box_of(seed, S, L, nc, nt, ny, lvl, ta, tb, te)
+    a0, a1, b0, b1, e0, e1 = _box_of(seed, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
     heapq.heappush(heap, (np.int64(c0), min(a0, b0, wx - a1, wy - b1), np.int64(seed)))
     while len(heap) > 0:
         c, _, u = heapq.heappop(heap)
         if done[u]:
             continue
         done[u] = 1
-        a0, a1, b0, b1, e0, e1 = _box_of(u, S, L, nc, nt, ny, lvl, ta, tb, te)
+        a0, a1, b0, b1, e0, e1 = _box_of(u, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
         if a0 == 0 or b0 == 0 or a1 == wx or b1 == wy:
             return c, u, parents
-        m = _leaves_meeting(a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, ta, tb, te, tchild, nc, out, stack)
+        m = _leaves_meeting(
+            a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, lvt, ta, tb, te, tchild, nch, nc, out, stack
+        )
         if m > out.size:
             out = np.empty(2 * m, dtype=np.int64)
-            m = _leaves_meeting(a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, ta, tb, te, tchild, nc, out, stack)
+            m = _leaves_meeting(
+                a0, a1, b0, b1, e0, e1, S, L, nx, ny, nt, root, lvl, lvt, ta, tb, te, tchild, nch, nc, out, stack
+            )
         for q in range(m):
             w = out[q]
             if w == u or done[w]:
@@ -501,14 +625,22 @@ def _fewest_unsure(
             if cw < 0:
                 continue
             if cw > 0:  # an unsure leaf costs its size: the chain keeps to the leaves split already
-                cw = S if w < nc else np.int64(1) << (L - lvl[w - nc])
+                cw = _size(w, nc, S, L, lvl, lvt)
             cw += c
             if cw < best[w]:
                 best[w] = cw
                 parents[w] = u
-                p0, p1, q0, q1, r0, r1 = _box_of(w, S, L, nc, nt, ny, lvl, ta, tb, te)
+                p0, p1, q0, q1, r0, r1 = _box_of(w, S, L, nc, nt, ny, lvl, lvt, ta, tb, te)
                 heapq.heappush(heap, (np.int64(cw), min(p0, q0, wx - p1, wy - q1), np.int64(w)))
     return np.int64(-1), np.int64(-1), parents
+
+
+@njit(cache=True, inline="always")
+def _size(v, nc, S, L, lvl, lvt):
+    """A leaf's x-y side plus its theta side, finest units."""
+    if v < nc:
+        return 2 * S
+    return (np.int64(1) << (L - lvl[v - nc])) + (np.int64(1) << (L - lvt[v - nc]))
 
 
 @njit(cache=True, inline="always")

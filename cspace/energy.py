@@ -30,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cspace._energy_kernels import _fewest_unsure, _leaf_minimax, _leaf_of, _minimax, _split_leaves
+from cspace._energy_kernels import _fewest_unsure, _leaf_minimax, _leaf_of, _leaves_meeting, _minimax, _split_leaves
+from cspace._kernels import _signed_distance
 from cspace.clearance import BLOCKED, FREE, MIXED
 from cspace.grid import GridSpec
 from cspace.tolerances import HEIGHT_ALLOWANCE_MM
@@ -316,7 +317,8 @@ class _Tree:
         self.ghi = np.ascontiguousarray((hx[:, None, None] + hy[None, :, None] + ht[None, None, :]).ravel())
         self.root = np.full(self.nc, -1, dtype=np.int64)
         self.n_tree = 0
-        #: The tree's arrays: level, a, b, e, first child (-1: a leaf), class, least and largest height.
+        #: The tree's arrays: x-y level, theta level, a, b, e, first child (-1: a leaf), number of
+        #: children, class, least and largest height.
         self.arrays: tuple[np.ndarray, ...] = ()
         self._alloc(1 << 14)
         ux, uy = _unit(down)
@@ -324,13 +326,17 @@ class _Tree:
         phase = math.atan2(float(com[1]), float(com[0])) - math.atan2(uy, ux) if rho else 0.0
         order = max(1, round(360.0 / grid.period_deg))
         centres, radii, edges, part_radius, extra = part
-        self.classify_args = (edges, part_radius, centres, radii, extra)
+        # The signed distance at the reference point (minus: inside), for the angle-free enclosure of
+        # cspace._energy_kernels._classify_leaf; widened by the floating-point allowance in extra.
+        inner = -float(_signed_distance(0.0, 0.0, np.ascontiguousarray(edges, dtype=np.float64)))
+        self.classify_args = (edges, part_radius, centres, radii, extra, inner)
         self.height_args = (ux, uy, rho, phase, order, math.radians(grid.period_deg), HEIGHT_ALLOWANCE_MM)
 
     def _alloc(self, cap: int) -> None:
         old = self.arrays
-        new: tuple[np.ndarray, ...] = tuple(np.zeros(cap, dtype=np.int64) for _ in range(4)) + (
+        new: tuple[np.ndarray, ...] = tuple(np.zeros(cap, dtype=np.int64) for _ in range(5)) + (
             np.full(cap, -1, dtype=np.int64),
+            np.zeros(cap, dtype=np.int64),
             np.zeros(cap, dtype=np.int8),
             np.zeros(cap),
             np.zeros(cap),
@@ -341,12 +347,12 @@ class _Tree:
         self.arrays = new
 
     def split(self, ids: np.ndarray) -> None:
-        """Split the leaves ``ids`` (sorted, distinct) into 8 classified children each."""
+        """Split the leaves ``ids`` (sorted, distinct) into 2, 4 or 8 classified children each."""
         need = self.n_tree + 9 * ids.size
         if need > self.arrays[0].size:
             self._alloc(max(need, 2 * self.arrays[0].size))
         g = self.g
-        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        lvl, lvt, ta, tb, te, tchild, nch, tcls, tlo, thi = self.arrays
         self.n_tree = _split_leaves(
             ids,
             self.n_tree,
@@ -359,13 +365,16 @@ class _Tree:
             self.glo,
             self.ghi,
             lvl,
+            lvt,
             ta,
             tb,
             te,
             tchild,
+            nch,
             tcls,
             tlo,
             thi,
+            self.L,
             g.x_lo,
             g.y_lo,
             g.cell_mm,
@@ -376,11 +385,13 @@ class _Tree:
         )
 
     def children(self, ids: np.ndarray) -> np.ndarray:
-        """Node ids of the 8 children of each split node ``ids``."""
-        tchild = self.arrays[4]
+        """Node ids of the children of each split node ``ids``."""
+        tchild, nch = self.arrays[5], self.arrays[6]
         t = np.where(ids < self.nc, self.root[np.minimum(ids, self.nc - 1)], ids - self.nc)
-        first = tchild[t]
-        return (self.nc + first[:, None] + np.arange(8)[None, :]).ravel()
+        first, count = tchild[t], nch[t]
+        if ids.size == 0:
+            return ids
+        return self.nc + np.concatenate([np.arange(f, f + c) for f, c in zip(first, count, strict=True)])
 
     def leaf_at(self, q) -> int:
         """The leaf holding the configuration ``q`` (x mm, y mm, theta deg)."""
@@ -388,13 +399,14 @@ class _Tree:
         i, j, k = g.cell_of(*q)
         dth = ((q[2] - (g.theta_lo_deg + k * g.cell_deg)) + g.period_deg / 2) % g.period_deg - g.period_deg / 2
         fa, fb, fe = (q[0] - g.x_lo) / g.cell_mm, (q[1] - g.y_lo) / g.cell_mm, k + 0.5 + dth / g.cell_deg
-        lvl, ta, tb, te, tchild = self.arrays[:5]
-        return int(_leaf_of(fa, fb, fe, (i * g.ny + j) * g.ntheta + k, self.nc, self.root, tchild, ta, tb, te))
+        lvl, lvt, ta, tb, te, tchild, nch = self.arrays[:7]
+        cell = (i * g.ny + j) * g.ntheta + k
+        return int(_leaf_of(fa, fb, fe, cell, self.nc, self.root, lvl, lvt, tchild, nch, ta, tb, te))
 
     def search(self, seed: int, *, use_hi: bool, free_only: bool, want_parents: bool, guided: bool = False):
         """:func:`cspace._energy_kernels._leaf_minimax` from the leaf ``seed``."""
         g = self.g
-        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        lvl, lvt, ta, tb, te, tchild, nch, tcls, tlo, thi = self.arrays
         return _leaf_minimax(
             np.array([seed], dtype=np.int64),
             np.array([-np.inf]),
@@ -412,10 +424,12 @@ class _Tree:
             self.glo,
             self.ghi,
             lvl,
+            lvt,
             ta,
             tb,
             te,
             tchild,
+            nch,
             tcls,
             tlo,
             thi,
@@ -425,7 +439,7 @@ class _Tree:
     def unsure_chain(self, seed: int, level: float):
         """:func:`cspace._energy_kernels._fewest_unsure` from the leaf ``seed``: (count, chain of ids)."""
         g = self.g
-        lvl, ta, tb, te, tchild, tcls, tlo, thi = self.arrays
+        lvl, lvt, ta, tb, te, tchild, nch, tcls, tlo, thi = self.arrays
         count, end, parents = _fewest_unsure(
             np.int64(seed),
             float(level),
@@ -439,10 +453,12 @@ class _Tree:
             self.glo,
             self.ghi,
             lvl,
+            lvt,
             ta,
             tb,
             te,
             tchild,
+            nch,
             tcls,
             tlo,
             thi,
@@ -455,9 +471,26 @@ class _Tree:
             chain.append(int(parents[chain[-1]]))
         return int(count), np.array(chain[::-1], dtype=np.int64)
 
+    def meeting(self, box: np.ndarray) -> np.ndarray:
+        """Ids of the leaves whose closed boxes meet ``box`` (finest units, rows lo and hi; theta periodic)."""
+        g = self.g
+        lvl, lvt, ta, tb, te, tchild, nch = self.arrays[:7]
+        (a0, b0, e0), (a1, b1, e1) = (int(v) for v in box[0]), (int(v) for v in box[1])
+        out = np.empty(4096, dtype=np.int64)
+        stack = np.empty(16 * (2 * self.L + 2), dtype=np.int64)
+        args = (self.S, self.L, g.nx, g.ny, g.ntheta, self.root, lvl, lvt, ta, tb, te, tchild, nch, self.nc)
+        m = _leaves_meeting(a0, a1, b0, b1, e0, e1, *args, out, stack)
+        if m > out.size:
+            out = np.empty(m, dtype=np.int64)
+            m = _leaves_meeting(a0, a1, b0, b1, e0, e1, *args, out, stack)
+        return np.unique(out[:m])
+
     def of(self, ids: np.ndarray):
-        """Class, least height, largest height and level of each node ``ids``."""
-        lvl, _, _, _, _, tcls, tlo, thi = self.arrays
+        """Class, least height, largest height and level of each node ``ids``.
+
+        The level is the lesser of the x-y and the theta levels: below ``max_level`` the node can be split.
+        """
+        lvl, lvt, _, _, _, _, _, tcls, tlo, thi = self.arrays
         grid = ids < self.nc
         t = np.where(grid, 0, ids - self.nc)
         g = np.where(grid, ids, 0)
@@ -465,32 +498,35 @@ class _Tree:
             np.where(grid, self.cls0[g], tcls[t]),
             np.where(grid, self.glo[g], tlo[t]),
             np.where(grid, self.ghi[g], thi[t]),
-            np.where(grid, 0, lvl[t]),
+            np.where(grid, 0, np.minimum(lvl[t], lvt[t])),
         )
 
     def centres(self, ids: np.ndarray) -> np.ndarray:
         """Box centres of the nodes ``ids`` in finest units, shape (n, 3)."""
         g, S = self.g, self.S
-        lvl, ta, tb, te = self.arrays[:4]
+        lvl, lvt, ta, tb, te = self.arrays[:5]
         grid = ids < self.nc
         t = np.where(grid, 0, ids - self.nc)
         c = np.where(grid, ids, 0)
-        size = np.where(grid, S, np.left_shift(1, self.L - lvl[t]))
+        sx = np.where(grid, S, np.left_shift(1, self.L - lvl[t]))
+        st = np.where(grid, S, np.left_shift(1, self.L - lvt[t]))
         a = np.where(grid, c // (g.ntheta * g.ny), ta[t])
         b = np.where(grid, (c // g.ntheta) % g.ny, tb[t])
         e = np.where(grid, c % g.ntheta, te[t])
-        return (np.column_stack([a, b, e]) + 0.5) * size[:, None]
+        return np.column_stack([(a + 0.5) * sx, (b + 0.5) * sx, (e + 0.5) * st])
 
     def box(self, v: int) -> np.ndarray:
         """Closed box of node ``v``, finest units: rows (lo, hi) for a, b, e."""
         S, g = self.S, self.g
         if v < self.nc:
             i, j, k = v // (g.ntheta * g.ny), (v // g.ntheta) % g.ny, v % g.ntheta
-            lo, s = np.array([i, j, k]) * S, S
+            s = np.array([S, S, S])
+            lo = np.array([i, j, k]) * s
         else:
-            lvl, ta, tb, te = self.arrays[:4]
+            lvl, lvt, ta, tb, te = self.arrays[:5]
             n = v - self.nc
-            s = 1 << (self.L - int(lvl[n]))
+            sx, st = 1 << (self.L - int(lvl[n])), 1 << (self.L - int(lvt[n]))
+            s = np.array([sx, sx, st])
             lo = np.array([ta[n], tb[n], te[n]]) * s
         return np.stack([lo, lo + s]).astype(float)
 
@@ -582,6 +618,32 @@ def _near(tree: _Tree, ids: np.ndarray, chain: list[int], value: float, gap: flo
         d = np.abs(centre - p)
         d[:, 2] = np.minimum(d[:, 2], period - d[:, 2])
         keep |= np.all(d <= 2 * tree.S, axis=1)
+    return ids[keep]
+
+
+def _beyond(tree: _Tree, chain: list[int], value: float, gap: float, target: float, max_level: int) -> np.ndarray:
+    """The MIXED leaves within two grid cells of a bottleneck of ``chain`` whose least height is just above ``value``.
+
+    The lower search stops at ``value``, so it never settles them; but once the bottleneck is split
+    the next chain crosses beside it, through them (the passage's neighbouring angle cells, the other
+    side of the finger). Bottlenecks and ``eta`` as in :func:`_near`; the leaves' least heights lie in
+    ``[value, value + eta)``, and those finer than an eighth of the target are left to later rounds.
+    """
+    c = np.array(chain, dtype=np.int64)
+    _, lo, hi, _ = tree.of(c)
+    eta = max(target / 2, min(gap / 4, float((hi - lo).max()) / 2))
+    necks = c[lo >= value - eta]
+    found = [np.zeros(0, dtype=np.int64)]
+    for v in necks[:64]:
+        box = tree.box(int(v))
+        box[0] -= 2 * tree.S
+        box[1] += 2 * tree.S
+        found.append(tree.meeting(box))
+    ids = np.unique(np.concatenate(found))
+    if ids.size == 0:
+        return ids
+    cls, lo, hi, lvl = tree.of(ids)
+    keep = (cls == MIXED) & (lvl < max_level) & (lo >= value) & (lo < value + eta) & (hi - lo >= target / 8)
     return ids[keep]
 
 
@@ -695,6 +757,7 @@ def refine_height_bounds(
         pick = _near(tree, rim, lo_chain, v_lo, gap, target)
         if pick.size == 0:  # the passage's leaves are at the finest level: the rest of the rim
             pick = rim
+        pick = np.concatenate([pick, _beyond(tree, lo_chain, v_lo, gap, target, limits.max_level)])
         deep = np.zeros(0, dtype=np.int64)
         if count > 0:
             c_cls, _, c_hi, c_lvl = tree.of(chain_ids)
@@ -724,8 +787,9 @@ def refine_height_bounds(
             if again.size and tree.n_tree + 9 * again.size <= limits.max_cells:
                 tree.split(again)
         rounds += 1
-    lvl = tree.arrays[0][: tree.n_tree]
-    deepest = int(lvl.max()) if tree.n_tree else 0
+    deep_xy = int(tree.arrays[0][: tree.n_tree].max()) if tree.n_tree else 0
+    deep_t = int(tree.arrays[1][: tree.n_tree].max()) if tree.n_tree else 0
+    deepest = max(deep_xy, deep_t)
     return RefinedBounds(
         lower=float(max(lower, h_q)) if math.isfinite(lower) else math.inf,
         upper=float(best_upper),
@@ -734,8 +798,8 @@ def refine_height_bounds(
         rounds=rounds,
         split_cells=tree.n_tree,
         deepest=deepest,
-        finest_cell_mm=grid.cell_mm / 2**deepest,
-        finest_cell_deg=grid.cell_deg / 2**deepest,
+        finest_cell_mm=grid.cell_mm / 2**deep_xy,
+        finest_cell_deg=grid.cell_deg / 2**deep_t,
         reached_tolerance=reached,
         limited_by=limited_by,
         seconds=time.perf_counter() - start,
