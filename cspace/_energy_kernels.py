@@ -5,7 +5,8 @@ separable cell costs, seed cells and their costs) and reads the chain off the re
 :func:`cspace.energy.refine_height_bounds` holds the tree of split cells these kernels grow (each child
 classified by :func:`_classify_leaf`, the certified bound of :func:`cspace._kernels._classify_box`
 intersected with one that holds at every angle; its heights bounded exactly) and searches. No input
-checks here. Lengths mm, angles radians inside the kernels."""
+checks here. Lengths mm, angles radians inside the kernels.
+"""
 
 import heapq
 import math

@@ -104,3 +104,39 @@ def test_leaf_search_on_the_unsplit_grid_is_the_grids_minimax(seed):
     h_q = float(com_height([q], down, com)[0])
     assert r.lower == pytest.approx(max(expected, h_q)) or (math.isinf(expected) and math.isinf(r.lower))
     assert r.split_cells == 0 and (r.limited_by == "cell budget" or r.reached_tolerance)
+
+
+@pytest.mark.parametrize("shape", ["disc", "offset-disc", "cross", "rectangle"])
+def test_leaf_classes_are_certified(shape):
+    """The leaf classifier (both enclosures): FREE boxes are free and BLOCKED ones blocked at sampled points."""
+    from shapely import affinity
+
+    from cspace._energy_kernels import _classify_leaf
+    from cspace._kernels import _signed_distance
+    from cspace.clearance import BLOCKED, FREE, classifier_inputs, clearance
+    from cspace.shapes import cross, disc, rectangle
+
+    geom = {
+        "disc": lambda: disc(10.0)[0],
+        "offset-disc": lambda: affinity.translate(disc(12.0, segments=64)[0], 3.0, -2.0),
+        "cross": lambda: cross(60, 60, 12, 12),
+        "rectangle": lambda: rectangle(30, 20),
+    }[shape]()
+    rng = np.random.default_rng(7)
+    fingers, radii = np.array([[-22.0, 0.0], [22.0, 0.0], [0.0, 26.0]]), np.array([7.0, 5.0, 6.0])
+    centres, radii, edges, part_radius, extra = classifier_inputs(geom, fingers, radii, 0.0)
+    inner = -float(_signed_distance(0.0, 0.0, edges))
+    seen = {FREE: 0, BLOCKED: 0}
+    for _ in range(400):
+        x, y, th = rng.uniform(-12, 12), rng.uniform(-12, 12), rng.uniform(-math.pi, math.pi)
+        hx, ht = 10 ** rng.uniform(-2, 0.3), 10 ** rng.uniform(-3, -0.5)  # half side (mm), half angle (rad)
+        c = _classify_leaf(x, y, th, edges, part_radius, centres, radii, math.sqrt(2) * hx, ht, extra, inner)
+        if c not in seen:
+            continue
+        seen[c] += 1
+        u = rng.uniform(-1, 1, (300, 3))
+        u[:8, :2] = [[a, b] for a in (-1, 1) for b in (-1, 1)] * 2
+        configs = np.column_stack([x + hx * u[:, 0], y + hx * u[:, 1], np.degrees(th + ht * u[:, 2])])
+        v = clearance(geom, fingers, radii, configs)
+        assert (v > 0).all() if c == FREE else (v < 0).all(), (shape, c, v.min(), v.max())
+    assert seen[FREE] and seen[BLOCKED]

@@ -10,7 +10,8 @@ finger attains it. From q_obj = (0, y0, theta0) the climb is therefore
     max(0, R + r - |c| - h(q_obj)),   h(q_obj) = y0 + c_x sin(theta0) + c_y cos(theta0).
 
 Every bound must contain it (lower never above, upper never below), and reach the tolerance or name
-the limit that stopped it.
+the limit that stopped it. The off-centre case and the seeded family must come within 0.1 mm of it on
+both sides at 1 mm cells inside the stated time limits (each takes about 5 s on two cores).
 """
 
 import dataclasses
@@ -60,10 +61,22 @@ def _truth(R, r, y0, com, theta0=0.0):
     return max(0.0, R + r - math.hypot(*com) - h_q)
 
 
-def _check(e, truth):
+#: The time limit (s) of a refinement that must reach the hand value within SHARP_MM (about 5 s each).
+SHARP_SECONDS = 20.0
+SHARP_MM = 0.1
+
+
+def _check(e, truth, sharp: bool = False):
     assert e.height_lower_mm <= truth + 1e-9, (e.height_lower_mm, truth)
     assert truth <= e.height_upper_mm + 1e-9, (e.height_upper_mm, truth)
     assert e.width_mm <= e.target_mm + 1e-9 or e.limited_by, (e.width_mm, e.target_mm, e.limited_by)
+    if sharp:
+        assert not e.limited_by, e.limited_by
+        assert truth - SHARP_MM <= e.height_lower_mm and e.height_upper_mm <= truth + SHARP_MM, (
+            e.height_lower_mm,
+            e.height_upper_mm,
+            truth,
+        )
 
 
 def test_disc_on_two_fingers_is_sharp():
@@ -88,8 +101,8 @@ def test_off_centre_centre_of_mass(tmp_path):
     s, d = _scenario(tmp_path, 20.0, 7.0, 20.0, 21.0, (5.0, 0.0))
     truth = _truth(20.0, 7.0, 21.0, (5.0, 0.0))
     assert truth == pytest.approx(1.0)
-    e = verifier_for(s).escape_energy(d, limits=EnergyLimits(seconds=10.0))
-    _check(e, truth)
+    e = verifier_for(s).escape_energy(d, limits=EnergyLimits(seconds=SHARP_SECONDS))
+    _check(e, truth, sharp=True)
     assert e.refinement["whole_turn"]
 
 
@@ -108,7 +121,7 @@ def test_tight_case_has_an_upper_bound(tmp_path):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_family_of_hand_values(tmp_path, seed):
-    """Seeded random discs, fingers, spacings, lifts and centres of mass: both bounds enclose the hand value."""
+    """Seeded random discs, fingers, spacings, lifts, centres of mass: both bounds within 0.1 mm of the hand value."""
     rng = np.random.default_rng(seed)
     R, r = float(rng.uniform(14, 24)), float(rng.uniform(4, 9))
     s = float(rng.uniform(0.45, 0.8) * (R + r))
@@ -117,8 +130,8 @@ def test_family_of_hand_values(tmp_path, seed):
     angle = float(rng.uniform(0, 2 * math.pi))
     com = (radius * math.cos(angle), radius * math.sin(angle))
     sc, d = _scenario(tmp_path, R, r, s, y0, com, name=f"family-{seed}")
-    e = verifier_for(sc).escape_energy(d, limits=EnergyLimits(seconds=6.0))
-    _check(e, _truth(R, r, y0, com))
+    e = verifier_for(sc).escape_energy(d, limits=EnergyLimits(seconds=SHARP_SECONDS))
+    _check(e, _truth(R, r, y0, com), sharp=True)
 
 
 def test_limits_are_validated():
