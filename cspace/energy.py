@@ -660,8 +660,10 @@ def refine_height_bounds(
 ) -> RefinedBounds:
     """Bounds on the least, over escape paths from ``q``, of the highest centre-of-mass height, refined.
 
-    The cells that decide either bound are split (2 x 2 x 2 children, each classified by the certified
-    kernel at its own halved bound, its heights bounded exactly over its box) until the bounds on the
+    The cells that decide either bound are split (2 x 2 x 2, 2 x 2 x 1 or 1 x 1 x 2 children by each
+    axis's share of the leaf's uncertainty, :func:`cspace._energy_kernels._split_kind`; each classified
+    at its own bound by :func:`cspace._energy_kernels._classify_leaf`, its heights bounded exactly over
+    its box) until the bounds on the
     climb above ``h(q)`` are within ``limits.target`` or a limit stops it. Each round:
 
     1. **lower**: the least, over chains of leaves that are not BLOCKED (closed boxes meeting: full
@@ -672,7 +674,9 @@ def refine_height_bounds(
     3. the leaves that decide, which are split: for the lower bound the MIXED leaves the lower search
        settled (their chain from q stays at or below the bound) whose least height lies within ``eta``
        of it (:func:`_rim`), near the bottleneck leaves of its chain (:func:`_near`: where the lowest
-       possibly-free passage crosses); for the upper bound the unsure leaves (MIXED, or reaching
+       possibly-free passage crosses), and the MIXED leaves beside those bottlenecks whose least height
+       is just above the bound (:func:`_beyond`: the search never settles them, the next chain crosses
+       there); for the upper bound the unsure leaves (MIXED, or reaching
        above the level) of the chain below a level between the bounds with the fewest unsure leaves
        weighted by size (:func:`cspace._energy_kernels._fewest_unsure`), and their MIXED children once
        more; and q's leaf while it is MIXED.
@@ -680,7 +684,7 @@ def refine_height_bounds(
     Soundness does not depend on these choices: the lower bound holds for any cover of the window by
     closed boxes whose classes are certified, and the upper bound's chain is a free path on any cover
     (:mod:`verify.kinds.polygon.energy` argues both). A FREE parent's children are FREE; every other
-    child is classified by the certified kernel at its own bound.
+    child is classified at its own bound by both certified enclosures of its clearance.
 
     Parameters
     ----------

@@ -1,41 +1,51 @@
 """Certified bounds on a rigid polygon's escape energy under gravity, refined where they are decided.
 
 The escape energy (energy-bounded caging, Mahler et al., RA-L 2016) is ``m g0`` times the least, over
-continuous paths of free configurations from q_obj to ``Q_dist`` (the window's border, Eqs. 3-9), of
-the highest height ``h`` of the centre of mass on the path, minus ``h(q_obj)``. Heights are bounded
-exactly over each box of configurations (:func:`cspace.energy.height_bounds`; the centre of mass's
-offset turns with theta). Classes are certified (FREE: every configuration of the closed box is free;
-BLOCKED: none is), at every level of splitting.
+continuous paths of free configurations from q_obj to ``Q_dist`` (the window's border, Eqs. 3-9), of the
+highest height ``h`` of the centre of mass on the path, minus ``h(q_obj)``. Heights are bounded exactly
+over each box of configurations (:func:`cspace.energy.height_bounds`; the centre of mass's offset turns
+with theta). Classes are certified (FREE: every configuration of the closed box is free; BLOCKED: none
+is), at every level of splitting: a split child's class is the intersection of two certified enclosures
+of each finger's clearance over its box (:func:`cspace._energy_kernels._classify_leaf`): the certified
+kernel's (the centre's clearance +- half its x-y diagonal + ``min(R, u)`` times half its angle width +
+the polygonization error), and one that holds at every angle (the part lies within ``R`` of its
+reference point and has signed distance ``-inner`` there, the signed distance is 1-Lipschitz, so at a
+point at distance ``|w|`` from the reference point it lies in ``[|w| - R, |w| - inner]``). Where both
+are sound, so is their intersection; for a disc-like part the second makes a box's class independent of
+its angle width.
 
 Lower bound (a proof). Take any cover of the window by closed boxes (the grid's cells, some split
-into 2 x 2 x 2 children, recursively: the *leaves*). A free path from q_obj to ``Q_dist`` visits a
-sequence of leaves, consecutive ones meeting (the path is continuous and the boxes closed; theta
-periodic), none BLOCKED (each holds a free point of the path), the first holding q_obj and the last
-touching the border. On each the path's highest point is at least the leaf's least height. So
+into 2 x 2 x 2, 2 x 2 x 1 or 1 x 1 x 2 children, recursively: the *leaves*). A free path from q_obj
+to ``Q_dist`` visits a sequence of leaves, consecutive ones meeting (the path is continuous and the boxes
+closed; theta periodic), none BLOCKED (each holds a free point of the path), the first holding q_obj and
+the last touching the border. On each the path's highest point is at least the leaf's least height. So
 ``h_lo = min over such chains of (the chain's highest least-height)`` is at most the path's highest
-height, for every path: ``max(h_lo, h(q_obj)) - h(q_obj)`` bounds the climb from below. This holds
-for any cover, so splitting (whatever aimed it) keeps it a proof. No chain at all: a cage (Eqs. 7-9),
+height, for every path: ``max(h_lo, h(q_obj)) - h(q_obj)`` bounds the climb from below. This holds for
+any cover, so splitting (whatever aimed it) keeps it a proof. No chain at all: a cage (Eqs. 7-9),
 infinite energy.
 
-Upper bound (a witness). A chain of FREE leaves, consecutive ones meeting, from the leaf holding
-q_obj (or, on the unsplit grid, from a cell a free straight segment joins to q_obj,
+Upper bound (a witness). A chain of FREE leaves, consecutive ones meeting, from the leaf holding q_obj
+(or, on the unsplit grid, from a cell a free straight segment joins to q_obj,
 :func:`verify.kinds.polygon.check.linked_cells`) to the border is a free path: from q_obj to a point
 shared by the first two boxes, to the second's centre, to a point shared with the third, ..., each
-segment inside one box (a box is convex). On it the centre of mass is no higher than the largest
-height over its leaves. The least such chain gives ``h_hi``; the path is the witness.
+segment inside one box (a box is convex). On it the centre of mass is no higher than the largest height
+over its leaves. The least such chain gives ``h_hi``; the path is the witness.
 
 Refinement (:func:`cspace.energy.refine_height_bounds`). Both bounds are computed on the leaves; the
 leaves that decide the lower bound (the MIXED leaves where the lowest possibly-free passage crosses,
-whose least height is near the bottleneck, and q_obj's leaf while it is not FREE) are split and the
-bounds recomputed, until they are within ``--tolerance`` (0.1 mm of climb, or 1 % of it, whichever is
-larger) or the cell budget, the time limit or the finest level stops it (the result names it). The
-same splitting brings FREE leaves close to that passage, so the upper bound's chain runs near it. Only
-*where* to split is a choice; every bound is one of the two statements above on the current cover.
+whose least height is near the bottleneck, settled by the search or just above it beside the bottleneck,
+and q_obj's leaf while it is not FREE) are split and the bounds recomputed, until they are within
+``--tolerance`` (0.1 mm of climb, or 1 % of it, whichever is larger) or the cell budget, the time limit
+or the finest level stops it (the result names it). The same splitting brings FREE leaves close to that
+passage, so the upper bound's chain runs near it. Only *where* and *how* to split is a choice (a leaf is
+halved in x and y, in theta or in all three, by each axis's share of its uncertainty: the split need not
+be 2 x 2 x 2, the children still cover the parent's closed box); every bound is one of the two
+statements above on the current cover.
 
 Symmetry: a check of a k-fold symmetric object has theta period 360/k, each cell standing for its k
-images. With the centre of mass off the reference point the height is not symmetric, so the classes
-are repeated over the whole turn first (each image has its image's classes: the object is symmetric)
-and each cell is bounded at its own angles; a split child is classified at its own angle.
+images. With the centre of mass off the reference point the height is not symmetric, so the classes are
+repeated over the whole turn first (each image has its image's classes: the object is symmetric) and
+each cell is bounded at its own angles; a split child is classified at its own angle.
 
 Energies are ``m g0 h`` (:func:`cspace.energy.energy_mj`); lengths mm, angles degrees.
 """
