@@ -59,6 +59,30 @@ def bench_energy(resolutions=(1.0, 0.5), d=40.0) -> list[dict]:
     return rows
 
 
+def bench_off_centre(d=40.0) -> dict:
+    """The disc with its centre of mass 5 mm off (hand value 1.0 mm), 1 mm cells, as in the tests."""
+    import tempfile
+
+    from tests.verify.kinds.polygon.test_energy_refined import _scenario
+
+    with tempfile.TemporaryDirectory() as tmp:
+        sc, d = _scenario(Path(tmp), 20.0, 7.0, 20.0, 21.0, (5.0, 0.0))
+        v = verifier_for(sc)
+        v.escape_energy(d, limits=None)
+        t = time.perf_counter()
+        e = v.escape_energy(d)
+        seconds = time.perf_counter() - t
+    return {
+        "hand_value_mm": 1.0,
+        "refined_bounds_mm": [e.height_lower_mm, e.height_upper_mm],
+        "width_mm": e.width_mm,
+        "limited_by": e.limited_by,
+        "seconds_call": round(seconds, 4),
+        "split_cells": e.refinement["split_cells"],
+        "rounds": e.refinement["rounds"],
+    }
+
+
 def main() -> None:
     rows = bench_energy()
     for r in rows:
@@ -70,8 +94,12 @@ def main() -> None:
             f"{r['split_cells']} split cells down to {r['finest_cell_mm']:g} mm"
             + (f", limited by the {r['limited_by']}" if r["limited_by"] else "")
         )
+    off = bench_off_centre()
+    lo, hi = off["refined_bounds_mm"]
+    print(f"off-centre centre of mass (hand value 1.0 mm): [{lo:.4f}, {hi:.4f}] mm, {off['seconds_call']:.2f} s")
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "energy_disc.json").write_text(json.dumps({"disc_on_two_fingers": rows}, indent=2) + "\n")
+    doc = {"disc_on_two_fingers": rows, "off_centre_centre_of_mass": off}
+    (RESULTS / "energy_disc.json").write_text(json.dumps(doc, indent=2) + "\n")
 
 
 if __name__ == "__main__":
