@@ -568,7 +568,10 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
     q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
     q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
     verdict = {"q_obj_free": _decide_free(q_rigid, err)}
-    reasons = {"q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm (polygonization error {err:.2g} mm)"}
+    reasons = {
+        "q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm "
+        f"(error bound {err:.2g} mm: the outline's, and the symmetry's where the grid uses it)"
+    }
     return Setting(
         obj,
         hand,
@@ -932,7 +935,7 @@ def _decide_soft(
         verdict["soft_deformation"] = REFUTED
         reasons["soft_deformation"] = (
             f"the object sits undeformed at q_obj itself (soft clearance {q_soft:.4f} mm "
-            f"exceeds the polygonization error {err:.2g} mm)"
+            f"exceeds the error bound {err:.2g} mm)"
         )
     elif (point := point_witness()) is not None:
         verdict["soft_deformation"] = REFUTED
