@@ -92,32 +92,52 @@ def window_figure(out: str) -> str:
 
 
 def plot_string_sweep(result, out: str) -> str:
-    """Bars of each monotone verdict's threshold bracket beside the closed-form upper ends (mm), written to ``out``.
+    """Bars of each monotone verdict over ``d_tip`` (mm), written to ``out``.
 
-    ``result`` is a :class:`verify.sweeps.SweepResult` whose verdicts hold below their thresholds.
+    ``result`` is a :class:`verify.sweeps.SweepResult` whose verdicts hold below their thresholds:
+    each lane is proven held (green) up to its bracket (grey: the threshold lies inside), refuted
+    (red) beyond it up to the last row, with the closed form's end (blue) where it has one. Lanes
+    are named by the verdicts' labels.
     """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     brackets = {b.key: b for b in result.critical.values() if b.monotone and b.kind == "upper"}
     # A verdict with no bracket held (or failed) at every row: drawn over the rows, said in its label.
     keys = [k for k in result.labels if k in brackets or k in result.monotone]
     last = result.rows[-1].d if result.rows else 0.0
-    fig, ax = plt.subplots(figsize=(8, 0.45 * len(keys) + 1.5))
+    fig, ax = plt.subplots(figsize=(8.5, 0.45 * len(keys) + 2.2))
     labels = []
     for i, key in enumerate(keys):
+        label = str(result.labels[key]).strip()
         t = brackets.get(key)
         if t is not None:
             ax.barh(i, t.lo, color="#2a9d2a", alpha=0.6)
             ax.barh(i, t.hi - t.lo, left=t.lo, color="#bbbbbb")
-            labels.append(key)
+            ax.barh(i, max(last - t.hi, 0.0), left=t.hi, color="#d0433a", alpha=0.6)
+            labels.append(label)
         else:
             held = all(r.numeric[key] == PROVEN for r in result.rows)
             ax.barh(i, last, color="#2a9d2a" if held else "#d0433a", alpha=0.6)
-            labels.append(f"{key} ({'held' if held else 'not held'} at every row)")
+            labels.append(f"{label} ({'held' if held else 'not held'} at every row)")
         cf = result.closed_form_by_verdict.get(key)
         if cf and cf["upper"] is not None:
             ax.plot([cf["upper"]] * 2, [i - 0.4, i + 0.4], color="#1f77b4", lw=2)
-    keys = labels
-    ax.set_yticks(range(len(keys)), keys, fontsize=8)
-    ax.set_xlabel("d_tip (mm): proven held (green), bracket (grey), closed form's end (blue)")
-    ax.set_title(f"{result.scenario}: thresholds of d_tip", fontsize=9)
+    ax.set_yticks(range(len(keys)), labels, fontsize=8)
+    ax.set_xlabel(f"{result.parameter} (mm)")
+    ax.legend(
+        handles=[
+            Patch(color="#2a9d2a", alpha=0.6, label="proven (for every setting: monotone)"),
+            Patch(color="#bbbbbb", label="bracket: the threshold lies inside"),
+            Patch(color="#d0433a", alpha=0.6, label="refuted"),
+            Line2D([], [], color="#1f77b4", lw=2, label="closed form's end"),
+        ],
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.18),
+        ncol=2,
+        fontsize=7,
+        frameon=False,
+    )
+    ax.set_title(f"{result.scenario}: where each verdict holds, over {result.parameter}", fontsize=9)
     fig.tight_layout()
     return str(save(fig, out, dpi=120, tight=False))
