@@ -11,7 +11,8 @@ peak traced memory of three checks that give the same verdicts:
 
 Then the process times of ``caging-verify conditions cross`` and ``check cross --d 60`` (warm numba
 cache). Writes ``benchmarks/results/cost.json`` and the figure ``docs/figures/cost_against_resolution.png``.
-Not a test: run ``python benchmarks/bench_cost.py`` on a quiet machine.
+Not a test: run ``python benchmarks/bench_cost.py`` on a quiet machine; ``--figure`` only redraws the
+figure from ``benchmarks/results/cost.json`` (what ``make figures`` does).
 """
 
 from __future__ import annotations
@@ -124,14 +125,20 @@ def _figure(rows) -> None:
             axes[0].loglog(cells, [r[mode]["seconds"] for r in sub], marker + "-", color=colour, label=label)
             axes[1].loglog(cells, [r[mode]["classified_cells"] for r in sub], marker + "-", color=colour, label=label)
             axes[2].loglog(cells, [r[mode]["peak_mb"] for r in sub], marker + "-", color=colour, label=label)
-    for ax, title in zip(axes, ("seconds", "cells classified (both parts)", "peak memory, MB"), strict=True):
-        ax.set_xlabel("grid cells per part")
+    for ax, title, ylabel in zip(
+        axes,
+        ("time of one check", "cells classified (rigid and soft parts)", "peak traced memory"),
+        ("seconds (s)", "cells", "MB"),
+        strict=True,
+    ):
+        ax.set_xlabel("grid cells per part (finer cells to the right)")
+        ax.set_ylabel(ylabel)
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=6.5)
     fig.suptitle(
-        "The paper's cross (cells of 2, 1, 0.5 mm = deg and 0.25 mm x 0.5 deg): the whole grid, the check "
-        "as `caging-verify check` runs it, the cage verdicts alone",
+        "The paper's cross, cells of 2, 1 and 0.5 mm (x the same in degrees) and 0.25 mm x 0.5 deg:\n"
+        "every cell classified (whole grid), `caging-verify check`, and the cage verdicts alone",
         fontsize=10,
     )
     fig.tight_layout()
@@ -143,5 +150,8 @@ def _figure(rows) -> None:
 if __name__ == "__main__":
     from _timing import usage
 
-    usage(__doc__, sys.argv[1:], ())
-    main()
+    usage(__doc__, sys.argv[1:], ("--figure",))
+    if "--figure" in sys.argv[1:]:  # redraw from the recorded results: measure nothing, write no results
+        _figure(json.loads((RESULTS / "cost.json").read_text())["rows"])
+    else:
+        main()

@@ -38,7 +38,11 @@ def _cost(path: Path) -> None:
 
     root = Path(__file__).resolve().parents[1]
     sys.path.insert(0, str(root / "benchmarks"))
-    runpy.run_path(str(root / "benchmarks" / "bench_cost.py"), run_name="__main__")  # writes this figure
+    argv, sys.argv = sys.argv, [sys.argv[0], "--figure"]  # redraw from benchmarks/results/cost.json only
+    try:
+        runpy.run_path(str(root / "benchmarks" / "bench_cost.py"), run_name="__main__")  # writes this figure
+    finally:
+        sys.argv = argv
 
 
 def _study(path: Path) -> None:
@@ -74,7 +78,7 @@ FIGURES = {
     "cylinders_sweep.png": ("sweep", "cylinders", "--plot", "{out}"),
     "four_bar_witnesses.png": _four_bar_witnesses,
     "jaw_window.png": _jaw_window,
-    "cost_against_resolution.png": _cost,  # benchmarks/bench_cost.py (a benchmark: run it on a quiet machine)
+    "cost_against_resolution.png": _cost,  # redrawn from benchmarks/results/cost.json (bench_cost.py measures)
     "cross_design.png": ("design", "cross", "--settings", "5", "--time-limit", "30", "--plot", "{out}"),
     "cross_family_study.png": _study,  # benchmarks/cross_family_study.py, from the study's dataset
 }
