@@ -66,8 +66,14 @@ def plot(rows: list[dict], out=FIGURE) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.6), sharey=True)
+    # The study's values on evenly spaced columns and rows (h = 6 and 6.5 would overlap on a true scale).
+    hs = sorted({float(r["h"]) for r in rows})
+    ts = sorted({float(r["t"]) for r in rows})
+    col = {h: i for i, h in enumerate(hs)}
+    line = {t: j for j, t in enumerate(ts)}
+    fig, axes = plt.subplots(1, 2, figsize=(16, 6.6), sharey=True)
     for ax, key, title in (
         (axes[0], "rigid_caging", "upper end of rigid-part caging (Eqs. 11-13)"),
         (axes[1], "grasp", "upper end of the grasp (Eqs. 11-17)"),
@@ -75,10 +81,11 @@ def plot(rows: list[dict], out=FIGURE) -> None:
         for row in rows:
             v = verdict(row, key)
             case = row.get("cf_closed_region_case") or "i"
+            x, y = col[float(row["h"])], line[float(row["t"])]
             ax.scatter(
-                row["h"],
-                row["t"],
-                s=150,
+                x,
+                y,
+                s=300,
                 c=COLOURS.get(v, "#999999"),
                 marker=MARKERS.get(case, "o"),
                 edgecolors="black",
@@ -88,16 +95,18 @@ def plot(rows: list[dict], out=FIGURE) -> None:
             if v in ("conservative", "not sound", "empty closed form, grasp proven") and gap is not None:
                 ax.annotate(
                     f"{0.5 * (gap[0] + gap[1]):.1f}",
-                    (row["h"], row["t"]),
-                    fontsize=5.5,
+                    (x, y),
+                    fontsize=6.5,
                     ha="center",
                     va="center",
-                    color="white",
+                    color="white" if v != "empty closed form, grasp proven" else "black",
                 )
-        ax.set_xlabel("overhang of the horizontal arm h = (W1 - t)/2 (mm); W2 = 79.2, r = 7")
+        ax.set_xticks(range(len(hs)), [f"{h:g}" for h in hs], fontsize=7)
+        ax.set_yticks(range(len(ts)), [f"{t:g}" for t in ts], fontsize=7)
+        ax.set_xlabel("arm overhang h = (W1 - t)/2, mm (columns evenly spaced)")
         ax.set_title(title, fontsize=10)
-        ax.axvline(7.0, color="grey", ls=":", lw=1)
-        ax.axhline(65.2, color="grey", ls=":", lw=1)
+        ax.axvline(float(np.interp(7.0, hs, range(len(hs)))), color="grey", ls=":", lw=1)  # h = r
+        ax.axhline(float(np.interp(65.2, ts, range(len(ts)))), color="grey", ls=":", lw=1)  # t = W2 - 2 r
     axes[0].set_ylabel("arm thickness t1 = t2 = t (mm)")
     for name, colour in COLOURS.items():
         if name not in ("no closed form", "failed"):
@@ -105,7 +114,11 @@ def plot(rows: list[dict], out=FIGURE) -> None:
     for case, m in MARKERS.items():
         axes[1].scatter([], [], marker=m, c="white", edgecolors="black", label=f"closed region case ({case})")
     axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.suptitle("cross family: closed form against certified 0.1 mm brackets (numbers: mm given away)", fontsize=11)
+    fig.suptitle(
+        "cross family (W2 = 79.2 mm, fingers r = 7 mm): closed form against certified 0.1 mm brackets "
+        "(numbers: mm given away)",
+        fontsize=11,
+    )
     fig.tight_layout()
     fig.savefig(out, dpi=120, bbox_inches="tight")
     plt.close(fig)

@@ -49,7 +49,11 @@ def _study(path: Path) -> None:
     import runpy
 
     root = Path(__file__).resolve().parents[1]
-    runpy.run_path(str(root / "benchmarks" / "cross_family_study.py"), run_name="__main__")  # writes this figure
+    argv, sys.argv = sys.argv, [sys.argv[0]]  # its own defaults: the stored study, this figure
+    try:
+        runpy.run_path(str(root / "benchmarks" / "cross_family_study.py"), run_name="__main__")  # writes this figure
+    finally:
+        sys.argv = argv
 
 
 def _jaw_window(path: Path) -> None:
