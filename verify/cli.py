@@ -636,7 +636,7 @@ def _run_escape(args) -> int:
 def _run_study(args) -> int:
     from pathlib import Path
 
-    from verify.study import StudyInterrupted, load_study, run_study
+    from verify.study import StudyInterrupted, load_study, results_lines, run_study
 
     if args.workers is not None and args.scheduler is not None:
         raise ValueError("give --workers (a local cluster) or --scheduler (an existing one), not both")
@@ -672,6 +672,9 @@ def _run_study(args) -> int:
             else ""
         )
     )
+    print("results (mm):")
+    for line in results_lines(study, report.results):
+        print(line)
     return 0
 
 

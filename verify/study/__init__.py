@@ -16,6 +16,7 @@ from verify.study.runner import (
     compute_point,
     load_study,
     product_version,
+    results_lines,
     row_schema,
     run_study,
     study_brackets,
@@ -37,4 +38,5 @@ __all__ = [
     "study_brackets",
     "VOLATILE_COLUMNS",
     "product_version",
+    "results_lines",
 ]

@@ -181,6 +181,36 @@ class StudyReport:
 
 
 # ------------------------------------------------------------------------------------ loading
+def results_lines(study: Study, results: str, *, limit: int = 12) -> list[str]:
+    """The first ``limit`` points of a study's results as a text table: the axes, the status, the grasp (mm).
+
+    A sweep study shows each point's grasp brackets (``lower`` / ``upper``, the true end inside); a
+    check study its verdicts. The whole table is the Parquet file ``results`` (pyarrow, pandas).
+    """
+    require_pyarrow()
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(results)
+    names = table.column_names
+    axes = [a for a in study.model.axes if a in names]
+    wanted = [c for c in ("grasp_lower_lo", "grasp_lower_hi", "grasp_upper_lo", "grasp_upper_hi") if c in names]
+    if not wanted:
+        wanted = [c for c in names if c.startswith("verdict_") or c in ("grasp", "grasp_proven")][:4]
+    rows = table.select(["status", *axes, *wanted]).slice(0, limit).to_pylist()
+
+    def cell(v) -> str:
+        return "-" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+
+    header = [*axes, "status", *wanted]
+    body = [[cell(r[c]) for c in header] for r in rows]
+    widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(header)]
+    lines = ["  " + "  ".join(h.rjust(w) for h, w in zip(header, widths, strict=True))]
+    lines += ["  " + "  ".join(v.rjust(w) for v, w in zip(b, widths, strict=True)) for b in body]
+    if table.num_rows > limit:
+        lines.append(f"  ... {table.num_rows - limit} more points in {results}")
+    return lines
+
+
 def load_study(path) -> Study:
     """Read and validate a study file and its base scenario (relative to the study file's directory).
 

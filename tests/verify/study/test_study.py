@@ -153,3 +153,20 @@ def test_ctrl_c_saves_rows_and_says_how_to_resume(tmp_path):
     report = run_study(load_study(path), out, workers=1, progress=False)
     assert (report.already_saved, report.computed) == (saved, 8 - saved)
     assert len(_rows(report.results)) == 8
+
+
+def test_the_study_command_prints_its_results():
+    from verify.study import load_study, results_lines
+
+    study = load_study(str(REPO / "benchmarks" / "studies" / "cross_family.toml"))
+    lines = results_lines(study, str(REPO / "benchmarks" / "results" / "cross_family" / "results.parquet"), limit=3)
+    assert lines[0].split() == [
+        "t",
+        "h",
+        "status",
+        "grasp_lower_lo",
+        "grasp_lower_hi",
+        "grasp_upper_lo",
+        "grasp_upper_hi",
+    ]
+    assert len(lines) == 5 and lines[-1].startswith("  ... 205 more points")
