@@ -10,10 +10,12 @@ fingers, the fingers at every setting lie between the hand shrunk and the hand
 grown by how far they move). A verdict the kind declares monotone is covered by
 the checked end of its range alone.
 
-The covering tries the whole range first; an interval that fails is split,
-toward the end of the range it touches when it touches one (a quarter at that
-end, three quarters away from it: near a change the proofs shrink
-geometrically), in halves otherwise, down to ``tolerance / 2``. Intervals
+The covering tries the whole range first, short of each change by
+``tolerance / 4`` (no proof reaches a change: the verdict holds there with no
+room to spare); an interval that fails is split, toward the end of the range it
+touches when it touches one (a quarter at that end, three quarters away from it:
+near a change the proofs shrink geometrically), in halves otherwise, down to
+``tolerance / 2``. Intervals
 proven for one verdict are asked for every verdict whose range holds them
 (one check proves the cage, soft-part deformation and the grasp alike), and a
 proven interval serves every part of itself. What is not covered when the
@@ -253,18 +255,23 @@ def _cover(proofs: _Proofs, runs: dict, key: str, run: Run, tolerance: float, de
         return [(run.lo, run.hi)], 0, None
     min_width = tolerance / 2
     covered, spent, limit = [], 0, None
+    # Next to a change the verdict holds with no room to spare, so no proof reaches a bracket's end:
+    # the covering aims a quarter of the tolerance short of it (an open end, the sweep's edge, at itself),
+    # so that what stays uncovered there is less than the tolerance.
+    start = run.lo if run.open_lo else min(run.lo + tolerance / 4, run.hi)
+    end = run.hi if run.open_hi else max(run.hi - tolerance / 4, run.lo)
     # What earlier proofs (of other verdicts, or of the grasp's parts) cover already needs no proof.
-    x, pending = run.lo, []
+    x, pending = start, []
     for a, b in _union(proofs, key, run.value):
         a, b = max(a, run.lo), min(b, run.hi)
         if a > b:
             continue
-        if a > x:
-            pending.append((-(a - x), x, a))
         covered.append((a, b))
+        if a > x and x < end:
+            pending.append((-(min(a, end) - x), x, min(a, end)))
         x = max(x, b)
-    if x < run.hi or not pending and not covered:
-        pending.append((-(run.hi - x), x, run.hi))
+    if x < end:
+        pending.append((-(end - x), x, end))
     while pending:
         width, lo, hi = heapq.heappop(pending)
         width = -width
@@ -285,7 +292,7 @@ def _cover(proofs: _Proofs, runs: dict, key: str, run: Run, tolerance: float, de
             if found.get(key) == run.value:
                 covered.append((lo, hi))
                 continue
-        at_lo, at_hi = math.isclose(lo, run.lo, abs_tol=1e-12), math.isclose(hi, run.hi, abs_tol=1e-12)
+        at_lo, at_hi = math.isclose(lo, start, abs_tol=1e-12), math.isclose(hi, end, abs_tol=1e-12)
         cut = (
             lo + 0.25 * width if at_lo and not at_hi else hi - 0.25 * width if at_hi and not at_lo else lo + 0.5 * width
         )

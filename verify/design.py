@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cspace.tolerances import DEFAULT_TOLERANCE_MM
 from verify.sweeps import run_sweep, scenario_sweep_values, with_progress
 from verify.verdicts import PROVEN
 
@@ -227,7 +228,7 @@ def run_design(
     sweep=None,
     sweep_verifier=None,
     time_limit: float = 60.0,
-    tolerance: float = 0.25,
+    tolerance: float = DEFAULT_TOLERANCE_MM,
     progress: bool | None = None,
 ) -> DesignResult:
     """Scan the certified grasp range of ``verifier``'s scenario and pick the setting maximizing ``objective``.
