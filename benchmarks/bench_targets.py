@@ -42,7 +42,15 @@ ROWS = (
     ("check_cross_65_quarter_mm_s", "`check cross --d 65`, 0.25 mm / 0.5 deg, in-process", "s", 2.0, "<="),
     ("check_cross_65_quarter_mm_process_s", "same, whole process", "s", None, "<="),
     ("conditions_cross_process_s", "`caging-verify conditions cross` whole process", "s", 0.3, "<="),
-    ("sweep_cross_s", "`sweep cross --json`, every bracket <= 0.1 mm: wall time", "s", 10.0, "<="),
+    # Every bracket <= 0.1 mm and every range covered by interval proofs: at most twice the 9.84 s the
+    # sweep took before it covered its ranges.
+    (
+        "sweep_cross_s",
+        "`sweep cross --json`, every bracket <= 0.1 mm, every range covered: wall time",
+        "s",
+        19.7,
+        "<=",
+    ),
     ("sweep_cross_widest_mm", "same: widest bracket", "mm", 0.1, "<="),
     ("sweep_six_bar_s", "six-bar sweep: wall time", "s", 120.0, "<="),
     ("sweep_six_bar_widest_mm", "same: widest bracket", "mm", 0.5, "<="),

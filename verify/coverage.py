@@ -36,8 +36,9 @@ __all__ = ["VerdictInterval", "Run", "verdict_runs", "cover_runs", "MAX_COVER_CH
 
 #: Interval proofs one range may take before the rest of it is left as checked at settings only.
 MAX_COVER_CHECKS = 48
-#: Share of the sweep's refinement cells that one interval proof may split.
-PROOF_CELLS_SHARE = 0.25
+#: Share of the sweep's refinement cells that one interval proof may split (measured on the cross: a quarter
+#: fails too often near a change, the whole budget spends too long on proofs that fail).
+PROOF_CELLS_SHARE = 0.5
 #: The grasp's two parts (Eq. 7-10): covered first, the grasp is their conjunction.
 _PARTS = ("rigid_caging", "soft_deformation")
 
