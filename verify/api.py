@@ -97,7 +97,7 @@ def sweep(
     parameter: str | None = None,
     name: str = "object",
     budget: Budget | None = None,
-    progress: bool = False,
+    progress: bool | None = None,
 ):
     """Verdicts over a range of the hand setting and the bracket of every change, as ``caging-verify sweep``.
 
@@ -112,9 +112,9 @@ def sweep(
     tolerance : float, keyword-only
         Bisect each bracket to this width, mm.
     time_limit : float, keyword-only
-        Stop bisecting this long after the rows, s.
-    progress : bool, keyword-only
-        Show a progress bar.
+        Stop bisecting this long after the rows (and covering the ranges this long after that), s.
+    progress : bool, optional, keyword-only
+        Progress bars on stderr; default when stderr is a terminal (False: none).
 
     Returns
     -------
