@@ -24,7 +24,12 @@ import functools
 import time
 from typing import TYPE_CHECKING
 
-from cspace.tolerances import CLEARANCE_SLACK_MM, DEFAULT_ANGLE_RESOLUTION_DEG, DEFAULT_RESOLUTION_MM
+from cspace.tolerances import (
+    CLEARANCE_SLACK_MM,
+    DEFAULT_ANGLE_RESOLUTION_DEG,
+    DEFAULT_RESOLUTION_MM,
+    SYMMETRY_TOLERANCE_MM,
+)
 from verify.interface import AVAILABLE, Capabilities, Verifier
 from verify.kinds.polygon.reuse import SettingMemory, grid_pocket, pocket_nearby, warm_start
 from verify.verdicts import (
@@ -636,6 +641,16 @@ class PolygonVerifier(Verifier):
     #: look like metres.
     FEW_CELLS, METRES_MM = 4, 1.0
 
+    @functools.cached_property
+    def symmetry_orders(self) -> tuple[int, int]:
+        """``(rigid, both)``: the rotational symmetry order of the rigid part alone, and of both parts.
+
+        The check's theta period is ``360 / both`` degrees (:func:`cspace.symmetry.rotational_symmetry`).
+        """
+        from cspace.symmetry import rotational_symmetry
+
+        return rotational_symmetry(self.obj.rigid), rotational_symmetry(self.obj.rigid, self.obj.soft)
+
     def object_lines(self) -> list[str]:
         """The object's extent and area (mm) against the cells, what building it assumed, and warnings.
 
@@ -661,6 +676,19 @@ class PolygonVerifier(Verifier):
             f"object: {w:.4g} x {h:.4g} mm, {rigid.area:.4g} mm^2, {thick:.3g} mm thick ({where}); "
             f"{thick / self.resolution:.3g} cells of {self.resolution:g} mm across its thickness"
         ]
+        rigid_order, order = self.symmetry_orders
+        period = 360.0 / order
+        lines.append(
+            (
+                f"symmetry: {order}-fold (rigid and soft parts), so theta is checked over {period:g} deg"
+                if order == rigid_order and order > 1
+                else f"symmetry: the rigid part {rigid_order}-fold, with its soft part {order}-fold, so theta "
+                f"is checked over {period:g} deg"
+                if order != rigid_order
+                else "symmetry: none found, so theta is checked over the whole turn"
+            )
+            + f" (parts turned by 360/k deg coincide within {SYMMETRY_TOLERANCE_MM * 1000:g} um)"
+        )
         lines += [f"note: {n}" for n in self.obj.notes]
         if max(w, h) < self.METRES_MM:
             lines.append(

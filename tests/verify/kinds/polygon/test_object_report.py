@@ -61,3 +61,21 @@ def test_what_a_drawing_assumed_is_printed(tmp_path, capsys):
     assert main(["check", path, "--d", "40", "--fast", "--resolution", "2", "--angle-resolution", "4"]) == 0
     out = capsys.readouterr().out
     assert "note: " in out and "no units ($INSUNITS = 0): taken as mm" in out and "60 x 20 mm, 1200 mm^2" in out
+
+
+def test_the_object_lines_say_the_symmetry_the_check_uses():
+    from tests.helpers import REPO
+    from verify.interface import verifier_for
+    from verify.scenario import load_scenario
+
+    def line(name):
+        return next(x for x in verifier_for(load_scenario(name)).object_lines() if x.startswith("symmetry"))
+
+    # The cross is 4-fold, its soft cross (W3 != W4) only 2-fold: the check turns theta over 180 degrees.
+    assert line("cross").startswith("symmetry: the rigid part 4-fold, with its soft part 2-fold") and "180 deg" in line(
+        "cross"
+    )
+    # A nut typed with 4-decimal coordinates keeps its six folds (its hole a 36-gon).
+    assert line(str(REPO / "docs" / "examples" / "hex-nut-3f.toml")).startswith("symmetry: 6-fold")
+    # A traced washer has no exact symmetry: the whole turn.
+    assert "none found" in line(str(REPO / "docs" / "examples" / "washer-png.toml"))
