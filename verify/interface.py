@@ -60,7 +60,17 @@ __all__ = [
     "verifier_for",
     "verifier_class",
     "grasp_reason",
+    "LOOP_EDGE_STATES",
 ]
+
+
+#: The verdicts beyond a sweep's ends for a closed loop around two fingers (the four-bar and the n-link
+#: loops, :attr:`Verifier.edge_states`): fingers close together, the loop surrounds them slack (caged,
+#: not held); far apart, it cannot surround them (no cage; no surrounding pose is soft-free, trivially).
+LOOP_EDGE_STATES: dict[str, dict[str, Verdict]] = {
+    "low": {"rigid_caging": PROVEN, "soft_deformation": REFUTED, "grasp": REFUTED},
+    "high": {"rigid_caging": REFUTED, "soft_deformation": PROVEN, "grasp": REFUTED},
+}
 
 
 class CapabilityError(CagingError, ValueError):

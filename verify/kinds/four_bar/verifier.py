@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 
 from cspace.tolerances import DEFAULT_LOOP_ANGLE_RESOLUTION_DEG, DEFAULT_LOOP_RESOLUTION_MM
-from verify.interface import AVAILABLE, Capabilities, Verifier, unavailable
+from verify.interface import AVAILABLE, LOOP_EDGE_STATES, Capabilities, Verifier, unavailable
 from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 # The check and its numba kernels (verify.kinds.four_bar.check) are imported where a check runs, so that
@@ -69,12 +69,7 @@ class FourBarVerifier(Verifier):
         "how far they move over it: a free surrounding loop among the grown fingers, and no soft-free one "
         "among the shrunk fingers, hold throughout (and the other way round for refutations)"
     )
-    #: Fingers close together: the loop surrounds them slack (caged, not held); far apart: it cannot
-    #: surround them at all (no cage; no surrounding pose is soft-free, trivially).
-    edge_states = {
-        "low": {"rigid_caging": PROVEN, "soft_deformation": REFUTED, "grasp": REFUTED},
-        "high": {"rigid_caging": REFUTED, "soft_deformation": PROVEN, "grasp": REFUTED},
-    }
+    edge_states = LOOP_EDGE_STATES
     default_resolution = DEFAULT_LOOP_RESOLUTION_MM
     default_angle_resolution = DEFAULT_LOOP_ANGLE_RESOLUTION_DEG
     #: Levels a settle may reach beyond the check's, with the default budget (6 levels).

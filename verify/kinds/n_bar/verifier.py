@@ -24,9 +24,9 @@ from __future__ import annotations
 import math
 
 from cspace.tolerances import SEARCH_SECONDS
-from verify.interface import Capabilities, Verifier, unavailable
+from verify.interface import LOOP_EDGE_STATES, Capabilities, Verifier, unavailable
 from verify.kinds.n_bar.setting import LoopMemory, check_loop, describe_setting, loop_setting, perimeter_bound
-from verify.verdicts import PROVEN, REFUTED, UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
+from verify.verdicts import UNKNOWN, Budget, CheckResult, Label, Limit, Settled, Verdict, Witness
 
 __all__ = ["NBarVerifier", "SEARCH_SECONDS", "HINT_SCALE_MM"]
 
@@ -62,12 +62,7 @@ class NBarVerifier(Verifier):
         "soft_deformation": Label("soft-part deformation", "soft"),
         "grasp": Label("caging-based grasp", "grasp"),
     }
-    #: As for the four-bar: fingers close together, the loop surrounds them slack (caged, not held);
-    #: far apart, it cannot surround them (no cage; no surrounding pose is soft-free, trivially).
-    edge_states = {
-        "low": {"rigid_caging": PROVEN, "soft_deformation": REFUTED, "grasp": REFUTED},
-        "high": {"rigid_caging": REFUTED, "soft_deformation": PROVEN, "grasp": REFUTED},
-    }
+    edge_states = LOOP_EDGE_STATES
     default_resolution = 1.0
     default_angle_resolution = 1.0
     capabilities = Capabilities(
