@@ -140,15 +140,15 @@ def _crossing_parameter(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
     return o3 / (o3 - o4)
 
 
-@njit(cache=True)
-def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf):
+@njit(cache=True, inline="always")
+def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf, search):
     """Least screened signed distance to polygon ``q`` over the candidates of ``p``'s boundary.
 
     Candidates: every vertex of ``p`` (each edge's first end) within ``qr + cap`` of ``q``'s bounding
     circle ``(qcx, qcy, qr)`` (one farther is more than ``cap`` from ``q``), and on each edge of ``p``
     that properly crosses edges of ``q``, the midpoints of the pieces between consecutive crossings
-    and ends. Returns ``(least value, whether some edge crossed)``; ``tbuf`` holds at least ``n_q``
-    crossing parameters.
+    and ends (only when ``search``: crossings are looked for). Returns ``(least value, whether some
+    edge crossed)``; ``tbuf`` holds at least ``n_q`` crossing parameters.
     """
     best = np.inf
     crossed = False
@@ -162,6 +162,8 @@ def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf):
             v = _bounded_signed_distance(x0, y0, q_rows, n_q, cap)
             if v < best:
                 best = v
+        if not search:
+            continue
         mx = p_rows[e, 4]
         my = p_rows[e, 5]
         h = p_rows[e, 6]
@@ -202,17 +204,21 @@ def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf):
     return best, crossed
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pair_clearance(a_rows, part_radius, b_rows, n_b, bcx, bcy, br, cap, tbuf):
     """Signed clearance ``v`` (mm) of the object ``a_rows`` and one finger ``b_rows[:n_b]``, both in the object's frame.
 
     ``(bcx, bcy, br)`` is the finger's bounding circle in the object's frame; the object lies within
     ``part_radius`` of the origin. See the module docstring for what ``v`` is and what ``cap`` keeps.
     """
-    v1, c1 = _boundary_pass(a_rows, a_rows.shape[0], b_rows, n_b, bcx, bcy, br, cap, tbuf)
-    v2, c2 = _boundary_pass(b_rows, n_b, a_rows, a_rows.shape[0], 0.0, 0.0, part_radius, cap, tbuf)
+    v1, c1 = _boundary_pass(a_rows, a_rows.shape[0], b_rows, n_b, bcx, bcy, br, cap, tbuf, True)
+    if v1 < -cap:
+        return v1
+    # A proper crossing of an edge of A with an edge of B is one of B with A: the second pass looks for
+    # crossings (for the depths along B's crossing edges) only when the first one found some.
+    v2, c2 = _boundary_pass(b_rows, n_b, a_rows, a_rows.shape[0], 0.0, 0.0, part_radius, cap, tbuf, c1)
     v = min(v1, v2)
-    if (c1 or c2) and v > 0.0:
+    if c1 and v > 0.0:
         v = 0.0
     return v
 
@@ -258,28 +264,30 @@ def clearance_points(configs, a_rows, part_radius, centres, radii, f_rows, offse
     ``buf_rows`` is the most rows of one finger (the size of the per-thread buffer).
     """
     nt = max(buf_rows, a_rows.shape[0]) + 1
-    for n in prange(configs.shape[0]):
+    chunk = 256
+    for ci in prange((configs.shape[0] + chunk - 1) // chunk):
         buf = np.empty((buf_rows, 7))
         tbuf = np.empty(nt)
-        th = configs[n, 2]
-        out[n] = _clearance_at(
-            configs[n, 0],
-            configs[n, 1],
-            math.cos(th),
-            math.sin(th),
-            a_rows,
-            part_radius,
-            centres,
-            radii,
-            f_rows,
-            offsets,
-            circles,
-            buf,
-            tbuf,
-        )
+        for n in range(ci * chunk, min((ci + 1) * chunk, configs.shape[0])):
+            th = configs[n, 2]
+            out[n] = _clearance_at(
+                configs[n, 0],
+                configs[n, 1],
+                math.cos(th),
+                math.sin(th),
+                a_rows,
+                part_radius,
+                centres,
+                radii,
+                f_rows,
+                offsets,
+                circles,
+                buf,
+                tbuf,
+            )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _classify_box_cs(
     x, y, c, s, a_rows, part_radius, centres, radii, f_rows, offsets, circles, half_xy, half_theta, extra, buf, tbuf
 ):

@@ -64,7 +64,8 @@ def _check_against_shapely(geom, finger, configs):
 
 
 def _random_configs(rng, n, spread=25.0):
-    return np.column_stack([rng.uniform(-spread, spread, n), rng.uniform(-spread, spread, n), rng.uniform(-180, 180, n)])
+    xy = rng.uniform(-spread, spread, (n, 2))
+    return np.column_stack([xy, rng.uniform(-180, 180, n)])
 
 
 # ------------------------------------------------------------------------------ the kernel
