@@ -27,7 +27,15 @@ from shapely.geometry import Point
 
 from conditions.interval import check_length
 
-__all__ = ["Finger", "Hand", "two_finger_hand", "three_finger_hand", "finger_arrays", "SWEPT_RADII"]
+__all__ = [
+    "Finger",
+    "Hand",
+    "PolygonFinger",
+    "two_finger_hand",
+    "three_finger_hand",
+    "finger_arrays",
+    "SWEPT_RADII",
+]
 
 #: Finger radii a hand may sweep.
 SWEPT_RADII = ("r_rigid", "r_soft")
@@ -263,3 +271,118 @@ def three_finger_hand(r_rigid: float, r_soft: float | None = None, *, first_angl
         phi = math.radians(first_angle_deg + 120.0 * k)
         fingers.append(Finger((0.0, 0.0), (math.cos(phi), math.sin(phi)), r_rigid, r_soft))
     return Hand(tuple(fingers), parameter="r_d")
+
+
+@dataclass(frozen=True)
+class PolygonFinger:
+    """A rigid polygon finger (a V-groove jaw, a flat pad, a fixed table) moving with the hand parameter ``d``.
+
+    The finger's polygon is given in its own frame; at the setting ``d`` (mm) its point ``p`` is at
+
+        ``origin + d * direction + pivot + R(turn * d) (p - pivot)``
+
+    (world frame, mm): the frame slides ``direction`` mm per mm of ``d`` and turns ``turn`` degrees per
+    mm of ``d`` (counter-clockwise) about ``pivot``, a point of its own frame. At ``d = 0`` the polygon
+    is where ``origin`` puts it. A finger with zero ``direction`` and ``turn`` is fixed.
+
+    Parameters
+    ----------
+    polygon : Polygon or MultiPolygon
+        The finger in its own frame, mm (holes and several parts allowed).
+    origin : tuple of float
+        Where its frame's origin is at ``d = 0``, mm.
+    direction : tuple of float
+        Displacement of the frame per mm of ``d`` (dimensionless).
+    pivot : tuple of float
+        The point of its own frame it turns about, mm.
+    turn : float
+        Degrees of turn per mm of ``d``.
+    """
+
+    polygon: object
+    origin: tuple[float, float] = (0.0, 0.0)
+    direction: tuple[float, float] = (0.0, 0.0)
+    pivot: tuple[float, float] = (0.0, 0.0)
+    turn: float = 0.0
+
+    def __post_init__(self):
+        from cspace.shapes import validate_polygon
+
+        validate_polygon(self.polygon, "finger polygon")
+        for name in ("origin", "direction", "pivot"):
+            value = tuple(float(v) for v in getattr(self, name))
+            if len(value) != 2 or not all(math.isfinite(v) for v in value):
+                raise ValueError(f"finger {name} must be two finite numbers, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, value)
+        if not math.isfinite(self.turn):
+            raise ValueError(f"finger turn must be a finite number (degrees per mm), got {self.turn!r}")
+        object.__setattr__(self, "turn", float(self.turn))
+
+    @property
+    def fixed(self) -> bool:
+        """Whether the finger does not move with ``d``."""
+        return self.direction == (0.0, 0.0) and self.turn == 0.0
+
+    def polygon_at(self, d: float):
+        """The finger in the world frame at the setting ``d`` (mm), a shapely polygon (mm)."""
+        import shapely.affinity
+
+        turned = shapely.affinity.rotate(self.polygon, self.turn * d, origin=self.pivot)
+        return shapely.affinity.translate(
+            turned, self.origin[0] + d * self.direction[0], self.origin[1] + d * self.direction[1]
+        )
+
+    def max_displacement(self, lo: float, hi: float) -> float:
+        """The most any point of the finger moves from where it is at ``(lo + hi) / 2`` for ``d`` in ``[lo, hi]``, mm.
+
+        ``e = |direction| * (hi - lo) / 2 + rho * |turn| * (hi - lo) / 2`` with ``rho`` the farthest
+        vertex of the polygon from the pivot (mm) and the turn in radians per mm: the slide moves every
+        point by ``|direction| |d - mid|`` and the turn by an arc ``2 rho' sin(|turn| |d - mid| / 2) <=
+        rho' |turn| |d - mid|`` (``rho' <= rho`` the point's distance from the pivot; the farthest point of
+        a polygon from a point is a vertex).
+        """
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ValueError(f"the interval must be finite numbers lo <= hi (mm), got [{lo!r}, {hi!r}]")
+        import shapely
+
+        half = 0.5 * (hi - lo)
+        xy = shapely.get_coordinates(self.polygon)
+        rho = float(np.max(np.hypot(xy[:, 0] - self.pivot[0], xy[:, 1] - self.pivot[1])))
+        return math.hypot(*self.direction) * half + rho * math.radians(abs(self.turn)) * half
+
+    def bounding(self, lo: float, hi: float, *, sides: int = 16):
+        """Two fixed polygons between which the finger stays at every setting ``d`` in ``[lo, hi]`` (mm).
+
+        ``(inner, outer)``, world frame, mm: at every ``d`` in the interval the finger contains
+        ``inner`` and lies inside ``outer``. With ``P`` the finger at the midpoint and ``e`` its
+        :meth:`max_displacement`, let ``band`` be the union over ``P``'s edges of each edge swept by a
+        regular polygon of ``sides`` sides whose inscribed circle has radius ``e`` (the convex hull of
+        the edge's ends plus its vertices): it holds every point within ``e`` of ``P``'s boundary, exactly
+        (a Minkowski sum of convex sets, no curve approximated). Then ``outer = P | band`` and ``inner =
+        P - band``: every point of the finger at ``d`` is within ``e`` of a point of ``P`` (its position
+        at the midpoint), so in ``outer``; a point of ``inner`` is farther than ``e`` from ``P``'s
+        boundary, which moves at most ``e`` on the way from the midpoint to ``d``, so it never crosses it
+        and stays inside. ``inner`` is None when nothing of ``P`` is that far from its boundary. For a
+        fixed finger both are the polygon itself.
+        """
+        import shapely
+        from shapely.geometry import MultiPoint
+
+        e = self.max_displacement(lo, hi)
+        p = self.polygon_at(0.5 * (lo + hi))
+        if e == 0.0:
+            return p, p
+        if sides < 3:
+            raise ValueError(f"sides must be >= 3, got {sides}")
+        phi = np.arange(sides) * (2 * math.pi / sides)
+        ring = (e / math.cos(math.pi / sides)) * np.column_stack([np.cos(phi), np.sin(phi)])
+        hulls = []
+        for r in shapely.get_rings(shapely.get_parts(p)):
+            xy = shapely.get_coordinates(r)
+            for a, b in zip(xy[:-1], xy[1:], strict=True):
+                hulls.append(MultiPoint(np.vstack([a + ring, b + ring])).convex_hull)
+        band = shapely.unary_union(hulls)
+        outer = shapely.union(p, band)
+        inner = shapely.difference(p, band)
+        inner = None if inner.is_empty or inner.area <= 0 else inner
+        return inner, outer

@@ -29,6 +29,7 @@ from cspace.clearance import (
     polygon_rows,
 )
 from cspace.grid import GridSpec
+from cspace.hands import PolygonFinger
 from cspace.shapes import GeometryError
 from tests.helpers.naive import naive_clearance, place
 from tests.helpers.shapes import random_polygon
@@ -299,3 +300,59 @@ def test_square_in_a_slot():
     # Turned by 45 degrees it fits nowhere (S sqrt(2) > W).
     k45 = int(round(45.0 / grid.cell_deg))
     assert np.all(classes[:, :, k45] == BLOCKED)
+
+
+# ------------------------------------------------------------------------------ moving polygon fingers
+def test_polygon_finger_at_a_setting():
+    jaw = Polygon([(0, -5), (10, -5), (10, 5), (0, 5), (6, 0)])  # a V groove opening towards -x
+    f = PolygonFinger(jaw, origin=(20.0, 1.0), direction=(0.5, 0.0), pivot=(10.0, 0.0), turn=2.0)
+    assert f.polygon_at(0.0).equals(shapely.affinity.translate(jaw, 20.0, 1.0))
+    # At d = 10: the frame slid by (5, 0) and turned 20 degrees about its pivot (10, 0).
+    got = np.asarray(f.polygon_at(10.0).exterior.coords)[:-1]
+    t = math.radians(20.0)
+    rot = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+    want = (np.asarray(jaw.exterior.coords)[:-1] - (10.0, 0.0)) @ rot.T + (10.0, 0.0) + (25.0, 1.0)
+    assert np.allclose(got, want)
+    assert not f.fixed and PolygonFinger(jaw).fixed
+    with pytest.raises(ValueError, match="direction"):
+        PolygonFinger(jaw, direction=(1.0, math.nan))
+    with pytest.raises(GeometryError):
+        PolygonFinger(Polygon([(0, 0), (2, 2), (2, 0), (0, 2)]))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_polygon_finger_bounds_hold_over_the_interval(seed):
+    rng = np.random.default_rng(300 + seed)
+    f = PolygonFinger(
+        random_polygon(rng, radius=(4.0, 10.0)),
+        origin=tuple(rng.uniform(-20, 20, 2)),
+        direction=tuple(rng.uniform(-1, 1, 2)),
+        pivot=tuple(rng.uniform(-5, 5, 2)),
+        turn=float(rng.uniform(-3, 3)),
+    )
+    lo, hi = sorted(rng.uniform(-5, 5, 2))
+    e = f.max_displacement(lo, hi)
+    mid = np.asarray(f.polygon_at(0.5 * (lo + hi)).exterior.coords)
+    inner, outer = f.bounding(lo, hi)
+    for d in np.linspace(lo, hi, 25):
+        at = f.polygon_at(d)
+        assert np.max(np.hypot(*(np.asarray(at.exterior.coords) - mid).T)) <= e + 1e-12
+        assert outer.covers(at)
+        assert inner is None or at.covers(inner)
+    # Not much more than needed: outer within the dilation by e / cos(pi / 16), inner keeps the eroded core.
+    p = f.polygon_at(0.5 * (lo + hi))
+    assert outer.area <= p.buffer(e / math.cos(math.pi / 16) + 1e-9, quad_segs=64).area + 1e-6
+    core = p.buffer(-1.1 * e, quad_segs=64)
+    assert core.is_empty or (inner is not None and inner.covers(core))
+
+
+def test_polygon_finger_bounds_fixed_and_vanishing():
+    pad = box(-1.0, -4.0, 1.0, 4.0)
+    fixed = PolygonFinger(pad, origin=(3.0, 0.0))
+    inner, outer = fixed.bounding(0.0, 10.0)
+    assert inner.equals(outer) and outer.equals(fixed.polygon_at(0.0))
+    # A 2 mm thin pad sliding 3 mm either way keeps no core.
+    inner, outer = PolygonFinger(pad, direction=(1.0, 0.0)).bounding(-3.0, 3.0)
+    assert inner is None and outer.covers(box(-4.0, -4.0, 4.0, 4.0))
+    with pytest.raises(ValueError, match="interval"):
+        fixed.bounding(2.0, 1.0)
