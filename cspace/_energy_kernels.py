@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from cspace._kernels import BLOCKED, FREE, MIXED, _signed_distance
+from cspace._polygon_kernels import _polygons_class
 
 
 @njit(cache=True)
@@ -139,7 +140,7 @@ def _box_heights(x0, x1, y0, y1, t0, t1, ux, uy, rho, phase, order, period, eps)
 
 
 @njit(cache=True, inline="always")
-def _classify_leaf(x, y, th, edges, part_radius, centres, radii, half_xy, half_theta, extra, inner):
+def _classify_leaf(x, y, th, edges, part_radius, centres, radii, polys, half_xy, half_theta, extra, inner):
     """Certified class of the box ``[x, y, th] +- [half_xy (x-y radius), half_theta (rad)]``.
 
     Two enclosures of each finger's clearance over the box, both certified, are intersected:
@@ -157,6 +158,7 @@ def _classify_leaf(x, y, th, edges, part_radius, centres, radii, half_xy, half_t
 
     FREE when every finger's least clearance exceeds 0, BLOCKED when one finger's largest is below 0,
     MIXED otherwise (``extra``, the polygonization error and the floating-point allowance, widens both).
+    Polygon fingers ``polys`` get the first enclosure only (:func:`cspace._polygon_kernels._polygons_class`).
     """
     c = math.cos(th)
     s = math.sin(th)
@@ -177,6 +179,10 @@ def _classify_leaf(x, y, th, edges, part_radius, centres, radii, half_xy, half_t
             return BLOCKED
         if max(v - b, env_lo) <= 0.0:
             all_free = False
+    if polys[2].shape[0] > 0:
+        cls = _polygons_class(x, y, c, s, edges, part_radius, polys, half_xy, half_theta, extra)
+        if cls != FREE:
+            return cls
     return FREE if all_free else MIXED
 
 
@@ -237,6 +243,7 @@ def _split_leaves(
     part_radius,
     centres,
     radii,
+    polys,
     extra,
     inner,
     ux,
@@ -320,6 +327,7 @@ def _split_leaves(
                     part_radius,
                     centres,
                     radii,
+                    polys,
                     half_xy,
                     half_th,
                     extra,

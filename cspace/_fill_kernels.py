@@ -16,12 +16,14 @@ UNSEEN = np.int8(-1)
 
 
 @njit(cache=True, inline="always")
-def _class(i, j, k, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block):
+def _class(
+    i, j, k, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra, block
+):
     """The class of cell ``(i, j, k)``, classifying its block first if needed."""
     if cls[i, j, k] == UNSEEN:
         bi, bj, bt = i // block, j // block, k // block
         classify_block(
-            bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, cls
+            bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra, block, cls
         )
         done[bi, bj, bt] = True
     return cls[i, j, k]
@@ -67,6 +69,7 @@ def fill(
     part_radius,
     centres,
     radii,
+    polys,
     cell_mm,
     cell_rad,
     extra,
@@ -148,6 +151,7 @@ def fill(
                         part_radius,
                         centres,
                         radii,
+                        polys,
                         cell_mm,
                         cell_rad,
                         extra,
@@ -165,7 +169,7 @@ def fill(
 
 @njit(cache=True)
 def classes_of(
-    cells, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
+    cells, cls, done, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra, block, out
 ):
     """The classes of ``cells`` (rows i, j, k) into ``out``, classifying their blocks on demand."""
     for n in range(cells.shape[0]):
@@ -182,6 +186,7 @@ def classes_of(
             part_radius,
             centres,
             radii,
+            polys,
             cell_mm,
             cell_rad,
             extra,

@@ -13,6 +13,7 @@ import it) so that their cached machine code is rebuilt.
 
 import math
 
+import numpy as np
 from numba import njit
 
 
@@ -46,3 +47,34 @@ def segment_distance2(px, py, ax, ay, bx, by):
 def segment_distance(px, py, ax, ay, bx, by):
     """Distance (mm) from the point ``p`` to the segment ``ab``."""
     return math.sqrt(segment_distance2(px, py, ax, ay, bx, by))
+
+
+#: Cell classes of the certified classifiers.
+FREE = np.int8(2)
+MIXED = np.int8(1)
+BLOCKED = np.int8(0)
+
+
+@njit(cache=True, inline="always")
+def _signed_distance(px, py, edges):
+    """Signed distance (mm) from ``(px, py)`` to the boundary of the polygon ``edges``, negative inside.
+
+    ``edges`` has a row per edge whose first four columns are ``(x0, y0, x1, y1)`` (mm); further
+    columns (the edge rows of :mod:`cspace._polygon_kernels`) are not read. Inside-ness is by the
+    even-odd rule over all rows.
+    """
+    best = np.inf
+    inside = False
+    for e in range(edges.shape[0]):
+        x0 = edges[e, 0]
+        y0 = edges[e, 1]
+        x1 = edges[e, 2]
+        y1 = edges[e, 3]
+        d2 = segment_distance2(px, py, x0, y0, x1, y1)
+        if d2 < best:
+            best = d2
+        if (y0 > py) != (y1 > py):
+            if px < x0 + (py - y0) * (x1 - x0) / (y1 - y0):
+                inside = not inside
+    d = math.sqrt(best)
+    return -d if inside else d

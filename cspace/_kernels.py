@@ -1,11 +1,13 @@
-"""Private numba kernels: signed clearance between a placed polygon and disc fingers.
+"""Private numba kernels: signed clearance between a placed polygon and a hand's fingers, and certified cells.
 
 No input checks here: the public functions in :mod:`cspace.clearance` validate
-and convert their inputs, then call these. Conventions: polygons are given as
-an edge array of shape ``(n_edges, 4)`` holding ``(x0, y0, x1, y1)`` in the
-object's frame (mm), all rings of all parts together; inside-ness is by the
-even-odd rule over all edges, which is right for polygons with holes and for
-disjoint multi-part polygons. Finger centres are in the world frame (mm).
+and convert their inputs, then call these. Conventions: the object part is given
+as edge rows of shape ``(n_edges, 7)`` (``(x0, y0, x1, y1, mx, my, h)``, see
+:mod:`cspace._polygon_kernels`) in the object's frame (mm), all rings of all parts
+together; inside-ness is by the even-odd rule over all edges, which is right for
+polygons with holes and for disjoint multi-part polygons. A hand is its disc
+fingers (``centres``, world frame, and ``radii``, mm) and its polygon fingers
+(``polys``, the tuple of :mod:`cspace._polygon_kernels`; no rows when it has none).
 """
 
 import math
@@ -13,31 +15,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from cspace._geometry_kernels import segment_distance2
+from cspace._geometry_kernels import BLOCKED, FREE, MIXED, _signed_distance
+from cspace._polygon_kernels import _polygons_class, _polygons_clearance
 
-FREE = np.int8(2)
-MIXED = np.int8(1)
-BLOCKED = np.int8(0)
-
-
-@njit(cache=True, inline="always")
-def _signed_distance(px, py, edges):
-    """Signed distance (mm) from ``(px, py)`` to the polygon's boundary, negative inside."""
-    best = np.inf
-    inside = False
-    for e in range(edges.shape[0]):
-        x0 = edges[e, 0]
-        y0 = edges[e, 1]
-        x1 = edges[e, 2]
-        y1 = edges[e, 3]
-        d2 = segment_distance2(px, py, x0, y0, x1, y1)
-        if d2 < best:
-            best = d2
-        if (y0 > py) != (y1 > py):
-            if px < x0 + (py - y0) * (x1 - x0) / (y1 - y0):
-                inside = not inside
-    d = math.sqrt(best)
-    return -d if inside else d
+__all__ = ["FREE", "MIXED", "BLOCKED", "_signed_distance"]
 
 
 @njit(cache=True, inline="always")
@@ -65,26 +46,36 @@ def _screened_clearance(x, y, c, s, edges, part_radius, centres, radii, bound):
 
 
 @njit(cache=True, inline="always")
-def _clearance_at(x, y, c, s, edges, centres, radii):
+def _clearance_at(x, y, c, s, edges, centres, radii, polys):
     """Smallest clearance (mm) over all fingers of the polygon placed at ``(x, y)``, turned by theta.
 
     ``c, s`` are cos(theta), sin(theta); no finger is screened out.
     """
-    return _screened_clearance(x, y, c, s, edges, np.inf, centres, radii, 0.0)
+    v = _screened_clearance(x, y, c, s, edges, np.inf, centres, radii, 0.0)
+    if polys[2].shape[0] > 0:
+        v = min(v, _polygons_clearance(x, y, c, s, edges, np.inf, polys))
+    return v
 
 
 @njit(parallel=True, cache=True)
-def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, out):
+def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, polys, out):
     """Exact clearance (mm) at every cell centre; ``out`` has shape ``(nx, ny, ntheta)``."""
     nx, ny, nt = out.shape
     for i in prange(nx):
+        own = _own_buffers(polys)
         for j in range(ny):
             for k in range(nt):
-                out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii)
+                out[i, j, k] = _clearance_at(xs[i], ys[j], cos_t[k], sin_t[k], edges, centres, radii, own)
 
 
 @njit(cache=True, inline="always")
-def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_theta, extra):
+def _own_buffers(polys):
+    """``polys`` with scratch buffers of its own (one per thread of a parallel loop)."""
+    return (polys[0], polys[1], polys[2], np.empty_like(polys[3]), np.empty_like(polys[4]))
+
+
+@njit(cache=True, inline="always")
+def _classify_box(x, y, th, edges, part_radius, centres, radii, polys, half_xy, half_theta, extra):
     """Certified class of the box ``[x, y, th] +- [half_xy (x-y radius), half_theta (rad)]``.
 
     For each finger ``f`` with centre ``q`` and ``u = |q - (x, y)|``, the clearance
@@ -99,15 +90,16 @@ def _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th
     it at most ``|delta_xy|``. FREE when every finger's centre clearance exceeds
     its ``b_f``, BLOCKED when one finger's is below ``-b_f``, MIXED otherwise.
     A finger farther than ``part_radius + radius + b_f`` cannot come within
-    ``b_f``, so its distance is not computed.
+    ``b_f``, so its distance is not computed. Polygon fingers ``polys`` are
+    classified after the discs, by :func:`cspace._polygon_kernels._polygons_class`.
     """
     return _classify_box_cs(
-        x, y, math.cos(th), math.sin(th), edges, part_radius, centres, radii, half_xy, half_theta, extra
+        x, y, math.cos(th), math.sin(th), edges, part_radius, centres, radii, polys, half_xy, half_theta, extra
     )
 
 
 @njit(cache=True, inline="always")
-def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, half_xy, half_theta, extra):
+def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, polys, half_xy, half_theta, extra):
     """:func:`_classify_box` with ``c, s`` = cos(theta), sin(theta) of the box's centre angle given."""
     all_free = True
     for f in range(centres.shape[0]):
@@ -122,11 +114,17 @@ def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, half_xy, ha
             return BLOCKED
         if v <= b:
             all_free = False
+    if polys[2].shape[0] > 0:
+        cls = _polygons_class(x, y, c, s, edges, part_radius, polys, half_xy, half_theta, extra)
+        if cls != FREE:
+            return cls
     return FREE if all_free else MIXED
 
 
 @njit(cache=True, inline="always")
-def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra):
+def _range_class(
+    i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra
+):
     """Certified class of the box of cells ``[i0, i1) x [j0, j1) x [k0, k1)`` as a whole."""
     half_x = 0.5 * (i1 - i0) * cell_mm
     half_y = 0.5 * (j1 - j0) * cell_mm
@@ -138,6 +136,7 @@ def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, cen
         part_radius,
         centres,
         radii,
+        polys,
         math.sqrt(half_x * half_x + half_y * half_y),
         0.5 * (k1 - k0) * cell_rad,
         extra,
@@ -146,7 +145,7 @@ def _range_class(i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, cen
 
 @njit(cache=True)
 def classify_block(
-    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
+    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra, block, out
 ):
     """Certified classes of the cells of block ``(bi, bj, bt)`` (``block`` cells a side) into ``out``.
 
@@ -164,7 +163,7 @@ def classify_block(
     k0 = bt * block
     k1 = min(k0 + block, nt)
     cls = _range_class(
-        i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra
+        i0, i1, j0, j1, k0, k1, xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra
     )
     if cls != MIXED:
         out[i0:i1, j0:j1, k0:k1] = cls
@@ -193,6 +192,7 @@ def classify_block(
                         part_radius,
                         centres,
                         radii,
+                        polys,
                         cell_mm,
                         cell_rad,
                         extra,
@@ -214,6 +214,7 @@ def classify_block(
                                 part_radius,
                                 centres,
                                 radii,
+                                polys,
                                 cell_half_xy,
                                 cell_half_theta,
                                 extra,
@@ -221,7 +222,7 @@ def classify_block(
 
 
 @njit(parallel=True, cache=True)
-def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out):
+def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, polys, cell_mm, cell_rad, extra, block, out):
     """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
 
     Each cell is classified by :func:`_classify_box` with half its x-y diagonal
@@ -233,25 +234,30 @@ def classify_grid(xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, c
     nby = (ny + block - 1) // block
     nbt = (nt + block - 1) // block
     for bi in prange(nbx):
+        own = _own_buffers(polys)
         for bj in range(nby):
             for bt in range(nbt):
                 classify_block(
-                    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, cell_mm, cell_rad, extra, block, out
-                )
+                    bi, bj, bt, xs, ys, thetas, edges, part_radius, centres, radii, own, cell_mm, cell_rad, extra,
+                    block, out
+                )  # fmt: skip
 
 
 @njit(parallel=True, cache=True)
-def clearance_points(configs, edges, centres, radii, out):
+def clearance_points(configs, edges, centres, radii, polys, out):
     """Exact clearance (mm) at each configuration ``(x mm, y mm, theta rad)`` of ``configs``."""
-    for n in prange(configs.shape[0]):
-        th = configs[n, 2]
-        out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(th), math.sin(th), edges, centres, radii)
+    chunk = 256
+    for ci in prange((configs.shape[0] + chunk - 1) // chunk):
+        own = _own_buffers(polys)
+        for n in range(ci * chunk, min((ci + 1) * chunk, configs.shape[0])):
+            th = configs[n, 2]
+            out[n] = _clearance_at(configs[n, 0], configs[n, 1], math.cos(th), math.sin(th), edges, centres, radii, own)
 
 
 @njit(cache=True)
-def clearance_points_serial(configs, edges, centres, radii, out):
+def clearance_points_serial(configs, edges, centres, radii, polys, out):
     """:func:`clearance_points` on one thread: for a few configurations at a time (no thread start-up)."""
     for n in range(configs.shape[0]):
         out[n] = _clearance_at(
-            configs[n, 0], configs[n, 1], math.cos(configs[n, 2]), math.sin(configs[n, 2]), edges, centres, radii
+            configs[n, 0], configs[n, 1], math.cos(configs[n, 2]), math.sin(configs[n, 2]), edges, centres, radii, polys
         )

@@ -1,8 +1,9 @@
 """Private numba kernels: signed clearance between a placed polygon and polygon fingers, and certified cells.
 
-No input checks here: the public functions in :mod:`cspace.clearance` (``polygon_clearance``,
-``classify_polygon_fingers``) validate and convert their inputs, then call these. Lengths are mm,
-angles radians.
+No input checks here: :mod:`cspace.clearance` (``PolygonFingers``, ``classify``, ``clearance``)
+validates and converts the inputs; the classifiers of :mod:`cspace._kernels` (whole grids, on-demand
+fills, refinement, energy leaves) call :func:`_polygons_class` and :func:`_polygons_clearance` for the
+polygon fingers of a hand, after its disc fingers. Lengths are mm, angles radians.
 
 Edge rows
 ---------
@@ -12,9 +13,12 @@ length. Inside-ness is by the even-odd rule over all rows, as in :mod:`cspace._k
 ``_signed_distance`` reads the first four columns and so takes these rows too). The object's rows are
 in its own frame (reference point at the origin, every point within ``part_radius`` of it); the
 fingers' rows are in the world frame, all fingers' rows one after another, finger ``f`` the rows
-``offsets[f]:offsets[f + 1]``, inside its bounding circle ``circles[f] = (cx, cy, r, err)`` (``err`` its
-polygonization error). A finger is taken into the object's frame (``R(-theta) (p - (x, y))``) once per
-configuration it is measured at.
+``offsets[f]:offsets[f + 1]``, inside its bounding circle ``circles[f] = (cx, cy, r, err, pad)`` (``err`` its
+polygonization error, ``pad`` a rounding radius: the finger is the polygon grown by ``pad``, see below).
+The kernels take them as one tuple ``polys = (rows, offsets, circles, buf, tbuf)``, with two scratch
+buffers: ``buf`` of at least the most rows of one finger, ``tbuf`` of at least one more than the most
+rows of a finger or of the object (each thread its own). A finger is taken into the object's frame
+(``R(-theta) (p - (x, y))``) once per configuration it is measured at.
 
 The signed clearance ``v(A, B)``
 --------------------------------
@@ -39,6 +43,13 @@ boundary (negative inside it). Then:
   some vertex is inside the other polygon, or edges cross properly and a piece of a crossing edge
   between two crossings (or a crossing and a vertex) lies inside.
 - ``v = 0``: touching (or an overlap seen only at depth zero, which a proper crossing rules out).
+
+A padded finger ``B + D(pad)`` (the polygon grown by ``pad``: a soft layer of that thickness, or a
+rounded jaw) has the clearance ``v - pad``, with the same meaning: when ``v > pad`` it is the distance;
+when ``0 < v <= pad`` the part is within ``pad`` of ``B`` and (distance being 1-Lipschitz under
+translation) must move at least ``pad - v`` to leave the grown finger; when ``v <= 0`` a candidate at
+depth ``-v`` inside ``B`` must move at least ``pad - v`` to be farther than ``pad`` from it. A disc
+finger is the case of a point grown by its radius (classified by the cheaper disc code).
 
 With a ``cap`` (> 0), only the class of ``v`` against ``+-cap`` is kept: any value whose magnitude
 exceeds ``cap`` may be replaced by one of the same sign whose magnitude is between ``cap`` and the
@@ -66,18 +77,17 @@ most ``m = min(m_A, m_B)`` in the frame where the other polygon stands still. Th
 With ``extra`` added (polygonization errors of the object and the finger, each a sandwich: the true
 shape contains the polygon eroded by the error and lies inside it dilated by it, which moves every
 distance and depth by at most the error; plus a floating-point allowance), the per-finger bound is
-``b_f = half_xy + min(R, u + r) * half_theta + extra + err_f``: FREE when every finger's ``v > b_f``,
-BLOCKED when one finger's ``v < -b_f``, MIXED otherwise. A finger with ``u > R + r + b_f`` is farther
-than ``b_f`` at the centre and is skipped. Disc fingers are classified as in
-:func:`cspace._kernels._classify_box_cs`.
+``b_f = half_xy + min(R, u + r + pad) * half_theta + extra + err_f``: FREE when every finger's
+``v - pad > b_f``, BLOCKED when one finger's ``v - pad < -b_f``, MIXED otherwise. A finger with
+``u > R + r + pad + b_f`` is farther than ``b_f`` at the centre and is skipped.
 """
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from cspace._kernels import BLOCKED, FREE, MIXED, _signed_distance
+from cspace._geometry_kernels import BLOCKED, FREE, MIXED
 
 
 @njit(cache=True, inline="always")
@@ -237,301 +247,45 @@ def _finger_into_frame(x, y, c, s, f_rows, r0, r1, buf):
     return n
 
 
-@njit(cache=True)
-def _clearance_at(x, y, c, s, a_rows, part_radius, centres, radii, f_rows, offsets, circles, buf, tbuf):
-    """Least signed clearance (mm) over disc and polygon fingers at one configuration, unscreened."""
+@njit(cache=True, inline="always")
+def _polygons_clearance(x, y, c, s, a_rows, part_radius, polys):
+    """Least signed clearance (mm) over the polygon fingers ``polys`` at one configuration, unscreened (+inf: none)."""
+    f_rows, offsets, circles, buf, tbuf = polys
     best = np.inf
-    for f in range(centres.shape[0]):
-        ux = centres[f, 0] - x
-        uy = centres[f, 1] - y
-        v = _signed_distance(c * ux + s * uy, -s * ux + c * uy, a_rows) - radii[f]
-        if v < best:
-            best = v
     for f in range(circles.shape[0]):
         n = _finger_into_frame(x, y, c, s, f_rows, offsets[f], offsets[f + 1], buf)
         ux = circles[f, 0] - x
         uy = circles[f, 1] - y
-        v = _pair_clearance(a_rows, part_radius, buf, n, c * ux + s * uy, -s * ux + c * uy, circles[f, 2], np.inf, tbuf)
+        v = (
+            _pair_clearance(a_rows, part_radius, buf, n, c * ux + s * uy, -s * ux + c * uy, circles[f, 2], np.inf, tbuf)
+            - circles[f, 4]
+        )
         if v < best:
             best = v
     return best
 
 
-@njit(parallel=True, cache=True)
-def clearance_points(configs, a_rows, part_radius, centres, radii, f_rows, offsets, circles, buf_rows, out):
-    """Exact signed clearance (mm) at each configuration ``(x mm, y mm, theta rad)`` of ``configs``.
-
-    ``buf_rows`` is the most rows of one finger (the size of the per-thread buffer).
-    """
-    nt = max(buf_rows, a_rows.shape[0]) + 1
-    chunk = 256
-    for ci in prange((configs.shape[0] + chunk - 1) // chunk):
-        buf = np.empty((buf_rows, 7))
-        tbuf = np.empty(nt)
-        for n in range(ci * chunk, min((ci + 1) * chunk, configs.shape[0])):
-            th = configs[n, 2]
-            out[n] = _clearance_at(
-                configs[n, 0],
-                configs[n, 1],
-                math.cos(th),
-                math.sin(th),
-                a_rows,
-                part_radius,
-                centres,
-                radii,
-                f_rows,
-                offsets,
-                circles,
-                buf,
-                tbuf,
-            )
-
-
 @njit(cache=True, inline="always")
-def _classify_box_cs(
-    x, y, c, s, a_rows, part_radius, centres, radii, f_rows, offsets, circles, half_xy, half_theta, extra, buf, tbuf
-):
-    """Certified class of the box about ``(x, y, theta)`` (``c, s`` its cos, sin); see the module docstring."""
+def _polygons_class(x, y, c, s, a_rows, part_radius, polys, half_xy, half_theta, extra):
+    """Certified class (FREE, MIXED, BLOCKED) of the box about ``(x, y, theta)`` against the polygon fingers.
+
+    ``c, s`` are cos, sin of the box's centre angle; the bound per finger is the module docstring's.
+    """
+    f_rows, offsets, circles, buf, tbuf = polys
     all_free = True
-    for f in range(centres.shape[0]):
-        ux = centres[f, 0] - x
-        uy = centres[f, 1] - y
-        u = math.sqrt(ux * ux + uy * uy)
-        b = half_xy + min(part_radius, u) * half_theta + extra
-        if u > part_radius + radii[f] + b:
-            continue
-        v = _signed_distance(c * ux + s * uy, -s * ux + c * uy, a_rows) - radii[f]
-        if v < -b:
-            return BLOCKED
-        if v <= b:
-            all_free = False
     for f in range(circles.shape[0]):
         ux = circles[f, 0] - x
         uy = circles[f, 1] - y
         u = math.sqrt(ux * ux + uy * uy)
         r = circles[f, 2]
-        b = half_xy + min(part_radius, u + r) * half_theta + extra + circles[f, 3]
-        if u > part_radius + r + b:
+        pad = circles[f, 4]
+        b = half_xy + min(part_radius, u + r + pad) * half_theta + extra + circles[f, 3]
+        if u > part_radius + r + pad + b:
             continue
         n = _finger_into_frame(x, y, c, s, f_rows, offsets[f], offsets[f + 1], buf)
-        v = _pair_clearance(a_rows, part_radius, buf, n, c * ux + s * uy, -s * ux + c * uy, r, b, tbuf)
+        v = _pair_clearance(a_rows, part_radius, buf, n, c * ux + s * uy, -s * ux + c * uy, r, b + pad, tbuf) - pad
         if v < -b:
             return BLOCKED
         if v <= b:
             all_free = False
     return FREE if all_free else MIXED
-
-
-@njit(cache=True)
-def _range_class(
-    i0,
-    i1,
-    j0,
-    j1,
-    k0,
-    k1,
-    xs,
-    ys,
-    thetas,
-    a_rows,
-    part_radius,
-    centres,
-    radii,
-    f_rows,
-    offsets,
-    circles,
-    cell_mm,
-    cell_rad,
-    extra,
-    buf,
-    tbuf,
-):
-    """Certified class of the box of cells ``[i0, i1) x [j0, j1) x [k0, k1)`` as a whole."""
-    half_x = 0.5 * (i1 - i0) * cell_mm
-    half_y = 0.5 * (j1 - j0) * cell_mm
-    th = 0.5 * (thetas[k0] + thetas[k1 - 1])
-    return _classify_box_cs(
-        0.5 * (xs[i0] + xs[i1 - 1]),
-        0.5 * (ys[j0] + ys[j1 - 1]),
-        math.cos(th),
-        math.sin(th),
-        a_rows,
-        part_radius,
-        centres,
-        radii,
-        f_rows,
-        offsets,
-        circles,
-        math.sqrt(half_x * half_x + half_y * half_y),
-        0.5 * (k1 - k0) * cell_rad,
-        extra,
-        buf,
-        tbuf,
-    )
-
-
-@njit(cache=True)
-def classify_block(
-    bi,
-    bj,
-    bt,
-    xs,
-    ys,
-    thetas,
-    a_rows,
-    part_radius,
-    centres,
-    radii,
-    f_rows,
-    offsets,
-    circles,
-    cell_mm,
-    cell_rad,
-    extra,
-    block,
-    buf,
-    tbuf,
-    out,
-):
-    """Certified classes of the cells of block ``(bi, bj, bt)`` into ``out``, as :func:`cspace._kernels.classify_block`.
-
-    The block as a whole first, then its 2 x 2 x 2-cell sub-blocks, then single cells: a class
-    decided for a box holds for every cell inside it.
-    """
-    nx, ny, nt = out.shape
-    i0 = bi * block
-    i1 = min(i0 + block, nx)
-    j0 = bj * block
-    j1 = min(j0 + block, ny)
-    k0 = bt * block
-    k1 = min(k0 + block, nt)
-    cls = _range_class(
-        i0,
-        i1,
-        j0,
-        j1,
-        k0,
-        k1,
-        xs,
-        ys,
-        thetas,
-        a_rows,
-        part_radius,
-        centres,
-        radii,
-        f_rows,
-        offsets,
-        circles,
-        cell_mm,
-        cell_rad,
-        extra,
-        buf,
-        tbuf,
-    )
-    if cls != MIXED:
-        out[i0:i1, j0:j1, k0:k1] = cls
-        return
-    cell_half_xy = 0.5 * math.sqrt(2.0) * cell_mm
-    cell_half_theta = 0.5 * cell_rad
-    for si in range(i0, i1, 2):
-        si1 = min(si + 2, i1)
-        for sj in range(j0, j1, 2):
-            sj1 = min(sj + 2, j1)
-            for sk in range(k0, k1, 2):
-                sk1 = min(sk + 2, k1)
-                sub = MIXED
-                if (si1 - si) * (sj1 - sj) * (sk1 - sk) > 1:
-                    sub = _range_class(
-                        si,
-                        si1,
-                        sj,
-                        sj1,
-                        sk,
-                        sk1,
-                        xs,
-                        ys,
-                        thetas,
-                        a_rows,
-                        part_radius,
-                        centres,
-                        radii,
-                        f_rows,
-                        offsets,
-                        circles,
-                        cell_mm,
-                        cell_rad,
-                        extra,
-                        buf,
-                        tbuf,
-                    )
-                if sub != MIXED:
-                    out[si:si1, sj:sj1, sk:sk1] = sub
-                    continue
-                for k in range(sk, sk1):
-                    c = math.cos(thetas[k])
-                    s = math.sin(thetas[k])
-                    for i in range(si, si1):
-                        for j in range(sj, sj1):
-                            out[i, j, k] = _classify_box_cs(
-                                xs[i],
-                                ys[j],
-                                c,
-                                s,
-                                a_rows,
-                                part_radius,
-                                centres,
-                                radii,
-                                f_rows,
-                                offsets,
-                                circles,
-                                cell_half_xy,
-                                cell_half_theta,
-                                extra,
-                                buf,
-                                tbuf,
-                            )
-
-
-@njit(parallel=True, cache=True)
-def classify_grid(
-    xs, ys, thetas, a_rows, part_radius, centres, radii, f_rows, offsets, circles, buf_rows, cell_mm, cell_rad, extra,
-    block, out
-):  # fmt: skip
-    """Certified class of every cell: FREE (2), MIXED (1) or BLOCKED (0), into ``out`` (int8).
-
-    Disc fingers ``centres, radii`` and polygon fingers ``f_rows, offsets, circles`` together;
-    ``buf_rows`` is the most rows of one finger. Block by block (:func:`classify_block`), the x
-    blocks in parallel, each thread with its own buffers.
-    """
-    nx, ny, nt = out.shape
-    nbx = (nx + block - 1) // block
-    nby = (ny + block - 1) // block
-    nbt = (nt + block - 1) // block
-    ncross = max(buf_rows, a_rows.shape[0]) + 1
-    for bi in prange(nbx):
-        buf = np.empty((buf_rows, 7))
-        tbuf = np.empty(ncross)
-        for bj in range(nby):
-            for bt in range(nbt):
-                classify_block(
-                    bi,
-                    bj,
-                    bt,
-                    xs,
-                    ys,
-                    thetas,
-                    a_rows,
-                    part_radius,
-                    centres,
-                    radii,
-                    f_rows,
-                    offsets,
-                    circles,
-                    cell_mm,
-                    cell_rad,
-                    extra,
-                    block,
-                    buf,
-                    tbuf,
-                    out,
-                )

@@ -607,6 +607,7 @@ def _split(
     part_radius,
     centres,
     radii,
+    polys,
     extra,
 ):
     """Split each leaf of ``ids`` (a grid cell or a tree leaf) into 8 classified children; new tree size."""
@@ -647,7 +648,7 @@ def _split(
             x = x_lo + (a + 0.5) / f * cell_mm
             y = y_lo + (b + 0.5) / f * cell_mm
             th = theta_lo + ((e + 0.5) / f - 0.5) * cell_rad
-            tcls[n] = _classify_box(x, y, th, edges, part_radius, centres, radii, half_xy, half_th, extra)
+            tcls[n] = _classify_box(x, y, th, edges, part_radius, centres, radii, polys, half_xy, half_th, extra)
         n_tree += 8
     return n_tree
 
@@ -701,10 +702,12 @@ def _soft_cells(
     r_radius,
     r_centres,
     r_radii,
+    r_polys,
     s_edges,
     s_radius,
     s_centres,
     s_radii,
+    s_polys,
     extra,
 ):
     """Split the grid cells ``cells`` (rows i, j, k) that may be soft-free, depth first.
@@ -751,14 +754,15 @@ def _soft_cells(
             x = x_lo + (a + 0.5) / f * cell_mm
             y = y_lo + (b + 0.5) / f * cell_mm
             th = theta_lo + ((e + 0.5) / f - 0.5) * cell_rad
-            if _classify_box(x, y, th, r_edges, r_radius, r_centres, r_radii, half_xy, half_th, extra) == _B_BLOCKED:
+            cr = _classify_box(x, y, th, r_edges, r_radius, r_centres, r_radii, r_polys, half_xy, half_th, extra)
+            if cr == _B_BLOCKED:
                 continue
-            cs = _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, half_xy, half_th, extra)
+            cs = _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, s_polys, half_xy, half_th, extra)
             if cs == _B_BLOCKED:
                 continue
             if lk and (
                 cs == _B_FREE
-                or _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, 0.0, 0.0, extra) == _B_FREE
+                or _classify_box(x, y, th, s_edges, s_radius, s_centres, s_radii, s_polys, 0.0, 0.0, extra) == _B_FREE
             ):
                 return 1, x, y, th
             if l1 < max_level:

@@ -1,4 +1,4 @@
-"""Signed clearance between an object part and disc fingers, and certified cell classes.
+"""Signed clearance between an object part and a hand's fingers (discs and polygons), and certified cell classes.
 
 The clearance of a configuration ``q = (x, y, theta)`` is
 
@@ -31,16 +31,27 @@ circle of radius ``u_i``, so its clearance changes by at most
 ``b_i = sqrt(hx^2 + hy^2) + min(R, u_i) * htheta + e``. A cell is FREE when every
 finger's centre clearance exceeds its ``b_i``, BLOCKED when one finger's is
 below ``-b_i``, and MIXED otherwise (``cspace._kernels._classify_box``).
+
+Polygon fingers
+---------------
+A finger may instead be a polygon (a jaw, a pad, a wall), optionally grown by a
+pad radius (a soft layer of that thickness): :class:`PolygonFingers` holds the
+polygon fingers of a hand at one setting, and every function here takes them as
+``polygons=`` beside the disc fingers. Their clearance is the signed distance
+between the placed part and the finger (a proven penetration depth where they
+overlap), with the same cell bound, the turn's share measured to the far side of
+the finger's bounding circle; the proof is in :mod:`cspace._polygon_kernels`.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
-from cspace import _kernels, _polygon_kernels
+from cspace import _kernels
 from cspace.grid import GridSpec
 from cspace.hands import finger_arrays
 from cspace.shapes import validate_polygon
@@ -58,9 +69,7 @@ __all__ = [
     "clearance_on_grid",
     "classify",
     "polygon_rows",
-    "finger_polygon_arrays",
-    "polygon_clearance",
-    "classify_polygon_fingers",
+    "PolygonFingers",
 ]
 
 FREE, MIXED, BLOCKED = int(_kernels.FREE), int(_kernels.MIXED), int(_kernels.BLOCKED)
@@ -89,101 +98,8 @@ def cell_bound(grid: GridSpec, part_radius: float, polygonization_error: float =
     return half_diag + part_radius * math.radians(grid.cell_deg) / 2 + polygonization_error + FLOAT_ALLOWANCE_MM
 
 
-def clearance(geom, centres, radii, configs) -> np.ndarray:
-    """Exact clearance (mm) at configurations ``configs``, shape ``(n, 3)``: x mm, y mm, theta degrees."""
-    centres, radii = finger_arrays(centres, radii)
-    q = np.array(configs, dtype=np.float64).reshape(-1, 3)
-    q[:, 2] = np.radians(q[:, 2])
-    out = np.empty(q.shape[0])
-    _kernels.clearance_points(q, polygon_edges(geom), centres, radii, out)
-    return out
-
-
-def clearance_function(geom, centres, radii):
-    """A fast exact clearance (mm) of ``geom`` against fixed fingers, for many small queries.
-
-    The polygon is validated and its edges built once; the returned function takes
-    ``configs`` of shape ``(n, 3)`` (x mm, y mm, theta degrees) like :func:`clearance`.
-    """
-    centres, radii = finger_arrays(centres, radii)
-    edges = polygon_edges(geom)
-
-    def measure(configs) -> np.ndarray:
-        q = np.array(configs, dtype=np.float64).reshape(-1, 3)
-        q[:, 2] = np.radians(q[:, 2])
-        out = np.empty(q.shape[0])
-        _kernels.clearance_points_serial(q, edges, centres, radii, out)
-        return out
-
-    return measure
-
-
-def _trig(grid: GridSpec):
-    th = np.radians(grid.thetas_deg)
-    return np.ascontiguousarray(np.cos(th)), np.ascontiguousarray(np.sin(th))
-
-
-def clearance_on_grid(geom, centres, radii, grid: GridSpec) -> np.ndarray:
-    """Exact clearance (mm) at every cell centre of ``grid``, shape ``(nx, ny, ntheta)``, float64."""
-    centres, radii = finger_arrays(centres, radii)
-    out = np.empty(grid.shape)
-    c, s = _trig(grid)
-    _kernels.clearance_grid(grid.xs, grid.ys, c, s, polygon_edges(geom), centres, radii, out)
-    return out
-
-
-def classifier_inputs(geom, centres, radii, polygonization_error: float):
-    """What the certified classifier needs of a part and its fingers (validated).
-
-    Returns ``(centres, radii, edges, part_radius, extra)``: finger centres and radii (mm), the part's
-    edge array, its largest distance from its reference point (mm), and the bound added to each cell's
-    (the polygonization error and the floating-point allowance, mm).
-    """
-    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
-        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
-    centres, radii = finger_arrays(centres, radii)
-    coords = shapely.get_coordinates(geom)
-    part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
-    return centres, radii, polygon_edges(geom), part_radius, polygonization_error + FLOAT_ALLOWANCE_MM
-
-
-def classify(geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0) -> np.ndarray:
-    """Certified class of every cell: ``FREE``, ``MIXED`` or ``BLOCKED``, shape ``(nx, ny, ntheta)``, int8.
-
-    Parameters
-    ----------
-    geom : Polygon or MultiPolygon
-        The object part in its own frame, mm (reference point at the origin).
-    centres : array_like, shape (n, 2)
-        Finger centres, mm.
-    radii : array_like, shape (n,)
-        Finger radii, mm.
-    grid : GridSpec
-    polygonization_error : float
-        Largest distance (mm) between ``geom`` and the curved shape it stands for.
-    """
-    centres, radii, edges, part_radius, extra = classifier_inputs(geom, centres, radii, polygonization_error)
-    out = np.empty(grid.shape, dtype=np.int8)
-    _kernels.classify_grid(
-        grid.xs,
-        grid.ys,
-        np.radians(grid.thetas_deg),
-        edges,
-        part_radius,
-        centres,
-        radii,
-        grid.cell_mm,
-        math.radians(grid.cell_deg),
-        extra,
-        _BLOCK,
-        out,
-    )
-    return out
-
-
-# ------------------------------------------------------------------------------ polygon fingers
 def polygon_rows(geom) -> np.ndarray:
-    """The edge rows of a valid Polygon or MultiPolygon as the polygon-finger kernels take them, mm.
+    """The edge rows of a valid Polygon or MultiPolygon as the kernels take them, mm.
 
     Shape ``(n_edges, 7)``: ``(x0, y0, x1, y1, mx, my, h)``, each edge of :func:`polygon_edges` (all rings,
     holes included) with its midpoint and half length.
@@ -194,156 +110,200 @@ def polygon_rows(geom) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack([e, mid, half]), dtype=np.float64)
 
 
-def finger_polygon_arrays(polygons, polygonization_error=0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Polygon fingers (world frame, mm) as the kernels take them: ``(rows, offsets, circles)``.
-
-    Parameters
-    ----------
-    polygons : sequence of Polygon or MultiPolygon
-        The fingers in the world frame, mm; holes and several parts are allowed (a fixed wall with a
-        window, a pair of pads that move together).
-    polygonization_error : float or sequence of float
-        For each finger (or one for all), how far (mm) the polygon may be from the finger it stands for:
-        the true finger contains the polygon eroded by it and lies inside the polygon dilated by it.
-
-    Returns
-    -------
-    rows : ndarray, shape (n_rows, 7)
-        Every finger's :func:`polygon_rows`, one finger after another.
-    offsets : ndarray, shape (n_fingers + 1,), int64
-        Finger ``f`` is ``rows[offsets[f]:offsets[f + 1]]``.
-    circles : ndarray, shape (n_fingers, 4)
-        ``(cx, cy, r, err)``: a circle holding the finger (the centre of its bounding box and its
-        farthest vertex from there, mm) and its polygonization error (mm).
-    """
-    polygons = list(polygons)
-    errors = np.broadcast_to(np.asarray(polygonization_error, dtype=np.float64), (len(polygons),))
-    if not np.all(np.isfinite(errors) & (errors >= 0)):
-        raise ValueError(f"finger polygonization errors must be finite and >= 0 mm, got {errors.tolist()}")
-    blocks = [polygon_rows(validate_polygon(g, "finger polygon")) for g in polygons]
-    offsets = np.zeros(len(blocks) + 1, dtype=np.int64)
-    offsets[1:] = np.cumsum([b.shape[0] for b in blocks])
-    circles = np.empty((len(blocks), 4))
-    for f, b in enumerate(blocks):
-        lo, hi = b[:, :2].min(axis=0), b[:, :2].max(axis=0)
-        c = 0.5 * (lo + hi)
-        circles[f] = (c[0], c[1], float(np.max(np.hypot(b[:, 0] - c[0], b[:, 1] - c[1]))), errors[f])
-    rows = np.ascontiguousarray(np.vstack(blocks)) if blocks else np.empty((0, 7))
-    return rows, offsets, circles
-
-
-def _mixed_inputs(geom, polygons, centres, radii, finger_polygonization_error):
-    if centres is None and radii is None:
-        disc_c, disc_r = np.empty((0, 2)), np.empty(0)
-    else:
-        disc_c, disc_r = finger_arrays(centres, radii)
-    rows, offsets, circles = finger_polygon_arrays(polygons, finger_polygonization_error)
-    if disc_c.shape[0] + circles.shape[0] == 0:
-        raise ValueError("a hand needs at least one finger (disc or polygon)")
-    a_rows = polygon_rows(geom)
-    part_radius = float(np.max(np.hypot(a_rows[:, 0], a_rows[:, 1])))
-    buf_rows = int(np.max(np.diff(offsets))) if circles.shape[0] else 0
-    return a_rows, part_radius, disc_c, disc_r, rows, offsets, circles, buf_rows
-
-
-def polygon_clearance(geom, polygons, configs, *, centres=None, radii=None) -> np.ndarray:
-    """Signed clearance (mm) of ``geom`` placed at ``configs`` against polygon fingers (and disc fingers).
-
-    At each configuration the least over the fingers of: for a disc finger, the clearance of
-    :func:`clearance` (distance from its centre to the part's boundary, negative inside, minus its
-    radius); for a polygon finger, the value ``v`` of :mod:`cspace._polygon_kernels`: the distance
-    between the placed part and the finger when they are disjoint (``v > 0`` only then), ``0`` when they
-    touch, and when their interiors overlap a negative number whose magnitude is a lower bound on the
-    least translation that separates them (the largest depth of a vertex, or of a point of an edge
-    between two crossings, of one polygon inside the other). ``v < 0`` only when they overlap.
-
-    Parameters
-    ----------
-    geom : Polygon or MultiPolygon
-        The object part in its own frame, mm (reference point at the origin).
-    polygons : sequence of Polygon or MultiPolygon
-        Polygon fingers in the world frame, mm (may be empty when there are disc fingers).
-    configs : array_like, shape (n, 3)
-        Configurations: x mm, y mm, theta degrees.
-    centres : array_like, shape (k, 2), optional
-        Disc finger centres, mm.
-    radii : array_like, shape (k,), optional
-        Disc finger radii, mm.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        The clearance at each configuration, mm.
-    """
-    a_rows, part_radius, disc_c, disc_r, rows, offsets, circles, buf_rows = _mixed_inputs(
-        geom, polygons, centres, radii, 0.0
-    )
-    q = np.array(configs, dtype=np.float64).reshape(-1, 3)
-    q[:, 2] = np.radians(q[:, 2])
-    out = np.empty(q.shape[0])
-    _polygon_kernels.clearance_points(q, a_rows, part_radius, disc_c, disc_r, rows, offsets, circles, buf_rows, out)
+def _per_finger(name: str, value, n: int) -> np.ndarray:
+    out = np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)).copy()
+    if not np.all(np.isfinite(out) & (out >= 0)):
+        raise ValueError(f"finger {name} must be finite and >= 0 mm, got {out.tolist()}")
     return out
 
 
-def classify_polygon_fingers(
-    geom,
-    polygons,
-    grid: GridSpec,
-    *,
-    centres=None,
-    radii=None,
-    polygonization_error: float = 0.0,
-    finger_polygonization_error=0.0,
-) -> np.ndarray:
-    """Certified class of every cell against polygon fingers (and disc fingers): shape ``(nx, ny, ntheta)``, int8.
+@dataclass(frozen=True, eq=False)
+class PolygonFingers:
+    """The polygon fingers of a hand at one setting, world frame, as the kernels take them (mm).
 
-    ``FREE`` cells are free of every finger at each of their configurations, ``BLOCKED`` cells overlap
-    some finger at each of theirs, ``MIXED`` cells are undecided. A polygon finger whose bounding circle
-    (centre at distance ``u`` from the cell's centre, radius ``r``) moves, over a cell, by at most
-    ``b = sqrt(hx^2 + hy^2) + min(R, u + r) * htheta + e`` relative to the part (``R`` the part's
-    radius, ``e`` the polygonization errors and a floating-point allowance): the cell is FREE of it
-    when the clearance of :func:`polygon_clearance` at the centre exceeds ``b``, BLOCKED by it when
-    that is below ``-b`` (the proof is in :mod:`cspace._polygon_kernels`). A finger farther than
-    ``R + r + b`` is not measured at all. Disc fingers are classified as by :func:`classify`.
+    Build with :meth:`of`. Finger ``f`` is ``rows[offsets[f]:offsets[f + 1]]`` (its edge rows, see
+    :func:`polygon_rows`) grown by ``circles[f, 4]`` (its pad, mm), inside the bounding circle
+    ``circles[f, :3] = (cx, cy, r)`` of its polygon (mm), with the polygonization error ``circles[f, 3]``
+    (mm: the true finger contains the polygon eroded by it and lies inside the polygon dilated by it).
+    """
+
+    rows: np.ndarray
+    offsets: np.ndarray
+    circles: np.ndarray
+    shapes: tuple = ()
+
+    @classmethod
+    def of(cls, polygons, pads=0.0, errors=0.0) -> PolygonFingers:
+        """Polygon fingers from shapely polygons in the world frame (mm).
+
+        Parameters
+        ----------
+        polygons : sequence of Polygon or MultiPolygon
+            The fingers, world frame, mm; holes and several parts are allowed (a wall with a window,
+            two pads that move together).
+        pads : float or sequence of float
+            For each finger (or one for all), how far it reaches beyond its polygon, mm (>= 0): the
+            finger is the polygon grown by a disc of that radius (a soft layer, a rounded jaw).
+        errors : float or sequence of float
+            For each finger (or one for all), its polygonization error, mm (>= 0).
+        """
+        polygons = list(polygons)
+        n = len(polygons)
+        pads = _per_finger("pad", pads, n)
+        errors = _per_finger("polygonization error", errors, n)
+        blocks = [polygon_rows(validate_polygon(g, "finger polygon")) for g in polygons]
+        offsets = np.zeros(n + 1, dtype=np.int64)
+        offsets[1:] = np.cumsum([b.shape[0] for b in blocks])
+        circles = np.empty((n, 5))
+        for f, b in enumerate(blocks):
+            lo, hi = b[:, :2].min(axis=0), b[:, :2].max(axis=0)
+            c = 0.5 * (lo + hi)
+            r = float(np.max(np.hypot(b[:, 0] - c[0], b[:, 1] - c[1])))
+            circles[f] = (c[0], c[1], r, errors[f], pads[f])
+        rows = np.ascontiguousarray(np.vstack(blocks)) if blocks else np.empty((0, 7))
+        return cls(rows, offsets, np.ascontiguousarray(circles), tuple(polygons))
+
+    @classmethod
+    def none(cls) -> PolygonFingers:
+        """No polygon finger."""
+        return cls.of([])
+
+    def __len__(self) -> int:
+        return int(self.circles.shape[0])
+
+    def kernel_tuple(self, object_rows: int) -> tuple:
+        """``(rows, offsets, circles, buf, tbuf)`` for the kernels, buffers sized for ``object_rows`` edges."""
+        most = int(np.max(np.diff(self.offsets))) if len(self) else 0
+        return (self.rows, self.offsets, self.circles, np.empty((most, 7)), np.empty(max(most, object_rows) + 1))
+
+    def reach(self) -> tuple[np.ndarray, np.ndarray]:
+        """Discs that hold the fingers: centres ``(n, 2)`` and radii ``(n,)`` (bounding circle + pad + error), mm."""
+        c = self.circles
+        return np.ascontiguousarray(c[:, :2]), np.ascontiguousarray(c[:, 2] + c[:, 3] + c[:, 4])
+
+    def geometry(self, *, quad_segs: int = 16) -> list:
+        """The fingers as shapely polygons (each grown by its pad), world frame, mm, for drawing."""
+        pads = self.circles[:, 4]
+        return [g.buffer(float(p), quad_segs=quad_segs) if p > 0 else g for g, p in zip(self.shapes, pads, strict=True)]
+
+
+def _hand_arrays(centres, radii, polygons: PolygonFingers | None):
+    """Disc fingers (possibly none when there are polygon fingers) and the polygon fingers, checked."""
+    polygons = PolygonFingers.none() if polygons is None else polygons
+    if not isinstance(polygons, PolygonFingers):
+        raise TypeError(f"polygons must be a cspace.clearance.PolygonFingers, got {type(polygons).__name__}")
+    c = np.asarray(centres if centres is not None else np.empty((0, 2)), dtype=np.float64).reshape(-1, 2)
+    if c.shape[0] == 0:
+        if not len(polygons):
+            raise ValueError("a hand needs at least one finger (disc or polygon)")
+        return np.empty((0, 2)), np.empty(0), polygons
+    centres, radii = finger_arrays(c, radii)
+    return centres, radii, polygons
+
+
+def clearance(geom, centres, radii, configs, *, polygons: PolygonFingers | None = None) -> np.ndarray:
+    """Exact clearance (mm) at configurations ``configs``, shape ``(n, 3)``: x mm, y mm, theta degrees.
+
+    ``centres`` (mm, ``(k, 2)``) and ``radii`` (mm) are the disc fingers, ``polygons`` the polygon
+    fingers (:class:`PolygonFingers`); a negative value at a polygon finger is a proven penetration depth.
+    """
+    centres, radii, polygons = _hand_arrays(centres, radii, polygons)
+    q = np.array(configs, dtype=np.float64).reshape(-1, 3)
+    q[:, 2] = np.radians(q[:, 2])
+    out = np.empty(q.shape[0])
+    rows = polygon_rows(geom)
+    _kernels.clearance_points(q, rows, centres, radii, polygons.kernel_tuple(rows.shape[0]), out)
+    return out
+
+
+def clearance_function(geom, centres, radii, *, polygons: PolygonFingers | None = None):
+    """A fast exact clearance (mm) of ``geom`` against fixed fingers, for many small queries.
+
+    The polygon is validated and its edges built once; the returned function takes
+    ``configs`` of shape ``(n, 3)`` (x mm, y mm, theta degrees) like :func:`clearance`.
+    """
+    centres, radii, polygons = _hand_arrays(centres, radii, polygons)
+    rows = polygon_rows(geom)
+    polys = polygons.kernel_tuple(rows.shape[0])
+
+    def measure(configs) -> np.ndarray:
+        q = np.array(configs, dtype=np.float64).reshape(-1, 3)
+        q[:, 2] = np.radians(q[:, 2])
+        out = np.empty(q.shape[0])
+        _kernels.clearance_points_serial(q, rows, centres, radii, polys, out)
+        return out
+
+    return measure
+
+
+def _trig(grid: GridSpec):
+    th = np.radians(grid.thetas_deg)
+    return np.ascontiguousarray(np.cos(th)), np.ascontiguousarray(np.sin(th))
+
+
+def clearance_on_grid(geom, centres, radii, grid: GridSpec, *, polygons: PolygonFingers | None = None) -> np.ndarray:
+    """Exact clearance (mm) at every cell centre of ``grid``, shape ``(nx, ny, ntheta)``, float64."""
+    centres, radii, polygons = _hand_arrays(centres, radii, polygons)
+    out = np.empty(grid.shape)
+    c, s = _trig(grid)
+    rows = polygon_rows(geom)
+    _kernels.clearance_grid(grid.xs, grid.ys, c, s, rows, centres, radii, polygons.kernel_tuple(rows.shape[0]), out)
+    return out
+
+
+def classifier_inputs(geom, centres, radii, polygonization_error: float, *, polygons: PolygonFingers | None = None):
+    """What the certified classifier needs of a part and its fingers (validated).
+
+    Returns ``(centres, radii, polys, edges, part_radius, extra)``: disc finger centres and radii (mm), the
+    polygon fingers as the kernels take them (:meth:`PolygonFingers.kernel_tuple`), the part's edge rows
+    (:func:`polygon_rows`), its largest distance from its reference point (mm), and the bound added to each
+    cell's (the polygonization error and the floating-point allowance, mm).
+    """
+    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
+        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
+    centres, radii, polygons = _hand_arrays(centres, radii, polygons)
+    coords = shapely.get_coordinates(geom)
+    part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
+    rows = polygon_rows(geom)
+    polys = polygons.kernel_tuple(rows.shape[0])
+    return centres, radii, polys, rows, part_radius, polygonization_error + FLOAT_ALLOWANCE_MM
+
+
+def classify(
+    geom, centres, radii, grid: GridSpec, *, polygonization_error: float = 0.0, polygons: PolygonFingers | None = None
+) -> np.ndarray:
+    """Certified class of every cell: ``FREE``, ``MIXED`` or ``BLOCKED``, shape ``(nx, ny, ntheta)``, int8.
 
     Parameters
     ----------
     geom : Polygon or MultiPolygon
         The object part in its own frame, mm (reference point at the origin).
-    polygons : sequence of Polygon or MultiPolygon
-        Polygon fingers in the world frame, mm (may be empty when there are disc fingers).
-    grid : GridSpec
-    centres : array_like, shape (k, 2), optional
-        Disc finger centres, mm.
-    radii : array_like, shape (k,), optional
+    centres : array_like, shape (n, 2)
+        Disc finger centres, mm (may be empty when there are polygon fingers).
+    radii : array_like, shape (n,)
         Disc finger radii, mm.
+    grid : GridSpec
     polygonization_error : float
         Largest distance (mm) between ``geom`` and the curved shape it stands for.
-    finger_polygonization_error : float or sequence of float
-        The same for each polygon finger (or one for all), mm: the true finger contains the polygon
-        eroded by it and lies inside the polygon dilated by it.
+    polygons : PolygonFingers, optional
+        The hand's polygon fingers at this setting (world frame, mm).
     """
-    if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
-        raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
-    a_rows, part_radius, disc_c, disc_r, rows, offsets, circles, buf_rows = _mixed_inputs(
-        geom, polygons, centres, radii, finger_polygonization_error
+    centres, radii, polys, edges, part_radius, extra = classifier_inputs(
+        geom, centres, radii, polygonization_error, polygons=polygons
     )
     out = np.empty(grid.shape, dtype=np.int8)
-    _polygon_kernels.classify_grid(
+    _kernels.classify_grid(
         grid.xs,
         grid.ys,
         np.radians(grid.thetas_deg),
-        a_rows,
+        edges,
         part_radius,
-        disc_c,
-        disc_r,
-        rows,
-        offsets,
-        circles,
-        buf_rows,
+        centres,
+        radii,
+        polys,
         grid.cell_mm,
         math.radians(grid.cell_deg),
-        polygonization_error + FLOAT_ALLOWANCE_MM,
+        extra,
         _BLOCK,
         out,
     )

@@ -325,11 +325,11 @@ class _Tree:
         rho = math.hypot(float(com[0]), float(com[1]))
         phase = math.atan2(float(com[1]), float(com[0])) - math.atan2(uy, ux) if rho else 0.0
         order = max(1, round(360.0 / grid.period_deg))
-        centres, radii, edges, part_radius, extra = part
+        centres, radii, polys, edges, part_radius, extra = part
         # The signed distance at the reference point (minus: inside), for the angle-free enclosure of
         # cspace._energy_kernels._classify_leaf; widened by the floating-point allowance in extra.
         inner = -float(_signed_distance(0.0, 0.0, np.ascontiguousarray(edges, dtype=np.float64)))
-        self.classify_args = (edges, part_radius, centres, radii, extra, inner)
+        self.classify_args = (edges, part_radius, centres, radii, polys, extra, inner)
         self.height_args = (ux, uy, rho, phase, order, math.radians(grid.period_deg), HEIGHT_ALLOWANCE_MM)
 
     def _alloc(self, cap: int) -> None:
@@ -693,7 +693,7 @@ def refine_height_bounds(
     grid : GridSpec
         A theta-periodic grid; its x/y border stands for Q_dist.
     part : tuple
-        ``(centres, radii, edges, part_radius, extra)`` of :func:`cspace.clearance.classifier_inputs`.
+        ``(centres, radii, polys, edges, part_radius, extra)`` of :func:`cspace.clearance.classifier_inputs`.
     down, com : tuple of float
         Gravity direction and the centre of mass in the object's frame (mm).
     q : tuple of float

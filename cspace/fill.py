@@ -19,7 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from cspace import _fill_kernels
-from cspace.clearance import _BLOCK, classifier_inputs
+from cspace.clearance import _BLOCK, PolygonFingers, classifier_inputs
 from cspace.grid import GridSpec
 
 __all__ = ["LazyClasses", "UNSEEN"]
@@ -60,10 +60,11 @@ class LazyClasses:
         *,
         polygonization_error: float = 0.0,
         classes: np.ndarray | None = None,
+        polygons: PolygonFingers | None = None,
     ):
         self.grid = grid
-        self.centres, self.radii, self.edges, self.part_radius, self.extra = classifier_inputs(
-            geom, centres, radii, polygonization_error
+        self.centres, self.radii, self.polys, self.edges, self.part_radius, self.extra = classifier_inputs(
+            geom, centres, radii, polygonization_error, polygons=polygons
         )
         nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
         if classes is None:
@@ -88,6 +89,7 @@ class LazyClasses:
             self.part_radius,
             self.centres,
             self.radii,
+            self.polys,
             g.cell_mm,
             math.radians(g.cell_deg),
             self.extra,

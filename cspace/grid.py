@@ -182,6 +182,7 @@ def make_grid(
     memory_budget_gb: float = DEFAULT_MEMORY_BUDGET_GB,
     pose_theta_deg: float = 0.0,
     bytes_per_cell: int = BYTES_PER_CELL,
+    finger_boxes: np.ndarray | None = None,
 ) -> GridSpec:
     """Choose the x/y window and build the grid; refuse it if it exceeds the memory budget.
 
@@ -210,6 +211,9 @@ def make_grid(
     bytes_per_cell : int
         What the check will hold per cell (``BYTES_PER_CELL`` for a whole-grid check,
         ``ON_DEMAND_BYTES_PER_CELL`` for fills from q_obj), for the memory budget.
+    finger_boxes : ndarray, shape (m, 4), optional
+        Bounding boxes ``(x_min, y_min, x_max, y_max)`` (mm) of polygon fingers (pads included), kept
+        ``reach`` plus the margin from the border like the discs.
 
     Notes
     -----
@@ -233,7 +237,7 @@ def make_grid(
         raise ValueError(f"memory budget must be finite and > 0 GB, got {memory_budget_gb!r}")
     ntheta = max(1, math.ceil(period_deg / cell_deg - CELL_COUNT_SLACK))
     dtheta = period_deg / ntheta
-    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound)
+    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, dtheta, extra_bound, finger_boxes)
     # Python floats overflow to inf without a warning; 1e15 cells a side is far beyond any budget.
     counts = ((float(hi[0]) - float(lo[0])) / cell_mm, (float(hi[1]) - float(lo[1])) / cell_mm)
     if not all(math.isfinite(float(v)) for v in (*lo, *hi)) or not all(c < 1e15 for c in counts):
@@ -271,12 +275,26 @@ def _check_budget(nx: int, ny: int, ntheta: int, memory_budget_gb: float, bytes_
         )
 
 
-def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg, extra_bound=0.0):
-    """Lower and upper x/y corners (mm) of a window whose border cells are surely free."""
+def _window_bounds(finger_centres, finger_radii, reach, pose_xy, cell_mm, cell_deg, extra_bound=0.0, boxes=None):
+    """Lower and upper x/y corners (mm) of a window whose border cells are surely free.
+
+    Disc fingers (``finger_centres``, ``finger_radii``; possibly none) and polygon fingers' bounding
+    ``boxes`` (``(m, 4)``, possibly None) are each kept ``reach`` plus two cells and the cell bound
+    from the border, and so is the pose.
+    """
     bound = math.hypot(cell_mm, cell_mm) / 2 + reach * math.radians(cell_deg) / 2 + extra_bound
-    margin = reach + float(np.max(finger_radii)) + 2 * cell_mm + bound
-    lo = np.minimum(finger_centres.min(axis=0), pose_xy) - margin
-    hi = np.maximum(finger_centres.max(axis=0), pose_xy) + margin
+    pad = reach + 2 * cell_mm + bound
+    centres = np.asarray(finger_centres, dtype=float).reshape(-1, 2)
+    lo = np.asarray(pose_xy, dtype=float) - (pad + (float(np.max(finger_radii)) if len(centres) else 0.0))
+    hi = np.asarray(pose_xy, dtype=float) + (pad + (float(np.max(finger_radii)) if len(centres) else 0.0))
+    if len(centres):
+        margin = pad + float(np.max(finger_radii))
+        lo = np.minimum(lo, centres.min(axis=0) - margin)
+        hi = np.maximum(hi, centres.max(axis=0) + margin)
+    if boxes is not None and len(boxes):
+        b = np.asarray(boxes, dtype=float).reshape(-1, 4)
+        lo = np.minimum(lo, b[:, :2].min(axis=0) - pad)
+        hi = np.maximum(hi, b[:, 2:].max(axis=0) + pad)
     return lo, hi
 
 
@@ -287,6 +305,7 @@ def sub_window(
     reach: float,
     pose_xy: tuple[float, float],
     extra_bound: float = 0.0,
+    finger_boxes: np.ndarray | None = None,
 ) -> tuple[GridSpec, tuple[int, int]]:
     """The smallest window of ``grid`` whose border cells are surely free for a part of ``reach`` (mm).
 
@@ -302,7 +321,9 @@ def sub_window(
     offset : tuple of int
         ``(i0, j0)``: cell ``(i, j)`` of the window is cell ``(i0 + i, j0 + j)`` of ``grid``.
     """
-    lo, hi = _window_bounds(finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg, extra_bound)
+    lo, hi = _window_bounds(
+        finger_centres, finger_radii, reach, pose_xy, grid.cell_mm, grid.cell_deg, extra_bound, finger_boxes
+    )
     i0 = max(0, math.floor((lo[0] - grid.x_lo) / grid.cell_mm))
     j0 = max(0, math.floor((lo[1] - grid.y_lo) / grid.cell_mm))
     i1 = min(grid.nx, math.ceil((hi[0] - grid.x_lo) / grid.cell_mm))

@@ -101,7 +101,7 @@ __all__ = [
 ]
 
 #: An edge array of no rows: a part with no edges is free everywhere (no rigid part, :func:`split_soft_cells`).
-_NO_EDGES = np.zeros((0, 4))
+_NO_EDGES = np.zeros((0, 7))
 
 #: Bytes the CEGAR search holds per cell of its grid: the FREE components' labels (int64) and the cells'
 #: tree roots (int64), its search arrays per node (distances, queues, marks), the classes' copy.
@@ -263,7 +263,7 @@ class CegarSearch:
         The grid (mm, degrees).
     part : tuple
         The part and its fingers as :func:`cspace.clearance.classifier_inputs` returns them:
-        ``(centres, radii, edges, part_radius, extra)`` (mm); each split cell is classified with them.
+        ``(centres, radii, polys, edges, part_radius, extra)`` (mm); each split cell is classified with them.
     budget : RefineBudget
     free : Components, optional
         The components of the FREE cells (full connectivity, :func:`cspace.topology.label_periodic`),
@@ -293,10 +293,10 @@ class CegarSearch:
     ):
         cls3, g = classes, grid
         self.ws = workspace if workspace is not None else CegarWorkspace()
-        centres, radii, edges, part_radius, extra = part
+        centres, radii, polys, edges, part_radius, extra = part
         self.g, self.budget = g, budget
         self._last: np.ndarray | None = None  # the last run's distances from its point, per node
-        self.kernel_args = (edges, part_radius, centres, radii, extra)
+        self.kernel_args = (edges, part_radius, centres, radii, polys, extra)
         nx, ny, nt = g.shape
         need = g.n_cells * CEGAR_BYTES_PER_CELL
         if need > budget.memory_gb * 1e9:
@@ -690,7 +690,7 @@ def split_soft_cells(
     grid : GridSpec
     soft : tuple
         The part against the soft fingers, as :func:`cspace.clearance.classifier_inputs` returns it:
-        ``(centres, radii, edges, part_radius, extra)`` (mm).
+        ``(centres, radii, polys, edges, part_radius, extra)`` (mm).
     rigid : tuple, optional
         The rigid part against the rigid fingers, likewise (with the same ``extra``); None: no rigid part,
         every child is rigid-free.
@@ -704,11 +704,11 @@ def split_soft_cells(
     SoftSplit
         ``SOFT_FREE`` with the configuration (mm, mm, degrees), ``BLOCKED``, ``RESOLUTION`` or ``CELL_BUDGET``.
     """
-    s_centres, s_radii, s_edges, s_radius, extra = soft
+    s_centres, s_radii, s_polys, s_edges, s_radius, extra = soft
     if rigid is None:
-        r_edges, r_radius, r_centres, r_radii = _NO_EDGES, 0.0, s_centres, s_radii
+        r_edges, r_radius, r_centres, r_radii, r_polys = _NO_EDGES, 0.0, s_centres, s_radii, s_polys
     else:
-        r_centres, r_radii, r_edges, r_radius, _ = rigid
+        r_centres, r_radii, r_polys, r_edges, r_radius, _ = rigid
     g = grid
     status, x, y, th = _soft_cells(
         cells,
@@ -724,10 +724,12 @@ def split_soft_cells(
         r_radius,
         r_centres,
         r_radii,
+        r_polys,
         s_edges,
         s_radius,
         s_centres,
         s_radii,
+        s_polys,
         extra,
     )
     if status == 1:

@@ -118,6 +118,9 @@ class Scenario:
     gravity : dict or None
         The ``[gravity]`` table, normalized: ``down`` (unit vector, where things fall), ``mass_g``
         (g) and ``com`` (centre of mass in the object's frame, mm); None without gravity.
+    obstacle_tables : tuple
+        The validated ``[[obstacle]]`` tables (:mod:`verify.schema`): fixed polygons in the world frame
+        (mm) that the hand holds besides its fingers.
     """
 
     name: str
@@ -133,6 +136,7 @@ class Scenario:
     grid: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)
     gravity: dict | None = None
+    obstacle_tables: tuple = field(default=(), repr=False)
     #: The folder that file names in the scenario (outlines) are relative to; None: the source file's.
     folder: str | None = field(default=None, compare=False)
 
@@ -194,21 +198,34 @@ class Scenario:
             raise ScenarioError(f"{self._where('soft')}: {exc}") from None
 
     def hand(self) -> Hand:
-        """The hand as a :class:`~cspace.hands.Hand` of disc fingers (mm), built by its ``[hand]`` table.
+        """The hand as a :class:`~cspace.hands.Hand` (mm, degrees), built by its ``[hand]`` table.
+
+        Its fingers are the ``[hand]`` table's (discs and polygons), then the ``[[obstacle]]`` tables'
+        fixed polygons.
 
         Raises
         ------
         ScenarioError
-            For a parallel gripper (no disc-finger model), naming the file and table.
+            For a parallel gripper (no finger model), or an outline that cannot be read, naming the file and table.
         """
+        from cspace.hands import Hand as _Hand
+
         where = self._where("hand")
         if self.hand_spec.get("type") == "parallel-gripper":
             raise ScenarioError(
                 f"{where}: a parallel gripper has no disc-finger model in the "
                 "(x, y, theta) verifier; only its closed form is available"
             )
+
+        def shape_of(table: dict, what: str):
+            return _build_shape(table, f"{self.source} {what}", self._folder())
+
         try:
-            return self.hand_table.build(self.parameter)
+            hand = self.hand_table.build(self.parameter, shape_of)
+            if not self.obstacle_tables:
+                return hand
+            obstacles = tuple(t.build(shape_of, f"[[obstacle]] {n + 1}") for n, t in enumerate(self.obstacle_tables))
+            return _Hand(hand.fingers + obstacles, parameter=hand.parameter, swept=hand.swept, setting=hand.setting)
         except ValueError as exc:
             if isinstance(exc, ScenarioError):
                 raise
@@ -263,6 +280,11 @@ class Scenario:
         """
         if self.closed_form is None:
             return None
+        if self.obstacle_tables or any(f.is_polygon for f in getattr(self.hand_table, "finger", [])):
+            return (
+                "not applicable: the paper's conditions are for disc fingers, and this hand has "
+                + ("obstacles" if self.obstacle_tables else "polygon fingers")
+            )
         from verify.closed_forms import closed_form_entry
 
         return closed_form_entry(self.closed_form).applies(self)
@@ -367,23 +389,21 @@ class Scenario:
         """
         from cspace.hands import Finger as _Finger
         from cspace.hands import Hand as _Hand
+        from cspace.hands import PolygonFinger as _PolygonFinger
 
+        kinds = (_Finger, _PolygonFinger)
         if hand is None:
-            raise ScenarioError("give the hand: a cspace.hands.Hand or a list of cspace.hands.Finger")
+            raise ScenarioError("give the hand: a cspace.hands.Hand or a list of cspace.hands fingers")
         if not isinstance(hand, _Hand) and (
             isinstance(hand, (str, bytes))
-            or not all(isinstance(f, _Finger) for f in (hand if isinstance(hand, (list, tuple)) else [hand]))
+            or not all(isinstance(f, kinds) for f in (hand if isinstance(hand, (list, tuple)) else [hand]))
         ):
             raise ScenarioError(
-                f"hand must be a cspace.hands.Hand or a list of cspace.hands.Finger, got {type(hand).__name__}"
+                "hand must be a cspace.hands.Hand or a list of cspace.hands.Finger / PolygonFinger, got "
+                f"{type(hand).__name__}"
             )
         h = hand if isinstance(hand, _Hand) else _Hand(tuple(hand), parameter=parameter or "d")
-        fingers = []
-        for f in h.fingers:
-            spec = {"origin": list(f.origin), "direction": list(f.direction), "r_rigid": f.r_rigid}
-            if (f.r_soft or f.r_rigid) > f.r_rigid:  # r_soft is r_rigid when not given
-                spec["r_soft"] = f.r_soft
-            fingers.append(spec)
+        fingers = [_finger_spec(f) for f in h.fingers]
         hand_spec: dict[str, Any] = {"type": "fingers", "finger": fingers}
         if h.swept is not None:
             hand_spec.update(swept=h.swept, setting=h.setting)
@@ -426,6 +446,8 @@ class Scenario:
         if self.soft_spec:
             data["soft"] = dict(self.soft_spec)
         data["hand"] = dict(self.hand_spec)
+        if self.obstacle_tables:
+            data["obstacle"] = [t.model_dump(exclude_unset=True) for t in self.obstacle_tables]
         data["pose"] = dict(zip(("x", "y", "theta"), self.pose, strict=True))
         for key in ("grid", "sweep"):
             if getattr(self, key):
@@ -458,6 +480,36 @@ class Scenario:
         return scenario_folder(self.source)
 
 
+def _finger_spec(f) -> dict:
+    """A ``[[hand.finger]]`` table of a disc or polygon finger (mm, degrees)."""
+    from cspace.hands import Finger as _Finger
+
+    spec: dict[str, Any] = {"origin": list(f.origin), "direction": list(f.direction)}
+    if isinstance(f, _Finger):
+        spec["r_rigid"] = f.r_rigid
+        if (f.r_soft or f.r_rigid) > f.r_rigid:  # r_soft is r_rigid when not given
+            spec["r_soft"] = f.r_soft
+        return spec
+    if f.pad > 0:
+        raise ScenarioError(
+            f"a polygon finger with a rigid pad ({f.pad:g} mm) has no scenario form: give its polygon grown instead"
+        )
+    spec["wkt"] = _wkt(f.polygon, "finger")
+    if f.pivot != (0.0, 0.0):
+        spec["pivot"] = list(f.pivot)
+    if f.turn:
+        spec["turn"] = f.turn
+    if f.soft_polygon is not None:
+        if f.soft_pad > 0:
+            raise ScenarioError("a polygon finger's soft pad is a soft polygon or an offset, not both")
+        spec["soft_wkt"] = _wkt(f.soft_polygon, "finger's soft")
+    elif f.soft_pad > 0:
+        spec["soft_offset"] = f.soft_pad
+    if f.error:
+        spec["polygonization_error_mm"] = f.error
+    return spec
+
+
 def _wkt(geom, what: str) -> str:
     """Full-precision WKT of a validated polygon (mm)."""
     import shapely.geometry
@@ -488,7 +540,11 @@ def _toml_value(v) -> str:
 
 def _toml(data: dict) -> str:
     """A TOML document of top-level values, tables and arrays of tables (enough for a scenario)."""
-    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)]
+
+    def array_of_tables(v) -> bool:
+        return isinstance(v, list) and bool(v) and isinstance(v[0], dict)
+
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, dict) and not array_of_tables(v)]
     for table, values in data.items():
         if not isinstance(values, dict):
             continue
@@ -502,6 +558,10 @@ def _toml(data: dict) -> str:
             if isinstance(v, list) and v and isinstance(v[0], dict):
                 for item in v:
                     lines += ["", f"[[{table}.{k}]]"] + [f"{ik} = {_toml_value(iv)}" for ik, iv in item.items()]
+    for table, values in data.items():
+        if array_of_tables(values):
+            for item in values:
+                lines += ["", f"[[{table}]]"] + [f"{ik} = {_toml_value(iv)}" for ik, iv in item.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -716,6 +776,7 @@ def _from_model(model, default_name: str, source: str, folder: str | None = None
         grid=model.grid.model_dump(exclude_unset=True),
         sweep=model.sweep.model_dump(exclude_unset=True, by_alias=True),
         gravity=_gravity(model.gravity),
+        obstacle_tables=tuple(model.obstacle),
         folder=folder,
     )
 

@@ -485,8 +485,8 @@ _SETTING = Annotated[
 class _HandTableBase(_Table):
     """What every hand table answers: the hand it builds, whether it is fixed, how its fingers change (mm)."""
 
-    def build(self, parameter: str):
-        """The hand (:class:`cspace.hands.Hand` of disc fingers, mm) whose swept parameter is named ``parameter``.
+    def build(self, parameter: str, shape_of=None):
+        """The hand (:class:`cspace.hands.Hand`, mm) whose swept parameter is named ``parameter``.
 
         Raises a ValueError for a hand that has no disc-finger model.
         """
@@ -533,14 +533,17 @@ class _MovingHand(_HandTableBase):
             )
         return self
 
-    def _fingers(self, parameter: str):
+    def _fingers(self, parameter: str, shape_of=None):
         raise NotImplementedError
 
-    def build(self, parameter: str):
-        """The hand of disc fingers (mm), with its swept radius or fixed setting applied."""
-        from cspace.hands import Finger, Hand
+    def build(self, parameter: str, shape_of=None):
+        """The hand (mm, degrees), with its swept radius or fixed setting applied.
 
-        hand = self._fingers(parameter)
+        ``shape_of(table, where) -> (polygon, error_mm)`` builds a polygon finger's outline (needed for them).
+        """
+        from cspace.hands import Hand
+
+        hand = self._fingers(parameter, shape_of)
         if self.swept is not None:
             return Hand(
                 hand.fingers,
@@ -549,10 +552,7 @@ class _MovingHand(_HandTableBase):
                 setting=0.0 if self.setting is None else self.setting,
             )
         if self.setting is not None:
-            return Hand(
-                tuple(Finger(f.centre(self.setting), (0.0, 0.0), f.r_rigid, f.r_soft) for f in hand.fingers),
-                parameter=parameter,
-            )
+            return Hand(hand.placed(self.setting).fingers, parameter=parameter)
         return hand
 
     @property
@@ -591,7 +591,7 @@ class TwoFingerHand(_DiscFingers):
 
     type: Literal["two-finger"]
 
-    def _fingers(self, parameter: str):
+    def _fingers(self, parameter: str, shape_of=None):
         from cspace.hands import two_finger_hand
 
         return two_finger_hand(self.r_rigid, self.r_soft)
@@ -603,14 +603,112 @@ class ThreeFingerHand(_DiscFingers):
     type: Literal["three-finger"]
     first_angle: Angle = 90.0
 
-    def _fingers(self, parameter: str):
+    def _fingers(self, parameter: str, shape_of=None):
         from cspace.hands import three_finger_hand
 
         return three_finger_hand(self.r_rigid, self.r_soft, first_angle_deg=float(self.first_angle))
 
 
-class FingerSpec(_Table):
-    """One finger of a ``fingers`` hand: centre ``origin + d * direction`` (mm), radii (mm)."""
+_WKT = Annotated[
+    str, Field(min_length=1, max_length=1_000_000, description="a WKT string (POLYGON or MULTIPOLYGON, mm)")
+]
+#: Keys of a polygon read from a file, by the file's extension (the object's readers and units).
+_FILE_OPTIONS = {"png": ("mm_per_pixel", "threshold", "invert"), "dxf": ("mm_per_unit", "layer"), "csv": ()}
+
+
+class _PolygonKeys(_Table):
+    """Keys of a polygon finger or obstacle: its outline (``wkt`` or ``file``), pads, error (mm)."""
+
+    wkt: _WKT | None = None
+    file: _FILE | None = None
+    mm_per_pixel: Length | None = None
+    mm_per_unit: Length | None = None
+    layer: Text | None = None
+    threshold: Annotated[
+        float | None, Field(ge=0, le=1, allow_inf_nan=False, description="a number in [0, 1] (a PNG's threshold)")
+    ] = None
+    invert: Annotated[bool | None, Field(description="true or false (a PNG: the finger is the dark pixels)")] = None
+    polygonization_error_mm: Annotated[
+        Offset, Field(description="a finite number >= 0 (mm): how far the polygon may be from the true outline")
+    ] = 0.0
+    soft_offset: Annotated[
+        Offset | None, Field(description="a finite number >= 0 (mm): a soft pad of this thickness around the polygon")
+    ] = None
+    soft_wkt: Annotated[
+        str | None,
+        Field(min_length=1, max_length=1_000_000, description="a WKT string (mm): the finger with its soft pad"),
+    ] = None
+
+    @property
+    def is_polygon(self) -> bool:
+        return self.wkt is not None or self.file is not None
+
+    def _file_kind(self) -> str | None:
+        if self.file is None:
+            return None
+        ext = self.file.rsplit(".", 1)[-1].lower() if "." in self.file else ""
+        if ext not in _FILE_OPTIONS:
+            raise ValueError(f"file: a finger's outline file must be .png, .dxf or .csv, got {self.file!r}")
+        return ext
+
+    def _check_polygon_keys(self, *, polygon: bool) -> None:
+        kind = self._file_kind()
+        if self.wkt is not None and self.file is not None:
+            raise ValueError("give the polygon as wkt or as file, not both")
+        if kind == "png" and self.mm_per_pixel is None:
+            raise ValueError("mm_per_pixel: a PNG outline needs its scale (mm per pixel)")
+        allowed = _FILE_OPTIONS.get(kind or "", ())
+        for key in ("mm_per_pixel", "threshold", "invert", "mm_per_unit", "layer"):
+            if getattr(self, key) is not None and key not in allowed:
+                where = f"a .{kind} file" if kind else "a polygon given as wkt" if polygon else "a disc finger"
+                raise ValueError(f"{key}: not a key of {where}")
+        if not polygon:
+            for key in ("soft_offset", "soft_wkt"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"{key}: a key of a polygon finger (give wkt or file); a disc finger has r_soft")
+        if self.soft_offset is not None and self.soft_wkt is not None:
+            raise ValueError("give the soft pad as soft_offset or as soft_wkt, not both")
+
+    def shape_table(self) -> dict:
+        """The outline as an object shape table (``{"wkt": ...}`` or ``{"shape": "png", "file": ...}``), mm."""
+        if self.wkt is not None:
+            return {"wkt": self.wkt, "polygonization_error_mm": self.polygonization_error_mm}
+        kind = self._file_kind()
+        assert kind is not None and self.file is not None
+        table: dict = {"shape": kind, "file": self.file}
+        table.update({k: getattr(self, k) for k in _FILE_OPTIONS[kind] if getattr(self, k) is not None})
+        return table
+
+    def polygon_finger(
+        self, shape_of, where: str, *, origin=(0.0, 0.0), direction=(0.0, 0.0), pivot=(0.0, 0.0), turn=0.0
+    ):
+        """The :class:`cspace.hands.PolygonFinger` (mm, degrees); ``shape_of(table, where)`` builds an outline."""
+        from cspace.hands import PolygonFinger
+
+        polygon, error = shape_of(self.shape_table(), where)
+        error = max(float(error), self.polygonization_error_mm)
+        soft = None
+        if self.soft_wkt is not None:
+            soft, _ = shape_of({"wkt": self.soft_wkt}, where + " soft_wkt")
+        pad = 0.0 if self.soft_offset is None else float(self.soft_offset)
+        return PolygonFinger(
+            polygon,
+            origin=tuple(origin),
+            direction=tuple(direction),
+            pivot=tuple(pivot),
+            turn=float(turn),
+            soft_pad=pad,
+            soft_polygon=soft,
+            error=error,
+        )
+
+
+class FingerSpec(_PolygonKeys):
+    """One finger of a ``fingers`` hand: a disc (``r_rigid``) or a polygon (``wkt`` or ``file``), mm, degrees.
+
+    A disc's centre is ``origin + d * direction``; a polygon is given in its own frame, placed by ``origin +
+    d * direction`` and turned about ``pivot`` (its own frame) by ``turn * d`` degrees.
+    """
 
     origin: Point
     direction: Annotated[
@@ -621,13 +719,65 @@ class FingerSpec(_Table):
             description=("an array of two finite numbers [dx, dy] (mm per mm of the parameter)"),
         ),
     ] = [0.0, 0.0]
-    r_rigid: Length
+    r_rigid: Length | None = None
     r_soft: Annotated[Length | None, Field(description="a finite number >= r_rigid (mm)")] = None
+    pivot: Point | None = None
+    turn: Annotated[
+        float | None, Field(allow_inf_nan=False, description="a finite number (degrees of turn per mm of d)")
+    ] = None
 
     @model_validator(mode="after")
-    def _soft_contains_rigid(self):
-        _check_soft_radius(self.r_rigid, self.r_soft)
+    def _a_disc_or_a_polygon(self):
+        given = [k for k in ("r_rigid", "wkt", "file") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(
+                'a finger is a disc (r_rigid = radius) or a polygon (wkt = "POLYGON ((...))" or file = ...): '
+                + (f"got {' and '.join(given)}" if given else "give one of them")
+            )
+        polygon = self.r_rigid is None
+        self._check_polygon_keys(polygon=polygon)
+        if polygon:
+            if self.r_soft is not None:
+                raise ValueError(
+                    "r_soft: a key of a disc finger; a polygon finger's soft pad is soft_offset or soft_wkt"
+                )
+        else:
+            _check_soft_radius(self.r_rigid, self.r_soft)
+            for key in ("pivot", "turn"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"{key}: a turning finger is a polygon (give wkt or file); a disc slides only")
         return self
+
+    def build(self, shape_of, where: str):
+        """The finger (:class:`cspace.hands.Finger` or :class:`cspace.hands.PolygonFinger`), mm, degrees."""
+        from cspace.hands import Finger
+
+        origin, direction = (self.origin[0], self.origin[1]), (self.direction[0], self.direction[1])
+        if self.r_rigid is not None:
+            return Finger(origin, direction, self.r_rigid, self.r_soft)
+        if shape_of is None:
+            raise ValueError("a polygon finger is built from its scenario (its files are relative to it)")
+        pivot = (0.0, 0.0) if self.pivot is None else (self.pivot[0], self.pivot[1])
+        return self.polygon_finger(
+            shape_of, where, origin=origin, direction=direction, pivot=pivot, turn=self.turn or 0.0
+        )
+
+
+class ObstacleSpec(_PolygonKeys):
+    """A fixed obstacle (a table, a wall, a bin): a polygon (``wkt`` or ``file``) in the world frame, mm."""
+
+    origin: Point = [0.0, 0.0]
+
+    @model_validator(mode="after")
+    def _a_polygon(self):
+        if not self.is_polygon:
+            raise ValueError('an obstacle is a polygon: give wkt = "POLYGON ((...))" or file = ...')
+        self._check_polygon_keys(polygon=True)
+        return self
+
+    def build(self, shape_of, where: str):
+        """The obstacle as a fixed :class:`cspace.hands.PolygonFinger` (mm)."""
+        return self.polygon_finger(shape_of, where, origin=(self.origin[0], self.origin[1]))
 
 
 class FingersHand(_MovingHand):
@@ -647,19 +797,20 @@ class FingersHand(_MovingHand):
     ]
     parameter: Text | None = None
 
-    def _fingers(self, parameter: str):
-        from cspace.hands import Finger, Hand
+    def _fingers(self, parameter: str, shape_of=None):
+        from cspace.hands import Hand
 
-        fingers = tuple(
-            Finger((f.origin[0], f.origin[1]), (f.direction[0], f.direction[1]), f.r_rigid, f.r_soft)
-            for f in self.finger
-        )
+        fingers = tuple(f.build(shape_of, f"[[hand.finger]] {n + 1}") for n, f in enumerate(self.finger))
         return Hand(fingers, parameter=self.parameter or parameter)
 
     @property
     def fixed_setting(self) -> float | None:
         """The ``setting`` (mm), or 0 when no finger moves (every direction zero); None when the hand moves."""
-        if self.swept is None and self.setting is None and all(tuple(f.direction) == (0.0, 0.0) for f in self.finger):
+        if (
+            self.swept is None
+            and self.setting is None
+            and all(tuple(f.direction) == (0.0, 0.0) and not f.turn for f in self.finger)
+        ):
             return 0.0
         return super().fixed_setting
 
@@ -671,6 +822,8 @@ class FingersHand(_MovingHand):
     def with_finger_change(self, delta: float):
         """The same hand with both radii of every finger changed by ``delta`` mm."""
         self._check_changeable()
+        if any(f.r_rigid is None for f in self.finger):
+            raise ValueError("a hand with polygon fingers changes them by growing the polygons (the polygon kind)")
         return self.model_copy(update={"finger": [f.model_copy(update=_changed_radii(f, delta)) for f in self.finger]})
 
 
@@ -812,6 +965,29 @@ class ScenarioModel(_Table):
     grid: GridTable = GridTable()
     sweep: SweepTable = SweepTable()
     gravity: GravityTable | None = None
+    obstacle: Annotated[
+        list[ObstacleSpec],
+        Field(
+            max_length=MAX_FINGERS,
+            description=(
+                f'an array of at most {MAX_FINGERS} obstacle tables ({{ wkt = "POLYGON ((...))" }} or '
+                "{ file = ... }): fixed polygons in the world frame, mm"
+            ),
+        ),
+    ] = []
+
+    @model_validator(mode="after")
+    def _obstacles_and_polygon_fingers_are_for_polygons(self):
+        polygon_fingers = any(f.is_polygon for f in getattr(self.hand, "finger", []))
+        if (self.obstacle or polygon_fingers) and (
+            self.object.shape in LOOP_SHAPES + STRING_SHAPES or self.hand.type == "parallel-gripper"
+        ):
+            what = "[[obstacle]]" if self.obstacle else "a polygon finger"
+            raise ValueError(
+                f"{what}: obstacles and polygon fingers are verified around a rigid polygon object (the "
+                f"(x, y, theta) verifier), not [object] shape = {self.object.shape!r}"
+            )
+        return self
 
     @model_validator(mode="after")
     def _radius_sweeps_are_polygons(self):
@@ -935,6 +1111,17 @@ def _one_error(source: str, err: Mapping[str, Any]) -> str:
     if not loc:  # the whole file (a model-level check)
         return f"{source}: {_error_text(err)}"
     top = loc[0]
+    if top == "obstacle" and len(loc) >= 2 and isinstance(loc[1], int):  # an [[obstacle]] table
+        where, rest = f"{source} [[obstacle]] {loc[1] + 1}", loc[2:]
+        if not rest:
+            if etype in ("model_type", "model_attributes_type", "dict_type"):
+                keys = ', '.join(_keys(ObstacleSpec))
+                return f"{where}: must be a table (with {keys}), got {_short(err.get('input'))}"
+            return f"{where}: {_error_text(err)}"
+        key = str(rest[0])
+        if etype == "extra_forbidden":
+            return f"{where}: {_unknown(key, ObstacleSpec, '[[obstacle]]')}"
+        return f"{where}: {key}: must be {_what(ObstacleSpec, key)}, got {_short(err.get('input'))}"
     if top not in _TABLES:  # a top-level key
         if etype == "extra_forbidden":
             return f"{source}: {_unknown(top, ScenarioModel, 'the top level')}"

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from shapely.geometry import box
 
 from cspace.energy import com_height, energy_mj, height_bounds, minimax_path
 from cspace.grid import GridSpec
@@ -99,7 +100,9 @@ def test_leaf_search_on_the_unsplit_grid_is_the_grids_minimax(seed):
     down, com = (0.0, -1.0), (float(rng.uniform(-1, 1)), 0.5)
     lo, _ = height_bounds(grid, down, com)
     expected, _ = minimax_path(classes != 0, lo, [grid.cell_of(*q)], full=True)
-    part = (np.array([[100.0, 100.0]]), np.array([1.0]), np.array([[0.0, 0.0, 1.0, 0.0]]), 1.0, 0.0)
+    from cspace.clearance import classifier_inputs
+
+    part = classifier_inputs(box(-1.0, -0.5, 1.0, 0.5), [(100.0, 100.0)], [1.0], 0.0)
     r = refine_height_bounds(classes, grid, part, down, com, q, EnergyLimits(max_cells=1))
     h_q = float(com_height([q], down, com)[0])
     assert r.lower == pytest.approx(max(expected, h_q)) or (math.isinf(expected) and math.isinf(r.lower))
@@ -124,13 +127,13 @@ def test_leaf_classes_are_certified(shape):
     }[shape]()
     rng = np.random.default_rng(7)
     fingers, radii = np.array([[-22.0, 0.0], [22.0, 0.0], [0.0, 26.0]]), np.array([7.0, 5.0, 6.0])
-    centres, radii, edges, part_radius, extra = classifier_inputs(geom, fingers, radii, 0.0)
+    centres, radii, polys, edges, part_radius, extra = classifier_inputs(geom, fingers, radii, 0.0)
     inner = -float(_signed_distance(0.0, 0.0, edges))
     seen = {FREE: 0, BLOCKED: 0}
     for _ in range(400):
         x, y, th = rng.uniform(-12, 12), rng.uniform(-12, 12), rng.uniform(-math.pi, math.pi)
         hx, ht = 10 ** rng.uniform(-2, 0.3), 10 ** rng.uniform(-3, -0.5)  # half side (mm), half angle (rad)
-        c = _classify_leaf(x, y, th, edges, part_radius, centres, radii, math.sqrt(2) * hx, ht, extra, inner)
+        c = _classify_leaf(x, y, th, edges, part_radius, centres, radii, polys, math.sqrt(2) * hx, ht, extra, inner)
         if c not in seen:
             continue
         seen[c] += 1

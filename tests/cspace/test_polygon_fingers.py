@@ -18,16 +18,7 @@ import shapely.affinity
 from shapely.geometry import MultiPolygon, Point, Polygon, box
 
 from cspace import shapes
-from cspace.clearance import (
-    BLOCKED,
-    FREE,
-    classify,
-    classify_polygon_fingers,
-    clearance,
-    finger_polygon_arrays,
-    polygon_clearance,
-    polygon_rows,
-)
+from cspace.clearance import BLOCKED, FREE, PolygonFingers, classify, clearance, polygon_rows
 from cspace.grid import GridSpec
 from cspace.hands import PolygonFinger
 from cspace.shapes import GeometryError
@@ -36,6 +27,19 @@ from tests.helpers.shapes import random_polygon
 
 #: mm. Rounding slack of the comparisons with shapely.
 TOL = 1e-9
+
+
+def polygon_clearance(geom, polygons, configs, *, centres=None, radii=None, pads=0.0):
+    """The clearance against polygon fingers (and disc fingers), mm."""
+    return clearance(geom, centres, radii, configs, polygons=PolygonFingers.of(polygons, pads))
+
+
+def classify_polygon_fingers(
+    geom, polygons, grid, *, centres=None, radii=None, polygonization_error=0.0, finger_polygonization_error=0.0
+):
+    """The certified classes against polygon fingers (and disc fingers)."""
+    fingers = PolygonFingers.of(polygons, errors=finger_polygonization_error)
+    return classify(geom, centres, radii, grid, polygonization_error=polygonization_error, polygons=fingers)
 
 
 def _overlap_area(a, b) -> float:
@@ -155,6 +159,26 @@ def test_disc_finger_as_a_fine_polygon_agrees_with_the_disc_kernel():
     assert v_disc == pytest.approx(-2.0) and v_poly == pytest.approx(v_disc, abs=err + 1e-9)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_padded_fingers_against_shapely(seed):
+    """A finger grown by ``pad``: its clearance is the distance to the grown finger, negative only when they overlap."""
+    rng = np.random.default_rng(100 + seed)
+    geom = random_polygon(seed)
+    finger = shapely.affinity.translate(random_polygon(seed + 50, radius=(2.0, 4.0)), 12.0, 0.0)
+    pad = float(rng.uniform(0.3, 2.0))
+    configs = _random_configs(rng, 300)
+    values = polygon_clearance(geom, [finger], configs, pads=pad)
+    plain = polygon_clearance(geom, [finger], configs)
+    assert np.allclose(values, plain - pad)
+    for (x, y, th), v in zip(configs, values, strict=True):
+        placed = place(geom, x, y, th)
+        dist = float(shapely.distance(placed, finger))
+        if dist > 1e-9:
+            assert v == pytest.approx(dist - pad, abs=1e-8)
+        if v < -1e-6:  # negative only when the part reaches into the grown finger
+            assert dist < pad
+
+
 def test_disc_fingers_alone_match_clearance():
     geom = random_polygon(5)
     centres, radii = [(10.0, 0.0), (-8.0, 4.0)], [3.0, 5.0]
@@ -172,11 +196,14 @@ def test_inputs_are_checked():
         polygon_clearance(box(0, 0, 1, 1), [], [(0, 0, 0)])
     with pytest.raises(GeometryError):
         polygon_clearance(box(0, 0, 1, 1), [Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])], [(0, 0, 0)])
-    with pytest.raises(ValueError, match="polygonization errors"):
-        finger_polygon_arrays([box(0, 0, 1, 1)], -1.0)
-    rows, offsets, circles = finger_polygon_arrays([box(0, 0, 2, 2), box(5, 5, 6, 7)], [0.1, 0.2])
-    assert rows.shape == (8, 7) and offsets.tolist() == [0, 4, 8]
-    assert circles[0].tolist() == pytest.approx([1.0, 1.0, math.sqrt(2), 0.1])
+    with pytest.raises(ValueError, match="polygonization error"):
+        PolygonFingers.of([box(0, 0, 1, 1)], errors=-1.0)
+    with pytest.raises(ValueError, match="pad"):
+        PolygonFingers.of([box(0, 0, 1, 1)], pads=[-0.5])
+    fingers = PolygonFingers.of([box(0, 0, 2, 2), box(5, 5, 6, 7)], pads=[0.0, 0.5], errors=[0.1, 0.2])
+    assert fingers.rows.shape == (8, 7) and fingers.offsets.tolist() == [0, 4, 8]
+    assert fingers.circles[0].tolist() == pytest.approx([1.0, 1.0, math.sqrt(2), 0.1, 0.0])
+    assert fingers.reach()[1].tolist() == pytest.approx([math.sqrt(2) + 0.1, math.hypot(0.5, 1.0) + 0.2 + 0.5])
     assert np.allclose(polygon_rows(box(0, 0, 2, 2))[:, 6], 1.0)
 
 

@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from cspace.clearance import BLOCKED, FREE, classify, clearance
+from cspace.clearance import BLOCKED, FREE, PolygonFingers, classify, clearance
 from cspace.grid import (
     BYTES_PER_CELL,
     ON_DEMAND_BYTES_PER_CELL,
@@ -368,7 +368,7 @@ def _nearest_cell(idx: np.ndarray, grid: GridSpec, q) -> tuple[float, float, flo
 MAX_POINT_WITNESSES = 50_000
 
 
-def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx: np.ndarray, err: float):
+def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx: np.ndarray, err: float, soft_polys):
     """The cell centre among rows ``idx`` ``(i, j, k)`` whose exact soft clearance most exceeds ``err``, or None.
 
     The centre is ``(x mm, y mm, theta deg)``; None also when there are more than MAX_POINT_WITNESSES rows.
@@ -382,7 +382,7 @@ def _soft_free_centre(obj: ObjectModel, centres, soft_radii, grid: GridSpec, idx
             grid.theta_lo_deg + idx[:, 2] * grid.cell_deg,
         ]
     )
-    c = clearance(obj.soft, centres, soft_radii, pts)
+    c = clearance(obj.soft, centres, soft_radii, pts, polygons=soft_polys)
     ok = np.flatnonzero(c >= err + FLOAT_ALLOWANCE_MM)
     if ok.size == 0:
         return None
@@ -490,7 +490,9 @@ class Setting:
     obj, hand, d, q
         The object, the hand, the hand parameter (mm) and ``q_obj`` (mm, mm, degrees).
     centres : ndarray, shape (n, 2)
-        The finger centres at ``d``, mm.
+        The disc finger centres at ``d``, mm.
+    rigid_polys, soft_polys : PolygonFingers
+        The polygon fingers at ``d`` (rigid, and with their soft pads).
     err : float
         The error the cells allow for (:func:`grid_error`), mm.
     grid, rgrid : GridSpec
@@ -510,6 +512,8 @@ class Setting:
     d: float
     q: tuple
     centres: np.ndarray
+    rigid_polys: PolygonFingers
+    soft_polys: PolygonFingers
     err: float
     grid: GridSpec
     rgrid: GridSpec
@@ -534,6 +538,7 @@ class Setting:
 def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_budget_gb, window, on_demand) -> Setting:
     """The grids of a check at ``d`` (mm) and q_obj's exact clearances, with ``q_obj_free`` decided (Eq. 9)."""
     centres = hand.centres(d)
+    rigid_polys, soft_polys = hand.rigid_polygons(d), hand.soft_polygons(d)
     order = rotational_symmetry(obj.rigid, obj.soft)
     period = 360.0 / order
     # The soft part reaches farthest: its window's border is free for both parts. The rigid part is
@@ -552,8 +557,9 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
             extra_bound=err,
             memory_budget_gb=memory_budget_gb,
             bytes_per_cell=ON_DEMAND_BYTES_PER_CELL if on_demand else BYTES_PER_CELL,
+            finger_boxes=hand.boxes(d, soft=True),
         )
-        rgrid, offset = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
+        rgrid, offset = sub_window(grid, centres, hand.rigid_radii, obj.radius, q[:2], err, finger_boxes=hand.boxes(d))
     else:
         grid = window_grid(
             window,
@@ -565,8 +571,8 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
             pose_theta=q[2],
         )
         rgrid, offset = grid, (0, 0)
-    q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q])[0])
-    q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q])[0])
+    q_rigid = float(clearance(obj.rigid, centres, hand.rigid_radii, [q], polygons=rigid_polys)[0])
+    q_soft = float(clearance(obj.soft, centres, hand.soft_radii, [q], polygons=soft_polys)[0])
     verdict = {"q_obj_free": _decide_free(q_rigid, err)}
     reasons = {
         "q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm "
@@ -578,6 +584,8 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
         d,
         q,
         centres,
+        rigid_polys,
+        soft_polys,
         err,
         grid,
         rgrid,
@@ -694,7 +702,7 @@ def _rigid_part(
         q_soft=s.q_soft if s.q_free else None,
         err=err,
         point_witness=lambda: _soft_free_centre(
-            obj, s.centres, s.hand.soft_radii, ugrid, np.argwhere(in_u & (soft_u != BLOCKED)), err
+            obj, s.centres, s.hand.soft_radii, ugrid, np.argwhere(in_u & (soft_u != BLOCKED)), err, s.soft_polys
         ),
     )
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
@@ -717,8 +725,12 @@ def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
     rigid part's, on which it does not depend.
     """
     verdict, reasons = dict(s.verdict), dict(s.reasons)
-    rigid_cls = classify(s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err)
-    soft_cls = classify(s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err)
+    rigid_cls = classify(
+        s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err, polygons=s.rigid_polys
+    )
+    soft_cls = classify(
+        s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err, polygons=s.soft_polys
+    )
     rigid_full = Embedded(rigid_cls, s.offset, FREE)
     if not eq10:
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
@@ -730,7 +742,7 @@ def check_whole_grid(s: Setting, eq10: bool) -> GridCheck:
         r = _rigid_part(s, rigid_cls, soft_cls, window=None, escape_map=None, verdict=verdict, reasons=reasons)
         over_s, under_s, n_reached = soft_job.result()
     n_soft_ics = _decide_eq10(
-        s.obj, s.centres, s.hand.soft_radii, s.grid, soft_cls, over_s, s.err, s.q, verdict, reasons
+        s.obj, s.centres, s.hand.soft_radii, s.grid, soft_cls, over_s, s.err, s.q, verdict, reasons, s.soft_polys
     )
     assert r.over is not None and r.under is not None  # labelled by _rigid_part
     _decide_grasp(verdict, reasons)
@@ -772,8 +784,12 @@ def check_window(s: Setting, window, escape_map) -> GridCheck:
     critical setting on a fine grid.
     """
     verdict, reasons = dict(s.verdict), dict(s.reasons)
-    rigid_cls = classify(s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err)
-    soft_cls = classify(s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err)
+    rigid_cls = classify(
+        s.obj.rigid, s.centres, s.hand.rigid_radii, s.rgrid, polygonization_error=s.err, polygons=s.rigid_polys
+    )
+    soft_cls = classify(
+        s.obj.soft, s.centres, s.hand.soft_radii, s.grid, polygonization_error=s.err, polygons=s.soft_polys
+    )
     r = _rigid_part(s, rigid_cls, soft_cls, window=window, escape_map=escape_map, verdict=verdict, reasons=reasons)
     return _result_without_eq10(
         s, verdict, reasons, Embedded(rigid_cls, s.offset, FREE), soft_cls, r, "not decided on a sub-window"
@@ -826,6 +842,7 @@ def _decide_eq10(
     q,
     verdict: dict,
     reasons: dict,
+    soft_polys: PolygonFingers,
 ) -> int:
     """Eq. 10 as printed (``C'_free_ICS`` empty), in place, from the labelled soft part; returns its sure cells' number.
 
@@ -848,7 +865,7 @@ def _decide_eq10(
         return n_sure
     if over_s.n_enclosed:  # at most one row more than MAX_POINT_WITNESSES: then no point is looked for
         cells, _ = over_s.cells_where(enclosed, soft_cls, POSSIBLY_FREE, limit=MAX_POINT_WITNESSES + 1)
-        pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, cells, err)
+        pocket_point = _soft_free_centre(obj, centres, soft_radii, grid, cells, err, soft_polys)
     if pocket_point is not None:
         verdict["eq10_soft_ics_empty"] = REFUTED
         reasons["eq10_soft_ics_empty"] = (
@@ -968,9 +985,15 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
     obj, hand, grid, rgrid, q, err, centres = s.obj, s.hand, s.grid, s.rgrid, s.q, s.err, s.centres
     verdict, reasons = dict(s.verdict), dict(s.reasons)
     i0, j0 = s.offset
-    rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
-    soft_cls = classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err) if eq10 else None
-    soft = LazyClasses(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, classes=soft_cls)
+    rigid = LazyClasses(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err, polygons=s.rigid_polys)
+    soft_cls = (
+        classify(obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, polygons=s.soft_polys)
+        if eq10
+        else None
+    )
+    soft = LazyClasses(
+        obj.soft, centres, hand.soft_radii, grid, polygonization_error=err, classes=soft_cls, polygons=s.soft_polys
+    )
     none = np.zeros((0, 3), dtype=np.int64)
     # The fills' components are kept as cell lists (their size), not as arrays of the grid's.
     caged, over_cells = False, none
@@ -1014,7 +1037,7 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
         return _nearest_cell(free, grid, q) if free.shape[0] else None
 
     def point_witness():
-        return _soft_free_centre(obj, centres, hand.soft_radii, grid, u_cells[u_soft != BLOCKED], err)
+        return _soft_free_centre(obj, centres, hand.soft_radii, grid, u_cells[u_soft != BLOCKED], err, s.soft_polys)
 
     _decide_soft(
         verdict,
@@ -1043,7 +1066,9 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
             classified_cells=classified,
         )
     over_s, under_s, n_reached = _label_soft(soft.cls, grid.periodic)
-    n_soft_ics = _decide_eq10(obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons)
+    n_soft_ics = _decide_eq10(
+        obj, centres, hand.soft_radii, grid, soft.cls, over_s, err, q, verdict, reasons, s.soft_polys
+    )
     _decide_grasp(verdict, reasons)
     volumes, components = _eq10_summary(
         grid, caged, escapes, in_u.count(), q_over.count(), over_s, under_s, n_reached, n_soft_ics

@@ -227,7 +227,9 @@ def escape_energy(
     refinement: dict = {}
     target, limited_by = math.nan, ""
     if limits is not None:
-        part = classifier_inputs(obj.rigid, hand.centres(native.d), hand.rigid_radii, err)
+        part = classifier_inputs(
+            obj.rigid, hand.centres(native.d), hand.rigid_radii, err, polygons=hand.rigid_polygons(native.d)
+        )
         r = refine_height_bounds(cls, grid, part, down, com, q, limits, upper=value_hi)
         value_lo = max(value_lo, r.lower)
         how = (
@@ -262,7 +264,7 @@ def escape_energy(
     if path is None:
         return result(h_lo, inf, why_lo, why_hi, None, refinement, target, limited_by)
     h_hi = max(value_hi, h_q) - h_q + 0.0
-    exact = clearance(obj.rigid, hand.centres(native.d), hand.rigid_radii, path)
+    exact = clearance(obj.rigid, hand.centres(native.d), hand.rigid_radii, path, polygons=hand.rigid_polygons(native.d))
     heights = com_height(path, down, com)
     witness = Witness(
         "escape path: every cell surely free, the centre of mass at most h_hi above q_obj",

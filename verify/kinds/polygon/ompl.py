@@ -121,7 +121,7 @@ class OmplEscape:
 
 def state_validity(obj, hand, d: float):
     """OMPL's validity function at ``d`` (mm): the exact rigid clearance beyond the polygonization error."""
-    measure = clearance_function(obj.rigid, hand.centres(d), hand.rigid_radii)
+    measure = clearance_function(obj.rigid, hand.centres(d), hand.rigid_radii, polygons=hand.rigid_polygons(d))
     margin = obj.polygonization_error + FLOAT_ALLOWANCE_MM
 
     def valid(x: float, y: float, theta_deg: float) -> bool:
@@ -136,7 +136,7 @@ def recheck_path(obj, hand, d: float, path) -> tuple[bool, float]:
     Returns ``(free, least clearance at the points checked, mm)``.
     """
     path = np.asarray(path, dtype=float)
-    measure = clearance_function(obj.rigid, hand.centres(d), hand.rigid_radii)
+    measure = clearance_function(obj.rigid, hand.centres(d), hand.rigid_radii, polygons=hand.rigid_polygons(d))
     err = obj.polygonization_error + FLOAT_ALLOWANCE_MM
     R = obj.radius
     least = math.inf
@@ -191,7 +191,14 @@ def search_escape(
         util.RNG.setSeed(int(seed))
     centres = hand.centres(d)
     grid = make_grid(
-        centres, hand.rigid_radii, obj.radius, q_obj[:2], cell_mm=1.0, cell_deg=10.0, memory_budget_gb=64.0
+        centres,
+        hand.rigid_radii,
+        obj.radius,
+        q_obj[:2],
+        cell_mm=1.0,
+        cell_deg=10.0,
+        memory_budget_gb=64.0,
+        finger_boxes=hand.boxes(d),
     )
     x0, y0 = grid.x_lo, grid.y_lo
     x1, y1 = x0 + grid.nx * grid.cell_mm, y0 + grid.ny * grid.cell_mm

@@ -38,10 +38,17 @@ def draw_object(ax, obj, hand, d, q, *, soft=True, alpha=1.0, fingers=True):
         _fill(ax, _placed(obj.soft, *q), color="#f4c27a", alpha=0.6 * alpha, lw=0, zorder=1)
     _fill(ax, _placed(obj.rigid, *q), color="#3b6ea8", alpha=alpha, lw=0, zorder=2)
     if fingers:
-        for c, f in zip(hand.centres(d), hand.fingers, strict=True):
+        for c, f in zip(hand.centres(d), hand.discs, strict=True):
             if f.r_soft > f.r_rigid:
                 ax.add_patch(Circle(c, f.r_soft, color="#e58f8f", alpha=0.6, lw=0, zorder=3))
             ax.add_patch(Circle(c, f.r_rigid, color="#444444", lw=0, zorder=4))
+        polys = hand.polygon_fingers
+        if polys:
+            rigid, soft_parts = hand.rigid_polygons(d).geometry(), hand.soft_polygons(d).geometry()
+            for f, r, sp in zip(polys, rigid, soft_parts, strict=True):
+                if f.has_soft:
+                    _fill(ax, sp, color="#e58f8f", alpha=0.6, lw=0, zorder=3)
+                _fill(ax, r, color="#444444", lw=0, zorder=4)
     ax.set_aspect("equal")
 
 
@@ -94,7 +101,7 @@ def plot_slice(result, obj, hand, path, *, theta_deg: float | None = None, title
     if not obj.soft.equals(obj.rigid):
         parts.append(Patch(color="#f4c27a", alpha=0.6, label="soft part A'_obj"))
     parts.append(Patch(color="#444444", label="rigid finger"))
-    if any(f.r_soft > f.r_rigid for f in hand.fingers):
+    if hand.has_soft:
         parts.append(Patch(color="#e58f8f", alpha=0.6, label="finger's soft layer"))
     bx.legend(handles=parts, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=7, frameon=False)
     bx.set_xlabel("x (mm)")
@@ -126,8 +133,10 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
     pick = np.unique(np.linspace(0, len(configs) - 1, frames).round().astype(int))
     reach = obj.soft_radius
     centres = hand.centres(result.d)
-    lo = np.minimum(configs[:, :2].min(axis=0), centres.min(axis=0)) - reach
-    hi = np.maximum(configs[:, :2].max(axis=0), centres.max(axis=0)) + reach
+    boxes = hand.boxes(result.d)
+    corners = np.vstack([centres, boxes[:, :2], boxes[:, 2:]])
+    lo = np.minimum(configs[:, :2].min(axis=0), corners.min(axis=0)) - reach
+    hi = np.maximum(configs[:, :2].max(axis=0), corners.max(axis=0)) + reach
     ncols = min(4, len(pick))
     nrows = -(-len(pick) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 3.2 * nrows + 0.4), squeeze=False)

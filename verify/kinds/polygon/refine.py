@@ -108,6 +108,13 @@ class RefinedCage:
 # ---------------------------------------------------------------------------------------------------
 
 
+def _part_inputs(obj, hand, d: float, err: float, *, soft: bool):
+    """:func:`cspace.clearance.classifier_inputs` of the rigid (or soft) part against the hand at ``d`` (mm)."""
+    if soft:
+        return classifier_inputs(obj.soft, hand.centres(d), hand.soft_radii, err, polygons=hand.soft_polygons(d))
+    return classifier_inputs(obj.rigid, hand.centres(d), hand.rigid_radii, err, polygons=hand.rigid_polygons(d))
+
+
 def _cell_error(obj, hand, result: GridCheck) -> float:
     """The error (mm) the cells allow for, as :func:`verify.kinds.polygon.check.check_setting` uses it.
 
@@ -130,6 +137,7 @@ def _cell_error(obj, hand, result: GridCheck) -> float:
         period_deg=360.0 / order,
         extra_bound=err,
         memory_budget_gb=1e12,
+        finger_boxes=hand.boxes(result.d, soft=True),
     )
     if whole != g:
         raise ValueError(
@@ -154,7 +162,12 @@ def _soft_classes_at(obj, hand, result: GridCheck, mask: np.ndarray) -> np.ndarr
         return soft
     soft = soft.copy()
     lazy = LazyClasses(
-        obj.soft, hand.centres(result.d), hand.soft_radii, result.grid, polygonization_error=grid_error(obj)
+        obj.soft,
+        hand.centres(result.d),
+        hand.soft_radii,
+        result.grid,
+        polygonization_error=grid_error(obj),
+        polygons=hand.soft_polygons(result.d),
     )
     soft[tuple(cells.T)] = lazy.classes_of(cells)
     return soft
@@ -210,7 +223,7 @@ def refine_cage(
     why = {k: result.reasons[k] for k in ("rigid_caging", "soft_deformation", "grasp")}
     if v["q_obj_free"] != PROVEN or v["rigid_caging"] != UNKNOWN or result.rigid_class.size == 0:
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0)
-    part = classifier_inputs(obj.rigid, hand.centres(result.d), hand.rigid_radii, _cell_error(obj, hand, result))
+    part = _part_inputs(obj, hand, result.d, _cell_error(obj, hand, result), soft=False)
     try:
         search = CegarSearch(result.rigid_class, g, part, budget, workspace=workspace)
     except GridTooLargeError as e:
@@ -308,7 +321,7 @@ def refine_pockets(
     err = _cell_error(obj, hand, result)
     if result.soft_class.shape != result.grid.shape or result.soft_class.min() < 0:
         raise ValueError("refine_pockets needs the soft part's classes on the whole window")
-    part = classifier_inputs(obj.soft, hand.centres(result.d), hand.soft_radii, err)
+    part = _part_inputs(obj, hand, result.d, err, soft=True)
     out = [] if witness is None else witness
     if verdict == UNKNOWN:
         verdict, why = _split_pockets(result, budget, part, start, out)
@@ -433,8 +446,8 @@ def refine_soft(
         return v, why, ""
     g = result.grid
     err = _cell_error(obj, hand, result)
-    rigid = classifier_inputs(obj.rigid, hand.centres(result.d), hand.rigid_radii, err)
-    soft = classifier_inputs(obj.soft, hand.centres(result.d), hand.soft_radii, err)
+    rigid = _part_inputs(obj, hand, result.d, err, soft=False)
+    soft = _part_inputs(obj, hand, result.d, err, soft=True)
     held = result.q_component_over if cage is None else cage
     mask = held & (_soft_classes_at(obj, hand, result, held) != BLOCKED)
     cells = np.argwhere(mask).astype(np.int64)

@@ -175,7 +175,7 @@ def grid_pocket(native, obj, hand):
         return None
     cells = cells[:: max(1, cells.shape[0] // 4096)]
     pts = np.array([native.grid.cell_centre(*c) for c in cells])
-    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts)
+    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts, polygons=hand.soft_polygons(native.d))
     return tuple(float(v) for v in pts[int(np.argmax(c))])
 
 
@@ -199,7 +199,7 @@ def pocket_nearby(memory: SettingMemory, d: float, obj, hand, on_demand_check, c
     near = sorted((dist, p) for dist, _, p in memory.nearby("pockets", d, POCKET_NEARBY_MM))
     if not near:
         return None
-    centres = hand.centres(d)
+    centres, soft_polys = hand.centres(d), hand.soft_polygons(d)
     err = grid_error(obj)
     native = soft = None
     h = np.array([cell_mm, cell_mm, cell_deg])
@@ -207,7 +207,7 @@ def pocket_nearby(memory: SettingMemory, d: float, obj, hand, on_demand_check, c
     for _, p in near[:POCKET_TRIES]:
         # The candidate and points around it (a pocket moves and shrinks with d): the most soft-free one.
         pts = np.concatenate([np.asarray(p)[None, :] + steps * (h / f) for f in (4.0, 32.0, 256.0)])
-        c = clearance(obj.soft, centres, hand.soft_radii, pts)
+        c = clearance(obj.soft, centres, hand.soft_radii, pts, polygons=soft_polys)
         best = int(np.argmax(c))
         if _decide_free(float(c[best]), err) != PROVEN:
             continue
@@ -218,7 +218,9 @@ def pocket_nearby(memory: SettingMemory, d: float, obj, hand, on_demand_check, c
                 # q_obj is not free (nothing was classified), or theta has ends (which the fill does not
                 # count as the border): label the whole grid
                 return None
-            soft = LazyClasses(obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err)
+            soft = LazyClasses(
+                obj.soft, centres, hand.soft_radii, native.grid, polygonization_error=err, polygons=soft_polys
+            )
         assert soft is not None
         try:
             cell = np.array([native.grid.cell_of(*p)], dtype=np.int64)

@@ -197,12 +197,11 @@ class PolygonVerifier(Verifier):
         return self._result(native)
 
     def _q_obj_only(self, d: float) -> CheckResult:
-        from cspace.clearance import clearance
         from verify.kinds.polygon.check import _decide_free
 
         start = time.perf_counter()
         q = self.scenario.pose
-        c = float(clearance(self.obj.rigid, self.hand.at(d).centres(d), self.hand.at(d).rigid_radii, [q])[0])
+        c = float(self.hand.at(d).clearance(self.obj.rigid, d, [q])[0])
         v = Verdict(_decide_free(c, self.obj.polygonization_error))
         verdict = {k: UNKNOWN for k in self.labels}
         reasons = {k: "not computed" for k in self.labels}
@@ -348,24 +347,19 @@ class PolygonVerifier(Verifier):
         soft) holds after the change, provided q_obj stays free, i.e. its exact rigid clearance at
         ``d`` exceeds ``delta`` beyond the polygonization error.
         """
-        from cspace.clearance import clearance
-        from cspace.hands import Finger, Hand
-
         q, hand = self.scenario.pose, self.hand.at(d)
-        c = float(clearance(self.obj.rigid, hand.centres(d), hand.rigid_radii, [q])[0])
+        c = float(hand.clearance(self.obj.rigid, d, [q])[0])
         err = self.obj.polygonization_error + CLEARANCE_SLACK_MM
         if c < delta + err:
             return False, f"q_obj's rigid clearance {c:.4f} mm does not exceed {delta:.4g} mm"
         if delta == 0:
             r = self.check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
         else:
-            # The hand at d shrunk (its discs fixed where they are at d): a swept radius is shrunk too.
-            if any(f.r_rigid <= delta for f in hand.fingers):
-                return False, f"a finger of rigid radius <= {delta:.4g} mm cannot shrink by {delta:.4g} mm"
-            shrunk_hand = Hand(
-                tuple(Finger(f.centre(d), (0.0, 0.0), f.r_rigid - delta, f.r_soft - delta) for f in hand.fingers),
-                parameter=hand.parameter,
-            )
+            # The hand at d shrunk (its fingers fixed where they are at d): a swept radius is shrunk too.
+            try:
+                shrunk_hand = hand.placed(d).grown(-delta)
+            except ValueError as e:
+                return False, str(e)
             r = self.with_hand(shrunk_hand).check(d, budget, keys=("rigid_caging", "soft_deformation", "grasp"))
         ok = r.verdict["grasp"] == PROVEN
         return ok, (
@@ -408,7 +402,6 @@ class PolygonVerifier(Verifier):
         component of ``C'_free`` reaches ``Q_dist``) is not monotone under the inclusion of
         obstacles: it has no such argument.
         """
-        from cspace.clearance import clearance
         from verify.kinds.polygon.check import grid_error
 
         inner, outer = self.hand.bounding(lo, hi)
@@ -416,7 +409,7 @@ class PolygonVerifier(Verifier):
         err = grid_error(self.obj) + CLEARANCE_SLACK_MM
 
         def q_clearance(hand) -> float:
-            return float(clearance(self.obj.rigid, hand.centres(mid), hand.rigid_radii, [q])[0])
+            return float(hand.clearance(self.obj.rigid, mid, [q])[0])
 
         c_out = q_clearance(outer)
         c_in = None if inner is None else q_clearance(inner)
@@ -527,8 +520,12 @@ class PolygonVerifier(Verifier):
         obj, hand, q = self.obj, self.hand.at(d), self.scenario.pose
         centres = hand.centres(d)
         err = grid_error(obj)
-        rgrid, (i0, j0) = sub_window(native.grid, centres, hand.rigid_radii, obj.radius, q[:2], err)
-        rigid = classify(obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err)
+        rgrid, (i0, j0) = sub_window(
+            native.grid, centres, hand.rigid_radii, obj.radius, q[:2], err, finger_boxes=hand.boxes(d)
+        )
+        rigid = classify(
+            obj.rigid, centres, hand.rigid_radii, rgrid, polygonization_error=err, polygons=hand.rigid_polygons(d)
+        )
         return dataclasses.replace(native, rigid=Embedded(rigid, (i0, j0), FREE))
 
     def _refine_cage(self, d: float, budget: Budget) -> dict:
@@ -694,11 +691,14 @@ class PolygonVerifier(Verifier):
             lines.append(
                 f"warning: the object is {w:.3g} x {h:.3g} mm: are its lengths in metres? Every length is in mm"
             )
-        radii = [f.r_rigid for f in self.hand.fingers]  # a polygon's hand is disc fingers (the registry's rule)
-        if max(w, h) < 0.05 * min(radii):
+        sizes = [f.r_rigid for f in self.hand.discs] + [
+            max(f.polygon.bounds[2] - f.polygon.bounds[0], f.polygon.bounds[3] - f.polygon.bounds[1])
+            for f in self.hand.polygon_fingers
+        ]
+        if max(w, h) < 0.05 * min(sizes):
             lines.append(
                 f"warning: the object ({max(w, h):.3g} mm) is far smaller than the fingers "
-                f"({min(radii):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?"
+                f"({min(sizes):.3g} mm): are the object's and the hand's lengths in the same unit (mm)?"
             )
         if thick < self.FEW_CELLS * self.resolution:
             lines.append(
