@@ -790,8 +790,9 @@ class FingersHand(_MovingHand):
             min_length=1,
             max_length=MAX_FINGERS,
             description=(
-                f"an array of 1 to {MAX_FINGERS} finger tables ({{ origin = [x, y], direction = [dx, dy], "
-                "r_rigid = r, r_soft = s })"
+                f"an array of 1 to {MAX_FINGERS} finger tables: a disc {{ origin = [x, y], direction = [dx, dy], "
+                'r_rigid = r, r_soft = s }} or a polygon {{ wkt = "POLYGON ((...))" (or file), origin, direction, '
+                "pivot, turn, soft_offset }}"
             ),
         ),
     ]
@@ -1048,7 +1049,9 @@ def _short(value: Any) -> str:
 
 
 def _keys(model: type[BaseModel]) -> list[str]:
-    return [f.alias or name for name, f in model.model_fields.items()]
+    own = set(vars(model).get("__annotations__", {}))  # the model's own keys first, then its base's
+    items = sorted(model.model_fields.items(), key=lambda kv: kv[0] not in own)
+    return [f.alias or name for name, f in items]
 
 
 def _field(model: type[BaseModel], key: str):
