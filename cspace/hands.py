@@ -159,6 +159,23 @@ class Hand:
             return float(max(f.r_rigid for f in self.discs))
         return 0.0 if self.swept == "r_rigid" else -math.inf
 
+    @property
+    def speed(self) -> float:
+        """The most a point of a finger moves per mm of ``d`` (dimensionless): its slide and its turn's arc."""
+        return max(
+            math.hypot(*f.direction) if isinstance(f, Finger) else 2.0 * f.max_displacement(0.0, 1.0)
+            for f in self.fingers
+        )
+
+    @property
+    def thinnest(self) -> float:
+        """The least half-thickness of a finger, mm: a disc's radius, a polygon's inscribed radius (plus its pad)."""
+        sizes = [f.r_rigid for f in self.discs]
+        for f in self.polygon_fingers:
+            radius = float(shapely.maximum_inscribed_circle(f.polygon, 1e-3).length)
+            sizes.append(radius + f.pad)
+        return min(sizes)
+
     def at(self, d: float) -> Hand:
         """The hand with its swept radius set to ``d`` (mm): fixed fingers, concrete radii; itself otherwise."""
         if self.swept is None:
@@ -490,7 +507,12 @@ class PolygonFinger:
     @property
     def has_soft(self) -> bool:
         """Whether the finger has a soft pad beyond its rigid part."""
-        return self.soft_pad > self.pad or self.soft_polygon is not None
+        return self.soft_pad_mm > self.pad or self.soft_polygon is not None
+
+    @property
+    def soft_pad_mm(self) -> float:
+        """The soft pad's radius, mm (``soft_pad`` as set by ``__post_init__``: never None)."""
+        return float(self.pad if self.soft_pad is None else self.soft_pad)
 
     def _moved(self, geom, d: float):
         turned = shapely.affinity.rotate(geom, self.turn * d, origin=self.pivot)
@@ -538,11 +560,11 @@ class PolygonFinger:
 
         rigid, pad, e1 = change(self.polygon, self.pad)
         if self.soft_polygon is None:
-            soft, soft_pad, e2 = None, self.soft_pad + delta, 0.0
+            soft, soft_pad, e2 = None, self.soft_pad_mm + delta, 0.0
             if soft_pad < 0:
-                soft, soft_pad, e2 = change(self.polygon, self.soft_pad)
+                soft, soft_pad, e2 = change(self.polygon, self.soft_pad_mm)
         else:
-            soft, soft_pad, e2 = change(self.soft_polygon, self.soft_pad)
+            soft, soft_pad, e2 = change(self.soft_polygon, self.soft_pad_mm)
         if soft is not None and soft_pad < pad:
             soft_pad = pad
         if soft is not None:

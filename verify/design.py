@@ -179,8 +179,7 @@ def _margins_at(verifier, d: float, sweep, objectives, unavailable: dict, tolera
             )
         if caps.robust_grasp:
             if grasp:
-                radii = verifier.scenario.hand()
-                cap = 0.9 * float(min(radii.rigid_radii))
+                cap = 0.9 * verifier.scenario.hand().thinnest
                 fm, why = _finger_margin(verifier, d, cap, tolerance * verifier.finger_speed)
             else:
                 fm, why = 0.0, f"the grasp is {grasp_verdict} at d"

@@ -478,8 +478,8 @@ class Verifier(ABC):
 
     @property
     def finger_speed(self) -> float:
-        """The largest distance a finger centre moves per mm of the hand parameter (dimensionless)."""
-        return max(math.hypot(*f.direction) for f in self.scenario.hand().fingers)
+        """The largest distance a point of a finger moves per mm of the hand parameter (dimensionless)."""
+        return self.scenario.hand().speed
 
     def robust_grasp(self, d: float, delta: float, budget: Budget | None = None) -> tuple[bool, str]:
         """Whether the grasp at ``d`` is proven to hold for every change of the fingers within ``delta`` mm.

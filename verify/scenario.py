@@ -281,9 +281,8 @@ class Scenario:
         if self.closed_form is None:
             return None
         if self.obstacle_tables or any(f.is_polygon for f in getattr(self.hand_table, "finger", [])):
-            return (
-                "not applicable: the paper's conditions are for disc fingers, and this hand has "
-                + ("obstacles" if self.obstacle_tables else "polygon fingers")
+            return "not applicable: the paper's conditions are for disc fingers, and this hand has " + (
+                "obstacles" if self.obstacle_tables else "polygon fingers"
             )
         from verify.closed_forms import closed_form_entry
 

@@ -1118,7 +1118,7 @@ def _one_error(source: str, err: Mapping[str, Any]) -> str:
         where, rest = f"{source} [[obstacle]] {loc[1] + 1}", loc[2:]
         if not rest:
             if etype in ("model_type", "model_attributes_type", "dict_type"):
-                keys = ', '.join(_keys(ObstacleSpec))
+                keys = ", ".join(_keys(ObstacleSpec))
                 return f"{where}: must be a table (with {keys}), got {_short(err.get('input'))}"
             return f"{where}: {_error_text(err)}"
         key = str(rest[0])

@@ -26,7 +26,7 @@ _RIGID, _SOFT, _LINK = "#555555", "#f4b183", "#2f6db3"
 def _draw_hand(ax, hand: Hand, d: float) -> None:
     import matplotlib.patches as mpatches
 
-    for centre, f in zip(hand.centres(d), hand.fingers, strict=True):
+    for centre, f in zip(hand.centres(d), hand.discs, strict=True):
         assert f.r_soft is not None  # set by Finger.__post_init__
         ax.add_patch(mpatches.Circle(centre, f.r_soft, color=_SOFT, zorder=1))
         ax.add_patch(mpatches.Circle(centre, f.r_rigid, color=_RIGID, zorder=2))
