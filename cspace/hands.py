@@ -290,7 +290,7 @@ class Hand:
         from cspace.clearance import PolygonFingers
 
         fs = self.polygon_fingers
-        return PolygonFingers.of([f.soft_polygon_at(d) for f in fs], [f.soft_pad for f in fs], [f.error for f in fs])
+        return PolygonFingers.of([f.soft_polygon_at(d) for f in fs], [f.soft_pad_mm for f in fs], [f.error for f in fs])
 
     def reach(self, d: float, *, soft: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Discs holding every finger at ``d`` (mm): centres ``(n, 2)`` and radii ``(n,)``, mm (for windows)."""
@@ -318,7 +318,7 @@ class Hand:
         """
         out = np.empty((len(self.polygon_fingers), 4))
         for n, f in enumerate(self.polygon_fingers):
-            geom, pad = (f.soft_polygon_at(d), f.soft_pad) if soft else (f.polygon_at(d), f.pad)
+            geom, pad = (f.soft_polygon_at(d), f.soft_pad_mm) if soft else (f.polygon_at(d), f.pad)
             grow = pad + f.error
             out[n] = np.asarray(geom.bounds) + (-grow, -grow, grow, grow)
         return out
@@ -342,7 +342,7 @@ class Hand:
         return [
             Point(f.centre(d)).buffer(f.r_soft, quad_segs=quad_segs)
             if isinstance(f, Finger)
-            else _grown(f.soft_polygon_at(d), f.soft_pad, quad_segs)
+            else _grown(f.soft_polygon_at(d), f.soft_pad_mm, quad_segs)
             for f in self.fingers
         ]
 
