@@ -13,8 +13,9 @@ length. Inside-ness is by the even-odd rule over all rows, as in :mod:`cspace._k
 ``_signed_distance`` reads the first four columns and so takes these rows too). The object's rows are
 in its own frame (reference point at the origin, every point within ``part_radius`` of it); the
 fingers' rows are in the world frame, all fingers' rows one after another, finger ``f`` the rows
-``offsets[f]:offsets[f + 1]``, inside its bounding circle ``circles[f] = (cx, cy, r, err, pad)`` (``err`` its
-polygonization error, ``pad`` a rounding radius: the finger is the polygon grown by ``pad``, see below).
+``offsets[f]:offsets[f + 1]``, described by ``circles[f] = (cx, cy, r, err, pad, ix, iy, ri)``: inside its
+bounding circle ``(cx, cy, r)``, holding the inscribed circle ``(ix, iy, ri)``, with ``err`` its
+polygonization error and ``pad`` a rounding radius (the finger is the polygon grown by ``pad``, see below).
 The kernels take them as one tuple ``polys = (rows, offsets, circles, buf, tbuf)``, with two scratch
 buffers: ``buf`` of at least the most rows of one finger, ``tbuf`` of at least one more than the most
 rows of a finger or of the object (each thread its own). A finger is taken into the object's frame
@@ -79,7 +80,10 @@ shape contains the polygon eroded by the error and lies inside it dilated by it,
 distance and depth by at most the error; plus a floating-point allowance), the per-finger bound is
 ``b_f = half_xy + min(R, u + r + pad) * half_theta + extra + err_f``: FREE when every finger's
 ``v - pad > b_f``, BLOCKED when one finger's ``v - pad < -b_f``, MIXED otherwise. A finger with
-``u > R + r + pad + b_f`` is farther than ``b_f`` at the centre and is skipped.
+``u > R + r + pad + b_f`` is farther than ``b_f`` at the centre and is skipped. Before the pair, the
+finger's bounding disc (radius ``r + pad``) and inscribed disc (``ri + pad``) are classified as disc
+fingers (their own, smaller turn term): the finger lies in the first and holds the second, so the
+bounding disc FREE proves the finger free and the inscribed disc BLOCKED proves it blocked.
 """
 
 import math
@@ -87,7 +91,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cspace._geometry_kernels import BLOCKED, FREE, MIXED
+from cspace._geometry_kernels import BLOCKED, FREE, MIXED, _signed_distance
 
 
 @njit(cache=True, inline="always")
@@ -282,6 +286,17 @@ def _polygons_class(x, y, c, s, a_rows, part_radius, polys, half_xy, half_theta,
         b = half_xy + min(part_radius, u + r + pad) * half_theta + extra + circles[f, 3]
         if u > part_radius + r + pad + b:
             continue
+        # Two disc tests first (a disc finger's bound, module docstring): the finger lies inside its
+        # bounding disc and holds its inscribed disc, so the bounding disc free, or the inscribed one
+        # blocked, decides it at the cost of one signed distance each.
+        b_disc = half_xy + min(part_radius, u) * half_theta + extra + circles[f, 3]
+        if _signed_distance(c * ux + s * uy, -s * ux + c * uy, a_rows) - r - pad > b_disc:
+            continue
+        ix = circles[f, 5] - x
+        iy = circles[f, 6] - y
+        b_in = half_xy + min(part_radius, math.sqrt(ix * ix + iy * iy)) * half_theta + extra + circles[f, 3]
+        if _signed_distance(c * ix + s * iy, -s * ix + c * iy, a_rows) - circles[f, 7] - pad < -b_in:
+            return BLOCKED
         n = _finger_into_frame(x, y, c, s, f_rows, offsets[f], offsets[f + 1], buf)
         v = _pair_clearance(a_rows, part_radius, buf, n, c * ux + s * uy, -s * ux + c * uy, r, b + pad, tbuf) - pad
         if v < -b:

@@ -110,6 +110,18 @@ def polygon_rows(geom) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack([e, mid, half]), dtype=np.float64)
 
 
+def _inscribed_circle(geom) -> tuple[float, float, float]:
+    """A circle inside ``geom`` (mm): the largest part's maximum inscribed circle, its radius rounded down."""
+    part = max(shapely.get_parts(geom), key=lambda g: g.area)
+    line = shapely.maximum_inscribed_circle(part, 1e-3 * max(1.0, math.sqrt(part.area)))
+    (cx, cy), edge = shapely.get_coordinates(line)
+    centre = shapely.Point(cx, cy)
+    radius = float(part.exterior.distance(centre)) if part.contains(centre) else 0.0
+    for hole in part.interiors:
+        radius = min(radius, float(hole.distance(centre)))
+    return float(cx), float(cy), max(0.0, radius * (1.0 - 1e-9) - 1e-9)
+
+
 def _per_finger(name: str, value, n: int) -> np.ndarray:
     out = np.broadcast_to(np.asarray(value, dtype=np.float64), (n,)).copy()
     if not np.all(np.isfinite(out) & (out >= 0)):
@@ -124,7 +136,8 @@ class PolygonFingers:
     Build with :meth:`of`. Finger ``f`` is ``rows[offsets[f]:offsets[f + 1]]`` (its edge rows, see
     :func:`polygon_rows`) grown by ``circles[f, 4]`` (its pad, mm), inside the bounding circle
     ``circles[f, :3] = (cx, cy, r)`` of its polygon (mm), with the polygonization error ``circles[f, 3]``
-    (mm: the true finger contains the polygon eroded by it and lies inside the polygon dilated by it).
+    (mm: the true finger contains the polygon eroded by it and lies inside the polygon dilated by it)
+    and holding the circle ``circles[f, 5:8] = (ix, iy, ri)`` (mm, its radius measured exactly).
     """
 
     rows: np.ndarray
@@ -154,14 +167,15 @@ class PolygonFingers:
         blocks = [polygon_rows(validate_polygon(g, "finger polygon")) for g in polygons]
         offsets = np.zeros(n + 1, dtype=np.int64)
         offsets[1:] = np.cumsum([b.shape[0] for b in blocks])
-        circles = np.empty((n, 5))
+        circles = np.empty((n, 8))
         for f, b in enumerate(blocks):
             lo, hi = b[:, :2].min(axis=0), b[:, :2].max(axis=0)
             c = 0.5 * (lo + hi)
             r = float(np.max(np.hypot(b[:, 0] - c[0], b[:, 1] - c[1])))
-            circles[f] = (c[0], c[1], r, errors[f], pads[f])
+            ix, iy, ri = _inscribed_circle(polygons[f])
+            circles[f] = (c[0], c[1], r, errors[f], pads[f], ix, iy, ri)
         rows = np.ascontiguousarray(np.vstack(blocks)) if blocks else np.empty((0, 7))
-        return cls(rows, offsets, np.ascontiguousarray(circles), tuple(polygons))
+        return cls(rows, offsets, np.ascontiguousarray(circles.reshape(n, 8)), tuple(polygons))
 
     @classmethod
     def none(cls) -> PolygonFingers:

@@ -62,6 +62,22 @@ def _jaw_window(path: Path) -> None:
     window_figure(str(path))
 
 
+def _table_finger_energy(path: Path) -> None:
+    """The escape energy of table-finger's cylinder against the finger's height (the energy command, per setting)."""
+    import numpy as np
+
+    from cspace.energy import EnergyLimits
+    from verify.interface import verifier_for
+    from verify.kinds.polygon.plots import plot_energy_curve
+    from verify.scenario import load_scenario
+
+    v = verifier_for(load_scenario("table-finger"))
+    limits = EnergyLimits(tolerance_mm=0.1, seconds=20.0)
+    energies = [v.escape_energy(float(d), limits=limits) for d in np.arange(14.5, 20.01, 0.5)]
+    plot_energy_curve(energies, v.obj, v.hand, v.scenario.pose, path, parameter=v.scenario.parameter,
+                      title="table-finger: a cylinder in a V-block under one flat finger, 50 g")  # fmt: skip
+
+
 #: file name -> how it is made (a command line, or a function of the output path).
 FIGURES = {
     "cross_sweep.png": ("sweep", "cross", "--plot", "{out}"),
@@ -85,6 +101,11 @@ FIGURES = {
     "cost_against_resolution.png": _cost,  # redrawn from benchmarks/results/cost.json (bench_cost.py measures)
     "cross_design.png": ("design", "cross", "--settings", "5", "--time-limit", "30", "--plot", "{out}"),
     "cross_family_study.png": _study,  # benchmarks/cross_family_study.py, from the study's dataset
+    "v_jaws_hex_sweep.png": ("sweep", "v-jaws-hex", "--quiet", "--plot", "{out}"),
+    "v_jaws_hex_slice.png": ("plot", "v-jaws-hex", "--d", "19.5", "--out", "{out}"),
+    "flat_jaws_escape.png": ("plot", "flat-jaws", "--d", "20", "--kind", "escape", "--out", "{out}"),
+    "linkage_2f_slice.png": ("plot", "linkage-2f", "--d", "15", "--out", "{out}"),
+    "table_finger_energy.png": _table_finger_energy,
 }
 
 

@@ -252,13 +252,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "init",
         help="write a commented scenario template to start from",
-        description="Write a commented scenario TOML file (an H in a two-finger hand, "
-        "with every other object source and hand commented out) to FILE.",
+        description="Write a commented scenario TOML file to FILE: an H in a two-finger hand, with every "
+        "other object source and hand commented out (--hand discs, the default), or a nut between two "
+        "polygon V-jaws with rubber pads, with turning fingers and obstacles commented out (--hand polygons).",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("file", metavar="FILE", help="the scenario file to write (.toml)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.add_argument(
+        "--hand",
+        choices=("discs", "polygons"),
+        default="discs",
+        help="the template's hand: disc fingers (default) or polygon jaws with pads (lengths mm)",
+    )
     p.set_defaults(run=_run_init)
 
     p = _subcommand(
@@ -568,11 +575,12 @@ def _run_init(args) -> int:
     check_output_path(args.file, "scenario file", suffixes=(".toml",))
     if os.path.lexists(args.file) and not args.force:
         raise ScenarioError(f"scenario file {args.file!r}: exists; give --force to overwrite it")
-    template = Path(__file__).parent / "templates" / "scenario.toml"
+    name, d = ("polygon-hand.toml", 19.5) if args.hand == "polygons" else ("scenario.toml", 31)
+    template = Path(__file__).parent / "templates" / name
     tmp = Path(args.file).with_name(f".{Path(args.file).name}.partial")
     tmp.write_text(template.read_text(encoding="utf-8"), encoding="utf-8")
     os.replace(tmp, args.file)  # atomically: a write that fails leaves no half file
-    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d 31")
+    print(f"scenario template written to {args.file}; try: caging-verify check {args.file} --d {d:g}")
     return 0
 
 

@@ -179,6 +179,18 @@ def test_padded_fingers_against_shapely(seed):
             assert dist < pad
 
 
+@pytest.mark.parametrize("seed", range(8))
+def test_the_inscribed_and_bounding_circles_hold(seed):
+    """The disc tests' circles: the polygon holds the inscribed circle and lies in the bounding circle."""
+    geom = random_polygon(seed)
+    if seed % 2:
+        geom = geom.difference(Point(geom.centroid).buffer(1.5))  # a hole, maybe where the circle would be
+    (cx, cy, r, _, _, ix, iy, ri) = PolygonFingers.of([geom]).circles[0]
+    xy = shapely.get_coordinates(geom)
+    assert np.max(np.hypot(xy[:, 0] - cx, xy[:, 1] - cy)) <= r + 1e-9
+    assert geom.covers(Point(ix, iy).buffer(ri, quad_segs=8)) and ri > 0
+
+
 def test_disc_fingers_alone_match_clearance():
     geom = random_polygon(5)
     centres, radii = [(10.0, 0.0), (-8.0, 4.0)], [3.0, 5.0]
@@ -202,7 +214,8 @@ def test_inputs_are_checked():
         PolygonFingers.of([box(0, 0, 1, 1)], pads=[-0.5])
     fingers = PolygonFingers.of([box(0, 0, 2, 2), box(5, 5, 6, 7)], pads=[0.0, 0.5], errors=[0.1, 0.2])
     assert fingers.rows.shape == (8, 7) and fingers.offsets.tolist() == [0, 4, 8]
-    assert fingers.circles[0].tolist() == pytest.approx([1.0, 1.0, math.sqrt(2), 0.1, 0.0])
+    assert fingers.circles[0, :5].tolist() == pytest.approx([1.0, 1.0, math.sqrt(2), 0.1, 0.0])
+    assert fingers.circles[0, 5:].tolist() == pytest.approx([1.0, 1.0, 1.0], abs=1e-2)  # the inscribed circle
     assert fingers.reach()[1].tolist() == pytest.approx([math.sqrt(2) + 0.1, math.hypot(0.5, 1.0) + 0.2 + 0.5])
     assert np.allclose(polygon_rows(box(0, 0, 2, 2))[:, 6], 1.0)
 

@@ -13,6 +13,8 @@ from cspace.hands import Finger, three_finger_hand, two_finger_hand
 from tests.helpers.shapes import write_disc_mask
 from verify import Scenario, ScenarioError, check, load_scenario, sweep
 from verify.cli import main
+from verify.interface import verifier_for
+from verify.verdicts import PROVEN
 
 FAST = dict(resolution=1.0, angle_resolution=3.0)
 
@@ -112,3 +114,13 @@ def test_init_writes_a_loadable_template(tmp_path, capsys):
     assert s.object_model().rigid.area > 0 and s.hand()
     assert main(["init", str(out)]) == 2
     assert "--force" in capsys.readouterr().err
+
+
+def test_init_writes_a_polygon_hand_template_that_grasps_at_its_suggested_setting(tmp_path, capsys):
+    out = tmp_path / "jaws.toml"
+    assert main(["init", str(out), "--hand", "polygons"]) == 0
+    assert "--d 19.5" in capsys.readouterr().out
+    s = load_scenario(str(out))
+    hand = s.hand()
+    assert len(hand.polygon_fingers) == 2 and all(f.soft_pad_mm == 1.0 for f in hand.polygon_fingers)
+    assert verifier_for(s).check(19.5).verdict["grasp"] == PROVEN

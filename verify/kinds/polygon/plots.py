@@ -183,3 +183,61 @@ def plot_escape(result, obj, hand, path_configs, png_path, gif_path=None, *, fra
         anim.save(gif_path, writer=PillowWriter(fps=12))
         plt.close(fig)
     return out
+
+
+def plot_energy_curve(energies, obj, hand, q, path, *, parameter: str = "d", title: str = ""):
+    """The certified escape energy against the hand setting, beside the object and hand at the last one.
+
+    ``energies`` are :class:`verify.energy.EscapeEnergy` results (mJ, mm) at increasing settings: each
+    setting gets its bracket ``[lower, upper]`` as a bar (the lower bound is the proof: no escape below
+    it); a setting with no escape at any energy (a cage) is marked along the top; one whose upper bound
+    was not found is drawn open upwards. Lengths mm, energies mJ.
+    """
+    plt = pyplot()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [1.4, 1]})
+    finite = [e.energy_upper_mj for e in energies if np.isfinite(e.energy_upper_mj)]
+    finite += [e.energy_lower_mj for e in energies if np.isfinite(e.energy_lower_mj)]
+    top = 1.25 * max(finite) if finite else 1.0
+    caged_label = upper_label = lower_label = True
+    for e in energies:
+        lo, hi = e.energy_lower_mj, e.energy_upper_mj
+        if not np.isfinite(lo):
+            ax.plot(
+                [e.d],
+                [top],
+                marker="^",
+                color="#3b6ea8",
+                ls="",
+                ms=9,
+                label="caged: no escape" if caged_label else None,
+            )
+            caged_label = False
+            continue
+        ax.plot([e.d, e.d], [lo, hi if np.isfinite(hi) else top], color="#555555", lw=2, zorder=2)
+        ax.plot([e.d], [lo], marker="o", color="#d0433a", ls="", label="lower bound (proof)" if lower_label else None)
+        lower_label = False
+        if np.isfinite(hi):
+            ax.plot(
+                [e.d],
+                [hi],
+                marker="_",
+                color="#555555",
+                ms=14,
+                mew=2,
+                ls="",
+                label="upper bound (an escape path)" if upper_label else None,
+            )
+            upper_label = False
+    ax.set_ylim(0, top * 1.08)
+    ax.set_xlabel(f"{parameter} (mm)")
+    ax.set_ylabel("escape energy (mJ)")
+    ax.set_title("certified escape energy under gravity, per setting", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="center right")
+    last = energies[-1]
+    draw_object(bx, obj, hand, last.d, q)
+    bx.set_xlabel("x (mm)")
+    bx.set_ylabel("y (mm)")
+    bx.set_title(f"{parameter} = {last.d:g} mm; gravity along ({last.down[0]:g}, {last.down[1]:g})", fontsize=10)
+    fig.suptitle(title or "escape energy as the hand opens")
+    return save(fig, path)
