@@ -94,7 +94,7 @@ from numba import njit
 from cspace._geometry_kernels import BLOCKED, FREE, MIXED, _signed_distance
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _bounded_signed_distance(px, py, rows, n, cap):
     """Signed distance (mm) from ``(px, py)`` to the boundary of ``rows[:n]``, negative inside, screened by ``cap``.
 
@@ -136,7 +136,7 @@ def _bounded_signed_distance(px, py, rows, n, cap):
     return -d if inside else d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _crossing_parameter(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
     """Parameter ``t`` in (0, 1) along segment ``a`` where it properly crosses segment ``b``, else -1."""
     ex = ax1 - ax0
@@ -154,7 +154,7 @@ def _crossing_parameter(ax0, ay0, ax1, ay1, bx0, by0, bx1, by1):
     return o3 / (o3 - o4)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf, search):
     """Least screened signed distance to polygon ``q`` over the candidates of ``p``'s boundary.
 
@@ -218,7 +218,7 @@ def _boundary_pass(p_rows, n_p, q_rows, n_q, qcx, qcy, qr, cap, tbuf, search):
     return best, crossed
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pair_clearance(a_rows, part_radius, b_rows, n_b, bcx, bcy, br, cap, tbuf):
     """Signed clearance ``v`` (mm) of the object ``a_rows`` and one finger ``b_rows[:n_b]``, both in the object's frame.
 
@@ -237,7 +237,7 @@ def _pair_clearance(a_rows, part_radius, b_rows, n_b, bcx, bcy, br, cap, tbuf):
     return v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _finger_into_frame(x, y, c, s, f_rows, r0, r1, buf):
     """Rows ``f_rows[r0:r1]`` (world) taken into the frame of the object at ``(x, y)`` turned by theta, in ``buf``."""
     n = r1 - r0
@@ -251,7 +251,7 @@ def _finger_into_frame(x, y, c, s, f_rows, r0, r1, buf):
     return n
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _polygons_clearance(x, y, c, s, a_rows, part_radius, polys):
     """Least signed clearance (mm) over the polygon fingers ``polys`` at one configuration, unscreened (+inf: none)."""
     f_rows, offsets, circles, buf, tbuf = polys
@@ -269,7 +269,7 @@ def _polygons_clearance(x, y, c, s, a_rows, part_radius, polys):
     return best
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _polygons_class(x, y, c, s, a_rows, part_radius, polys, half_xy, half_theta, extra):
     """Certified class (FREE, MIXED, BLOCKED) of the box about ``(x, y, theta)`` against the polygon fingers.
 
