@@ -1,15 +1,16 @@
 """Speed of polygon fingers: ns per cell for 4-edge pads against disc fingers on the same grid.
 
 The paper's rigid cross between two fingers at ``(+-d/2, 0)``, ``d = 65`` mm, over the cross's theta
-period (90 degrees), classified (after JIT warm-up, best of 3) four ways on the same grid:
+period (90 degrees), classified by :func:`cspace.clearance.classify` (after JIT warm-up, best of 3)
+three ways on the same grid:
 
-- ``disc``: two disc fingers of radius 7 mm, by :func:`cspace.clearance.classify`;
-- ``disc_mixed``: the same discs through :func:`cspace.clearance.classify_polygon_fingers`;
-- ``pad``: two square pads 14 mm a side (4 edges each) in place of the discs;
+- ``disc``: two disc fingers of radius 7 mm;
+- ``pad``: two square pads 14 mm a side (4 edges each, :class:`cspace.clearance.PolygonFingers`) in
+  place of the discs;
 - ``pad_table``: the pads and a fixed table (a 4-edge rectangle 300 mm wide) 5 mm under the cross's reach.
 
-Also the exact clearance at single configurations near the fingers (ns per configuration,
-``polygon_clearance`` against ``clearance``). The issue's target: a pad costs at most 3x a disc finger.
+Also the exact clearance at single configurations near the fingers (ns per configuration). The
+target (issue 20): a pad costs at most 3x a disc finger per cell.
 
 Run ``python benchmarks/bench_polygon_fingers.py`` (or ``make bench``); results go to
 ``benchmarks/results/polygon_fingers.json``.
@@ -29,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from _timing import best_of  # noqa: E402  (benchmarks/_timing.py)
 
-from cspace.clearance import classify, classify_polygon_fingers, clearance, polygon_clearance  # noqa: E402
+from cspace.clearance import PolygonFingers, classify, clearance  # noqa: E402
 from cspace.grid import GridSpec  # noqa: E402
 from tests.helpers.shapes import paper_cross  # noqa: E402
 
@@ -55,9 +56,8 @@ def bench(cell_mm: float, cell_deg: float) -> dict:
     table = box(-150.0, -reach - 5.0 - 20.0, 150.0, -reach - 5.0)
     runs = {
         "disc": lambda: classify(cross, centres, radii, grid),
-        "disc_mixed": lambda: classify_polygon_fingers(cross, [], grid, centres=centres, radii=radii),
-        "pad": lambda: classify_polygon_fingers(cross, pads, grid),
-        "pad_table": lambda: classify_polygon_fingers(cross, pads + [table], grid),
+        "pad": lambda: classify(cross, None, None, grid, polygons=PolygonFingers.of(pads)),
+        "pad_table": lambda: classify(cross, None, None, grid, polygons=PolygonFingers.of(pads + [table])),
     }
     out: dict = {"grid_shape": list(grid.shape), "cells": grid.n_cells, "cell_mm": cell_mm, "cell_deg": grid.cell_deg}
     classes = {}
@@ -78,10 +78,11 @@ def bench_points(n: int = 20000) -> dict:
     centres = np.array([(-D / 2, 0.0), (D / 2, 0.0)])
     radii = np.array([R_FINGER, R_FINGER])
     pads = [box(cx - R_FINGER, -R_FINGER, cx + R_FINGER, R_FINGER) for cx, _ in centres]
+    fingers = PolygonFingers.of(pads)
     clearance(cross, centres, radii, configs[:10])
-    polygon_clearance(cross, pads, configs[:10])
+    clearance(cross, None, None, configs[:10], polygons=fingers)
     t_disc, _ = best_of(lambda: clearance(cross, centres, radii, configs))
-    t_pad, _ = best_of(lambda: polygon_clearance(cross, pads, configs))
+    t_pad, _ = best_of(lambda: clearance(cross, None, None, configs, polygons=fingers))
     return {
         "configurations": n,
         "disc_ns_per_configuration": round(t_disc / n * 1e9, 1),
