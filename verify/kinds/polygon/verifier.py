@@ -1,8 +1,10 @@
-"""Rigid polygons with a soft part in a hand of disc fingers: the (x, y, theta) verifier (Eqs. 1-10).
+"""Rigid polygons with a soft part in a hand of disc and polygon fingers: the (x, y, theta) verifier (Eqs. 1-10).
 
 The object's rigid and soft parts are polygons (any shape: the paper's cross,
 an H, a U, a T, a triangle, a disc, WKT of the user's own); the hand is a set of
-disc fingers whose centres move with the swept parameter ``d`` (mm). A check
+disc fingers whose centres move with the swept parameter ``d`` (mm) and polygon
+fingers (jaws, pads, links, fixed obstacles) that slide and turn with it
+(:mod:`cspace.hands`), each with an optional soft layer or pad. A check
 (:func:`verify.kinds.polygon.check.check_setting`) classifies the cells of a
 discretized (x, y, theta) configuration space as surely free, surely blocked
 or mixed and labels their components (theta periodic); undecided verdicts are
@@ -14,7 +16,7 @@ Verdicts: ``q_obj_free`` (Eq. 9, exact at q_obj), ``rigid_caging`` (Eqs. 7-9),
 ``soft_deformation`` (what the grasp needs of Eq. 10), ``grasp`` (both) and
 ``eq10_soft_ics_empty`` (Eq. 10 as printed; "empty at this resolution" is no
 proof). The closed form that applies: the paper's cross (Eqs. 11-22) on the
-two-finger hand at the caging pose.
+two-finger hand at the caging pose (never for polygon fingers or obstacles).
 """
 
 from __future__ import annotations

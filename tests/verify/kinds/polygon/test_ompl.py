@@ -28,10 +28,20 @@ BUILTIN = [
     ("T-3f", 22.0),
     ("triangle-3f", 27.0),
     ("U", None),
+    ("flat-jaws", 20.0),  # polygon jaws: the nut slides out
+    ("v-jaws-hex", 27.0),
+    ("table-finger", 17.0),  # a polygon finger and an obstacle
+    ("linkage-2f", 5.0),  # turning fingers
 ]
 # Cells (mm, degrees) where 1 mm x 2 degree cells leave the cage undecided (the cross's paper setting, the
 # disc 0.8 mm past its escape at 31.18 mm): finer ones decide it, so that the case checks something.
-FINER = {("cross", 65.0): (0.5, 1.0), ("disc-3f", 32.0): (0.5, 1.0)}
+FINER = {
+    ("cross", 65.0): (0.5, 1.0),
+    ("disc-3f", 32.0): (0.5, 1.0),
+    ("table-finger", 17.0): (0.25, 1.0),
+    ("v-jaws-hex", 27.0): (0.25, 0.5),
+    ("linkage-2f", 5.0): (0.25, 1.0),
+}
 
 
 def _agree(obj, hand, d, pose, res=1.0, ares=2.0, time_limit=1.0):
@@ -82,4 +92,10 @@ def test_ompl_finds_the_open_cross():
     s = load_scenario("cross")
     v = verifier_for(s)
     found = v.ompl_escape(80.0, time_limit=10.0, seed=1)
+    assert found.found and found.certified and found.min_clearance_mm > 0
+
+
+def test_ompl_finds_the_nut_sliding_out_of_flat_jaws():
+    v = verifier_for(load_scenario("flat-jaws"))
+    found = v.ompl_escape(20.0, time_limit=10.0, seed=1)
     assert found.found and found.certified and found.min_clearance_mm > 0
