@@ -224,3 +224,36 @@ def test_shrinking_a_polygon_finger_is_sound():
     assert finger.grown(0.25).pad == 0.25 and finger.grown(0.25).soft_pad == 0.75
     with pytest.raises(ValueError, match="nothing of it is left"):
         finger.grown(-6.0)
+
+
+def test_fingers_from_outline_files_are_centred_and_carry_their_error(tmp_path):
+    """A CSV finger (exact) and a PNG finger (traced: its error enters the bounds), centred on their boxes."""
+    from tests.helpers.shapes import write_disc_mask
+
+    (tmp_path / "pad.csv").write_text("x,y\n10,0\n16,0\n16,20\n10,20\n")
+    write_disc_mask(tmp_path / "pin.png", radius_px=40, n=100)
+    text = """
+[object]
+shape = "disc"
+radius = 5.0
+
+[hand]
+type = "fingers"
+
+[[hand.finger]]
+file = "pad.csv"
+origin = [9.0, 0.0]
+direction = [0.5, 0.0]
+
+[[hand.finger]]
+file = "pin.png"
+mm_per_pixel = 0.1
+origin = [-9.0, 0.0]
+direction = [-0.5, 0.0]
+"""
+    (tmp_path / "s.toml").write_text(text)
+    hand = load_scenario(str(tmp_path / "s.toml")).hand()
+    pad, pin = hand.polygon_fingers
+    assert pad.polygon.bounds == pytest.approx((-3.0, -10.0, 3.0, 10.0)) and pad.error == 0.0
+    assert pin.polygon.area == pytest.approx(math.pi * 4.0**2, rel=0.03) and pin.error > 0
+    assert pad.polygon_at(2.0).bounds == pytest.approx((7.0, -10.0, 13.0, 10.0))
