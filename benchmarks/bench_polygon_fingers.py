@@ -10,7 +10,7 @@ three ways on the same grid:
 - ``pad_table``: the pads and a fixed table (a 4-edge rectangle 300 mm wide) 5 mm under the cross's reach.
 
 Also the exact clearance at single configurations near the fingers (ns per configuration). The
-target (issue 20): a pad costs at most 3x a disc finger per cell.
+target: a pad costs at most 3x a disc finger per cell.
 
 Run ``python benchmarks/bench_polygon_fingers.py`` (or ``make bench``); results go to
 ``benchmarks/results/polygon_fingers.json``.

@@ -53,6 +53,7 @@ __all__ = [
     "DEFAULT_MAX_BOXES",
     "DEFAULT_DEPTH",
     "DEFAULT_BUDGET_CELLS",
+    "MAX_BUDGET_CELLS",
     "DEFAULT_BUDGET_LEVELS",
     "DEFAULT_BUDGET_SECONDS",
     "DEFAULT_BUDGET_BOXES",
@@ -184,6 +185,8 @@ DEFAULT_DEPTH = 12
 #: Dimensionless. A verifier's budget (:class:`verify.verdicts.Budget`): cells (or boxes) a
 #: refinement may split or visit per settled verdict.
 DEFAULT_BUDGET_CELLS = 200_000
+#: Dimensionless. The most cells a raised budget (``--max-refine``) lets a refinement split.
+MAX_BUDGET_CELLS = 50_000_000
 #: Dimensionless. A verifier's budget: halvings of a check's cell a refinement may make.
 DEFAULT_BUDGET_LEVELS = 6
 #: Seconds. A verifier's budget: wall time of one check or refinement (``inf``: the kind's own default).

@@ -41,7 +41,7 @@ import os
 import sys
 
 from cspace.errors import CagingError
-from cspace.tolerances import DEFAULT_MEMORY_BUDGET_GB, DEFAULT_TOLERANCE_MM
+from cspace.tolerances import DEFAULT_BUDGET_CELLS, DEFAULT_MEMORY_BUDGET_GB, DEFAULT_TOLERANCE_MM, MAX_BUDGET_CELLS
 from verify.verdicts import Verdict
 
 __all__ = ["main", "build_parser"]
@@ -206,7 +206,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=2,
         metavar="N",
         help="refinement depth (default 2): each kind halves its undecided cells or boxes up to its "
-        "default depth + N - 2 times (polygons: 6 halvings of a cell; with --no-adaptive, grids "
+        "default depth + N - 2 times and splits up to 4^(N - 2) times its default number of them "
+        "(polygons: 6 halvings of a cell, 200000 split cells a verdict; with --no-adaptive, grids "
         "up to 2^N times finer)",
     )
     p.add_argument(
@@ -443,8 +444,9 @@ def _verifier(args, *, for_sweep: bool = False):
     memory = getattr(args, "memory_budget", None)
     if memory is None:
         memory = scenario.grid.get("memory_budget_gb", DEFAULT_MEMORY_BUDGET_GB)
-    levels = 6 + getattr(args, "max_refine", 2) - 2
-    budget = Budget(memory_gb=memory, levels=levels)
+    extra = getattr(args, "max_refine", 2) - 2
+    cells = min(MAX_BUDGET_CELLS, int(DEFAULT_BUDGET_CELLS * 4.0**extra))
+    budget = Budget(memory_gb=memory, levels=6 + extra, cells=cells)
     return verifier_for(
         scenario,
         for_sweep=for_sweep,

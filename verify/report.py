@@ -79,7 +79,7 @@ def closed_form_findings(verifier, result) -> list[str]:
 #: What narrows a bracket that a limit kept wide (the option or input to change), by :class:`~verify.verdicts.Limit`.
 _REMEDIES = {
     "time limit": "raise --time-limit",
-    "cell budget": "raise --max-refine (more halvings of the cells that decide)",
+    "cell budget": "raise --max-refine (more split cells, and more halvings, for the cells that decide)",
     "box budget": "raise --max-refine (more boxes for the loop searches)",
     "resolution": "finer --resolution / --angle-resolution",
     "memory budget": "raise [grid] memory_budget_gb, or coarser cells",
