@@ -20,6 +20,9 @@ from cspace._polygon_kernels import _polygons_class, _polygons_clearance
 
 __all__ = ["FREE", "MIXED", "BLOCKED", "_signed_distance"]
 
+#: A distance table's answer when it cannot decide a finger's class (the exact clearance is measured).
+UNDECIDED = np.int8(-1)
+
 
 @njit(cache=True, inline="always")
 def _screened_clearance(x, y, c, s, edges, part_radius, centres, radii, bound):
@@ -71,7 +74,78 @@ def clearance_grid(xs, ys, cos_t, sin_t, edges, centres, radii, polys, out):
 @njit(cache=True, inline="always")
 def _own_buffers(polys):
     """``polys`` with scratch buffers of its own (one per thread of a parallel loop)."""
-    return (polys[0], polys[1], polys[2], np.empty_like(polys[3]), np.empty_like(polys[4]))
+    return (polys[0], polys[1], polys[2], np.empty_like(polys[3]), np.empty_like(polys[4]), polys[5], polys[6])
+
+
+@njit(cache=True, inline="always")
+def _field_class(px, py, r, b, values, meta):
+    """A disc finger (centre ``(px, py)`` in the part's frame, radius ``r``) against bound ``b`` from the table.
+
+    ``values, meta`` are a :class:`cspace.distance_field.DistanceField`'s (no rows: no table). Each of
+    the four nodes ``n`` around ``p`` bounds the signed distance there, the distance being 1-Lipschitz:
+    ``sd(n) - |p - n| <= sd(p) <= sd(n) + |p - n|`` (a saturated node, ``|sd(n)| >= band``, bounds one
+    side only); the tightest of the four give an enclosure of the finger's clearance ``v``: FREE when
+    it is above ``b``, BLOCKED when below ``-b``, MIXED when inside ``[-b, b]`` (so is ``v``);
+    ``UNDECIDED`` (-1) when it straddles ``+-b`` or there is no table (the caller measures exactly).
+    """
+    nx = values.shape[0]
+    if nx == 0:
+        return UNDECIDED
+    ny = values.shape[1]
+    x0, y0, h, band = meta[0], meta[1], meta[2], meta[3]
+    fx = (px - x0) / h
+    fy = (py - y0) / h
+    if fx < 0.0 or fy < 0.0 or fx >= nx - 1 or fy >= ny - 1:
+        # beyond the table's inner nodes: outside the table, farther than band from the part's box
+        if fx < -0.5 or fy < -0.5 or fx > nx - 0.5 or fy > ny - 0.5:
+            return FREE if band - r > b else UNDECIDED
+        return UNDECIDED
+    i0 = int(fx)
+    j0 = int(fy)
+    lo = -np.inf
+    hi = np.inf
+    for di in range(2):
+        for dj in range(2):
+            ex = px - (x0 + (i0 + di) * h)
+            ey = py - (y0 + (j0 + dj) * h)
+            e = math.sqrt(ex * ex + ey * ey)
+            v = values[i0 + di, j0 + dj]
+            if v < band:
+                hi = min(hi, v + e)
+            if v > -band:
+                lo = max(lo, v - e)
+    lo -= r
+    hi -= r
+    if lo > b:
+        return FREE
+    if hi < -b:
+        return BLOCKED
+    if lo >= -b and hi <= b:
+        return MIXED
+    return UNDECIDED
+    ny = values.shape[1]
+    x0, y0, h, band = meta[0], meta[1], meta[2], meta[3]
+    i = int(math.floor((px - x0) / h + 0.5))
+    j = int(math.floor((py - y0) / h + 0.5))
+    if i < 0 or j < 0 or i >= nx or j >= ny:  # beyond the table, farther than band from the part's box
+        return FREE if band - r > b else UNDECIDED
+    ex = px - (x0 + i * h)
+    ey = py - (y0 + j * h)
+    e = math.sqrt(ex * ex + ey * ey)
+    v = values[i, j]
+    if v >= band:
+        return FREE if band - e - r > b else UNDECIDED
+    if v <= -band:
+        return BLOCKED if -band + e - r < -b else UNDECIDED
+    lo = v - e - r
+    hi = v + e - r
+    if lo > b:
+        return FREE
+    if hi < -b:
+        return BLOCKED
+    if lo >= -b and hi <= b:
+        return MIXED
+    return UNDECIDED
 
 
 @njit(cache=True, inline="always")
@@ -109,7 +183,17 @@ def _classify_box_cs(x, y, c, s, edges, part_radius, centres, radii, polys, half
         b = half_xy + min(part_radius, u) * half_theta + extra
         if u > part_radius + radii[f] + b:
             continue
-        v = _signed_distance(c * ux + s * uy, -s * ux + c * uy, edges) - radii[f]
+        px = c * ux + s * uy
+        py = -s * ux + c * uy
+        tabulated = _field_class(px, py, radii[f], b, polys[5], polys[6])
+        if tabulated == FREE:
+            continue
+        if tabulated == BLOCKED:
+            return BLOCKED
+        if tabulated == MIXED:
+            all_free = False
+            continue
+        v = _signed_distance(px, py, edges) - radii[f]
         if v < -b:
             return BLOCKED
         if v <= b:

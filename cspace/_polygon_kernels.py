@@ -254,7 +254,7 @@ def _finger_into_frame(x, y, c, s, f_rows, r0, r1, buf):
 @njit(cache=True)
 def _polygons_clearance(x, y, c, s, a_rows, part_radius, polys):
     """Least signed clearance (mm) over the polygon fingers ``polys`` at one configuration, unscreened (+inf: none)."""
-    f_rows, offsets, circles, buf, tbuf = polys
+    f_rows, offsets, circles, buf, tbuf = polys[0], polys[1], polys[2], polys[3], polys[4]
     best = np.inf
     for f in range(circles.shape[0]):
         n = _finger_into_frame(x, y, c, s, f_rows, offsets[f], offsets[f + 1], buf)
@@ -275,7 +275,7 @@ def _polygons_class(x, y, c, s, a_rows, part_radius, polys, half_xy, half_theta,
 
     ``c, s`` are cos, sin of the box's centre angle; the bound per finger is the module docstring's.
     """
-    f_rows, offsets, circles, buf, tbuf = polys
+    f_rows, offsets, circles, buf, tbuf = polys[0], polys[1], polys[2], polys[3], polys[4]
     all_free = True
     for f in range(circles.shape[0]):
         ux = circles[f, 0] - x

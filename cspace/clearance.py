@@ -52,6 +52,7 @@ import numpy as np
 import shapely
 
 from cspace import _kernels
+from cspace.distance_field import MIN_EDGES, distance_field
 from cspace.grid import GridSpec
 from cspace.hands import finger_arrays
 from cspace.shapes import validate_polygon
@@ -185,10 +186,25 @@ class PolygonFingers:
     def __len__(self) -> int:
         return int(self.circles.shape[0])
 
-    def kernel_tuple(self, object_rows: int) -> tuple:
-        """``(rows, offsets, circles, buf, tbuf)`` for the kernels, buffers sized for ``object_rows`` edges."""
+    def kernel_tuple(self, object_rows: int, field=None) -> tuple:
+        """``(rows, offsets, circles, buf, tbuf, field values, field meta)`` for the kernels.
+
+        The buffers are sized for ``object_rows`` object edges; ``field`` is the part's
+        :class:`cspace.distance_field.DistanceField` for its disc fingers (None: measured exactly).
+        """
+        from cspace.distance_field import DistanceField
+
         most = int(np.max(np.diff(self.offsets))) if len(self) else 0
-        return (self.rows, self.offsets, self.circles, np.empty((most, 7)), np.empty(max(most, object_rows) + 1))
+        values, meta = DistanceField.none() if field is None else field.kernel_args()
+        return (
+            self.rows,
+            self.offsets,
+            self.circles,
+            np.empty((most, 7)),
+            np.empty(max(most, object_rows) + 1),
+            values,
+            meta,
+        )
 
     def reach(self) -> tuple[np.ndarray, np.ndarray]:
         """Discs that hold the fingers: centres ``(n, 2)`` and radii ``(n,)`` (bounding circle + pad + error), mm."""
@@ -265,13 +281,23 @@ def clearance_on_grid(geom, centres, radii, grid: GridSpec, *, polygons: Polygon
     return out
 
 
-def classifier_inputs(geom, centres, radii, polygonization_error: float, *, polygons: PolygonFingers | None = None):
+def classifier_inputs(
+    geom,
+    centres,
+    radii,
+    polygonization_error: float,
+    *,
+    polygons: PolygonFingers | None = None,
+    grid: GridSpec | None = None,
+):
     """What the certified classifier needs of a part and its fingers (validated).
 
     Returns ``(centres, radii, polys, edges, part_radius, extra)``: disc finger centres and radii (mm), the
     polygon fingers as the kernels take them (:meth:`PolygonFingers.kernel_tuple`), the part's edge rows
     (:func:`polygon_rows`), its largest distance from its reference point (mm), and the bound added to each
-    cell's (the polygonization error and the floating-point allowance, mm).
+    cell's (the polygonization error and the floating-point allowance, mm). With the ``grid`` the cells
+    are classified on, an outline of :data:`cspace.distance_field.MIN_EDGES` edges or more gets its
+    distance table (:mod:`cspace.distance_field`, nodes a quarter of a cell apart) for the disc fingers.
     """
     if not (math.isfinite(polygonization_error) and polygonization_error >= 0):
         raise ValueError(f"polygonization_error must be finite and >= 0 mm, got {polygonization_error!r}")
@@ -279,7 +305,13 @@ def classifier_inputs(geom, centres, radii, polygonization_error: float, *, poly
     coords = shapely.get_coordinates(geom)
     part_radius = float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
     rows = polygon_rows(geom)
-    polys = polygons.kernel_tuple(rows.shape[0])
+    field = None
+    if grid is not None and len(radii) and rows.shape[0] >= MIN_EDGES:
+        # Saturation beyond the largest finger plus three block bounds (4 x 4 x 4 cells): nearer than
+        # that the table decides; farther, the clearance exceeds any bound the blocks and cells ask about.
+        block = 2 * math.sqrt(2) * grid.cell_mm + part_radius * 2 * math.radians(grid.cell_deg)
+        field = distance_field(rows, grid.cell_mm / 8, float(np.max(radii)) + 3 * block)
+    polys = polygons.kernel_tuple(rows.shape[0], field)
     return centres, radii, polys, rows, part_radius, polygonization_error + FLOAT_ALLOWANCE_MM
 
 
@@ -303,7 +335,7 @@ def classify(
         The hand's polygon fingers at this setting (world frame, mm).
     """
     centres, radii, polys, edges, part_radius, extra = classifier_inputs(
-        geom, centres, radii, polygonization_error, polygons=polygons
+        geom, centres, radii, polygonization_error, polygons=polygons, grid=grid
     )
     out = np.empty(grid.shape, dtype=np.int8)
     _kernels.classify_grid(

@@ -64,7 +64,7 @@ class LazyClasses:
     ):
         self.grid = grid
         self.centres, self.radii, self.polys, self.edges, self.part_radius, self.extra = classifier_inputs(
-            geom, centres, radii, polygonization_error, polygons=polygons
+            geom, centres, radii, polygonization_error, polygons=polygons, grid=grid
         )
         nb = [(n + _BLOCK - 1) // _BLOCK for n in grid.shape]
         if classes is None:

@@ -108,11 +108,15 @@ class RefinedCage:
 # ---------------------------------------------------------------------------------------------------
 
 
-def _part_inputs(obj, hand, d: float, err: float, *, soft: bool):
+def _part_inputs(obj, hand, d: float, err: float, *, soft: bool, grid=None):
     """:func:`cspace.clearance.classifier_inputs` of the rigid (or soft) part against the hand at ``d`` (mm)."""
     if soft:
-        return classifier_inputs(obj.soft, hand.centres(d), hand.soft_radii, err, polygons=hand.soft_polygons(d))
-    return classifier_inputs(obj.rigid, hand.centres(d), hand.rigid_radii, err, polygons=hand.rigid_polygons(d))
+        return classifier_inputs(
+            obj.soft, hand.centres(d), hand.soft_radii, err, polygons=hand.soft_polygons(d), grid=grid
+        )
+    return classifier_inputs(
+        obj.rigid, hand.centres(d), hand.rigid_radii, err, polygons=hand.rigid_polygons(d), grid=grid
+    )
 
 
 def _cell_error(obj, hand, result: GridCheck) -> float:
@@ -223,7 +227,7 @@ def refine_cage(
     why = {k: result.reasons[k] for k in ("rigid_caging", "soft_deformation", "grasp")}
     if v["q_obj_free"] != PROVEN or v["rigid_caging"] != UNKNOWN or result.rigid_class.size == 0:
         return RefinedCage({k: v[k] for k in why}, why, 0, 0, g.cell_mm, g.cell_deg, 0.0)
-    part = _part_inputs(obj, hand, result.d, _cell_error(obj, hand, result), soft=False)
+    part = _part_inputs(obj, hand, result.d, _cell_error(obj, hand, result), soft=False, grid=g)
     try:
         search = CegarSearch(result.rigid_class, g, part, budget, workspace=workspace)
     except GridTooLargeError as e:
