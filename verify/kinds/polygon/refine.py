@@ -325,7 +325,7 @@ def refine_pockets(
     err = _cell_error(obj, hand, result)
     if result.soft_class.shape != result.grid.shape or result.soft_class.min() < 0:
         raise ValueError("refine_pockets needs the soft part's classes on the whole window")
-    part = _part_inputs(obj, hand, result.d, err, soft=True)
+    part = _part_inputs(obj, hand, result.d, err, soft=True, grid=result.grid)
     out = [] if witness is None else witness
     if verdict == UNKNOWN:
         verdict, why = _split_pockets(result, budget, part, start, out)
@@ -450,8 +450,8 @@ def refine_soft(
         return v, why, ""
     g = result.grid
     err = _cell_error(obj, hand, result)
-    rigid = _part_inputs(obj, hand, result.d, err, soft=False)
-    soft = _part_inputs(obj, hand, result.d, err, soft=True)
+    rigid = _part_inputs(obj, hand, result.d, err, soft=False, grid=g)
+    soft = _part_inputs(obj, hand, result.d, err, soft=True, grid=g)
     held = result.q_component_over if cage is None else cage
     mask = held & (_soft_classes_at(obj, hand, result, held) != BLOCKED)
     cells = np.argwhere(mask).astype(np.int64)
