@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test lint figures docs bench clean
+.PHONY: demo test test-fast lint figures docs bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,8 +22,11 @@ demo: $(VENV)/.installed-demo  ## the main job on the built-in cross example
 	$(BIN)/caging-verify conditions cross
 	$(BIN)/caging-verify check cross --d 65
 
-test: $(VENV)/.installed-test  ## the whole test suite, with line coverage of cspace, conditions, verify
-	$(BIN)/python -m pytest --cov --cov-report=term
+test: $(VENV)/.installed-test  ## the whole test suite on every core, with line coverage of cspace, conditions, verify
+	$(BIN)/python -m pytest -n auto --cov --cov-report=term
+
+test-fast: $(VENV)/.installed-test  ## the edit-run loop: every test not marked slow, on every core, no coverage
+	$(BIN)/python -m pytest -n auto -m "not slow" -q
 
 lint: $(VENV)/.installed-test  ## ruff check, ruff format --check and mypy (configured in pyproject.toml)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check . && $(BIN)/mypy

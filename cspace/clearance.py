@@ -310,7 +310,10 @@ def classifier_inputs(
         # Saturation beyond the largest finger plus three block bounds (4 x 4 x 4 cells): nearer than
         # that the table decides; farther, the clearance exceeds any bound the blocks and cells ask about.
         block = 2 * math.sqrt(2) * grid.cell_mm + part_radius * 2 * math.radians(grid.cell_deg)
-        field = distance_field(rows, grid.cell_mm / 8, float(np.max(radii)) + 3 * block)
+        # rounded up to whole 2 mm, so that hands of nearly the same fingers (an interval's bounding
+        # hands, the rows of a sweep) share one table
+        band = 2.0 * math.ceil((float(np.max(radii)) + 3 * block) / 2.0)
+        field = distance_field(rows, grid.cell_mm / 8, band)
     polys = polygons.kernel_tuple(rows.shape[0], field)
     return centres, radii, polys, rows, part_radius, polygonization_error + FLOAT_ALLOWANCE_MM
 

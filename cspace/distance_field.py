@@ -33,7 +33,7 @@ __all__ = ["DistanceField", "distance_field", "MIN_EDGES", "MAX_NODES"]
 #: Outlines with fewer edges are measured exactly (a table costs more than a dozen segment distances).
 MIN_EDGES = 48
 #: The most nodes a table may have (8 bytes each); a coarser spacing is taken beyond.
-MAX_NODES = 8_000_000
+MAX_NODES = 4_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,7 +83,7 @@ def distance_field(rows: np.ndarray, spacing: float, band: float) -> DistanceFie
     return _cached(rows.tobytes(), rows.shape[0], float(spacing), float(band))
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=6)
 def _cached(key: bytes, n: int, spacing: float, band: float) -> DistanceField:
     rows = np.frombuffer(key, dtype=np.float64).reshape(n, 4)
     lo = np.minimum(rows[:, :2].min(axis=0), rows[:, 2:].min(axis=0)) - band

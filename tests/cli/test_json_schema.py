@@ -136,6 +136,7 @@ def _verdicts(doc: dict) -> set:
     return set(doc)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind, name, check_args, sweep_args", KINDS, ids=[k[0] for k in KINDS])
 def test_check_document(capsys, kind, name, check_args, sweep_args):
     doc = _json(capsys, "check", name, *check_args, "--json")
@@ -152,6 +153,7 @@ def test_check_document(capsys, kind, name, check_args, sweep_args):
     assert cf is None or (cf["applies"] in (True, False) and (cf["applies"] or cf["reason"]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind, name, check_args, sweep_args", KINDS, ids=[k[0] for k in KINDS])
 def test_sweep_document(capsys, kind, name, check_args, sweep_args):
     doc = _json(capsys, "sweep", name, *sweep_args, "--json")

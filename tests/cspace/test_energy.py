@@ -87,6 +87,7 @@ def test_energy_units():
     assert math.isinf(energy_mj(50.0, math.inf))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
 def test_leaf_search_on_the_unsplit_grid_is_the_grids_minimax(seed):
     """Before any split, the refinement's lower bound is the grid's minimax (full connectivity, theta periodic)."""

@@ -104,6 +104,7 @@ def test_square_by_hand():
     assert not is_simple(bow_tie)
 
 
+@pytest.mark.slow
 def test_witness_is_a_real_loop():
     p = LoopParameters(4, FOUR.a, FOUR.t)
     res = search(p, 94.0, FOUR.r_rigid + FOUR.t, time_limit=20)

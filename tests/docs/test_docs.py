@@ -75,6 +75,7 @@ def _shown_param(f, command, shown):
     return pytest.param(command, shown, id=f"{f}: {command}", marks=marks)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("command", "shown"), [_shown_param(*s) for s in SHOWN])
 def test_shown_output_is_current(command, shown):
     """Each shown output is what its command prints now (``make docs`` rewrites them), timings aside."""

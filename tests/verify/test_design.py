@@ -40,6 +40,7 @@ def test_pose_tolerance_is_a_free_box():
     assert clearance(v.obj.rigid, v.hand.centres(31.0), v.hand.rigid_radii, corners).min() > 0
 
 
+@pytest.mark.slow
 def test_design_disc_3f_small_scan():
     s = load_scenario("disc-3f")
     v = verifier_for(s)
@@ -88,6 +89,7 @@ def test_escape_energy_margin_is_infinite_in_a_cage():
     assert math.isinf(v.escape_energy(65.0).energy_lower_mj)
 
 
+@pytest.mark.slow
 def test_a_robust_range_never_reaches_below_the_least_setting(capsys):
     # Bodies on a string: the tip gap d_tip is a distance; the best setting is 0, its range starts there.
     from verify.cli import main
@@ -97,6 +99,7 @@ def test_a_robust_range_never_reaches_below_the_least_setting(capsys):
     assert "in [0, " in best and "[-" not in best
 
 
+@pytest.mark.slow
 def test_design_cross_margins_come_from_the_covered_range():
     # The cross's grasp holds for d_mn in [42.144, 66.07] (the sweep's brackets, by the closed form and the
     # verifier): the middle setting has almost 12 mm on each side, the paper's 65 mm about 1 mm.

@@ -132,6 +132,7 @@ def disc_sweep():
     return run_sweep(sc, sweep_values(26.0, 33.0, 1.0), resolution=0.5, angle_resolution=1.0, progress=False)
 
 
+@pytest.mark.slow
 def test_covered_ranges_hold_the_hand_truths_and_come_close_to_them(disc_sweep):
     truth = {
         "rigid_caging": (DISC_3F_FREE_AT, DISC_3F_CAGED_BELOW),
@@ -171,6 +172,7 @@ def test_answer_lines_say_for_every_only_where_covered(disc_sweep):
     assert f"for every r_d in [{math.ceil(covered.lo * 1000 - 1e-9) / 1000:.3f}" in grasp, grasp
 
 
+@pytest.mark.slow
 def test_sweep_cross_json_covers_the_grasp_range(capsys):
     # The done-when of the product's interval proofs: the paper's cross, default sweep.
     assert main(["sweep", "cross", "--json"]) == 0

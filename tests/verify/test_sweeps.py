@@ -34,6 +34,7 @@ def disc_sweeps():
     return coarse, fine
 
 
+@pytest.mark.slow
 def test_brackets_contain_the_hand_derived_critical_settings(disc_sweeps):
     for sweep in disc_sweeps:
         c = sweep.critical

@@ -66,6 +66,7 @@ def test_points_validated_before_computing(tmp_path):
     assert "point 0 (object.radius = 19, r = 6)" in points[0].error and "r_rigid" in points[0].error
 
 
+@pytest.mark.slow
 def test_rows_one_per_point_with_brackets(reference):
     _, out, rows = reference
     assert [r["index"] for r in rows] == [0, 1, 2, 3]
@@ -77,6 +78,7 @@ def test_rows_one_per_point_with_brackets(reference):
     assert json.loads((out / "study.json").read_text())["points"] == 4
 
 
+@pytest.mark.slow
 def test_one_worker_gives_the_same_rows(reference, tmp_path):
     path, _, rows = reference
     report = run_study(load_study(path), tmp_path / "out1", workers=1, progress=False)
@@ -119,6 +121,7 @@ def test_cli_study_json_and_errors(reference, tmp_path, capsys):
     assert err == f"caging-verify: error: {bad} [sweep]: unknown key 'tolerence'; did you mean 'tolerance'?"
 
 
+@pytest.mark.slow
 def test_ctrl_c_saves_rows_and_says_how_to_resume(tmp_path):
     """Ctrl-C (SIGINT) mid-study: exit 130, the saved rows counted; the rerun computes only the rest."""
     import os

@@ -45,6 +45,7 @@ def test_paper_setting_is_a_grasp_with_a_witness():
     "end,values,closed",
     [("rigid_caging_upper", [94.0, 97.0], 2 * B_RIGID), ("soft_deformation_lower", [80.0, 84.0], 2 * B_SOFT)],
 )
+@pytest.mark.slow
 def test_closed_form_ends_lie_inside_the_numeric_brackets(end, values, closed):
     s = load_scenario("four-bar")
     res = run_sweep(s, values, resolution=2.0, angle_resolution=2.0, tolerance=0.2, progress=False)

@@ -132,6 +132,7 @@ def test_cli_energy_errors(capsys, argv, needle):
     assert err.count("\n") == 1 and needle in err
 
 
+@pytest.mark.slow
 def test_cross_in_a_vertical_plane():
     """The paper's cross in a vertical plane.
 

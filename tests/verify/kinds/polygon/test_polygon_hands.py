@@ -65,6 +65,7 @@ def test_a_square_in_the_box_is_caged_exactly_while_the_gap_is_below_its_side():
     assert check(obj, None, hand, d=11.0, **kw).verdict["rigid_caging"] == REFUTED
 
 
+@pytest.mark.slow
 def test_the_sweep_brackets_the_disc_at_its_diameter_and_proves_each_side_everywhere():
     r = 5.0
     obj, err = disc(r)

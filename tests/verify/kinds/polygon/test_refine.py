@@ -159,6 +159,7 @@ def test_cross_near_its_closed_form_is_decided_by_refinement():
     assert refined.verdict == {"rigid_caging": REFUTED, "soft_deformation": REFUTED, "grasp": REFUTED}
 
 
+@pytest.mark.slow
 def test_refined_sweep_bracket_lies_inside_the_uniform_one(disc):
     sc = disc[0]
     values = [30.0, 31.0, 32.0, 33.0]  # 1 mm x 2 degree rows: 31 and 32 unknown without refinement
@@ -187,6 +188,7 @@ def test_bad_input():
         refine_cage(obj, hand, part)
 
 
+@pytest.mark.slow
 def test_soft_deformation_is_settled_inside_a_cage_that_only_refinement_closes():
     """U at 30.9 mm on 1 mm / 1 deg cells: refinement closes the cage and then settles the soft part.
 
@@ -205,6 +207,7 @@ def test_soft_deformation_is_settled_inside_a_cage_that_only_refinement_closes()
     assert v.settle(30.9, "grasp").verdict == PROVEN
 
 
+@pytest.mark.slow
 def test_refinement_that_would_exceed_the_memory_budget_is_not_run_and_says_so():
     """The CEGAR loop holds about CEGAR_BYTES_PER_CELL a cell: above the budget the verdict stays unknown."""
     from cspace.grid import GridTooLargeError

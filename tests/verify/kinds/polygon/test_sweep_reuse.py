@@ -113,6 +113,7 @@ def _nested_or_overlapping(a, b):
         ("disc-3f", [26.0, 28.0, 30.0, 32.0], (0.5, 1.0), 0.1),
     ],
 )
+@pytest.mark.slow
 def test_sweeps_with_and_without_reuse_agree(name, values, cells, tolerance, monkeypatch):
     sweeps = {}
     for reuse in (True, False):
