@@ -10,8 +10,11 @@ measured before the speed work, ``targets_baseline.json``) and against its targe
 - ``caging-verify conditions cross`` as a whole process;
 - peak memory per grid cell: traced by ``tracemalloc`` (numpy arrays) and the process's peak RSS above
   that of the same command on a small grid, both for the 0.25 mm check;
-- the classifier alone: cells per second and ns per cell, and a plain shapely per-cell check
-  (``tests/helpers/naive.py``) on cells sampled from the same grid, extrapolated: the ratio;
+- the classifier alone: cells per second and ns per cell, against what a shapely user would write
+  instead, in the same run: the clearance at 20,000 sampled cell centres vectorized
+  (``shapely.distance`` to the boundary and ``shapely.contains_xy`` over every finger's centre taken into
+  the object's frame, uncertified), and a plain shapely per-cell loop (``tests/helpers/naive.py``)
+  on 1,000 cells: the ratios per cell;
 - the sweeps, read from their own benchmarks' results (``bench_sweep.py`` for the cross,
   ``bench_nbar.py --sweep`` for the six-bar): wall time and the widest bracket.
 
@@ -58,7 +61,8 @@ ROWS = (
     ("bytes_per_cell_rss", "same, process peak RSS above a small grid's", "B", 4.0, "<="),
     ("classifier_ns_per_cell", "classifier, ns per cell (2 cores)", "ns", None, "<="),
     ("classifier_cells_per_s", "classifier, cells per second", "cells/s", None, ">="),
-    ("shapely_ratio", "plain shapely per-cell check / classifier, time per cell", "x", 1000.0, ">="),
+    ("shapely_vectorized_ratio", "vectorized shapely clearance / classifier, time per cell", "x", 1000.0, ">="),
+    ("shapely_ratio", "plain shapely per-cell loop / classifier, time per cell", "x", None, ">="),
 )
 
 
@@ -163,6 +167,28 @@ def measure() -> dict:
     )
     m["classifier_ns_per_cell"] = seconds / (2 * grid.n_cells) * 1e9
     m["classifier_cells_per_s"] = 2 * grid.n_cells / seconds
+    import shapely
+
+    rng = np.random.default_rng(1)
+    many = np.column_stack([rng.integers(0, n, 20_000) for n in grid.shape])
+    q = np.array([grid.cell_centre(i, j, k) for i, j, k in many])
+
+    def vectorized(geom, radii):
+        boundary, th = geom.boundary, np.radians(q[:, 2])
+        c, s_ = np.cos(th), np.sin(th)
+        best = np.full(len(q), np.inf)
+        for (fx, fy), r in zip(centres, radii, strict=True):
+            ux, uy = fx - q[:, 0], fy - q[:, 1]
+            px, py = c * ux + s_ * uy, -s_ * ux + c * uy
+            d = shapely.distance(boundary, shapely.points(px, py))
+            best = np.minimum(best, np.where(shapely.contains_xy(geom, px, py), -d, d) - r)
+        return best
+
+    shapely.prepare(obj.rigid)
+    shapely.prepare(obj.soft)
+    t_vec, _ = _best(lambda: (vectorized(obj.rigid, hand.rigid_radii), vectorized(obj.soft, hand.soft_radii)))
+    m["shapely_vectorized_ns_per_cell"] = t_vec / (2 * len(q)) * 1e9
+    m["shapely_vectorized_ratio"] = m["shapely_vectorized_ns_per_cell"] / m["classifier_ns_per_cell"]
     from naive import naive_clearance  # the slow, plainly correct shapely reference
 
     rng = np.random.default_rng(0)
