@@ -12,6 +12,8 @@ $(BIN)/python:
 
 $(VENV)/.installed-demo: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e .
+	@echo "compiling the numba kernels once, as part of the install (about 25 s on 2 cores; cached for every later run)"
+	$(BIN)/caging-verify check cross --d 65 --resolution 4 --angle-resolution 8 --quiet > /dev/null
 	touch $@
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python

@@ -698,7 +698,7 @@ def _compile_notice() -> None:
 
     if not kernels_cached():
         print(
-            "caging-verify: compiling the numba kernels on first use (15-45 s on a 2-core machine; "
+            "caging-verify: compiling the numba kernels on first use (20-50 s on a 2-core machine; "
             "cached for later runs)",
             file=sys.stderr,
             flush=True,
