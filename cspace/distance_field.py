@@ -44,6 +44,8 @@ class DistanceField:
     ----------
     values : ndarray, shape (nx, ny)
         The signed distance at each node (negative inside), or ``+-band`` where it is at least that, mm.
+        Shared by every classification of the part (cached): never written to. It is not flagged
+        read-only, so that the kernels keep one signature with and without a table.
     x0, y0, h, band : float
         The first node, the spacing and the saturation, mm.
     """
@@ -97,5 +99,4 @@ def _cached(key: bytes, n: int, spacing: float, band: float) -> DistanceField:
     starts, ids = _field_kernels.bucket_edges(rows, lo[0], lo[1], s, nbx, nby)
     out = np.empty((nx, ny))
     _field_kernels.build_field(rows, lo[0], lo[1], h, band, lo[0], lo[1], s, nbx, nby, starts, ids, out)
-    out.setflags(write=False)
     return DistanceField(out, float(lo[0]), float(lo[1]), float(h), float(band))
