@@ -124,3 +124,14 @@ def test_init_writes_a_polygon_hand_template_that_grasps_at_its_suggested_settin
     hand = s.hand()
     assert len(hand.polygon_fingers) == 2 and all(f.soft_pad_mm == 1.0 for f in hand.polygon_fingers)
     assert verifier_for(s).check(19.5).verdict["grasp"] == PROVEN
+
+
+def test_a_pose_within_the_outlines_error_of_contact_says_the_outline_decides():
+    """Touching a finger within the polygonization error: unknown, and the advice is the outline, not cells."""
+    r = check(box(-10, -5, 10, 5), None, two_finger_hand(3.0), d=26.0, resolution=1.0, angle_resolution=3.0,
+              polygonization_error_mm=0.2)  # fmt: skip
+    assert r.verdict["q_obj_free"] == "unknown"
+    assert "the outline's error, not the cells, decides it" in r.reasons["q_obj_free"]
+    assert "refine" not in r.reasons["rigid_caging"] and "error bound of contact" in r.reasons["rigid_caging"]
+    exact = check(box(-10, -5, 10, 5), None, two_finger_hand(3.0), d=26.0, resolution=1.0, angle_resolution=3.0)
+    assert exact.verdict["q_obj_free"] == "unknown" and "touches a finger" in exact.reasons["q_obj_free"]

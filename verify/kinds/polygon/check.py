@@ -578,6 +578,15 @@ def _prepare(obj, hand, d, q, start, *, resolution, angle_resolution, memory_bud
         "q_obj_free": f"rigid clearance at q_obj is {q_rigid:.4f} mm "
         f"(error bound {err:.2g} mm: the outline's, and the symmetry's where the grid uses it)"
     }
+    if verdict["q_obj_free"] == UNKNOWN:
+        reasons["q_obj_free"] += (
+            "; q_obj is within that error of contact: the outline's error, not the cells, decides it (finer "
+            "cells cannot); a finer outline settles it (more segments, a finer DXF flattening, a PNG of more "
+            "pixels or a smaller tolerance_px), or a pose clear of the fingers by more than the error"
+            if obj.polygonization_error > 0
+            else "; q_obj touches a finger (its clearance is within rounding and the symmetry's tolerance): "
+            "finer cells cannot decide it; a pose clear of the fingers can"
+        )
     return Setting(
         obj,
         hand,
@@ -705,6 +714,7 @@ def _rigid_part(
             obj, s.centres, s.hand.soft_radii, ugrid, np.argwhere(in_u & (soft_u != BLOCKED)), err, s.soft_polys
         ),
     )
+    _explain_undecided_pose(verdict, reasons)
     # The rigid arrays cover the rigid window; the result's arrays cover ``grid`` (outside: surely free).
     return _RigidPart(
         caged,
@@ -910,6 +920,19 @@ def _decide_cage(
         )
 
 
+def _explain_undecided_pose(verdict: dict, reasons: dict) -> None:
+    """Where q_obj is within the error bound of contact, say that the error, not the cells, leaves the rest unknown."""
+    if verdict["q_obj_free"] != UNKNOWN:
+        return
+    why = (
+        "not decided: q_obj is within the error bound of contact (q_obj_free unknown) and the cage is traced "
+        "from q_obj; that bound decides it, not the cells (see q_obj_free)"
+    )
+    for key in ("rigid_caging", "soft_deformation"):
+        if verdict[key] == UNKNOWN:
+            reasons[key] = why
+
+
 def _decide_soft(
     verdict: dict,
     reasons: dict,
@@ -1050,6 +1073,7 @@ def check_on_demand(s: Setting, eq10: bool = False) -> GridCheck:
         err=err,
         point_witness=point_witness,
     )
+    _explain_undecided_pose(verdict, reasons)
     rigid_full = Embedded(rigid.cls, (i0, j0), FREE)
     classified = rigid.classified_cells + soft.classified_cells
     if not eq10:
