@@ -489,21 +489,22 @@ def _finger_spec(f) -> dict:
         if (f.r_soft or f.r_rigid) > f.r_rigid:  # r_soft is r_rigid when not given
             spec["r_soft"] = f.r_soft
         return spec
-    if f.pad > 0:
-        raise ScenarioError(
-            f"a polygon finger with a rigid pad ({f.pad:g} mm) has no scenario form: give its polygon grown instead"
-        )
     spec["wkt"] = _wkt(f.polygon, "finger")
+    if f.pad > 0:
+        spec["rounding"] = f.pad
     if f.pivot != (0.0, 0.0):
         spec["pivot"] = list(f.pivot)
     if f.turn:
         spec["turn"] = f.turn
     if f.soft_polygon is not None:
-        if f.soft_pad > 0:
-            raise ScenarioError("a polygon finger's soft pad is a soft polygon or an offset, not both")
+        if f.soft_pad_mm != f.pad:
+            raise ScenarioError(
+                "a polygon finger with a soft polygon grown by its own pad has no scenario form: give the soft "
+                "polygon grown instead"
+            )
         spec["soft_wkt"] = _wkt(f.soft_polygon, "finger's soft")
-    elif f.soft_pad > 0:
-        spec["soft_offset"] = f.soft_pad
+    elif f.soft_pad_mm > f.pad:
+        spec["soft_offset"] = f.soft_pad_mm - f.pad
     if f.error:
         spec["polygonization_error_mm"] = f.error
     return spec

@@ -631,6 +631,9 @@ class _PolygonKeys(_Table):
     polygonization_error_mm: Annotated[
         Offset, Field(description="a finite number >= 0 (mm): how far the polygon may be from the true outline")
     ] = 0.0
+    rounding: Annotated[
+        Offset, Field(description="a finite number >= 0 (mm): the rigid polygon grown by this radius (rounded edges)")
+    ] = 0.0
     soft_offset: Annotated[
         Offset | None, Field(description="a finite number >= 0 (mm): a soft pad of this thickness around the polygon")
     ] = None
@@ -663,6 +666,8 @@ class _PolygonKeys(_Table):
                 where = f"a .{kind} file" if kind else "a polygon given as wkt" if polygon else "a disc finger"
                 raise ValueError(f"{key}: not a key of {where}")
         if not polygon:
+            if self.rounding:
+                raise ValueError("rounding: a key of a polygon finger (give wkt or file); a disc is round already")
             for key in ("soft_offset", "soft_wkt"):
                 if getattr(self, key) is not None:
                     raise ValueError(f"{key}: a key of a polygon finger (give wkt or file); a disc finger has r_soft")
@@ -690,14 +695,18 @@ class _PolygonKeys(_Table):
         soft = None
         if self.soft_wkt is not None:
             soft, _ = shape_of({"wkt": self.soft_wkt}, where + " soft_wkt")
-        pad = 0.0 if self.soft_offset is None else float(self.soft_offset)
+        rounding = float(self.rounding)
+        soft_pad = rounding + (0.0 if self.soft_offset is None else float(self.soft_offset))
+        if soft is not None:
+            soft_pad = rounding  # the soft polygon is given whole, grown by the same rounding
         return PolygonFinger(
             polygon,
             origin=tuple(origin),
             direction=tuple(direction),
             pivot=tuple(pivot),
             turn=float(turn),
-            soft_pad=pad,
+            pad=rounding,
+            soft_pad=soft_pad,
             soft_polygon=soft,
             error=error,
         )

@@ -157,8 +157,8 @@ def test_integers_are_taken_for_floats(tmp_path):
         (
             '[object]\nshape = "disc"\nradius = 1.0\n[hand]\ntype = "fingers"\nfinger = [3]\n',
             "FILE [hand]: finger[0]: must be a table (with origin, direction, r_rigid, r_soft, pivot, turn, wkt, "
-            "file, mm_per_pixel, mm_per_unit, layer, threshold, invert, polygonization_error_mm, soft_offset, "
-            "soft_wkt), got 3",
+            "file, mm_per_pixel, mm_per_unit, layer, threshold, invert, polygonization_error_mm, rounding, "
+            "soft_offset, soft_wkt), got 3",
         ),
         (
             '[object]\nshape = "disc"\nradius = 1.0\n[hand]\ntype = "fingers"\n'

@@ -136,7 +136,13 @@ def test_a_scenario_file_with_polygon_fingers_and_obstacles_round_trips(tmp_path
             "type": "fingers",
             "finger": [
                 {"wkt": box(-19, 15, 0, 19).wkt, "origin": [0.0, 0.0], "direction": [-0.5, 0.0]},
-                {"wkt": box(0, 15, 19, 19).wkt, "origin": [0.0, 0.0], "direction": [0.5, 0.0], "soft_offset": 0.5},
+                {
+                    "wkt": box(0, 15, 19, 19).wkt,
+                    "origin": [0.0, 0.0],
+                    "direction": [0.5, 0.0],
+                    "soft_offset": 0.5,
+                    "rounding": 0.25,
+                },
             ],
         },
         "obstacle": [{"wkt": f.polygon.wkt} for f in _walls()],
@@ -144,7 +150,7 @@ def test_a_scenario_file_with_polygon_fingers_and_obstacles_round_trips(tmp_path
     scenario = scenario_from_data(data, "<test>")
     hand = scenario.hand()
     assert len(hand.polygon_fingers) == 5 and not hand.discs and not hand.fixed
-    assert hand.polygon_fingers[1].soft_pad == 0.5
+    assert hand.polygon_fingers[1].pad == 0.25 and hand.polygon_fingers[1].soft_pad == 0.75
     again = load_scenario(scenario.to_toml(tmp_path / "slot.toml"))
     assert again.hand() == hand
     assert scenario.closed_form_applicability() is None  # names none
@@ -258,3 +264,15 @@ direction = [-0.5, 0.0]
     assert pad.polygon.bounds == pytest.approx((-3.0, -10.0, 3.0, 10.0)) and pad.error == 0.0
     assert pin.polygon.area == pytest.approx(math.pi * 4.0**2, rel=0.03) and pin.error > 0
     assert pad.polygon_at(2.0).bounds == pytest.approx((7.0, -10.0, 13.0, 10.0))
+
+
+def test_rounded_lid_plates_narrow_the_gap_by_twice_their_rounding():
+    """Lid plates grown by a 1 mm rounding: the gap is d - 2, so a disc of radius 5 is caged exactly while d < 12."""
+    left = PolygonFinger(box(-INNER - WALL, INNER, 0.0, INNER + WALL), direction=(-0.5, 0.0), pad=1.0)
+    right = PolygonFinger(box(0.0, INNER, INNER + WALL, INNER + WALL), direction=(0.5, 0.0), pad=1.0)
+    hand = Hand((*_walls(), left, right), parameter="gap")
+    obj, err = disc(5.0)
+    kw = dict(resolution=0.5, angle_resolution=2.0, polygonization_error_mm=err)
+    assert check(obj, None, hand, d=11.0, **kw).verdict["rigid_caging"] == PROVEN
+    assert check(obj, None, hand, d=13.0, **kw).verdict["rigid_caging"] == REFUTED
+    assert Scenario.from_geometry(obj, None, hand).hand() == hand  # written as rounding = 1.0
