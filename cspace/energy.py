@@ -657,6 +657,7 @@ def refine_height_bounds(
     limits: EnergyLimits | None = None,
     *,
     upper: float = math.inf,
+    progress=None,
 ) -> RefinedBounds:
     """Bounds on the least, over escape paths from ``q``, of the highest centre-of-mass height, refined.
 
@@ -703,6 +704,9 @@ def refine_height_bounds(
     upper : float
         An upper bound known already (mm, absolute): the result's upper bound is never above it (its
         path is then None unless the refinement finds a better one).
+    progress : callable, optional
+        Called after each round as ``progress(rounds, climb_lo_mm, climb_hi_mm, split_cells)``: the
+        bounds so far on the climb above ``h(q)`` (mm) and the tree's size, for a status line.
 
     Returns
     -------
@@ -791,6 +795,8 @@ def refine_height_bounds(
             if again.size and tree.n_tree + 9 * again.size <= limits.max_cells:
                 tree.split(again)
         rounds += 1
+        if progress is not None:
+            progress(rounds, max(lower, h_q) - h_q, max(best_upper, h_q) - h_q, tree.n_tree)
     deep_xy = int(tree.arrays[0][: tree.n_tree].max()) if tree.n_tree else 0
     deep_t = int(tree.arrays[1][: tree.n_tree].max()) if tree.n_tree else 0
     deepest = max(deep_xy, deep_t)

@@ -591,11 +591,27 @@ def _run_energy(args) -> int:
 
     verifier = _verifier(args)
     limits = None if args.no_refine else EnergyLimits(args.tolerance, 0.01, 6, args.energy_cells, args.time_limit)
-    result = verifier.escape_energy(args.d, limits=limits)
+    options = {}
+    if limits is not None and not args.json and not args.quiet and sys.stderr.isatty():
+        options["progress"] = _energy_status
+    result = verifier.escape_energy(args.d, limits=limits, **options)
+    if "progress" in options:
+        print(file=sys.stderr, flush=True)  # end the status line
     if not args.json:
         _print_object(verifier)
     print(json.dumps(result.to_dict(), indent=2, allow_nan=False) if args.json else result.text())
     return 0
+
+
+def _energy_status(rounds: int, climb_lo: float, climb_hi: float, split_cells: int) -> None:
+    """One status line on stderr, rewritten after each round of the escape energy's refinement (mm)."""
+    hi = "inf" if math.isinf(climb_hi) else f"{climb_hi:.4g}"
+    print(
+        f"\rrefining the escape energy: round {rounds}, climb in [{climb_lo:.4g}, {hi}] mm, {split_cells} split cells ",
+        end="",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def _run_design(args) -> int:

@@ -147,6 +147,7 @@ def escape_energy(
     limits: EnergyLimits | None = _DEFAULT_LIMITS,
     memory_gb: float = 4.0,
     angle_cell_deg: float = 0.0,
+    progress=None,
 ) -> EscapeEnergy:
     """Bounds on the escape energy at the setting of the check ``native`` (a ``GridCheck``), refined.
 
@@ -230,7 +231,7 @@ def escape_energy(
         part = classifier_inputs(
             obj.rigid, hand.centres(native.d), hand.rigid_radii, err, polygons=hand.rigid_polygons(native.d)
         )
-        r = refine_height_bounds(cls, grid, part, down, com, q, limits, upper=value_hi)
+        r = refine_height_bounds(cls, grid, part, down, com, q, limits, upper=value_hi, progress=progress)
         value_lo = max(value_lo, r.lower)
         how = (
             f"after {r.rounds} rounds of splitting the deciding cells ({r.split_cells} split cells, down to "

@@ -310,7 +310,8 @@ class PolygonVerifier(Verifier):
         """Bounds on the escape energy at ``d`` (mm) from the whole-window check's cell classes, refined.
 
         ``options``: ``limits`` (:class:`cspace.energy.EnergyLimits`, or None for the grid's bounds
-        alone). See :mod:`verify.kinds.polygon.energy`.
+        alone), ``progress`` (called after each round of refinement, see
+        :func:`cspace.energy.refine_height_bounds`). See :mod:`verify.kinds.polygon.energy`.
         """
         from verify.kinds.polygon.energy import escape_energy
 

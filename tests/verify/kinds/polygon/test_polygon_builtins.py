@@ -47,8 +47,14 @@ def test_the_table_finger_escape_energy_brackets_the_climb_over_the_edge():
     from cspace.energy import EnergyLimits
 
     verifier = verifier_for(load_scenario("table-finger"))
-    e = verifier.escape_energy(20.0, limits=EnergyLimits(tolerance_mm=0.3, seconds=10.0))
+    rounds = []
+    e = verifier.escape_energy(
+        20.0, limits=EnergyLimits(tolerance_mm=0.3, seconds=10.0), progress=lambda *a: rounds.append(a)
+    )
     assert e.height_lower_mm <= 2.0 + 1e-6 <= e.height_upper_mm + 2e-6
+    # the status callback saw every round, its bounds narrowing to the result's
+    assert rounds and [r[0] for r in rounds] == list(range(1, len(rounds) + 1))
+    assert rounds[-1][1] == pytest.approx(e.height_lower_mm) and rounds[-1][2] >= e.height_upper_mm - 1e-9
     assert e.height_upper_mm - e.height_lower_mm < 0.6
     caged = verifier.escape_energy(15.0, limits=None)
     assert caged.height_lower_mm == float("inf")
