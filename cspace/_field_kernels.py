@@ -27,16 +27,23 @@ from numba import njit, prange
 from cspace._geometry_kernels import segment_distance2
 
 
+@njit(cache=True, inline="always")
+def _buckets_of(rows, e, bx0, by0, s, nbx, nby):
+    """The buckets ``[a0, a1] x [b0, b1]`` that edge ``e``'s bounding box meets."""
+    a0 = max(0, int(math.floor((min(rows[e, 0], rows[e, 2]) - bx0) / s)))
+    a1 = min(nbx - 1, int(math.floor((max(rows[e, 0], rows[e, 2]) - bx0) / s)))
+    b0 = max(0, int(math.floor((min(rows[e, 1], rows[e, 3]) - by0) / s)))
+    b1 = min(nby - 1, int(math.floor((max(rows[e, 1], rows[e, 3]) - by0) / s)))
+    return a0, a1, b0, b1
+
+
 @njit(cache=True)
 def bucket_edges(rows, bx0, by0, s, nbx, nby):
     """Edges listed per bucket (CSR): ``(starts, ids)``; bucket ``(a, b)`` is ``a * nby + b``."""
     n = rows.shape[0]
     counts = np.zeros(nbx * nby + 1, dtype=np.int64)
     for e in range(n):
-        a0 = max(0, int(math.floor((min(rows[e, 0], rows[e, 2]) - bx0) / s)))
-        a1 = min(nbx - 1, int(math.floor((max(rows[e, 0], rows[e, 2]) - bx0) / s)))
-        b0 = max(0, int(math.floor((min(rows[e, 1], rows[e, 3]) - by0) / s)))
-        b1 = min(nby - 1, int(math.floor((max(rows[e, 1], rows[e, 3]) - by0) / s)))
+        a0, a1, b0, b1 = _buckets_of(rows, e, bx0, by0, s, nbx, nby)
         for a in range(a0, a1 + 1):
             for b in range(b0, b1 + 1):
                 counts[a * nby + b + 1] += 1
@@ -44,10 +51,7 @@ def bucket_edges(rows, bx0, by0, s, nbx, nby):
     ids = np.empty(starts[-1], dtype=np.int64)
     fill = starts[:-1].copy()
     for e in range(n):
-        a0 = max(0, int(math.floor((min(rows[e, 0], rows[e, 2]) - bx0) / s)))
-        a1 = min(nbx - 1, int(math.floor((max(rows[e, 0], rows[e, 2]) - bx0) / s)))
-        b0 = max(0, int(math.floor((min(rows[e, 1], rows[e, 3]) - by0) / s)))
-        b1 = min(nby - 1, int(math.floor((max(rows[e, 1], rows[e, 3]) - by0) / s)))
+        a0, a1, b0, b1 = _buckets_of(rows, e, bx0, by0, s, nbx, nby)
         for a in range(a0, a1 + 1):
             for b in range(b0, b1 + 1):
                 k = a * nby + b

@@ -7,7 +7,8 @@ as edge rows of shape ``(n_edges, 7)`` (``(x0, y0, x1, y1, mx, my, h)``, see
 together; inside-ness is by the even-odd rule over all edges, which is right for
 polygons with holes and for disjoint multi-part polygons. A hand is its disc
 fingers (``centres``, world frame, and ``radii``, mm) and its polygon fingers
-(``polys``, the tuple of :mod:`cspace._polygon_kernels`; no rows when it has none).
+(``polys``, the tuple of :mod:`cspace._polygon_kernels`; no rows when it has none), which also carries
+the part's distance table that the disc fingers read first (:func:`_field_class`).
 """
 
 import math
@@ -116,29 +117,6 @@ def _field_class(px, py, r, b, values, meta):
                 lo = max(lo, v - e)
     lo -= r
     hi -= r
-    if lo > b:
-        return FREE
-    if hi < -b:
-        return BLOCKED
-    if lo >= -b and hi <= b:
-        return MIXED
-    return UNDECIDED
-    ny = values.shape[1]
-    x0, y0, h, band = meta[0], meta[1], meta[2], meta[3]
-    i = int(math.floor((px - x0) / h + 0.5))
-    j = int(math.floor((py - y0) / h + 0.5))
-    if i < 0 or j < 0 or i >= nx or j >= ny:  # beyond the table, farther than band from the part's box
-        return FREE if band - r > b else UNDECIDED
-    ex = px - (x0 + i * h)
-    ey = py - (y0 + j * h)
-    e = math.sqrt(ex * ex + ey * ey)
-    v = values[i, j]
-    if v >= band:
-        return FREE if band - e - r > b else UNDECIDED
-    if v <= -band:
-        return BLOCKED if -band + e - r < -b else UNDECIDED
-    lo = v - e - r
-    hi = v + e - r
     if lo > b:
         return FREE
     if hi < -b:

@@ -16,9 +16,11 @@ fingers' rows are in the world frame, all fingers' rows one after another, finge
 ``offsets[f]:offsets[f + 1]``, described by ``circles[f] = (cx, cy, r, err, pad, ix, iy, ri)``: inside its
 bounding circle ``(cx, cy, r)``, holding the inscribed circle ``(ix, iy, ri)``, with ``err`` its
 polygonization error and ``pad`` a rounding radius (the finger is the polygon grown by ``pad``, see below).
-The kernels take them as one tuple ``polys = (rows, offsets, circles, buf, tbuf)``, with two scratch
-buffers: ``buf`` of at least the most rows of one finger, ``tbuf`` of at least one more than the most
-rows of a finger or of the object (each thread its own). A finger is taken into the object's frame
+The kernels take them as one tuple ``polys = (rows, offsets, circles, buf, tbuf, values, meta)``, with
+two scratch buffers: ``buf`` of at least the most rows of one finger, ``tbuf`` of at least one more than
+the most rows of a finger or of the object (each thread its own); ``values, meta`` are the part's
+distance table for its disc fingers (:mod:`cspace.distance_field`; no rows: none), read by
+:func:`cspace._kernels._field_class`. A finger is taken into the object's frame
 (``R(-theta) (p - (x, y))``) once per configuration it is measured at.
 
 The signed clearance ``v(A, B)``

@@ -144,7 +144,6 @@ class PolygonFingers:
     rows: np.ndarray
     offsets: np.ndarray
     circles: np.ndarray
-    shapes: tuple = ()
 
     @classmethod
     def of(cls, polygons, pads=0.0, errors=0.0) -> PolygonFingers:
@@ -176,7 +175,7 @@ class PolygonFingers:
             ix, iy, ri = _inscribed_circle(polygons[f])
             circles[f] = (c[0], c[1], r, errors[f], pads[f], ix, iy, ri)
         rows = np.ascontiguousarray(np.vstack(blocks)) if blocks else np.empty((0, 7))
-        return cls(rows, offsets, np.ascontiguousarray(circles.reshape(n, 8)), tuple(polygons))
+        return cls(rows, offsets, np.ascontiguousarray(circles.reshape(n, 8)))
 
     @classmethod
     def none(cls) -> PolygonFingers:
@@ -205,16 +204,6 @@ class PolygonFingers:
             values,
             meta,
         )
-
-    def reach(self) -> tuple[np.ndarray, np.ndarray]:
-        """Discs that hold the fingers: centres ``(n, 2)`` and radii ``(n,)`` (bounding circle + pad + error), mm."""
-        c = self.circles
-        return np.ascontiguousarray(c[:, :2]), np.ascontiguousarray(c[:, 2] + c[:, 3] + c[:, 4])
-
-    def geometry(self, *, quad_segs: int = 16) -> list:
-        """The fingers as shapely polygons (each grown by its pad), world frame, mm, for drawing."""
-        pads = self.circles[:, 4]
-        return [g.buffer(float(p), quad_segs=quad_segs) if p > 0 else g for g, p in zip(self.shapes, pads, strict=True)]
 
 
 def _hand_arrays(centres, radii, polygons: PolygonFingers | None):

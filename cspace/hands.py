@@ -292,14 +292,6 @@ class Hand:
         fs = self.polygon_fingers
         return PolygonFingers.of([f.soft_polygon_at(d) for f in fs], [f.soft_pad_mm for f in fs], [f.error for f in fs])
 
-    def reach(self, d: float, *, soft: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """Discs holding every finger at ``d`` (mm): centres ``(n, 2)`` and radii ``(n,)``, mm (for windows)."""
-        c, r = self.centres(d), self.soft_radii if soft else self.rigid_radii
-        if not self.has_polygons:
-            return c, r
-        pc, pr = (self.soft_polygons(d) if soft else self.rigid_polygons(d)).reach()
-        return np.vstack([c, pc]), np.concatenate([r, pr])
-
     def clearance(self, geom, d: float, configs, *, soft: bool = False) -> np.ndarray:
         """Exact clearance (mm) of the part ``geom`` against the rigid (or soft) fingers at ``d`` (mm).
 

@@ -216,7 +216,8 @@ def test_inputs_are_checked():
     assert fingers.rows.shape == (8, 7) and fingers.offsets.tolist() == [0, 4, 8]
     assert fingers.circles[0, :5].tolist() == pytest.approx([1.0, 1.0, math.sqrt(2), 0.1, 0.0])
     assert fingers.circles[0, 5:].tolist() == pytest.approx([1.0, 1.0, 1.0], abs=1e-2)  # the inscribed circle
-    assert fingers.reach()[1].tolist() == pytest.approx([math.sqrt(2) + 0.1, math.hypot(0.5, 1.0) + 0.2 + 0.5])
+    reach = fingers.circles[:, 2] + fingers.circles[:, 3] + fingers.circles[:, 4]  # bounding radius, error, pad
+    assert reach.tolist() == pytest.approx([math.sqrt(2) + 0.1, math.hypot(0.5, 1.0) + 0.2 + 0.5])
     assert np.allclose(polygon_rows(box(0, 0, 2, 2))[:, 6], 1.0)
 
 

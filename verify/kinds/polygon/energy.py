@@ -58,7 +58,7 @@ import time
 
 import numpy as np
 
-from cspace.clearance import BLOCKED, FREE, classifier_inputs, clearance
+from cspace.clearance import BLOCKED, FREE, classifier_inputs
 from cspace.energy import EnergyLimits, com_height, height_bounds, minimax_path, refine_height_bounds
 from cspace.symmetry import rotational_symmetry
 from verify.energy import EscapeEnergy
@@ -265,7 +265,7 @@ def escape_energy(
     if path is None:
         return result(h_lo, inf, why_lo, why_hi, None, refinement, target, limited_by)
     h_hi = max(value_hi, h_q) - h_q + 0.0
-    exact = clearance(obj.rigid, hand.centres(native.d), hand.rigid_radii, path, polygons=hand.rigid_polygons(native.d))
+    exact = hand.clearance(obj.rigid, native.d, path)
     heights = com_height(path, down, com)
     witness = Witness(
         "escape path: every cell surely free, the centre of mass at most h_hi above q_obj",

@@ -17,6 +17,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Circle, Patch  # noqa: E402
 
 from cspace.clearance import BLOCKED, FREE, MIXED  # noqa: E402
+from cspace.hands import PolygonFinger  # noqa: E402
 
 __all__ = ["plot_slice", "plot_escape", "draw_object"]
 
@@ -42,10 +43,10 @@ def draw_object(ax, obj, hand, d, q, *, soft=True, alpha=1.0, fingers=True):
             if f.r_soft > f.r_rigid:
                 ax.add_patch(Circle(c, f.r_soft, color="#e58f8f", alpha=0.6, lw=0, zorder=3))
             ax.add_patch(Circle(c, f.r_rigid, color="#444444", lw=0, zorder=4))
-        polys = hand.polygon_fingers
-        if polys:
-            rigid, soft_parts = hand.rigid_polygons(d).geometry(), hand.soft_polygons(d).geometry()
-            for f, r, sp in zip(polys, rigid, soft_parts, strict=True):
+        if hand.has_polygons:
+            for f, r, sp in zip(hand.fingers, hand.rigid_geometry(d), hand.soft_geometry(d), strict=True):
+                if not isinstance(f, PolygonFinger):
+                    continue  # drawn as a circle above
                 if f.has_soft:
                     _fill(ax, sp, color="#e58f8f", alpha=0.6, lw=0, zorder=3)
                 _fill(ax, r, color="#444444", lw=0, zorder=4)

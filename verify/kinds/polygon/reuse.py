@@ -161,7 +161,6 @@ def grid_pocket(native, obj, hand):
     """
     import numpy as np
 
-    from cspace.clearance import clearance
     from cspace.topology import POSSIBLY_FREE
 
     over = native.soft_over
@@ -175,7 +174,7 @@ def grid_pocket(native, obj, hand):
         return None
     cells = cells[:: max(1, cells.shape[0] // 4096)]
     pts = np.array([native.grid.cell_centre(*c) for c in cells])
-    c = clearance(obj.soft, hand.centres(native.d), hand.soft_radii, pts, polygons=hand.soft_polygons(native.d))
+    c = hand.clearance(obj.soft, native.d, pts, soft=True)
     return tuple(float(v) for v in pts[int(np.argmax(c))])
 
 
